@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${bench_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${VISNAV_WARNINGS})
+  target_link_libraries(${name} PRIVATE visnav_app benchmark::benchmark benchmark::benchmark_main)
+endforeach()

@@ -1,0 +1,34 @@
+#pragma once
+// What perception hands to estimation and control for one frame. One struct for all systems:
+// each fills the parts it measures; `valid` is false when the target or scene was lost.
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "visnav/camera/frame.hpp"
+
+namespace visnav::vision {
+
+struct Observation {
+  double stamp = 0.0;        ///< capture time of the frame it came from, seconds
+  std::int64_t frame_index = -1;
+  bool valid = false;        ///< false: target lost / too few features
+  std::string status;        ///< "ok", "target lost", "too few matches", ...
+  /// Image feature points in pixels, in the same order as the desired points (e.g. the colour
+  /// square's four corners).
+  std::vector<Eigen::Vector2d> points;
+  /// Depth of each point along the optical axis when measured (range finder, apparent size).
+  std::vector<double> depths;
+  /// Named scalar diagnostics for the logs (area, matches, inliers, ...).
+  std::vector<std::pair<std::string, double>> diagnostics;
+};
+
+/// Turns frames into observations (colour target, features and epipoles, stereo map, ...).
+class Perception {
+ public:
+  virtual ~Perception() = default;
+  virtual Observation process(const camera::Frame& frame) = 0;
+};
+
+}  // namespace visnav::vision

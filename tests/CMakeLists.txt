@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per folder of tests/ (core, geometry, ..., scenario, cli).
+function(visnav_tests dir lib)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(${dir}_tests ${srcs})
+  target_compile_options(${dir}_tests PRIVATE ${VISNAV_WARNINGS})
+  target_link_libraries(${dir}_tests PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${dir}_tests PRIVATE
+    VISNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VISNAV_CLI="$<TARGET_FILE:visnav>")
+  add_dependencies(${dir}_tests visnav)
+  gtest_discover_tests(${dir}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600)
+endfunction()
+
+foreach(m core geometry camera robot vision estimation mapping planning control learning sim io app)
+  visnav_tests(${m} visnav_${m})
+endforeach()
+visnav_tests(scenario visnav_app)
+visnav_tests(cli visnav_app)
+visnav_tests(data visnav_app)

@@ -12,7 +12,9 @@ function(visnav_tests dir lib)
   target_link_libraries(${dir}_tests PRIVATE ${lib} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${dir}_tests PRIVATE
     VISNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VISNAV_CLI="$<TARGET_FILE:visnav>")
-  add_dependencies(${dir}_tests visnav)
+  if(dir STREQUAL "cli" OR dir STREQUAL "scenario")
+    add_dependencies(${dir}_tests visnav)  # these run the CLI
+  endif()
   gtest_discover_tests(${dir}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600)
 endfunction()

@@ -56,6 +56,15 @@ visnav_module(sim DEPS visnav_learning)
 visnav_module(io DEPS visnav_sim)
 visnav_module(app DEPS visnav_io)
 
+# The built-in scenarios are embedded copies of scenarios/*.yaml.
+file(GLOB scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+set(builtin_cpp ${PROJECT_BINARY_DIR}/generated/builtin_scenarios.cpp)
+add_custom_command(OUTPUT ${builtin_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${builtin_cpp} -DDIR=${PROJECT_SOURCE_DIR}/scenarios
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake
+  DEPENDS ${scenario_files} ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake)
+target_sources(visnav_app PRIVATE ${builtin_cpp})
+
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/visnav/*.cpp)
 add_executable(visnav ${cli_srcs})
 target_compile_options(visnav PRIVATE ${VISNAV_WARNINGS})

@@ -1,0 +1,71 @@
+#pragma once
+// The loop of DESIGN.md: grab -> perceive -> estimate -> control -> safety -> command -> record,
+// and in simulation advance the world by dt. The same loop drives a real robot: only the parts
+// plugged into `Loop` differ.
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "visnav/camera/frame.hpp"
+#include "visnav/control/controller.hpp"
+#include "visnav/estimation/estimate.hpp"
+#include "visnav/robot/robot.hpp"
+#include "visnav/robot/safety_filter.hpp"
+#include "visnav/vision/observation.hpp"
+
+namespace visnav::app {
+
+/// One step of the loop as the recorder sees it.
+struct StepRecord {
+  int step = 0;
+  double t = 0.0;
+  bool frame_arrived = false;
+  std::optional<geometry::Pose2> true_pose;  ///< simulation only
+  geometry::Pose2 odometry;
+  geometry::Twist2 desired;    ///< controller output
+  geometry::Twist2 commanded;  ///< after the safety filter
+  bool watchdog = false;
+  const camera::Frame* frame = nullptr;  ///< valid during the callback only
+  const vision::Observation* observation = nullptr;
+  const control::ControlOutput* control = nullptr;
+  /// Wall time per stage for this step, milliseconds (name, ms).
+  std::vector<std::pair<std::string, double>> stage_ms;
+};
+
+struct Loop {
+  camera::CameraSource* camera = nullptr;
+  vision::Perception* perception = nullptr;
+  control::Controller* controller = nullptr;
+  robot::SafetyFilter* safety = nullptr;
+  robot::Robot* robot = nullptr;
+  /// Estimation from odometry and observations (default: odometry alone).
+  std::function<estimation::Estimate(const vision::Observation&, const geometry::Pose2& odometry)>
+      estimate;
+  /// Simulation: advance the world by dt (robot motion). Empty for a real robot.
+  std::function<void(double dt)> advance;
+  /// Simulation: the true robot pose for logs and metrics.
+  std::function<geometry::Pose2()> ground_truth;
+  /// Called after every step (recording, progress).
+  std::function<void(const StepRecord&)> on_step;
+};
+
+struct RunOptions {
+  double dt = 0.05;        ///< control period, seconds
+  double max_time = 60.0;  ///< seconds of (simulated) time before timing out
+  /// Extra steps with zero command after the controller finishes, so the robot comes to rest.
+  int settle_steps = 0;
+};
+
+struct RunResult {
+  control::Status status = control::Status::running;
+  std::string reason;  ///< "converged", "timed out", "target lost", ...
+  int steps = 0;
+  double time = 0.0;
+  bool timed_out = false;
+};
+
+/// Runs the loop until the controller reports a final status or max_time passes.
+RunResult run_loop(Loop& loop, const RunOptions& options);
+
+}  // namespace visnav::app

@@ -1,0 +1,103 @@
+#include "visnav/app/runner.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "visnav/core/error.hpp"
+
+namespace visnav::app {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+}  // namespace
+
+RunResult run_loop(Loop& loop, const RunOptions& options) {
+  require(loop.camera && loop.perception && loop.controller && loop.safety && loop.robot,
+          "run_loop: camera, perception, controller, safety filter and robot are all required");
+  require(std::isfinite(options.dt) && options.dt > 0, "run: time step dt must be positive, got {}",
+          options.dt);
+  require(std::isfinite(options.max_time) && options.max_time > 0,
+          "run: max_time must be positive, got {}", options.max_time);
+
+  RunResult result;
+  const int max_steps = static_cast<int>(std::ceil(options.max_time / options.dt));
+  double last_fresh = -std::numeric_limits<double>::infinity();
+  vision::Observation observation;
+  observation.status = "no frame yet";
+  int settle_left = -1;  // >= 0 once the controller has finished
+
+  for (int step = 0; step <= max_steps; ++step) {
+    const double t = step * options.dt;
+    StepRecord rec;
+    rec.step = step;
+    rec.t = t;
+
+    auto t0 = Clock::now();
+    std::optional<camera::Frame> frame = loop.camera->grab();
+    rec.stage_ms.emplace_back("grab", ms_since(t0));
+    rec.frame_arrived = frame.has_value();
+
+    t0 = Clock::now();
+    if (frame) {
+      observation = loop.perception->process(*frame);
+      if (observation.valid) last_fresh = observation.stamp;
+    } else {
+      observation.valid = false;
+      observation.status = "no frame";
+    }
+    rec.stage_ms.emplace_back("perceive", ms_since(t0));
+
+    t0 = Clock::now();
+    const geometry::Pose2 odom = loop.robot->odometry();
+    estimation::Estimate estimate{odom, {}, true};
+    if (loop.estimate) estimate = loop.estimate(observation, odom);
+    rec.stage_ms.emplace_back("estimate", ms_since(t0));
+
+    t0 = Clock::now();
+    control::ControlOutput out;
+    if (settle_left < 0) {
+      out = loop.controller->step(observation, estimate, t);
+    } else {
+      out.phase = "stopped";
+      out.status = result.status;
+    }
+    geometry::Twist2 commanded = loop.safety->filter(settle_left < 0 ? out.twist : geometry::Twist2{},
+                                                     t, settle_left < 0 ? last_fresh : t);
+    rec.stage_ms.emplace_back("control", ms_since(t0));
+    loop.robot->command(commanded);
+
+    rec.true_pose = loop.ground_truth ? std::optional(loop.ground_truth()) : std::nullopt;
+    rec.odometry = odom;
+    rec.desired = out.twist;
+    rec.commanded = commanded;
+    rec.watchdog = loop.safety->watchdog_tripped();
+    rec.frame = frame ? &*frame : nullptr;
+    rec.observation = &observation;
+    rec.control = &out;
+    if (loop.on_step) loop.on_step(rec);
+
+    result.steps = step + 1;
+    result.time = t;
+    if (settle_left < 0 && out.status != control::Status::running) {
+      result.status = out.status;
+      result.reason = out.status == control::Status::converged ? "converged" : observation.status;
+      if (out.status == control::Status::failed && !out.phase.empty()) result.reason = out.phase;
+      loop.robot->stop();
+      settle_left = options.settle_steps;
+    }
+    if (settle_left == 0) break;
+    if (settle_left > 0) --settle_left;
+    if (loop.advance) loop.advance(options.dt);
+  }
+  if (result.status == control::Status::running) {
+    result.timed_out = true;
+    result.reason = "timed out";
+    loop.robot->stop();
+  }
+  return result;
+}
+
+}  // namespace visnav::app

@@ -1,0 +1,248 @@
+#include "visnav/app/scenario.hpp"
+
+#include <filesystem>
+
+#include "visnav/core/error.hpp"
+
+namespace visnav::app {
+
+const std::vector<std::pair<std::string, std::string>>& builtin_scenario_texts();
+
+const std::vector<std::pair<std::string, std::string>>& builtin_scenarios() {
+  return builtin_scenario_texts();
+}
+
+namespace {
+
+using geometry::deg2rad;
+
+geometry::Pose2 parse_pose(const ConfigNode& n, const geometry::Pose2& fallback) {
+  if (!n.defined()) return fallback;
+  n.check_keys({"x", "y", "theta_deg"});
+  return {n.number("x", fallback.x), n.number("y", fallback.y),
+          deg2rad(n.number("theta_deg", geometry::rad2deg(fallback.theta), -360, 360))};
+}
+
+Eigen::Vector3d parse_vec3(const ConfigNode& n, const std::string& key, const Eigen::Vector3d& d) {
+  const auto v = n.numbers(key, {d.x(), d.y(), d.z()}, 3);
+  return {v[0], v[1], v[2]};
+}
+
+void parse_world(const ConfigNode& n, WorldConfig& w) {
+  if (!n.defined()) return;
+  n.check_keys({"floor_size_m", "floor_texture", "floor_tile_m", "walls", "room_size_m",
+                "wall_height_m", "wall_texture", "posters", "boxes", "texture_seed"});
+  w.floor_size_m = n.number("floor_size_m", w.floor_size_m, 0.5, 1000);
+  w.floor_texture = n.choice("floor_texture", w.floor_texture, {"grass", "checker", "random", "solid"});
+  w.floor_tile_m = n.number("floor_tile_m", w.floor_tile_m, 0.01, 100);
+  w.walls = n.get<bool>("walls", w.walls);
+  w.room_size_m = n.number("room_size_m", w.room_size_m, 0.5, 1000);
+  w.wall_height_m = n.number("wall_height_m", w.wall_height_m, 0.1, 100);
+  w.wall_texture = n.choice("wall_texture", w.wall_texture, {"brick", "random", "checker", "solid"});
+  w.texture_seed = n.integer("texture_seed", w.texture_seed);
+  if (n.has("posters")) {
+    const ConfigNode list = n.child("posters");
+    require(list.is_sequence(), "{}: 'world.posters' must be a list", list.where());
+    w.posters.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const ConfigNode p = list.at(i);
+      p.check_keys({"centre", "yaw_deg", "side_m", "border_m", "colour_bgr"});
+      PosterConfig c;
+      c.centre = parse_vec3(p, "centre", c.centre);
+      c.yaw = deg2rad(p.number("yaw_deg", geometry::rad2deg(c.yaw), -360, 360));
+      c.side_m = p.number("side_m", c.side_m, 0.01, 10);
+      c.border_m = p.number("border_m", c.border_m, 0, 10);
+      const auto col = p.numbers("colour_bgr", {0, 0, 220}, 3);
+      for (int k = 0; k < 3; ++k) {
+        require(col[k] >= 0 && col[k] <= 255, "{}: colour_bgr values must be 0..255", p.where());
+        c.colour_bgr[k] = static_cast<int>(col[k]);
+      }
+      w.posters.push_back(c);
+    }
+  }
+  if (n.has("boxes")) {
+    const ConfigNode list = n.child("boxes");
+    require(list.is_sequence(), "{}: 'world.boxes' must be a list", list.where());
+    w.boxes.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const ConfigNode b = list.at(i);
+      b.check_keys({"centre", "size", "yaw_deg", "texture"});
+      BoxConfig c;
+      c.centre = parse_vec3(b, "centre", c.centre);
+      c.size = parse_vec3(b, "size", c.size);
+      require(c.size.minCoeff() > 0, "{}: box size must be positive", b.where());
+      c.yaw = deg2rad(b.number("yaw_deg", 0.0, -360, 360));
+      c.texture = b.choice("texture", c.texture, {"brick", "random", "checker", "solid"});
+      w.boxes.push_back(c);
+    }
+  }
+}
+
+void parse_camera(const ConfigNode& n, CameraConfig& c) {
+  if (!n.defined()) return;
+  n.check_keys({"width", "height", "fx", "fy", "cx", "cy", "hfov_deg", "distortion", "mount",
+                "noise_sigma", "supersample", "latency_frames", "mipmaps"});
+  auto& K = c.intrinsics;
+  const int old_w = K.width, old_h = K.height;
+  K.width = n.integer("width", K.width);
+  K.height = n.integer("height", K.height);
+  require(K.width > 0 && K.height > 0 && K.width <= 8192 && K.height <= 8192,
+          "{}: camera size {}x{} is impossible (expected 1..8192 pixels each way)", n.where(),
+          K.width, K.height);
+  if (K.width != old_w || K.height != old_h) {
+    // Keep the field of view when only the size changes.
+    K = K.scaled(K.width, K.height);
+  }
+  if (n.has("hfov_deg")) {
+    const double hfov = deg2rad(n.number("hfov_deg", 60, 1, 170));
+    K.fx = K.fy = 0.5 * K.width / std::tan(0.5 * hfov);
+  }
+  K.fx = n.number("fx", K.fx, 1e-3, 1e6);
+  K.fy = n.number("fy", K.fy, 1e-3, 1e6);
+  K.cx = n.number("cx", 0.5 * K.width - 0.5, -1e5, 1e5);
+  K.cy = n.number("cy", 0.5 * K.height - 0.5, -1e5, 1e5);
+  const auto d = n.numbers("distortion", {0, 0, 0, 0, 0}, 5);
+  for (int i = 0; i < 5; ++i) c.distortion.k[i] = d[i];
+  if (n.has("mount")) {
+    const ConfigNode m = n.child("mount");
+    m.check_keys({"position", "pitch_deg", "yaw_deg"});
+    c.mount.position = parse_vec3(m, "position", c.mount.position);
+    c.mount.pitch = deg2rad(m.number("pitch_deg", 0.0, -89, 89));
+    c.mount.yaw = deg2rad(m.number("yaw_deg", 0.0, -180, 180));
+  }
+  c.noise_sigma = n.number("noise_sigma", c.noise_sigma, 0, 100);
+  c.supersample = n.integer("supersample", c.supersample, 1, 4);
+  c.latency_frames = n.integer("latency_frames", c.latency_frames, 0, 100);
+  c.mipmaps = n.get<bool>("mipmaps", c.mipmaps);
+}
+
+void parse_robot(const ConfigNode& n, Scenario& s) {
+  if (!n.defined()) return;
+  n.check_keys({"wheel_radius", "axle_length", "max_wheel_speed", "max_wheel_accel", "start",
+                "odometry"});
+  auto& d = s.drive;
+  d.wheel_radius = n.number("wheel_radius", d.wheel_radius, 1e-3, 10);
+  d.axle_length = n.number("axle_length", d.axle_length, 1e-3, 10);
+  d.max_wheel_speed = n.number("max_wheel_speed", d.max_wheel_speed, 1e-3, 1e4);
+  d.max_wheel_accel = n.number("max_wheel_accel", d.max_wheel_accel, 1e-3, 1e5);
+  s.start = parse_pose(n.child("start"), s.start);
+  if (n.has("odometry")) {
+    const ConfigNode o = n.child("odometry");
+    o.check_keys({"wheel_speed_sigma", "slip_left", "slip_right", "radius_error"});
+    s.odometry.wheel_speed_sigma = o.number("wheel_speed_sigma", 0.0, 0, 1);
+    s.odometry.slip_left = o.number("slip_left", 0.0, -1, 1);
+    s.odometry.slip_right = o.number("slip_right", 0.0, -1, 1);
+    s.odometry.radius_error = o.number("radius_error", 0.0, -0.5, 0.5);
+  }
+}
+
+void parse_safety(const ConfigNode& n, robot::SafetyFilter::Options& o) {
+  if (!n.defined()) return;
+  n.check_keys({"max_v", "max_omega", "max_accel_v", "max_accel_omega", "watchdog_timeout_s"});
+  o.max_v = n.number("max_v", o.max_v, 0, 100);
+  o.max_omega = n.number("max_omega", o.max_omega, 0, 100);
+  o.max_accel_v = n.number("max_accel_v", o.max_accel_v, 1e-6, 1000);
+  o.max_accel_omega = n.number("max_accel_omega", o.max_accel_omega, 1e-6, 1000);
+  o.watchdog_timeout_s = n.number("watchdog_timeout_s", o.watchdog_timeout_s, 1e-3, 1000);
+}
+
+void parse_perception(const ConfigNode& n, PerceptionConfig& p) {
+  if (!n.defined()) return;
+  n.check_keys({"hsv_ranges", "min_area_px", "subpixel"});
+  if (n.has("hsv_ranges")) {
+    const ConfigNode list = n.child("hsv_ranges");
+    require(list.is_sequence() && list.size() > 0,
+            "{}: 'perception.hsv_ranges' must be a non-empty list of [h_lo, s_lo, v_lo, h_hi, "
+            "s_hi, v_hi]",
+            list.where());
+    p.hsv_ranges.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const ConfigNode r = list.at(i);
+      require(r.is_sequence() && r.size() == 6,
+              "{}: each HSV range must be [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi]", r.where());
+      std::array<double, 6> a{};
+      for (std::size_t k = 0; k < 6; ++k) {
+        a[k] = r.at(k).value<double>();
+        const double hi = (k % 3 == 0) ? 180 : 255;
+        require(a[k] >= 0 && a[k] <= hi, "{}: HSV value {} out of range [0, {}]", r.where(), a[k],
+                hi);
+      }
+      p.hsv_ranges.push_back(a);
+    }
+  }
+  p.min_area_px = n.integer("min_area_px", p.min_area_px, 1, 1 << 24);
+  p.subpixel = n.get<bool>("subpixel", p.subpixel);
+}
+
+void parse_ibvs(const ConfigNode& n, IbvsConfig& c) {
+  if (!n.defined()) return;
+  n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
+                "range_noise_m", "interaction", "convergence_px", "convergence_frames"});
+  n.choice("type", "ibvs", {"ibvs"});
+  c.goal = parse_pose(n.child("goal"), c.goal);
+  c.gain_at_zero = n.number("gain_at_zero", c.gain_at_zero, 0, 100);
+  c.gain_at_infinity = n.number("gain_at_infinity", c.gain_at_infinity, 0, 100);
+  c.slope_at_zero = n.number("slope_at_zero", c.slope_at_zero, 0, 1e6);
+  c.depth = n.choice("depth", c.depth, {"measured", "apparent_size", "desired"});
+  c.range_noise_m = n.number("range_noise_m", c.range_noise_m, 0, 10);
+  c.interaction = n.choice("interaction", c.interaction, {"current", "desired", "mean"});
+  c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 1000);
+  c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
+}
+
+}  // namespace
+
+Scenario parse_scenario(const ConfigNode& root) {
+  root.check_keys({"name", "description", "system", "run", "world", "camera", "robot", "safety",
+                   "perception", "controller"});
+  Scenario s;
+  s.source = root.file();
+  s.name = root.get<std::string>("name", std::filesystem::path(root.file()).stem().string());
+  s.description = root.get<std::string>("description", "");
+  s.system = root.choice("system", s.system, {"ibvs-colour"});
+  const ConfigNode run = root.child("run");
+  if (run.defined()) {
+    run.check_keys({"dt", "max_time", "seed", "video", "settle_steps", "success_feature_px"});
+    s.run.dt = run.number("dt", s.run.dt, 1e-4, 10);
+    s.run.max_time = run.number("max_time", s.run.max_time, 1e-3, 1e5);
+    s.run.seed = run.integer("seed", s.run.seed, 0);
+    s.run.video = run.get<bool>("video", s.run.video);
+    s.run.settle_steps = run.integer("settle_steps", s.run.settle_steps, 0, 10000);
+    s.run.success_feature_px = run.number("success_feature_px", s.run.success_feature_px, 0, 1e4);
+  }
+  parse_world(root.child("world"), s.world);
+  parse_camera(root.child("camera"), s.camera);
+  parse_robot(root.child("robot"), s);
+  parse_safety(root.child("safety"), s.safety);
+  s.safety.drive = s.drive;
+  parse_perception(root.child("perception"), s.perception);
+  parse_ibvs(root.child("controller"), s.ibvs);
+  if (s.world.posters.empty()) s.world.posters.push_back(PosterConfig{});
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  ConfigNode root;
+  if (path.empty()) {
+    const auto& builtins = builtin_scenarios();
+    auto it = std::find_if(builtins.begin(), builtins.end(),
+                           [](const auto& b) { return b.first == "default"; });
+    require(it != builtins.end(), "no built-in default scenario");
+    root = ConfigNode::load_string(it->second, "<built-in default>");
+  } else if (!std::filesystem::exists(path)) {
+    // A bare name picks a built-in scenario ("ibvs-colour-left").
+    const auto& builtins = builtin_scenarios();
+    auto it = std::find_if(builtins.begin(), builtins.end(),
+                           [&](const auto& b) { return b.first == path; });
+    if (it == builtins.end()) fail("{}: no such file (and no built-in scenario of that name)", path);
+    root = ConfigNode::load_string(it->second, "<built-in " + path + ">");
+  } else {
+    root = ConfigNode::load_file(path);
+  }
+  for (const auto& o : overrides) root.apply_override(o);
+  Scenario s = parse_scenario(root);
+  if (path.empty()) s.source = "<built-in default>";
+  return s;
+}
+
+}  // namespace visnav::app

@@ -1,0 +1,140 @@
+#pragma once
+// Textures for the software renderer: a BGR image with its mipmap pyramid and fast fixed-point
+// bilinear / trilinear sampling, plus deterministic procedural texture makers.
+//
+// Texture coordinates: u runs along image columns (right), v along rows (down); uv (0, 0) is the
+// top-left corner of the top-left texel and (1, 1) the bottom-right corner of the bottom-right
+// texel, so texel (i, j) has its centre at ((i + 0.5) / W, (j + 0.5) / H).
+#include <cstddef>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace visnav::sim {
+
+/// What happens outside uv [0, 1]: tile the texture, or repeat the edge texels.
+enum class Wrap { kRepeat, kClamp };
+
+struct Texture {
+  /// levels[0] is the full-resolution BGR CV_8UC3 image (continuous); levels[l] halves l times
+  /// down to 1x1 (box filtered).
+  std::vector<cv::Mat> levels;
+  Wrap wrap = Wrap::kRepeat;
+
+  /// Wraps a BGR (or grey, or BGRA) 8-bit image; builds the mipmap pyramid once.
+  static Texture from_image(const cv::Mat& image, Wrap wrap = Wrap::kRepeat);
+
+  int width(int level = 0) const { return levels.at(level).cols; }
+  int height(int level = 0) const { return levels.at(level).rows; }
+  int level_count() const { return static_cast<int>(levels.size()); }
+
+  /// Bilinear sample at (u, v) of one mipmap level (level clamped to the pyramid); returns BGR in
+  /// [0, 255]. The renderer uses the same arithmetic in its inner loop.
+  cv::Vec3f sample(double u, double v, int level = 0) const;
+  /// Mean colour of the full-resolution image.
+  cv::Vec3d mean() const;
+};
+
+/// A flat colour (small image; every sample returns the colour exactly).
+Texture make_solid_texture(const cv::Vec3b& bgr);
+
+/// Checkerboard of squares_x x squares_y squares of square_px texels, starting with colour `a` at
+/// the top-left square, with an optional border (border_px texels of colour `border`) all round.
+/// It has (squares_x - 1) x (squares_y - 1) inner corners; inner corner (i, j) (0-based, i along
+/// u) sits at texel coordinate (border_px + (i + 1) square_px, border_px + (j + 1) square_px).
+/// Clamped (not tiled) so that the board's edge does not bleed into the opposite edge.
+Texture make_checkerboard_texture(int squares_x, int squares_y, int square_px = 32,
+                                  int border_px = 0, const cv::Vec3b& a = {0, 0, 0},
+                                  const cv::Vec3b& b = {255, 255, 255},
+                                  const cv::Vec3b& border = {255, 255, 255},
+                                  Wrap wrap = Wrap::kClamp);
+
+/// Random "feature-rich" texture: rectangles, blobs, lines and noise at several scales with strong
+/// corners and no repetition, so SIFT / ORB find many distinctive features. Tileable is not
+/// guaranteed (seams are just more features). size_px must be >= 16.
+Texture make_feature_texture(std::uint64_t seed, int size_px = 512);
+
+/// Brick wall: running-bond bricks with mortar lines and per-brick colour variation (tileable).
+Texture make_brick_texture(std::uint64_t seed, int size_px = 256);
+
+/// Grass / ground-like multi-scale green-brown noise (tileable).
+Texture make_grass_texture(std::uint64_t seed, int size_px = 256);
+
+/// Poster: a square of `colour` of square_px texels on a white border of border_px texels
+/// (the colour target of the IBVS set-point paper). Clamped.
+Texture make_poster_texture(const cv::Vec3b& colour, int square_px = 128, int border_px = 16);
+
+/// Loads an image file (anything cv::imread reads). Throws visnav::Error if it cannot be read.
+Texture load_texture(const std::string& path, Wrap wrap = Wrap::kRepeat);
+
+namespace detail {
+
+/// Raw view of one mipmap level for the renderer's inner loop.
+struct LevelView {
+  const std::uint8_t* data = nullptr;
+  int w = 0, h = 0;
+  std::size_t step = 0;  // bytes per row
+};
+
+inline LevelView level_view(const Texture& t, int level) {
+  const cv::Mat& m = t.levels[level];
+  return {m.data, m.cols, m.rows, m.step[0]};
+}
+
+/// Texel coordinate of u in 8.8 fixed point on a level of n texels: integer texel indices i0, i1
+/// and the 8-bit weight of i1.
+template <bool kRepeat>
+inline void texel_coords(double u, int n, int& i0, int& i1, int& f) {
+  if constexpr (kRepeat) {
+    double fl = static_cast<double>(static_cast<std::int64_t>(u));
+    if (fl > u) fl -= 1.0;
+    const int x = static_cast<int>((u - fl) * (n * 256.0)) - 128;  // texel centres at i + 0.5
+    i0 = x >> 8;
+    f = x & 255;
+    i1 = i0 + 1;
+    if (i0 < 0) i0 = n - 1;
+    if (i1 >= n) i1 = 0;
+  } else {
+    const double uc = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+    const int x = static_cast<int>(uc * (n * 256.0)) - 128;
+    i0 = x >> 8;
+    f = x & 255;
+    i1 = i0 + 1;
+    if (i0 < 0) i0 = 0;
+    if (i1 >= n) i1 = n - 1;
+  }
+}
+
+/// Bilinear sample; out = BGR * 256 (8 fractional bits).
+template <bool kRepeat>
+inline void sample_bilinear(const LevelView& L, double u, double v, int out[3]) {
+  int x0, x1, fx, y0, y1, fy;
+  texel_coords<kRepeat>(u, L.w, x0, x1, fx);
+  texel_coords<kRepeat>(v, L.h, y0, y1, fy);
+  const std::uint8_t* r0 = L.data + static_cast<std::size_t>(y0) * L.step;
+  const std::uint8_t* r1 = L.data + static_cast<std::size_t>(y1) * L.step;
+  const std::uint8_t* p00 = r0 + 3 * x0;
+  const std::uint8_t* p10 = r0 + 3 * x1;
+  const std::uint8_t* p01 = r1 + 3 * x0;
+  const std::uint8_t* p11 = r1 + 3 * x1;
+  const int w00 = (256 - fx) * (256 - fy), w10 = fx * (256 - fy), w01 = (256 - fx) * fy,
+            w11 = fx * fy;
+  for (int c = 0; c < 3; ++c)
+    out[c] = (p00[c] * w00 + p10[c] * w10 + p01[c] * w01 + p11[c] * w11 + 128) >> 8;
+}
+
+/// Nearest-texel sample; out = BGR * 256.
+template <bool kRepeat>
+inline void sample_nearest(const LevelView& L, double u, double v, int out[3]) {
+  int x0, x1, fx, y0, y1, fy;
+  texel_coords<kRepeat>(u, L.w, x0, x1, fx);
+  texel_coords<kRepeat>(v, L.h, y0, y1, fy);
+  const int x = fx >= 128 ? x1 : x0, y = fy >= 128 ? y1 : y0;
+  const std::uint8_t* p = L.data + static_cast<std::size_t>(y) * L.step + 3 * x;
+  for (int c = 0; c < 3; ++c) out[c] = p[c] << 8;
+}
+
+}  // namespace detail
+
+}  // namespace visnav::sim

@@ -288,3 +288,49 @@ TEST_F(CalibrationIo, WriteRejectsUnknownExtensionAndBadIntrinsics) {
   EXPECT_THROW(write_ros_camera_info((dir_ / "no_dir" / "cam.yaml").string(), sample()),
                visnav::Error);
 }
+
+TEST_F(CalibrationIo, ReadsHandWrittenOpenCvXml) {
+  const std::string xml = R"(<?xml version="1.0"?>
+<opencv_storage>
+<image_width>320</image_width>
+<image_height>240</image_height>
+<camera_matrix type_id="opencv-matrix">
+  <rows>3</rows>
+  <cols>3</cols>
+  <dt>d</dt>
+  <data>
+    260.5 0. 160.25 0. 261.75 119.5 0. 0. 1.</data></camera_matrix>
+<distortion_coefficients type_id="opencv-matrix">
+  <rows>1</rows>
+  <cols>4</cols>
+  <dt>f</dt>
+  <data>
+    -0.125 0.0625 0. 0.</data></distortion_coefficients>
+</opencv_storage>
+)";
+  const std::string p = write("calib.xml", xml);
+  EXPECT_EQ(detect_calibration_format(p), CalibrationFormat::kOpenCvXml);
+  const CameraCalibration c = read_calibration(p);
+  EXPECT_EQ(c.intrinsics.width, 320);
+  EXPECT_DOUBLE_EQ(c.intrinsics.fx, 260.5);
+  EXPECT_DOUBLE_EQ(c.intrinsics.fy, 261.75);
+  EXPECT_DOUBLE_EQ(c.intrinsics.cx, 160.25);
+  EXPECT_DOUBLE_EQ(c.distortion.k[0], -0.125);  // exact in float as well
+  EXPECT_DOUBLE_EQ(c.distortion.k[1], 0.0625);
+  EXPECT_EQ(c.distortion.k[4], 0.0);
+  // Skew is rejected rather than silently dropped.
+  std::string skewed = xml;
+  skewed.replace(skewed.find("260.5 0."), 8, "260.5 3.");
+  expect_error(write("skew.xml", skewed), "skew");
+}
+
+TEST_F(CalibrationIo, RosRationalPolynomialWithZeroRationalTerms) {
+  std::string t = ros_yaml();
+  t.replace(t.find("plumb_bob"), 9, "rational_polynomial");
+  const std::string plumb = "cols: 5\n  data: [-0.29, 0.07, 0.0011, -0.0004, 0]";
+  t.replace(t.find(plumb), plumb.size(),
+            "cols: 8\n  data: [-0.29, 0.07, 0.0011, -0.0004, 0.01, 0, 0, 0]");
+  EXPECT_DOUBLE_EQ(read_calibration(write("rat.yaml", t)).distortion.k[4], 0.01);
+  t.replace(t.find("0.01, 0, 0, 0]"), 14, "0.01, 0.5, 0, 0]");
+  expect_error(write("rat_bad.yaml", t), "rational terms");
+}

@@ -9,10 +9,10 @@ namespace visnav::robot {
 void OdometryNoise::validate() const {
   require(std::isfinite(wheel_speed_sigma) && wheel_speed_sigma >= 0.0,
           "odometry wheel_speed_sigma = {} must be finite and >= 0", wheel_speed_sigma);
-  require(std::isfinite(slip_left) && slip_left >= 0.0 && slip_left < 1.0,
-          "odometry slip_left = {} must be in [0, 1)", slip_left);
-  require(std::isfinite(slip_right) && slip_right >= 0.0 && slip_right < 1.0,
-          "odometry slip_right = {} must be in [0, 1)", slip_right);
+  require(std::isfinite(slip_left) && slip_left > -1.0 && slip_left < 1.0,
+          "odometry slip_left = {} must be in (-1, 1)", slip_left);
+  require(std::isfinite(slip_right) && slip_right > -1.0 && slip_right < 1.0,
+          "odometry slip_right = {} must be in (-1, 1)", slip_right);
   require(std::isfinite(radius_error) && radius_error > -1.0,
           "odometry radius_error = {} must be finite and > -1", radius_error);
 }

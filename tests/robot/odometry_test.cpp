@@ -100,6 +100,11 @@ TEST(WheelOdometry, ValidatesNoiseAndReset) {
   OdometryNoise bad;
   bad.slip_left = 1.0;
   EXPECT_THROW(WheelOdometry(p, {}, bad), visnav::Error);
+  bad.slip_left = 0.0;
+  bad.slip_right = -1.0;
+  EXPECT_THROW(WheelOdometry(p, {}, bad), visnav::Error);
+  bad.slip_right = -0.05;  // a wheel rolling slightly further than nominal is allowed
+  EXPECT_NO_THROW(WheelOdometry(p, {}, bad));
   bad = {};
   bad.wheel_speed_sigma = -0.1;
   EXPECT_THROW(WheelOdometry(p, {}, bad), visnav::Error);

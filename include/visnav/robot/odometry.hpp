@@ -10,14 +10,15 @@ struct OdometryNoise {
   /// Standard deviation of the fractional error of each wheel's measured speed, drawn
   /// independently per wheel and per update (measured = encoder * (1 + sigma * N(0, 1))).
   double wheel_speed_sigma = 0.0;
-  /// Systematic fraction of each wheel's rotation lost to slip at the ground, in [0, 1): the
-  /// wheel (and its encoder) turns by w, the ground contact moves by (1 - slip) * r * w.
+  /// Systematic fraction of each wheel's rotation lost to slip at the ground, in (-1, 1): the
+  /// wheel (and its encoder) turns by w, the ground contact moves by (1 - slip) * r * w. A
+  /// negative value models a wheel whose effective rolling radius is larger than nominal.
   double slip_left = 0.0;
   double slip_right = 0.0;
   /// Fractional error of the wheel radius the odometry assumes: r_assumed = r (1 + radius_error).
   double radius_error = 0.0;
 
-  /// Throws visnav::Error for negative or non-finite sigma, slip outside [0, 1), or
+  /// Throws visnav::Error for negative or non-finite sigma, slip outside (-1, 1), or
   /// radius_error <= -1.
   void validate() const;
   /// The ground speeds (the ones that move the robot, in wheel rad/s) of wheels turning at

@@ -168,8 +168,8 @@ CameraCalibration read_ros(const std::string& path) {
   const std::vector<double> K = read_ros_matrix(root, "camera_matrix", 3, 3);
   std::vector<double> d = read_ros_matrix(root, "distortion_coefficients", 1, 0, true);
   const ConfigNode dc = root.child("distortion_coefficients");
-  if (dc.require<int>("rows") != 1)
-    fail("{}: field 'distortion_coefficients' must have rows: 1", dc.where());
+  if (dc.require<int>("rows") != 1 && dc.require<int>("cols") != 1)
+    fail("{}: field 'distortion_coefficients' must be a vector (rows: 1 or cols: 1)", dc.where());
   const std::string model = root.get<std::string>("distortion_model", "plumb_bob");
   if (model != "plumb_bob" && model != "rational_polynomial")
     fail(

@@ -334,3 +334,14 @@ TEST_F(CalibrationIo, RosRationalPolynomialWithZeroRationalTerms) {
   t.replace(t.find("0.01, 0, 0, 0]"), 14, "0.01, 0.5, 0, 0]");
   expect_error(write("rat_bad.yaml", t), "rational terms");
 }
+
+TEST_F(CalibrationIo, HeaderlessOpenCvStyleYamlIsReadByTheYamlPath) {
+  // Some tools strip the "%YAML:1.0" line; the yaml-cpp path still reads the same fields.
+  std::string t = kOpenCvSampleYaml;
+  t.erase(0, t.find("---"));
+  const std::string p = write("stripped.yml", t);
+  EXPECT_EQ(detect_calibration_format(p), CalibrationFormat::kRosCameraInfo);
+  const CameraCalibration c = read_calibration(p);
+  EXPECT_DOUBLE_EQ(c.intrinsics.fx, 520.12345678901234);
+  EXPECT_DOUBLE_EQ(c.distortion.k[4], 0.2);
+}

@@ -49,7 +49,10 @@ void VideoRecorder::open() {
     bool ok = false;
     try {
       ok = writer_.open(file, cv::CAP_FFMPEG, fourcc, options_.fps, size_, true);
-      if (!ok) ok = writer_.open(file, cv::CAP_ANY, fourcc, options_.fps, size_, true);
+      // OpenCV's own MJPEG writer works even where OpenCV was built without FFmpeg.
+      if (!ok && fourcc == cv::VideoWriter::fourcc('M', 'J', 'P', 'G')) {
+        ok = writer_.open(file, cv::CAP_OPENCV_MJPEG, fourcc, options_.fps, size_, true);
+      }
     } catch (const cv::Exception&) {
       ok = false;
     }

@@ -238,6 +238,25 @@ Renderer::Renderer(const camera::PinholeCamera& camera, RenderOptions options)
   inv_z_.create(raster_K_.height, raster_K_.width, CV_32F);
 }
 
+Renderer::Renderer(const Renderer& o)
+    : camera_(o.camera_),
+      options_(o.options_),
+      hi_K_(o.hi_K_),
+      raster_K_(o.raster_K_),
+      distorted_(o.distorted_),
+      inv_far_(o.inv_far_),
+      map_xy_(o.map_xy_),  // read-only after construction: sharing is safe
+      map_fixed1_(o.map_fixed1_),
+      map_fixed2_(o.map_fixed2_) {
+  colour_.create(raster_K_.height, raster_K_.width, CV_8UC3);
+  inv_z_.create(raster_K_.height, raster_K_.width, CV_32F);
+}
+
+Renderer& Renderer::operator=(const Renderer& o) {
+  if (this != &o) *this = Renderer(o);
+  return *this;
+}
+
 void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_camera,
                          cv::Mat& colour) {
   const cv::Vec3b bg = options_.background;

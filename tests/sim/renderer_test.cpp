@@ -237,7 +237,7 @@ TEST(Renderer, NearPlaneClippingFloorAndWallsAroundTheCamera) {
       }
     std::printf("clipping view: %d of %d pixels differ from ray casting\n", bad, 320 * 240);
     // Only pixels straddling an edge between two surfaces may differ.
-    EXPECT_LT(bad, 320 * 240 / 100) << "view at " << v.pos.transpose();
+    EXPECT_LT(bad, 100) << "view at " << v.pos.transpose();
   }
 }
 

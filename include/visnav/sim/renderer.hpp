@@ -29,6 +29,11 @@ class Renderer {
  public:
   /// Throws visnav::Error for bad options (supersample outside 1..8, negative noise, near/far).
   explicit Renderer(const camera::PinholeCamera& camera, RenderOptions options = {});
+  /// Copies get their own frame buffers (cv::Mat copies would share them).
+  Renderer(const Renderer& other);
+  Renderer& operator=(const Renderer& other);
+  Renderer(Renderer&&) = default;
+  Renderer& operator=(Renderer&&) = default;
 
   /// Renders the world seen from world_T_camera (optical frame -> world) into bgr_out (CV_8UC3,
   /// camera size; reallocated only if its size/type differ). Noise is added when

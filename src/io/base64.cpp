@@ -61,8 +61,7 @@ std::string base64_decode(std::string_view text) {
       out += static_cast<char>((acc >> bits) & 0xff);
     }
   }
-  require(symbols % 4 == 0 && pad <= 2, "base64_decode: length {} is not a multiple of 4",
-          symbols);
+  require(symbols % 4 == 0 && pad <= 2, "base64_decode: length {} is not a multiple of 4", symbols);
   return out;
 }
 

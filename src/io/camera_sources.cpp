@@ -59,8 +59,8 @@ VideoFileCamera::VideoFileCamera(const std::string& path, Options options)
           path_, options_.fps);
   if (!capture_.open(path_, cv::CAP_ANY)) fail("cannot decode video file '{}'", path_);
   const double file_fps = capture_.get(cv::CAP_PROP_FPS);
-  fps_ = options_.fps > 0 ? options_.fps
-                          : (std::isfinite(file_fps) && file_fps > 0 ? file_fps : 30.0);
+  fps_ =
+      options_.fps > 0 ? options_.fps : (std::isfinite(file_fps) && file_fps > 0 ? file_fps : 30.0);
   const double n = capture_.get(cv::CAP_PROP_FRAME_COUNT);
   frame_count_ = std::isfinite(n) && n > 0 ? static_cast<std::int64_t>(n) : 0;
 }
@@ -113,8 +113,8 @@ bool is_image_file(const fs::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  static const char* kExt[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif",
-                               ".tiff", ".ppm", ".pgm", ".webp"};
+  static const char* kExt[] = {".png",  ".jpg", ".jpeg", ".bmp", ".tif",
+                               ".tiff", ".ppm", ".pgm",  ".webp"};
   return std::any_of(std::begin(kExt), std::end(kExt), [&](const char* e) { return ext == e; });
 }
 }  // namespace

@@ -28,8 +28,8 @@ double parse_double(const std::string& text) {
   double v = 0.0;
   const char* begin = text.data() + (text[0] == '+' ? 1 : 0);
   const auto res = std::from_chars(begin, text.data() + text.size(), v);
-  require(res.ec == std::errc() && res.ptr == text.data() + text.size(),
-          "'{}' is not a number", text);
+  require(res.ec == std::errc() && res.ptr == text.data() + text.size(), "'{}' is not a number",
+          text);
   return v;
 }
 

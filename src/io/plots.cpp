@@ -18,8 +18,8 @@ SvgPlot top_view_plot(const std::vector<NamedPath>& paths, const std::vector<Plo
   o.padding = 0.08;
   SvgPlot plot(o);
   for (const auto& p : paths) {
-    require(p.xs.size() == p.ys.size(), "top_view_plot: path '{}' has {} x and {} y values",
-            p.name, p.xs.size(), p.ys.size());
+    require(p.xs.size() == p.ys.size(), "top_view_plot: path '{}' has {} x and {} y values", p.name,
+            p.xs.size(), p.ys.size());
     plot.add_line(p.name, p.xs, p.ys, p.color, p.dashed);
   }
   for (const auto& m : markers) {
@@ -53,9 +53,11 @@ SvgPlot image_trajectories_plot(int image_width, int image_height,
   const auto& pal = plot_palette();
   for (std::size_t i = 0; i < tracks.size(); ++i) {
     const auto& tr = tracks[i];
-    require(tr.us.size() == tr.vs.size(), "image_trajectories_plot: track {} has {} u and {} v",
-            i, tr.us.size(), tr.vs.size());
-    const std::string colour = pal[(i + 1) % pal.size()];  // red (index 2) stays for "desired"
+    require(tr.us.size() == tr.vs.size(), "image_trajectories_plot: track {} has {} u and {} v", i,
+            tr.us.size(), tr.vs.size());
+    // The palette without its red (index 2), which marks the desired positions.
+    const std::size_t k = i % (pal.size() - 1);
+    const std::string colour = pal[k < 2 ? k : k + 1];
     const std::string name = tr.name.empty() ? "feature " + std::to_string(i + 1) : tr.name;
     plot.add_line(name, tr.us, tr.vs, colour);
     // First and last finite samples mark start and end.
@@ -66,8 +68,8 @@ SvgPlot image_trajectories_plot(int image_width, int image_height,
       last = k;
     }
     if (first == tr.us.size()) continue;
-    MarkerSeries start{"", {tr.us[first]}, {tr.vs[first]}, MarkerShape::kCircle, colour, 5.5,
-                       false};
+    MarkerSeries start{"",  {tr.us[first]}, {tr.vs[first]}, MarkerShape::kCircle, colour,
+                       5.5, false};
     MarkerSeries end{"", {tr.us[last]}, {tr.vs[last]}, MarkerShape::kSquare, colour, 5.0, true};
     plot.add_markers(start);
     plot.add_markers(end);
@@ -118,8 +120,8 @@ SvgPlot time_series_plot(const std::vector<double>& t, const std::vector<TimeSer
 
 std::vector<PhaseBand> phase_bands(const std::vector<double>& t,
                                    const std::vector<std::string>& phase_per_sample) {
-  require(t.size() == phase_per_sample.size(), "phase_bands: {} times but {} phase names",
-          t.size(), phase_per_sample.size());
+  require(t.size() == phase_per_sample.size(), "phase_bands: {} times but {} phase names", t.size(),
+          phase_per_sample.size());
   std::vector<PhaseBand> bands;
   std::size_t i = 0;
   while (i < t.size()) {

@@ -28,7 +28,7 @@ header h1 { margin:0; font-size:22px; font-weight:600; }
 header nav { margin-top:6px; font-size:13px; }
 header nav a { color:#c9d1d9; margin-right:14px; text-decoration:none; }
 header nav a:hover { color:#fff; text-decoration:underline; }
-main { max-width:1120px; margin:0 auto; padding:20px 24px 48px; }
+main { max-width:1240px; margin:0 auto; padding:20px 24px 48px; }
 section { background:#fff; border:1px solid var(--line); border-radius:8px; padding:16px 22px 20px;
   margin:18px 0; }
 h2 { margin:0 0 12px; font-size:18px; font-weight:600; border-bottom:1px solid var(--line);
@@ -42,7 +42,7 @@ table.metrics td.k { font-family: ui-monospace, "DejaVu Sans Mono", monospace; c
 table.metrics td.v { font-family: ui-monospace, "DejaVu Sans Mono", monospace; }
 table.metrics tr:nth-child(even) td { background:#fafbfc; }
 .plots { display:flex; flex-wrap:wrap; gap:14px; }
-.plot { flex:1 1 480px; min-width:0; }
+.plot { flex:1 1 540px; min-width:0; }
 .plot svg { width:100%; height:auto; display:block; border:1px solid #eaeef2; border-radius:4px; }
 .images { display:flex; flex-wrap:wrap; gap:14px; }
 figure { margin:0; flex:0 1 auto; max-width:100%; }
@@ -58,18 +58,24 @@ std::string esc(const std::string& s) { return xml_escape(s); }
 
 std::string scalar_text(const nlohmann::json& v) {
   switch (v.type()) {
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::boolean: return v.get<bool>() ? "true" : "false";
-    case nlohmann::json::value_t::number_integer: return std::to_string(v.get<std::int64_t>());
-    case nlohmann::json::value_t::number_unsigned: return std::to_string(v.get<std::uint64_t>());
+    case nlohmann::json::value_t::null:
+      return "null";
+    case nlohmann::json::value_t::boolean:
+      return v.get<bool>() ? "true" : "false";
+    case nlohmann::json::value_t::number_integer:
+      return std::to_string(v.get<std::int64_t>());
+    case nlohmann::json::value_t::number_unsigned:
+      return std::to_string(v.get<std::uint64_t>());
     case nlohmann::json::value_t::number_float: {
       const double d = v.get<double>();
       if (std::isnan(d)) return "NaN";
       if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
       return fmt::format("{:.6g}", d);
     }
-    case nlohmann::json::value_t::string: return v.get<std::string>();
-    default: return v.dump();
+    case nlohmann::json::value_t::string:
+      return v.get<std::string>();
+    default:
+      return v.dump();
   }
 }
 
@@ -100,7 +106,8 @@ void flatten(const nlohmann::json& v, const std::string& key,
 
 std::string video_mime(const std::string& file) {
   std::string ext = fs::path(file).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   if (ext == ".webm") return "video/webm";
   if (ext == ".mp4" || ext == ".m4v") return "video/mp4";
   if (ext == ".ogv" || ext == ".ogg") return "video/ogg";

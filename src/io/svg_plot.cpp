@@ -14,11 +14,11 @@ namespace visnav::io {
 namespace {
 
 constexpr const char* kFont = "Helvetica, Arial, 'DejaVu Sans', sans-serif";
-constexpr double kTitleSize = 16.0;
-constexpr double kLabelSize = 13.0;
-constexpr double kTickSize = 11.0;
-constexpr double kLegendSize = 12.0;
-constexpr double kLegendRow = 19.0;
+constexpr double kTitleSize = 17.0;
+constexpr double kLabelSize = 14.0;
+constexpr double kTickSize = 12.5;
+constexpr double kLegendSize = 13.0;
+constexpr double kLegendRow = 20.0;
 
 // Light band colours (paired with plot_palette() hues), drawn with low opacity.
 const std::vector<std::string>& band_palette() {
@@ -97,9 +97,8 @@ std::string dash_attr(bool dashed, double width) {
 std::string marker_svg(MarkerShape shape, double x, double y, double r, const std::string& color,
                        bool filled) {
   const std::string fill = filled ? color : "#ffffff";
-  const std::string style =
-      fmt::format("fill=\"{}\" stroke=\"{}\" stroke-width=\"1.6\"", xml_escape(fill),
-                  xml_escape(color));
+  const std::string style = fmt::format("fill=\"{}\" stroke=\"{}\" stroke-width=\"1.6\"",
+                                        xml_escape(fill), xml_escape(color));
   const std::string line_style =
       fmt::format("fill=\"none\" stroke=\"{}\" stroke-width=\"2.4\" stroke-linecap=\"round\"",
                   xml_escape(color));
@@ -112,9 +111,8 @@ std::string marker_svg(MarkerShape shape, double x, double y, double r, const st
                          px(y - h), px(2 * h), px(2 * h), style);
     }
     case MarkerShape::kTriangle:
-      return fmt::format("<path d=\"M{} {}L{} {}L{} {}Z\" {}/>", px(x), px(y - r),
-                         px(x + 0.95 * r), px(y + 0.7 * r), px(x - 0.95 * r), px(y + 0.7 * r),
-                         style);
+      return fmt::format("<path d=\"M{} {}L{} {}L{} {}Z\" {}/>", px(x), px(y - r), px(x + 0.95 * r),
+                         px(y + 0.7 * r), px(x - 0.95 * r), px(y + 0.7 * r), style);
     case MarkerShape::kDiamond:
       return fmt::format("<path d=\"M{} {}L{} {}L{} {}L{} {}Z\" {}/>", px(x), px(y - r),
                          px(x + 0.8 * r), px(y), px(x), px(y + r), px(x - 0.8 * r), px(y), style);
@@ -154,9 +152,8 @@ struct LegendEntry {
 }  // namespace
 
 const std::vector<std::string>& plot_palette() {
-  static const std::vector<std::string> p = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2",
-                                             "#59a14f", "#edc948", "#b07aa1", "#ff9da7",
-                                             "#9c755f", "#bab0ac"};
+  static const std::vector<std::string> p = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f",
+                                             "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"};
   return p;
 }
 
@@ -165,12 +162,23 @@ std::string xml_escape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -299,15 +307,16 @@ std::string SvgPlot::to_svg() const {
     extend(xr, any_x, b.x1);
   }
   const bool x_is_bands_only = !has_data && any_x;
-  xr = o.x_range ? fixed_range(*o.x_range) : finish_range(xr, any_x, x_is_bands_only ? 0 : o.padding);
+  xr = o.x_range ? fixed_range(*o.x_range)
+                 : finish_range(xr, any_x, x_is_bands_only ? 0 : o.padding);
   yr = o.y_range ? fixed_range(*o.y_range) : finish_range(yr, any_y, o.padding);
 
   // ---- legend entries.
   std::vector<LegendEntry> legend;
   for (std::size_t i = 0; i < lines_.size(); ++i) {
     if (lines_[i].name.empty()) continue;
-    legend.push_back({LegendEntry::kLine, lines_[i].name, line_colours[i], lines_[i].dashed,
-                      lines_[i].width});
+    legend.push_back(
+        {LegendEntry::kLine, lines_[i].name, line_colours[i], lines_[i].dashed, lines_[i].width});
   }
   for (std::size_t i = 0; i < markers_.size(); ++i) {
     if (markers_[i].name.empty()) continue;
@@ -359,8 +368,7 @@ std::string SvgPlot::to_svg() const {
     yr = {yc - yh, yc + yh};
   }
   const double height = margin_top + plot_h + margin_bottom;
-  const double left = margin_left, top = margin_top, right = left + plot_w,
-               bottom = top + plot_h;
+  const double left = margin_left, top = margin_top, right = left + plot_w, bottom = top + plot_h;
   auto sx = [&](double x) { return left + (x - xr.lo) / xr.span() * plot_w; };
   auto sy = [&](double y) {
     const double f = (y - yr.lo) / yr.span();
@@ -375,8 +383,7 @@ std::string SvgPlot::to_svg() const {
       px(width), px(height), px(width), px(height), kFont);
   // Ids are shared by every SVG inlined in one HTML page; naming the clip by its rectangle makes
   // equal ids mean equal rectangles, and keeps the output deterministic.
-  std::string clip_id =
-      fmt::format("clip-{}-{}-{}-{}", px(left), px(top), px(plot_w), px(plot_h));
+  std::string clip_id = fmt::format("clip-{}-{}-{}-{}", px(left), px(top), px(plot_w), px(plot_h));
   std::replace(clip_id.begin(), clip_id.end(), '.', '_');
   svg += fmt::format(
       "<defs><clipPath id=\"{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>"
@@ -403,17 +410,18 @@ std::string SvgPlot::to_svg() const {
     svg += fmt::format(
         "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\" fill-opacity=\"0.13\"/>\n",
         px(x0), px(top), px(std::max(0.0, x1 - x0)), px(plot_h), xml_escape(band_colours[i]));
-    if (!b.label.empty() && text_width(b.label, 10.0) + 6.0 < x1 - x0) {
+    if (!b.label.empty() && text_width(b.label, 11.0) + 6.0 < x1 - x0) {
       svg += fmt::format(
-          "<text x=\"{}\" y=\"{}\" font-size=\"10\" fill=\"{}\" text-anchor=\"middle\">{}</text>\n",
+          "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"{}\" text-anchor=\"middle\">{}</text>\n",
           px(0.5 * (x0 + x1)), px(top + 13), xml_escape(band_colours[i]), xml_escape(b.label));
     }
   }
   svg += "</g>\n";
 
   // ---- grid and ticks.
-  const auto xticks = nice_ticks(xr.lo, xr.hi, std::clamp(static_cast<int>(plot_w / 90), 3, 10));
-  const auto yticks = nice_ticks(yr.lo, yr.hi, std::clamp(static_cast<int>(plot_h / 60), 3, 10));
+  // About one tick per 75 px across and 50 px up: dense enough to read values, never cluttered.
+  const auto xticks = nice_ticks(xr.lo, xr.hi, std::clamp(static_cast<int>(plot_w / 75), 4, 10));
+  const auto yticks = nice_ticks(yr.lo, yr.hi, std::clamp(static_cast<int>(plot_h / 50), 4, 10));
   const double xstep = xticks.size() > 1 ? xticks[1] - xticks[0] : 1.0;
   const double ystep = yticks.size() > 1 ? yticks[1] - yticks[0] : 1.0;
   std::string grid, labels;
@@ -425,7 +433,7 @@ std::string SvgPlot::to_svg() const {
     labels += fmt::format(
         "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"#555555\"/>"
         "<text x=\"{0}\" y=\"{3}\" text-anchor=\"middle\">{4}</text>\n",
-        px(x), px(bottom), px(bottom + 5), px(bottom + 18), xml_escape(tick_label(t, xstep)));
+        px(x), px(bottom), px(bottom + 5), px(bottom + 19), xml_escape(tick_label(t, xstep)));
   }
   for (double t : yticks) {
     const double y = sy(t);
@@ -438,8 +446,8 @@ std::string SvgPlot::to_svg() const {
         px(left - 5), px(left), px(y), px(left - 8), px(y + 4), xml_escape(tick_label(t, ystep)));
   }
   if (!grid.empty()) {
-    svg += fmt::format("<path d=\"{}\" stroke=\"#e3e5e8\" stroke-width=\"1\" fill=\"none\"/>\n",
-                       grid);
+    svg +=
+        fmt::format("<path d=\"{}\" stroke=\"#e3e5e8\" stroke-width=\"1\" fill=\"none\"/>\n", grid);
   }
   // Zero lines help reading signed errors and velocities.
   if (yr.lo < 0 && yr.hi > 0) {
@@ -448,8 +456,8 @@ std::string SvgPlot::to_svg() const {
   }
 
   // ---- data.
-  svg += fmt::format("<g clip-path=\"url(#{})\" stroke-linejoin=\"round\" stroke-linecap=\"round\">\n",
-                     clip_id);
+  svg += fmt::format(
+      "<g clip-path=\"url(#{})\" stroke-linejoin=\"round\" stroke-linecap=\"round\">\n", clip_id);
   for (std::size_t i = 0; i < lines_.size(); ++i) {
     const auto& l = lines_[i];
     const std::size_t n = std::min(l.xs.size(), l.ys.size());
@@ -502,7 +510,7 @@ std::string SvgPlot::to_svg() const {
     svg += fmt::format(
         "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"{}\" fill=\"#222222\">{}"
         "</text>\n",
-        px(left + plot_w / 2), px(bottom + 42), px(kLabelSize), xml_escape(o.x_label));
+        px(left + plot_w / 2), px(bottom + 44), px(kLabelSize), xml_escape(o.x_label));
   }
   if (!o.y_label.empty()) {
     const double x = 18.0, y = top + plot_h / 2;

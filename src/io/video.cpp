@@ -1,8 +1,9 @@
 #include "visnav/io/video.hpp"
 
+#include <fmt/ranges.h>
+
 #include <cmath>
 #include <filesystem>
-#include <fmt/ranges.h>
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
@@ -25,8 +26,8 @@ const std::vector<VideoFormat>& default_video_formats() {
 VideoRecorder::VideoRecorder(std::string path, cv::Size size, Options options)
     : requested_path_(std::move(path)), size_(size), options_(std::move(options)) {
   require(!requested_path_.empty(), "VideoRecorder: empty path");
-  require(options_.fps > 0.0 && std::isfinite(options_.fps), "VideoRecorder: fps must be > 0, got {}",
-          options_.fps);
+  require(options_.fps > 0.0 && std::isfinite(options_.fps),
+          "VideoRecorder: fps must be > 0, got {}", options_.fps);
   require(!options_.formats.empty(), "VideoRecorder: no video formats to try");
   require(size_.width >= 0 && size_.height >= 0, "VideoRecorder: invalid size {}x{}", size_.width,
           size_.height);

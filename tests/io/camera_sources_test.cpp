@@ -40,7 +40,8 @@ bool equal(const cv::Mat& a, const cv::Mat& b) {
 
 TEST_F(CameraSourcesTest, ImageFolderInNaturalOrderWithStamps) {
   const std::vector<int> numbers = {10, 2, 1};
-  for (int n : numbers) cv::imwrite((dir_ / ("img" + std::to_string(n) + ".png")).string(), image(n));
+  for (int n : numbers)
+    cv::imwrite((dir_ / ("img" + std::to_string(n) + ".png")).string(), image(n));
   write_text_file_atomic((dir_ / "notes.txt").string(), "not an image");
   fs::create_directories(dir_ / "sub.png");  // a folder with an image-like name is skipped
 
@@ -76,7 +77,7 @@ TEST_F(CameraSourcesTest, ImageFolderErrors) {
   EXPECT_THROW(ImageFolderCamera((dir_ / "missing").string()), visnav::Error);
   EXPECT_THROW(ImageFolderCamera(dir_.string()), visnav::Error);  // empty
   write_text_file_atomic((dir_ / "a.txt").string(), "x");
-  EXPECT_THROW(ImageFolderCamera(dir_.string()), visnav::Error);  // no images
+  EXPECT_THROW(ImageFolderCamera(dir_.string()), visnav::Error);              // no images
   EXPECT_THROW(ImageFolderCamera((dir_ / "a.txt").string()), visnav::Error);  // not a folder
 
   cv::imwrite((dir_ / "frame_000.png").string(), image(0));

@@ -20,7 +20,8 @@ class CsvTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("visnav_io_csv_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("visnav_io_csv_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -38,10 +39,10 @@ TEST_F(CsvTest, DoublesRoundTripExactly) {
   rows.push_back({0.1, 1.0 / 3.0, -0.0});
   rows.push_back({std::numeric_limits<double>::min(), std::numeric_limits<double>::max(),
                   std::numeric_limits<double>::denorm_min()});
-  rows.push_back({std::numeric_limits<double>::quiet_NaN(),
-                  std::numeric_limits<double>::infinity(),
+  rows.push_back({std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
                   -std::numeric_limits<double>::infinity()});
-  for (int i = 0; i < 200; ++i) rows.push_back({u(rng), u(rng) * std::pow(10.0, e(rng)), 1e6 * u(rng)});
+  for (int i = 0; i < 200; ++i)
+    rows.push_back({u(rng), u(rng) * std::pow(10.0, e(rng)), 1e6 * u(rng)});
   {
     CsvWriter w(file("a.csv"), {"t", "x,quoted", "y"});
     for (const auto& r : rows) w.row(r);

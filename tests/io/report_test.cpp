@@ -55,13 +55,12 @@ cv::Mat first_embedded_png(const std::string& html) {
 }
 
 TEST_F(ReportTest, EmbedsImagesSvgsAndMetrics) {
-  const nlohmann::json metrics = {
-      {"converged", true},
-      {"final_error_px", 0.123456789},
-      {"scenario", "a <b> & c"},
-      {"timing", {{"perception_ms", 3.5}, {"control_ms", 0.01}}},
-      {"final_pose", {1.0, 2.0, 0.5}},
-      {"nan_value", std::nan("")}};
+  const nlohmann::json metrics = {{"converged", true},
+                                  {"final_error_px", 0.123456789},
+                                  {"scenario", "a <b> & c"},
+                                  {"timing", {{"perception_ms", 3.5}, {"control_ms", 0.01}}},
+                                  {"final_pose", {1.0, 2.0, 0.5}},
+                                  {"nan_value", std::nan("")}};
   SvgPlot plot;
   plot.add_line("series-in-report", {0, 1}, {0, 1});
   ReportSection s;
@@ -81,9 +80,9 @@ TEST_F(ReportTest, EmbedsImagesSvgsAndMetrics) {
   EXPECT_NE(html.find("(empty image)"), std::string::npos);
   EXPECT_NE(html.find("</html>"), std::string::npos);
   // Metrics: flattened keys, formatted values, escaped text.
-  for (const char* s : {">converged<", ">true<", ">final_error_px<", ">0.123457<",
-                        ">timing.perception_ms<", ">3.5<", ">final_pose<", ">[1, 2, 0.5]<",
-                        ">a &lt;b&gt; &amp; c<", ">NaN<"}) {
+  for (const char* s :
+       {">converged<", ">true<", ">final_error_px<", ">0.123457<", ">timing.perception_ms<",
+        ">3.5<", ">final_pose<", ">[1, 2, 0.5]<", ">a &lt;b&gt; &amp; c<", ">NaN<"}) {
     EXPECT_NE(html.find(s), std::string::npos) << s;
   }
   // The PNG decodes back to exactly the image given.
@@ -162,10 +161,11 @@ TEST(SampleReport, AllPlotKindsInOnePage) {
     oxs.push_back(xs.back() * 1.03);
     oys.push_back(ys.back() + 0.05 * s);
   }
-  const auto top = top_view_plot({{"true path", xs, ys, "", false}, {"odometry", oxs, oys, "", true}},
-                                 {{"start", 0, 0, MarkerShape::kCircle, "#59a14f", "start"},
-                                  {"goal", 3, 0.5, MarkerShape::kStar, "#e15759", "goal"},
-                                  {"target", 3.8, 0.5, MarkerShape::kSquare, "#b07aa1", ""}});
+  const auto top =
+      top_view_plot({{"true path", xs, ys, "", false}, {"odometry", oxs, oys, "", true}},
+                    {{"start", 0, 0, MarkerShape::kCircle, "#59a14f", "start"},
+                     {"goal", 3, 0.5, MarkerShape::kStar, "#e15759", "goal"},
+                     {"target", 3.8, 0.5, MarkerShape::kSquare, "#b07aa1", ""}});
   // Four features converging to a square (the Set-Point paper's Fig. 4.4 layout).
   std::vector<FeatureTrack> tracks(4);
   std::vector<std::array<double, 2>> desired = {{220, 140}, {420, 140}, {420, 340}, {220, 340}};
@@ -175,7 +175,8 @@ TEST(SampleReport, AllPlotKindsInOnePage) {
   for (int k = 0; k <= 200; ++k) {
     const double s = 1 - std::exp(-k / 40.0);
     for (int f = 0; f < 4; ++f) {
-      tracks[f].us.push_back(start[f][0] + s * (desired[f][0] - start[f][0]) + 15 * std::sin(s * 3));
+      tracks[f].us.push_back(start[f][0] + s * (desired[f][0] - start[f][0]) +
+                             15 * std::sin(s * 3));
       tracks[f].vs.push_back(start[f][1] + s * (desired[f][1] - start[f][1]));
     }
     t.push_back(0.05 * k);
@@ -210,9 +211,9 @@ TEST(SampleReport, AllPlotKindsInOnePage) {
   sections[0].title = "Trajectories";
   sections[0].svgs = {top.to_svg(), image_trajectories_plot(640, 480, tracks, desired).to_svg()};
   sections[1].title = "Signals";
-  sections[1].svgs = {time_series_plot(t, {{"|e|", err, "", false}}, bands, eo).to_svg(),
-                      time_series_plot(t, {{"v", v, "", false}, {"omega", w, "", true}}, bands, vo)
-                          .to_svg()};
+  sections[1].svgs = {
+      time_series_plot(t, {{"|e|", err, "", false}}, bands, eo).to_svg(),
+      time_series_plot(t, {{"v", v, "", false}, {"omega", w, "", true}}, bands, vo).to_svg()};
   sections[2].title = "Camera";
   sections[2].images = {{"first frame", first}, {"goal image", first}};
   const nlohmann::json metrics = {{"scenario", "sample"},

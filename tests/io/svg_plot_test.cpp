@@ -52,13 +52,12 @@ void expect_clean_coordinates(const std::string& svg) {
   const std::regex number(R"(-?\d+(\.\d+)?)");
   for (auto it = std::sregex_iterator(svg.begin(), svg.end(), num_attr);
        it != std::sregex_iterator(); ++it) {
-    EXPECT_TRUE(std::regex_match((*it)[2].str(), number))
-        << (*it)[1] << "=\"" << (*it)[2] << "\"";
+    EXPECT_TRUE(std::regex_match((*it)[2].str(), number)) << (*it)[1] << "=\"" << (*it)[2] << "\"";
   }
   const std::regex d_attr(R"re(\sd="([^"]*)")re");
   const std::regex path_data(R"([MLHVZ0-9.\- ]*)");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), d_attr);
-       it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), d_attr); it != std::sregex_iterator();
+       ++it) {
     EXPECT_TRUE(std::regex_match((*it)[1].str(), path_data)) << "d=\"" << (*it)[1] << "\"";
   }
   std::string lower = svg;
@@ -285,12 +284,11 @@ TEST(XmlEscape, EscapesMarkup) {
 // ---- plots.hpp builders -------------------------------------------------------------------
 
 TEST(Plots, TopViewHasPathsAndMarkers) {
-  const std::string svg =
-      top_view_plot({{"true path", {0, 1, 2}, {0, 0.5, 0.7}, "", false},
-                     {"odometry", {0, 1.1, 2.2}, {0, 0.4, 0.6}, "", true}},
-                    {{"start", 0, 0, MarkerShape::kCircle, "", "S"},
-                     {"goal", 2, 1, MarkerShape::kStar, "", ""}})
-          .to_svg();
+  const std::string svg = top_view_plot({{"true path", {0, 1, 2}, {0, 0.5, 0.7}, "", false},
+                                         {"odometry", {0, 1.1, 2.2}, {0, 0.4, 0.6}, "", true}},
+                                        {{"start", 0, 0, MarkerShape::kCircle, "", "S"},
+                                         {"goal", 2, 1, MarkerShape::kStar, "", ""}})
+                              .to_svg();
   expect_well_formed(svg);
   for (const char* s : {"true path", "odometry", "start", "goal", "x [m]", "y [m]"}) {
     EXPECT_NE(svg.find(s), std::string::npos) << s;
@@ -339,11 +337,11 @@ TEST(Plots, TimeSeriesWithPhases) {
   TimeSeriesOptions o;
   o.title = "Velocities";
   o.y_label = "v [m/s], omega [rad/s]";
-  const std::string svg =
-      time_series_plot(t, {{"v", {0.1, 0.2, 0.2, 0.1, 0}, "", false},
-                           {"omega", {0, -0.1, kNaN, 0.1, 0}, "", true}},
-                       bands, o)
-          .to_svg();
+  const std::string svg = time_series_plot(t,
+                                           {{"v", {0.1, 0.2, 0.2, 0.1, 0}, "", false},
+                                            {"omega", {0, -0.1, kNaN, 0.1, 0}, "", true}},
+                                           bands, o)
+                              .to_svg();
   expect_well_formed(svg);
   for (const char* s : {"Velocities", "omega", "approach", "t [s]"}) {
     EXPECT_NE(svg.find(s), std::string::npos) << s;

@@ -94,7 +94,8 @@ TEST_F(VideoTest, SizeFromFirstFrameAndFallback) {
   VideoRecorder::Options o;
   o.fps = 5;
   // An unusable first format (unknown container): the recorder must fall back to the next.
-  o.formats = {{"bogus", ".zzz-unknown", {'Z', 'Z', 'Z', 'Z'}}, {"MJPG/AVI", ".avi", {'M', 'J', 'P', 'G'}}};
+  o.formats = {{"bogus", ".zzz-unknown", {'Z', 'Z', 'Z', 'Z'}},
+               {"MJPG/AVI", ".avi", {'M', 'J', 'P', 'G'}}};
   std::string written;
   {
     VideoRecorder rec((dir_ / "view.webm").string(), cv::Size(), o);

@@ -11,9 +11,9 @@
 namespace visnav::io {
 
 struct DeviceCameraOptions {
-  int width = 0;      ///< requested size; 0 = device default (the device may ignore it)
+  int width = 0;  ///< requested size; 0 = device default (the device may ignore it)
   int height = 0;
-  double fps = 0.0;   ///< requested rate; 0 = device default
+  double fps = 0.0;  ///< requested rate; 0 = device default
   int api = cv::CAP_ANY;
 };
 
@@ -42,8 +42,8 @@ class DeviceCamera : public camera::CameraSource {
 };
 
 struct VideoFileCameraOptions {
-  double fps = 0.0;          ///< 0 = the file's frame rate (30 if unknown)
-  bool loop = false;         ///< restart at the end instead of returning std::nullopt
+  double fps = 0.0;   ///< 0 = the file's frame rate (30 if unknown)
+  bool loop = false;  ///< restart at the end instead of returning std::nullopt
 };
 
 /// A video file. Stamps are index / fps (the file's rate, or Options::fps if given or if the file

@@ -32,7 +32,7 @@ struct TopViewOptions {
   std::string title = "Top view";
   std::string x_label = "x [m]";
   std::string y_label = "y [m]";
-  int width = 760;
+  int width = 640;
 };
 
 /// Top view of paths on the ground plane, equal aspect ratio (x right, y up).
@@ -49,7 +49,7 @@ struct FeatureTrack {
 
 struct ImageTrajectoriesOptions {
   std::string title = "Image trajectories of the features";
-  int width = 760;
+  int width = 640;
 };
 
 /// Each feature's trajectory in the image from start (hollow circle) to end (filled square) with
@@ -73,8 +73,8 @@ struct TimeSeriesOptions {
   std::string title;
   std::string y_label;
   std::string x_label = "t [s]";
-  int width = 760;
-  int height = 360;
+  int width = 640;
+  int height = 340;
 };
 
 /// Signals against time with optional phase bands: feature error vs time (Set-Point paper

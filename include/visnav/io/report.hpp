@@ -12,9 +12,9 @@ namespace visnav::io {
 
 struct ReportSection {
   std::string title;
-  std::vector<std::string> svgs;                             ///< inline SVG markup
-  std::vector<std::pair<std::string, cv::Mat>> images;       ///< caption, BGR/grey 8-bit image
-  std::string html;                                          ///< optional extra markup, verbatim
+  std::vector<std::string> svgs;                        ///< inline SVG markup
+  std::vector<std::pair<std::string, cv::Mat>> images;  ///< caption, BGR/grey 8-bit image
+  std::string html;                                     ///< optional extra markup, verbatim
 };
 
 struct ReportOptions {
@@ -40,7 +40,8 @@ std::string render_html_report(const std::string& title, const nlohmann::json& m
 /// inline ("[1, 2, 3]" up to 12 items), other arrays by index ("key[0].x").
 std::vector<std::pair<std::string, std::string>> flatten_metrics(const nlohmann::json& metrics);
 
-/// PNG data URI ("data:image/png;base64,...") of an 8-bit image; visnav::Error if empty/unencodable.
+/// PNG data URI ("data:image/png;base64,...") of an 8-bit image; visnav::Error if
+/// empty/unencodable.
 std::string png_data_uri(const cv::Mat& image);
 
 }  // namespace visnav::io

@@ -14,30 +14,30 @@ namespace visnav::io {
 enum class MarkerShape { kCircle, kSquare, kTriangle, kDiamond, kCross, kPlus, kStar };
 
 struct LineSeries {
-  std::string name;     ///< legend entry; empty = not in the legend
+  std::string name;  ///< legend entry; empty = not in the legend
   std::vector<double> xs;
   std::vector<double> ys;
-  std::string color;    ///< CSS colour; empty = next palette colour
+  std::string color;  ///< CSS colour; empty = next palette colour
   bool dashed = false;
-  double width = 2.0;   ///< stroke width, px
+  double width = 2.0;  ///< stroke width, px
 };
 
 struct MarkerSeries {
-  std::string name;     ///< legend entry; empty = not in the legend
+  std::string name;  ///< legend entry; empty = not in the legend
   std::vector<double> xs;
   std::vector<double> ys;
   MarkerShape shape = MarkerShape::kCircle;
-  std::string color;    ///< empty = next palette colour
-  double size = 7.0;    ///< symbol radius, px
-  bool filled = true;   ///< false: outline only (white inside)
+  std::string color;   ///< empty = next palette colour
+  double size = 7.0;   ///< symbol radius, px
+  bool filled = true;  ///< false: outline only (white inside)
 };
 
 struct Annotation {
-  double x = 0.0;       ///< data coordinates
+  double x = 0.0;  ///< data coordinates
   double y = 0.0;
   std::string text;
   std::string color = "#333333";
-  double dx = 6.0;      ///< pixel offset from the point
+  double dx = 6.0;  ///< pixel offset from the point
   double dy = -6.0;
   std::string anchor = "start";  ///< SVG text-anchor: start, middle, end
 };
@@ -46,8 +46,8 @@ struct Annotation {
 struct PhaseBand {
   double x0 = 0.0;
   double x1 = 0.0;
-  std::string label;    ///< shown in the band (if it fits) and once in the legend
-  std::string color;    ///< empty = colour by label from the band palette
+  std::string label;  ///< shown in the band (if it fits) and once in the legend
+  std::string color;  ///< empty = colour by label from the band palette
 };
 
 /// The default categorical palette (Tableau 10), used in order for series without a colour.
@@ -56,19 +56,19 @@ const std::vector<std::string>& plot_palette();
 class SvgPlot {
  public:
   struct Options {
-    int width = 760;             ///< total picture size, px
-    int height = 440;            ///< ignored when auto_height applies
+    int width = 640;   ///< total picture size, px
+    int height = 400;  ///< ignored when auto_height applies
     std::string title;
     std::string x_label;
     std::string y_label;
-    bool equal_aspect = false;   ///< one data unit is the same length on both axes
-    bool auto_height = false;    ///< with equal_aspect: pick the height from the data aspect
-    bool invert_y = false;       ///< y grows downwards (image v axis)
+    bool equal_aspect = false;  ///< one data unit is the same length on both axes
+    bool auto_height = false;   ///< with equal_aspect: pick the height from the data aspect
+    bool invert_y = false;      ///< y grows downwards (image v axis)
     bool grid = true;
-    bool legend = true;          ///< legend to the right of the plot area, if anything is named
+    bool legend = true;  ///< legend to the right of the plot area, if anything is named
     std::optional<std::pair<double, double>> x_range;  ///< fixed range instead of the data's
     std::optional<std::pair<double, double>> y_range;
-    double padding = 0.04;       ///< fraction of the data range added on each side
+    double padding = 0.04;  ///< fraction of the data range added on each side
   };
 
   SvgPlot() = default;

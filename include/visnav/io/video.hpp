@@ -31,7 +31,8 @@ class VideoRecorder {
   /// takes it from the first frame. The file is opened at the first frame (or here, if `size`
   /// is given): visnav::Error if no format can be opened.
   VideoRecorder(std::string path, cv::Size size, Options options);
-  VideoRecorder(std::string path, cv::Size size) : VideoRecorder(std::move(path), size, Options{}) {}
+  VideoRecorder(std::string path, cv::Size size)
+      : VideoRecorder(std::move(path), size, Options{}) {}
   ~VideoRecorder();
   VideoRecorder(const VideoRecorder&) = delete;
   VideoRecorder& operator=(const VideoRecorder&) = delete;

@@ -1,0 +1,413 @@
+#include "visnav/vision/robust.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+
+#include "detail_errors.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/core/rng.hpp"
+#include "visnav/vision/fundamental.hpp"
+#include "visnav/vision/homography.hpp"
+#include "visnav/vision/two_view.hpp"
+
+namespace visnav::vision {
+namespace {
+
+constexpr int kMaxSolutions = 3;
+using Models = std::array<Eigen::Matrix3d, kMaxSolutions>;
+
+// --- the three problems: minimal solver, least-squares fit, error, refinement ----------------
+
+struct FundamentalProblem {
+  static constexpr int kSample = 7;
+  static constexpr int kCodim = 1;
+  static constexpr double kChi2 = 3.841;  // chi2_0.95 with 1 DOF
+  std::span<const Eigen::Vector2d> x1, x2;
+
+  int minimal(const int* idx, Models& out) const {
+    std::array<Eigen::Vector2d, 7> a, b;
+    for (int i = 0; i < 7; ++i) a[i] = x1[idx[i]], b[i] = x2[idx[i]];
+    return seven_point_pixels(a, b, out);
+  }
+  std::optional<Eigen::Matrix3d> fit(std::span<const Eigen::Vector2d> a,
+                                     std::span<const Eigen::Vector2d> b) const {
+    return eight_point(a, b);
+  }
+  struct Eval {
+    Eigen::Matrix3d F;
+    explicit Eval(const Eigen::Matrix3d& m) : F(m) {}
+  };
+  double error_sq(const Eval& e, std::size_t i) const {
+    return detail::sampson_sq(e.F, x1[i].x(), x1[i].y(), x2[i].x(), x2[i].y());
+  }
+  double tukey_c = 0.0;
+  Eigen::Matrix3d refine(const Eigen::Matrix3d& M, std::span<const Eigen::Vector2d> a,
+                         std::span<const Eigen::Vector2d> b) const {
+    SampsonRefineOptions o;
+    o.tukey_c_px = tukey_c;
+    return refine_fundamental_sampson(M, a, b, o);
+  }
+  bool degenerate_sample(const int*) const { return false; }  // rank test inside the solver
+};
+
+inline bool collinear3(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const Eigen::Vector2d u = b - a, v = c - a;
+  const double cross = u.x() * v.y() - u.y() * v.x();
+  return std::abs(cross) <= 1e-6 * std::max(u.squaredNorm(), v.squaredNorm());
+}
+
+struct HomographyProblem {
+  static constexpr int kSample = 4;
+  static constexpr int kCodim = 2;
+  static constexpr double kChi2 = 5.991;
+  std::span<const Eigen::Vector2d> x1, x2;
+
+  int minimal(const int* idx, Models& out) const {
+    std::array<Eigen::Vector2d, 4> a, b;
+    for (int i = 0; i < 4; ++i) a[i] = x1[idx[i]], b[i] = x2[idx[i]];
+    auto H = homography_dlt(a, b);
+    if (!H) return 0;
+    out[0] = *H;
+    return 1;
+  }
+  std::optional<Eigen::Matrix3d> fit(std::span<const Eigen::Vector2d> a,
+                                     std::span<const Eigen::Vector2d> b) const {
+    return homography_dlt(a, b);
+  }
+  struct Eval {
+    Eigen::Matrix3d H, Hi;
+    explicit Eval(const Eigen::Matrix3d& m) : H(m), Hi(m.inverse()) {}
+  };
+  // Symmetric transfer / 4 ~ squared geometric distance in R^4 (error split over both images).
+  double error_sq(const Eval& e, std::size_t i) const {
+    return 0.25 * detail::symmetric_sq(e.H, e.Hi, x1[i].x(), x1[i].y(), x2[i].x(), x2[i].y());
+  }
+  Eigen::Matrix3d refine(const Eigen::Matrix3d& M, std::span<const Eigen::Vector2d> a,
+                         std::span<const Eigen::Vector2d> b) const {
+    auto H = homography_dlt(a, b);
+    return H ? *H : M;
+  }
+  bool degenerate_sample(const int* idx) const {
+    for (const auto* pts : {&x1, &x2})
+      for (int i = 0; i < 4; ++i) {
+        const auto& p = *pts;
+        if (collinear3(p[idx[(i + 1) % 4]], p[idx[(i + 2) % 4]], p[idx[(i + 3) % 4]])) return true;
+      }
+    return false;
+  }
+};
+
+struct PlanarProblem {
+  static constexpr int kSample = 3;
+  static constexpr int kCodim = 1;
+  static constexpr double kChi2 = 3.841;
+  std::span<const Eigen::Vector2d> x1, x2;
+  Eigen::Matrix3d K;
+
+  int minimal(const int* idx, Models& out) const {
+    std::array<Eigen::Vector2d, 3> a, b;
+    for (int i = 0; i < 3; ++i) a[i] = x1[idx[i]], b[i] = x2[idx[i]];
+    auto F = planar_motion_fundamental(K, a, b);
+    if (!F) return 0;
+    out[0] = *F;
+    return 1;
+  }
+  std::optional<Eigen::Matrix3d> fit(std::span<const Eigen::Vector2d> a,
+                                     std::span<const Eigen::Vector2d> b) const {
+    return planar_motion_fundamental(K, a, b);
+  }
+  using Eval = FundamentalProblem::Eval;
+  double error_sq(const Eval& e, std::size_t i) const {
+    return detail::sampson_sq(e.F, x1[i].x(), x1[i].y(), x2[i].x(), x2[i].y());
+  }
+  Eigen::Matrix3d refine(const Eigen::Matrix3d& M, std::span<const Eigen::Vector2d> a,
+                         std::span<const Eigen::Vector2d> b) const {
+    auto F = planar_motion_fundamental(K, a, b);
+    return F ? *F : M;
+  }
+  bool degenerate_sample(const int*) const { return false; }
+};
+
+// --- scoring ----------------------------------------------------------------------------------
+
+struct Scorer {
+  RobustMethod method;
+  double t2 = 1.0;        // inlier threshold squared (RANSAC/MSAC), pixels^2
+  double sigma2 = 1.0;    // MAPSAC noise variance
+  double map_bound = 1.0; // MAPSAC: cost bound T on e^2 / (2 sigma^2)
+  double mask_t2 = 1.0;   // e^2 below this = inlier
+
+  double loss(double e2) const {
+    switch (method) {
+      case RobustMethod::kRansac: return e2 < t2 ? 0.0 : 1.0;
+      case RobustMethod::kMsac: return std::min(e2, t2) / t2;
+      case RobustMethod::kMapsac: return std::min(0.5 * e2 / sigma2, map_bound);
+    }
+    return 0.0;
+  }
+};
+
+// MAPSAC bound: where the inlier negative log-likelihood, e^2 / (2 sigma^2) - log gamma +
+// (c/2) log(2 pi sigma^2), meets the outlier one, c log v - log(1 - gamma) (c = codimension,
+// outliers uniform over a range v per dimension). Never below the chi2 95 % threshold.
+double map_bound(double gamma, double v, double sigma2, int codim, double chi2) {
+  gamma = std::clamp(gamma, 0.05, 0.99);
+  const double T = codim * std::log(v) - std::log(1 - gamma) + std::log(gamma) -
+                   0.5 * codim * std::log(2 * M_PI * sigma2);
+  return std::max(T, 0.5 * chi2);
+}
+
+// EM for the mixing weight gamma of the inlier Gaussian / outlier uniform mixture.
+double em_gamma(const std::vector<double>& e2, double gamma, double v, double sigma2, int codim) {
+  const double norm = std::pow(2 * M_PI * sigma2, -0.5 * codim);
+  const double p_out = std::pow(v, -codim);
+  for (int it = 0; it < 5; ++it) {
+    double sum = 0;
+    for (double e : e2) {
+      const double pin = gamma * norm * std::exp(-0.5 * e / sigma2);
+      const double pout = (1 - gamma) * p_out;
+      sum += pin / (pin + pout);
+    }
+    gamma = std::clamp(sum / static_cast<double>(e2.size()), 0.01, 0.999);
+  }
+  return gamma;
+}
+
+int required_iterations(double inlier_ratio, int sample, double confidence, int max_it) {
+  if (inlier_ratio <= 0) return max_it;
+  const double w = std::pow(std::min(inlier_ratio, 1.0), sample);
+  if (w >= 1.0 - 1e-12) return 1;
+  const double k = std::log(1.0 - confidence) / std::log(1.0 - w);
+  if (!std::isfinite(k) || k > max_it) return max_it;
+  return std::max(1, static_cast<int>(std::ceil(k)));
+}
+
+template <class Problem>
+RobustResult run(const Problem& P, const RobustOptions& opt, std::span<const float> scores) {
+  RobustResult res;
+  const std::size_t n = P.x1.size();
+  constexpr int m = Problem::kSample;
+  res.status = check_correspondences(P.x1, P.x2, m);
+  res.inlier_mask.assign(n, 0);
+  if (!res.status.empty()) return res;
+  require(opt.confidence > 0 && opt.confidence < 1, "robust: confidence must be in (0, 1), got {}",
+          opt.confidence);
+  require(opt.sigma_px > 0 || opt.threshold_px > 0, "robust: sigma_px or threshold_px must be > 0");
+
+  const double thr =
+      opt.threshold_px > 0 ? opt.threshold_px : std::sqrt(Problem::kChi2) * opt.sigma_px;
+  const double sigma = opt.threshold_px > 0 ? opt.threshold_px / std::sqrt(Problem::kChi2)
+                                            : opt.sigma_px;
+  Scorer sc{opt.method, thr * thr, sigma * sigma, 0.5 * Problem::kChi2, thr * thr};
+  double v = opt.outlier_range_px;
+  if (v <= 0) {
+    Eigen::Vector2d lo = P.x2[0], hi = P.x2[0];
+    for (const auto& p : P.x2) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    v = std::max((hi - lo).norm(), 10.0 * thr);
+  }
+  double gamma = 0.5;
+  auto update_map_bound = [&] {
+    sc.map_bound = map_bound(gamma, v, sc.sigma2, Problem::kCodim, Problem::kChi2);
+    sc.mask_t2 = 2.0 * sc.sigma2 * sc.map_bound;
+  };
+  if (opt.method == RobustMethod::kMapsac) update_map_bound();
+
+  // Sampling order: by score (PROSAC-like, growing pool) or uniform.
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  const bool prosac = opt.prosac && scores.size() == n;
+  if (prosac)
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return scores[a] < scores[b]; });
+  const int grow_iterations = std::max(1, opt.max_iterations / 20);
+  Rng rng(opt.seed);
+
+  // Score a model with early bail-out once it cannot beat `bound`; counts mask inliers.
+  auto score = [&](const typename Problem::Eval& ev, double bound, int* inliers) {
+    double cost = 0;
+    int count = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double e2 = P.error_sq(ev, i);
+      cost += sc.loss(e2);
+      count += e2 < sc.mask_t2;
+      if (cost > bound) return std::numeric_limits<double>::infinity();
+    }
+    *inliers = count;
+    return cost;
+  };
+  std::vector<Eigen::Vector2d> in1, in2;
+  in1.reserve(n), in2.reserve(n);
+  auto gather_inliers = [&](const Eigen::Matrix3d& M, double t2) {
+    const typename Problem::Eval ev(M);
+    in1.clear(), in2.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (P.error_sq(ev, i) < t2) in1.push_back(P.x1[i]), in2.push_back(P.x2[i]);
+  };
+  std::vector<double> e2buf(n);
+  auto refresh_gamma = [&](const Eigen::Matrix3d& M) {
+    if (opt.method != RobustMethod::kMapsac) return;
+    const typename Problem::Eval ev(M);
+    for (std::size_t i = 0; i < n; ++i) e2buf[i] = P.error_sq(ev, i);
+    gamma = em_gamma(e2buf, gamma, v, sc.sigma2, Problem::kCodim);
+    update_map_bound();
+  };
+
+  Eigen::Matrix3d best = Eigen::Matrix3d::Zero();
+  double best_cost = std::numeric_limits<double>::infinity();
+  int best_inliers = 0;
+  bool have = false;
+  auto consider = [&](const Eigen::Matrix3d& M) {
+    if (!M.allFinite()) return false;
+    const typename Problem::Eval ev(M);
+    int count = 0;
+    const double c = score(ev, best_cost, &count);
+    if (c < best_cost) {
+      best_cost = c, best = M, best_inliers = count, have = true;
+      return true;
+    }
+    return false;
+  };
+  auto rescore_best = [&] {
+    const typename Problem::Eval ev(best);
+    best_cost = score(ev, std::numeric_limits<double>::infinity(), &best_inliers);
+  };
+  // LO-RANSAC: least squares on the inliers of a new best, repeated while it improves.
+  auto local_optimise = [&] {
+    for (int it = 0; it < 4; ++it) {
+      gather_inliers(best, sc.mask_t2);
+      if (static_cast<int>(in1.size()) <= m) return;
+      const auto M = P.fit(in1, in2);
+      if (!M || !consider(*M)) return;
+    }
+  };
+
+  Models models;
+  std::array<int, m> idx{};
+  int needed = opt.max_iterations;
+  int it = 0;
+  for (; it < std::min(needed, opt.max_iterations) || it < opt.min_iterations; ++it) {
+    if (it >= opt.max_iterations) break;
+    int pool = static_cast<int>(n);
+    if (prosac) {
+      const int start = std::min<int>(static_cast<int>(n), std::max(m + 3, static_cast<int>(n) / 5));
+      pool = std::min<int>(static_cast<int>(n),
+                           start + static_cast<int>((n - start) * static_cast<std::size_t>(it) /
+                                                    grow_iterations));
+    }
+    for (int k = 0; k < m; ++k) {
+      int c;
+      do {
+        c = order[rng.index(pool)];
+      } while (std::find(idx.begin(), idx.begin() + k, c) != idx.begin() + k);
+      idx[k] = c;
+    }
+    if (P.degenerate_sample(idx.data())) continue;
+    const int ns = P.minimal(idx.data(), models);
+    bool improved = false;
+    for (int s = 0; s < ns; ++s) improved |= consider(models[s]);
+    if (improved) {
+      if (opt.method == RobustMethod::kMapsac) {
+        refresh_gamma(best);
+        rescore_best();
+      }
+      if (opt.local_optimisation && res.local_optimisations < 10) {
+        ++res.local_optimisations;
+        local_optimise();
+      }
+      needed = required_iterations(static_cast<double>(best_inliers) / n, m, opt.confidence,
+                                   opt.max_iterations);
+    }
+  }
+  res.iterations = it;
+  if (!have) {
+    res.status = "failed: no model consistent with the data";
+    return res;
+  }
+  if (opt.refine) {
+    for (int pass = 0; pass < 3; ++pass) {
+      // Least squares only on the chi2 95 % band: outliers that happen to fall near their
+      // epipolar line have a large leverage on the epipoles; a tight band admits fewer.
+      gather_inliers(best, sc.t2);
+      if (static_cast<int>(in1.size()) <= m) break;
+      const Eigen::Matrix3d M = P.refine(best, in1, in2);
+      if (!M.allFinite()) break;
+      const typename Problem::Eval ev(M);
+      int count = 0;
+      const double c = score(ev, std::numeric_limits<double>::infinity(), &count);
+      // The refinement minimises another cost (robust Sampson on the band), so it may raise the
+      // bounded sampling cost slightly while improving the geometry; reject only collapses.
+      if (count >= best_inliers * 0.9) {
+        best = M, best_cost = c, best_inliers = count;
+      } else {
+        break;
+      }
+    }
+    refresh_gamma(best);
+    if (opt.method == RobustMethod::kMapsac) rescore_best();
+  }
+  best /= best.norm();
+  const typename Problem::Eval ev(best);
+  double sum = 0;
+  res.num_inliers = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e2 = P.error_sq(ev, i);
+    if (e2 < sc.mask_t2) res.inlier_mask[i] = 1, ++res.num_inliers, sum += e2;
+  }
+  res.model = best;
+  res.cost = best_cost;
+  res.threshold_px = std::sqrt(sc.mask_t2);
+  res.inlier_ratio = opt.method == RobustMethod::kMapsac ? gamma
+                                                         : static_cast<double>(res.num_inliers) / n;
+  res.inlier_rms_px = res.num_inliers ? std::sqrt(sum / res.num_inliers) : 0.0;
+  res.ok = res.num_inliers >= m;
+  res.status = res.ok ? "ok" : "too few inliers";
+  return res;
+}
+
+}  // namespace
+
+RobustResult estimate_fundamental(std::span<const Eigen::Vector2d> x1,
+                                  std::span<const Eigen::Vector2d> x2, const RobustOptions& options,
+                                  std::span<const float> scores) {
+  FundamentalProblem P{x1, x2};
+  const double sigma = options.threshold_px > 0 ? options.threshold_px / 1.96 : options.sigma_px;
+  // Tukey cut-off 2.5 sigma on the chi2 95 % band (tuned on the synthetic suite, see
+  // docs/two-view.md): near-line outliers close to the epipoles are down-weighted.
+  P.tukey_c = 2.5 * sigma;
+  return run(P, options, scores);
+}
+
+RobustResult estimate_homography(std::span<const Eigen::Vector2d> x1,
+                                 std::span<const Eigen::Vector2d> x2, const RobustOptions& options,
+                                 std::span<const float> scores) {
+  return run(HomographyProblem{x1, x2}, options, scores);
+}
+
+RobustResult estimate_planar_fundamental(const Eigen::Matrix3d& K,
+                                         std::span<const Eigen::Vector2d> x1,
+                                         std::span<const Eigen::Vector2d> x2,
+                                         const RobustOptions& options,
+                                         std::span<const float> scores) {
+  require(K.allFinite() && std::abs(K.determinant()) > 0, "planar F: singular intrinsics");
+  return run(PlanarProblem{x1, x2, K}, options, scores);
+}
+
+const char* to_string(RobustMethod method) {
+  switch (method) {
+    case RobustMethod::kRansac: return "ransac";
+    case RobustMethod::kMsac: return "msac";
+    case RobustMethod::kMapsac: return "mapsac";
+  }
+  return "?";
+}
+
+RobustMethod parse_robust_method(const std::string& name) {
+  if (name == "ransac") return RobustMethod::kRansac;
+  if (name == "msac") return RobustMethod::kMsac;
+  if (name == "mapsac") return RobustMethod::kMapsac;
+  fail("unknown robust method '{}' (expected ransac, msac or mapsac)", name);
+}
+
+}  // namespace visnav::vision

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -42,7 +43,7 @@ table.metrics td.k { font-family: ui-monospace, "DejaVu Sans Mono", monospace; c
 table.metrics td.v { font-family: ui-monospace, "DejaVu Sans Mono", monospace; }
 table.metrics tr:nth-child(even) td { background:#fafbfc; }
 .plots { display:flex; flex-wrap:wrap; gap:14px; }
-.plot { flex:1 1 540px; min-width:0; }
+.plot { flex:1 1 480px; min-width:0; }
 .plot svg { width:100%; height:auto; display:block; border:1px solid #eaeef2; border-radius:4px; }
 .images { display:flex; flex-wrap:wrap; gap:14px; }
 figure { margin:0; flex:0 1 auto; max-width:100%; }
@@ -102,6 +103,25 @@ void flatten(const nlohmann::json& v, const std::string& key,
     return;
   }
   out.emplace_back(key.empty() ? "value" : key, scalar_text(v));
+}
+
+/// The width attribute of the root <svg> element ("" if absent or not a plain number).
+std::string svg_width(std::string_view svg) {
+  const auto open = svg.find("<svg");
+  if (open == std::string_view::npos) return {};
+  const auto close = svg.find('>', open);
+  const std::string_view tag =
+      svg.substr(open, close == std::string_view::npos ? svg.npos : close - open);
+  const auto at = tag.find(" width=\"");
+  if (at == std::string_view::npos) return {};
+  const auto begin = at + 8;
+  const auto end = tag.find('"', begin);
+  if (end == std::string_view::npos || end == begin) return {};
+  const std::string_view value = tag.substr(begin, end - begin);
+  for (char c : value) {
+    if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '.')) return {};
+  }
+  return std::string(value);
 }
 
 std::string video_mime(const std::string& file) {
@@ -211,7 +231,11 @@ std::string render_html_report(const std::string& title, const nlohmann::json& m
           const auto end = body.find("?>");
           body = end == std::string_view::npos ? body : body.substr(end + 2);
         }
-        h += "<div class=\"plot\">";
+        // A plot may shrink to fit but never grows beyond its own width (a lone plot in a
+        // section would otherwise be scaled up to the page width, fonts and all).
+        const std::string width = svg_width(body);
+        h += width.empty() ? "<div class=\"plot\">"
+                           : "<div class=\"plot\" style=\"max-width:" + width + "px\">";
         h += body;
         h += "</div>\n";
       }

@@ -76,6 +76,9 @@ TEST_F(ReportTest, EmbedsImagesSvgsAndMetrics) {
   EXPECT_NE(html.find("<title>Run &lt;1&gt;</title>"), std::string::npos);
   EXPECT_NE(html.find("Plots &amp; images"), std::string::npos);
   EXPECT_NE(html.find("series-in-report"), std::string::npos);
+  EXPECT_NE(html.find("<div class=\"plot\" style=\"max-width:" +
+                      std::to_string(plot.options().width) + "px\">"),
+            std::string::npos);
   EXPECT_NE(html.find("<p id=\"extra\">extra markup</p>"), std::string::npos);
   EXPECT_NE(html.find("(empty image)"), std::string::npos);
   EXPECT_NE(html.find("</html>"), std::string::npos);

@@ -77,6 +77,12 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
     C[i] = -(A[i] * P.x + B[i] * P.y);
   }
 
+  // Spans of up to kSpan pixels: exact perspective uv at both ends, fixed-point linear stepping
+  // in between when that is within 1/64 texel of exact (else exact per pixel): one division per
+  // span instead of per pixel. Mip level per span, from the exact uv derivatives at its start.
+  constexpr int kSpan = 8;
+  constexpr bool kMip = kFilter == kNearestMip || kFilter == kTrilinear;
+  constexpr bool kLinearFilter = kFilter == kBilinear || kFilter == kTrilinear;
   for (int y = y0; y <= y1; ++y) {
     double xl = 0.0, xr = W - 1.0;
     bool empty = false;
@@ -99,50 +105,91 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
     double t = a.t + tx * dx + ty * dy;
     float* zrow = inv_z.ptr<float>(y);
     std::uint8_t* crow = colour.ptr<std::uint8_t>(y);
-    for (int x = x0; x <= x1; ++x, q += qx, s += sx, t += tx) {
-      if (!(static_cast<float>(q) > zrow[x])) continue;
-      const double iq = 1.0 / q;
-      const double u = s * iq, vv = t * iq;
-      int out[3];
-      if constexpr (kFilter == kNearest) {
-        detail::sample_nearest<kRepeat>(tex.levels[0], u, vv, out);
-      } else if constexpr (kFilter == kBilinear) {
-        detail::sample_bilinear<kRepeat>(tex.levels[0], u, vv, out);
-      } else {
-        // uv derivatives per pixel: d(s/q)/dx = (s_x - u q_x) / q.
-        const double dudx = (sx - u * qx) * iq * tex.w0, dvdx = (tx - vv * qx) * iq * tex.h0;
-        const double dudy = (sy - u * qy) * iq * tex.w0, dvdy = (ty - vv * qy) * iq * tex.h0;
-        const float rho2 = static_cast<float>(
-            std::max(dudx * dudx + dvdx * dvdx, dudy * dudy + dvdy * dvdy));
-        if (!(rho2 > 1.0f)) {  // magnification: level 0
-          if constexpr (kFilter == kTrilinear)
-            detail::sample_bilinear<kRepeat>(tex.levels[0], u, vv, out);
-          else
-            detail::sample_nearest<kRepeat>(tex.levels[0], u, vv, out);
-        } else {
+    for (int x = x0; x <= x1;) {
+      const int n = std::min(kSpan, x1 - x + 1);
+      const double iqa = 1.0 / q;
+      const double ua = s * iqa, va = t * iqa;
+      int level = 0, frac = 0;
+      if constexpr (kMip) {
+        // uv derivatives: d(s/q)/dx = (s_x - u q_x) / q.
+        const double dudx = (sx - ua * qx) * iqa * tex.w0, dvdx = (tx - va * qx) * iqa * tex.h0;
+        const double dudy = (sy - ua * qy) * iqa * tex.w0, dvdy = (ty - va * qy) * iqa * tex.h0;
+        const float rho2 =
+            static_cast<float>(std::max(dudx * dudx + dvdx * dvdx, dudy * dudy + dvdy * dvdy));
+        if (rho2 > 1.0f) {
           const float lod = 0.5f * fast_log2(rho2);
           if constexpr (kFilter == kTrilinear) {
-            const int l = static_cast<int>(lod);
-            if (l >= tex.level_count - 1) {
-              detail::sample_bilinear<kRepeat>(tex.levels[tex.level_count - 1], u, vv, out);
-            } else {
-              const int f = static_cast<int>((lod - l) * 256.0f);
-              int o2[3];
-              detail::sample_bilinear<kRepeat>(tex.levels[l], u, vv, out);
-              detail::sample_bilinear<kRepeat>(tex.levels[l + 1], u, vv, o2);
-              for (int k = 0; k < 3; ++k) out[k] = (out[k] * (256 - f) + o2[k] * f) >> 8;
-            }
+            level = static_cast<int>(lod);
+            frac = static_cast<int>((lod - level) * 256.0f);
+            if (level >= tex.level_count - 1) level = tex.level_count - 1, frac = 0;
           } else {
-            const int l = std::min(tex.level_count - 1, static_cast<int>(lod + 0.5f));
-            detail::sample_nearest<kRepeat>(tex.levels[l], u, vv, out);
+            level = std::min(tex.level_count - 1, static_cast<int>(lod + 0.5f));
           }
         }
       }
-      zrow[x] = static_cast<float>(q);
-      std::uint8_t* px = crow + 3 * x;
-      px[0] = static_cast<std::uint8_t>((out[0] + 128) >> 8);
-      px[1] = static_cast<std::uint8_t>((out[1] + 128) >> 8);
-      px[2] = static_cast<std::uint8_t>((out[2] + 128) >> 8);
+      const detail::LevelView& L = tex.levels[level];
+      const detail::LevelView& L2 = tex.levels[std::min(level + 1, tex.level_count - 1)];
+      auto shade = [&](int xx, double qq, std::int64_t U, std::int64_t V, std::int64_t U2,
+                       std::int64_t V2) {
+        const float qf = static_cast<float>(qq);
+        if (!(qf > zrow[xx])) return;
+        int out[3];
+        if constexpr (kLinearFilter) {
+          detail::fetch_bilinear<kRepeat>(L, U, V, out);
+          if constexpr (kFilter == kTrilinear) {
+            if (frac > 0) {
+              int o2[3];
+              detail::fetch_bilinear<kRepeat>(L2, U2, V2, o2);
+              for (int k = 0; k < 3; ++k) out[k] = (out[k] * (256 - frac) + o2[k] * frac) >> 8;
+            }
+          }
+        } else {
+          detail::fetch_nearest<kRepeat>(L, U, V, out);
+        }
+        zrow[xx] = qf;
+        std::uint8_t* px = crow + 3 * xx;
+        px[0] = static_cast<std::uint8_t>((out[0] + 128) >> 8);
+        px[1] = static_cast<std::uint8_t>((out[1] + 128) >> 8);
+        px[2] = static_cast<std::uint8_t>((out[2] + 128) >> 8);
+      };
+      const bool two = kFilter == kTrilinear && frac > 0;
+      bool linear = n == 1;
+      double ub = ua, vb = va, qb = q;
+      if (n > 1) {
+        qb = q + qx * (n - 1);
+        const double iqb = 1.0 / qb;
+        ub = (s + sx * (n - 1)) * iqb;
+        vb = (t + tx * (n - 1)) * iqb;
+        // Max deviation of the perspective curve from its chord ~ |delta uv| |q_b - q_a| /
+        // (q_a + q_b) / 2 (exact to first order in the q change).
+        const double duv = std::abs(ub - ua) * L.w + std::abs(vb - va) * L.h;
+        linear = duv * std::abs(qb - q) < (1.0 / 32.0) * (q + qb);
+      }
+      if (linear) {
+        std::int64_t U = detail::to_fixed(ua, L.w), V = detail::to_fixed(va, L.h);
+        const std::int64_t dU = n > 1 ? (detail::to_fixed(ub, L.w) - U) / (n - 1) : 0;
+        const std::int64_t dV = n > 1 ? (detail::to_fixed(vb, L.h) - V) / (n - 1) : 0;
+        std::int64_t U2 = 0, V2 = 0, dU2 = 0, dV2 = 0;
+        if (two) {
+          U2 = detail::to_fixed(ua, L2.w);
+          V2 = detail::to_fixed(va, L2.h);
+          dU2 = n > 1 ? (detail::to_fixed(ub, L2.w) - U2) / (n - 1) : 0;
+          dV2 = n > 1 ? (detail::to_fixed(vb, L2.h) - V2) / (n - 1) : 0;
+        }
+        for (int k = 0; k < n; ++k, q += qx, U += dU, V += dV, U2 += dU2, V2 += dV2)
+          shade(x + k, q, U, V, U2, V2);
+      } else {
+        for (int k = 0; k < n; ++k, q += qx, s += sx, t += tx) {
+          const double iq = 1.0 / q, u = s * iq, v = t * iq;
+          shade(x + k, q, detail::to_fixed(u, L.w), detail::to_fixed(v, L.h),
+                two ? detail::to_fixed(u, L2.w) : 0, two ? detail::to_fixed(v, L2.h) : 0);
+        }
+        s -= sx * n;
+        t -= tx * n;
+      }
+      s += sx * n;
+      t += tx * n;
+      x += n;
     }
   }
 }
@@ -151,11 +198,10 @@ using RasterFn = void (*)(const ScreenVertex&, const ScreenVertex&, const Screen
                           const TriangleTexture&, cv::Mat&, cv::Mat&);
 
 RasterFn pick_raster(bool repeat, int filter) {
-  static constexpr RasterFn kTable[2][4] = {
-      {raster_triangle<false, 0>, raster_triangle<false, 1>, raster_triangle<false, 2>,
-       raster_triangle<false, 3>},
-      {raster_triangle<true, 0>, raster_triangle<true, 1>, raster_triangle<true, 2>,
-       raster_triangle<true, 3>}};
+  static constexpr RasterFn kTable[2][4] = {{raster_triangle<false, 0>, raster_triangle<false, 1>,
+                                             raster_triangle<false, 2>, raster_triangle<false, 3>},
+                                            {raster_triangle<true, 0>, raster_triangle<true, 1>,
+                                             raster_triangle<true, 2>, raster_triangle<true, 3>}};
   return kTable[repeat ? 1 : 0][filter];
 }
 
@@ -317,8 +363,8 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
       const Eigen::Vector3d& p = cam_pts_[3 * i + k];
       in[k] = {p.x(), p.y(), p.z(), tri.uv[k].x(), tri.uv[k].y()};
     }
-    const int m = zmin >= near ? (std::copy(in, in + 3, clipped), 3)
-                               : clip_near(in, 3, near, clipped);
+    const int m =
+        zmin >= near ? (std::copy(in, in + 3, clipped), 3) : clip_near(in, 3, near, clipped);
     if (m < 3) continue;
     ScreenVertex sv[4];
     for (int k = 0; k < m; ++k) {
@@ -330,8 +376,8 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
   }
 }
 
-void Renderer::render(const World& world, const Eigen::Isometry3d& world_T_camera,
-                      cv::Mat& bgr_out, Rng* noise_rng, cv::Mat* depth_out) {
+void Renderer::render(const World& world, const Eigen::Isometry3d& world_T_camera, cv::Mat& bgr_out,
+                      Rng* noise_rng, cv::Mat* depth_out) {
   require(world_T_camera.matrix().allFinite(), "render pose is not finite");
   const int W = camera_.width(), H = camera_.height(), k = options_.supersample;
   const bool direct = k == 1 && !distorted_;
@@ -343,8 +389,8 @@ void Renderer::render(const World& world, const Eigen::Isometry3d& world_T_camer
   const cv::Mat* hi_q = &inv_z_;
   if (distorted_) {
     const cv::Vec3b bg = options_.background;
-    cv::remap(colour_, hi_colour_, map_fixed1_, map_fixed2_, cv::INTER_LINEAR,
-              cv::BORDER_CONSTANT, cv::Scalar(bg[0], bg[1], bg[2]));
+    cv::remap(colour_, hi_colour_, map_fixed1_, map_fixed2_, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+              cv::Scalar(bg[0], bg[1], bg[2]));
     hi_colour = &hi_colour_;
     if (depth_out) {
       cv::remap(inv_z_, hi_inv_z_, map_xy_, cv::Mat(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,

@@ -15,10 +15,17 @@ Texture Texture::from_image(const cv::Mat& image, Wrap wrap) {
   require(image.depth() == CV_8U, "texture image must be 8-bit (got depth {})", image.depth());
   cv::Mat bgr;
   switch (image.channels()) {
-    case 1: cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR); break;
-    case 3: bgr = image.clone(); break;
-    case 4: cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR); break;
-    default: fail("texture image has {} channels (expected 1, 3 or 4)", image.channels());
+    case 1:
+      cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+      break;
+    case 3:
+      bgr = image.clone();
+      break;
+    case 4:
+      cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
+      break;
+    default:
+      fail("texture image has {} channels (expected 1, 3 or 4)", image.channels());
   }
   Texture t;
   t.wrap = wrap;
@@ -27,8 +34,9 @@ Texture Texture::from_image(const cv::Mat& image, Wrap wrap) {
   while (t.levels.back().cols > 1 || t.levels.back().rows > 1) {
     const cv::Mat& prev = t.levels.back();
     cv::Mat next;
-    cv::resize(prev, next, cv::Size(std::max(1, (prev.cols + 1) / 2), std::max(1, (prev.rows + 1) / 2)),
-               0, 0, cv::INTER_AREA);
+    cv::resize(prev, next,
+               cv::Size(std::max(1, (prev.cols + 1) / 2), std::max(1, (prev.rows + 1) / 2)), 0, 0,
+               cv::INTER_AREA);
     t.levels.push_back(next);
   }
   return t;
@@ -133,10 +141,11 @@ Texture make_feature_texture(std::uint64_t seed, int size_px) {
           cv::circle(img, {cx, cy}, std::max(1, sx / 2), c, cv::FILLED, cv::LINE_AA);
           break;
         default: {
-          const cv::Point pts[3] = {
-              {cx, cy},
-              {cx + static_cast<int>(rng.uniform(-1, 1) * sx), cy + static_cast<int>(rng.uniform(-1, 1) * sy)},
-              {cx + static_cast<int>(rng.uniform(-1, 1) * sx), cy + static_cast<int>(rng.uniform(-1, 1) * sy)}};
+          const cv::Point pts[3] = {{cx, cy},
+                                    {cx + static_cast<int>(rng.uniform(-1, 1) * sx),
+                                     cy + static_cast<int>(rng.uniform(-1, 1) * sy)},
+                                    {cx + static_cast<int>(rng.uniform(-1, 1) * sx),
+                                     cy + static_cast<int>(rng.uniform(-1, 1) * sy)}};
           cv::fillConvexPoly(img, pts, 3, c, cv::LINE_AA);
         }
       }

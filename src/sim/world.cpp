@@ -104,9 +104,9 @@ int World::add_box(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, d
   };
   const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(),
                         Z = Eigen::Vector3d::UnitZ();
-  const Face faces[6] = {{X, Z, size.y(), size.z(), h.x()},  {-X, Z, size.y(), size.z(), h.x()},
-                         {Y, Z, size.x(), size.z(), h.y()},  {-Y, Z, size.x(), size.z(), h.y()},
-                         {Z, X, size.y(), size.x(), h.z()},  {-Z, X, size.y(), size.x(), h.z()}};
+  const Face faces[6] = {{X, Z, size.y(), size.z(), h.x()}, {-X, Z, size.y(), size.z(), h.x()},
+                         {Y, Z, size.x(), size.z(), h.y()}, {-Y, Z, size.x(), size.z(), h.y()},
+                         {Z, X, size.y(), size.x(), h.z()}, {-Z, X, size.y(), size.x(), h.z()}};
   std::vector<Triangle> tris;
   for (const Face& f : faces) {
     const Eigen::Vector3d n = R * f.n;
@@ -160,8 +160,7 @@ int World::add_walls(const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_x
   const Eigen::Vector3d Z = Eigen::Vector3d::UnitZ();
   std::vector<Triangle> tris;
   auto wall = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& n, double w) {
-    push_quad(plane_corners(centre, n, Z, w, height), texture, {w / tile_m, height / tile_m},
-              tris);
+    push_quad(plane_corners(centre, n, Z, w, height), texture, {w / tile_m, height / tile_m}, tris);
   };
   wall({min_xy.x(), c.y(), zc}, Eigen::Vector3d::UnitX(), len.y());
   wall({max_xy.x(), c.y(), zc}, -Eigen::Vector3d::UnitX(), len.y());
@@ -186,13 +185,20 @@ int World::add_cylinder(const Eigen::Vector3d& base_centre, double radius, doubl
     const double u0 = static_cast<double>(k) / segments, u1 = static_cast<double>(k + 1) / segments;
     const Eigen::Vector3d tl = top + r0, tr = top + r1, br = base_centre + r1,
                           bl = base_centre + r0;
-    tris.push_back({{tl, tr, br}, {Eigen::Vector2d(u0, 0), Eigen::Vector2d(u1, 0), Eigen::Vector2d(u1, 1)}, texture, 0});
-    tris.push_back({{tl, br, bl}, {Eigen::Vector2d(u0, 0), Eigen::Vector2d(u1, 1), Eigen::Vector2d(u0, 1)}, texture, 0});
+    tris.push_back({{tl, tr, br},
+                    {Eigen::Vector2d(u0, 0), Eigen::Vector2d(u1, 0), Eigen::Vector2d(u1, 1)},
+                    texture,
+                    0});
+    tris.push_back({{tl, br, bl},
+                    {Eigen::Vector2d(u0, 0), Eigen::Vector2d(u1, 1), Eigen::Vector2d(u0, 1)},
+                    texture,
+                    0});
     tris.push_back({{top, top + r0, top + r1},
                     {Eigen::Vector2d(0.5, 0.5),
                      Eigen::Vector2d(0.5 + 0.5 * std::cos(a0), 0.5 + 0.5 * std::sin(a0)),
                      Eigen::Vector2d(0.5 + 0.5 * std::cos(a1), 0.5 + 0.5 * std::sin(a1))},
-                    texture, 0});
+                    texture,
+                    0});
   }
   return add_triangles(tris);
 }

@@ -40,8 +40,8 @@ Board make_board() {
   const int tex = b.world.add_texture(make_checkerboard_texture(kSq, kSqY, kPx, kBorderPx));
   const double sq_m = 0.06;
   const double w = kSq * sq_m + 2 * sq_m, h = kSqY * sq_m + 2 * sq_m;
-  const Eigen::Vector3d n = geometry::rot_z(M_PI + 0.55) * geometry::rot_y(0.25) *
-                            Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d n =
+      geometry::rot_z(M_PI + 0.55) * geometry::rot_y(0.25) * Eigen::Vector3d::UnitX();
   b.world.add_plane({1.1, 0.05, 0.55}, n, Eigen::Vector3d::UnitZ(), w, h, tex);
   const auto& t0 = b.world.triangles()[0];
   const auto& t1 = b.world.triangles()[1];
@@ -57,7 +57,7 @@ Board make_board() {
 
 struct CornerError {
   bool found = false;
-  double max_px = 0.0;     // worst corner
+  double max_px = 0.0;         // worst corner
   Eigen::Vector2d mean{0, 0};  // mean (detected - true): a systematic shift
 };
 
@@ -113,8 +113,8 @@ TEST_P(CheckerboardCorners, LandWhereProjectionPutsThem) {
   opt.supersample = c.supersample;
   Renderer r(cam, opt);
   const Board b = make_board();
-  for (const auto& pose : {camera_pose({0.0, 0.0, 0.5}, 0.02, -0.03),
-                           camera_pose({0.15, -0.12, 0.62}, 0.12, 0.08)}) {
+  for (const auto& pose :
+       {camera_pose({0.0, 0.0, 0.5}, 0.02, -0.03), camera_pose({0.15, -0.12, 0.62}, 0.12, 0.08)}) {
     cv::Mat img;
     r.render(b.world, pose, img);
     ASSERT_EQ(img.size(), cv::Size(c.width, c.height));
@@ -126,20 +126,19 @@ TEST_P(CheckerboardCorners, LandWhereProjectionPutsThem) {
                              " ss=" + ::testing::PrintToString(c.supersample) +
                              " distorted=" + ::testing::PrintToString(c.distorted);
     EXPECT_LT(blurred.max_px, 0.1) << what;
-    std::printf("%s: max %.3f px (sharp %.3f px), mean shift %.4f px\n", what.c_str(), blurred.max_px, sharp.max_px, sharp.mean.norm());
+    std::printf("%s: max %.3f px (sharp %.3f px), mean shift %.4f px\n", what.c_str(),
+                blurred.max_px, sharp.max_px, sharp.mean.norm());
     EXPECT_LT(sharp.max_px, 0.2) << what;
     EXPECT_LT(sharp.mean.norm(), 0.02) << what;  // no systematic offset (e.g. half a pixel)
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Renderer, CheckerboardCorners,
-                         ::testing::Values(CornerCase{320, 240, 1, false},
-                                           CornerCase{640, 480, 1, false},
-                                           CornerCase{320, 240, 2, false},
-                                           CornerCase{640, 480, 2, false},
-                                           CornerCase{320, 240, 1, true},
-                                           CornerCase{640, 480, 1, true},
-                                           CornerCase{320, 240, 2, true}));
+INSTANTIATE_TEST_SUITE_P(
+    Renderer, CheckerboardCorners,
+    ::testing::Values(CornerCase{320, 240, 1, false}, CornerCase{640, 480, 1, false},
+                      CornerCase{320, 240, 2, false}, CornerCase{640, 480, 2, false},
+                      CornerCase{320, 240, 1, true}, CornerCase{640, 480, 1, true},
+                      CornerCase{320, 240, 2, true}));
 
 TEST(Renderer, DepthEqualsAnalyticPlaneDepth) {
   const PinholeCamera cam(intrinsics(320, 240, 280.0));
@@ -306,9 +305,9 @@ TEST(Renderer, MipmapsRemoveAliasingAtDistance) {
   // A fine checkerboard floor (4 cm squares) seen from 0.5 m height: beyond ~8 m a pixel covers
   // many squares. Small camera moves make point sampling flicker; mipmapping averages.
   World w;
-  w.add_floor({200, 200}, w.add_texture(make_checkerboard_texture(2, 2, 8, 0, {0, 0, 0},
-                                                                  {255, 255, 255}, {0, 0, 0},
-                                                                  Wrap::kRepeat)),
+  w.add_floor({200, 200},
+              w.add_texture(make_checkerboard_texture(2, 2, 8, 0, {0, 0, 0}, {255, 255, 255},
+                                                      {0, 0, 0}, Wrap::kRepeat)),
               0.08);
   const PinholeCamera cam(intrinsics(320, 240, 300.0));
   // Rows seeing the floor between 8 m and 30 m.

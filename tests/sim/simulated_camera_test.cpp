@@ -29,8 +29,8 @@ TEST(SimulatedCamera, ReturnsTheFrameRenderedLatencyGrabsAgo) {
   Renderer renderer(cam);
   double t = 0.0, y = -0.5;
   for (int latency : {0, 1, 3}) {
-    SimulatedCamera sc(w, renderer, [&] { return pose_at(y); }, [&] { return t; }, latency,
-                       Rng(3));
+    SimulatedCamera sc(
+        w, renderer, [&] { return pose_at(y); }, [&] { return t; }, latency, Rng(3));
     std::vector<cv::Mat> truth;  // what a zero-latency camera sees at each step
     std::vector<camera::Frame> got;
     for (int k = 0; k < 8; ++k) {
@@ -53,7 +53,8 @@ TEST(SimulatedCamera, ReturnsTheFrameRenderedLatencyGrabsAgo) {
           << "latency " << latency << " grab " << k;
     EXPECT_GT(cv::norm(truth[0], truth[7], cv::NORM_INF), 0.0);  // the view did change
   }
-  EXPECT_THROW(SimulatedCamera(w, renderer, [] { return pose_at(0); }, [] { return 0.0; }, -1),
+  EXPECT_THROW(SimulatedCamera(
+                   w, renderer, [] { return pose_at(0); }, [] { return 0.0; }, -1),
                Error);
 }
 
@@ -79,7 +80,8 @@ TEST(SimulatedStereoCamera, RightViewIsShiftedByTheDisparityAndDepthIsGiven) {
   const double f = 100.0, b = 0.1, Z = 2.0;  // disparity 5 px
   Renderer renderer(camera::PinholeCamera({f, f, 39.5, 29.5, 80, 60}));
   double t = 1.5;
-  SimulatedStereoCamera st(w, renderer, [] { return pose_at(0.0); }, [&] { return t; }, b, true);
+  SimulatedStereoCamera st(
+      w, renderer, [] { return pose_at(0.0); }, [&] { return t; }, b, true);
   EXPECT_TRUE(st.left_T_right().translation().isApprox(Eigen::Vector3d(b, 0, 0)));
   const auto sf = st.grab();
   ASSERT_TRUE(sf.has_value());
@@ -92,8 +94,8 @@ TEST(SimulatedStereoCamera, RightViewIsShiftedByTheDisparityAndDepthIsGiven) {
   const cv::Mat r = sf->right.image(cv::Rect(0, 0, 80 - d, 60));
   EXPECT_LE(cv::norm(l, r, cv::NORM_INF), 1.0);
   EXPECT_GT(cv::norm(sf->left.image, sf->right.image, cv::NORM_INF), 10.0);
-  EXPECT_THROW(SimulatedStereoCamera(w, renderer, [] { return pose_at(0.0); },
-                                     [] { return 0.0; }, 0.0),
+  EXPECT_THROW(SimulatedStereoCamera(
+                   w, renderer, [] { return pose_at(0.0); }, [] { return 0.0; }, 0.0),
                Error);
 }
 

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -33,7 +32,7 @@ TEST(Texture, RepeatWrapsAndClampHolds) {
   img.at<cv::Vec3b>(0, 3) = {200, 200, 200};
   const Texture rep = Texture::from_image(img, Wrap::kRepeat);
   const Texture cl = Texture::from_image(img, Wrap::kClamp);
-  EXPECT_NEAR(rep.sample(1.0, 0.5)[0], 100.0f, 0.6f);   // between texel 3 and texel 0
+  EXPECT_NEAR(rep.sample(1.0, 0.5)[0], 100.0f, 0.6f);     // between texel 3 and texel 0
   EXPECT_NEAR(rep.sample(-0.125, 0.5)[0], 200.0f, 0.6f);  // texel 3 of the previous tile
   EXPECT_NEAR(cl.sample(1.0, 0.5)[0], 200.0f, 0.6f);
   EXPECT_NEAR(cl.sample(-3.0, 0.5)[0], 0.0f, 0.6f);

@@ -60,9 +60,9 @@ class Renderer {
   float inv_far_ = 0.0f;
 
   // Buffers kept across frames (no per-frame allocation once sizes are set).
-  cv::Mat colour_;       // raster colour
-  cv::Mat inv_z_;        // raster 1/z (CV_32F); inv_far_ where nothing was hit
-  cv::Mat map_xy_;       // CV_32FC2 hi-res distorted pixel -> raster pixel
+  cv::Mat colour_;                   // raster colour
+  cv::Mat inv_z_;                    // raster 1/z (CV_32F); inv_far_ where nothing was hit
+  cv::Mat map_xy_;                   // CV_32FC2 hi-res distorted pixel -> raster pixel
   cv::Mat map_fixed1_, map_fixed2_;  // the same in OpenCV's fixed-point format (fast colour remap)
   cv::Mat hi_colour_, hi_inv_z_;     // hi-res distorted image
   cv::Mat noise_;

@@ -74,44 +74,47 @@ namespace detail {
 struct LevelView {
   const std::uint8_t* data = nullptr;
   int w = 0, h = 0;
-  std::size_t step = 0;  // bytes per row
+  int wmask = -1, hmask = -1;  // w - 1 / h - 1 for powers of two (fast wrapping), else -1
+  std::size_t step = 0;        // bytes per row
 };
 
 inline LevelView level_view(const Texture& t, int level) {
   const cv::Mat& m = t.levels[level];
-  return {m.data, m.cols, m.rows, m.step[0]};
+  const auto pow2 = [](int n) { return (n & (n - 1)) == 0 ? n - 1 : -1; };
+  return {m.data, m.cols, m.rows, pow2(m.cols), pow2(m.rows), m.step[0]};
 }
 
-/// Texel coordinate of u in 8.8 fixed point on a level of n texels: integer texel indices i0, i1
-/// and the 8-bit weight of i1.
+/// Fixed-point texel coordinate (16 fractional bits) of texture coordinate u on n texels, with
+/// texel centres at i + 0.5. Truncation instead of floor costs at most 1/65536 texel.
+inline std::int64_t to_fixed(double u, int n) {
+  return static_cast<std::int64_t>(u * (n * 65536.0)) - 32768;
+}
+
+/// Texel indices i0, i0 + 1 (wrapped or clamped) of a fixed-point coordinate.
 template <bool kRepeat>
-inline void texel_coords(double u, int n, int& i0, int& i1, int& f) {
+inline void texel_pair(std::int64_t X, int n, int mask, int& i0, int& i1) {
+  const std::int64_t xi = X >> 16;
   if constexpr (kRepeat) {
-    double fl = static_cast<double>(static_cast<std::int64_t>(u));
-    if (fl > u) fl -= 1.0;
-    const int x = static_cast<int>((u - fl) * (n * 256.0)) - 128;  // texel centres at i + 0.5
-    i0 = x >> 8;
-    f = x & 255;
-    i1 = i0 + 1;
-    if (i0 < 0) i0 = n - 1;
-    if (i1 >= n) i1 = 0;
+    if (mask >= 0) {
+      i0 = static_cast<int>(xi & mask);
+      i1 = static_cast<int>((xi + 1) & mask);
+    } else {
+      i0 = static_cast<int>(((xi % n) + n) % n);
+      i1 = i0 + 1 == n ? 0 : i0 + 1;
+    }
   } else {
-    const double uc = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
-    const int x = static_cast<int>(uc * (n * 256.0)) - 128;
-    i0 = x >> 8;
-    f = x & 255;
-    i1 = i0 + 1;
-    if (i0 < 0) i0 = 0;
-    if (i1 >= n) i1 = n - 1;
+    i0 = static_cast<int>(xi < 0 ? 0 : (xi >= n ? n - 1 : xi));
+    i1 = static_cast<int>(xi + 1 < 0 ? 0 : (xi + 1 >= n ? n - 1 : xi + 1));
   }
 }
 
-/// Bilinear sample; out = BGR * 256 (8 fractional bits).
+/// Bilinear sample at fixed-point texel coordinates (U, V); out = BGR * 256.
 template <bool kRepeat>
-inline void sample_bilinear(const LevelView& L, double u, double v, int out[3]) {
-  int x0, x1, fx, y0, y1, fy;
-  texel_coords<kRepeat>(u, L.w, x0, x1, fx);
-  texel_coords<kRepeat>(v, L.h, y0, y1, fy);
+inline void fetch_bilinear(const LevelView& L, std::int64_t U, std::int64_t V, int out[3]) {
+  int x0, x1, y0, y1;
+  texel_pair<kRepeat>(U, L.w, L.wmask, x0, x1);
+  texel_pair<kRepeat>(V, L.h, L.hmask, y0, y1);
+  const int fx = static_cast<int>((U >> 8) & 255), fy = static_cast<int>((V >> 8) & 255);
   const std::uint8_t* r0 = L.data + static_cast<std::size_t>(y0) * L.step;
   const std::uint8_t* r1 = L.data + static_cast<std::size_t>(y1) * L.step;
   const std::uint8_t* p00 = r0 + 3 * x0;
@@ -124,15 +127,19 @@ inline void sample_bilinear(const LevelView& L, double u, double v, int out[3]) 
     out[c] = (p00[c] * w00 + p10[c] * w10 + p01[c] * w01 + p11[c] * w11 + 128) >> 8;
 }
 
-/// Nearest-texel sample; out = BGR * 256.
+/// Nearest-texel sample at fixed-point texel coordinates; out = BGR * 256.
 template <bool kRepeat>
-inline void sample_nearest(const LevelView& L, double u, double v, int out[3]) {
-  int x0, x1, fx, y0, y1, fy;
-  texel_coords<kRepeat>(u, L.w, x0, x1, fx);
-  texel_coords<kRepeat>(v, L.h, y0, y1, fy);
-  const int x = fx >= 128 ? x1 : x0, y = fy >= 128 ? y1 : y0;
-  const std::uint8_t* p = L.data + static_cast<std::size_t>(y) * L.step + 3 * x;
+inline void fetch_nearest(const LevelView& L, std::int64_t U, std::int64_t V, int out[3]) {
+  int x0, x1, y0, y1;
+  texel_pair<kRepeat>(U + 32768, L.w, L.wmask, x0, x1);
+  texel_pair<kRepeat>(V + 32768, L.h, L.hmask, y0, y1);
+  const std::uint8_t* p = L.data + static_cast<std::size_t>(y0) * L.step + 3 * x0;
   for (int c = 0; c < 3; ++c) out[c] = p[c] << 8;
+}
+
+template <bool kRepeat>
+inline void sample_bilinear(const LevelView& L, double u, double v, int out[3]) {
+  fetch_bilinear<kRepeat>(L, to_fixed(u, L.w), to_fixed(v, L.h), out);
 }
 
 }  // namespace detail

@@ -68,7 +68,7 @@ class World {
   /// border_m wide (rounded to the texture's texel grid). Adds its own texture; the returned
   /// Poster (also kept in posters()) holds the true corner positions.
   Poster add_poster(const Eigen::Vector3d& centre, double facing_yaw, double side_m,
-                           double border_m, const cv::Vec3b& colour_bgr);
+                    double border_m, const cv::Vec3b& colour_bgr);
   /// Floor z = 0 of size (x, y) metres centred at `centre_xy`, texture tiled every tile_m.
   int add_floor(const Eigen::Vector2d& size, int texture, double tile_m,
                 const Eigen::Vector2d& centre_xy = {0.0, 0.0});

@@ -1,0 +1,119 @@
+#include "visnav/vision/harris_laplace.hpp"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "visnav/core/error.hpp"
+
+namespace visnav::vision {
+namespace {
+
+struct Level {
+  double sigma = 1.0;   // integration scale, full-resolution pixels
+  double factor = 1.0;  // working image = full / factor
+  cv::Mat lx, ly;       // derivatives at the differentiation scale (working resolution)
+  cv::Mat harris;       // scale-normalised cornerness
+  cv::Mat log;          // scale-normalised |Laplacian of Gaussian| at the integration scale
+};
+
+float sample(const cv::Mat& m, double x, double y) {
+  const int ix = std::clamp(static_cast<int>(std::lround(x)), 0, m.cols - 1);
+  const int iy = std::clamp(static_cast<int>(std::lround(y)), 0, m.rows - 1);
+  return m.at<float>(iy, ix);
+}
+
+}  // namespace
+
+std::vector<cv::KeyPoint> detect_harris_laplace(const cv::Mat& gray,
+                                                const HarrisLaplaceOptions& o) {
+  require(!gray.empty(), "harris-laplace: empty image");
+  require(o.num_scales >= 3 && o.sigma0 > 0 && o.scale_step > 1,
+          "harris-laplace: need >= 3 scales, sigma0 > 0 and scale_step > 1");
+  cv::Mat base;
+  gray.convertTo(base, CV_32F, gray.depth() == CV_8U ? 1.0 / 255.0 : 1.0);
+  if (base.channels() != 1) cv::cvtColor(base, base, cv::COLOR_BGR2GRAY);
+
+  std::vector<Level> levels(o.num_scales);
+  for (int n = 0; n < o.num_scales; ++n) {
+    Level& L = levels[n];
+    L.sigma = o.sigma0 * std::pow(o.scale_step, n);
+    // Work on a subsampled image for large scales (keeps Gaussian kernels short).
+    L.factor = 1.0;
+    while (L.sigma / (2 * L.factor) >= 2.0) L.factor *= 2;
+    cv::Mat img;
+    if (L.factor > 1)
+      cv::resize(base, img, cv::Size(), 1.0 / L.factor, 1.0 / L.factor, cv::INTER_AREA);
+    else
+      img = base;
+    const double si = L.sigma / L.factor, sd = o.diff_ratio * si;
+    cv::Mat blur_d;
+    cv::GaussianBlur(img, blur_d, cv::Size(), sd, sd, cv::BORDER_REFLECT);
+    cv::Sobel(blur_d, L.lx, CV_32F, 1, 0, 1, 0.5);
+    cv::Sobel(blur_d, L.ly, CV_32F, 0, 1, 1, 0.5);
+    cv::Mat xx = L.lx.mul(L.lx), yy = L.ly.mul(L.ly), xy = L.lx.mul(L.ly);
+    cv::GaussianBlur(xx, xx, cv::Size(), si, si, cv::BORDER_REFLECT);
+    cv::GaussianBlur(yy, yy, cv::Size(), si, si, cv::BORDER_REFLECT);
+    cv::GaussianBlur(xy, xy, cv::Size(), si, si, cv::BORDER_REFLECT);
+    const float norm = static_cast<float>(std::pow(sd, 4));  // sigma_D^2 normalisation of M
+    L.harris = (xx.mul(yy) - xy.mul(xy) - o.alpha * (xx + yy).mul(xx + yy)) * norm;
+    cv::Mat blur_i, lap;
+    cv::GaussianBlur(img, blur_i, cv::Size(), si, si, cv::BORDER_REFLECT);
+    cv::Laplacian(blur_i, lap, CV_32F, 1);
+    L.log = cv::abs(lap) * static_cast<float>(si * si);
+  }
+
+  std::vector<cv::KeyPoint> out;
+  for (int n = 0; n < o.num_scales; ++n) {
+    const Level& L = levels[n];
+    const cv::Mat& R = L.harris;
+    for (int y = 1; y + 1 < R.rows; ++y) {
+      const float* r0 = R.ptr<float>(y - 1);
+      const float* r1 = R.ptr<float>(y);
+      const float* r2 = R.ptr<float>(y + 1);
+      for (int x = 1; x + 1 < R.cols; ++x) {
+        const float v = r1[x];
+        if (v < o.harris_threshold) continue;
+        if (v <= r1[x - 1] || v < r1[x + 1] || v <= r0[x - 1] || v <= r0[x] || v <= r0[x + 1] ||
+            v < r2[x - 1] || v < r2[x] || v < r2[x + 1])
+          continue;
+        // Scale selection: the normalised Laplacian must peak at this scale.
+        const double fx = x * L.factor, fy = y * L.factor;  // full-resolution position
+        const float lap = L.log.at<float>(y, x);
+        if (lap < o.laplacian_threshold) continue;
+        bool peak = true;
+        for (int m : {n - 1, n + 1}) {
+          if (m < 0 || m >= o.num_scales) continue;
+          const Level& M = levels[m];
+          if (sample(M.log, fx / M.factor, fy / M.factor) >= lap) peak = false;
+        }
+        if (!peak || n == 0 || n == o.num_scales - 1) continue;
+        // Dominant orientation: 36-bin gradient histogram, Gaussian window of 1.5 sigma.
+        const double sw = 1.5 * L.sigma / L.factor;
+        const int rad = static_cast<int>(std::ceil(3 * sw));
+        float hist[36] = {0};
+        for (int dy = -rad; dy <= rad; ++dy) {
+          const int yy = y + dy;
+          if (yy < 0 || yy >= R.rows) continue;
+          for (int dx = -rad; dx <= rad; ++dx) {
+            const int xx2 = x + dx;
+            if (xx2 < 0 || xx2 >= R.cols) continue;
+            const float gx = L.lx.at<float>(yy, xx2), gy = L.ly.at<float>(yy, xx2);
+            const float w = std::exp(-static_cast<float>(dx * dx + dy * dy) / (2 * sw * sw));
+            double a = std::atan2(gy, gx) * 180.0 / M_PI;
+            if (a < 0) a += 360.0;
+            hist[static_cast<int>(a / 10.0) % 36] += w * std::hypot(gx, gy);
+          }
+        }
+        int best = 0;
+        for (int b = 1; b < 36; ++b)
+          if (hist[b] > hist[best]) best = b;
+        cv::KeyPoint kp(static_cast<float>(fx), static_cast<float>(fy),
+                        static_cast<float>(o.size_factor * L.sigma), 10.0f * best + 5.0f, v, n);
+        out.push_back(kp);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace visnav::vision

@@ -28,6 +28,7 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
   vision::Observation observation;
   observation.status = "no frame yet";
   int settle_left = -1;  // >= 0 once the controller has finished
+  double lost_since = std::numeric_limits<double>::quiet_NaN();
 
   for (int step = 0; step <= max_steps; ++step) {
     const double t = step * options.dt;
@@ -81,7 +82,14 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
 
     result.steps = step + 1;
     result.time = t;
-    if (settle_left < 0 && out.status != control::Status::running) {
+    bool final_status = out.status != control::Status::running;
+    if (out.status == control::Status::lost) {
+      if (std::isnan(lost_since)) lost_since = t;
+      final_status = t - lost_since >= options.lost_timeout_s - 1e-9;
+    } else {
+      lost_since = std::numeric_limits<double>::quiet_NaN();
+    }
+    if (settle_left < 0 && final_status) {
       result.status = out.status;
       result.reason = out.status == control::Status::converged ? "converged" : observation.status;
       if (out.status == control::Status::failed && !out.phase.empty()) result.reason = out.phase;

@@ -130,8 +130,8 @@ void parse_robot(const ConfigNode& n, Scenario& s) {
     const ConfigNode o = n.child("odometry");
     o.check_keys({"wheel_speed_sigma", "slip_left", "slip_right", "radius_error"});
     s.odometry.wheel_speed_sigma = o.number("wheel_speed_sigma", 0.0, 0, 1);
-    s.odometry.slip_left = o.number("slip_left", 0.0, -1, 1);
-    s.odometry.slip_right = o.number("slip_right", 0.0, -1, 1);
+    s.odometry.slip_left = o.number("slip_left", 0.0, -0.99, 0.99);
+    s.odometry.slip_right = o.number("slip_right", 0.0, -0.99, 0.99);
     s.odometry.radius_error = o.number("radius_error", 0.0, -0.5, 0.5);
   }
 }
@@ -139,8 +139,8 @@ void parse_robot(const ConfigNode& n, Scenario& s) {
 void parse_safety(const ConfigNode& n, robot::SafetyFilter::Options& o) {
   if (!n.defined()) return;
   n.check_keys({"max_v", "max_omega", "max_accel_v", "max_accel_omega", "watchdog_timeout_s"});
-  o.max_v = n.number("max_v", o.max_v, 0, 100);
-  o.max_omega = n.number("max_omega", o.max_omega, 0, 100);
+  o.max_v = n.number("max_v", o.max_v, 1e-6, 100);
+  o.max_omega = n.number("max_omega", o.max_omega, 1e-6, 100);
   o.max_accel_v = n.number("max_accel_v", o.max_accel_v, 1e-6, 1000);
   o.max_accel_omega = n.number("max_accel_omega", o.max_accel_omega, 1e-6, 1000);
   o.watchdog_timeout_s = n.number("watchdog_timeout_s", o.watchdog_timeout_s, 1e-3, 1000);
@@ -177,7 +177,8 @@ void parse_perception(const ConfigNode& n, PerceptionConfig& p) {
 void parse_ibvs(const ConfigNode& n, IbvsConfig& c) {
   if (!n.defined()) return;
   n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
-                "range_noise_m", "interaction", "convergence_px", "convergence_frames"});
+                "range_noise_m", "interaction", "convergence_px", "convergence_frames",
+                "align_first_px"});
   n.choice("type", "ibvs", {"ibvs"});
   c.goal = parse_pose(n.child("goal"), c.goal);
   c.gain_at_zero = n.number("gain_at_zero", c.gain_at_zero, 0, 100);
@@ -188,6 +189,7 @@ void parse_ibvs(const ConfigNode& n, IbvsConfig& c) {
   c.interaction = n.choice("interaction", c.interaction, {"current", "desired", "mean"});
   c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 1000);
   c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
+  c.align_first_px = n.number("align_first_px", c.align_first_px, 0, 1e4);
 }
 
 }  // namespace
@@ -202,12 +204,14 @@ Scenario parse_scenario(const ConfigNode& root) {
   s.system = root.choice("system", s.system, {"ibvs-colour"});
   const ConfigNode run = root.child("run");
   if (run.defined()) {
-    run.check_keys({"dt", "max_time", "seed", "video", "settle_steps", "success_feature_px"});
+    run.check_keys({"dt", "max_time", "seed", "video", "settle_steps", "success_feature_px",
+                    "lost_timeout_s"});
     s.run.dt = run.number("dt", s.run.dt, 1e-4, 10);
     s.run.max_time = run.number("max_time", s.run.max_time, 1e-3, 1e5);
     s.run.seed = run.integer("seed", s.run.seed, 0);
     s.run.video = run.get<bool>("video", s.run.video);
     s.run.settle_steps = run.integer("settle_steps", s.run.settle_steps, 0, 10000);
+    s.run.lost_timeout_s = run.number("lost_timeout_s", s.run.lost_timeout_s, 0, 1e4);
     s.run.success_feature_px = run.number("success_feature_px", s.run.success_feature_px, 0, 1e4);
   }
   parse_world(root.child("world"), s.world);

@@ -55,6 +55,9 @@ struct RunOptions {
   double max_time = 60.0;  ///< seconds of (simulated) time before timing out
   /// Extra steps with zero command after the controller finishes, so the robot comes to rest.
   int settle_steps = 0;
+  /// A lost target stops the robot at once (the controller commands zero); the run ends as lost
+  /// only when it stays lost this long, so a single dropped frame does not abort a run.
+  double lost_timeout_s = 1.0;
 };
 
 struct RunResult {

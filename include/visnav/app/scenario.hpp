@@ -72,6 +72,9 @@ struct IbvsConfig {
   std::string interaction = "current";  ///< current | desired | mean
   double convergence_px = 0.5;
   int convergence_frames = 5;
+  /// > 0: turn on the spot until the target's RMS error in u is below this, then servo (not in
+  /// the paper; removes the sideways drift of the plain law from large heading offsets).
+  double align_first_px = 0.0;
 };
 
 struct RunConfig {
@@ -80,6 +83,7 @@ struct RunConfig {
   int seed = 1;
   bool video = true;
   int settle_steps = 10;
+  double lost_timeout_s = 1.0;  ///< a run ends as lost after this long without the target
   /// Success also requires the final RMS feature error below this (pixels).
   double success_feature_px = 1.0;
 };

@@ -1,0 +1,52 @@
+#pragma once
+// The colour-target IBVS system of "Set-Point Control of a Mobile Robot with Real-Time Visual
+// Servoing" assembled for simulation: world, simulated robot and camera, colour-target
+// perception with a simulated range finder, IBVS controller, safety filter.
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "visnav/app/run_log.hpp"
+#include "visnav/app/runner.hpp"
+#include "visnav/app/scenario.hpp"
+#include "visnav/control/ibvs.hpp"
+#include "visnav/sim/renderer.hpp"
+#include "visnav/sim/simulated_camera.hpp"
+#include "visnav/sim/simulated_robot.hpp"
+#include "visnav/sim/world.hpp"
+#include "visnav/vision/colour_target.hpp"
+
+namespace visnav::app {
+
+class IbvsPipeline {
+ public:
+  explicit IbvsPipeline(const Scenario& scenario);
+  IbvsPipeline(const IbvsPipeline&) = delete;
+  IbvsPipeline& operator=(const IbvsPipeline&) = delete;
+
+  Loop loop();
+  const camera::PinholeCamera& camera_model() const { return camera_; }
+  const std::vector<Eigen::Vector2d>& desired_pixels() const { return desired_pixels_; }
+  const cv::Mat& goal_image() const { return goal_image_; }
+  const sim::World& world() const { return world_; }
+  /// metrics.json for a finished run.
+  nlohmann::json metrics(const RunResult& run, const RunLog& log) const;
+
+ private:
+  Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot_pose) const;
+
+  Scenario scenario_;
+  sim::World world_;
+  camera::PinholeCamera camera_;
+  Eigen::Isometry3d robot_T_camera_;
+  Rng rng_;
+  std::unique_ptr<sim::SimulatedRobot> robot_;
+  std::unique_ptr<sim::SimulatedCamera> sim_camera_;
+  std::unique_ptr<vision::Perception> perception_;
+  std::unique_ptr<control::IbvsController> controller_;
+  std::unique_ptr<robot::SafetyFilter> safety_;
+  double time_ = 0.0;  // simulated time
+  cv::Mat goal_image_;
+  std::vector<Eigen::Vector2d> desired_pixels_;
+};
+
+}  // namespace visnav::app

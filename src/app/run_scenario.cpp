@@ -1,0 +1,55 @@
+#include "visnav/app/run_scenario.hpp"
+
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+
+#include "visnav/app/build_world.hpp"
+#include "visnav/app/ibvs_pipeline.hpp"
+#include "visnav/app/run_log.hpp"
+#include "visnav/app/run_outputs.hpp"
+#include "visnav/io/json_io.hpp"
+#include "visnav/io/run_folder.hpp"
+
+namespace visnav::app {
+
+RunScenarioResult run_scenario(const Scenario& scenario, const RunScenarioOptions& options) {
+  IbvsPipeline pipeline(scenario);
+
+  RunScenarioResult result;
+  std::unique_ptr<RunOutputs> outputs;
+  if (options.write_outputs) {
+    result.run_folder = options.out_dir.empty()
+                            ? io::make_run_folder(options.runs_base, scenario.name)
+                            : options.out_dir;
+    std::filesystem::create_directories(result.run_folder);
+    outputs = std::make_unique<RunOutputs>(result.run_folder, scenario, pipeline.camera_model(),
+                                           pipeline.desired_pixels());
+  }
+
+  RunLog log;
+  Loop loop = pipeline.loop();
+  const double max_time = scenario.run.max_time;
+  loop.on_step = [&](const StepRecord& rec) {
+    log.add(rec, scenario.drive);
+    if (outputs) outputs->on_step(rec);
+    if (options.progress && rec.step % 5 == 0)
+      options.progress(std::min(1.0, rec.t / max_time),
+                       fmt::format("t={:.1f}s {}", rec.t, rec.control ? rec.control->phase : ""));
+  };
+  RunOptions run_options;
+  run_options.dt = scenario.run.dt;
+  run_options.max_time = max_time;
+  run_options.settle_steps = scenario.run.settle_steps;
+  run_options.lost_timeout_s = scenario.run.lost_timeout_s;
+  const RunResult run = run_loop(loop, run_options);
+
+  result.metrics = pipeline.metrics(run, log);
+  result.success = result.metrics["success"].get<bool>();
+  if (outputs) {
+    outputs->finish(log, result.metrics, pipeline.goal_image(), pipeline.world());
+    result.report = outputs->report_path();
+  }
+  return result;
+}
+
+}  // namespace visnav::app

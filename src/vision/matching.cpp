@@ -28,7 +28,9 @@ std::vector<Match> match_descriptors(const cv::Mat& d1, const cv::Mat& d2,
       for (int j = 0; j < D.cols; ++j) row[j] = std::max(0.f, row[j] + a + n2.at<float>(j));
     }
   } else {
-    cv::batchDistance(d1, d2, D, CV_32F, cv::noArray(), cv::NORM_HAMMING);
+    cv::Mat di;  // Hamming distances must be computed into CV_32S
+    cv::batchDistance(d1, d2, di, CV_32S, cv::noArray(), cv::NORM_HAMMING);
+    di.convertTo(D, CV_32F);
   }
   const bool squared = d1.type() == CV_32F;
   std::vector<int> best_of_col(D.cols, -1);

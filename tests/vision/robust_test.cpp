@@ -141,6 +141,9 @@ TEST(RobustVsOpenCV, MapsacAtLeastAsAccurateAsMagsacAndRansac) {
     ours_e += a.epipole_px, magsac_e += m.epipole_px, ransac_e += k.epipole_px;
     ours_s += a.sampson_rms, magsac_s += m.sampson_rms, ransac_s += k.sampson_rms;
   }
+  std::printf("[ vs OpenCV ] mean over 8 seeds: epipole px ours %.1f MAGSAC %.1f RANSAC %.1f; "
+              "Sampson RMS ours %.3f MAGSAC %.3f RANSAC %.3f\n", ours_e / 8, magsac_e / 8,
+              ransac_e / 8, ours_s / 8, magsac_s / 8, ransac_s / 8);
   EXPECT_LE(ours_e, magsac_e * 1.05);
   EXPECT_LE(ours_s, magsac_s * 1.01);
   EXPECT_LE(ours_e, ransac_e);

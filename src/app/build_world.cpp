@@ -31,6 +31,11 @@ sim::World build_world(const WorldConfig& c) {
   }
   for (const auto& b : c.boxes)
     world.add_box(b.centre, b.size, b.yaw, texture_by_name(world, b.texture, seed++), 0.5);
+  for (const auto& p : c.planes) {
+    const Eigen::Vector3d normal(std::cos(p.yaw), std::sin(p.yaw), 0.0);
+    world.add_plane(p.centre, normal, Eigen::Vector3d::UnitZ(), p.width_m, p.height_m,
+                    texture_by_name(world, p.texture, seed++), {p.width_m / p.tile_m, p.height_m / p.tile_m});
+  }
   for (const auto& p : c.posters)
     world.add_poster(p.centre, p.yaw, p.side_m, p.border_m,
                      cv::Vec3b(p.colour_bgr[0], p.colour_bgr[1], p.colour_bgr[2]));

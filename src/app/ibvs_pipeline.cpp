@@ -140,45 +140,11 @@ Loop IbvsPipeline::loop() {
 }
 
 nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
-  const geometry::Pose2 final_pose = robot_->true_pose();
-  const geometry::Pose2& goal = scenario_.ibvs.goal;
-  double final_feature = std::numeric_limits<double>::quiet_NaN();
-  for (auto it = log.feature_error_px.rbegin(); it != log.feature_error_px.rend(); ++it)
-    if (std::isfinite(*it)) {
-      final_feature = *it;
-      break;
-    }
-  double max_v = 0, max_w = 0;
-  for (const auto& c : log.commanded) {
-    max_v = std::max(max_v, std::abs(c.v));
-    max_w = std::max(max_w, std::abs(c.omega));
-  }
+  const double final_feature = last_finite(log.feature_error_px);
   const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
                        final_feature < scenario_.run.success_feature_px;
-  auto pose_json = [](const geometry::Pose2& p) {
-    return nlohmann::json{{"x", p.x}, {"y", p.y}, {"theta_deg", geometry::rad2deg(p.theta)}};
-  };
-  nlohmann::json m;
-  m["scenario"] = scenario_.name;
-  m["system"] = scenario_.system;
-  m["seed"] = scenario_.run.seed;
-  m["success"] = success;
-  m["status"] = run.timed_out ? "timed_out" : control::to_string(run.status);
-  m["reason"] = run.reason;
-  m["steps"] = run.steps;
-  m["sim_time_s"] = run.time;
-  m["final"] = {{"position_error_m", geometry::position_distance(final_pose, goal)},
-                {"heading_error_deg", geometry::rad2deg(geometry::heading_distance(final_pose, goal))},
-                {"feature_error_px", std::isfinite(final_feature) ? nlohmann::json(final_feature)
-                                                                  : nlohmann::json(nullptr)},
-                {"pose", pose_json(final_pose)}};
-  m["start"] = pose_json(scenario_.start);
-  m["goal"] = pose_json(goal);
-  m["path_length_m"] = path_length(log);
-  m["max_abs_v"] = max_v;
-  m["max_abs_omega"] = max_w;
-  m["timing"] = timing_json(log);
-  return m;
+  return common_metrics(scenario_, run, log, robot_->true_pose(), scenario_.ibvs.goal,
+                        final_feature, success);
 }
 
 }  // namespace visnav::app

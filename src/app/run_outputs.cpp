@@ -14,14 +14,17 @@ namespace {
 const cv::Scalar kCurrent(60, 220, 60), kDesired(40, 40, 255);
 }
 
-RunOutputs::RunOutputs(std::string folder, const Scenario& scenario,
-                       const camera::PinholeCamera& camera, std::vector<Eigen::Vector2d> desired)
-    : folder_(std::move(folder)), scenario_(scenario), camera_(camera), desired_(std::move(desired)) {
+RunOutputs::RunOutputs(std::string folder, const Scenario& scenario, const Pipeline& pipeline)
+    : folder_(std::move(folder)),
+      scenario_(scenario),
+      pipeline_(pipeline),
+      camera_(pipeline.camera_model()),
+      desired_(pipeline.desired_pixels()) {
   if (scenario_.run.video) {
     io::VideoRecorder::Options vo;
     vo.fps = 1.0 / scenario_.run.dt;
     video_ = std::make_unique<io::VideoRecorder>(folder_ + "/camera",
-                                                 cv::Size(camera.width(), camera.height()), vo);
+                                                 cv::Size(camera_.width(), camera_.height()), vo);
   }
 }
 
@@ -52,8 +55,9 @@ void RunOutputs::on_step(const StepRecord& rec) {
   if (video_) video_->write(view);
 }
 
-void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics, const cv::Mat& goal_image,
-                        const sim::World& world) {
+void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics) {
+  const sim::World& world = pipeline_.world();
+  const geometry::Pose2 goal = pipeline_.goal_pose();
   namespace fs = std::filesystem;
   if (video_) video_->close();
 
@@ -111,7 +115,7 @@ void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics, const 
   }
   std::vector<io::PlotMarker> markers{
       {"start", scenario_.start.x, scenario_.start.y, io::MarkerShape::kCircle, "#2a9d8f", ""},
-      {"goal", scenario_.ibvs.goal.x, scenario_.ibvs.goal.y, io::MarkerShape::kStar, "#e63946", ""}};
+      {"goal", goal.x, goal.y, io::MarkerShape::kStar, "#e63946", ""}};
   for (const auto& p : world.posters())
     markers.push_back({"target", p.centre.x(), p.centre.y(), io::MarkerShape::kSquare, "#d62828", ""});
   if (!xs.empty())
@@ -166,11 +170,21 @@ void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics, const 
   std::vector<io::ReportSection> sections;
   sections.push_back({"Path", {path_svg}, {}, ""});
   sections.push_back({"Camera", {},
-                      {{"first frame", first_}, {"last frame", last_},
-                       {"goal image (desired view)", annotate(goal_image, nullptr)}},
+                      {{"first frame", first_}, {"last frame", last_}},
                       ""});
+  if (!pipeline_.goal_image().empty())
+    sections.back().images.push_back(
+        {"goal image (desired view)", annotate(pipeline_.goal_image(), nullptr)});
   sections.push_back({"Image features", {image_svg, error_svg}, {}, ""});
   sections.push_back({"Velocities", {vel_svg}, {}, ""});
+  const auto extra = pipeline_.extra_plots(log);
+  if (!extra.empty()) {
+    sections.push_back({scenario_.system, {}, {}, ""});
+    for (const auto& [name, svg] : extra) {
+      io::write_text_file_atomic(folder_ + "/" + name + ".svg", svg);
+      sections.back().svgs.push_back(svg);
+    }
+  }
   const std::string video_name =
       video_ && video_->frames_written() > 0 ? fs::path(video_->path()).filename().string() : "";
   io::write_html_report(report_path(), "visnav run: " + scenario_.name, metrics, sections,

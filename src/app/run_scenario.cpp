@@ -4,7 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/app/build_world.hpp"
-#include "visnav/app/ibvs_pipeline.hpp"
+#include "visnav/app/pipeline.hpp"
 #include "visnav/app/run_log.hpp"
 #include "visnav/app/run_outputs.hpp"
 #include "visnav/io/json_io.hpp"
@@ -13,7 +13,8 @@
 namespace visnav::app {
 
 RunScenarioResult run_scenario(const Scenario& scenario, const RunScenarioOptions& options) {
-  IbvsPipeline pipeline(scenario);
+  const std::unique_ptr<Pipeline> pipeline_ptr = make_pipeline(scenario);
+  Pipeline& pipeline = *pipeline_ptr;
 
   RunScenarioResult result;
   std::unique_ptr<RunOutputs> outputs;
@@ -22,8 +23,7 @@ RunScenarioResult run_scenario(const Scenario& scenario, const RunScenarioOption
                             ? io::make_run_folder(options.runs_base, scenario.name)
                             : options.out_dir;
     std::filesystem::create_directories(result.run_folder);
-    outputs = std::make_unique<RunOutputs>(result.run_folder, scenario, pipeline.camera_model(),
-                                           pipeline.desired_pixels());
+    outputs = std::make_unique<RunOutputs>(result.run_folder, scenario, pipeline);
   }
 
   RunLog log;
@@ -46,7 +46,7 @@ RunScenarioResult run_scenario(const Scenario& scenario, const RunScenarioOption
   result.metrics = pipeline.metrics(run, log);
   result.success = result.metrics["success"].get<bool>();
   if (outputs) {
-    outputs->finish(log, result.metrics, pipeline.goal_image(), pipeline.world());
+    outputs->finish(log, result.metrics);
     result.report = outputs->report_path();
   }
   return result;

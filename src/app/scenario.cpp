@@ -8,6 +8,11 @@ namespace visnav::app {
 
 const std::vector<std::pair<std::string, std::string>>& builtin_scenario_texts();
 
+const std::vector<std::string>& known_systems() {
+  static const std::vector<std::string> systems{"ibvs-colour", "epipolar-homing"};
+  return systems;
+}
+
 const std::vector<std::pair<std::string, std::string>>& builtin_scenarios() {
   return builtin_scenario_texts();
 }
@@ -31,7 +36,7 @@ Eigen::Vector3d parse_vec3(const ConfigNode& n, const std::string& key, const Ei
 void parse_world(const ConfigNode& n, WorldConfig& w) {
   if (!n.defined()) return;
   n.check_keys({"floor_size_m", "floor_texture", "floor_tile_m", "walls", "room_size_m",
-                "wall_height_m", "wall_texture", "posters", "boxes", "texture_seed"});
+                "wall_height_m", "wall_texture", "posters", "boxes", "planes", "texture_seed"});
   w.floor_size_m = n.number("floor_size_m", w.floor_size_m, 0.5, 1000);
   w.floor_texture = n.choice("floor_texture", w.floor_texture, {"grass", "checker", "random", "solid"});
   w.floor_tile_m = n.number("floor_tile_m", w.floor_tile_m, 0.01, 100);
@@ -74,6 +79,25 @@ void parse_world(const ConfigNode& n, WorldConfig& w) {
       c.yaw = deg2rad(b.number("yaw_deg", 0.0, -360, 360));
       c.texture = b.choice("texture", c.texture, {"brick", "random", "checker", "solid"});
       w.boxes.push_back(c);
+    }
+  }
+  if (n.has("planes")) {
+    const ConfigNode list = n.child("planes");
+    require(list.is_sequence(), "{}: 'world.planes' must be a list", list.where());
+    w.planes.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const ConfigNode p = list.at(i);
+      p.check_keys({"centre", "yaw_deg", "size", "texture", "tile_m"});
+      PlaneConfig c;
+      c.centre = parse_vec3(p, "centre", c.centre);
+      c.yaw = deg2rad(p.number("yaw_deg", geometry::rad2deg(c.yaw), -360, 360));
+      const auto size = p.numbers("size", {c.width_m, c.height_m}, 2);
+      require(size[0] > 0 && size[1] > 0, "{}: plane size must be positive", p.where());
+      c.width_m = size[0];
+      c.height_m = size[1];
+      c.texture = p.choice("texture", c.texture, {"brick", "random", "checker", "solid", "grass"});
+      c.tile_m = p.number("tile_m", c.tile_m, 0.01, 1000);
+      w.planes.push_back(c);
     }
   }
 }
@@ -201,7 +225,11 @@ Scenario parse_scenario(const ConfigNode& root) {
   s.source = root.file();
   s.name = root.get<std::string>("name", std::filesystem::path(root.file()).stem().string());
   s.description = root.get<std::string>("description", "");
-  s.system = root.choice("system", s.system, {"ibvs-colour"});
+  s.system = root.get<std::string>("system", s.system);
+  const auto& systems = known_systems();
+  if (std::find(systems.begin(), systems.end(), s.system) == systems.end())
+    fail("{}: 'system' = '{}' is not one of: {}", root.where("system"), s.system,
+         fmt::join(systems, ", "));
   const ConfigNode run = root.child("run");
   if (run.defined()) {
     run.check_keys({"dt", "max_time", "seed", "video", "settle_steps", "success_feature_px",
@@ -219,9 +247,13 @@ Scenario parse_scenario(const ConfigNode& root) {
   parse_robot(root.child("robot"), s);
   parse_safety(root.child("safety"), s.safety);
   s.safety.drive = s.drive;
-  parse_perception(root.child("perception"), s.perception);
-  parse_ibvs(root.child("controller"), s.ibvs);
-  if (s.world.posters.empty()) s.world.posters.push_back(PosterConfig{});
+  s.perception_node = root.child("perception");
+  s.controller_node = root.child("controller");
+  if (s.system == "ibvs-colour") {
+    parse_perception(s.perception_node, s.perception);
+    parse_ibvs(s.controller_node, s.ibvs);
+    if (s.world.posters.empty()) s.world.posters.push_back(PosterConfig{});
+  }
   return s;
 }
 

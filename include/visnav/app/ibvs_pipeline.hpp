@@ -5,9 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "visnav/app/run_log.hpp"
-#include "visnav/app/runner.hpp"
-#include "visnav/app/scenario.hpp"
+#include "visnav/app/pipeline.hpp"
 #include "visnav/control/ibvs.hpp"
 #include "visnav/sim/renderer.hpp"
 #include "visnav/sim/simulated_camera.hpp"
@@ -17,19 +15,19 @@
 
 namespace visnav::app {
 
-class IbvsPipeline {
+class IbvsPipeline : public Pipeline {
  public:
   explicit IbvsPipeline(const Scenario& scenario);
   IbvsPipeline(const IbvsPipeline&) = delete;
   IbvsPipeline& operator=(const IbvsPipeline&) = delete;
 
-  Loop loop();
-  const camera::PinholeCamera& camera_model() const { return camera_; }
-  const std::vector<Eigen::Vector2d>& desired_pixels() const { return desired_pixels_; }
-  const cv::Mat& goal_image() const { return goal_image_; }
-  const sim::World& world() const { return world_; }
-  /// metrics.json for a finished run.
-  nlohmann::json metrics(const RunResult& run, const RunLog& log) const;
+  Loop loop() override;
+  const camera::PinholeCamera& camera_model() const override { return camera_; }
+  const std::vector<Eigen::Vector2d>& desired_pixels() const override { return desired_pixels_; }
+  const cv::Mat& goal_image() const override { return goal_image_; }
+  const sim::World& world() const override { return world_; }
+  geometry::Pose2 goal_pose() const override { return scenario_.ibvs.goal; }
+  nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
 
  private:
   Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot_pose) const;

@@ -7,23 +7,18 @@
 #include <string>
 #include <vector>
 
-#include "visnav/app/run_log.hpp"
-#include "visnav/app/scenario.hpp"
-#include "visnav/camera/pinhole.hpp"
+#include "visnav/app/pipeline.hpp"
 #include "visnav/io/video.hpp"
-#include "visnav/sim/world.hpp"
 
 namespace visnav::app {
 
 class RunOutputs {
  public:
-  RunOutputs(std::string folder, const Scenario& scenario, const camera::PinholeCamera& camera,
-             std::vector<Eigen::Vector2d> desired_pixels);
+  RunOutputs(std::string folder, const Scenario& scenario, const Pipeline& pipeline);
   /// Records the camera view (video, first and last frames) of one step.
   void on_step(const StepRecord& rec);
   /// Writes everything else once the run is over.
-  void finish(const RunLog& log, const nlohmann::json& metrics, const cv::Mat& goal_image,
-              const sim::World& world);
+  void finish(const RunLog& log, const nlohmann::json& metrics);
   std::string report_path() const { return folder_ + "/report.html"; }
 
  private:
@@ -31,6 +26,7 @@ class RunOutputs {
 
   std::string folder_;
   Scenario scenario_;
+  const Pipeline& pipeline_;
   camera::PinholeCamera camera_;
   std::vector<Eigen::Vector2d> desired_;
   std::unique_ptr<io::VideoRecorder> video_;

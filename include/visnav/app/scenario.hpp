@@ -31,6 +31,16 @@ struct BoxConfig {
   std::string texture = "random";
 };
 
+/// A vertical textured plane (a wall or a panel) facing `yaw`.
+struct PlaneConfig {
+  Eigen::Vector3d centre{3.0, 0.0, 1.0};
+  double yaw = M_PI;  ///< direction the textured side faces
+  double width_m = 2.0;
+  double height_m = 2.0;
+  std::string texture = "random";
+  double tile_m = 2.0;  ///< one texture repetition per this many metres
+};
+
 struct WorldConfig {
   double floor_size_m = 20.0;
   std::string floor_texture = "grass";  ///< grass | checker | random | solid
@@ -41,6 +51,7 @@ struct WorldConfig {
   std::string wall_texture = "brick";
   std::vector<PosterConfig> posters;
   std::vector<BoxConfig> boxes;
+  std::vector<PlaneConfig> planes;
   int texture_seed = 7;
 };
 
@@ -100,9 +111,16 @@ struct Scenario {
   geometry::Pose2 start{0.0, 0.0, 0.0};
   robot::OdometryNoise odometry;
   robot::SafetyFilter::Options safety;
-  PerceptionConfig perception;
-  IbvsConfig ibvs;
+  PerceptionConfig perception;  ///< system ibvs-colour
+  IbvsConfig ibvs;              ///< system ibvs-colour
+  /// The raw `perception` and `controller` sections, for systems that parse their own
+  /// (strictly, in their pipeline's constructor, before anything is written).
+  ConfigNode perception_node;
+  ConfigNode controller_node;
 };
+
+/// The systems `visnav run` knows.
+const std::vector<std::string>& known_systems();
 
 /// Parses a scenario (a loaded root node, after --set overrides were applied).
 Scenario parse_scenario(const ConfigNode& root);

@@ -1,0 +1,50 @@
+#pragma once
+// A pipeline assembles one system (IBVS colour, epipolar homing, ...) from a scenario for
+// simulation: it owns the world, the simulated devices, perception, controller and safety
+// filter, and hands the loop to `run_loop`. Reports are generic; a pipeline adds its own plots.
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "visnav/app/run_log.hpp"
+#include "visnav/app/runner.hpp"
+#include "visnav/app/scenario.hpp"
+#include "visnav/camera/pinhole.hpp"
+#include "visnav/io/report.hpp"
+#include "visnav/sim/world.hpp"
+
+namespace visnav::app {
+
+class Pipeline {
+ public:
+  virtual ~Pipeline() = default;
+  virtual Loop loop() = 0;
+  virtual const camera::PinholeCamera& camera_model() const = 0;
+  /// Desired image points drawn on the camera view (may be empty).
+  virtual const std::vector<Eigen::Vector2d>& desired_pixels() const = 0;
+  /// The image taken at the goal (teach by showing), may be empty.
+  virtual const cv::Mat& goal_image() const = 0;
+  virtual const sim::World& world() const = 0;
+  virtual geometry::Pose2 goal_pose() const = 0;
+  /// metrics.json for a finished run.
+  virtual nlohmann::json metrics(const RunResult& run, const RunLog& log) const = 0;
+  /// System-specific plots for the report (also saved as SVG files: name -> svg).
+  virtual std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog&) const {
+    return {};
+  }
+};
+
+/// The pipeline of `scenario.system`.
+std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario);
+
+/// The common part of metrics.json: scenario, status, final errors against `goal`, path,
+/// velocity maxima and timing. `final_feature_px` may be NaN (not measured).
+nlohmann::json common_metrics(const Scenario& scenario, const RunResult& run, const RunLog& log,
+                              const geometry::Pose2& final_pose, const geometry::Pose2& goal,
+                              double final_feature_px, bool success);
+
+/// Last finite value of a log column (NaN if none).
+double last_finite(const std::vector<double>& values);
+
+}  // namespace visnav::app

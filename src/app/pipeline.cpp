@@ -1,0 +1,56 @@
+#include "visnav/app/pipeline.hpp"
+
+#include <cmath>
+
+#include "visnav/app/ibvs_pipeline.hpp"
+#include "visnav/core/error.hpp"
+
+namespace visnav::app {
+
+std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario) {
+  if (scenario.system == "ibvs-colour") return std::make_unique<IbvsPipeline>(scenario);
+  fail("{}: system '{}' has no pipeline", scenario.source, scenario.system);
+}
+
+double last_finite(const std::vector<double>& values) {
+  for (auto it = values.rbegin(); it != values.rend(); ++it)
+    if (std::isfinite(*it)) return *it;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+nlohmann::json common_metrics(const Scenario& scenario, const RunResult& run, const RunLog& log,
+                              const geometry::Pose2& final_pose, const geometry::Pose2& goal,
+                              double final_feature_px, bool success) {
+  double max_v = 0, max_w = 0;
+  for (const auto& c : log.commanded) {
+    max_v = std::max(max_v, std::abs(c.v));
+    max_w = std::max(max_w, std::abs(c.omega));
+  }
+  auto pose_json = [](const geometry::Pose2& p) {
+    return nlohmann::json{{"x", p.x}, {"y", p.y}, {"theta_deg", geometry::rad2deg(p.theta)}};
+  };
+  nlohmann::json m;
+  m["scenario"] = scenario.name;
+  m["system"] = scenario.system;
+  m["seed"] = scenario.run.seed;
+  m["success"] = success;
+  m["status"] = run.timed_out ? "timed_out" : control::to_string(run.status);
+  m["reason"] = run.reason;
+  m["steps"] = run.steps;
+  m["sim_time_s"] = run.time;
+  m["final"] = {
+      {"position_error_m", geometry::position_distance(final_pose, goal)},
+      {"heading_error_deg", geometry::rad2deg(geometry::heading_distance(final_pose, goal))},
+      {"feature_error_px",
+       std::isfinite(final_feature_px) ? nlohmann::json(final_feature_px) : nlohmann::json(nullptr)},
+      {"pose", pose_json(final_pose)}};
+  m["start"] = pose_json(scenario.start);
+  m["goal"] = pose_json(goal);
+  m["path_length_m"] = path_length(log);
+  m["max_abs_v"] = max_v;
+  m["max_abs_omega"] = max_w;
+  m["timing"] = timing_json(log);
+  return m;
+}
+
+}  // namespace visnav::app

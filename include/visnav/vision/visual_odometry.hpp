@@ -1,0 +1,101 @@
+#pragma once
+// Stereo visual odometry for "Stereo-Based Visual Navigation of Mobile Robots in Unknown
+// Environments" (section 3.2). As in the paper: corner features with bucketing (Fig. 4: the image
+// is cut into rectangles that each keep at most a fixed number of features), matched circularly
+// across left/right and previous/current, with RANSAC outlier rejection. The paper then filters
+// the motion through two trifocal tensors with an iterated sigma-point Kalman filter; we instead
+// minimise the stereo reprojection error of the previous frame's triangulated points in the
+// current left and right images by Gauss-Newton (the libviso2 formulation), seeded by P3P-RANSAC,
+// and take the pose covariance from the Gauss-Newton normal equations: sigma^2 (J^T J)^-1.
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <vector>
+
+#include "visnav/vision/stereo.hpp"
+
+namespace visnav::vision {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+struct VisualOdometryOptions {
+  StereoGeometry geometry;     ///< rectified rig (focal, baseline, principal point)
+  int bucket_cols = 10;        ///< bucketing grid (Fig. 4)
+  int bucket_rows = 8;
+  int features_per_bucket = 6;
+  int fast_threshold = 12;
+  double max_disparity = 96.0; ///< stereo search range (pixels)
+  double min_disparity = 0.5;  ///< farther points carry no translation information
+  double max_row_error_px = 1.5;
+  int max_descriptor_distance = 64;  ///< Hamming (ORB, 256 bits)
+  double max_flow_px = 120.0;        ///< temporal search radius
+  int ransac_iterations = 150;
+  double ransac_threshold_px = 2.0;
+  int gauss_newton_iterations = 8;
+  double pixel_sigma_px = 0.5;  ///< image noise assumed for the covariance
+  int min_inliers = 12;
+  void validate() const;
+};
+
+struct VisualOdometryStep {
+  bool ok = false;  ///< false on the first frame and when too few inliers were found
+  /// Motion of this frame: prev_T_curr (current left optical frame in the previous one).
+  Eigen::Isometry3d prev_T_curr = Eigen::Isometry3d::Identity();
+  /// Covariance of the motion as a 6-vector (translation, rotation) perturbation on the right.
+  Matrix6d covariance = Matrix6d::Identity();
+  int features = 0;        ///< stereo-matched features in the current frame
+  int matches = 0;         ///< circular matches with the previous frame
+  int inliers = 0;
+  double rms_px = 0.0;     ///< reprojection RMS of the inliers after Gauss-Newton
+};
+
+/// State across frames: the previous frame's features and the accumulated pose.
+class StereoVisualOdometry {
+ public:
+  explicit StereoVisualOdometry(const VisualOdometryOptions& options);
+
+  /// Processes a rectified pair (grey or BGR 8-bit). If the motion cannot be estimated, the pose
+  /// keeps a constant-velocity prediction and step.ok is false.
+  const VisualOdometryStep& process(const cv::Mat& left, const cv::Mat& right);
+
+  /// world_T_camera with world = the first frame's left optical frame.
+  const Eigen::Isometry3d& pose() const { return pose_; }
+  /// Accumulated covariance of pose() (first-order propagation of the steps).
+  const Matrix6d& pose_covariance() const { return pose_cov_; }
+  const VisualOdometryOptions& options() const { return options_; }
+  int frames() const { return frames_; }
+  void reset();
+
+ private:
+  struct FrameFeatures {
+    std::vector<cv::Point2f> left, right;  ///< stereo-matched, sub-pixel
+    cv::Mat desc_left, desc_right;         ///< ORB descriptors, one row per feature
+    std::vector<Eigen::Vector3d> points;   ///< triangulated by eq. (1), left optical frame
+  };
+  void extract(const cv::Mat& left, const cv::Mat& right, FrameFeatures& out);
+  void detect(const cv::Mat& grey, std::vector<cv::KeyPoint>& kps);
+
+  VisualOdometryOptions options_;
+  cv::Ptr<cv::FastFeatureDetector> fast_;
+  cv::Ptr<cv::ORB> orb_;
+  cv::Mat grey_l_, grey_r_;
+  std::vector<cv::KeyPoint> kps_, kps_l_, kps_r_;
+  FrameFeatures prev_, curr_;
+  bool has_prev_ = false;
+  Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d last_motion_ = Eigen::Isometry3d::Identity();
+  Matrix6d pose_cov_ = Matrix6d::Zero();
+  VisualOdometryStep step_;
+  int frames_ = 0;
+};
+
+/// Gauss-Newton refinement of curr_T_prev on the stereo reprojection error of points (previous
+/// left frame) observed at left / right pixels of the current pair. Returns the RMS error (px);
+/// J^T J (6x6, before scaling by sigma^-2) in *information if given. Exposed for tests.
+double refine_stereo_pose(const std::vector<Eigen::Vector3d>& points,
+                          const std::vector<cv::Point2f>& left,
+                          const std::vector<cv::Point2f>& right, const StereoGeometry& geometry,
+                          int iterations, Eigen::Isometry3d& curr_T_prev,
+                          Matrix6d* information = nullptr);
+
+}  // namespace visnav::vision

@@ -1,0 +1,360 @@
+#include "visnav/vision/visual_odometry.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "visnav/core/error.hpp"
+#include "visnav/geometry/se3.hpp"
+
+namespace visnav::vision {
+namespace {
+
+int hamming(const cv::Mat& a, int i, const cv::Mat& b, int j) {
+  const auto* p = a.ptr<std::uint64_t>(i);
+  const auto* q = b.ptr<std::uint64_t>(j);
+  int d = 0;
+  for (int k = 0; k < a.cols / 8; ++k) d += std::popcount(p[k] ^ q[k]);
+  return d;
+}
+
+void to_grey(const cv::Mat& in, cv::Mat& out) {
+  require(!in.empty() && in.depth() == CV_8U, "visual odometry: need 8-bit images");
+  if (in.channels() == 3)
+    cv::cvtColor(in, out, cv::COLOR_BGR2GRAY);
+  else
+    in.copyTo(out);
+}
+
+Eigen::Isometry3d exp_se3(const geometry::Vector6d& xi) {
+  // First-order-exact rotation (Rodrigues) and translation as given: a retraction is enough for
+  // Gauss-Newton.
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d w = xi.tail<3>();
+  const double th = w.norm();
+  if (th > 1e-12) T.linear() = Eigen::AngleAxisd(th, w / th).toRotationMatrix();
+  T.translation() = xi.head<3>();
+  return T;
+}
+
+}  // namespace
+
+void VisualOdometryOptions::validate() const {
+  geometry.validate();
+  require(bucket_cols >= 1 && bucket_rows >= 1 && features_per_bucket >= 1,
+          "visual odometry: bucketing needs >= 1 bucket and feature per bucket");
+  require(max_disparity > min_disparity && min_disparity > 0.0,
+          "visual odometry: need 0 < min disparity < max disparity");
+  require(ransac_iterations >= 1 && ransac_threshold_px > 0.0 && min_inliers >= 6,
+          "visual odometry: RANSAC needs >= 1 iteration, threshold > 0, >= 6 inliers");
+  require(pixel_sigma_px > 0.0, "visual odometry: pixel sigma must be > 0");
+}
+
+double refine_stereo_pose(const std::vector<Eigen::Vector3d>& points,
+                          const std::vector<cv::Point2f>& left,
+                          const std::vector<cv::Point2f>& right, const StereoGeometry& g,
+                          int iterations, Eigen::Isometry3d& T, Matrix6d* information) {
+  const double f = g.focal_px, b = g.baseline_m;
+  Matrix6d H = Matrix6d::Zero();
+  double rms = 0.0;
+  for (int it = 0; it <= iterations; ++it) {
+    H.setZero();
+    geometry::Vector6d rhs = geometry::Vector6d::Zero();
+    double ss = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d p = T * points[i];
+      if (p.z() < 1e-3) continue;
+      const double iz = 1.0 / p.z(), iz2 = iz * iz;
+      const double r[3] = {f * p.x() * iz + g.cu - left[i].x, f * p.y() * iz + g.cv - left[i].y,
+                           f * (p.x() - b) * iz + g.cu - right[i].x};
+      // d residual / d p (rows: u_l, v_l, u_r).
+      Eigen::Matrix3d Jp;
+      Jp << f * iz, 0, -f * p.x() * iz2, 0, f * iz, -f * p.y() * iz2, f * iz, 0,
+          -f * (p.x() - b) * iz2;
+      Eigen::Matrix<double, 3, 6> J;
+      J.leftCols<3>() = Jp;
+      J.rightCols<3>() = -Jp * geometry::skew(p);  // d p / d w = -[p]x (left perturbation)
+      const Eigen::Vector3d rv(r[0], r[1], r[2]);
+      H += J.transpose() * J;
+      rhs -= J.transpose() * rv;
+      ss += rv.squaredNorm();
+      ++n;
+    }
+    rms = n > 0 ? std::sqrt(ss / (3.0 * n)) : 0.0;
+    if (it == iterations || n < 3) break;
+    const geometry::Vector6d dx = H.ldlt().solve(rhs);
+    if (!dx.allFinite()) break;
+    T = exp_se3(dx) * T;
+    if (dx.norm() < 1e-10) {
+      iterations = it + 1;  // one more pass to get H and rms at the solution
+    }
+  }
+  if (information) *information = H;
+  return rms;
+}
+
+StereoVisualOdometry::StereoVisualOdometry(const VisualOdometryOptions& options)
+    : options_(options) {
+  options_.validate();
+  fast_ = cv::FastFeatureDetector::create(options_.fast_threshold, true);
+  orb_ = cv::ORB::create(1000, 1.2f, 1, 19, 0, 2, cv::ORB::HARRIS_SCORE, 19, 20);
+}
+
+void StereoVisualOdometry::reset() {
+  has_prev_ = false;
+  pose_ = Eigen::Isometry3d::Identity();
+  last_motion_ = Eigen::Isometry3d::Identity();
+  pose_cov_.setZero();
+  frames_ = 0;
+}
+
+void StereoVisualOdometry::detect(const cv::Mat& grey, std::vector<cv::KeyPoint>& out) {
+  kps_.clear();
+  fast_->detect(grey, kps_);
+  // Bucketing (the paper's Fig. 4): strongest features_per_bucket per rectangle, so the features
+  // spread over the whole image and the motion is well conditioned.
+  const int bc = options_.bucket_cols, br = options_.bucket_rows;
+  const int border = 12;  // ORB needs a 19-pixel patch (and its smoothing)
+  std::sort(kps_.begin(), kps_.end(),
+            [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+  std::vector<int> count(static_cast<std::size_t>(bc * br), 0);
+  out.clear();
+  for (const auto& k : kps_) {
+    if (k.pt.x < border || k.pt.y < border || k.pt.x >= grey.cols - border ||
+        k.pt.y >= grey.rows - border)
+      continue;
+    const int cx = std::min(bc - 1, static_cast<int>(k.pt.x * bc / grey.cols));
+    const int cy = std::min(br - 1, static_cast<int>(k.pt.y * br / grey.rows));
+    int& c = count[static_cast<std::size_t>(cy * bc + cx)];
+    if (c >= options_.features_per_bucket) continue;
+    ++c;
+    cv::KeyPoint kp = k;
+    kp.size = 19.0f;
+    kp.octave = 0;
+    kp.angle = 0.0f;  // upright: the robot does not roll
+    out.push_back(kp);
+  }
+}
+
+void StereoVisualOdometry::extract(const cv::Mat& left, const cv::Mat& right, FrameFeatures& f) {
+  to_grey(left, grey_l_);
+  to_grey(right, grey_r_);
+  require(grey_l_.size() == grey_r_.size(), "visual odometry: left and right differ in size");
+  detect(grey_l_, kps_l_);
+  // The right image gets a denser set so that every left feature finds its partner.
+  const int keep = options_.features_per_bucket;
+  options_.features_per_bucket = keep * 2;
+  detect(grey_r_, kps_r_);
+  options_.features_per_bucket = keep;
+  cv::Mat dl, dr;
+  orb_->compute(grey_l_, kps_l_, dl);
+  orb_->compute(grey_r_, kps_r_, dr);
+
+  // Stereo matching along rows (rectified), mutual best, disparity within range.
+  std::vector<int> best_r(kps_l_.size(), -1);
+  std::vector<int> best_l(kps_r_.size(), -1), best_l_d(kps_r_.size(), 1 << 30);
+  for (std::size_t i = 0; i < kps_l_.size(); ++i) {
+    int bd = 1 << 30, bj = -1;
+    for (std::size_t j = 0; j < kps_r_.size(); ++j) {
+      const double dy = std::abs(kps_l_[i].pt.y - kps_r_[j].pt.y);
+      const double disp = kps_l_[i].pt.x - kps_r_[j].pt.x;
+      if (dy > options_.max_row_error_px + 1.0 || disp < 0.0 || disp > options_.max_disparity)
+        continue;
+      const int d = hamming(dl, static_cast<int>(i), dr, static_cast<int>(j));
+      if (d < bd) {
+        bd = d;
+        bj = static_cast<int>(j);
+      }
+      if (d < best_l_d[j]) {
+        best_l_d[j] = d;
+        best_l[j] = static_cast<int>(i);
+      }
+    }
+    if (bj >= 0 && bd <= options_.max_descriptor_distance) best_r[i] = bj;
+  }
+  std::vector<cv::Point2f> pl, pr;
+  std::vector<int> il, ir;
+  for (std::size_t i = 0; i < kps_l_.size(); ++i) {
+    const int j = best_r[i];
+    if (j < 0 || best_l[static_cast<std::size_t>(j)] != static_cast<int>(i)) continue;
+    pl.push_back(kps_l_[i].pt);
+    pr.push_back(kps_r_[static_cast<std::size_t>(j)].pt);
+    il.push_back(static_cast<int>(i));
+    ir.push_back(j);
+  }
+  const cv::TermCriteria crit(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 10, 0.01);
+  if (!pl.empty()) {
+    cv::cornerSubPix(grey_l_, pl, cv::Size(3, 3), cv::Size(-1, -1), crit);
+    cv::cornerSubPix(grey_r_, pr, cv::Size(3, 3), cv::Size(-1, -1), crit);
+  }
+  f.left.clear();
+  f.right.clear();
+  f.points.clear();
+  f.desc_left.create(0, dl.cols, dl.type());
+  f.desc_right.create(0, dr.cols, dr.type());
+  std::vector<int> keep_l, keep_r;
+  const StereoGeometry& g = options_.geometry;
+  for (std::size_t k = 0; k < pl.size(); ++k) {
+    const double disp = pl[k].x - pr[k].x;
+    if (std::abs(pl[k].y - pr[k].y) > options_.max_row_error_px ||
+        disp < options_.min_disparity || disp > options_.max_disparity)
+      continue;
+    // Eq. (1) with the mean row of the two observations.
+    const double Z = g.depth(disp);
+    const double y = 0.5 * (pl[k].y + pr[k].y);
+    f.points.emplace_back(Z * (pl[k].x - g.cu) / g.focal_px, Z * (y - g.cv) / g.focal_px, Z);
+    f.left.push_back(pl[k]);
+    f.right.push_back(pr[k]);
+    keep_l.push_back(il[k]);
+    keep_r.push_back(ir[k]);
+  }
+  f.desc_left.create(static_cast<int>(keep_l.size()), dl.cols, dl.type());
+  f.desc_right.create(static_cast<int>(keep_r.size()), dr.cols, dr.type());
+  for (std::size_t k = 0; k < keep_l.size(); ++k) {
+    dl.row(keep_l[k]).copyTo(f.desc_left.row(static_cast<int>(k)));
+    dr.row(keep_r[k]).copyTo(f.desc_right.row(static_cast<int>(k)));
+  }
+}
+
+const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, const cv::Mat& right) {
+  require(!left.empty() && !right.empty(), "visual odometry: empty image");
+  require(left.size() == right.size(), "visual odometry: left is {}x{} but right is {}x{}",
+          left.cols, left.rows, right.cols, right.rows);
+  extract(left, right, curr_);
+  step_ = VisualOdometryStep{};
+  step_.features = static_cast<int>(curr_.points.size());
+  ++frames_;
+  if (!has_prev_) {
+    std::swap(prev_, curr_);
+    has_prev_ = true;
+    return step_;
+  }
+
+  // Circular matching: previous left <-> current left mutual best within the flow radius, and
+  // the right partners of both must match too (previous right <-> current right).
+  const double r2 = options_.max_flow_px * options_.max_flow_px;
+  const int np = static_cast<int>(prev_.left.size()), nc = static_cast<int>(curr_.left.size());
+  std::vector<int> best_c(static_cast<std::size_t>(np), -1);
+  std::vector<int> best_p(static_cast<std::size_t>(nc), -1),
+      best_p_d(static_cast<std::size_t>(nc), 1 << 30);
+  for (int i = 0; i < np; ++i) {
+    int bd = 1 << 30, bj = -1;
+    for (int j = 0; j < nc; ++j) {
+      const cv::Point2f dd = prev_.left[static_cast<std::size_t>(i)] -
+                             curr_.left[static_cast<std::size_t>(j)];
+      if (dd.dot(dd) > r2) continue;
+      const int d = hamming(prev_.desc_left, i, curr_.desc_left, j);
+      if (d < bd) {
+        bd = d;
+        bj = j;
+      }
+      if (d < best_p_d[static_cast<std::size_t>(j)]) {
+        best_p_d[static_cast<std::size_t>(j)] = d;
+        best_p[static_cast<std::size_t>(j)] = i;
+      }
+    }
+    if (bj >= 0 && bd <= options_.max_descriptor_distance) best_c[static_cast<std::size_t>(i)] = bj;
+  }
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<cv::Point3f> pts_cv;
+  std::vector<cv::Point2f> ol, orr;
+  for (int i = 0; i < np; ++i) {
+    const int j = best_c[static_cast<std::size_t>(i)];
+    if (j < 0 || best_p[static_cast<std::size_t>(j)] != i) continue;
+    if (hamming(prev_.desc_right, i, curr_.desc_right, j) > options_.max_descriptor_distance)
+      continue;
+    const Eigen::Vector3d& p = prev_.points[static_cast<std::size_t>(i)];
+    pts.push_back(p);
+    pts_cv.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                        static_cast<float>(p.z()));
+    ol.push_back(curr_.left[static_cast<std::size_t>(j)]);
+    orr.push_back(curr_.right[static_cast<std::size_t>(j)]);
+  }
+  step_.matches = static_cast<int>(pts.size());
+
+  const StereoGeometry& g = options_.geometry;
+  bool ok = false;
+  Eigen::Isometry3d curr_T_prev = last_motion_.inverse();
+  if (step_.matches >= options_.min_inliers) {
+    const cv::Mat K = (cv::Mat_<double>(3, 3) << g.focal_px, 0, g.cu, 0, g.focal_px, g.cv, 0, 0, 1);
+    cv::Mat rvec, tvec, R;
+    std::vector<int> inl;
+    // Seed from the constant-velocity prediction.
+    cv::Mat Rp;
+    cv::eigen2cv(Eigen::Matrix3d(curr_T_prev.rotation()), Rp);
+    cv::Rodrigues(Rp, rvec);
+    cv::eigen2cv(Eigen::Vector3d(curr_T_prev.translation()), tvec);
+    cv::setRNGSeed(static_cast<int>(frames_));  // deterministic runs
+    const bool found = cv::solvePnPRansac(pts_cv, ol, K, cv::noArray(), rvec, tvec, false,
+                                          options_.ransac_iterations,
+                                          static_cast<float>(options_.ransac_threshold_px), 0.999,
+                                          inl, cv::SOLVEPNP_AP3P);
+    if (found && static_cast<int>(inl.size()) >= options_.min_inliers) {
+      cv::Rodrigues(rvec, R);
+      Eigen::Matrix3d Re;
+      Eigen::Vector3d te;
+      cv::cv2eigen(R, Re);
+      cv::cv2eigen(tvec, te);
+      Eigen::Isometry3d T = geometry::make_isometry(Re, te);
+      // Gauss-Newton on both images, re-selecting inliers on the stereo reprojection error.
+      std::vector<Eigen::Vector3d> ip;
+      std::vector<cv::Point2f> il, ir;
+      Matrix6d info = Matrix6d::Zero();
+      // Round 0 refines on RANSAC's (left-image) inliers; later rounds re-select on the stereo
+      // error of the refined pose (left-only PnP is too coarse to judge the right image).
+      for (int round = 0; round < 3; ++round) {
+        ip.clear();
+        il.clear();
+        ir.clear();
+        const double thr2 = options_.ransac_threshold_px * options_.ransac_threshold_px;
+        if (round == 0) {
+          for (int k : inl) {
+            ip.push_back(pts[static_cast<std::size_t>(k)]);
+            il.push_back(ol[static_cast<std::size_t>(k)]);
+            ir.push_back(orr[static_cast<std::size_t>(k)]);
+          }
+        } else {
+          for (std::size_t k = 0; k < pts.size(); ++k) {
+            const Eigen::Vector3d p = T * pts[k];
+            if (p.z() < 1e-3) continue;
+            const double ul = g.focal_px * p.x() / p.z() + g.cu - ol[k].x;
+            const double vl = g.focal_px * p.y() / p.z() + g.cv - ol[k].y;
+            const double ur = g.focal_px * (p.x() - g.baseline_m) / p.z() + g.cu - orr[k].x;
+            if (ul * ul + vl * vl <= thr2 && ur * ur <= thr2) {
+              ip.push_back(pts[k]);
+              il.push_back(ol[k]);
+              ir.push_back(orr[k]);
+            }
+          }
+        }
+        if (static_cast<int>(ip.size()) < options_.min_inliers) break;
+        step_.rms_px = refine_stereo_pose(ip, il, ir, g, options_.gauss_newton_iterations, T, &info);
+      }
+      if (static_cast<int>(ip.size()) >= options_.min_inliers) {
+        ok = true;
+        curr_T_prev = T;
+        step_.inliers = static_cast<int>(ip.size());
+        const double s2 = options_.pixel_sigma_px * options_.pixel_sigma_px;
+        step_.covariance = s2 * info.inverse();
+      }
+    }
+  }
+  step_.ok = ok;
+  step_.prev_T_curr = curr_T_prev.inverse();
+  if (!ok) step_.covariance = Matrix6d::Identity() * 1e-2;  // prediction only: uncertain
+  // Accumulate: pose_k = pose_{k-1} * prev_T_curr; covariance of right perturbations.
+  const geometry::Matrix6d Ad = geometry::adjoint(step_.prev_T_curr.inverse());
+  pose_cov_ = Ad * pose_cov_ * Ad.transpose() + step_.covariance;
+  pose_ = pose_ * step_.prev_T_curr;
+  if (ok) last_motion_ = step_.prev_T_curr;
+  std::swap(prev_, curr_);
+  return step_;
+}
+
+}  // namespace visnav::vision

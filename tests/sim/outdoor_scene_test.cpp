@@ -1,0 +1,266 @@
+// The outdoor stereo scene and, on its renderings, the stereo perception chain of "Stereo-Based
+// Visual Navigation of Mobile Robots in Unknown Environments": disparity against the renderer's
+// ground-truth depth, the local grid against ground-truth occupancy (flat and sloped ground), and
+// stereo visual odometry drift on a 50 m sequence. (These live here because only the sim tests
+// link the renderer.)
+#include "visnav/sim/outdoor_scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
+#include <filesystem>
+
+#include "visnav/camera/calibration.hpp"
+#include "visnav/mapping/ground_plane.hpp"
+#include "visnav/mapping/occupancy_grid.hpp"
+#include "visnav/vision/point_cloud.hpp"
+#include "visnav/vision/stereo.hpp"
+#include "visnav/vision/visual_odometry.hpp"
+
+namespace visnav::sim {
+namespace {
+
+constexpr double kBaseline = 0.12;
+
+OutdoorSceneOptions test_scene_options(double slope) {
+  OutdoorSceneOptions o;
+  o.slope = slope;
+  o.random_obstacles = 0;
+  OutdoorObstacle box;
+  box.kind = OutdoorObstacle::Kind::kBox;
+  box.centre = {4.0, -1.5};
+  box.size = {1.0, 0.8};
+  box.yaw = 0.3;
+  box.height = 0.8;
+  o.obstacles.push_back(box);
+  box.centre = {6.5, 2.0};
+  box.size = {0.6, 1.4};
+  box.yaw = -0.2;
+  box.height = 1.2;
+  o.obstacles.push_back(box);
+  OutdoorObstacle cyl;
+  cyl.kind = OutdoorObstacle::Kind::kCylinder;
+  cyl.centre = {8.0, -0.3};
+  cyl.radius = 0.4;
+  cyl.height = 1.5;
+  o.obstacles.push_back(cyl);
+  o.ball_xy = {5.0, 0.6};
+  return o;
+}
+
+struct RenderedPair {
+  cv::Mat left, right, depth;
+  Eigen::Isometry3d world_T_left;
+  camera::Intrinsics K;
+  vision::StereoGeometry geometry;
+};
+
+RenderedPair render_pair(const OutdoorScene& scene, int w, int h, double f) {
+  RenderedPair p;
+  p.K = camera::Intrinsics{f, f, 0.5 * (w - 1), 0.5 * (h - 1), w, h};
+  RenderOptions ro;
+  ro.noise_sigma = 1.0;
+  Renderer renderer(camera::PinholeCamera(p.K), ro);
+  Rng rng(5);
+  p.world_T_left = camera_pose_on_ground(scene, 0.0, 0.0, 0.0, 0.6, 0.15);
+  render_stereo_pair(renderer, scene.world, p.world_T_left, kBaseline, p.left, p.right, &p.depth,
+                     &rng);
+  p.geometry = {f, kBaseline, p.K.cx, p.K.cy};
+  return p;
+}
+
+TEST(OutdoorScene, GroundTruthHelpers) {
+  const OutdoorScene s = make_outdoor_scene(test_scene_options(0.1));
+  EXPECT_EQ(s.obstacles.size(), 4u);  // 3 + the ball
+  EXPECT_TRUE(s.occupied(4.0, -1.5));
+  EXPECT_TRUE(s.occupied(5.0, 0.6));
+  EXPECT_FALSE(s.occupied(2.0, 0.0));
+  EXPECT_NEAR(s.ground_height(10.0, 0.0) - s.ground_height(0.0, 0.0), 1.0, 0.1);
+  // Random obstacles respect the corridor.
+  OutdoorSceneOptions o;
+  o.random_obstacles = 40;
+  const OutdoorScene r = make_outdoor_scene(o);
+  EXPECT_GE(r.obstacles.size(), 20u);
+  for (double x = 0; x < 60; x += 0.25) EXPECT_FALSE(r.occupied(x, r.corridor_y(x), 0.5)) << x;
+  // The camera stands at the right height above the (sloped) ground.
+  const Eigen::Isometry3d T = camera_pose_on_ground(s, 3.0, 0.0, 0.0, 0.6, 0.0);
+  EXPECT_NEAR(T.translation().z() - s.ground_height(3.0, 0.0), 0.6 / std::sqrt(1.01), 0.01);
+}
+
+TEST(OutdoorScene, DisparityMatchesGroundTruthDepth) {
+  const OutdoorScene scene = make_outdoor_scene(test_scene_options(0.0));
+  const RenderedPair p = render_pair(scene, 640, 480, 400.0);
+  vision::DisparityOptions o;
+  o.max_disparity = 64;
+  const vision::DisparityResult d = vision::compute_disparity(p.left, p.right, o);
+  const cv::Mat truth = vision::disparity_from_depth(p.depth, p.geometry);
+  // Pixels whose true disparity exceeds the search range cannot be matched: leave them out.
+  cv::Mat in_range = truth.clone();
+  in_range.setTo(std::numeric_limits<float>::infinity(), truth > 63.0f);
+  const auto s = vision::evaluate_disparity(d.disparity, in_range, 64, 4);
+  std::printf("disparity 640x480/64: density %.3f bad1 %.3f bad2 %.3f mean %.3f median %.3f\n",
+              s.density, s.bad1, s.bad2, s.mean_abs_px, s.median_abs_px);
+  EXPECT_GT(s.evaluated, 100000);
+  EXPECT_GT(s.density, 0.9);
+  EXPECT_LT(s.bad2, 0.03);
+  EXPECT_LT(s.bad1, 0.05);
+  EXPECT_LT(s.median_abs_px, 0.3);
+
+  vision::DisparityOptions wls = o;
+  wls.wls_filter = true;
+  const auto sw = vision::evaluate_disparity(vision::compute_disparity(p.left, p.right, wls).disparity,
+                                             in_range, 64, 4);
+  std::printf("disparity + WLS: density %.3f bad1 %.3f bad2 %.3f mean %.3f\n", sw.density, sw.bad1,
+              sw.bad2, sw.mean_abs_px);
+  EXPECT_GT(sw.density, 0.85);
+  EXPECT_LT(sw.bad2, 0.10);
+}
+
+struct GridEval {
+  double occ_iou = 0.0, free_iou = 0.0, height_err = 0.0, tilt_err = 0.0;
+};
+
+GridEval evaluate_local_grid(double slope) {
+  const OutdoorScene scene = make_outdoor_scene(test_scene_options(slope));
+  const RenderedPair p = render_pair(scene, 640, 480, 400.0);
+  vision::DisparityOptions o;
+  const auto d = vision::compute_disparity(p.left, p.right, o);
+  const vision::PointCloud cloud = vision::disparity_to_cloud(d.disparity, p.geometry);
+  Rng rng(11);
+  const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
+  EXPECT_TRUE(plane.found);
+  mapping::LocalGridOptions lo;
+  const mapping::LocalGrid grid = mapping::build_local_grid(cloud, plane.camera_T_ground, lo);
+
+  // Ground truth on the same cells: occupancy from the obstacle footprints, evaluated where the
+  // true depth map sees something (cells seen through the true cloud).
+  const auto& g = lo.geometry;
+  const Eigen::Isometry3d world_T_ground = p.world_T_left * plane.camera_T_ground;
+  cv::Mat truth(g.rows, g.cols, CV_8U), seen = cv::Mat::zeros(g.rows, g.cols, CV_8U);
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const Eigen::Vector2d cc = g.cell_centre(r, c);
+      const Eigen::Vector3d w = world_T_ground * Eigen::Vector3d(cc.x(), cc.y(), 0.0);
+      truth.at<std::uint8_t>(r, c) = scene.occupied(w.x(), w.y(), 0.5 * g.resolution_m) ? mapping::kOccupied
+                                                                   : mapping::kFree;
+    }
+  vision::PointCloudOptions po;
+  const vision::PointCloud true_cloud = vision::disparity_to_cloud(
+      vision::disparity_from_depth(p.depth, p.geometry), p.geometry, po);
+  const Eigen::Isometry3d ground_T_camera = plane.camera_T_ground.inverse();
+  for (const auto& pt : true_cloud.points) {
+    const Eigen::Vector3d q = ground_T_camera * pt.cast<double>();
+    int r = 0, c = 0;
+    if (g.cell_of(q.head<2>(), r, c)) seen.at<std::uint8_t>(r, c) = 255;
+  }
+  if (std::getenv("VISNAV_DEBUG_DIR")) {
+    const std::string dir = std::getenv("VISNAV_DEBUG_DIR");
+    cv::imwrite(dir + "/grid.png", mapping::grid_picture(grid.grid));
+    mapping::Grid t{g, truth};
+    cv::imwrite(dir + "/truth.png", mapping::grid_picture(t));
+    cv::imwrite(dir + "/seen.png", seen);
+    cv::imwrite(dir + "/left.png", p.left);
+    const auto tg = mapping::build_local_grid(true_cloud, plane.camera_T_ground, lo);
+    cv::imwrite(dir + "/true_cloud_grid.png", mapping::grid_picture(tg.grid));
+    cv::imwrite(dir + "/disp.png", vision::colourise_disparity(d.disparity, 64));
+    cv::imwrite(dir + "/true_disp.png", vision::colourise_disparity(vision::disparity_from_depth(p.depth, p.geometry), 64));
+  }
+  GridEval e;
+  e.occ_iou = mapping::occupied_iou(grid.grid.cells, truth, seen);
+  e.free_iou = mapping::free_iou(grid.grid.cells, truth, seen);
+  // Plane against the truth: camera height above the ground under it, and the normal's tilt.
+  const Eigen::Vector3d cam = p.world_T_left.translation();
+  const double true_h = (cam.z() - scene.ground_height(cam.x(), cam.y())) / std::sqrt(1 + slope * slope);
+  e.height_err = std::abs(plane.camera_height_m - true_h);
+  const Eigen::Vector3d up_world = p.world_T_left.rotation() * plane.normal;
+  const Eigen::Vector3d true_up = Eigen::Vector3d(-slope, 0, 1).normalized();
+  e.tilt_err = std::acos(std::clamp(up_world.dot(true_up), -1.0, 1.0));
+  std::printf("local grid slope %.2f: occupied IoU %.3f free IoU %.3f, plane height err %.3f m, "
+              "tilt err %.2f deg, %d occupied %d free cells, %d isolated removed\n",
+              slope, e.occ_iou, e.free_iou, e.height_err, e.tilt_err * 180 / M_PI,
+              grid.grid.count(mapping::kOccupied), grid.grid.count(mapping::kFree),
+              grid.removed_isolated);
+  return e;
+}
+
+TEST(OutdoorScene, LocalGridMatchesGroundTruthOnFlatGround) {
+  const GridEval e = evaluate_local_grid(0.0);
+  EXPECT_GT(e.occ_iou, 0.3);
+  EXPECT_GT(e.free_iou, 0.4);
+  EXPECT_LT(e.height_err, 0.03);
+  EXPECT_LT(e.tilt_err, 0.02);
+}
+
+TEST(OutdoorScene, LocalGridMatchesGroundTruthOnSlopedGround) {
+  const GridEval e = evaluate_local_grid(0.12);  // ~6.8 degrees
+  EXPECT_GT(e.occ_iou, 0.3);
+  EXPECT_GT(e.free_iou, 0.4);
+  EXPECT_LT(e.height_err, 0.03);
+  EXPECT_LT(e.tilt_err, 0.02);
+}
+
+struct DriftResult {
+  double length = 0.0, final_error = 0.0, max_error = 0.0, yaw_error_deg = 0.0;
+  int failed_steps = 0;
+};
+
+// Runs stereo VO over a rendered drive along the scene's corridor and compares with the truth.
+DriftResult run_vo_sequence(int frames, double step_m) {
+  OutdoorSceneOptions so;
+  so.random_obstacles = 60;
+  so.corridor_amplitude_m = 2.0;
+  so.ball = false;
+  const OutdoorScene scene = make_outdoor_scene(so);
+  StereoSequenceOptions q;
+  q.frames = frames;
+  q.step_m = step_m;
+  q.width = 640;  // at 320x240 the same drive drifts ~3 %: too few well-localised corners
+  q.height = 480;
+  q.focal_px = 400.0;
+  const StereoSequence seq = plan_stereo_sequence(scene, q);
+  RenderOptions ro;
+  ro.noise_sigma = q.noise_sigma;
+  Renderer renderer(camera::PinholeCamera(seq.intrinsics), ro);
+  Rng rng(q.seed);
+  vision::VisualOdometryOptions vo;
+  vo.geometry = {seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx, seq.intrinsics.cy};
+  vision::StereoVisualOdometry odo(vo);
+  cv::Mat left, right;
+  DriftResult r;
+  r.length = seq.length_m;
+  for (std::size_t k = 0; k < seq.world_T_left.size(); ++k) {
+    render_stereo_pair(renderer, scene.world, seq.world_T_left[k], seq.baseline_m, left, right,
+                       nullptr, &rng);
+    const auto& st = odo.process(left, right);
+    if (k > 0 && !st.ok) ++r.failed_steps;
+    if (std::getenv("VISNAV_DEBUG_VO") && (k % 20 == 0 || !st.ok))
+      std::printf("  frame %zu: features %d matches %d inliers %d rms %.3f ok %d\n", k, st.features,
+                  st.matches, st.inliers, st.rms_px, st.ok);
+    const Eigen::Isometry3d est = seq.world_T_left[0] * odo.pose();
+    const double e = (est.translation() - seq.world_T_left[k].translation()).norm();
+    r.max_error = std::max(r.max_error, e);
+    if (k + 1 == seq.world_T_left.size()) {
+      r.final_error = e;
+      const Eigen::Matrix3d dR = est.rotation().transpose() * seq.world_T_left[k].rotation();
+      r.yaw_error_deg = Eigen::AngleAxisd(dR).angle() * 180.0 / M_PI;
+    }
+  }
+  std::printf("VO over %.1f m (%d frames): final error %.3f m (%.2f %%), max %.3f m, rotation "
+              "error %.2f deg, %d failed steps\n",
+              r.length, frames, r.final_error, 100 * r.final_error / r.length, r.max_error,
+              r.yaw_error_deg, r.failed_steps);
+  return r;
+}
+
+TEST(OutdoorScene, StereoOdometryDriftOn50mSequence) {
+  const DriftResult r = run_vo_sequence(201, 0.25);
+  EXPECT_GT(r.length, 49.0);
+  EXPECT_EQ(r.failed_steps, 0);
+  EXPECT_LE(r.final_error, 0.02 * r.length);
+  EXPECT_LE(r.max_error, 0.02 * r.length);
+}
+
+}  // namespace
+}  // namespace visnav::sim

@@ -11,6 +11,7 @@ run:
 world:
   floor_texture: grass
   walls: true
+  wall_texture: checker   # plain grey walls: a red brick wall would look like the target
   room_size_m: 9
   posters:
     - {centre: [3.0, 0.0, 0.3], yaw_deg: 180, side_m: 0.2, border_m: 0.05}

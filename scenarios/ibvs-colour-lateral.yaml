@@ -3,7 +3,7 @@
 # the goal pose from here; IBVS settles where N^T e = 0 with a residual image error, which this
 # scenario shows and docs/ibvs-colour.md predicts. Not a failure of the implementation.
 name: ibvs-colour-lateral
-description: IBVS from a lateral offset: the residual error a nonholonomic robot cannot remove
+description: "IBVS from a lateral offset, the residual error a nonholonomic robot cannot remove"
 system: ibvs-colour
 run:
   dt: 0.05            # 20 Hz camera and control
@@ -12,6 +12,7 @@ run:
 world:
   floor_texture: grass
   walls: true
+  wall_texture: checker   # plain grey walls: a red brick wall would look like the target
   room_size_m: 9
   posters:
     - {centre: [3.0, 0.0, 0.3], yaw_deg: 180, side_m: 0.2, border_m: 0.05}

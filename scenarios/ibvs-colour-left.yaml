@@ -13,6 +13,7 @@ run:
 world:
   floor_texture: grass
   walls: true
+  wall_texture: checker   # plain grey walls: a red brick wall would look like the target
   room_size_m: 9
   posters:
     - {centre: [3.0, 0.9, 0.3], yaw_deg: 210.9, side_m: 0.2, border_m: 0.05}

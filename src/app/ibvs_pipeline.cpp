@@ -114,6 +114,7 @@ IbvsPipeline::IbvsPipeline(const Scenario& s)
   co.convergence_px = s.ibvs.convergence_px;
   co.convergence_frames = s.ibvs.convergence_frames;
   co.align_first_px = s.ibvs.align_first_px;
+  co.stall_time_s = s.ibvs.stall_time_s;
   co.max_v = s.safety.max_v;
   co.max_omega = s.safety.max_omega;
   controller_ = std::make_unique<control::IbvsController>(co);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "visnav/app/epipolar_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
 #include "visnav/core/error.hpp"
 
@@ -9,6 +10,7 @@ namespace visnav::app {
 
 std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario) {
   if (scenario.system == "ibvs-colour") return std::make_unique<IbvsPipeline>(scenario);
+  if (scenario.system == "epipolar-homing") return std::make_unique<EpipolarPipeline>(scenario);
   fail("{}: system '{}' has no pipeline", scenario.source, scenario.system);
 }
 

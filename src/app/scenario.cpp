@@ -202,7 +202,7 @@ void parse_ibvs(const ConfigNode& n, IbvsConfig& c) {
   if (!n.defined()) return;
   n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
                 "range_noise_m", "interaction", "convergence_px", "convergence_frames",
-                "align_first_px"});
+                "align_first_px", "stall_time_s"});
   n.choice("type", "ibvs", {"ibvs"});
   c.goal = parse_pose(n.child("goal"), c.goal);
   c.gain_at_zero = n.number("gain_at_zero", c.gain_at_zero, 0, 100);
@@ -214,6 +214,7 @@ void parse_ibvs(const ConfigNode& n, IbvsConfig& c) {
   c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 1000);
   c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
   c.align_first_px = n.number("align_first_px", c.align_first_px, 0, 1e4);
+  c.stall_time_s = n.number("stall_time_s", c.stall_time_s, 0, 1e4);
 }
 
 }  // namespace

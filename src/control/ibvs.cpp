@@ -89,6 +89,10 @@ void IbvsController::Options::validate() const {
   require(convergence_px > 0.0, "ibvs: convergence_px {} must be > 0", convergence_px);
   require(convergence_frames >= 1, "ibvs: convergence_frames {} must be >= 1", convergence_frames);
   require(align_first_px >= 0.0, "ibvs: align_first_px {} must be >= 0", align_first_px);
+  require(std::isfinite(stall_time_s) && stall_time_s >= 0.0 && stall_improvement >= 0.0 &&
+              stall_improvement < 1.0,
+          "ibvs: stall_time_s {} must be >= 0 and stall_improvement {} in [0, 1)", stall_time_s,
+          stall_improvement);
   require(max_v >= 0.0 && max_omega >= 0.0, "ibvs: max_v {} / max_omega {} must be >= 0", max_v,
           max_omega);
   const Eigen::Matrix3d R = robot_T_camera.rotation();
@@ -112,10 +116,12 @@ IbvsController::IbvsController(Options options) : options_(std::move(options)) {
 void IbvsController::reset() {
   frames_below_ = 0;
   aligning_ = options_.align_first_px > 0.0;
+  best_error_px_ = std::numeric_limits<double>::infinity();
+  best_time_ = std::numeric_limits<double>::quiet_NaN();
 }
 
 ControlOutput IbvsController::step(const vision::Observation& obs,
-                                   const estimation::Estimate& /*estimate*/, double /*t*/) {
+                                   const estimation::Estimate& /*estimate*/, double t) {
   ControlOutput out;
   const std::size_t n = desired_normalized_.size();
   if (!obs.valid || obs.points.size() != n) {
@@ -175,10 +181,21 @@ ControlOutput IbvsController::step(const vision::Observation& obs,
   const double lambda = options_.gain(e.norm());
   frames_below_ = rms_px < options_.convergence_px ? frames_below_ + 1 : 0;
 
+  // The stall clock runs only while servoing: turning on the spot barely changes the RMS error.
+  if (aligning_ || std::isnan(best_time_) ||
+      rms_px < best_error_px_ * (1.0 - options_.stall_improvement)) {
+    best_error_px_ = rms_px;
+    best_time_ = t;
+  }
+  const bool stalled = options_.stall_time_s > 0.0 && t - best_time_ > options_.stall_time_s;
+
   geometry::Twist2 cmd;
   if (frames_below_ >= options_.convergence_frames) {
     out.phase = "converged";
     out.status = Status::converged;
+  } else if (stalled) {
+    out.phase = "stalled";
+    out.status = Status::failed;
   } else {
     if (aligning_ && std::abs(centroid_du) < options_.align_first_px) aligning_ = false;
     if (aligning_) {

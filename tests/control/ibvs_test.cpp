@@ -129,6 +129,7 @@ IbvsController::Options make_options(const Scene& sc) {
   o.target_side_m = 0.2;
   o.depth = IbvsController::Depth::measured;
   o.gain = AdaptiveGain::constant(0.8);
+  o.stall_time_s = 0.0;  // these tests study where the law itself settles
   return o;
 }
 
@@ -190,7 +191,7 @@ struct SimRun {
   Pose2 final_pose;
   double initial_px = 0, final_px = 0;
   double max_increase_px = 0;  // largest step-to-step increase of the RMS error
-  bool converged = false, lost = false;
+  bool converged = false, lost = false, stalled = false;
   double final_speed = 0;
   Eigen::Vector2d final_gradient = Eigen::Vector2d::Zero();  // N^T e at the end
   int steps = 0;
@@ -205,6 +206,10 @@ SimRun simulate(const Scene& sc, IbvsController& ctl, Pose2 pose, double dt = 0.
     const ControlOutput out = ctl.step(obs, {}, k * dt);
     if (out.status == Status::lost) {
       r.lost = true;
+      break;
+    }
+    if (out.status == Status::failed) {
+      r.stalled = true;
       break;
     }
     const double px = rms_pixel_error(obs.points, ctl.options().desired_pixels);
@@ -252,6 +257,25 @@ TEST_P(HeadingOffset, AlignThenServoReachesTheGoal) {
   std::printf("align first %+.0f deg: %d steps, final (%.4f, %.4f, %.3f deg), rms %.3f px\n",
               GetParam(), r.steps, r.final_pose.x, r.final_pose.y,
               geometry::rad2deg(r.final_pose.theta), r.final_px);
+}
+
+TEST(IbvsClosedLoop, StallTestStopsAtTheNonGoalEquilibrium) {
+  // From a lateral offset the law settles where N^T e = 0; with the stall test on, the
+  // controller gives up there (Status::failed, phase "stalled") instead of running forever.
+  const Scene sc = make_scene(off_axis_mount());
+  IbvsController::Options o = make_options(sc);
+  o.stall_time_s = 2.0;
+  IbvsController ctl(o);
+  const SimRun r = simulate(sc, ctl, Pose2{sc.goal.x - 1.5, sc.goal.y + 0.3, 0.0});
+  EXPECT_TRUE(r.stalled);
+  EXPECT_FALSE(r.converged);
+  EXPECT_GT(r.final_px, 0.5);
+  EXPECT_LT(r.steps, 1999);
+  // A reachable start is not mistaken for a stall.
+  IbvsController ok(o);
+  const SimRun g = simulate(sc, ok, Pose2{sc.goal.x - 1.5, sc.goal.y, 0.0});
+  EXPECT_TRUE(g.converged);
+  EXPECT_FALSE(g.stalled);
 }
 
 INSTANTIATE_TEST_SUITE_P(LeftAheadRight, HeadingOffset, ::testing::Values(20.0, 0.0, -20.0));

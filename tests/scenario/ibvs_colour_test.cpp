@@ -39,7 +39,8 @@ TEST(IbvsColour, LateralOffsetLeavesResidual) {
   // The robot starts 0.3 m to the side of the goal, facing the poster. No (v, omega) law can
   // reach the goal pose along the poster's normal from there; IBVS settles where N^T e = 0.
   const auto m = run("ibvs-colour-lateral");
-  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_EQ(m["status"], "failed") << m.dump(2);
+  EXPECT_EQ(m["reason"], "stalled") << m.dump(2);
   EXPECT_FALSE(m["success"].get<bool>());
   EXPECT_GT(m["final"]["feature_error_px"].get<double>(), 1.0);
   EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.1);

@@ -86,6 +86,7 @@ struct IbvsConfig {
   /// > 0: turn on the spot until the target's RMS error in u is below this, then servo (not in
   /// the paper; removes the sideways drift of the plain law from large heading offsets).
   double align_first_px = 0.0;
+  double stall_time_s = 3.0;  ///< give up when the error stops improving this long (0: never)
 };
 
 struct RunConfig {

@@ -84,6 +84,12 @@ class IbvsController : public Controller {
     /// the horizontal error of the points' centroid is below this many pixels, then the full law
     /// ("servo"). 0: the paper's law from the start. See docs/ibvs-colour.md on why this matters.
     double align_first_px = 0.0;
+    /// Stall test: the run fails with phase "stalled" when the RMS error has not improved by
+    /// `stall_improvement` (fraction) for `stall_time_s` seconds while above convergence: a
+    /// two-input robot stuck where N^T e = 0 (Brockett) stops instead of waiting forever.
+    /// 0 disables it.
+    double stall_time_s = 3.0;
+    double stall_improvement = 0.02;
     /// > 0: scale (v, omega) uniformly so |v| <= max_v and |omega| <= max_omega (keeps the
     /// direction of the command, hence the decrease of |e|). 0: no limit here.
     double max_v = 0.0;
@@ -115,6 +121,8 @@ class IbvsController : public Controller {
   Eigen::MatrixXd desired_N_;
   Eigen::MatrixXd last_N_;
   int frames_below_ = 0;
+  double best_error_px_ = 0.0;  // for the stall test
+  double best_time_ = 0.0;
   bool aligning_ = true;
 };
 

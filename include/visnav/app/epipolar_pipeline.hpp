@@ -1,0 +1,75 @@
+#pragma once
+// The teach-by-showing homing of "Nonholonomic epipolar visual servoing" assembled for
+// simulation: a textured scene of planes, the reference image (or ideal points) taken at the
+// goal, epipolar perception (point or image mode), the epipolar controller and the safety filter.
+// Scenario sections `perception` and `controller` are parsed strictly here (keys below).
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "visnav/app/pipeline.hpp"
+#include "visnav/control/epipolar.hpp"
+#include "visnav/core/rng.hpp"
+#include "visnav/sim/renderer.hpp"
+#include "visnav/sim/simulated_camera.hpp"
+#include "visnav/sim/simulated_robot.hpp"
+#include "visnav/vision/epipolar_perception.hpp"
+
+namespace visnav::app {
+
+struct EpipolarConfig {
+  std::string mode = "images";  ///< images | points
+  int num_points = 300;         ///< point mode: points sampled on the scene's planes
+  double point_noise_px = 1.0;  ///< point mode: Gaussian noise of the projections
+  double outlier_fraction = 0.0;
+  double drop_probability = 0.0;  ///< frames lost on the way (the loop must survive them)
+  vision::FeatureOptions features;
+  vision::MatchOptions matching;
+  vision::EpipolarMeasureOptions measure;  ///< `assumed` = the calibration the system believes
+  geometry::Pose2 goal{0.0, 0.0, 0.0};
+  control::EpipolarController::Options controller;
+  double success_position_m = 0.10;
+  double success_heading_deg = 2.0;
+};
+
+/// Parses the `perception` and `controller` sections of an epipolar-homing scenario.
+EpipolarConfig parse_epipolar_config(const Scenario& scenario);
+
+class EpipolarPipeline : public Pipeline {
+ public:
+  explicit EpipolarPipeline(const Scenario& scenario);
+  EpipolarPipeline(const EpipolarPipeline&) = delete;
+  EpipolarPipeline& operator=(const EpipolarPipeline&) = delete;
+
+  Loop loop() override;
+  const camera::PinholeCamera& camera_model() const override { return camera_; }
+  const std::vector<Eigen::Vector2d>& desired_pixels() const override { return desired_pixels_; }
+  const cv::Mat& goal_image() const override { return goal_image_; }
+  const sim::World& world() const override { return world_; }
+  geometry::Pose2 goal_pose() const override { return config_.goal; }
+  nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
+  /// Epipoles against time with their desired trajectories (the paper's Fig. 6 and 7), feature
+  /// scale and image rotation of the last metre, with the phases as bands.
+  std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
+
+  const EpipolarConfig& config() const { return config_; }
+
+ private:
+  Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot_pose) const;
+
+  Scenario scenario_;
+  EpipolarConfig config_;
+  sim::World world_;
+  camera::PinholeCamera camera_;
+  Eigen::Isometry3d robot_T_camera_;
+  Rng rng_;
+  std::unique_ptr<sim::SimulatedRobot> robot_;
+  std::unique_ptr<camera::CameraSource> camera_source_;
+  std::unique_ptr<vision::Perception> perception_;
+  std::unique_ptr<control::EpipolarController> controller_;
+  std::unique_ptr<robot::SafetyFilter> safety_;
+  double time_ = 0.0;
+  cv::Mat goal_image_;
+  std::vector<Eigen::Vector2d> desired_pixels_;
+};
+
+}  // namespace visnav::app

@@ -1,0 +1,328 @@
+#include "visnav/app/epipolar_pipeline.hpp"
+
+#include <cmath>
+
+#include "visnav/app/build_world.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/io/plots.hpp"
+
+namespace visnav::app {
+
+namespace {
+
+using geometry::deg2rad;
+using geometry::rad2deg;
+
+geometry::Pose2 pose_of(const ConfigNode& n, const geometry::Pose2& fallback) {
+  if (!n.defined()) return fallback;
+  n.check_keys({"x", "y", "theta_deg"});
+  return {n.number("x", fallback.x), n.number("y", fallback.y),
+          deg2rad(n.number("theta_deg", rad2deg(fallback.theta), -360, 360))};
+}
+
+/// Point mode does not need pictures: a 1x1 frame per step unless a video is recorded.
+class StampSource : public camera::CameraSource {
+ public:
+  explicit StampSource(std::function<double()> clock) : clock_(std::move(clock)) {}
+  std::optional<camera::Frame> grab() override {
+    camera::Frame f;
+    f.image = cv::Mat(1, 1, CV_8UC3, cv::Scalar(0, 0, 0));
+    f.stamp = clock_();
+    f.index = count_++;
+    return f;
+  }
+
+ private:
+  std::function<double()> clock_;
+  std::int64_t count_ = 0;
+};
+
+/// Loses frames at random (a flaky link); the loop and the controller must survive it.
+class DroppingSource : public camera::CameraSource {
+ public:
+  DroppingSource(std::unique_ptr<camera::CameraSource> inner, double p, Rng rng)
+      : inner_(std::move(inner)), p_(p), rng_(rng) {}
+  std::optional<camera::Frame> grab() override {
+    auto f = inner_->grab();
+    if (p_ > 0 && rng_.uniform() < p_) return std::nullopt;
+    return f;
+  }
+
+ private:
+  std::unique_ptr<camera::CameraSource> inner_;
+  double p_;
+  Rng rng_;
+};
+
+std::vector<Eigen::Vector3d> sample_plane_points(const std::vector<PlaneConfig>& planes, int n,
+                                                 Rng& rng) {
+  std::vector<Eigen::Vector3d> pts;
+  double total = 0;
+  for (const auto& p : planes) total += p.width_m * p.height_m;
+  for (const auto& p : planes) {
+    const int k = static_cast<int>(std::round(n * p.width_m * p.height_m / total));
+    const Eigen::Vector3d h(-std::sin(p.yaw), std::cos(p.yaw), 0.0);
+    for (int i = 0; i < k; ++i)
+      pts.push_back(p.centre + h * rng.uniform(-0.5, 0.5) * p.width_m +
+                    Eigen::Vector3d::UnitZ() * rng.uniform(-0.5, 0.5) * p.height_m);
+  }
+  return pts;
+}
+
+}  // namespace
+
+EpipolarConfig parse_epipolar_config(const Scenario& s) {
+  EpipolarConfig c;
+  c.measure.assumed = s.camera.intrinsics;
+  const ConfigNode& p = s.perception_node;
+  if (p.defined()) {
+    p.check_keys({"mode", "points", "noise_px", "outlier_fraction", "drop_probability",
+                  "features", "max_features", "grid", "ratio", "sigma_px", "min_matches",
+                  "assumed", "contrast_threshold"});
+    c.mode = p.choice("mode", c.mode, {"images", "points"});
+    c.num_points = p.integer("points", c.num_points, 8, 100000);
+    c.point_noise_px = p.number("noise_px", c.point_noise_px, 0, 100);
+    c.outlier_fraction = p.number("outlier_fraction", c.outlier_fraction, 0, 0.9);
+    c.drop_probability = p.number("drop_probability", c.drop_probability, 0, 0.9);
+    c.features.type = vision::parse_feature_type(p.get<std::string>("features", "sift"));
+    c.features.max_features = p.integer("max_features", 600, 0, 100000);
+    c.features.sift_contrast_threshold =
+        p.number("contrast_threshold", c.features.sift_contrast_threshold, 0, 1);
+    const auto grid = p.numbers("grid", {8, 6, 12}, 3);
+    c.features.grid_cols = static_cast<int>(grid[0]);
+    c.features.grid_rows = static_cast<int>(grid[1]);
+    c.features.max_per_cell = static_cast<int>(grid[2]);
+    c.matching.ratio = p.number("ratio", 0.0, 0, 1);
+    const double sigma = p.number("sigma_px", 1.0, 0.01, 100);
+    c.measure.two_view.fundamental.sigma_px = sigma;
+    c.measure.two_view.homography.sigma_px = sigma;
+    c.measure.min_matches = p.integer("min_matches", c.measure.min_matches, 8, 100000);
+    const ConfigNode a = p.child("assumed");
+    if (a.defined()) {
+      a.check_keys({"fx", "fy", "cx", "cy"});
+      c.measure.assumed.fx = a.number("fx", c.measure.assumed.fx, 1, 1e5);
+      c.measure.assumed.fy = a.number("fy", c.measure.assumed.fy, 1, 1e5);
+      c.measure.assumed.cx = a.number("cx", c.measure.assumed.cx);
+      c.measure.assumed.cy = a.number("cy", c.measure.assumed.cy);
+    }
+  }
+  c.measure.two_view.fundamental.seed = static_cast<std::uint64_t>(s.run.seed);
+  c.measure.two_view.homography.seed = static_cast<std::uint64_t>(s.run.seed) + 1;
+  auto& k = c.controller;
+  k.f_px = c.measure.assumed.fx;
+  k.cx = c.measure.assumed.cx;
+  k.max_v = s.safety.max_v;
+  k.max_omega = s.safety.max_omega;
+  k.min_matches = c.measure.min_matches;
+  k.camera_offset_m = s.camera.mount.position.x();
+  const ConfigNode& n = s.controller_node;
+  if (n.defined()) {
+    n.check_keys({"type", "goal", "distance_m", "k_c", "k_t", "T_e", "singular_px",
+                  "align_tolerance_px", "max_align_v", "approach_v", "jump_px", "median_window",
+                  "jump_count", "last_metre_scale", "scene_depth_m", "k_s", "min_v",
+                  "scale_tolerance", "k_r", "rotation_tolerance_deg", "converge_frames",
+                  "compensate_offset", "max_dropped_frames", "max_time_in_phase",
+                  "success_position_m", "success_heading_deg"});
+    n.choice("type", "epipolar", {"epipolar"});
+    c.goal = pose_of(n.child("goal"), c.goal);
+    k.distance_m = n.number("distance_m", k.distance_m, 0.01, 1e4);
+    k.k_c = n.number("k_c", k.k_c, 1e-3, 100);
+    k.k_t = n.number("k_t", k.k_t, 0, 100);
+    k.T_e = n.number("T_e", k.T_e, 0, 1e4);
+    k.singular_px = n.number("singular_px", k.singular_px, 0, 1e3);
+    k.align_tolerance_px = n.number("align_tolerance_px", k.align_tolerance_px, 0, 1e3);
+    k.max_align_v = n.number("max_align_v", k.max_align_v, 0, 10);
+    k.approach_v = n.number("approach_v", k.approach_v, 1e-3, 10);
+    k.jump_px = n.number("jump_px", k.jump_px, 0.1, 1e4);
+    k.median_window = n.integer("median_window", k.median_window, 1, 100);
+    k.jump_count = n.integer("jump_count", k.jump_count, 1, 100);
+    k.last_metre_scale = n.number("last_metre_scale", k.last_metre_scale, 0, 1);
+    k.scene_depth_m = n.number("scene_depth_m", k.scene_depth_m, 0.1, 1e4);
+    k.k_s = n.number("k_s", k.k_s, 1e-3, 100);
+    k.min_v = n.number("min_v", k.min_v, 0, 10);
+    k.scale_tolerance = n.number("scale_tolerance", k.scale_tolerance, 1e-5, 0.5);
+    k.k_r = n.number("k_r", k.k_r, 1e-3, 100);
+    k.rotation_tolerance =
+        deg2rad(n.number("rotation_tolerance_deg", rad2deg(k.rotation_tolerance), 1e-3, 45));
+    k.converge_frames = n.integer("converge_frames", k.converge_frames, 1, 1000);
+    k.compensate_offset = n.get<bool>("compensate_offset", k.compensate_offset);
+    k.max_dropped_frames = n.integer("max_dropped_frames", k.max_dropped_frames, 0, 1000);
+    k.max_time_in_phase = n.number("max_time_in_phase", k.max_time_in_phase, 0.1, 1e5);
+    c.success_position_m = n.number("success_position_m", c.success_position_m, 0, 100);
+    c.success_heading_deg = n.number("success_heading_deg", c.success_heading_deg, 0, 180);
+  }
+  return c;
+}
+
+EpipolarPipeline::EpipolarPipeline(const Scenario& s)
+    : scenario_(s),
+      config_(parse_epipolar_config(s)),
+      world_(build_world(s.world)),
+      camera_(s.camera.intrinsics, s.camera.distortion),
+      robot_T_camera_(s.camera.mount.robot_T_camera()),
+      rng_(static_cast<std::uint64_t>(s.run.seed)) {
+  robot_ = std::make_unique<sim::SimulatedRobot>(s.drive, s.start, s.odometry, rng_.split());
+  sim::RenderOptions ro;
+  ro.supersample = s.camera.supersample;
+  ro.noise_sigma = s.camera.noise_sigma;
+  ro.mipmaps = s.camera.mipmaps;
+  sim::Renderer renderer(camera_, ro);
+  const Eigen::Isometry3d goal_camera = world_T_camera(config_.goal);
+  // Teach by showing: the one image taken at the goal.
+  Rng goal_rng = rng_.split();
+  renderer.render(world_, goal_camera, goal_image_, &goal_rng);
+
+  auto true_camera = [this] { return world_T_camera(robot_->true_pose()); };
+  auto clock = [this] { return time_; };
+  const bool images = config_.mode == "images";
+  std::unique_ptr<camera::CameraSource> source;
+  if (images || s.run.video) {
+    source = std::make_unique<sim::SimulatedCamera>(world_, renderer, true_camera, clock,
+                                                    s.camera.latency_frames, rng_.split());
+  } else {
+    source = std::make_unique<StampSource>(clock);
+  }
+  camera_source_ = std::make_unique<DroppingSource>(std::move(source), config_.drop_probability,
+                                                    rng_.split());
+
+  if (images) {
+    vision::EpipolarImagePerception::Options po;
+    po.features = config_.features;
+    po.matching = config_.matching;
+    po.measure = config_.measure;
+    auto perception = std::make_unique<vision::EpipolarImagePerception>(goal_image_, po);
+    require(perception->reference_feature_count() >= config_.measure.min_matches,
+            "scenario '{}': only {} features in the goal image (need {})", s.name,
+            perception->reference_feature_count(), config_.measure.min_matches);
+    perception_ = std::move(perception);
+  } else {
+    require(!s.world.planes.empty(), "scenario '{}': point mode samples points on world.planes, "
+            "and there are none", s.name);
+    Rng prng = rng_.split();
+    std::vector<Eigen::Vector3d> pts = sample_plane_points(s.world.planes, config_.num_points, prng);
+    vision::EpipolarPointPerception::Options po;
+    po.noise_px = config_.point_noise_px;
+    po.outlier_fraction = config_.outlier_fraction;
+    po.measure = config_.measure;
+    auto perception = std::make_unique<vision::EpipolarPointPerception>(
+        std::move(pts), camera_, goal_camera, true_camera, po, rng_.split());
+    desired_pixels_ = perception->reference_pixels();
+    perception_ = std::move(perception);
+  }
+  controller_ = std::make_unique<control::EpipolarController>(config_.controller);
+  safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
+}
+
+Eigen::Isometry3d EpipolarPipeline::world_T_camera(const geometry::Pose2& robot_pose) const {
+  return geometry::to_isometry(robot_pose) * robot_T_camera_;
+}
+
+Loop EpipolarPipeline::loop() {
+  Loop loop;
+  loop.camera = camera_source_.get();
+  loop.perception = perception_.get();
+  loop.controller = controller_.get();
+  loop.safety = safety_.get();
+  loop.robot = robot_.get();
+  loop.advance = [this](double dt) {
+    robot_->step(dt);
+    time_ += dt;
+  };
+  loop.ground_truth = [this] { return robot_->true_pose(); };
+  return loop;
+}
+
+nlohmann::json EpipolarPipeline::metrics(const RunResult& run, const RunLog& log) const {
+  const geometry::Pose2 final_pose = robot_->true_pose();
+  const geometry::Pose2& goal = config_.goal;
+  const double pos = geometry::position_distance(final_pose, goal);
+  const double head = rad2deg(geometry::heading_distance(final_pose, goal));
+  const bool success = run.status == control::Status::converged &&
+                       pos <= config_.success_position_m && head <= config_.success_heading_deg;
+  nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
+                                    std::numeric_limits<double>::quiet_NaN(), success);
+  // Errors in the goal frame, and in the paper's (x lateral to the right, z forward) terms.
+  const geometry::Pose2 rel = goal.inverse() * final_pose;
+  m["final"]["goal_frame"] = {{"forward_m", rel.x},
+                              {"left_m", rel.y},
+                              {"theta_deg", rad2deg(rel.theta)},
+                              {"paper_x_m", -rel.y},
+                              {"paper_z_m", rel.x},
+                              {"paper_phi_deg", -rad2deg(rel.theta)}};
+  m["epipolar"] = {{"mode", config_.mode},
+                   {"final_phase", log.phase.empty() ? "" : log.phase.back()},
+                   {"noise_px", config_.point_noise_px},
+                   {"assumed_fx", config_.measure.assumed.fx},
+                   {"assumed_cx", config_.measure.assumed.cx},
+                   {"compensate_offset", config_.controller.compensate_offset},
+                   {"camera_offset_m", config_.controller.camera_offset_m}};
+  // Time at which each phase was first entered.
+  nlohmann::json phases = nlohmann::json::object();
+  for (std::size_t i = 0; i < log.size(); ++i)
+    if (!log.phase[i].empty() && !phases.contains(log.phase[i])) phases[log.phase[i]] = log.t[i];
+  m["epipolar"]["phase_start_s"] = phases;
+  return m;
+}
+
+std::vector<std::pair<std::string, std::string>> EpipolarPipeline::extra_plots(
+    const RunLog& log) const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto column = [&](const std::string& name) {
+    std::vector<double> v(log.size(), nan);
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const auto it = log.diagnostics[i].find(name);
+      if (it != log.diagnostics[i].end()) v[i] = it->second;
+    }
+    return v;
+  };
+  const auto bands = io::phase_bands(log.t, log.phase);
+  std::vector<std::pair<std::string, std::string>> plots;
+  {
+    io::TimeSeriesOptions o;
+    o.title = "Current epipole e_c (paper Fig. 6/7)";
+    o.y_label = "e_c - c_x [px]";
+    plots.emplace_back("epipole_current",
+                       io::time_series_plot(log.t,
+                                            {{"measured", column("e_c_px"), "", false},
+                                             {"filtered", column("e_c_filtered_px"), "", false},
+                                             {"desired (7)", column("e_c_desired_px"), "#d62728",
+                                              true}},
+                                            bands, o)
+                           .to_svg());
+  }
+  {
+    io::TimeSeriesOptions o;
+    o.title = "Target epipole e_t (paper Fig. 6/7)";
+    o.y_label = "e_t - c_x [px]";
+    plots.emplace_back("epipole_target",
+                       io::time_series_plot(log.t,
+                                            {{"measured", column("e_t_px"), "", false},
+                                             {"filtered", column("e_t_filtered_px"), "", false},
+                                             {"desired (7)", column("e_t_desired_px"), "#d62728",
+                                              true}},
+                                            bands, o)
+                           .to_svg());
+  }
+  {
+    io::TimeSeriesOptions o;
+    o.title = "Last metre: feature scale vs reference";
+    o.y_label = "scale";
+    plots.emplace_back("feature_scale", io::time_series_plot(
+                                            log.t, {{"scale", column("feature_scale"), "", false}},
+                                            bands, o)
+                                            .to_svg());
+  }
+  {
+    io::TimeSeriesOptions o;
+    o.title = "Image rotation vs reference";
+    o.y_label = "deg";
+    plots.emplace_back(
+        "image_rotation",
+        io::time_series_plot(log.t, {{"rotation", column("image_rotation_deg"), "", false}},
+                             bands, o)
+            .to_svg());
+  }
+  return plots;
+}
+
+}  // namespace visnav::app

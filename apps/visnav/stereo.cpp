@@ -1,0 +1,351 @@
+// `visnav stereo LEFT RIGHT [--calib FILE | --focal F --baseline B] [--max-disparity N]
+//  [--out DIR] [--json]`, `visnav stereo --sequence DIR ...` (odometry + mapping over a folder of
+// pairs) and `visnav stereo --render-sequence DIR [--frames N]` (writes a rendered sequence).
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
+
+#include "command.hpp"
+#include "visnav/camera/calibration.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/mapping/ground_plane.hpp"
+#include "visnav/mapping/occupancy_grid.hpp"
+#include "visnav/sim/outdoor_scene.hpp"
+#include "visnav/vision/point_cloud.hpp"
+#include "visnav/vision/stereo.hpp"
+#include "visnav/vision/visual_odometry.hpp"
+
+namespace visnav::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct StereoArgs {
+  std::string left, right, calib, out, sequence, render_sequence;
+  double focal = 0.0, baseline = 0.0, cx = -1.0, cy = -1.0;
+  int max_disparity = 64;
+  int frames = 200;
+  bool wls = false;
+  bool json = false;
+};
+
+cv::Mat read_image(const std::string& path) {
+  std::error_code ec;
+  require(fs::is_regular_file(path, ec), "{}: no such image file", path);
+  cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
+  require(!m.empty(), "{}: cannot be read as an image", path);
+  return m;
+}
+
+// Geometry from --calib / --focal+--baseline; rectification only for a stereo calibration.
+struct Setup {
+  std::optional<vision::StereoGeometry> geometry;
+  std::optional<camera::StereoRectification> rect;
+};
+
+Setup make_setup(const StereoArgs& a, cv::Size size) {
+  Setup s;
+  require(a.calib.empty() || a.focal == 0.0, "give either --calib or --focal/--baseline, not both");
+  if (!a.calib.empty()) {
+    if (camera::is_stereo_calibration_file(a.calib)) {
+      const camera::StereoCalibration rig = camera::read_stereo_calibration(a.calib);
+      require(rig.left.intrinsics.width == size.width && rig.left.intrinsics.height == size.height,
+              "{}: calibration is for {}x{} images, these are {}x{}", a.calib,
+              rig.left.intrinsics.width, rig.left.intrinsics.height, size.width, size.height);
+      s.rect = camera::rectify_stereo(rig);
+      s.geometry = vision::StereoGeometry{s.rect->rectified.fx, s.rect->baseline_m,
+                                          s.rect->rectified.cx, s.rect->rectified.cy};
+    } else {
+      // A single-camera calibration: the pair is taken as already rectified; needs --baseline.
+      const camera::CameraCalibration c = camera::read_calibration(a.calib);
+      require(a.baseline > 0.0, "{}: a single-camera calibration needs --baseline B (metres)",
+              a.calib);
+      s.geometry = vision::StereoGeometry{c.intrinsics.fx, a.baseline, c.intrinsics.cx,
+                                          c.intrinsics.cy};
+    }
+  } else if (a.focal != 0.0 || a.baseline != 0.0) {
+    require(a.focal > 0.0 && a.baseline > 0.0, "--focal and --baseline must both be > 0");
+    s.geometry = vision::StereoGeometry{a.focal, a.baseline,
+                                        a.cx >= 0 ? a.cx : 0.5 * (size.width - 1),
+                                        a.cy >= 0 ? a.cy : 0.5 * (size.height - 1)};
+  }
+  if (s.geometry) s.geometry->validate();
+  return s;
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int single_pair(const StereoArgs& a) {
+  require(!a.left.empty() && !a.right.empty(), "stereo: give LEFT and RIGHT images (or --sequence)");
+  cv::Mat left = read_image(a.left), right = read_image(a.right);
+  require(left.size() == right.size(), "stereo: {} is {}x{} but {} is {}x{}", a.left, left.cols,
+          left.rows, a.right, right.cols, right.rows);
+  const Setup s = make_setup(a, left.size());
+  if (s.rect) {
+    cv::Mat l2, r2;
+    camera::rectify_pair(*s.rect, left, right, l2, r2);
+    left = l2;
+    right = r2;
+  }
+  vision::DisparityOptions o;
+  o.max_disparity = a.max_disparity;
+  o.wls_filter = a.wls;
+  const auto t0 = std::chrono::steady_clock::now();
+  const vision::DisparityResult d = vision::compute_disparity(left, right, o);
+  nlohmann::json j = {{"width", left.cols},
+                      {"height", left.rows},
+                      {"max_disparity", a.max_disparity},
+                      {"density", d.density},
+                      {"disparity_ms", ms_since(t0)},
+                      {"rectified", s.rect.has_value()}};
+  std::vector<std::string> files;
+  if (!a.out.empty()) {
+    std::error_code ec;
+    fs::create_directories(a.out, ec);
+    require(!ec, "{}: cannot create directory", a.out);
+    vision::write_pfm(a.out + "/disparity.pfm", d.disparity);
+    cv::imwrite(a.out + "/disparity.png", vision::colourise_disparity(d.disparity, a.max_disparity));
+    files = {"disparity.pfm", "disparity.png"};
+  }
+  if (s.geometry) {
+    const vision::PointCloud cloud = vision::disparity_to_cloud(d.disparity, *s.geometry, {}, left);
+    Rng rng(1);
+    const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
+    j["points"] = cloud.size();
+    j["focal_px"] = s.geometry->focal_px;
+    j["baseline_m"] = s.geometry->baseline_m;
+    j["ground"] = {{"found", plane.found},
+                   {"normal", {plane.normal.x(), plane.normal.y(), plane.normal.z()}},
+                   {"camera_height_m", plane.camera_height_m},
+                   {"inlier_fraction", plane.inlier_fraction}};
+    if (!a.out.empty()) {
+      vision::write_ply(a.out + "/cloud.ply", cloud);
+      files.push_back("cloud.ply");
+    }
+    if (plane.found) {
+      const auto grid = mapping::build_local_grid(cloud, plane.camera_T_ground);
+      j["grid"] = {{"occupied", grid.grid.count(mapping::kOccupied)},
+                   {"free", grid.grid.count(mapping::kFree)},
+                   {"unknown", grid.grid.count(mapping::kUnknown)},
+                   {"resolution_m", grid.grid.geometry.resolution_m}};
+      if (!a.out.empty()) {
+        cv::imwrite(a.out + "/grid.png", mapping::grid_picture(grid.grid));
+        files.push_back("grid.png");
+      }
+    }
+  }
+  j["files"] = files;
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("disparity {}x{}: density {:.3f}, {:.1f} ms\n", left.cols, left.rows,
+                             d.density, j["disparity_ms"].get<double>());
+    if (j.contains("grid"))
+      std::cout << fmt::format("  local grid: {} occupied, {} free cells\n",
+                               j["grid"]["occupied"].get<int>(), j["grid"]["free"].get<int>());
+    if (!a.out.empty()) std::cout << "  wrote " << a.out << "/\n";
+  }
+  return 0;
+}
+
+std::vector<std::string> list_frames(const std::string& dir, const std::string& prefix) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind(prefix, 0) == 0 && (n.ends_with(".png") || n.ends_with(".jpg")))
+      out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+int sequence(const StereoArgs& a) {
+  std::error_code ec;
+  require(fs::is_directory(a.sequence, ec), "{}: no such directory", a.sequence);
+  const auto lefts = list_frames(a.sequence, "left_");
+  const auto rights = list_frames(a.sequence, "right_");
+  require(!lefts.empty(), "{}: no left_*.png images", a.sequence);
+  require(lefts.size() == rights.size(), "{}: {} left but {} right images", a.sequence,
+          lefts.size(), rights.size());
+  StereoArgs b = a;
+  if (b.calib.empty() && b.focal == 0.0 && fs::exists(a.sequence + "/calib.yml"))
+    b.calib = a.sequence + "/calib.yml";
+  const cv::Mat first = read_image(lefts[0]);
+  const Setup s = make_setup(b, first.size());
+  require(s.geometry.has_value(),
+          "stereo --sequence: needs the geometry (calib.yml in the folder, --calib or "
+          "--focal/--baseline)");
+  vision::VisualOdometryOptions vo;
+  vo.geometry = *s.geometry;
+  vision::StereoVisualOdometry odo(vo);
+  vision::DisparityOptions dopt;
+  dopt.max_disparity = a.max_disparity;
+  vision::StereoMatcher matcher(dopt);
+  mapping::LogOddsGrid global;
+  vision::PointCloud cloud;
+  mapping::LocalGrid local;
+  Rng rng(1);
+  std::optional<Eigen::Isometry3d> world_T_c0;  // world = ground frame of the first frame
+  std::vector<Eigen::Isometry3d> traj;
+  int failed = 0;
+  double vo_ms = 0.0, map_ms = 0.0;
+  cv::Mat left, right;
+  for (std::size_t k = 0; k < lefts.size(); ++k) {
+    left = read_image(lefts[k]);
+    right = read_image(rights[k]);
+    require(left.size() == first.size() && right.size() == first.size(),
+            "{}: frame {} differs in size from the first", a.sequence, k);
+    if (s.rect) {
+      cv::Mat l2, r2;
+      camera::rectify_pair(*s.rect, left, right, l2, r2);
+      left = l2;
+      right = r2;
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    const auto& st = odo.process(left, right);
+    vo_ms += ms_since(t0);
+    if (k > 0 && !st.ok) ++failed;
+    t0 = std::chrono::steady_clock::now();
+    const auto& d = matcher.compute(left, right);
+    vision::disparity_to_cloud(d.disparity, *s.geometry, {}, cloud);
+    const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
+    if (!world_T_c0) {
+      require(plane.found, "{}: no ground plane in the first frame", a.sequence);
+      world_T_c0 = plane.camera_T_ground.inverse();
+    }
+    const Eigen::Isometry3d world_T_ck = *world_T_c0 * odo.pose();
+    traj.push_back(world_T_ck);
+    if (plane.found) {
+      mapping::build_local_grid(cloud, plane.camera_T_ground, {}, local);
+      global.fuse(local.grid, mapping::planar_pose(world_T_ck * plane.camera_T_ground));
+    }
+    map_ms += ms_since(t0);
+  }
+  double length = 0.0;
+  for (std::size_t k = 1; k < traj.size(); ++k)
+    length += (traj[k].translation() - traj[k - 1].translation()).norm();
+  nlohmann::json j = {{"frames", lefts.size()},
+                      {"failed_steps", failed},
+                      {"path_length_m", length},
+                      {"vo_ms_mean", vo_ms / lefts.size()},
+                      {"mapping_ms_mean", map_ms / lefts.size()}};
+  const mapping::Grid map = global.classify();
+  j["map"] = {{"occupied", map.count(mapping::kOccupied)},
+              {"free", map.count(mapping::kFree)},
+              {"resolution_m", map.geometry.resolution_m}};
+  // Ground truth from a rendered sequence (poses.csv): final drift relative to the first pose.
+  std::ifstream gt(a.sequence + "/poses.csv");
+  if (gt) {
+    std::string line;
+    std::getline(gt, line);
+    std::vector<Eigen::Isometry3d> truth;
+    while (std::getline(gt, line)) {
+      double v[8];
+      if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3],
+                      &v[4], &v[5], &v[6], &v[7]) != 8)
+        continue;
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = Eigen::Quaterniond(v[4], v[5], v[6], v[7]).normalized().toRotationMatrix();
+      T.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+      truth.push_back(T);
+    }
+    if (truth.size() == traj.size() && truth.size() > 1) {
+      // Compare relative motions in the first camera frame.
+      const Eigen::Isometry3d est = world_T_c0->inverse() * traj.back();
+      const Eigen::Isometry3d tru = truth.front().inverse() * truth.back();
+      double tl = 0.0;
+      for (std::size_t k = 1; k < truth.size(); ++k)
+        tl += (truth[k].translation() - truth[k - 1].translation()).norm();
+      const double e = (est.translation() - tru.translation()).norm();
+      j["truth"] = {{"length_m", tl}, {"final_error_m", e}, {"drift_percent", 100.0 * e / tl}};
+    }
+  }
+  if (!a.out.empty()) {
+    fs::create_directories(a.out, ec);
+    require(!ec, "{}: cannot create directory", a.out);
+    std::ofstream t(a.out + "/trajectory.csv");
+    t << "frame,x,y,z,yaw\n";
+    for (std::size_t k = 0; k < traj.size(); ++k) {
+      // Heading of the optical axis (z) on the world ground plane.
+      const Eigen::Vector3d z = traj[k].rotation().col(2);
+      const double yaw = std::atan2(z.y(), z.x());
+      t << fmt::format("{},{:.4f},{:.4f},{:.4f},{:.5f}\n", k, traj[k].translation().x(),
+                       traj[k].translation().y(), traj[k].translation().z(), yaw);
+    }
+    cv::Mat pic = mapping::grid_picture(map, 1);
+    cv::imwrite(a.out + "/global_map.png", pic);
+    std::ofstream(a.out + "/metrics.json") << j.dump(2) << "\n";
+    j["files"] = {"trajectory.csv", "global_map.png", "metrics.json"};
+  }
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("{} frames, path {:.2f} m, {} failed VO steps, VO {:.1f} ms/frame, "
+                             "mapping {:.1f} ms/frame\n",
+                             lefts.size(), length, failed, j["vo_ms_mean"].get<double>(),
+                             j["mapping_ms_mean"].get<double>());
+    if (j.contains("truth"))
+      std::cout << fmt::format("  drift vs truth: {:.3f} m over {:.2f} m ({:.2f} %)\n",
+                               j["truth"]["final_error_m"].get<double>(),
+                               j["truth"]["length_m"].get<double>(),
+                               j["truth"]["drift_percent"].get<double>());
+  }
+  return 0;
+}
+
+int render_sequence(const StereoArgs& a) {
+  require(a.frames >= 2 && a.frames <= 100000, "--frames must be >= 2, got {}", a.frames);
+  sim::OutdoorSceneOptions so;
+  so.random_obstacles = 60;
+  so.corridor_amplitude_m = 2.0;
+  const sim::OutdoorScene scene = sim::make_outdoor_scene(so);
+  sim::StereoSequenceOptions q;
+  q.frames = a.frames;
+  q.width = 640;
+  q.height = 480;
+  q.focal_px = 400.0;
+  const auto seq = sim::write_stereo_sequence(a.render_sequence, scene, q);
+  nlohmann::json j = {{"frames", a.frames}, {"dir", a.render_sequence}, {"length_m", seq.length_m}};
+  if (a.json)
+    std::cout << j.dump(2) << "\n";
+  else
+    std::cout << fmt::format("wrote {} stereo pairs ({:.1f} m) to {}\n", a.frames, seq.length_m,
+                             a.render_sequence);
+  return 0;
+}
+
+const bool registered = register_command(32, [](CLI::App& app) -> Runner {
+  auto a = std::make_shared<StereoArgs>();
+  auto* sub = app.add_subcommand("stereo", "Disparity, point cloud, local grid; odometry and "
+                                           "mapping over a sequence");
+  sub->add_option("left", a->left, "Left image");
+  sub->add_option("right", a->right, "Right image");
+  sub->add_option("--calib", a->calib, "Stereo calibration (calibrate-stereo --out) or camera file");
+  sub->add_option("--focal", a->focal, "Rectified focal length (pixels)");
+  sub->add_option("--baseline", a->baseline, "Baseline (metres)");
+  sub->add_option("--cx", a->cx, "Principal point x (default: image centre)");
+  sub->add_option("--cy", a->cy, "Principal point y (default: image centre)");
+  sub->add_option("--max-disparity", a->max_disparity, "Disparity search range (pixels)");
+  sub->add_flag("--wls", a->wls, "Edge-aware WLS post-filter");
+  sub->add_option("--out", a->out, "Output folder");
+  sub->add_option("--sequence", a->sequence, "Folder of left_*.png / right_*.png pairs");
+  sub->add_option("--render-sequence", a->render_sequence,
+                  "Render a 640x480 outdoor sequence into this folder");
+  sub->add_option("--frames", a->frames, "Frames for --render-sequence (0.25 m apart)");
+  sub->add_flag("--json", a->json, "Print JSON");
+  return [a] {
+    if (!a->render_sequence.empty()) return render_sequence(*a);
+    if (!a->sequence.empty()) return sequence(*a);
+    return single_pair(*a);
+  };
+});
+
+}  // namespace
+}  // namespace visnav::cli

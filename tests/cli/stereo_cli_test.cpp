@@ -17,13 +17,13 @@ namespace fs = std::filesystem;
 const std::string kCli = VISNAV_CLI;
 const std::string kData = std::string(VISNAV_SOURCE_DIR) + "/data/chessboard/";
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out;
 };
 
-Run run(const std::string& args) {
-  Run r;
+CliRun run(const std::string& args) {
+  CliRun r;
   const std::string cmd = kCli + " " + args + " 2>/tmp/visnav_stereo_cli_err.txt";
   std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), &pclose);
   std::array<char, 4096> buf{};
@@ -55,7 +55,7 @@ fs::path temp_dir(const std::string& name) {
 
 TEST(StereoCli, CalibrateOpenCvSamples) {
   const fs::path d = temp_dir("calib");
-  const Run r = run("calibrate" + images("left") + " --board 9x6 --square 0.025 --json --out " +
+  const CliRun r = run("calibrate" + images("left") + " --board 9x6 --square 0.025 --json --out " +
                     (d / "left.yml").string());
   ASSERT_EQ(r.code, 0) << err_text();
   const auto j = nlohmann::json::parse(r.out);
@@ -70,14 +70,14 @@ TEST(StereoCli, CalibrateOpenCvSamples) {
 TEST(StereoCli, CalibrateStereoAndUseIt) {
   const fs::path d = temp_dir("rig");
   const std::string rig = (d / "rig.yml").string();
-  const Run r = run("calibrate-stereo" + images("left") + " --right" + images("right") +
+  const CliRun r = run("calibrate-stereo" + images("left") + " --right" + images("right") +
                     " --board 9x6 --square 0.025 --json --out " + rig);
   ASSERT_EQ(r.code, 0) << err_text();
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GT(j["baseline_m"].get<double>(), 0.0);
   EXPECT_EQ(j["R"].size(), 3u);
   EXPECT_EQ(j["T"].size(), 3u);
-  const Run s = run("stereo " + kData + "left01.jpg " + kData + "right01.jpg --calib " + rig +
+  const CliRun s = run("stereo " + kData + "left01.jpg " + kData + "right01.jpg --calib " + rig +
                     " --json --out " + (d / "out").string());
   ASSERT_EQ(s.code, 0) << err_text();
   const auto js = nlohmann::json::parse(s.out);
@@ -89,9 +89,9 @@ TEST(StereoCli, CalibrateStereoAndUseIt) {
 
 TEST(StereoCli, SequenceRenderOdometryAndMap) {
   const fs::path d = temp_dir("seq");
-  const Run g = run("stereo --render-sequence " + (d / "seq").string() + " --frames 24 --json");
+  const CliRun g = run("stereo --render-sequence " + (d / "seq").string() + " --frames 24 --json");
   ASSERT_EQ(g.code, 0) << err_text();
-  const Run s = run("stereo --sequence " + (d / "seq").string() + " --json --out " +
+  const CliRun s = run("stereo --sequence " + (d / "seq").string() + " --json --out " +
                     (d / "run").string());
   ASSERT_EQ(s.code, 0) << err_text();
   const auto j = nlohmann::json::parse(s.out);
@@ -103,7 +103,7 @@ TEST(StereoCli, SequenceRenderOdometryAndMap) {
   EXPECT_TRUE(fs::exists(d / "run" / "trajectory.csv"));
   EXPECT_TRUE(fs::exists(d / "run" / "global_map.png"));
   // Single rendered pair with --focal/--baseline: disparity, cloud and grid picture.
-  const Run p = run("stereo " + (d / "seq" / "left_0000.png").string() + " " +
+  const CliRun p = run("stereo " + (d / "seq" / "left_0000.png").string() + " " +
                     (d / "seq" / "right_0000.png").string() +
                     " --focal 400 --baseline 0.12 --json --out " + (d / "pair").string());
   ASSERT_EQ(p.code, 0) << err_text();
@@ -113,7 +113,7 @@ TEST(StereoCli, SequenceRenderOdometryAndMap) {
   EXPECT_GT(jp["grid"]["free"].get<int>(), 500);
   EXPECT_TRUE(fs::exists(d / "pair" / "grid.png"));
   // Without geometry: disparity only.
-  const Run q = run("stereo " + (d / "seq" / "left_0000.png").string() + " " +
+  const CliRun q = run("stereo " + (d / "seq" / "left_0000.png").string() + " " +
                     (d / "seq" / "right_0000.png").string() + " --json --out " +
                     (d / "disp").string());
   ASSERT_EQ(q.code, 0) << err_text();
@@ -124,7 +124,7 @@ TEST(StereoCli, SequenceRenderOdometryAndMap) {
 TEST(StereoCli, BadInputsExitWithCode2AndOneLine) {
   const fs::path d = temp_dir("bad");
   auto expect_bad = [](const std::string& args, const std::string& needle) {
-    const Run r = run(args);
+    const CliRun r = run(args);
     EXPECT_EQ(r.code, 2) << args;
     const std::string e = err_text();
     EXPECT_NE(e.find(needle), std::string::npos) << args << " -> " << e;

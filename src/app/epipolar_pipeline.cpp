@@ -4,6 +4,7 @@
 
 #include "visnav/app/build_world.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/geometry/se3.hpp"
 #include "visnav/io/plots.hpp"
 
 namespace visnav::app {

@@ -1,0 +1,101 @@
+#pragma once
+// Nonholonomic epipolar visual servoing ("Nonholonomic epipolar visual servoing", sections V-VI)
+// in our frames (REP-103, goal robot pose at the origin, heading 0; see docs/epipolar-servoing.md):
+//   e_c = f (x sin(th) - y cos(th)) / (x cos(th) + y sin(th))   current epipole, eq. (1)
+//   e_t = -f y / x                                              target epipole, eq. (2)
+// (pixels relative to the principal point, u to the right), and with unicycle kinematics
+//   [de_c; de_t] = E [v; w],  E = [[e_c r_c / (f d),              r_c^2 / f],
+//                                   [e_c (f^2 + e_t^2) / (f d r_c), 0        ]],  r_c = sqrt(f^2+e_c^2)
+// eqs. (5)-(6) with d the distance to the goal (replaced by a constant). The phases:
+//   align      input-output linearisation tracking eq. (7) (e_c -> 0 by T_e, e_t constant);
+//   approach   straight along the baseline, e_c held at 0, until the epipoles degrade;
+//   last-metre distance closed from the scale of the features relative to the reference image;
+//   offset-forward / rotate / offset-back   remove the heading error from the image rotation,
+//              optionally compensating a known camera offset ahead of the rotation axis.
+#include <Eigen/Core>
+#include <deque>
+#include <string>
+
+#include "visnav/control/controller.hpp"
+#include "visnav/vision/epipolar_perception.hpp"
+
+namespace visnav::control {
+
+/// Epipoles (e_c, e_t) of a robot at `pose` relative to the goal (camera on the rotation axis,
+/// optical axis along the robot's x), pixels relative to the principal point.
+Eigen::Vector2d epipoles_of_pose(const geometry::Pose2& pose, double f);
+
+/// The decoupling matrix E above (d: distance to the goal, metres).
+Eigen::Matrix2d decoupling_matrix(double e_c, double e_t, double f, double d);
+
+/// Eq. (7): e(0) brought to x0 by T_e with a cubic (zero slope at both ends); returns the value
+/// and writes its time derivative.
+double desired_epipole(double t, double e0, double x0, double T_e, double* rate = nullptr);
+
+class EpipolarController : public Controller {
+ public:
+  struct Options {
+    double f_px = 300.0;  ///< assumed focal length (pixels)
+    double cx = 159.5;    ///< assumed principal point u
+    double distance_m = 10.0;  ///< the constant replacing the unknown distance d in E
+    double k_c = 0.5;          ///< gain on the current-epipole error (1/s)
+    double k_t = 0.5;          ///< gain on the target-epipole error (1/s)
+    double T_e = 8.0;          ///< time for e_c to reach the principal point (s), eq. (7)
+    double singular_px = 4.0;  ///< |e_c| below this: E singular, v from the linearisation = 0
+    double align_tolerance_px = 4.0;  ///< |e_c| to leave the alignment after T_e
+    double max_align_v = 0.1;  ///< |v| cap during the alignment (noise / 1 / E21)
+    double approach_v = 0.3;   ///< forward speed along the baseline
+    double max_v = 0.5;
+    double max_omega = 1.0;
+    /// Outlier epipoles over time: a jump larger than this from the running median (pixels) is
+    /// rejected; `jump_count` rejections in a row (or GRIC preferring H that often) mean the
+    /// epipoles are ill-conditioned: go to the last metre.
+    double jump_px = 25.0;
+    int median_window = 5;
+    int jump_count = 3;
+    /// Scale above which the last metre starts even if the epipoles still look fine.
+    double last_metre_scale = 0.85;
+    double scene_depth_m = 8.0;  ///< assumed mean scene depth: converts (1 - scale) to metres
+    double k_s = 0.6;            ///< last-metre gain (1/s) on the distance from the scale
+    double min_v = 0.02;         ///< last-metre speed floor until the scale is reached
+    double scale_tolerance = 0.002;
+    double k_r = 0.8;            ///< gain of the final rotation (1/s)
+    double rotation_tolerance = 0.3 * M_PI / 180.0;
+    int converge_frames = 3;
+    /// Camera ahead of the rotation axis (m) and whether to compensate it in the final rotation.
+    double camera_offset_m = 0.0;
+    bool compensate_offset = false;
+    int max_dropped_frames = 5;  ///< invalid observations survived by holding the last command
+    int min_matches = 12;
+    double max_time_in_phase = 60.0;  ///< failed if a phase lasts longer
+  };
+
+  explicit EpipolarController(const Options& options);
+  ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
+                     double t) override;
+  const std::string& phase() const { return phase_; }
+  const Options& options() const { return options_; }
+
+  /// The desired epipoles at time t (for plots): (e_c^des, e_t^des), pixels relative to the
+  /// principal point; NaN before the first measurement.
+  Eigen::Vector2d desired_at(double t) const;
+
+ private:
+  ControlOutput hold_or_stop(const std::string& why, double t);
+  void enter(const std::string& phase, double t);
+
+  Options options_;
+  std::string phase_ = "init";
+  double phase_start_ = 0.0;
+  double align_start_ = 0.0;
+  double e_c0_ = 0.0, e_t0_ = 0.0;
+  bool started_ = false;
+  std::deque<double> hist_c_, hist_t_;
+  int rejected_ = 0, h_count_ = 0, dropped_ = 0, done_count_ = 0;
+  geometry::Twist2 last_cmd_;
+  double hold_theta_ = 0.0;
+  geometry::Pose2 offset_start_;
+  double e_c_f_ = 0.0, e_t_f_ = 0.0;  // filtered epipoles
+};
+
+}  // namespace visnav::control

@@ -1,0 +1,296 @@
+#include "visnav/vision/epipolar_perception.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "visnav/core/error.hpp"
+
+namespace visnav::vision {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double find_diag(const Observation& obs, const std::string& name, double fallback) {
+  for (const auto& [k, v] : obs.diagnostics)
+    if (k == name) return v;
+  return fallback;
+}
+
+double median_of(std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace
+
+void to_observation(const EpipolarObservation& e, Observation& obs) {
+  obs.valid = e.valid;
+  obs.status = e.status;
+  auto& d = obs.diagnostics;
+  d.emplace_back("matches", e.matches);
+  d.emplace_back("inliers", e.inliers);
+  d.emplace_back("epipoles_ok", e.epipoles_ok ? 1.0 : 0.0);
+  d.emplace_back("e_c_u", e.e_c_u);
+  d.emplace_back("e_c_v", e.e_c_v);
+  d.emplace_back("e_t_u", e.e_t_u);
+  d.emplace_back("e_t_v", e.e_t_v);
+  d.emplace_back("conditioning", e.conditioning);
+  d.emplace_back("prefers_h", e.prefers_h ? 1.0 : 0.0);
+  d.emplace_back("gric_f", e.gric_f);
+  d.emplace_back("gric_h", e.gric_h);
+  d.emplace_back("scale_ok", e.scale_ok ? 1.0 : 0.0);
+  d.emplace_back("scale", e.scale);
+  d.emplace_back("scale_mad", e.scale_mad);
+  d.emplace_back("rotation_deg", e.rotation * 180.0 / M_PI);
+  d.emplace_back("shift_v", e.shift_v);
+}
+
+EpipolarObservation from_observation(const Observation& obs) {
+  EpipolarObservation e;
+  e.valid = obs.valid;
+  e.status = obs.status;
+  e.matches = static_cast<int>(find_diag(obs, "matches", 0));
+  e.inliers = static_cast<int>(find_diag(obs, "inliers", 0));
+  e.epipoles_ok = find_diag(obs, "epipoles_ok", 0) > 0.5;
+  e.e_c_u = find_diag(obs, "e_c_u", 0);
+  e.e_c_v = find_diag(obs, "e_c_v", 0);
+  e.e_t_u = find_diag(obs, "e_t_u", 0);
+  e.e_t_v = find_diag(obs, "e_t_v", 0);
+  e.conditioning = find_diag(obs, "conditioning", 0);
+  e.prefers_h = find_diag(obs, "prefers_h", 0) > 0.5;
+  e.gric_f = find_diag(obs, "gric_f", 0);
+  e.gric_h = find_diag(obs, "gric_h", 0);
+  e.scale_ok = find_diag(obs, "scale_ok", 0) > 0.5;
+  e.scale = find_diag(obs, "scale", 0);
+  e.scale_mad = find_diag(obs, "scale_mad", 0);
+  e.rotation = find_diag(obs, "rotation_deg", 0) * M_PI / 180.0;
+  e.shift_v = find_diag(obs, "shift_v", 0);
+  return e;
+}
+
+Eigen::Vector2d derotate_pixel(const Eigen::Matrix3d& K, const Eigen::Vector2d& px,
+                               double rotation) {
+  // Ray in the robot frame (forward, left, up) = (1, -x, -y); turning it by `rotation` about up
+  // expresses it in a frame turned by -rotation, i.e. the reference orientation.
+  const double x = (px.x() - K(0, 2)) / K(0, 0);
+  const double y = (px.y() - K(1, 2)) / K(1, 1);
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  const double fwd = c + x * s;
+  const double xr = (x * c - s) / fwd;
+  const double yr = y / fwd;
+  return {K(0, 2) + K(0, 0) * xr, K(1, 2) + K(1, 1) * yr};
+}
+
+ScaleRotation estimate_scale_rotation(const Eigen::Matrix3d& K,
+                                      std::span<const Eigen::Vector2d> x_cur,
+                                      std::span<const Eigen::Vector2d> x_ref, int iterations) {
+  ScaleRotation out;
+  const std::size_t n = std::min(x_cur.size(), x_ref.size());
+  if (n < 6) return out;
+  const Eigen::Vector2d c(K(0, 2), K(1, 2));
+  std::vector<Eigen::Vector2d> p(n), q(n);
+  std::vector<double> w(n, 1.0), res(n);
+  double rotation = 0.0, s = 1.0, tu = 0.0, tv = 0.0;
+  for (std::size_t i = 0; i < n; ++i) q[i] = x_ref[i] - c;
+  for (int it = 0; it < std::max(1, iterations) + 2; ++it) {
+    for (std::size_t i = 0; i < n; ++i) p[i] = derotate_pixel(K, x_cur[i], rotation) - c;
+    // Weighted least squares for q = s p + (tu, tv), then trimming at 3 robust sigmas.
+    for (int irls = 0; irls < 3; ++irls) {
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (w[i] <= 0) continue;
+        const Eigen::Vector3d ju(p[i].x(), 1, 0), jv(p[i].y(), 0, 1);
+        A += w[i] * (ju * ju.transpose() + jv * jv.transpose());
+        b += w[i] * (ju * q[i].x() + jv * q[i].y());
+      }
+      if (std::abs(A.determinant()) < 1e-9) return out;
+      const Eigen::Vector3d sol = A.ldlt().solve(b);
+      s = sol(0);
+      tu = sol(1);
+      tv = sol(2);
+      for (std::size_t i = 0; i < n; ++i) res[i] = (q[i] - s * p[i] - Eigen::Vector2d(tu, tv)).norm();
+      std::vector<double> tmp = res;
+      const double sigma = std::max(0.3, 1.4826 * median_of(tmp));
+      for (std::size_t i = 0; i < n; ++i) w[i] = res[i] < 3.0 * sigma ? 1.0 : 0.0;
+    }
+    if (!(s > 0.05)) return out;
+    // A residual horizontal shift tu means the points still need turning by -tu / (s f).
+    if (it < std::max(1, iterations)) rotation -= std::atan(tu / (s * K(0, 0)));
+  }
+  // Spread of the scale: per-point radial ratios of the inliers far enough from the centre.
+  std::vector<double> ratios;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (w[i] <= 0 || p[i].norm() < 20.0) continue;
+    ratios.push_back(p[i].norm() / (q[i] - Eigen::Vector2d(tu, tv)).norm());
+  }
+  double mad = 0;
+  if (!ratios.empty()) {
+    std::vector<double> tmp = ratios;
+    const double med = median_of(tmp);
+    for (double& r : ratios) r = std::abs(r - med);
+    mad = 1.4826 * median_of(ratios);
+  }
+  out.ok = std::isfinite(s) && std::isfinite(rotation);
+  out.scale = 1.0 / s;  // size of the current features relative to the reference
+  out.rotation = rotation;
+  out.shift_v = tv;
+  out.scale_mad = mad;
+  return out;
+}
+
+EpipolarObservation measure_epipolar(std::span<const Eigen::Vector2d> x_cur,
+                                     std::span<const Eigen::Vector2d> x_ref,
+                                     const EpipolarMeasureOptions& options,
+                                     std::span<const float> scores) {
+  EpipolarObservation e;
+  e.matches = static_cast<int>(std::min(x_cur.size(), x_ref.size()));
+  if (e.matches < options.min_matches) {
+    e.status = "too few matches";
+    return e;
+  }
+  TwoViewOptions tv = options.two_view;
+  tv.epipoles.image_width = options.assumed.width;
+  tv.epipoles.image_height = options.assumed.height;
+  const TwoViewResult r = estimate_two_view(x_cur, x_ref, tv, scores);
+  e.gric_f = r.gric_f;
+  e.gric_h = r.gric_h;
+  e.prefers_h = r.model == TwoViewModel::kHomography;
+  e.conditioning = r.epipoles.conditioning;
+  if (r.fundamental.ok) {
+    e.inliers = r.fundamental.num_inliers;
+    if (r.epipoles.image1.pixel && r.epipoles.image2.pixel) {
+      e.epipoles_ok = true;
+      e.e_c_u = r.epipoles.image1.pixel->x();
+      e.e_c_v = r.epipoles.image1.pixel->y();
+      e.e_t_u = r.epipoles.image2.pixel->x();
+      e.e_t_v = r.epipoles.image2.pixel->y();
+    }
+  }
+  // Scale and rotation on the inliers of F or H (outliers would bias the least squares).
+  std::vector<Eigen::Vector2d> a, b;
+  a.reserve(x_cur.size());
+  b.reserve(x_cur.size());
+  for (std::size_t i = 0; i < static_cast<std::size_t>(e.matches); ++i) {
+    const bool in_f = r.fundamental.ok && i < r.fundamental.inlier_mask.size() &&
+                      r.fundamental.inlier_mask[i];
+    const bool in_h = r.homography.ok && i < r.homography.inlier_mask.size() &&
+                      r.homography.inlier_mask[i];
+    if (in_f || in_h || (!r.fundamental.ok && !r.homography.ok)) {
+      a.push_back(x_cur[i]);
+      b.push_back(x_ref[i]);
+    }
+  }
+  const ScaleRotation sr = estimate_scale_rotation(options.assumed.matrix(), a, b);
+  e.scale_ok = sr.ok && static_cast<int>(a.size()) >= options.min_matches;
+  e.scale = sr.scale;
+  e.scale_mad = sr.scale_mad;
+  e.rotation = sr.rotation;
+  e.shift_v = sr.shift_v;
+  e.valid = e.epipoles_ok || e.scale_ok;
+  e.status = e.valid ? "ok" : (r.ok ? "epipoles at infinity" : r.status);
+  return e;
+}
+
+EpipolarPointPerception::EpipolarPointPerception(std::vector<Eigen::Vector3d> points,
+                                                 const camera::PinholeCamera& camera,
+                                                 const Eigen::Isometry3d& reference_pose,
+                                                 std::function<Eigen::Isometry3d()> world_T_camera,
+                                                 const Options& options, Rng rng)
+    : points_(std::move(points)),
+      camera_(camera),
+      world_T_camera_(std::move(world_T_camera)),
+      options_(options),
+      rng_(rng) {
+  require(options.noise_px >= 0, "epipolar point perception: noise_px must be >= 0, got {}",
+          options.noise_px);
+  const Eigen::Isometry3d cam_T_world = reference_pose.inverse();
+  ref_px_.resize(points_.size());
+  ref_visible_.assign(points_.size(), 0);
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    const Eigen::Vector3d pc = cam_T_world * points_[i];
+    if (pc.z() < 0.1) continue;
+    const Eigen::Vector2d px = camera_.project(pc);
+    if (!camera_.in_image(px)) continue;
+    ref_px_[i] = px + Eigen::Vector2d(rng_.normal(0, options.noise_px),
+                                      rng_.normal(0, options.noise_px));
+    ref_visible_[i] = 1;
+  }
+}
+
+Observation EpipolarPointPerception::process(const camera::Frame& frame) {
+  Observation obs;
+  obs.stamp = frame.stamp;
+  obs.frame_index = frame.index;
+  const Eigen::Isometry3d cam_T_world = world_T_camera_().inverse();
+  x_cur_.clear();
+  x_ref_.clear();
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    if (!ref_visible_[i]) continue;
+    const Eigen::Vector3d pc = cam_T_world * points_[i];
+    if (pc.z() < 0.1) continue;
+    Eigen::Vector2d px = camera_.project(pc);
+    if (!camera_.in_image(px)) continue;
+    if (options_.outlier_fraction > 0 && rng_.uniform() < options_.outlier_fraction) {
+      px = {rng_.uniform(0, camera_.width()), rng_.uniform(0, camera_.height())};
+    } else {
+      px += Eigen::Vector2d(rng_.normal(0, options_.noise_px), rng_.normal(0, options_.noise_px));
+    }
+    x_cur_.push_back(px);
+    x_ref_.push_back(ref_px_[i]);
+  }
+  const EpipolarObservation e = measure_epipolar(x_cur_, x_ref_, options_.measure);
+  to_observation(e, obs);
+  obs.points = x_cur_;
+  return obs;
+}
+
+EpipolarImagePerception::EpipolarImagePerception(const cv::Mat& reference_image,
+                                                 const Options& options)
+    : options_(options), extractor_(options.features) {
+  require(!reference_image.empty(), "epipolar image perception: empty reference image");
+  ref_ = extractor_.extract(reference_image);
+  // Deep copy: the extractor reuses its output buffers on the next call.
+  ref_.descriptors = ref_.descriptors.clone();
+}
+
+Observation EpipolarImagePerception::process(const camera::Frame& frame) {
+  Observation obs;
+  obs.stamp = frame.stamp;
+  obs.frame_index = frame.index;
+  auto t0 = Clock::now();
+  const Features& cur = extractor_.extract(frame.image);
+  features_ms_ = ms_since(t0);
+  t0 = Clock::now();
+  const std::vector<Match> matches =
+      match_descriptors(cur.descriptors, ref_.descriptors, options_.matching, &match_work_);
+  matching_ms_ = ms_since(t0);
+  t0 = Clock::now();
+  x_cur_.clear();
+  x_ref_.clear();
+  scores_.clear();
+  for (const Match& m : matches) {
+    const cv::Point2f& a = cur.keypoints[static_cast<std::size_t>(m.index1)].pt;
+    const cv::Point2f& b = ref_.keypoints[static_cast<std::size_t>(m.index2)].pt;
+    x_cur_.emplace_back(a.x, a.y);
+    x_ref_.emplace_back(b.x, b.y);
+    scores_.push_back(m.distance);
+  }
+  const EpipolarObservation e = measure_epipolar(x_cur_, x_ref_, options_.measure, scores_);
+  geometry_ms_ = ms_since(t0);
+  to_observation(e, obs);
+  obs.points = x_cur_;
+  obs.diagnostics.emplace_back("features_ms", features_ms_);
+  obs.diagnostics.emplace_back("matching_ms", matching_ms_);
+  obs.diagnostics.emplace_back("geometry_ms", geometry_ms_);
+  return obs;
+}
+
+}  // namespace visnav::vision

@@ -1,0 +1,196 @@
+// "Nonholonomic epipolar visual servoing": the epipole model of eqs. (1)-(2) in our frames, the
+// decoupling matrix of (5)-(6) against numeric derivatives, eq. (7), and the controller's phase
+// logic on synthetic observations.
+#include "visnav/control/epipolar.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace visnav;
+using control::EpipolarController;
+
+namespace {
+
+// Epipoles of a pose, by projecting the other camera's centre (independent of the closed form).
+Eigen::Vector2d project_epipoles(const geometry::Pose2& p, double f) {
+  // Goal camera centre (origin) in the current robot frame: forward a, left b.
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  const double a = c * (-p.x) + s * (-p.y), b = -s * (-p.x) + c * (-p.y);
+  // Current centre in the goal frame: forward p.x, left p.y. u - cx = -f left / forward.
+  return {-f * b / a, -f * p.y / p.x};
+}
+
+geometry::Pose2 unicycle(const geometry::Pose2& p, double v, double w, double dt) {
+  return {p.x + v * std::cos(p.theta) * dt, p.y + v * std::sin(p.theta) * dt, p.theta + w * dt};
+}
+
+}  // namespace
+
+TEST(EpipolarModel, ClosedFormMatchesProjection) {
+  for (const auto& p : {geometry::Pose2{-10, 2, -0.087}, geometry::Pose2{-4, -1.5, 0.4},
+                        geometry::Pose2{-7, 3, -0.5}, geometry::Pose2{-3, 0.2, 0.1}}) {
+    const Eigen::Vector2d a = control::epipoles_of_pose(p, 300), b = project_epipoles(p, 300);
+    EXPECT_NEAR(a.x(), b.x(), 1e-9);
+    EXPECT_NEAR(a.y(), b.y(), 1e-9);
+  }
+  // The paper's start (-2, -10, 5 deg) -> ours (-10, 2, -5 deg): target right of the centre.
+  EXPECT_GT(control::epipoles_of_pose({-10, 2, -5 * M_PI / 180}, 300).x(), 0);
+}
+
+TEST(EpipolarModel, DecouplingMatrixMatchesNumericDerivatives) {
+  const double f = 300, h = 1e-6;
+  for (const auto& p : {geometry::Pose2{-10, 2, -0.087}, geometry::Pose2{-4, -1.5, 0.4},
+                        geometry::Pose2{-7, 3, -0.5}, geometry::Pose2{-5, -2, -0.2},
+                        geometry::Pose2{-3, 0.5, 0.3}}) {
+    const Eigen::Vector2d e = control::epipoles_of_pose(p, f);
+    const double d = std::hypot(p.x, p.y);
+    const Eigen::Matrix2d E = control::decoupling_matrix(e.x(), e.y(), f, d);
+    for (int col = 0; col < 2; ++col) {
+      const double v = col == 0 ? 1.0 : 0.0, w = col == 0 ? 0.0 : 1.0;
+      const Eigen::Vector2d num = (control::epipoles_of_pose(unicycle(p, v, w, h), f) -
+                                   control::epipoles_of_pose(unicycle(p, v, w, -h), f)) /
+                                  (2 * h);
+      EXPECT_NEAR(E(0, col), num.x(), 1e-5 * (1 + std::abs(num.x()))) << "col " << col;
+      EXPECT_NEAR(E(1, col), num.y(), 1e-5 * (1 + std::abs(num.y()))) << "col " << col;
+    }
+    // det E = 0 exactly at e_c = 0: the singularity of the paper.
+    EXPECT_NEAR(control::decoupling_matrix(0.0, e.y(), f, d).determinant(), 0.0, 1e-12);
+  }
+}
+
+TEST(EpipolarModel, DesiredTrajectoryEq7) {
+  double rate = 0;
+  EXPECT_DOUBLE_EQ(control::desired_epipole(0, 40, 0, 8, &rate), 40);
+  EXPECT_DOUBLE_EQ(rate, 0);
+  EXPECT_NEAR(control::desired_epipole(4, 40, 0, 8), 20, 1e-12);
+  EXPECT_DOUBLE_EQ(control::desired_epipole(8, 40, 0, 8, &rate), 0);
+  EXPECT_DOUBLE_EQ(control::desired_epipole(20, 40, 0, 8), 0);
+  // The rate is the derivative.
+  control::desired_epipole(3, 40, 0, 8, &rate);
+  EXPECT_NEAR(rate, (control::desired_epipole(3 + 1e-6, 40, 0, 8) -
+                     control::desired_epipole(3 - 1e-6, 40, 0, 8)) / 2e-6, 1e-6);
+}
+
+namespace {
+
+// Ideal observation of a pose: model epipoles, and the scale / rotation of a scene at depth Z.
+vision::Observation ideal_obs(const geometry::Pose2& p, double f, double cx, double Z,
+                              double noise = 0.0, std::uint64_t seed = 1) {
+  static visnav::Rng rng(seed);
+  vision::EpipolarObservation e;
+  const Eigen::Vector2d ep = control::epipoles_of_pose(p, f);
+  e.valid = true;
+  e.status = "ok";
+  e.matches = 200;
+  e.inliers = 180;
+  const double dist = std::hypot(p.x, p.y);
+  e.epipoles_ok = dist > 1.0;
+  e.e_c_u = cx + ep.x() + rng.normal(0, noise);
+  e.e_t_u = cx + ep.y() + rng.normal(0, noise);
+  e.prefers_h = dist < 1.0;
+  e.scale_ok = true;
+  e.scale = Z / (Z - p.x);
+  e.rotation = p.theta;
+  vision::Observation obs;
+  vision::to_observation(e, obs);
+  return obs;
+}
+
+}  // namespace
+
+TEST(EpipolarController, KinematicHomingGoesThroughThePhases) {
+  EpipolarController::Options o;
+  EpipolarController c(o);
+  geometry::Pose2 p{-10, 2, -5 * M_PI / 180};
+  std::vector<std::string> phases;
+  control::Status status = control::Status::running;
+  double t = 0;
+  for (; t < 120 && status == control::Status::running; t += 0.1) {
+    const auto obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
+    const estimation::Estimate est{p, {}, true};
+    const auto out = c.step(obs, est, t);
+    status = out.status;
+    if (phases.empty() || phases.back() != out.phase) phases.push_back(out.phase);
+    EXPECT_LE(std::abs(out.twist.v), o.max_v + 1e-12);
+    EXPECT_LE(std::abs(out.twist.omega), o.max_omega + 1e-12);
+    p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
+  }
+  EXPECT_EQ(status, control::Status::converged);
+  EXPECT_LT(std::hypot(p.x, p.y), 0.05) << p.x << " " << p.y;
+  EXPECT_LT(std::abs(p.theta), 0.5 * M_PI / 180);
+  const std::vector<std::string> expected{"init", "align", "approach", "last-metre", "rotate",
+                                          "done"};
+  // "init" lasts zero steps: the first step already enters "align".
+  std::vector<std::string> seen;
+  for (const auto& ph : phases)
+    if (ph != "init") seen.push_back(ph);
+  EXPECT_EQ(seen, std::vector<std::string>(expected.begin() + 1, expected.end()));
+}
+
+TEST(EpipolarController, OffsetCompensationAddsTheTwoShortMoves) {
+  EpipolarController::Options o;
+  o.camera_offset_m = 0.3;
+  o.compensate_offset = true;
+  EpipolarController c(o);
+  // Start just behind the reference, scale close to 1, turned by 10 deg: last-metre first.
+  std::vector<std::string> phases;
+  geometry::Pose2 p{-0.3, 0.0, 0.17};
+  control::Status status = control::Status::running;
+  for (double t = 0; t < 60 && status == control::Status::running; t += 0.1) {
+    vision::EpipolarObservation e;
+    e.valid = e.scale_ok = true;
+    e.matches = 100;
+    e.prefers_h = true;
+    e.scale = 8.0 / (8.0 - p.x);
+    e.rotation = p.theta;
+    vision::Observation obs;
+    vision::to_observation(e, obs);
+    const auto out = c.step(obs, {p, {}, true}, t);
+    status = out.status;
+    if (phases.empty() || phases.back() != out.phase) phases.push_back(out.phase);
+    p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
+  }
+  EXPECT_EQ(status, control::Status::converged);
+  const std::vector<std::string> expected{"last-metre", "offset-forward", "rotate", "offset-back",
+                                          "done"};
+  EXPECT_EQ(phases, expected);
+}
+
+TEST(EpipolarController, TooFewMatchesStopsAsLost) {
+  EpipolarController::Options o;
+  EpipolarController c(o);
+  vision::EpipolarObservation e;
+  e.status = "too few matches";
+  e.matches = 5;
+  vision::Observation obs;
+  vision::to_observation(e, obs);
+  control::ControlOutput out;
+  for (int i = 0; i <= o.max_dropped_frames + 1; ++i) out = c.step(obs, {}, 0.1 * i);
+  EXPECT_EQ(out.status, control::Status::lost);
+  EXPECT_EQ(out.twist.v, 0.0);
+  EXPECT_EQ(out.twist.omega, 0.0);
+}
+
+TEST(EpipolarController, PersistentHomographyFarAwayIsDegenerate) {
+  EpipolarController::Options o;
+  EpipolarController c(o);
+  vision::EpipolarObservation e;
+  e.valid = e.epipoles_ok = e.scale_ok = true;
+  e.matches = 100;
+  e.prefers_h = true;  // planar scene: F not determined
+  e.scale = 0.5;
+  vision::Observation obs;
+  vision::to_observation(e, obs);
+  control::ControlOutput out;
+  for (int i = 0; i < 10 && out.status == control::Status::running; ++i)
+    out = c.step(obs, {}, 0.1 * i);
+  EXPECT_EQ(out.status, control::Status::failed);
+  EXPECT_EQ(out.phase, "degenerate");
+}
+
+TEST(EpipolarController, RejectsBadOptions) {
+  EpipolarController::Options o;
+  o.f_px = 0;
+  EXPECT_THROW(EpipolarController{o}, visnav::Error);
+}

@@ -19,9 +19,11 @@ nlohmann::json renderer_section(bool quick) {
   const sim::World world = app::build_world(s.world);
   nlohmann::json out;
   out["triangles"] = world.triangle_count();
-  for (const auto& [w, h] : {std::pair{320, 240}, std::pair{640, 480}}) {
+  for (const auto& [w, h, mip] : {std::tuple{320, 240, false}, std::tuple{320, 240, true},
+                                  std::tuple{640, 480, false}, std::tuple{640, 480, true}}) {
     const camera::Intrinsics K = s.camera.intrinsics.scaled(w, h);
-    sim::RenderOptions ro;  // bilinear + mipmaps, no supersampling, no noise
+    sim::RenderOptions ro;  // bilinear, no supersampling, no noise; trilinear mipmaps or not
+    ro.mipmaps = mip;
     sim::Renderer renderer(camera::PinholeCamera(K), ro);
     cv::Mat img;
     const Eigen::Isometry3d world_T_camera =
@@ -36,7 +38,7 @@ nlohmann::json renderer_section(bool quick) {
       fps.push_back(frames / s_el);
     }
     std::sort(fps.begin(), fps.end());
-    out[fmt::format("fps_{}x{}", w, h)] = fps[fps.size() / 2];
+    out[fmt::format("fps_{}x{}{}", w, h, mip ? "_mipmaps" : "_bilinear")] = fps[fps.size() / 2];
   }
   return out;
 }

@@ -1,5 +1,10 @@
 #include "visnav/io/video.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+
 #include <fmt/ranges.h>
 
 #include <cmath>
@@ -42,6 +47,36 @@ VideoRecorder::~VideoRecorder() {
   }
 }
 
+namespace {
+
+// OpenCV's FFmpeg backend prints a harmless warning to stderr when it opens a WebM file
+// ("tag 'VP80' is not supported ... webm"); it cannot be turned off, and a CLI whose errors are
+// one line on stderr must not print it. Silence fd 2 while the writer opens.
+class StderrSilencer {
+ public:
+  StderrSilencer() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null_fd = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null_fd >= 0) ::dup2(null_fd, 2);
+    if (null_fd >= 0) ::close(null_fd);
+  }
+  ~StderrSilencer() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+    }
+  }
+  StderrSilencer(const StderrSilencer&) = delete;
+  StderrSilencer& operator=(const StderrSilencer&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+}  // namespace
+
 void VideoRecorder::open() {
   std::vector<std::string> tried;
   for (const auto& f : options_.formats) {
@@ -49,6 +84,7 @@ void VideoRecorder::open() {
     const int fourcc = cv::VideoWriter::fourcc(f.fourcc[0], f.fourcc[1], f.fourcc[2], f.fourcc[3]);
     bool ok = false;
     try {
+      const StderrSilencer quiet;
       ok = writer_.open(file, cv::CAP_FFMPEG, fourcc, options_.fps, size_, true);
       // OpenCV's own MJPEG writer works even where OpenCV was built without FFmpeg.
       if (!ok && fourcc == cv::VideoWriter::fourcc('M', 'J', 'P', 'G')) {

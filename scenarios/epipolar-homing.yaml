@@ -45,8 +45,10 @@ safety:
 perception:
   mode: images
   features: sift
-  max_features: 600
-  grid: [8, 6, 15]
+  contrast_threshold: 0.02   # more (smaller) features: the far start sees the scene at half size
+  max_features: 1500
+  grid: [8, 6, 40]
+  ratio: 0.9                 # mutual best plus a loose Lowe ratio
   sigma_px: 1.0
   min_matches: 12
 controller:

@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "visnav/core/error.hpp"
+
 using namespace visnav;
 using control::EpipolarController;
 
@@ -192,5 +194,5 @@ TEST(EpipolarController, PersistentHomographyFarAwayIsDegenerate) {
 TEST(EpipolarController, RejectsBadOptions) {
   EpipolarController::Options o;
   o.f_px = 0;
-  EXPECT_THROW(EpipolarController{o}, visnav::Error);
+  EXPECT_THROW(EpipolarController c(o), visnav::Error);
 }

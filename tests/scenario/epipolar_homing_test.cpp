@@ -1,0 +1,100 @@
+// Closed loop of "Nonholonomic epipolar visual servoing" (teach-by-showing homing): point mode
+// (ideal projected points, sigma = 1 px) from the paper's start and from other starts, image mode
+// from the paper's start, and the degenerate cases ending in a defined status.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "visnav/app/run_scenario.hpp"
+
+using namespace visnav::app;
+
+namespace {
+
+nlohmann::json run(const std::string& name, std::vector<std::string> overrides = {}) {
+  overrides.insert(overrides.begin(), "run.video=false");
+  const Scenario s =
+      load_scenario(std::string(VISNAV_SOURCE_DIR) + "/scenarios/" + name + ".yaml", overrides);
+  RunScenarioOptions o;
+  o.write_outputs = false;
+  return run_scenario(s, o).metrics;
+}
+
+void expect_at_goal(const nlohmann::json& m, double pos_m = 0.10, double head_deg = 2.0) {
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_LE(m["final"]["position_error_m"].get<double>(), pos_m) << m["final"].dump(2);
+  EXPECT_LE(m["final"]["heading_error_deg"].get<double>(), head_deg) << m["final"].dump(2);
+  EXPECT_TRUE(m["success"].get<bool>());
+}
+
+bool defined_final_status(const nlohmann::json& m) {
+  const std::string s = m["status"];
+  return s == "converged" || s == "failed" || s == "lost" || s == "timed_out";
+}
+
+}  // namespace
+
+TEST(EpipolarHoming, PointModePaperStart) { expect_at_goal(run("epipolar-homing-points")); }
+
+struct Start {
+  double x, y, theta_deg;
+};
+
+class PointModeStart : public ::testing::TestWithParam<Start> {};
+
+TEST_P(PointModeStart, ReachesTheGoal) {
+  const Start s = GetParam();
+  const auto m = run("epipolar-homing-points",
+                     {fmt::format("robot.start.x={}", s.x), fmt::format("robot.start.y={}", s.y),
+                      fmt::format("robot.start.theta_deg={}", s.theta_deg), "run.max_time=120"});
+  expect_at_goal(m);
+}
+
+// Both sides, headings up to +-30 deg, distances 3 to 12 m.
+INSTANTIATE_TEST_SUITE_P(Starts, PointModeStart,
+                         ::testing::Values(Start{-12, 3, 20}, Start{-8, -2.5, -30},
+                                           Start{-5, 1.5, 30}, Start{-3, -0.6, 10},
+                                           Start{-6, 2.5, -25}, Start{-10, -3, 15}));
+
+TEST(EpipolarHoming, PointModeSurvivesDroppedFrames) {
+  expect_at_goal(run("epipolar-homing-points", {"perception.drop_probability=0.2"}));
+}
+
+TEST(EpipolarHoming, ImageModePaperStart) {
+  expect_at_goal(run("epipolar-homing", {"camera.supersample=1"}));
+}
+
+TEST(EpipolarHoming, StartOnTheBaselineEndsDefined) {
+  // e_c = e_t = 0: E is singular from the start; the alignment has nothing to do.
+  const auto m = run("epipolar-homing-points", {"robot.start.y=0", "robot.start.theta_deg=0"});
+  EXPECT_TRUE(defined_final_status(m)) << m.dump(2);
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+}
+
+TEST(EpipolarHoming, PlanarSceneEndsDefined) {
+  // A single plane: F is not determined by the data (GRIC prefers H).
+  const auto m =
+      run("epipolar-homing-points",
+          {"world.planes=[{centre: [8.0, 0.0, 1.5], yaw_deg: 180, size: [12.0, 4.0]}]",
+           "run.max_time=30"});
+  EXPECT_TRUE(defined_final_status(m)) << m.dump(2);
+}
+
+TEST(EpipolarHoming, TooFewMatchesStopsSafely) {
+  // Facing away from the scene: nothing matches; the robot must not drive off.
+  const auto m = run("epipolar-homing-points", {"robot.start.theta_deg=180", "run.max_time=5"});
+  EXPECT_EQ(m["status"], "lost") << m.dump(2);
+  EXPECT_EQ(m["reason"], "too few matches") << m.dump(2);
+  EXPECT_LT(m["path_length_m"].get<double>(), 0.05);
+}
+
+TEST(EpipolarHoming, CameraOffsetCompensation) {
+  const auto plain = run("epipolar-homing-points", {"camera.mount.position=[0.3, 0.0, 0.5]"});
+  const auto comp = run("epipolar-homing-points", {"camera.mount.position=[0.3, 0.0, 0.5]",
+                                                   "controller.compensate_offset=true"});
+  EXPECT_EQ(comp["status"], "converged") << comp.dump(2);
+  EXPECT_LT(comp["final"]["position_error_m"].get<double>(),
+            plain["final"]["position_error_m"].get<double>())
+      << plain["final"].dump(2) << comp["final"].dump(2);
+  EXPECT_LE(comp["final"]["position_error_m"].get<double>(), 0.10);
+}

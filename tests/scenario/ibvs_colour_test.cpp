@@ -46,6 +46,20 @@ TEST(IbvsColour, LateralOffsetLeavesResidual) {
   EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.1);
 }
 
+TEST(IbvsColour, ConvergesWithCameraLatency) {
+  // Two frames (0.1 s) of camera latency: the loop still converges, a little later.
+  const auto m = run("ibvs-colour-ahead", {"camera.latency_frames=2"});
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 1.0);
+}
+
+TEST(IbvsColour, ApparentSizeDepthWithoutRangeFinder) {
+  // No range finder: depth from the square's known side and its apparent size.
+  const auto m = run("ibvs-colour-left", {"controller.depth=apparent_size"});
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 1.0);
+}
+
 TEST(IbvsColour, SameSeedSameRun) {
   const auto a = run("ibvs-colour-ahead", {"run.max_time=3"});
   const auto b = run("ibvs-colour-ahead", {"run.max_time=3"});

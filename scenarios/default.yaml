@@ -1,25 +1,27 @@
-# The built-in default scenario of `visnav run` and `make demo`: the colour-target IBVS "left" case.
-# Set-Point Control of a Mobile Robot with Real-Time Visual Servoing: the target seen on the
-# left (the robot curves left). As in the paper's laboratory the poster faces the robot's
-# approach: the plain law turns and drives at once, so the robot arrives from about 31 deg
-# (docs/ibvs-colour.md derives the drift); the poster is turned to face that approach. The
-# desired image is taken 0.7 m in front of it.
+# The built-in default of `visnav run` and `make demo`: epipolar homing on rendered images.
+# Nonholonomic epipolar visual servoing: the paper's simulation (section VI-A) in our frames.
+# Paper (x lateral, z forward, phi) = (-2 m, -10 m, 5 deg) -> ours (x, y, theta) = (z, -x, -phi)
+# = (-10 m, 2 m, -5 deg); goal at the origin facing +x. The robot is shown one image taken at
+# the goal and homes on rendered images (SIFT, mutual matching, MAPSAC F, epipoles, GRIC).
 name: default
-description: IBVS set-point control, colour target on the left (paper section 4.2)
-system: ibvs-colour
+description: Teach-by-showing homing by nonholonomic epipolar visual servoing (image mode)
+system: epipolar-homing
 run:
-  dt: 0.05            # 20 Hz camera and control
-  max_time: 40
+  dt: 0.1             # 10 Hz camera and control
+  max_time: 90
   seed: 1
+  settle_steps: 5
 world:
+  floor_size_m: 60
   floor_texture: grass
-  walls: true
-  wall_texture: checker   # plain grey walls: a red brick wall would look like the target
-  room_size_m: 9
-  posters:
-    - {centre: [3.0, 0.9, 0.3], yaw_deg: 210.9, side_m: 0.2, border_m: 0.05}
-  boxes:
-    - {centre: [3.0601, 0.9359, 0.25], size: [0.12, 0.4, 0.5], yaw_deg: 210.9, texture: solid}
+  floor_tile_m: 2
+  walls: false
+  planes:             # several textured planes at 4-16 m behind the goal (one would be planar)
+    - {centre: [4.0, -1.3, 1.0], yaw_deg: 180, size: [2.4, 2.0], texture: random, tile_m: 2.4}
+    - {centre: [6.5, 1.9, 1.2], yaw_deg: 200, size: [3.0, 2.4], texture: random, tile_m: 3.0}
+    - {centre: [9.0, -3.2, 1.5], yaw_deg: 165, size: [4.0, 3.0], texture: random, tile_m: 4.0}
+    - {centre: [12.0, 3.8, 1.8], yaw_deg: 190, size: [5.0, 3.6], texture: random, tile_m: 5.0}
+    - {centre: [16.0, -0.5, 2.5], yaw_deg: 180, size: [12.0, 5.0], texture: random, tile_m: 6.0}
 camera:
   width: 320
   height: 240
@@ -27,30 +29,35 @@ camera:
   fy: 300
   noise_sigma: 1.0
   supersample: 2
-  mount: {position: [0.1, 0.0, 0.3], pitch_deg: 0}
-robot:                # the X80SV: 18 cm wheels
-  wheel_radius: 0.09
-  axle_length: 0.26
+  mount: {position: [0.0, 0.0, 0.5], pitch_deg: 0}   # on the rotation axis, as in the paper
+robot:
+  wheel_radius: 0.1
+  axle_length: 0.4
   max_wheel_speed: 8.0
-  max_wheel_accel: 20.0
-  start: {x: 0.0, y: 0.0, theta_deg: 0}
-  odometry: {wheel_speed_sigma: 0.02}
+  max_wheel_accel: 10.0
+  start: {x: -10.0, y: 2.0, theta_deg: -5}
+  odometry: {wheel_speed_sigma: 0.01}
 safety:
   max_v: 0.4
-  max_omega: 1.0
-  max_accel_v: 0.8
-  max_accel_omega: 2.0
-  watchdog_timeout_s: 0.3
+  max_omega: 0.6
+  max_accel_v: 0.5
+  max_accel_omega: 1.5
+  watchdog_timeout_s: 0.8
 perception:
-  hsv_ranges: [[0, 120, 60, 10, 255, 255], [170, 120, 60, 180, 255, 255]]
-  min_area_px: 20
+  mode: images
+  features: sift
+  contrast_threshold: 0.02   # more (smaller) features: the far start sees the scene at half size
+  max_features: 1500
+  grid: [8, 6, 40]
+  ratio: 0.9                 # mutual best plus a loose Lowe ratio
+  sigma_px: 1.0
+  min_matches: 12
 controller:
-  type: ibvs
-  goal: {x: 2.3135, y: 0.4892, theta_deg: 30.9}
-  depth: measured     # the paper's on-board range finder
-  range_noise_m: 0.005
-  gain_at_zero: 1.2
-  gain_at_infinity: 0.4
-  slope_at_zero: 30
-  convergence_px: 0.5
-  convergence_frames: 5
+  type: epipolar
+  goal: {x: 0.0, y: 0.0, theta_deg: 0}
+  distance_m: 10
+  k_c: 0.6
+  k_t: 0.5
+  T_e: 8
+  approach_v: 0.3
+  scene_depth_m: 8

@@ -1,7 +1,8 @@
 # Nonholonomic epipolar visual servoing: the paper's simulation (section VI-A) in our frames.
 # Paper (x lateral, z forward, phi) = (-2 m, -10 m, 5 deg) -> ours (x, y, theta) = (z, -x, -phi)
 # = (-10 m, 2 m, -5 deg); goal at the origin facing +x. The robot is shown one image taken at
-# the goal and homes on rendered images (SIFT, mutual matching, MAPSAC F, epipoles, GRIC).
+# the goal; point mode: ideal projections of 3-D points on the planes with Gaussian noise,
+# through the same estimation (MAPSAC F, epipoles, GRIC) and controller as the image mode.
 name: epipolar-homing-points
 description: Epipolar homing, point mode (ideal projected points, sigma = 1 px)
 system: epipolar-homing

@@ -46,11 +46,13 @@ int run_command(const RunArgs& a) {
     const auto& f = m["final"];
     std::cout << fmt::format(
         "  status: {}  ({} steps, {:.2f} s simulated)\n"
-        "  final: position error {:.3f} m, heading error {:.2f} deg, feature error {:.2f} px\n"
+        "  final: position error {:.3f} m, heading error {:.2f} deg, feature error {}\n"
         "  path {:.2f} m, max |v| {:.2f} m/s, max |omega| {:.2f} rad/s, frame {:.2f} ms median\n",
         m["status"].get<std::string>(), m["steps"].get<int>(), m["sim_time_s"].get<double>(),
         f["position_error_m"].get<double>(), f["heading_error_deg"].get<double>(),
-        f["feature_error_px"].is_number() ? f["feature_error_px"].get<double>() : -1.0,
+        f["feature_error_px"].is_number()
+            ? fmt::format("{:.2f} px", f["feature_error_px"].get<double>())
+            : std::string("n/a"),
         m["path_length_m"].get<double>(), m["max_abs_v"].get<double>(),
         m["max_abs_omega"].get<double>(), m["timing"]["frame_ms_median"].get<double>());
     std::cout << (r.success ? "  goal reached" : "  goal NOT reached") << "\n";

@@ -160,21 +160,20 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
       config_(parse_epipolar_config(s)),
       world_(build_world(s.world)),
       camera_(s.camera.intrinsics, s.camera.distortion),
-      robot_T_camera_(s.camera.mount.robot_T_camera()),
-      rng_(static_cast<std::uint64_t>(s.run.seed)) {
-  robot_ = std::make_unique<sim::SimulatedRobot>(s.drive, s.start, s.odometry, rng_.split());
+      rng_(static_cast<std::uint64_t>(s.run.seed)),
+      platform_(s, rng_.split()) {
   sim::RenderOptions ro;
   ro.supersample = s.camera.supersample;
   ro.noise_sigma = s.camera.noise_sigma;
   ro.mipmaps = s.camera.mipmaps;
   sim::Renderer renderer(camera_, ro);
-  const Eigen::Isometry3d goal_camera = world_T_camera(config_.goal);
+  const Eigen::Isometry3d goal_camera = platform_.world_T_camera(config_.goal);
   // Teach by showing: the one image taken at the goal.
   Rng goal_rng = rng_.split();
   renderer.render(world_, goal_camera, goal_image_, &goal_rng);
 
-  auto true_camera = [this] { return world_T_camera(robot_->true_pose()); };
-  auto clock = [this] { return time_; };
+  auto true_camera = [this] { return platform_.true_world_T_camera(); };
+  auto clock = [this] { return platform_.time(); };
   const bool images = config_.mode == "images";
   std::unique_ptr<camera::CameraSource> source;
   if (images || s.run.video) {
@@ -214,27 +213,12 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
 
-Eigen::Isometry3d EpipolarPipeline::world_T_camera(const geometry::Pose2& robot_pose) const {
-  return geometry::to_isometry(robot_pose) * robot_T_camera_;
-}
-
 Loop EpipolarPipeline::loop() {
-  Loop loop;
-  loop.camera = camera_source_.get();
-  loop.perception = perception_.get();
-  loop.controller = controller_.get();
-  loop.safety = safety_.get();
-  loop.robot = robot_.get();
-  loop.advance = [this](double dt) {
-    robot_->step(dt);
-    time_ += dt;
-  };
-  loop.ground_truth = [this] { return robot_->true_pose(); };
-  return loop;
+  return platform_.loop(camera_source_.get(), perception_.get(), controller_.get(), safety_.get());
 }
 
 nlohmann::json EpipolarPipeline::metrics(const RunResult& run, const RunLog& log) const {
-  const geometry::Pose2 final_pose = robot_->true_pose();
+  const geometry::Pose2 final_pose = platform_.robot().true_pose();
   const geometry::Pose2& goal = config_.goal;
   const double pos = geometry::position_distance(final_pose, goal);
   const double head = rad2deg(geometry::heading_distance(final_pose, goal));

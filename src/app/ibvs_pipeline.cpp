@@ -55,12 +55,11 @@ IbvsPipeline::IbvsPipeline(const Scenario& s)
     : scenario_(s),
       world_(build_world(s.world)),
       camera_(s.camera.intrinsics, s.camera.distortion),
-      robot_T_camera_(s.camera.mount.robot_T_camera()),
-      rng_(static_cast<std::uint64_t>(s.run.seed)) {
+      rng_(static_cast<std::uint64_t>(s.run.seed)),
+      platform_(s, rng_.split()) {
   require(!world_.posters().empty(), "scenario '{}': the world has no colour poster", s.name);
   const sim::Poster poster = world_.posters().front();
 
-  robot_ = std::make_unique<sim::SimulatedRobot>(s.drive, s.start, s.odometry, rng_.split());
 
   sim::RenderOptions ro;
   ro.supersample = s.camera.supersample;
@@ -70,20 +69,20 @@ IbvsPipeline::IbvsPipeline(const Scenario& s)
 
   // Teach by showing: the desired features are what perception finds in the goal image.
   Rng goal_rng = rng_.split();
-  renderer.render(world_, world_T_camera(s.ibvs.goal), goal_image_, &goal_rng);
+  renderer.render(world_, platform_.world_T_camera(s.ibvs.goal), goal_image_, &goal_rng);
   const vision::ColourTargetOptions copt = colour_options(s.perception);
   const vision::ColourTargetResult goal_target = vision::detect_colour_target(goal_image_, copt);
   require(goal_target.found, "scenario '{}': the colour target is not seen from the goal pose ({})",
           s.name, goal_target.status);
   desired_pixels_.assign(goal_target.corners.begin(), goal_target.corners.end());
   // Desired depths: the range finder's reading at the goal pose (noise-free: taught once).
-  const Eigen::Isometry3d goal_camera_T_world = world_T_camera(s.ibvs.goal).inverse();
+  const Eigen::Isometry3d goal_camera_T_world = platform_.world_T_camera(s.ibvs.goal).inverse();
   std::vector<double> desired_depths;
   for (const auto& c : poster.corners) desired_depths.push_back((goal_camera_T_world * c).z());
 
-  auto true_camera = [this] { return world_T_camera(robot_->true_pose()); };
+  auto true_camera = [this] { return platform_.true_world_T_camera(); };
   sim_camera_ = std::make_unique<sim::SimulatedCamera>(
-      world_, renderer, true_camera, [this] { return time_; }, s.camera.latency_frames,
+      world_, renderer, true_camera, [this] { return platform_.time(); }, s.camera.latency_frames,
       rng_.split());
 
   auto colour = std::make_unique<vision::ColourTargetPerception>(copt);
@@ -97,7 +96,7 @@ IbvsPipeline::IbvsPipeline(const Scenario& s)
 
   control::IbvsController::Options co;
   co.camera = camera_;
-  co.robot_T_camera = robot_T_camera_;
+  co.robot_T_camera = platform_.robot_T_camera();
   co.desired_pixels = desired_pixels_;
   co.desired_depths = desired_depths;
   co.desired_depth_m = desired_depths.front();
@@ -121,30 +120,15 @@ IbvsPipeline::IbvsPipeline(const Scenario& s)
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
 
-Eigen::Isometry3d IbvsPipeline::world_T_camera(const geometry::Pose2& robot_pose) const {
-  return geometry::to_isometry(robot_pose) * robot_T_camera_;
-}
-
 Loop IbvsPipeline::loop() {
-  Loop loop;
-  loop.camera = sim_camera_.get();
-  loop.perception = perception_.get();
-  loop.controller = controller_.get();
-  loop.safety = safety_.get();
-  loop.robot = robot_.get();
-  loop.advance = [this](double dt) {
-    robot_->step(dt);
-    time_ += dt;
-  };
-  loop.ground_truth = [this] { return robot_->true_pose(); };
-  return loop;
+  return platform_.loop(sim_camera_.get(), perception_.get(), controller_.get(), safety_.get());
 }
 
 nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
   const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
                        final_feature < scenario_.run.success_feature_px;
-  return common_metrics(scenario_, run, log, robot_->true_pose(), scenario_.ibvs.goal,
+  return common_metrics(scenario_, run, log, platform_.robot().true_pose(), scenario_.ibvs.goal,
                         final_feature, success);
 }
 

@@ -5,6 +5,7 @@
 #include "visnav/app/epipolar_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/geometry/se3.hpp"
 
 namespace visnav::app {
 
@@ -12,6 +13,30 @@ std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario) {
   if (scenario.system == "ibvs-colour") return std::make_unique<IbvsPipeline>(scenario);
   if (scenario.system == "epipolar-homing") return std::make_unique<EpipolarPipeline>(scenario);
   fail("{}: system '{}' has no pipeline", scenario.source, scenario.system);
+}
+
+SimulatedPlatform::SimulatedPlatform(const Scenario& s, Rng rng)
+    : robot_T_camera_(s.camera.mount.robot_T_camera()),
+      robot_(std::make_unique<sim::SimulatedRobot>(s.drive, s.start, s.odometry, rng)) {}
+
+Eigen::Isometry3d SimulatedPlatform::world_T_camera(const geometry::Pose2& robot_pose) const {
+  return geometry::to_isometry(robot_pose) * robot_T_camera_;
+}
+
+Loop SimulatedPlatform::loop(camera::CameraSource* camera, vision::Perception* perception,
+                             control::Controller* controller, robot::SafetyFilter* safety) {
+  Loop loop;
+  loop.camera = camera;
+  loop.perception = perception;
+  loop.controller = controller;
+  loop.safety = safety;
+  loop.robot = robot_.get();
+  loop.advance = [this](double dt) {
+    robot_->step(dt);
+    time_ += dt;
+  };
+  loop.ground_truth = [this] { return robot_->true_pose(); };
+  return loop;
 }
 
 double last_finite(const std::vector<double>& values) {

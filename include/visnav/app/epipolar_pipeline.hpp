@@ -54,20 +54,16 @@ class EpipolarPipeline : public Pipeline {
   const EpipolarConfig& config() const { return config_; }
 
  private:
-  Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot_pose) const;
-
   Scenario scenario_;
   EpipolarConfig config_;
   sim::World world_;
   camera::PinholeCamera camera_;
-  Eigen::Isometry3d robot_T_camera_;
   Rng rng_;
-  std::unique_ptr<sim::SimulatedRobot> robot_;
+  SimulatedPlatform platform_;
   std::unique_ptr<camera::CameraSource> camera_source_;
   std::unique_ptr<vision::Perception> perception_;
   std::unique_ptr<control::EpipolarController> controller_;
   std::unique_ptr<robot::SafetyFilter> safety_;
-  double time_ = 0.0;
   cv::Mat goal_image_;
   std::vector<Eigen::Vector2d> desired_pixels_;
 };

@@ -30,19 +30,15 @@ class IbvsPipeline : public Pipeline {
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
 
  private:
-  Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot_pose) const;
-
   Scenario scenario_;
   sim::World world_;
   camera::PinholeCamera camera_;
-  Eigen::Isometry3d robot_T_camera_;
   Rng rng_;
-  std::unique_ptr<sim::SimulatedRobot> robot_;
+  SimulatedPlatform platform_;
   std::unique_ptr<sim::SimulatedCamera> sim_camera_;
   std::unique_ptr<vision::Perception> perception_;
   std::unique_ptr<control::IbvsController> controller_;
   std::unique_ptr<robot::SafetyFilter> safety_;
-  double time_ = 0.0;  // simulated time
   cv::Mat goal_image_;
   std::vector<Eigen::Vector2d> desired_pixels_;
 };

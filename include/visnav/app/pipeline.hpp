@@ -12,6 +12,7 @@
 #include "visnav/app/scenario.hpp"
 #include "visnav/camera/pinhole.hpp"
 #include "visnav/io/report.hpp"
+#include "visnav/sim/simulated_robot.hpp"
 #include "visnav/sim/world.hpp"
 
 namespace visnav::app {
@@ -33,6 +34,31 @@ class Pipeline {
   virtual std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog&) const {
     return {};
   }
+};
+
+/// The simulated half every pipeline shares: the robot (true pose and odometry), the camera
+/// mount and the simulated clock, and the loop wired from them.
+class SimulatedPlatform {
+ public:
+  /// The robot starts at `scenario.start`; `rng` drives its odometry noise.
+  SimulatedPlatform(const Scenario& scenario, Rng rng);
+  SimulatedPlatform(const SimulatedPlatform&) = delete;
+  SimulatedPlatform& operator=(const SimulatedPlatform&) = delete;
+
+  Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot_pose) const;
+  /// The camera's true pose now (what a simulated camera renders from).
+  Eigen::Isometry3d true_world_T_camera() const { return world_T_camera(robot_->true_pose()); }
+  const Eigen::Isometry3d& robot_T_camera() const { return robot_T_camera_; }
+  double time() const { return time_; }
+  const sim::SimulatedRobot& robot() const { return *robot_; }
+  /// The loop: these devices, and advance() moving the robot and the clock.
+  Loop loop(camera::CameraSource* camera, vision::Perception* perception,
+            control::Controller* controller, robot::SafetyFilter* safety);
+
+ private:
+  Eigen::Isometry3d robot_T_camera_;
+  std::unique_ptr<sim::SimulatedRobot> robot_;
+  double time_ = 0.0;
 };
 
 /// The pipeline of `scenario.system`.

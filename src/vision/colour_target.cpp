@@ -27,70 +27,122 @@ double median(std::vector<double>& v) {
   return *mid;
 }
 
-// Per-channel median colour of the pixels at `offset` px along `normal` from points of the edge
-// a-b (its middle 60 %).
-std::optional<Eigen::Vector3d> side_colour(const cv::Mat& img, const Vec2& a, const Vec2& b,
-                                           const Vec2& normal, double offset) {
-  std::array<std::vector<double>, 3> ch;
-  const int n = std::max(3, static_cast<int>((b - a).norm() * 0.6));
-  for (int i = 0; i < n; ++i) {
-    const double t = 0.2 + 0.6 * (i + 0.5) / n;
-    const Vec2 p = a + t * (b - a) + offset * normal;
-    const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
-    if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
-    const Eigen::Vector3d c = bgr_at(img, x, y);
-    for (int k = 0; k < 3; ++k) ch[k].push_back(c[k]);
-  }
-  if (ch[0].size() < 3) return std::nullopt;
-  return Eigen::Vector3d(median(ch[0]), median(ch[1]), median(ch[2]));
+// Half-plane n.p + c >= 0 bounded by the line through p0, p1, positive on the side of `inside`.
+struct HalfPlane {
+  Vec2 n;
+  double c;
+  double distance(const Vec2& p) const { return n.dot(p) + c; }
+};
+
+HalfPlane half_plane(const Vec2& p0, const Vec2& p1, const Vec2& inside) {
+  const Vec2 d = (p1 - p0).normalized();
+  HalfPlane h{Vec2(-d.y(), d.x()), 0.0};
+  h.c = -h.n.dot(p0);
+  if (h.distance(inside) < 0) h = {-h.n, -h.c};
+  return h;
 }
 
-// Area-based sub-pixel line of the edge a-b of the quadrilateral whose inside contains `inside`.
-// `trim_a`, `trim_b`: lengths along the edge near a and b left out (neighbouring edges).
+// Area-based sub-pixel line of the edge a-b of the quadrilateral whose inside contains `inside`;
+// `before` / `after` are the neighbouring edges (at a / at b), `margin` how far every window must
+// stay inside them.
+//
+// The window of a strip (row or column) across the edge runs from qc - e_in to qc + e_out around
+// the pixel qc nearest the edge. The fg / bg reference colours and the extents come from the
+// colour profile across the edge (per-offset median over the strips): starting 2 px from qc, each
+// side is extended outwards while the profile stays flat, up to w px, and the reference is the
+// last flat pixel. So the window holds only the two colours it is scored against: a narrow
+// border around the target (white frame, then a darker wall) ends the window before the wall
+// instead of poisoning the background colour.
 std::optional<Line> refine_edge(const cv::Mat& img, const Vec2& a, const Vec2& b,
-                                const Vec2& inside, double trim_a, double trim_b, int w) {
+                                const Vec2& inside, const HalfPlane& before, const HalfPlane& after,
+                                int w, double margin) {
   const Vec2 d = b - a;
   const double len = d.norm();
   if (len < 4.0) return std::nullopt;
-  Vec2 normal(-d.y() / len, d.x() / len);  // unit, pointing inside
-  if (normal.dot(inside - a) < 0) normal = -normal;
-  const auto fg = side_colour(img, a, b, normal, w + 2.0);
-  const auto bg = side_colour(img, a, b, -normal, w + 2.0);
-  if (!fg || !bg) return std::nullopt;
-  const Eigen::Vector3d span = *fg - *bg;
-  if (span.norm() < 20.0) return std::nullopt;  // no contrast to measure
-  const Eigen::Vector3d g = span / span.squaredNorm();
-
   const bool steep = std::abs(d.y()) >= std::abs(d.x());  // walk rows, else columns
   // Parametrise by the walking coordinate s (y for steep, x for flat); q is the other one.
   const double sa = steep ? a.y() : a.x(), sb = steep ? b.y() : b.x();
   const double qa = steep ? a.x() : a.y(), qb = steep ? b.x() : b.y();
   const double ds = sb - sa, dq = qb - qa;
-  const double per_s = len / std::abs(ds);  // edge length per unit of s
-  const double s_lo = std::min(sa, sb), s_hi = std::max(sa, sb);
-  // Inside lies towards larger q when the normal's q component is positive.
-  const bool inside_up = (steep ? normal.x() : normal.y()) > 0;
+  const double q_in = steep ? inside.x() : inside.y(), s_in = steep ? inside.y() : inside.x();
+  // Inside lies towards smaller q (out = +1) or larger q (out = -1).
+  const int out = q_in < qa + (s_in - sa) * dq / ds ? 1 : -1;
   const int smax = steep ? img.rows : img.cols, qmax = steep ? img.cols : img.rows;
+  const int kmax = std::max(w, 2);  // profile offsets -kmax..kmax (references at +-2 or beyond)
+  auto xy = [&](double s, double q) { return steep ? Vec2(q, s) : Vec2(s, q); };
+  auto pixel = [&](int s, int q) { return steep ? bgr_at(img, q, s) : bgr_at(img, s, q); };
+  auto q_line = [&](double s) { return qa + (s - sa) * dq / ds; };
 
-  std::vector<Vec2> pts;  // (s, q_edge)
+  // Strips whose window part inside the edge stays `margin` clear of the neighbouring edges
+  // (checked at the vertices of that part: the edge line and the inner window end, on both
+  // sides of the strip); the part outside the edge is outside the convex target anyway.
+  std::vector<std::pair<int, int>> strips;  // (s, qc)
+  const double s_lo = std::min(sa, sb), s_hi = std::max(sa, sb);
   for (int s = static_cast<int>(std::ceil(s_lo)); s <= static_cast<int>(std::floor(s_hi)); ++s) {
     if (s < 0 || s >= smax) continue;
-    const double along_a = std::abs(s - sa) * per_s, along_b = std::abs(sb - s) * per_s;
-    if (along_a < trim_a || along_b < trim_b) continue;
-    const double q0 = qa + (s - sa) * dq / ds;
-    const int qc = static_cast<int>(std::lround(q0));
-    const int q_first = qc - w, q_last = qc + w;
-    if (q_first < 0 || q_last >= qmax) continue;
-    double sum = 0.0;
-    for (int q = q_first; q <= q_last; ++q) {
-      const Eigen::Vector3d c = steep ? bgr_at(img, q, s) : bgr_at(img, s, q);
-      sum += (c - *bg).dot(g);
+    const int qc = static_cast<int>(std::lround(q_line(s)));
+    if (qc - kmax < 0 || qc + kmax >= qmax) continue;
+    const double q_end = qc - out * (kmax + 0.5);
+    bool clear = true;
+    for (const double sv : {s - 0.5, s + 0.5}) {
+      for (const Vec2& p : {xy(sv, q_line(sv)), xy(sv, q_end)}) {
+        clear = clear && before.distance(p) >= margin && after.distance(p) >= margin;
+      }
     }
-    // Inside length of the strip [q_first - 0.5, q_last + 0.5] is `sum`.
-    const double q_edge = inside_up ? (q_last + 0.5) - sum : (q_first - 0.5) + sum;
-    pts.emplace_back(s, q_edge);
+    if (clear) strips.emplace_back(s, qc);
   }
-  if (pts.size() < 4) return std::nullopt;
+  if (strips.size() < 4) return std::nullopt;
+
+  // Colour profile across the edge: profile[kmax + k] at k px outwards of qc.
+  std::vector<Eigen::Vector3d> profile(2 * kmax + 1);
+  std::array<std::vector<double>, 3> ch;
+  for (int k = -kmax; k <= kmax; ++k) {
+    for (auto& c : ch) c.clear();
+    for (const auto& [s, qc] : strips) {
+      const Eigen::Vector3d c = pixel(s, qc + out * k);
+      for (int i = 0; i < 3; ++i) ch[i].push_back(c[i]);
+    }
+    profile[kmax + k] = {median(ch[0]), median(ch[1]), median(ch[2])};
+  }
+  auto at = [&](int k) -> const Eigen::Vector3d& { return profile[kmax + k]; };
+  const double contrast = (at(-2) - at(2)).norm();
+  if (contrast < 20.0) return std::nullopt;  // no contrast to measure
+  // A step between neighbouring profile pixels is part of this edge's transition (its blur tail)
+  // or flat if it does not turn back and stays on the fg-bg axis, to within `flat`; anything else
+  // is another boundary (e.g. the frame's outer edge) and ends the window. `flat` is 4 sigma of
+  // the difference of two profile medians, sigma from the spread (MAD) of the pixels at +-2 px.
+  const Eigen::Vector3d axis = (at(2) - at(-2)) / contrast;  // fg -> bg
+  std::vector<double> dev;
+  dev.reserve(6 * strips.size());
+  for (const auto& [s, qc] : strips) {
+    for (const int k : {-2, 2}) {
+      const Eigen::Vector3d r = pixel(s, qc + out * k) - at(k);
+      for (int i = 0; i < 3; ++i) dev.push_back(std::abs(r[i]));
+    }
+  }
+  const double pixel_sigma = 1.4826 * median(dev);
+  const double median_sigma = 1.2533 * pixel_sigma / std::sqrt(double(strips.size()));
+  const double flat = std::max(2.0, 4.0 * std::sqrt(2.0) * median_sigma);
+  auto continues = [&](const Eigen::Vector3d& step, double sign) {
+    const double along = sign * step.dot(axis);
+    return along > -flat && (step - step.dot(axis) * axis).norm() < flat;
+  };
+  int e_out = 2, e_in = 2;
+  while (e_out < w && continues(at(e_out + 1) - at(e_out), 1.0)) ++e_out;
+  while (e_in < w && continues(at(-e_in - 1) - at(-e_in), -1.0)) ++e_in;
+  const Eigen::Vector3d fg = at(-e_in), bg = at(e_out);
+  const Eigen::Vector3d span = fg - bg;
+  if (span.norm() < 20.0) return std::nullopt;
+  const Eigen::Vector3d g = span / span.squaredNorm();
+
+  std::vector<Vec2> pts;  // (s, q_edge)
+  pts.reserve(strips.size());
+  for (const auto& [s, qc] : strips) {
+    double sum = 0.0;  // inside length of the window, in px
+    for (int k = -e_in; k <= e_out; ++k) sum += (pixel(s, qc + out * k) - bg).dot(g);
+    // The window spans [qc - e_in - 0.5, qc + e_out + 0.5] in outward units.
+    pts.emplace_back(s, qc + out * ((-e_in - 0.5) + sum));
+  }
   // Least squares q = m s + c.
   double ms = 0, mq = 0;
   for (const auto& p : pts) {
@@ -116,27 +168,21 @@ std::optional<Vec2> intersect(const Line& l1, const Line& l2) {
   return Vec2(p.x() / p.z(), p.y() / p.z());
 }
 
-double corner_sine(const Vec2& prev, const Vec2& c, const Vec2& next) {
-  const Vec2 u = (prev - c).normalized(), v = (next - c).normalized();
-  return std::abs(u.x() * v.y() - u.y() * v.x());
-}
-
 // Sub-pixel corners of the quadrilateral q (cyclic order); false if any edge could not be refined
-// (those corners keep their polygon values).
-bool refine_corners(const cv::Mat& img, std::array<Vec2, 4>& q, int w) {
+// (those corners keep their previous values). The first pass starts from the blob polygon (off by
+// up to about a pixel), so its windows keep a wider berth from the neighbouring edges.
+bool refine_corners(const cv::Mat& img, std::array<Vec2, 4>& q, int w, double margin) {
+  constexpr int kPasses = 3;
   bool all = true;
-  for (int iter = 0; iter < 2; ++iter) {
+  for (int pass = 0; pass < kPasses; ++pass) {
     Vec2 inside = Vec2::Zero();
     for (const auto& c : q) inside += 0.25 * c;
+    std::array<HalfPlane, 4> edges;  // edge i runs from q[i] to q[i + 1]
+    for (int i = 0; i < 4; ++i) edges[i] = half_plane(q[i], q[(i + 1) % 4], inside);
     std::array<std::optional<Line>, 4> lines;
     for (int i = 0; i < 4; ++i) {
-      const Vec2& a = q[i];
-      const Vec2& b = q[(i + 1) % 4];
-      const double sin_a = std::max(0.2, corner_sine(q[(i + 3) % 4], a, b));
-      const double sin_b = std::max(0.2, corner_sine(a, b, q[(i + 2) % 4]));
-      // Keep the window (w + 1.5 px wide) clear of the neighbouring edge.
-      lines[i] =
-          refine_edge(img, a, b, inside, (w + 1.5) / sin_a + 1.0, (w + 1.5) / sin_b + 1.0, w);
+      lines[i] = refine_edge(img, q[i], q[(i + 1) % 4], inside, edges[(i + 3) % 4],
+                             edges[(i + 1) % 4], w, pass == 0 ? margin + 0.5 : margin);
     }
     all = true;
     std::array<Vec2, 4> out = q;
@@ -148,7 +194,7 @@ bool refine_corners(const cv::Mat& img, std::array<Vec2, 4>& q, int w) {
         continue;
       }
       const auto p = intersect(*l_in, *l_out);
-      if (!p || (*p - q[i]).norm() > 3.0) {  // implausible jump: keep the polygon corner
+      if (!p || (*p - q[i]).norm() > 3.0) {  // implausible jump: keep the previous corner
         all = false;
         continue;
       }
@@ -194,6 +240,8 @@ void ColourTargetOptions::validate() const {
   require(min_area_px >= 1, "colour target: min_area_px {} must be >= 1", min_area_px);
   require(morph_open_px >= 0, "colour target: morph_open_px {} must be >= 0", morph_open_px);
   require(edge_window_px >= 1, "colour target: edge_window_px {} must be >= 1", edge_window_px);
+  require(corner_margin_px >= 0, "colour target: corner_margin_px {} must be >= 0",
+          corner_margin_px);
   require(border_margin_px >= 0, "colour target: border_margin_px {} must be >= 0",
           border_margin_px);
   require(quad_area_tolerance > 0 && quad_area_tolerance < 1,
@@ -279,7 +327,7 @@ ColourTargetResult detect_colour_target(const cv::Mat& bgr, const ColourTargetOp
   }
   std::array<Vec2, 4> q;
   for (int i = 0; i < 4; ++i) q[i] = Vec2(poly[i].x, poly[i].y);
-  if (o.subpixel) res.refined = refine_corners(bgr, q, o.edge_window_px);
+  if (o.subpixel) res.refined = refine_corners(bgr, q, o.edge_window_px, o.corner_margin_px);
   res.corners = image_order(q);
   res.found = true;
   res.status = "ok";

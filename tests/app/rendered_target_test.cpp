@@ -32,8 +32,11 @@ TEST(RenderedColourTarget, CornersWithinHalfAPixel) {
 
   double worst = 0.0;
   int cases = 0;
+  // The first pose sees a ~21 px square in a ~5 px white frame. (From (2.0, -0.3) the poster is
+  // 18 deg left of +x: a heading of -0.3 rad put it 36 deg off the axis, outside the 28 deg
+  // half field of view, so that pose looks at it with a heading of 0.1 rad instead.)
   for (const Case& c : {Case{{0.0, 0.0, 0.0}, 2, 1.0}, Case{{1.5, 0.2, 0.15}, 2, 1.0},
-                        Case{{2.2, 0.0, 0.0}, 1, 0.0}, Case{{2.0, -0.3, -0.3}, 2, 2.0},
+                        Case{{2.2, 0.0, 0.0}, 1, 0.0}, Case{{2.0, -0.3, 0.1}, 2, 2.0},
                         Case{{1.0, 0.5, -0.25}, 1, 1.0}}) {
     sim::RenderOptions ro;
     ro.supersample = c.supersample;
@@ -41,16 +44,18 @@ TEST(RenderedColourTarget, CornersWithinHalfAPixel) {
     sim::Renderer renderer(cam, ro);
     Rng rng(3);
     cv::Mat img;
-    const Eigen::Isometry3d world_T_camera = geometry::to_isometry(c.robot) * mount.robot_T_camera();
+    const Eigen::Isometry3d world_T_camera =
+        geometry::to_isometry(c.robot) * mount.robot_T_camera();
     renderer.render(world, world_T_camera, img, &rng);
     const auto r = vision::detect_colour_target(img);
-    ASSERT_TRUE(r.found) << r.status;
+    ASSERT_TRUE(r.found) << r.status << " robot (" << c.robot.x << ", " << c.robot.y << ", "
+                         << c.robot.theta << ")";
     for (int k = 0; k < 4; ++k) {
       const Eigen::Vector2d truth = cam.project(world_T_camera.inverse() * poster.corners[k]);
       const double err = (r.corners[k] - truth).norm();
       worst = std::max(worst, err);
-      EXPECT_LT(err, 0.5) << "corner " << k << " robot (" << c.robot.x << ", " << c.robot.y
-                          << ", " << c.robot.theta << ")";
+      EXPECT_LT(err, 0.5) << "corner " << k << " robot (" << c.robot.x << ", " << c.robot.y << ", "
+                          << c.robot.theta << ")";
     }
     ++cases;
   }

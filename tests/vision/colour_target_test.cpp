@@ -184,6 +184,59 @@ TEST(ColourTarget, SmallTargetStillSubPixel) {
   EXPECT_LT(max_corner_error(r, truth), 0.5);
 }
 
+// A poster: the red square inside a white frame `border` px wide, on a darker checker-grey wall,
+// as the simulator draws it from a few metres (the frame is narrower than the refinement reaches).
+std::vector<Shape> framed_square(const Quad& square_q, const Vec2& c, double h, double border,
+                                 double roll) {
+  const cv::Scalar white(255, 255, 255);
+  return {shape(square({c.x() - 40, c.y()}, 30, 0.0), cv::Scalar(200, 200, 200)),  // wall checks
+          shape(square(c, h + border, roll), white), shape(square_q, kRed)};
+}
+
+TEST(ColourTarget, SmallSquareInANarrowWhiteFrame) {
+  double worst = 0;
+  int k = 0;
+  for (double h : {7.6, 10.35, 12.4}) {  // 15 to 25 px squares
+    for (double border : {3.0, 4.4, 6.0}) {
+      const Vec2 c(100.0 + std::fmod(0.37 * k, 1.0), 80.0 + std::fmod(0.61 * k, 1.0));
+      ++k;
+      const Quad truth = square(c, h, 0.0);
+      const cv::Mat img =
+          render({200, 160}, cv::Scalar(60, 60, 60), framed_square(truth, c, h, border, 0.0));
+      const ColourTargetResult r = detect_colour_target(img);
+      ASSERT_TRUE(r.found) << r.status;
+      EXPECT_TRUE(r.refined) << "side " << 2 * h << " border " << border;
+      const double e = max_corner_error(r, truth);
+      EXPECT_LT(e, 0.25) << "side " << 2 * h << " px, border " << border << " px";
+      worst = std::max(worst, e);
+    }
+  }
+  std::printf("15-25 px square, 3-6 px white frame on grey: max corner error %.3f px\n", worst);
+}
+
+TEST(ColourTarget, RotatedSmallSquareInANarrowWhiteFrame) {
+  double worst = 0;
+  int k = 0;
+  for (double deg : {-20.0, 20.0}) {
+    for (double border : {3.0, 5.0}) {
+      const Vec2 c(100.3 + 0.21 * k, 79.8 + 0.33 * k);
+      ++k;
+      const double roll = deg * M_PI / 180.0;
+      const Quad truth = square(c, 10.0, roll);
+      const cv::Mat img = render({200, 160}, cv::Scalar(60, 60, 60),
+                                 framed_square(truth, c, 10.0, border, roll), 1.0, 11 + k);
+      const ColourTargetResult r = detect_colour_target(img);
+      ASSERT_TRUE(r.found) << r.status;
+      EXPECT_TRUE(r.refined);
+      const double e = max_corner_error(r, truth);
+      EXPECT_LT(e, 0.25) << "roll " << deg << " deg, border " << border << " px";
+      worst = std::max(worst, e);
+    }
+  }
+  std::printf("20 px square rolled +-20 deg in a 3-5 px frame, noise 1: max corner error %.3f px\n",
+              worst);
+}
+
 TEST(ColourTarget, LostStatuses) {
   const cv::Scalar white(255, 255, 255);
   auto status = [](const cv::Mat& img) { return detect_colour_target(img).status; };

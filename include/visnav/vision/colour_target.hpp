@@ -23,10 +23,12 @@ struct ColourTargetOptions {
   /// Union of HSV boxes; default red, which wraps around H = 0 (two boxes).
   std::vector<HsvRange> ranges = {{cv::Scalar(0, 100, 60), cv::Scalar(10, 255, 255)},
                                   {cv::Scalar(170, 100, 60), cv::Scalar(180, 255, 255)}};
-  int min_area_px = 30;      ///< smaller largest blob: target lost
-  int morph_open_px = 1;     ///< radius of the opening that removes specks (0: none)
-  bool subpixel = true;      ///< refine corners by edge-line fitting (else the polygon corners)
-  int edge_window_px = 3;    ///< half width of the window across an edge for the refinement
+  int min_area_px = 30;    ///< smaller largest blob: target lost
+  int morph_open_px = 1;   ///< radius of the opening that removes specks (0: none)
+  bool subpixel = true;    ///< refine corners by edge-line fitting (else the polygon corners)
+  int edge_window_px = 3;  ///< max half width of the window across an edge for the refinement
+  /// Refinement windows stay this far inside the neighbouring edges (estimate error + blur).
+  double corner_margin_px = 1.0;
   int border_margin_px = 1;  ///< a blob pixel closer than this to the border: target lost
   /// Quadrilateral test: area of the 4-gon / area of the blob contour must be within
   /// [1 - quad_area_tolerance, 1 + quad_area_tolerance].
@@ -60,13 +62,17 @@ struct ColourTargetBuffers {
 ///
 /// Sub-pixel refinement: for each edge, every image row (steep edge) or column (flat edge) across
 /// it is turned into an "inside" score, linear in the pixel's coverage by the target,
-/// score = (p - bg).(fg - bg) / |fg - bg|^2 with fg / bg the median colours just inside / outside
-/// that edge. The sum of the scores over a window across the edge is the inside length of that
-/// strip, which for a straight edge is exact whatever the edge angle, blur (of unit mass) or
-/// sub-pixel position; points closer than the window to a corner are left out, a line is
-/// least-squares fitted to the edge points (twice, re-centring the windows), and neighbouring
-/// lines are intersected. This beats thresholded contours (biased by the threshold) and
-/// cornerSubPix on a mask (the binary mask has lost the sub-pixel information).
+/// score = (p - bg).(fg - bg) / |fg - bg|^2. The sum of the scores over a window across the edge
+/// is the inside length of that strip, which for a straight edge is exact whatever the edge
+/// angle, blur (of unit mass) or sub-pixel position, provided the window holds only fg, bg and
+/// their mixtures. So fg / bg and the window come from the median colour profile across the edge:
+/// from 2 px either side of the edge pixel the window grows (up to edge_window_px) while the
+/// profile stays flat, and fg / bg are its end pixels; a narrow frame around the target (e.g. a
+/// white border, then a darker wall) thus ends the window before the wall. Strips whose window
+/// would come within corner_margin_px of a neighbouring edge are left out, a line is
+/// least-squares fitted to the edge points (three passes, re-centring the windows), and
+/// neighbouring lines are intersected. This beats thresholded contours (biased by the threshold)
+/// and cornerSubPix on a mask (the binary mask has lost the sub-pixel information).
 ColourTargetResult detect_colour_target(const cv::Mat& bgr,
                                         const ColourTargetOptions& options = {});
 ColourTargetResult detect_colour_target(const cv::Mat& bgr, const ColourTargetOptions& options,

@@ -16,6 +16,18 @@ struct Level {
   cv::Mat log;          // scale-normalised |Laplacian of Gaussian| at the integration scale
 };
 
+// A pixel of a level subsampled by `factor` (INTER_AREA) covers full-resolution pixels
+// [i f, (i + 1) f), so its centre is at i f + (f - 1) / 2 (pixel centres at integers).
+double to_full(double i, double factor) { return i * factor + 0.5 * (factor - 1); }
+double to_level(double p, double factor) { return (p - 0.5 * (factor - 1)) / factor; }
+
+// Sub-pixel offset of a 3-sample peak by the vertex of the fitting parabola, in [-0.5, 0.5].
+double parabola_peak(double l, double c, double r) {
+  const double d = l - 2 * c + r;
+  if (!(d < 0)) return 0.0;
+  return std::clamp(0.5 * (l - r) / d, -0.5, 0.5);
+}
+
 float sample(const cv::Mat& m, double x, double y) {
   const int ix = std::clamp(static_cast<int>(std::lround(x)), 0, m.cols - 1);
   const int iy = std::clamp(static_cast<int>(std::lround(y)), 0, m.rows - 1);
@@ -77,14 +89,17 @@ std::vector<cv::KeyPoint> detect_harris_laplace(const cv::Mat& gray,
             v < r2[x - 1] || v < r2[x] || v < r2[x + 1])
           continue;
         // Scale selection: the normalised Laplacian must peak at this scale.
-        const double fx = x * L.factor, fy = y * L.factor;  // full-resolution position
+        // Full-resolution position, refined to sub-pixel by a parabola through the cornerness
+        // (a pixel of a subsampled level spans `factor` full pixels).
+        const double fx = to_full(x + parabola_peak(r1[x - 1], v, r1[x + 1]), L.factor);
+        const double fy = to_full(y + parabola_peak(r0[x], v, r2[x]), L.factor);
         const float lap = L.log.at<float>(y, x);
         if (lap < o.laplacian_threshold) continue;
         bool peak = true;
         for (int m : {n - 1, n + 1}) {
           if (m < 0 || m >= o.num_scales) continue;
           const Level& M = levels[m];
-          if (sample(M.log, fx / M.factor, fy / M.factor) >= lap) peak = false;
+          if (sample(M.log, to_level(fx, M.factor), to_level(fy, M.factor)) >= lap) peak = false;
         }
         if (!peak || n == 0 || n == o.num_scales - 1) continue;
         // Dominant orientation: 36-bin gradient histogram, Gaussian window of 1.5 sigma.

@@ -73,6 +73,10 @@ const Features& FeatureExtractor::extract(const cv::Mat& image) {
     out_.descriptors.release();
     return out_;
   }
+  // A caller may hold a copy of the previous Features (cv::Mat copies share data): writing
+  // into the shared buffer would silently overwrite that copy's descriptors (two same-size
+  // images then "match" row i to row i). Detach in that case; reuse the buffer otherwise.
+  if (out_.descriptors.u && out_.descriptors.u->refcount > 1) out_.descriptors.release();
   if (out_.binary)
     orb_->compute(gray_, out_.keypoints, out_.descriptors);
   else

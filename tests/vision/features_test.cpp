@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "visnav/core/error.hpp"
@@ -71,6 +72,27 @@ TEST(Features, BoxPairGivesPlausibleHomography) {
     const double det = Hn.topLeftCorner<2, 2>().determinant();
     EXPECT_GT(det, 0.1) << to_string(type);
     EXPECT_LT(det, 0.9) << to_string(type);
+  }
+}
+
+TEST(Features, CopyOfPreviousResultSurvivesNextExtract) {
+  // Two same-size images with the same keypoint cap: the descriptor buffer has the same shape,
+  // and a reused buffer would overwrite the copy held by the caller.
+  const cv::Mat a = cv::imread(kData + "box_in_scene.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(a.empty());
+  cv::Mat b;
+  cv::flip(a, b, 1);
+  for (FeatureType type : {FeatureType::kSift, FeatureType::kOrb}) {
+    FeatureOptions fo;
+    fo.type = type;
+    fo.max_features = 200;
+    FeatureExtractor ex(fo);
+    const Features fa = ex.extract(a);
+    const cv::Mat before = fa.descriptors.clone();
+    const Features fb = ex.extract(b);
+    ASSERT_EQ(fa.descriptors.rows, fb.descriptors.rows) << to_string(type);
+    EXPECT_EQ(cv::norm(fa.descriptors, before, cv::NORM_INF), 0.0) << to_string(type);
+    EXPECT_GT(cv::norm(fa.descriptors, fb.descriptors, cv::NORM_INF), 0.0) << to_string(type);
   }
 }
 

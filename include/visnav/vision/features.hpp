@@ -44,6 +44,8 @@ class FeatureExtractor {
  public:
   explicit FeatureExtractor(const FeatureOptions& options = {});
   /// Detects and describes. Accepts 8-bit grey or BGR; throws visnav::Error on empty input.
+  /// The returned reference is overwritten by the next call; a copy of it stays valid (the
+  /// descriptor buffer is reused only while nobody else holds it).
   const Features& extract(const cv::Mat& image);
   const FeatureOptions& options() const { return options_; }
 

@@ -163,8 +163,6 @@ void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics) {
                                             phases, vel_opt)
                            .to_svg();
   io::write_text_file_atomic(folder_ + "/path.svg", path_svg);
-  io::write_text_file_atomic(folder_ + "/image_trajectories.svg", image_svg);
-  io::write_text_file_atomic(folder_ + "/feature_error.svg", error_svg);
   io::write_text_file_atomic(folder_ + "/velocities.svg", vel_svg);
 
   std::vector<io::ReportSection> sections;
@@ -175,7 +173,11 @@ void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics) {
   if (!pipeline_.goal_image().empty())
     sections.back().images.push_back(
         {"goal image (desired view)", annotate(pipeline_.goal_image(), nullptr)});
-  sections.push_back({"Image features", {image_svg, error_svg}, {}, ""});
+  if (n_points > 0) {  // systems without tracked target points (epipolar homing) skip these
+    sections.push_back({"Image features", {image_svg, error_svg}, {}, ""});
+    io::write_text_file_atomic(folder_ + "/image_trajectories.svg", image_svg);
+    io::write_text_file_atomic(folder_ + "/feature_error.svg", error_svg);
+  }
   sections.push_back({"Velocities", {vel_svg}, {}, ""});
   const auto extra = pipeline_.extra_plots(log);
   if (!extra.empty()) {

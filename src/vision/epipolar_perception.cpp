@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "visnav/core/error.hpp"
 
@@ -116,7 +118,8 @@ ScaleRotation estimate_scale_rotation(const Eigen::Matrix3d& K,
       s = sol(0);
       tu = sol(1);
       tv = sol(2);
-      for (std::size_t i = 0; i < n; ++i) res[i] = (q[i] - s * p[i] - Eigen::Vector2d(tu, tv)).norm();
+      for (std::size_t i = 0; i < n; ++i)
+        res[i] = (q[i] - s * p[i] - Eigen::Vector2d(tu, tv)).norm();
       std::vector<double> tmp = res;
       const double sigma = std::max(0.3, 1.4826 * median_of(tmp));
       for (std::size_t i = 0; i < n; ++i) w[i] = res[i] < 3.0 * sigma ? 1.0 : 0.0;
@@ -179,10 +182,10 @@ EpipolarObservation measure_epipolar(std::span<const Eigen::Vector2d> x_cur,
   a.reserve(x_cur.size());
   b.reserve(x_cur.size());
   for (std::size_t i = 0; i < static_cast<std::size_t>(e.matches); ++i) {
-    const bool in_f = r.fundamental.ok && i < r.fundamental.inlier_mask.size() &&
-                      r.fundamental.inlier_mask[i];
-    const bool in_h = r.homography.ok && i < r.homography.inlier_mask.size() &&
-                      r.homography.inlier_mask[i];
+    const bool in_f =
+        r.fundamental.ok && i < r.fundamental.inlier_mask.size() && r.fundamental.inlier_mask[i];
+    const bool in_h =
+        r.homography.ok && i < r.homography.inlier_mask.size() && r.homography.inlier_mask[i];
     if (in_f || in_h || (!r.fundamental.ok && !r.homography.ok)) {
       a.push_back(x_cur[i]);
       b.push_back(x_ref[i]);
@@ -219,8 +222,8 @@ EpipolarPointPerception::EpipolarPointPerception(std::vector<Eigen::Vector3d> po
     if (pc.z() < 0.1) continue;
     const Eigen::Vector2d px = camera_.project(pc);
     if (!camera_.in_image(px)) continue;
-    ref_px_[i] = px + Eigen::Vector2d(rng_.normal(0, options.noise_px),
-                                      rng_.normal(0, options.noise_px));
+    ref_px_[i] =
+        px + Eigen::Vector2d(rng_.normal(0, options.noise_px), rng_.normal(0, options.noise_px));
     ref_visible_[i] = 1;
   }
 }
@@ -256,33 +259,120 @@ EpipolarImagePerception::EpipolarImagePerception(const cv::Mat& reference_image,
                                                  const Options& options)
     : options_(options), extractor_(options.features) {
   require(!reference_image.empty(), "epipolar image perception: empty reference image");
+  const EpipolarTrackingOptions& t = options.tracking;
+  require(t.redetect_every >= 1, "epipolar tracking: redetect_every must be >= 1, got {}",
+          t.redetect_every);
+  require(
+      t.window_px >= 3 && t.pyramid_levels >= 0 && t.max_fb_error_px > 0 && t.max_iterations >= 1,
+      "epipolar tracking: window_px >= 3, pyramid_levels >= 0, max_fb_error_px > 0 and "
+      "max_iterations >= 1 needed, got {}, {}, {}, {}",
+      t.window_px, t.pyramid_levels, t.max_fb_error_px, t.max_iterations);
   ref_ = extractor_.extract(reference_image);
   // Deep copy: the extractor reuses its output buffers on the next call.
   ref_.descriptors = ref_.descriptors.clone();
+}
+
+void EpipolarImagePerception::reset_tracks() {
+  track_cur_.clear();
+  track_ref_.clear();
+  track_score_.clear();
+  prev_pyr_.clear();
+  frames_since_detect_ = 0;
+}
+
+void EpipolarImagePerception::detect_and_match(const cv::Mat& image) {
+  auto t0 = Clock::now();
+  const Features& cur = extractor_.extract(image);
+  features_ms_ = ms_since(t0);
+  t0 = Clock::now();
+  const std::vector<Match> matches =
+      match_descriptors(cur.descriptors, ref_.descriptors, options_.matching, &match_work_);
+  matching_ms_ = ms_since(t0);
+  track_cur_.clear();
+  track_ref_.clear();
+  track_score_.clear();
+  for (const Match& m : matches) {
+    track_cur_.push_back(cur.keypoints[static_cast<std::size_t>(m.index1)].pt);
+    track_ref_.push_back(ref_.keypoints[static_cast<std::size_t>(m.index2)].pt);
+    track_score_.push_back(m.distance);
+  }
+  detected_ = true;
+  frames_since_detect_ = 0;
+}
+
+void EpipolarImagePerception::track(const cv::Mat& gray) {
+  // Pyramidal Lucas-Kanade forward, then backward from the result; a track survives if it comes
+  // back within max_fb_error_px of where it started (drops occlusions and drifting windows).
+  const EpipolarTrackingOptions& o = options_.tracking;
+  const cv::Size win(o.window_px, o.window_px);
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, o.max_iterations,
+                              0.01);
+  cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, track_cur_, next_pts_, status_, err_, win,
+                           o.pyramid_levels, crit);
+  back_pts_ = track_cur_;  // initial guess for the backward pass
+  cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, err_, win,
+                           o.pyramid_levels, crit, cv::OPTFLOW_USE_INITIAL_FLOW);
+  const double max_fb2 = o.max_fb_error_px * o.max_fb_error_px;
+  const float w = static_cast<float>(gray.cols - 1), h = static_cast<float>(gray.rows - 1);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < track_cur_.size(); ++i) {
+    const cv::Point2f& p = next_pts_[i];
+    const cv::Point2f d = back_pts_[i] - track_cur_[i];
+    if (!status_[i] || !back_status_[i] || d.dot(d) > max_fb2 || p.x < 0 || p.y < 0 || p.x > w ||
+        p.y > h)
+      continue;
+    track_cur_[k] = p;
+    track_ref_[k] = track_ref_[i];
+    track_score_[k] = track_score_[i];
+    ++k;
+  }
+  track_cur_.resize(k);
+  track_ref_.resize(k);
+  track_score_.resize(k);
+  detected_ = false;
+  ++frames_since_detect_;
 }
 
 Observation EpipolarImagePerception::process(const camera::Frame& frame) {
   Observation obs;
   obs.stamp = frame.stamp;
   obs.frame_index = frame.index;
-  auto t0 = Clock::now();
-  const Features& cur = extractor_.extract(frame.image);
-  features_ms_ = ms_since(t0);
-  t0 = Clock::now();
-  const std::vector<Match> matches =
-      match_descriptors(cur.descriptors, ref_.descriptors, options_.matching, &match_work_);
-  matching_ms_ = ms_since(t0);
-  t0 = Clock::now();
-  x_cur_.clear();
-  x_ref_.clear();
-  scores_.clear();
-  for (const Match& m : matches) {
-    const cv::Point2f& a = cur.keypoints[static_cast<std::size_t>(m.index1)].pt;
-    const cv::Point2f& b = ref_.keypoints[static_cast<std::size_t>(m.index2)].pt;
-    x_cur_.emplace_back(a.x, a.y);
-    x_ref_.emplace_back(b.x, b.y);
-    scores_.push_back(m.distance);
+  const EpipolarTrackingOptions& o = options_.tracking;
+  if (!o.enabled) {
+    detect_and_match(frame.image);
+  } else {
+    auto t0 = Clock::now();
+    if (frame.image.channels() == 1) {
+      frame.image.copyTo(gray_);
+    } else {
+      cv::cvtColor(frame.image, gray_,
+                   frame.image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    }
+    // One pyramid per frame, reused as the previous pyramid of the next frame.
+    std::swap(prev_pyr_, cur_pyr_);
+    cv::buildOpticalFlowPyramid(gray_, cur_pyr_, cv::Size(o.window_px, o.window_px),
+                                o.pyramid_levels);
+    const bool need_detect = prev_pyr_.empty() || frames_since_detect_ + 1 >= o.redetect_every ||
+                             static_cast<int>(track_cur_.size()) < o.min_tracks ||
+                             prev_pyr_[0].size() != cur_pyr_[0].size();
+    if (!need_detect) track(gray_);
+    // Too few survivors: detect now rather than run the geometry on a handful of tracks.
+    if (need_detect || static_cast<int>(track_cur_.size()) < options_.measure.min_matches) {
+      detect_and_match(gray_);
+      features_ms_ = ms_since(t0) - matching_ms_;  // grey, pyramid, (tracking,) detection
+    } else {
+      features_ms_ = ms_since(t0);  // grey, pyramid and tracking
+      matching_ms_ = 0.0;
+    }
   }
+  auto t0 = Clock::now();
+  x_cur_.resize(track_cur_.size());
+  x_ref_.resize(track_cur_.size());
+  for (std::size_t i = 0; i < track_cur_.size(); ++i) {
+    x_cur_[i] = {track_cur_[i].x, track_cur_[i].y};
+    x_ref_[i] = {track_ref_[i].x, track_ref_[i].y};
+  }
+  scores_.assign(track_score_.begin(), track_score_.end());
   const EpipolarObservation e = measure_epipolar(x_cur_, x_ref_, options_.measure, scores_);
   geometry_ms_ = ms_since(t0);
   to_observation(e, obs);
@@ -290,6 +380,10 @@ Observation EpipolarImagePerception::process(const camera::Frame& frame) {
   obs.diagnostics.emplace_back("features_ms", features_ms_);
   obs.diagnostics.emplace_back("matching_ms", matching_ms_);
   obs.diagnostics.emplace_back("geometry_ms", geometry_ms_);
+  if (o.enabled) {
+    obs.diagnostics.emplace_back("detected", detected_ ? 1.0 : 0.0);
+    obs.diagnostics.emplace_back("tracks", static_cast<double>(track_cur_.size()));
+  }
   return obs;
 }
 

@@ -7,6 +7,7 @@
 // paper's simulations) and rendered images (features, mutual matching).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <functional>
 #include <span>
 #include <string>
@@ -27,9 +28,9 @@ struct EpipolarObservation {
   bool valid = false;  ///< enough matches and a usable estimate
   std::string status = "no frame";
   int matches = 0;
-  int inliers = 0;  ///< F inliers
+  int inliers = 0;           ///< F inliers
   bool epipoles_ok = false;  ///< F estimated and both epipoles finite
-  double e_c_u = 0.0;  ///< current-image epipole, u pixel (absolute)
+  double e_c_u = 0.0;        ///< current-image epipole, u pixel (absolute)
   double e_c_v = 0.0;
   double e_t_u = 0.0;  ///< target (reference) image epipole, u pixel (absolute)
   double e_t_v = 0.0;
@@ -113,14 +114,30 @@ class EpipolarPointPerception : public Perception {
   std::vector<Eigen::Vector2d> x_cur_, x_ref_;
 };
 
+/// Frame-to-frame tracking of the matched current points (image mode): features are detected and
+/// matched against the reference only on the first frame, every `redetect_every` frames and when
+/// fewer than `min_tracks` tracks survive; in between, the current points are tracked by
+/// pyramidal Lucas-Kanade with a forward-backward check, each track keeping its reference point.
+struct EpipolarTrackingOptions {
+  bool enabled = false;          ///< false: detect and match every frame (the default)
+  int redetect_every = 10;       ///< frames between detections (>= 1; 1 = every frame)
+  int min_tracks = 60;           ///< re-detect when fewer tracks survive
+  int window_px = 21;            ///< KLT window side
+  int pyramid_levels = 3;        ///< KLT pyramid levels above the image
+  double max_fb_error_px = 1.0;  ///< forward-backward round-trip error allowed
+  int max_iterations = 20;       ///< KLT iterations per level
+};
+
 /// Image mode: reference features computed once from the goal image; per frame: features,
-/// mutual matching against the reference, then measure_epipolar.
+/// mutual matching against the reference (or KLT tracking of the matched points, see
+/// EpipolarTrackingOptions), then measure_epipolar.
 class EpipolarImagePerception : public Perception {
  public:
   struct Options {
     FeatureOptions features;
     MatchOptions matching;
     EpipolarMeasureOptions measure;
+    EpipolarTrackingOptions tracking;
   };
   EpipolarImagePerception(const cv::Mat& reference_image, const Options& options);
   Observation process(const camera::Frame& frame) override;
@@ -129,8 +146,17 @@ class EpipolarImagePerception : public Perception {
   double last_features_ms() const { return features_ms_; }
   double last_matching_ms() const { return matching_ms_; }
   double last_geometry_ms() const { return geometry_ms_; }
+  /// Tracking mode: whether the last process() call detected (rather than tracked), and the
+  /// number of live tracks after it.
+  bool last_detected() const { return detected_; }
+  int track_count() const { return static_cast<int>(track_cur_.size()); }
+  /// Forgets the tracks: the next frame detects (e.g. after a jump in the image sequence).
+  void reset_tracks();
 
  private:
+  void detect_and_match(const cv::Mat& image);
+  void track(const cv::Mat& gray);
+
   Options options_;
   FeatureExtractor extractor_;
   Features ref_;
@@ -138,6 +164,14 @@ class EpipolarImagePerception : public Perception {
   std::vector<Eigen::Vector2d> x_cur_, x_ref_;
   std::vector<float> scores_;
   double features_ms_ = 0, matching_ms_ = 0, geometry_ms_ = 0;
+  // Tracking state, reused across frames.
+  bool detected_ = false;
+  int frames_since_detect_ = 0;
+  cv::Mat gray_;
+  std::vector<cv::Mat> prev_pyr_, cur_pyr_;
+  std::vector<cv::Point2f> track_cur_, track_ref_, next_pts_, back_pts_;
+  std::vector<float> track_score_, err_;
+  std::vector<std::uint8_t> status_, back_status_;
 };
 
 }  // namespace visnav::vision

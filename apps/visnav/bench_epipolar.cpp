@@ -1,0 +1,51 @@
+// `visnav bench` section "epipolar": the per-frame image-to-command step of the epipolar homing
+// ("Nonholonomic epipolar visual servoing") over a rendered approach sequence, SIFT every frame,
+// SIFT + KLT tracking (re-detection every 10 frames) and ORB every frame. Medians per frame of
+// wall and process CPU time; quick mode: 320x240 only, 8 frames half way along the path.
+#include <nlohmann/json.hpp>
+
+#include "../../bench/epipolar_sequence.hpp"
+#include "bench_section.hpp"
+
+namespace visnav::cli {
+namespace {
+
+nlohmann::json run_epipolar_bench(bool quick) {
+  nlohmann::json out;
+  const std::vector<int> widths = quick ? std::vector<int>{320} : std::vector<int>{320, 640};
+  const int frames = quick ? 8 : 20;
+  struct M {
+    const char* name;
+    const char* features;
+    bool tracking;
+  };
+  const M modes[] = {{"sift_every_frame", "sift", false},
+                     {"sift_klt", "sift", true},
+                     {"orb_every_frame", "orb", false}};
+  for (int w : widths) {
+    const std::string res = fmt::format("{}x{}", w, w * 3 / 4);
+    const bench_epipolar::Sequence s = quick ? bench_epipolar::make_sequence(w, frames, {0.5})
+                                             : bench_epipolar::make_sequence(w, frames);
+    for (const M& m : modes) {
+      const bench_epipolar::Times t =
+          bench_epipolar::run_sequence(s, vision::parse_feature_type(m.features), m.tracking, 10);
+      const double cpu = bench_epipolar::median(t.cpu_ms);
+      const double mean_cpu = bench_epipolar::mean(t.cpu_ms);
+      out[res][m.name] = {{"frames", s.frames.size()},
+                          {"detections", t.detections},
+                          {"median_wall_ms", bench_epipolar::median(t.wall_ms)},
+                          {"median_cpu_ms", cpu},
+                          {"mean_cpu_ms", mean_cpu},
+                          {"cpu_hz_median", cpu > 0 ? 1000.0 / cpu : 0.0},
+                          {"cpu_hz_mean", mean_cpu > 0 ? 1000.0 / mean_cpu : 0.0},
+                          {"median_matches", bench_epipolar::median(t.matches)},
+                          {"median_inliers", bench_epipolar::median(t.inliers)}};
+    }
+  }
+  return out;
+}
+
+const bool registered = register_bench_section("epipolar", run_epipolar_bench);
+
+}  // namespace
+}  // namespace visnav::cli

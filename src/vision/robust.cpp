@@ -43,11 +43,43 @@ struct FundamentalProblem {
   double error_sq(const Eval& e, std::size_t i) const {
     return detail::sampson_sq(e.F, x1[i].x(), x1[i].y(), x2[i].x(), x2[i].y());
   }
+  // Structure-of-arrays copy of the points for the batched scoring kernel below.
+  std::vector<double> ax, ay, bx, by;
+  void prepare() {
+    const std::size_t n = x1.size();
+    ax.resize(n), ay.resize(n), bx.resize(n), by.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      ax[i] = x1[i].x(), ay[i] = x1[i].y(), bx[i] = x2[i].x(), by[i] = x2[i].y();
+  }
+  // Sampson errors of points [b, e) into out: a branch-free loop over contiguous arrays that the
+  // compiler vectorises (degenerate g -> a huge error instead of a branch).
+  void errors_sq(const Eval& ev, std::size_t b, std::size_t e, double* out) const {
+    const Eigen::Matrix3d& F = ev.F;
+    const double f00 = F(0, 0), f01 = F(0, 1), f02 = F(0, 2), f10 = F(1, 0), f11 = F(1, 1),
+                 f12 = F(1, 2), f20 = F(2, 0), f21 = F(2, 1), f22 = F(2, 2);
+    const double* px = ax.data() + b;
+    const double* py = ay.data() + b;
+    const double* qx = bx.data() + b;
+    const double* qy = by.data() + b;
+    const std::size_t n = e - b;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a0 = f00 * px[i] + f01 * py[i] + f02;
+      const double a1 = f10 * px[i] + f11 * py[i] + f12;
+      const double a2 = f20 * px[i] + f21 * py[i] + f22;
+      const double b0 = f00 * qx[i] + f10 * qy[i] + f20;
+      const double b1 = f01 * qx[i] + f11 * qy[i] + f21;
+      const double r = qx[i] * a0 + qy[i] * a1 + a2;
+      const double g = a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1 + 1e-300;
+      out[i] = r * r / g;
+    }
+  }
   double tukey_c = 0.0;
   Eigen::Matrix3d refine(const Eigen::Matrix3d& M, std::span<const Eigen::Vector2d> a,
                          std::span<const Eigen::Vector2d> b) const {
     SampsonRefineOptions o;
     o.tukey_c_px = tukey_c;
+    // Cost decreases below 1e-6 move the epipoles by far less than their noise.
+    o.min_relative_decrease = 1e-6;
     return refine_fundamental_sampson(M, a, b, o);
   }
   bool degenerate_sample(const int*) const { return false; }  // rank test inside the solver
@@ -90,6 +122,10 @@ struct HomographyProblem {
     auto H = homography_dlt(a, b);
     return H ? *H : M;
   }
+  void prepare() {}
+  void errors_sq(const Eval& ev, std::size_t b, std::size_t e, double* out) const {
+    for (std::size_t i = b; i < e; ++i) out[i - b] = error_sq(ev, i);
+  }
   bool degenerate_sample(const int* idx) const {
     for (const auto* pts : {&x1, &x2})
       for (int i = 0; i < 4; ++i) {
@@ -128,6 +164,10 @@ struct PlanarProblem {
     auto F = planar_motion_fundamental(K, a, b);
     return F ? *F : M;
   }
+  void prepare() {}
+  void errors_sq(const Eval& ev, std::size_t b, std::size_t e, double* out) const {
+    for (std::size_t i = b; i < e; ++i) out[i - b] = error_sq(ev, i);
+  }
   bool degenerate_sample(const int*) const { return false; }
 };
 
@@ -161,16 +201,14 @@ double map_bound(double gamma, double v, double sigma2, int codim, double chi2) 
 }
 
 // EM for the mixing weight gamma of the inlier Gaussian / outlier uniform mixture.
-double em_gamma(const std::vector<double>& e2, double gamma, double v, double sigma2, int codim) {
+// The likelihood ratios are computed once (in place of e2), so each EM step is a division.
+double em_gamma(std::vector<double>& e2, double gamma, double v, double sigma2, int codim) {
   const double norm = std::pow(2 * M_PI * sigma2, -0.5 * codim);
   const double p_out = std::pow(v, -codim);
+  for (double& e : e2) e = norm * std::exp(-0.5 * e / sigma2) / p_out;  // p_in / p_out
   for (int it = 0; it < 5; ++it) {
     double sum = 0;
-    for (double e : e2) {
-      const double pin = gamma * norm * std::exp(-0.5 * e / sigma2);
-      const double pout = (1 - gamma) * p_out;
-      sum += pin / (pin + pout);
-    }
+    for (double l : e2) sum += gamma * l / (gamma * l + (1 - gamma));
     gamma = std::clamp(sum / static_cast<double>(e2.size()), 0.01, 0.999);
   }
   return gamma;
@@ -186,7 +224,7 @@ int required_iterations(double inlier_ratio, int sample, double confidence, int 
 }
 
 template <class Problem>
-RobustResult run(const Problem& P, const RobustOptions& opt, std::span<const float> scores) {
+RobustResult run(Problem& P, const RobustOptions& opt, std::span<const float> scores) {
   RobustResult res;
   const std::size_t n = P.x1.size();
   constexpr int m = Problem::kSample;
@@ -224,14 +262,39 @@ RobustResult run(const Problem& P, const RobustOptions& opt, std::span<const flo
   const int grow_iterations = std::max(1, opt.max_iterations / 20);
   Rng rng(opt.seed);
 
-  // Score a model with early bail-out once it cannot beat `bound`; counts mask inliers.
+  // Score a model in blocks (batched error kernel, then the loss) with early bail-out after
+  // each block once the partial cost exceeds `bound`, the cost of the best model so far: the
+  // cost only grows, so such a model can never win (the deterministic core of the bail-out
+  // tests of "Randomized RANSAC with T(d,d) test" / "Optimal randomized RANSAC").
+  P.prepare();
+  constexpr std::size_t kBlock = 64;
+  std::array<double, kBlock> eblk;
   auto score = [&](const typename Problem::Eval& ev, double bound, int* inliers) {
     double cost = 0;
     int count = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double e2 = P.error_sq(ev, i);
-      cost += sc.loss(e2);
-      count += e2 < sc.mask_t2;
+    for (std::size_t b = 0; b < n; b += kBlock) {
+      const std::size_t e = std::min(n, b + kBlock), k = e - b;
+      P.errors_sq(ev, b, e, eblk.data());
+      double c = 0;
+      int cnt = 0;
+      switch (sc.method) {
+        case RobustMethod::kRansac:
+          for (std::size_t i = 0; i < k; ++i) c += eblk[i] < sc.t2 ? 0.0 : 1.0;
+          break;
+        case RobustMethod::kMsac: {
+          const double inv = 1.0 / sc.t2;
+          for (std::size_t i = 0; i < k; ++i) c += std::min(eblk[i], sc.t2) * inv;
+          break;
+        }
+        case RobustMethod::kMapsac: {
+          const double h = 0.5 / sc.sigma2;
+          for (std::size_t i = 0; i < k; ++i) c += std::min(h * eblk[i], sc.map_bound);
+          break;
+        }
+      }
+      for (std::size_t i = 0; i < k; ++i) cnt += eblk[i] < sc.mask_t2;
+      cost += c;
+      count += cnt;
       if (cost > bound) return std::numeric_limits<double>::infinity();
     }
     *inliers = count;
@@ -326,11 +389,14 @@ RobustResult run(const Problem& P, const RobustOptions& opt, std::span<const flo
     return res;
   }
   if (opt.refine) {
+    std::size_t previous_band = 0;
     for (int pass = 0; pass < 3; ++pass) {
       // Least squares only on the chi2 95 % band: outliers that happen to fall near their
       // epipolar line have a large leverage on the epipoles; a tight band admits fewer.
       gather_inliers(best, sc.t2);
       if (static_cast<int>(in1.size()) <= m) break;
+      if (pass > 0 && in1.size() == previous_band) break;  // same band: converged
+      previous_band = in1.size();
       const Eigen::Matrix3d M = P.refine(best, in1, in2);
       if (!M.allFinite()) break;
       const typename Problem::Eval ev(M);
@@ -371,7 +437,9 @@ RobustResult run(const Problem& P, const RobustOptions& opt, std::span<const flo
 RobustResult estimate_fundamental(std::span<const Eigen::Vector2d> x1,
                                   std::span<const Eigen::Vector2d> x2, const RobustOptions& options,
                                   std::span<const float> scores) {
-  FundamentalProblem P{x1, x2};
+  FundamentalProblem P;
+  P.x1 = x1;
+  P.x2 = x2;
   const double sigma = options.threshold_px > 0 ? options.threshold_px / 1.96 : options.sigma_px;
   // Tukey cut-off 2.5 sigma on the chi2 95 % band (tuned on the synthetic suite, see
   // docs/two-view.md): near-line outliers close to the epipoles are down-weighted.
@@ -382,7 +450,8 @@ RobustResult estimate_fundamental(std::span<const Eigen::Vector2d> x1,
 RobustResult estimate_homography(std::span<const Eigen::Vector2d> x1,
                                  std::span<const Eigen::Vector2d> x2, const RobustOptions& options,
                                  std::span<const float> scores) {
-  return run(HomographyProblem{x1, x2}, options, scores);
+  HomographyProblem P{x1, x2};
+  return run(P, options, scores);
 }
 
 RobustResult estimate_planar_fundamental(const Eigen::Matrix3d& K,
@@ -391,7 +460,8 @@ RobustResult estimate_planar_fundamental(const Eigen::Matrix3d& K,
                                          const RobustOptions& options,
                                          std::span<const float> scores) {
   require(K.allFinite() && std::abs(K.determinant()) > 0, "planar F: singular intrinsics");
-  return run(PlanarProblem{x1, x2, K}, options, scores);
+  PlanarProblem P{x1, x2, K};
+  return run(P, options, scores);
 }
 
 const char* to_string(RobustMethod method) {

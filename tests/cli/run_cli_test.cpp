@@ -62,13 +62,19 @@ TEST(RunCli, NaNNegativeDtImpossibleCamera) {
   expect_bad_input(run_cli("run --quiet --set novalue"), "key=value");
 }
 
+TEST(RunCli, UnknownSystemAndBuiltinByName) {
+  expect_bad_input(run_cli("run --quiet --set system=teleport"), "system");
+  expect_bad_input(run_cli("run no-such-scenario --quiet"), "no-such-scenario");
+}
+
 TEST(RunCli, DirectoryAsScenario) {
   expect_bad_input(run_cli("run /tmp --quiet"), "directory");
 }
 
 TEST(RunCli, TargetNotVisibleFromGoalIsBadInput) {
   // A goal facing away from the poster: the desired image has no target.
-  expect_bad_input(run_cli("run --quiet --set controller.goal.theta_deg=180"), "not seen");
+  expect_bad_input(run_cli("run ibvs-colour-ahead --quiet --set controller.goal.theta_deg=180"),
+                   "not seen");
 }
 
 TEST(RunCli, RunFolderAndJson) {

@@ -163,9 +163,12 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
     }
     rejected_ = 0;
   }
+  if (e.scale_ok) push(hist_scale_, e.scale, o.median_window);
+  const double scale_median = hist_scale_.empty() ? 0.0 : median(hist_scale_);
   if (phase_ == "approach" &&
-      (rejected_ >= o.jump_count || h_count_ >= o.jump_count ||
-       (e.scale_ok && e.scale > o.last_metre_scale))) {
+      ((scale_median > o.switch_min_scale &&
+        (rejected_ >= o.jump_count || h_count_ >= o.jump_count)) ||
+       scale_median > o.last_metre_scale)) {
     enter("last-metre", t);
     hold_theta_ = estimate.pose.theta;
   }

@@ -55,6 +55,10 @@ class EpipolarController : public Controller {
     int jump_count = 3;
     /// Scale above which the last metre starts even if the epipoles still look fine.
     double last_metre_scale = 0.85;
+    /// Far from the goal the feature scale and the epipoles are noisy: the approach ends only
+    /// on the running median of the scale (over `median_window` frames), and ill-conditioned
+    /// epipoles (rejections, GRIC preferring H) end it only once that median exceeds this.
+    double switch_min_scale = 0.6;
     double scene_depth_m = 8.0;  ///< assumed mean scene depth: converts (1 - scale) to metres
     double k_s = 0.6;            ///< last-metre gain (1/s) on the distance from the scale
     double min_v = 0.02;         ///< last-metre speed floor until the scale is reached
@@ -90,7 +94,7 @@ class EpipolarController : public Controller {
   double align_start_ = 0.0;
   double e_c0_ = 0.0, e_t0_ = 0.0;
   bool started_ = false;
-  std::deque<double> hist_c_, hist_t_;
+  std::deque<double> hist_c_, hist_t_, hist_scale_;
   int rejected_ = 0, h_count_ = 0, dropped_ = 0, done_count_ = 0;
   geometry::Twist2 last_cmd_;
   double hold_theta_ = 0.0;

@@ -79,7 +79,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
   if (p.defined()) {
     p.check_keys({"mode", "points", "noise_px", "outlier_fraction", "drop_probability",
                   "features", "max_features", "grid", "ratio", "sigma_px", "min_matches",
-                  "assumed", "contrast_threshold"});
+                  "assumed", "contrast_threshold", "tracking"});
     c.mode = p.choice("mode", c.mode, {"images", "points"});
     c.num_points = p.integer("points", c.num_points, 8, 100000);
     c.point_noise_px = p.number("noise_px", c.point_noise_px, 0, 100);
@@ -98,6 +98,14 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
     c.measure.two_view.fundamental.sigma_px = sigma;
     c.measure.two_view.homography.sigma_px = sigma;
     c.measure.min_matches = p.integer("min_matches", c.measure.min_matches, 8, 100000);
+    const ConfigNode tr = p.child("tracking");
+    if (tr.defined()) {
+      tr.check_keys({"enabled", "redetect_every", "min_tracks", "fb_px"});
+      c.tracking.enabled = tr.get<bool>("enabled", true);
+      c.tracking.redetect_every = tr.integer("redetect_every", c.tracking.redetect_every, 1, 10000);
+      c.tracking.min_tracks = tr.integer("min_tracks", c.tracking.min_tracks, 8, 100000);
+      c.tracking.max_fb_error_px = tr.number("fb_px", c.tracking.max_fb_error_px, 0.01, 100);
+    }
     const ConfigNode a = p.child("assumed");
     if (a.defined()) {
       a.check_keys({"fx", "fy", "cx", "cy"});
@@ -190,6 +198,7 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
     vision::EpipolarImagePerception::Options po;
     po.features = config_.features;
     po.matching = config_.matching;
+    po.tracking = config_.tracking;
     po.measure = config_.measure;
     auto perception = std::make_unique<vision::EpipolarImagePerception>(goal_image_, po);
     require(perception->reference_feature_count() >= config_.measure.min_matches,

@@ -66,6 +66,11 @@ TEST(EpipolarHoming, ImageModePaperStart) {
   expect_at_goal(run("epipolar-homing"));
 }
 
+TEST(EpipolarHoming, ImageModeWithTrackingPaperStart) {
+  // SIFT re-detected every 10 frames, KLT between: the same accuracy at a fraction of the cost.
+  expect_at_goal(run("epipolar-homing-tracking"));
+}
+
 TEST(EpipolarHoming, StartOnTheBaselineEndsDefined) {
   // e_c = e_t = 0: E is singular from the start; the alignment has nothing to do.
   const auto m = run("epipolar-homing-points", {"robot.start.y=0", "robot.start.theta_deg=0"});

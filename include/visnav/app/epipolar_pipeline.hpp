@@ -24,6 +24,7 @@ struct EpipolarConfig {
   double drop_probability = 0.0;  ///< frames lost on the way (the loop must survive them)
   vision::FeatureOptions features;
   vision::MatchOptions matching;
+  vision::EpipolarTrackingOptions tracking;  ///< image mode: KLT between re-detections
   vision::EpipolarMeasureOptions measure;  ///< `assumed` = the calibration the system believes
   geometry::Pose2 goal{0.0, 0.0, 0.0};
   control::EpipolarController::Options controller;

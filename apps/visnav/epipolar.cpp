@@ -172,7 +172,7 @@ int run(const std::string& p1, const std::string& p2, const std::string& feature
 }
 
 const bool registered = register_command(20, [](CLI::App& app) -> Runner {
-  auto* sub = app.add_subcommand("epipolar", "two-view geometry between two images: F, H, epipoles");
+  auto* sub = app.add_subcommand("epipolar", "Two-view geometry between two images: F, H, epipoles");
   auto img1 = std::make_shared<std::string>(), img2 = std::make_shared<std::string>();
   auto features = std::make_shared<std::string>("sift");
   auto estimator = std::make_shared<std::string>("mapsac");

@@ -24,26 +24,10 @@ struct Data {
 const Data& data() {
   static const Data d = [] {
     Data out;
-    sim::OutdoorSceneOptions so;
-    so.random_obstacles = 60;
-    so.corridor_amplitude_m = 2.0;
-    const sim::OutdoorScene scene = sim::make_outdoor_scene(so);
-    sim::StereoSequenceOptions q;
-    q.width = 640;
-    q.height = 480;
-    q.focal_px = 400.0;
-    q.frames = 20;
-    const auto seq = sim::plan_stereo_sequence(scene, q);
-    sim::RenderOptions ro;
-    ro.noise_sigma = 1.0;
-    sim::Renderer r(camera::PinholeCamera(seq.intrinsics), ro);
-    Rng rng(3);
-    for (const auto& T : seq.world_T_left) {
-      cv::Mat l, rr;
-      sim::render_stereo_pair(r, scene.world, T, seq.baseline_m, l, rr, nullptr, &rng);
-      out.left.push_back(l);
-      out.right.push_back(rr);
-    }
+    sim::RenderedStereoSequence rendered = sim::render_reference_stereo_sequence(20);
+    const sim::StereoSequence& seq = rendered.sequence;
+    out.left = std::move(rendered.left);
+    out.right = std::move(rendered.right);
     out.geometry = {seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx, seq.intrinsics.cy};
     return out;
   }();

@@ -32,27 +32,11 @@ double median_ms(int reps, const std::function<void()>& f) {
 }
 
 nlohmann::json stereo_section(bool quick) {
-  sim::OutdoorSceneOptions so;
-  so.random_obstacles = 60;
-  so.corridor_amplitude_m = 2.0;
-  const sim::OutdoorScene scene = sim::make_outdoor_scene(so);
-  sim::StereoSequenceOptions q;
-  q.width = 640;
-  q.height = 480;
-  q.focal_px = 400.0;
-  q.frames = quick ? 6 : 30;
-  const sim::StereoSequence seq = sim::plan_stereo_sequence(scene, q);
-  sim::RenderOptions ro;
-  ro.noise_sigma = 1.0;
-  sim::Renderer renderer(camera::PinholeCamera(seq.intrinsics), ro);
-  Rng rng(3);
-  std::vector<cv::Mat> lefts, rights;
-  for (const auto& T : seq.world_T_left) {
-    cv::Mat l, r;
-    sim::render_stereo_pair(renderer, scene.world, T, seq.baseline_m, l, r, nullptr, &rng);
-    lefts.push_back(l);
-    rights.push_back(r);
-  }
+  const sim::RenderedStereoSequence rendered =
+      sim::render_reference_stereo_sequence(quick ? 6 : 30);
+  const sim::StereoSequence& seq = rendered.sequence;
+  const std::vector<cv::Mat>& lefts = rendered.left;
+  const std::vector<cv::Mat>& rights = rendered.right;
   const vision::StereoGeometry g{seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx,
                                  seq.intrinsics.cy};
   const int reps = quick ? 3 : 15;

@@ -282,4 +282,29 @@ StereoSequence write_stereo_sequence(const std::string& dir, const OutdoorScene&
   return seq;
 }
 
+RenderedStereoSequence render_reference_stereo_sequence(int frames) {
+  OutdoorSceneOptions so;
+  so.random_obstacles = 60;
+  so.corridor_amplitude_m = 2.0;
+  const OutdoorScene scene = make_outdoor_scene(so);
+  StereoSequenceOptions q;
+  q.width = 640;
+  q.height = 480;
+  q.focal_px = 400.0;
+  q.frames = frames;
+  RenderedStereoSequence out;
+  out.sequence = plan_stereo_sequence(scene, q);
+  RenderOptions ro;
+  ro.noise_sigma = 1.0;
+  Renderer renderer(camera::PinholeCamera(out.sequence.intrinsics), ro);
+  Rng rng(3);
+  for (const auto& T : out.sequence.world_T_left) {
+    cv::Mat l, r;
+    render_stereo_pair(renderer, scene.world, T, out.sequence.baseline_m, l, r, nullptr, &rng);
+    out.left.push_back(l);
+    out.right.push_back(r);
+  }
+  return out;
+}
+
 }  // namespace visnav::sim

@@ -97,6 +97,16 @@ struct StereoSequence {
 StereoSequence plan_stereo_sequence(const OutdoorScene& scene,
                                     const StereoSequenceOptions& options);
 
+/// A rendered stereo sequence with its plan.
+struct RenderedStereoSequence {
+  StereoSequence sequence;
+  std::vector<cv::Mat> left, right;
+};
+
+/// The benchmarks' reference sequence: 60 obstacles along a winding corridor, 640x480,
+/// f = 400 px, pixel noise 1 grey level, fixed seeds (the same images in every benchmark).
+RenderedStereoSequence render_reference_stereo_sequence(int frames);
+
 /// Renders the sequence into dir: left_0000.png, right_0000.png, ..., calib.yml (a stereo
 /// calibration readable by camera::read_stereo_calibration), poses.csv (frame, x, y, z, qw, qx,
 /// qy, qz of world_T_left). Creates dir.

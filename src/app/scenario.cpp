@@ -33,10 +33,39 @@ Eigen::Vector3d parse_vec3(const ConfigNode& n, const std::string& key, const Ei
   return {v[0], v[1], v[2]};
 }
 
+Eigen::Vector2d parse_vec2(const ConfigNode& n, const std::string& key, const Eigen::Vector2d& d) {
+  const auto v = n.numbers(key, {d.x(), d.y()}, 2);
+  return {v[0], v[1]};
+}
+
+void parse_outdoor(const ConfigNode& n, sim::OutdoorSceneOptions& o) {
+  if (!n.defined()) return;
+  n.check_keys({"seed", "min_xy", "max_xy", "slope", "roughness_m", "obstacles",
+                "corridor_half_width_m", "corridor_amplitude_m", "corridor_period_m", "ball",
+                "ball_xy"});
+  o.seed = static_cast<std::uint64_t>(n.integer("seed", static_cast<int>(o.seed), 0));
+  o.min_xy = parse_vec2(n, "min_xy", o.min_xy);
+  o.max_xy = parse_vec2(n, "max_xy", o.max_xy);
+  require((o.max_xy - o.min_xy).minCoeff() > 1.0,
+          "{}: 'outdoor.max_xy' must exceed 'min_xy' by more than 1 m each way", n.where());
+  o.slope = n.number("slope", o.slope, -1, 1);
+  o.roughness_m = n.number("roughness_m", o.roughness_m, 0, 1);
+  o.random_obstacles = n.integer("obstacles", o.random_obstacles, 0, 10000);
+  o.corridor_half_width_m = n.number("corridor_half_width_m", o.corridor_half_width_m, 0, 100);
+  o.corridor_amplitude_m = n.number("corridor_amplitude_m", o.corridor_amplitude_m, 0, 100);
+  o.corridor_period_m = n.number("corridor_period_m", o.corridor_period_m, 0.1, 1e4);
+  o.ball = n.get<bool>("ball", o.ball);
+  o.ball_xy = parse_vec2(n, "ball_xy", o.ball_xy);
+}
+
 void parse_world(const ConfigNode& n, WorldConfig& w) {
   if (!n.defined()) return;
-  n.check_keys({"floor_size_m", "floor_texture", "floor_tile_m", "walls", "room_size_m",
+  n.check_keys({"type", "outdoor", "floor_size_m", "floor_texture", "floor_tile_m", "walls", "room_size_m",
                 "wall_height_m", "wall_texture", "posters", "boxes", "planes", "texture_seed"});
+  w.type = n.choice("type", w.type, {"room", "outdoor"});
+  require(w.type == "outdoor" || !n.has("outdoor"),
+          "{}: 'world.outdoor' needs 'world.type: outdoor'", n.where());
+  parse_outdoor(n.child("outdoor"), w.outdoor);
   w.floor_size_m = n.number("floor_size_m", w.floor_size_m, 0.5, 1000);
   w.floor_texture = n.choice("floor_texture", w.floor_texture, {"grass", "checker", "random", "solid"});
   w.floor_tile_m = n.number("floor_tile_m", w.floor_tile_m, 0.01, 100);

@@ -13,6 +13,7 @@
 #include "visnav/robot/diff_drive.hpp"
 #include "visnav/robot/odometry.hpp"
 #include "visnav/robot/safety_filter.hpp"
+#include "visnav/sim/outdoor_scene.hpp"
 
 namespace visnav::app {
 
@@ -42,6 +43,10 @@ struct PlaneConfig {
 };
 
 struct WorldConfig {
+  /// room: floor, walls, posters, boxes, planes (the indoor systems); outdoor: the uneven,
+  /// obstacle-strewn terrain of the stereo systems (sim::OutdoorScene, options in `outdoor`).
+  std::string type = "room";
+  sim::OutdoorSceneOptions outdoor;
   double floor_size_m = 20.0;
   std::string floor_texture = "grass";  ///< grass | checker | random | solid
   double floor_tile_m = 1.0;

@@ -11,6 +11,8 @@ struct Frame {
   cv::Mat image;          ///< BGR 8-bit (or grey for mono sources)
   double stamp = 0.0;     ///< capture time, seconds
   std::int64_t index = 0; ///< frame counter of the source
+  /// Stereo sources: the right image of the rectified pair (`image` is the left); empty for mono.
+  cv::Mat right;
 };
 
 class CameraSource {

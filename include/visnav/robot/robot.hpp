@@ -1,5 +1,7 @@
 #pragma once
 // The robot seam of the loop: the simulated robot and hardware adapters implement it.
+#include <string_view>
+
 #include "visnav/geometry/pose2.hpp"
 
 namespace visnav::robot {
@@ -13,6 +15,9 @@ class Robot {
   virtual geometry::Pose2 odometry() const = 0;
   /// Requests zero velocity.
   virtual void stop() = 0;
+  /// Called by the loop just before each command() with the loop time and the controller's
+  /// phase and status, for adapters that forward them (JSON lines, UDP); ignored by default.
+  virtual void annotate(double /*t*/, std::string_view /*phase*/, std::string_view /*status*/) {}
 };
 
 }  // namespace visnav::robot

@@ -15,6 +15,7 @@
 #include "visnav/app/build_world.hpp"
 #include "visnav/app/epipolar_pipeline.hpp"
 #include "visnav/control/epipolar.hpp"
+#include "visnav/core/stats.hpp"
 #include "visnav/geometry/se3.hpp"
 
 namespace visnav::bench_epipolar {
@@ -104,19 +105,15 @@ inline Times run_sequence(const Sequence& s, vision::FeatureType features, bool 
     t += 0.1;
     out.wall_ms.push_back(std::chrono::duration<double, std::milli>(w1 - w0).count());
     out.cpu_ms.push_back(c1 - c0);
-    const vision::EpipolarObservation e = vision::from_observation(obs);
-    out.matches.push_back(e.matches);
-    out.inliers.push_back(e.inliers);
+    const auto* e = obs.payload_as<vision::EpipolarObservation>();
+    out.matches.push_back(e ? e->matches : 0);
+    out.inliers.push_back(e ? e->inliers : 0);
     if (!tracking || perception.last_detected()) ++out.detections;
   }
   return out;
 }
 
-inline double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using visnav::median;
 
 inline double mean(const std::vector<double>& v) {
   double s = 0;

@@ -12,16 +12,12 @@
 #include "bench_section.hpp"
 #include "visnav/vision/robust.hpp"
 #include "visnav/vision/two_view.hpp"
+#include "visnav/core/stats.hpp"
 
 namespace visnav::cli {
 namespace {
 
 using vision::testing::epipole_error_px;
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 nlohmann::json run_two_view_bench(bool quick) {
   nlohmann::json out;

@@ -14,13 +14,6 @@ namespace {
 using geometry::deg2rad;
 using geometry::rad2deg;
 
-geometry::Pose2 pose_of(const ConfigNode& n, const geometry::Pose2& fallback) {
-  if (!n.defined()) return fallback;
-  n.check_keys({"x", "y", "theta_deg"});
-  return {n.number("x", fallback.x), n.number("y", fallback.y),
-          deg2rad(n.number("theta_deg", rad2deg(fallback.theta), -360, 360))};
-}
-
 /// Point mode does not need pictures: a 1x1 frame per step unless a video is recorded.
 class StampSource : public camera::CameraSource {
  public:
@@ -133,7 +126,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
                   "compensate_offset", "max_dropped_frames", "max_time_in_phase",
                   "success_position_m", "success_heading_deg"});
     n.choice("type", "epipolar", {"epipolar"});
-    c.goal = pose_of(n.child("goal"), c.goal);
+    c.goal = parse_pose(n.child("goal"), c.goal);
     k.distance_m = n.number("distance_m", k.distance_m, 0.01, 1e4);
     k.k_c = n.number("k_c", k.k_c, 1e-3, 100);
     k.k_t = n.number("k_t", k.k_t, 0, 100);
@@ -164,9 +157,54 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
   return c;
 }
 
+std::unique_ptr<control::EpipolarController> make_epipolar_controller(const Scenario& s) {
+  return std::make_unique<control::EpipolarController>(
+      system_config<EpipolarConfig>(s).controller);
+}
+
+SystemParts make_epipolar_image_parts(const Scenario& s, const cv::Mat& goal_image) {
+  const EpipolarConfig& c = system_config<EpipolarConfig>(s);
+  require(!goal_image.empty(), "scenario '{}': epipolar homing needs the goal image", s.name);
+  require(goal_image.cols == s.camera.intrinsics.width &&
+              goal_image.rows == s.camera.intrinsics.height,
+          "scenario '{}': the goal image is {}x{}, the camera {}x{}", s.name, goal_image.cols,
+          goal_image.rows, s.camera.intrinsics.width, s.camera.intrinsics.height);
+  vision::EpipolarImagePerception::Options po;
+  po.features = c.features;
+  po.matching = c.matching;
+  po.tracking = c.tracking;
+  po.measure = c.measure;
+  auto perception = std::make_unique<vision::EpipolarImagePerception>(goal_image, po);
+  require(perception->reference_feature_count() >= c.measure.min_matches,
+          "scenario '{}': only {} features in the goal image (need {})", s.name,
+          perception->reference_feature_count(), c.measure.min_matches);
+  SystemParts parts;
+  parts.perception = std::move(perception);
+  parts.controller = make_epipolar_controller(s);
+  return parts;
+}
+
+SystemInfo epipolar_homing_system() {
+  SystemInfo info;
+  info.name = "epipolar-homing";
+  info.description = "teach-by-showing homing on the epipoles (Nonholonomic epipolar visual "
+                     "servoing)";
+  info.docs = "docs/epipolar-servoing.md";
+  info.parse = [](const Scenario& s) { return std::any(parse_epipolar_config(s)); };
+  info.simulate = [](const Scenario& s) { return std::make_unique<EpipolarPipeline>(s); };
+  info.drive = [](const Scenario& s, const cv::Mat& goal_image) {
+    require(system_config<EpipolarConfig>(s).mode == "images",
+            "scenario '{}': perception.mode 'points' projects the simulator's 3-D points; on real "
+            "frames use mode 'images'",
+            s.name);
+    return make_epipolar_image_parts(s, goal_image);
+  };
+  return info;
+}
+
 EpipolarPipeline::EpipolarPipeline(const Scenario& s)
     : scenario_(s),
-      config_(parse_epipolar_config(s)),
+      config_(system_config<EpipolarConfig>(s)),
       world_(build_world(s.world)),
       camera_(s.camera.intrinsics, s.camera.distortion),
       rng_(static_cast<std::uint64_t>(s.run.seed)),
@@ -185,7 +223,7 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
   auto clock = [this] { return platform_.time(); };
   const bool images = config_.mode == "images";
   std::unique_ptr<camera::CameraSource> source;
-  if (images || s.run.video) {
+  if (images || s.run.video || s.run.save_frames) {
     source = std::make_unique<sim::SimulatedCamera>(world_, renderer, true_camera, clock,
                                                     s.camera.latency_frames, rng_.split());
   } else {
@@ -195,16 +233,7 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
                                                     rng_.split());
 
   if (images) {
-    vision::EpipolarImagePerception::Options po;
-    po.features = config_.features;
-    po.matching = config_.matching;
-    po.tracking = config_.tracking;
-    po.measure = config_.measure;
-    auto perception = std::make_unique<vision::EpipolarImagePerception>(goal_image_, po);
-    require(perception->reference_feature_count() >= config_.measure.min_matches,
-            "scenario '{}': only {} features in the goal image (need {})", s.name,
-            perception->reference_feature_count(), config_.measure.min_matches);
-    perception_ = std::move(perception);
+    parts_ = make_epipolar_image_parts(s, goal_image_);
   } else {
     require(!s.world.planes.empty(), "scenario '{}': point mode samples points on world.planes, "
             "and there are none", s.name);
@@ -216,15 +245,16 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
     po.measure = config_.measure;
     auto perception = std::make_unique<vision::EpipolarPointPerception>(
         std::move(pts), camera_, goal_camera, true_camera, po, rng_.split());
-    desired_pixels_ = perception->reference_pixels();
-    perception_ = std::move(perception);
+    parts_.desired_pixels = perception->reference_pixels();
+    parts_.perception = std::move(perception);
+    parts_.controller = make_epipolar_controller(s);
   }
-  controller_ = std::make_unique<control::EpipolarController>(config_.controller);
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
 
 Loop EpipolarPipeline::loop() {
-  return platform_.loop(camera_source_.get(), perception_.get(), controller_.get(), safety_.get());
+  return platform_.loop(camera_source_.get(), parts_.perception.get(), parts_.controller.get(),
+                        safety_.get());
 }
 
 nlohmann::json EpipolarPipeline::metrics(const RunResult& run, const RunLog& log) const {

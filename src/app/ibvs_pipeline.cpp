@@ -9,7 +9,64 @@ namespace visnav::app {
 
 namespace {
 
-vision::ColourTargetOptions colour_options(const PerceptionConfig& p) {
+using Depth = control::IbvsController::Depth;
+using Interaction = control::IbvsController::Interaction;
+
+void parse_perception(const ConfigNode& n, IbvsPerceptionConfig& p) {
+  if (!n.defined()) return;
+  n.check_keys({"hsv_ranges", "min_area_px", "subpixel"});
+  if (n.has("hsv_ranges")) {
+    const ConfigNode list = n.child("hsv_ranges");
+    require(list.is_sequence() && list.size() > 0,
+            "{}: 'perception.hsv_ranges' must be a non-empty list of [h_lo, s_lo, v_lo, h_hi, "
+            "s_hi, v_hi]",
+            list.where());
+    p.hsv_ranges.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const ConfigNode r = list.at(i);
+      require(r.is_sequence() && r.size() == 6,
+              "{}: each HSV range must be [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi]", r.where());
+      std::array<double, 6> a{};
+      for (std::size_t k = 0; k < 6; ++k) {
+        a[k] = r.at(k).value<double>();
+        const double hi = (k % 3 == 0) ? 180 : 255;
+        require(a[k] >= 0 && a[k] <= hi, "{}: HSV value {} out of range [0, {}]", r.where(), a[k],
+                hi);
+      }
+      p.hsv_ranges.push_back(a);
+    }
+  }
+  p.min_area_px = n.integer("min_area_px", p.min_area_px, 1, 1 << 24);
+  p.subpixel = n.get<bool>("subpixel", p.subpixel);
+}
+
+void parse_controller(const ConfigNode& n, IbvsControllerConfig& c) {
+  if (!n.defined()) return;
+  n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
+                "range_noise_m", "interaction", "convergence_px", "convergence_frames",
+                "align_first_px", "stall_time_s", "target_side_m"});
+  n.choice("type", "ibvs", {"ibvs"});
+  c.goal = parse_pose(n.child("goal"), c.goal);
+  c.gain_at_zero = n.number("gain_at_zero", c.gain_at_zero, 0, 100);
+  c.gain_at_infinity = n.number("gain_at_infinity", c.gain_at_infinity, 0, 100);
+  c.slope_at_zero = n.number("slope_at_zero", c.slope_at_zero, 0, 1e6);
+  const std::string depth = n.choice("depth", "measured", {"measured", "apparent_size", "desired"});
+  c.depth = depth == "measured"        ? Depth::measured
+            : depth == "apparent_size" ? Depth::apparent_size
+                                       : Depth::desired;
+  c.range_noise_m = n.number("range_noise_m", c.range_noise_m, 0, 10);
+  const std::string inter = n.choice("interaction", "current", {"current", "desired", "mean"});
+  c.interaction = inter == "current"   ? Interaction::current
+                  : inter == "desired" ? Interaction::desired
+                                       : Interaction::mean;
+  c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 1000);
+  c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
+  c.align_first_px = n.number("align_first_px", c.align_first_px, 0, 1e4);
+  c.stall_time_s = n.number("stall_time_s", c.stall_time_s, 0, 1e4);
+  c.target_side_m = n.number("target_side_m", c.target_side_m, 1e-3, 100);
+}
+
+vision::ColourTargetOptions colour_options(const IbvsPerceptionConfig& p) {
   vision::ColourTargetOptions o;
   o.ranges.clear();
   for (const auto& r : p.hsv_ranges)
@@ -51,85 +108,137 @@ class RangeFinderPerception : public vision::Perception {
 
 }  // namespace
 
-IbvsPipeline::IbvsPipeline(const Scenario& s)
-    : scenario_(s),
-      world_(build_world(s.world)),
-      camera_(s.camera.intrinsics, s.camera.distortion),
-      rng_(static_cast<std::uint64_t>(s.run.seed)),
-      platform_(s, rng_.split()) {
+IbvsConfig parse_ibvs_config(const Scenario& s) {
+  IbvsConfig c;
+  parse_perception(s.perception_node, c.perception);
+  parse_controller(s.controller_node, c.controller);
+  return c;
+}
+
+SystemParts make_ibvs_parts(const Scenario& s, const cv::Mat& goal_image, double target_side_m,
+                            const std::optional<std::vector<double>>& desired_depths) {
+  const IbvsConfig& cfg = system_config<IbvsConfig>(s);
+  const IbvsControllerConfig& k = cfg.controller;
+  const camera::PinholeCamera camera(s.camera.intrinsics, s.camera.distortion);
+  require(goal_image.cols == camera.width() && goal_image.rows == camera.height(),
+          "scenario '{}': the goal image is {}x{}, the camera {}x{}", s.name, goal_image.cols,
+          goal_image.rows, camera.width(), camera.height());
+  // Teach by showing: the desired features are what perception finds in the goal image.
+  const vision::ColourTargetOptions copt = colour_options(cfg.perception);
+  const vision::ColourTargetResult goal_target = vision::detect_colour_target(goal_image, copt);
+  require(goal_target.found, "scenario '{}': the colour target is not seen in the goal image ({})",
+          s.name, goal_target.status);
+
+  SystemParts parts;
+  parts.desired_pixels.assign(goal_target.corners.begin(), goal_target.corners.end());
+  control::IbvsController::Options co;
+  co.camera = camera;
+  co.robot_T_camera = s.camera.mount.robot_T_camera();
+  co.desired_pixels = parts.desired_pixels;
+  co.target_side_m = target_side_m;
+  if (desired_depths) {
+    co.desired_depths = *desired_depths;
+  } else {
+    std::vector<Eigen::Vector2d> normalized;
+    for (const auto& p : parts.desired_pixels) normalized.push_back(camera.pixel_to_normalized(p));
+    co.desired_depths = control::depths_from_apparent_size(normalized, target_side_m);
+  }
+  co.desired_depth_m = co.desired_depths.front();
+  co.depth = k.depth;
+  co.interaction = k.interaction;
+  co.gain = {k.gain_at_zero, k.gain_at_infinity, k.slope_at_zero};
+  if (co.gain.gain_at_zero == co.gain.gain_at_infinity) co.gain.slope_at_zero = 0.0;
+  co.convergence_px = k.convergence_px;
+  co.convergence_frames = k.convergence_frames;
+  co.align_first_px = k.align_first_px;
+  co.stall_time_s = k.stall_time_s;
+  co.max_v = s.safety.max_v;
+  co.max_omega = s.safety.max_omega;
+  parts.perception = std::make_unique<vision::ColourTargetPerception>(copt);
+  parts.controller = std::make_unique<control::IbvsController>(co);
+  return parts;
+}
+
+SystemInfo ibvs_colour_system() {
+  SystemInfo info;
+  info.name = "ibvs-colour";
+  info.description = "IBVS set-point control on a colour target (Set-Point Control ... Real-Time "
+                     "Visual Servoing)";
+  info.docs = "docs/ibvs-colour.md";
+  info.parse = [](const Scenario& s) { return std::any(parse_ibvs_config(s)); };
+  info.simulate = [](const Scenario& s) { return std::make_unique<IbvsPipeline>(s); };
+  info.drive = [](const Scenario& s, const cv::Mat& goal_image) {
+    const IbvsControllerConfig& k = system_config<IbvsConfig>(s).controller;
+    require(k.depth != Depth::measured,
+            "scenario '{}': controller.depth 'measured' is the simulator's range finder; on real "
+            "frames use apparent_size or desired",
+            s.name);
+    return make_ibvs_parts(s, goal_image, k.target_side_m, std::nullopt);
+  };
+  return info;
+}
+
+namespace {
+Scenario with_default_poster(Scenario s) {
+  if (s.world.posters.empty()) s.world.posters.push_back(PosterConfig{});
+  return s;
+}
+}  // namespace
+
+IbvsPipeline::IbvsPipeline(const Scenario& scenario)
+    : scenario_(with_default_poster(scenario)),
+      config_(system_config<IbvsConfig>(scenario_)),
+      world_(build_world(scenario_.world)),
+      camera_(scenario_.camera.intrinsics, scenario_.camera.distortion),
+      rng_(static_cast<std::uint64_t>(scenario_.run.seed)),
+      platform_(scenario_, rng_.split()) {
+  const Scenario& s = scenario_;
   require(!world_.posters().empty(), "scenario '{}': the world has no colour poster", s.name);
   const sim::Poster poster = world_.posters().front();
-
 
   sim::RenderOptions ro;
   ro.supersample = s.camera.supersample;
   ro.noise_sigma = s.camera.noise_sigma;
   ro.mipmaps = s.camera.mipmaps;
   sim::Renderer renderer(camera_, ro);
-
-  // Teach by showing: the desired features are what perception finds in the goal image.
+  const Eigen::Isometry3d world_T_goal_camera = platform_.world_T_camera(config_.controller.goal);
   Rng goal_rng = rng_.split();
-  renderer.render(world_, platform_.world_T_camera(s.ibvs.goal), goal_image_, &goal_rng);
-  const vision::ColourTargetOptions copt = colour_options(s.perception);
-  const vision::ColourTargetResult goal_target = vision::detect_colour_target(goal_image_, copt);
-  require(goal_target.found, "scenario '{}': the colour target is not seen from the goal pose ({})",
-          s.name, goal_target.status);
-  desired_pixels_.assign(goal_target.corners.begin(), goal_target.corners.end());
-  // Desired depths: the range finder's reading at the goal pose (noise-free: taught once).
-  const Eigen::Isometry3d goal_camera_T_world = platform_.world_T_camera(s.ibvs.goal).inverse();
-  std::vector<double> desired_depths;
-  for (const auto& c : poster.corners) desired_depths.push_back((goal_camera_T_world * c).z());
+  renderer.render(world_, world_T_goal_camera, goal_image_, &goal_rng);
+
+  // With the range finder the desired depths are its (noise-free) reading at the goal; without
+  // it the system knows only what it sees, as on a real robot: the apparent size.
+  const bool measured = config_.controller.depth == control::IbvsController::Depth::measured;
+  std::optional<std::vector<double>> desired_depths;
+  if (measured) {
+    desired_depths.emplace();
+    const Eigen::Isometry3d goal_camera_T_world = world_T_goal_camera.inverse();
+    for (const auto& c : poster.corners) desired_depths->push_back((goal_camera_T_world * c).z());
+  }
+  parts_ = make_ibvs_parts(s, goal_image_, poster.side_m, desired_depths);
 
   auto true_camera = [this] { return platform_.true_world_T_camera(); };
   sim_camera_ = std::make_unique<sim::SimulatedCamera>(
       world_, renderer, true_camera, [this] { return platform_.time(); }, s.camera.latency_frames,
       rng_.split());
-
-  auto colour = std::make_unique<vision::ColourTargetPerception>(copt);
-  if (s.ibvs.depth == "measured") {
-    perception_ = std::make_unique<RangeFinderPerception>(std::move(colour), true_camera,
-                                                          poster.corners, s.ibvs.range_noise_m,
-                                                          rng_.split());
-  } else {
-    perception_ = std::move(colour);
+  if (measured) {
+    parts_.perception = std::make_unique<RangeFinderPerception>(
+        std::move(parts_.perception), true_camera, poster.corners,
+        config_.controller.range_noise_m, rng_.split());
   }
-
-  control::IbvsController::Options co;
-  co.camera = camera_;
-  co.robot_T_camera = platform_.robot_T_camera();
-  co.desired_pixels = desired_pixels_;
-  co.desired_depths = desired_depths;
-  co.desired_depth_m = desired_depths.front();
-  co.target_side_m = poster.side_m;
-  co.depth = s.ibvs.depth == "measured"        ? control::IbvsController::Depth::measured
-             : s.ibvs.depth == "apparent_size" ? control::IbvsController::Depth::apparent_size
-                                               : control::IbvsController::Depth::desired;
-  co.interaction = s.ibvs.interaction == "current" ? control::IbvsController::Interaction::current
-                   : s.ibvs.interaction == "desired"
-                       ? control::IbvsController::Interaction::desired
-                       : control::IbvsController::Interaction::mean;
-  co.gain = {s.ibvs.gain_at_zero, s.ibvs.gain_at_infinity, s.ibvs.slope_at_zero};
-  if (co.gain.gain_at_zero == co.gain.gain_at_infinity) co.gain.slope_at_zero = 0.0;
-  co.convergence_px = s.ibvs.convergence_px;
-  co.convergence_frames = s.ibvs.convergence_frames;
-  co.align_first_px = s.ibvs.align_first_px;
-  co.stall_time_s = s.ibvs.stall_time_s;
-  co.max_v = s.safety.max_v;
-  co.max_omega = s.safety.max_omega;
-  controller_ = std::make_unique<control::IbvsController>(co);
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
 
 Loop IbvsPipeline::loop() {
-  return platform_.loop(sim_camera_.get(), perception_.get(), controller_.get(), safety_.get());
+  return platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
+                        safety_.get());
 }
 
 nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
   const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
                        final_feature < scenario_.run.success_feature_px;
-  return common_metrics(scenario_, run, log, platform_.robot().true_pose(), scenario_.ibvs.goal,
-                        final_feature, success);
+  return common_metrics(scenario_, run, log, platform_.robot().true_pose(),
+                        config_.controller.goal, final_feature, success);
 }
 
 }  // namespace visnav::app

@@ -2,17 +2,14 @@
 
 #include <cmath>
 
-#include "visnav/app/epipolar_pipeline.hpp"
-#include "visnav/app/ibvs_pipeline.hpp"
+#include "visnav/app/system.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/geometry/se3.hpp"
 
 namespace visnav::app {
 
 std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario) {
-  if (scenario.system == "ibvs-colour") return std::make_unique<IbvsPipeline>(scenario);
-  if (scenario.system == "epipolar-homing") return std::make_unique<EpipolarPipeline>(scenario);
-  fail("{}: system '{}' has no pipeline", scenario.source, scenario.system);
+  return find_system(scenario.system, scenario.source).simulate(scenario);
 }
 
 SimulatedPlatform::SimulatedPlatform(const Scenario& s, Rng rng)

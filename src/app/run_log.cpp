@@ -1,5 +1,7 @@
 #include "visnav/app/run_log.hpp"
 
+#include "visnav/core/stats.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -13,7 +15,7 @@ void RunLog::add(const StepRecord& rec, const robot::DiffDriveParams& drive) {
   desired.push_back(rec.desired);
   commanded.push_back(rec.commanded);
   wheels.push_back(robot::to_wheel_speeds(rec.commanded, drive));
-  phase.push_back(rec.control ? rec.control->phase : "");
+  phase.emplace_back(rec.control ? rec.control->phase : std::string_view());
   valid.push_back(rec.observation && rec.observation->valid);
   points.push_back(rec.observation && rec.observation->valid ? rec.observation->points
                                                              : std::vector<Eigen::Vector2d>{});
@@ -34,17 +36,6 @@ void RunLog::add(const StepRecord& rec, const robot::DiffDriveParams& drive) {
   }
   frame_ms.push_back(total);
 }
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = p / 100.0 * (v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-}
-
-double median(std::vector<double> v) { return percentile(std::move(v), 50.0); }
 
 double path_length(const RunLog& log) {
   double len = 0;

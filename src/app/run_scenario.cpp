@@ -1,12 +1,15 @@
 #include "visnav/app/run_scenario.hpp"
 
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/app/build_world.hpp"
 #include "visnav/app/pipeline.hpp"
 #include "visnav/app/run_log.hpp"
 #include "visnav/app/run_outputs.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/io/frame_writer.hpp"
 #include "visnav/io/json_io.hpp"
 #include "visnav/io/run_folder.hpp"
 
@@ -25,6 +28,14 @@ RunScenarioResult run_scenario(const Scenario& scenario, const RunScenarioOption
     std::filesystem::create_directories(result.run_folder);
     outputs = std::make_unique<RunOutputs>(result.run_folder, scenario, pipeline);
   }
+  // Raw frames for `visnav drive` replays: frames/ and the goal image beside it.
+  std::unique_ptr<io::FrameWriter> frames;
+  if (options.write_outputs && scenario.run.save_frames) {
+    frames = std::make_unique<io::FrameWriter>(result.run_folder + "/frames");
+    if (!pipeline.goal_image().empty())
+      require(cv::imwrite(result.run_folder + "/goal.png", pipeline.goal_image()),
+              "{}/goal.png: cannot be written", result.run_folder);
+  }
 
   RunLog log;
   Loop loop = pipeline.loop();
@@ -32,6 +43,7 @@ RunScenarioResult run_scenario(const Scenario& scenario, const RunScenarioOption
   loop.on_step = [&](const StepRecord& rec) {
     log.add(rec, scenario.drive);
     if (outputs) outputs->on_step(rec);
+    if (frames && rec.frame) frames->write(*rec.frame);
     if (options.progress && rec.step % 5 == 0)
       options.progress(std::min(1.0, rec.t / max_time),
                        fmt::format("t={:.1f}s {}", rec.t, rec.control ? rec.control->phase : ""));

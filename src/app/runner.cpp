@@ -1,18 +1,11 @@
 #include "visnav/app/runner.hpp"
 
-#include <chrono>
 #include <cmath>
 
 #include "visnav/core/error.hpp"
+#include "visnav/core/stage_clock.hpp"
 
 namespace visnav::app {
-
-namespace {
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-}  // namespace
 
 RunResult run_loop(Loop& loop, const RunOptions& options) {
   require(loop.camera && loop.perception && loop.controller && loop.safety && loop.robot,
@@ -30,18 +23,23 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
   int settle_left = -1;  // >= 0 once the controller has finished
   double lost_since = std::numeric_limits<double>::quiet_NaN();
 
-  for (int step = 0; step <= max_steps; ++step) {
-    const double t = step * options.dt;
+  for (int step = 0; loop.clock || step <= max_steps; ++step) {
+    const double t = loop.clock ? loop.clock() : step * options.dt;
+    if (loop.clock && t > options.max_time) break;
     StepRecord rec;
     rec.step = step;
     rec.t = t;
 
-    auto t0 = Clock::now();
+    StageClock clock;
     std::optional<camera::Frame> frame = loop.camera->grab();
-    rec.stage_ms.emplace_back("grab", ms_since(t0));
+    rec.stage_ms.emplace_back("grab", clock.lap_ms());
     rec.frame_arrived = frame.has_value();
+    if (!frame && loop.stop && loop.stop() && settle_left < 0) {
+      result.reason = "end of frames";
+      loop.robot->stop();
+      break;
+    }
 
-    t0 = Clock::now();
     if (frame) {
       observation = loop.perception->process(*frame);
       if (observation.valid) last_fresh = observation.stamp;
@@ -49,15 +47,13 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
       observation.valid = false;
       observation.status = "no frame";
     }
-    rec.stage_ms.emplace_back("perceive", ms_since(t0));
+    rec.stage_ms.emplace_back("perceive", clock.lap_ms());
 
-    t0 = Clock::now();
     const geometry::Pose2 odom = loop.robot->odometry();
     estimation::Estimate estimate{odom, {}, true};
     if (loop.estimate) estimate = loop.estimate(observation, odom);
-    rec.stage_ms.emplace_back("estimate", ms_since(t0));
+    rec.stage_ms.emplace_back("estimate", clock.lap_ms());
 
-    t0 = Clock::now();
     control::ControlOutput out;
     if (settle_left < 0) {
       out = loop.controller->step(observation, estimate, t);
@@ -67,7 +63,8 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
     }
     geometry::Twist2 commanded = loop.safety->filter(settle_left < 0 ? out.twist : geometry::Twist2{},
                                                      t, settle_left < 0 ? last_fresh : t);
-    rec.stage_ms.emplace_back("control", ms_since(t0));
+    rec.stage_ms.emplace_back("control", clock.lap_ms());
+    loop.robot->annotate(t, out.phase, control::to_string(out.status));
     loop.robot->command(commanded);
 
     rec.true_pose = loop.ground_truth ? std::optional(loop.ground_truth()) : std::nullopt;
@@ -92,7 +89,8 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
     if (settle_left < 0 && final_status) {
       result.status = out.status;
       result.reason = out.status == control::Status::converged ? "converged" : observation.status;
-      if (out.status == control::Status::failed && !out.phase.empty()) result.reason = out.phase;
+      if (out.status == control::Status::failed && !out.phase.empty())
+        result.reason = std::string(out.phase);
       loop.robot->stop();
       settle_left = options.settle_steps;
     }
@@ -100,7 +98,7 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
     if (settle_left > 0) --settle_left;
     if (loop.advance) loop.advance(options.dt);
   }
-  if (result.status == control::Status::running) {
+  if (result.status == control::Status::running && result.reason.empty()) {
     result.timed_out = true;
     result.reason = "timed out";
     loop.robot->stop();

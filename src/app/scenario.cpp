@@ -2,31 +2,27 @@
 
 #include <filesystem>
 
+#include "visnav/app/system.hpp"
 #include "visnav/core/error.hpp"
 
 namespace visnav::app {
 
 const std::vector<std::pair<std::string, std::string>>& builtin_scenario_texts();
 
-const std::vector<std::string>& known_systems() {
-  static const std::vector<std::string> systems{"ibvs-colour", "epipolar-homing"};
-  return systems;
-}
-
 const std::vector<std::pair<std::string, std::string>>& builtin_scenarios() {
   return builtin_scenario_texts();
 }
-
-namespace {
-
-using geometry::deg2rad;
 
 geometry::Pose2 parse_pose(const ConfigNode& n, const geometry::Pose2& fallback) {
   if (!n.defined()) return fallback;
   n.check_keys({"x", "y", "theta_deg"});
   return {n.number("x", fallback.x), n.number("y", fallback.y),
-          deg2rad(n.number("theta_deg", geometry::rad2deg(fallback.theta), -360, 360))};
+          geometry::deg2rad(n.number("theta_deg", geometry::rad2deg(fallback.theta), -360, 360))};
 }
+
+namespace {
+
+using geometry::deg2rad;
 
 Eigen::Vector3d parse_vec3(const ConfigNode& n, const std::string& key, const Eigen::Vector3d& d) {
   const auto v = n.numbers(key, {d.x(), d.y(), d.z()}, 3);
@@ -199,53 +195,6 @@ void parse_safety(const ConfigNode& n, robot::SafetyFilter::Options& o) {
   o.watchdog_timeout_s = n.number("watchdog_timeout_s", o.watchdog_timeout_s, 1e-3, 1000);
 }
 
-void parse_perception(const ConfigNode& n, PerceptionConfig& p) {
-  if (!n.defined()) return;
-  n.check_keys({"hsv_ranges", "min_area_px", "subpixel"});
-  if (n.has("hsv_ranges")) {
-    const ConfigNode list = n.child("hsv_ranges");
-    require(list.is_sequence() && list.size() > 0,
-            "{}: 'perception.hsv_ranges' must be a non-empty list of [h_lo, s_lo, v_lo, h_hi, "
-            "s_hi, v_hi]",
-            list.where());
-    p.hsv_ranges.clear();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const ConfigNode r = list.at(i);
-      require(r.is_sequence() && r.size() == 6,
-              "{}: each HSV range must be [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi]", r.where());
-      std::array<double, 6> a{};
-      for (std::size_t k = 0; k < 6; ++k) {
-        a[k] = r.at(k).value<double>();
-        const double hi = (k % 3 == 0) ? 180 : 255;
-        require(a[k] >= 0 && a[k] <= hi, "{}: HSV value {} out of range [0, {}]", r.where(), a[k],
-                hi);
-      }
-      p.hsv_ranges.push_back(a);
-    }
-  }
-  p.min_area_px = n.integer("min_area_px", p.min_area_px, 1, 1 << 24);
-  p.subpixel = n.get<bool>("subpixel", p.subpixel);
-}
-
-void parse_ibvs(const ConfigNode& n, IbvsConfig& c) {
-  if (!n.defined()) return;
-  n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
-                "range_noise_m", "interaction", "convergence_px", "convergence_frames",
-                "align_first_px", "stall_time_s"});
-  n.choice("type", "ibvs", {"ibvs"});
-  c.goal = parse_pose(n.child("goal"), c.goal);
-  c.gain_at_zero = n.number("gain_at_zero", c.gain_at_zero, 0, 100);
-  c.gain_at_infinity = n.number("gain_at_infinity", c.gain_at_infinity, 0, 100);
-  c.slope_at_zero = n.number("slope_at_zero", c.slope_at_zero, 0, 1e6);
-  c.depth = n.choice("depth", c.depth, {"measured", "apparent_size", "desired"});
-  c.range_noise_m = n.number("range_noise_m", c.range_noise_m, 0, 10);
-  c.interaction = n.choice("interaction", c.interaction, {"current", "desired", "mean"});
-  c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 1000);
-  c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
-  c.align_first_px = n.number("align_first_px", c.align_first_px, 0, 1e4);
-  c.stall_time_s = n.number("stall_time_s", c.stall_time_s, 0, 1e4);
-}
-
 }  // namespace
 
 Scenario parse_scenario(const ConfigNode& root) {
@@ -256,14 +205,11 @@ Scenario parse_scenario(const ConfigNode& root) {
   s.name = root.get<std::string>("name", std::filesystem::path(root.file()).stem().string());
   s.description = root.get<std::string>("description", "");
   s.system = root.get<std::string>("system", s.system);
-  const auto& systems = known_systems();
-  if (std::find(systems.begin(), systems.end(), s.system) == systems.end())
-    fail("{}: 'system' = '{}' is not one of: {}", root.where("system"), s.system,
-         fmt::join(systems, ", "));
+  const SystemInfo& system = find_system(s.system, root.where("system"));
   const ConfigNode run = root.child("run");
   if (run.defined()) {
     run.check_keys({"dt", "max_time", "seed", "video", "settle_steps", "success_feature_px",
-                    "lost_timeout_s"});
+                    "lost_timeout_s", "save_frames"});
     s.run.dt = run.number("dt", s.run.dt, 1e-4, 10);
     s.run.max_time = run.number("max_time", s.run.max_time, 1e-3, 1e5);
     s.run.seed = run.integer("seed", s.run.seed, 0);
@@ -271,6 +217,7 @@ Scenario parse_scenario(const ConfigNode& root) {
     s.run.settle_steps = run.integer("settle_steps", s.run.settle_steps, 0, 10000);
     s.run.lost_timeout_s = run.number("lost_timeout_s", s.run.lost_timeout_s, 0, 1e4);
     s.run.success_feature_px = run.number("success_feature_px", s.run.success_feature_px, 0, 1e4);
+    s.run.save_frames = run.get<bool>("save_frames", s.run.save_frames);
   }
   parse_world(root.child("world"), s.world);
   parse_camera(root.child("camera"), s.camera);
@@ -279,11 +226,7 @@ Scenario parse_scenario(const ConfigNode& root) {
   s.safety.drive = s.drive;
   s.perception_node = root.child("perception");
   s.controller_node = root.child("controller");
-  if (s.system == "ibvs-colour") {
-    parse_perception(s.perception_node, s.perception);
-    parse_ibvs(s.controller_node, s.ibvs);
-    if (s.world.posters.empty()) s.world.posters.push_back(PosterConfig{});
-  }
+  s.config = system.parse(s);
   return s;
 }
 

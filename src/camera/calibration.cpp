@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
+#include "visnav/core/stats.hpp"
 
 namespace visnav::camera {
 namespace {
@@ -43,11 +44,6 @@ int calib_flags(const CalibrationOptions& o) {
   if (o.zero_tangent) flags |= cv::CALIB_ZERO_TANGENT_DIST;
   if (o.fix_k3) flags |= cv::CALIB_FIX_K3;
   return flags;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
 cv::Size common_size(const std::vector<cv::Mat>& images, const std::vector<std::string>& names) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "visnav/core/error.hpp"
+#include "visnav/core/stats.hpp"
 
 namespace visnav::control {
 
@@ -16,11 +17,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double clampv(double x, double lim) { return std::clamp(x, -lim, lim); }
 
 double median(const std::deque<double>& d) {
-  std::vector<double> v(d.begin(), d.end());
-  if (v.empty()) return kNaN;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
+  return visnav::median(std::vector<double>(d.begin(), d.end()), kNaN);
 }
 
 void push(std::deque<double>& d, double x, int window) {
@@ -70,7 +67,22 @@ Eigen::Vector2d EpipolarController::desired_at(double t) const {
   return {desired_epipole(t - align_start_, e_c0_, 0.0, options_.T_e), e_t0_};
 }
 
-void EpipolarController::enter(const std::string& phase, double t) {
+std::string_view to_string(EpipolarPhase phase) {
+  switch (phase) {
+    case EpipolarPhase::init: return "init";
+    case EpipolarPhase::align: return "align";
+    case EpipolarPhase::approach: return "approach";
+    case EpipolarPhase::last_metre: return "last-metre";
+    case EpipolarPhase::offset_forward: return "offset-forward";
+    case EpipolarPhase::rotate: return "rotate";
+    case EpipolarPhase::offset_back: return "offset-back";
+    case EpipolarPhase::done: return "done";
+    case EpipolarPhase::degenerate: return "degenerate";
+  }
+  return "unknown";
+}
+
+void EpipolarController::enter(EpipolarPhase phase, double t) {
   phase_ = phase;
   phase_start_ = t;
   done_count_ = 0;
@@ -80,7 +92,7 @@ void EpipolarController::enter(const std::string& phase, double t) {
 
 ControlOutput EpipolarController::hold_or_stop(const std::string& why, double) {
   ControlOutput out;
-  out.phase = phase_;
+  out.phase = to_string(phase_);
   ++dropped_;
   if (dropped_ <= options_.max_dropped_frames) {
     out.twist = last_cmd_;  // survive a dropped frame or a failed estimate
@@ -98,18 +110,21 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
                                        const estimation::Estimate& estimate, double t) {
   const Options& o = options_;
   ControlOutput out;
-  if (phase_ == "done") {
-    out.phase = phase_;
+  if (phase_ == EpipolarPhase::done) {
+    out.phase = to_string(phase_);
     out.status = Status::converged;
     return out;
   }
-  if (t - phase_start_ > o.max_time_in_phase && phase_ != "init") {
-    out.phase = phase_;
+  if (t - phase_start_ > o.max_time_in_phase && phase_ != EpipolarPhase::init) {
+    out.phase = to_string(phase_);
     out.status = Status::failed;
     return out;
   }
-  const vision::EpipolarObservation e = vision::from_observation(observation);
-  const bool offset_phase = phase_ == "offset-forward" || phase_ == "offset-back";
+  const bool offset_phase =
+      phase_ == EpipolarPhase::offset_forward || phase_ == EpipolarPhase::offset_back;
+  const auto* payload = observation.payload_as<vision::EpipolarObservation>();
+  const vision::EpipolarObservation e =
+      observation.valid && payload ? *payload : vision::EpipolarObservation{};
   if (!offset_phase && (!e.valid || e.matches < o.min_matches)) return hold_or_stop("invalid", t);
 
   const double ec = e.e_c_u - o.cx, et = e.e_t_u - o.cx;
@@ -124,7 +139,7 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
     push(hist_c_, ec, o.median_window);
     push(hist_t_, et, o.median_window);
     rejected_ = 0;
-  } else if (phase_ == "align" || phase_ == "approach" || phase_ == "init") {
+  } else if (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach || phase_ == EpipolarPhase::init) {
     ++rejected_;
   }
   h_count_ = e.prefers_h ? h_count_ + 1 : 0;
@@ -133,25 +148,25 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
 
   geometry::Twist2 cmd;
   double ecd = kNaN, etd = kNaN;
-  if (phase_ == "init") {
+  if (phase_ == EpipolarPhase::init) {
     dropped_ = 0;
     if (e.scale_ok && e.scale > o.last_metre_scale && (e.prefers_h || !epi_ok)) {
-      enter("last-metre", t);
+      enter(EpipolarPhase::last_metre, t);
       hold_theta_ = estimate.pose.theta;
     } else if (epi_ok && !e.prefers_h && hist_c_.size() >= 1) {
       started_ = true;
       e_c0_ = ec;
       e_t0_ = et;
       align_start_ = t;
-      enter("align", t);
+      enter(EpipolarPhase::align, t);
     } else if (h_count_ >= o.jump_count || rejected_ >= 2 * o.jump_count) {
-      out.phase = "degenerate";
+      out.phase = to_string(EpipolarPhase::degenerate);
       out.status = Status::failed;
       out.diagnostics.emplace_back("prefers_h", e.prefers_h ? 1 : 0);
       return out;
     }
   }
-  if (rejected_ >= o.jump_count && phase_ == "align") {
+  if (rejected_ >= o.jump_count && phase_ == EpipolarPhase::align) {
     // Rejections in a row while turning: the epipole moved for real; restart the median.
     hist_c_.clear();
     hist_t_.clear();
@@ -165,21 +180,21 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
   }
   if (e.scale_ok) push(hist_scale_, e.scale, o.median_window);
   const double scale_median = hist_scale_.empty() ? 0.0 : median(hist_scale_);
-  if (phase_ == "approach" &&
+  if (phase_ == EpipolarPhase::approach &&
       ((scale_median > o.switch_min_scale &&
         (rejected_ >= o.jump_count || h_count_ >= o.jump_count)) ||
        scale_median > o.last_metre_scale)) {
-    enter("last-metre", t);
+    enter(EpipolarPhase::last_metre, t);
     hold_theta_ = estimate.pose.theta;
   }
 
-  if (phase_ == "align" || phase_ == "approach") {
+  if (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach) {
     const double tau = t - align_start_;
     double rate = 0.0;
     ecd = desired_epipole(tau, e_c0_, 0.0, o.T_e, &rate);
     etd = e_t0_;
     const Eigen::Matrix2d E = decoupling_matrix(e_c_f_, e_t_f_, o.f_px, o.distance_m);
-    if (phase_ == "align") {
+    if (phase_ == EpipolarPhase::align) {
       const double nu_c = rate - o.k_c * (e_c_f_ - ecd);
       const double nu_t = -o.k_t * (e_t_f_ - etd);
       // Input-output linearisation [v; w] = E^-1 [nu_c; nu_t]; near e_c = 0 the target epipole
@@ -187,13 +202,13 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       const double v = std::abs(e_c_f_) > o.singular_px ? clampv(nu_t / E(1, 0), o.max_align_v)
                                                         : 0.0;
       cmd = {v, (nu_c - E(0, 0) * v) / E(0, 1)};
-      if (tau >= o.T_e && std::abs(e_c_f_) < o.align_tolerance_px) enter("approach", t);
+      if (tau >= o.T_e && std::abs(e_c_f_) < o.align_tolerance_px) enter(EpipolarPhase::approach, t);
     } else {
       const double v = o.approach_v;
       const double nu_c = -o.k_c * e_c_f_;
       cmd = {v, (nu_c - E(0, 0) * v) / E(0, 1)};
     }
-  } else if (phase_ == "last-metre") {
+  } else if (phase_ == EpipolarPhase::last_metre) {
     if (!e.scale_ok) return hold_or_stop("scale", t);
     const double gap = 1.0 - e.scale;  // > 0: behind the reference position
     double v = o.k_s * o.scene_depth_m * gap;
@@ -204,7 +219,9 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       if (++done_count_ >= o.converge_frames) {
         cmd = {};
         offset_start_ = estimate.pose;
-        enter(o.compensate_offset && o.camera_offset_m > 0 ? "offset-forward" : "rotate", t);
+        enter(o.compensate_offset && o.camera_offset_m > 0 ? EpipolarPhase::offset_forward
+                                                          : EpipolarPhase::rotate,
+              t);
       }
     } else {
       done_count_ = 0;
@@ -212,19 +229,19 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
   } else if (offset_phase) {
     const double moved = (estimate.pose.translation() - offset_start_.translation()).norm();
     const double left = o.camera_offset_m - moved;
-    const double dir = phase_ == "offset-forward" ? 1.0 : -1.0;
+    const double dir = phase_ == EpipolarPhase::offset_forward ? 1.0 : -1.0;
     cmd = {dir * clampv(std::max(2.0 * left, 0.02), o.approach_v), 0.0};
     if (left < 0.002) {
       cmd = {};
       offset_start_ = estimate.pose;
-      if (phase_ == "offset-forward") {
-        enter("rotate", t);
+      if (phase_ == EpipolarPhase::offset_forward) {
+        enter(EpipolarPhase::rotate, t);
       } else {
-        enter("done", t);
+        enter(EpipolarPhase::done, t);
         out.status = Status::converged;
       }
     }
-  } else if (phase_ == "rotate") {
+  } else if (phase_ == EpipolarPhase::rotate) {
     if (!e.scale_ok) return hold_or_stop("rotation", t);
     double w = -o.k_r * e.rotation;
     if (std::abs(w) < 0.01 && std::abs(e.rotation) > o.rotation_tolerance)
@@ -235,9 +252,9 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
         cmd = {};
         offset_start_ = estimate.pose;
         if (o.compensate_offset && o.camera_offset_m > 0) {
-          enter("offset-back", t);
+          enter(EpipolarPhase::offset_back, t);
         } else {
-          enter("done", t);
+          enter(EpipolarPhase::done, t);
           out.status = Status::converged;
         }
       }
@@ -250,7 +267,7 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
   cmd.omega = clampv(std::isfinite(cmd.omega) ? cmd.omega : 0.0, o.max_omega);
   last_cmd_ = cmd;
   out.twist = cmd;
-  out.phase = phase_;
+  out.phase = to_string(phase_);
   auto& d = out.diagnostics;
   d.emplace_back("e_c_px", epi_ok ? ec : kNaN);
   d.emplace_back("e_t_px", epi_ok ? et : kNaN);

@@ -100,6 +100,17 @@ void IbvsController::Options::validate() const {
           "ibvs: robot_T_camera is not a rigid transform");
 }
 
+std::string_view to_string(IbvsPhase phase) {
+  switch (phase) {
+    case IbvsPhase::align: return "align";
+    case IbvsPhase::servo: return "servo";
+    case IbvsPhase::converged: return "converged";
+    case IbvsPhase::stalled: return "stalled";
+    case IbvsPhase::lost: return "lost";
+  }
+  return "unknown";
+}
+
 IbvsController::IbvsController(Options options) : options_(std::move(options)) {
   options_.validate();
   for (const auto& p : options_.desired_pixels) {
@@ -126,7 +137,7 @@ ControlOutput IbvsController::step(const vision::Observation& obs,
   const std::size_t n = desired_normalized_.size();
   if (!obs.valid || obs.points.size() != n) {
     reset();
-    out.phase = "lost";
+    out.phase = to_string(IbvsPhase::lost);
     out.status = Status::lost;
     out.diagnostics = {{"feature_error_px", std::nan("")}, {"v_cmd", 0.0}, {"omega_cmd", 0.0}};
     return out;
@@ -191,10 +202,10 @@ ControlOutput IbvsController::step(const vision::Observation& obs,
 
   geometry::Twist2 cmd;
   if (frames_below_ >= options_.convergence_frames) {
-    out.phase = "converged";
+    out.phase = to_string(IbvsPhase::converged);
     out.status = Status::converged;
   } else if (stalled) {
-    out.phase = "stalled";
+    out.phase = to_string(IbvsPhase::stalled);
     out.status = Status::failed;
   } else {
     if (aligning_ && std::abs(centroid_du) < options_.align_first_px) aligning_ = false;
@@ -203,14 +214,14 @@ ControlOutput IbvsController::step(const vision::Observation& obs,
       const Eigen::VectorXd nw = last_N_.col(1);
       const double nn = nw.squaredNorm();
       cmd.omega = nn > 1e-12 ? -lambda * nw.dot(e) / nn : 0.0;
-      out.phase = "align";
+      out.phase = to_string(IbvsPhase::align);
     } else {
       // (v, omega) = -lambda N^+ e, N^+ = (N^T N)^-1 N^T (3.5)-(3.6); SVD for a rank-deficient N.
       const Eigen::Vector2d u =
           -lambda * last_N_.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(e);
       cmd.v = u.x();
       cmd.omega = u.y();
-      out.phase = "servo";
+      out.phase = to_string(IbvsPhase::servo);
     }
     double scale = 1.0;
     if (options_.max_v > 0.0 && std::abs(cmd.v) > options_.max_v) {

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "visnav/core/error.hpp"
+#include "visnav/core/stats.hpp"
 
 namespace visnav::vision {
 namespace {
@@ -19,12 +20,6 @@ using Line = Eigen::Vector3d;  // homogeneous a x + b y + c = 0
 Eigen::Vector3d bgr_at(const cv::Mat& img, int x, int y) {
   const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
   return {double(p[0]), double(p[1]), double(p[2])};
-}
-
-double median(std::vector<double>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 // Half-plane n.p + c >= 0 bounded by the line through p0, p1, positive on the side of `inside`.
@@ -102,7 +97,7 @@ std::optional<Line> refine_edge(const cv::Mat& img, const Vec2& a, const Vec2& b
       const Eigen::Vector3d c = pixel(s, qc + out * k);
       for (int i = 0; i < 3; ++i) ch[i].push_back(c[i]);
     }
-    profile[kmax + k] = {median(ch[0]), median(ch[1]), median(ch[2])};
+    profile[kmax + k] = {median_in_place(ch[0]), median_in_place(ch[1]), median_in_place(ch[2])};
   }
   auto at = [&](int k) -> const Eigen::Vector3d& { return profile[kmax + k]; };
   const double contrast = (at(-2) - at(2)).norm();
@@ -120,7 +115,7 @@ std::optional<Line> refine_edge(const cv::Mat& img, const Vec2& a, const Vec2& b
       for (int i = 0; i < 3; ++i) dev.push_back(std::abs(r[i]));
     }
   }
-  const double pixel_sigma = 1.4826 * median(dev);
+  const double pixel_sigma = 1.4826 * median_in_place(dev);
   const double median_sigma = 1.2533 * pixel_sigma / std::sqrt(double(strips.size()));
   const double flat = std::max(2.0, 4.0 * std::sqrt(2.0) * median_sigma);
   auto continues = [&](const Eigen::Vector3d& step, double sign) {

@@ -7,34 +7,15 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "visnav/core/error.hpp"
+#include "visnav/core/stats.hpp"
+#include "visnav/core/stage_clock.hpp"
 
 namespace visnav::vision {
-
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-double find_diag(const Observation& obs, const std::string& name, double fallback) {
-  for (const auto& [k, v] : obs.diagnostics)
-    if (k == name) return v;
-  return fallback;
-}
-
-double median_of(std::vector<double>& v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-}  // namespace
 
 void to_observation(const EpipolarObservation& e, Observation& obs) {
   obs.valid = e.valid;
   obs.status = e.status;
+  obs.payload = e;
   auto& d = obs.diagnostics;
   d.emplace_back("matches", e.matches);
   d.emplace_back("inliers", e.inliers);
@@ -52,29 +33,6 @@ void to_observation(const EpipolarObservation& e, Observation& obs) {
   d.emplace_back("scale_mad", e.scale_mad);
   d.emplace_back("rotation_deg", e.rotation * 180.0 / M_PI);
   d.emplace_back("shift_v", e.shift_v);
-}
-
-EpipolarObservation from_observation(const Observation& obs) {
-  EpipolarObservation e;
-  e.valid = obs.valid;
-  e.status = obs.status;
-  e.matches = static_cast<int>(find_diag(obs, "matches", 0));
-  e.inliers = static_cast<int>(find_diag(obs, "inliers", 0));
-  e.epipoles_ok = find_diag(obs, "epipoles_ok", 0) > 0.5;
-  e.e_c_u = find_diag(obs, "e_c_u", 0);
-  e.e_c_v = find_diag(obs, "e_c_v", 0);
-  e.e_t_u = find_diag(obs, "e_t_u", 0);
-  e.e_t_v = find_diag(obs, "e_t_v", 0);
-  e.conditioning = find_diag(obs, "conditioning", 0);
-  e.prefers_h = find_diag(obs, "prefers_h", 0) > 0.5;
-  e.gric_f = find_diag(obs, "gric_f", 0);
-  e.gric_h = find_diag(obs, "gric_h", 0);
-  e.scale_ok = find_diag(obs, "scale_ok", 0) > 0.5;
-  e.scale = find_diag(obs, "scale", 0);
-  e.scale_mad = find_diag(obs, "scale_mad", 0);
-  e.rotation = find_diag(obs, "rotation_deg", 0) * M_PI / 180.0;
-  e.shift_v = find_diag(obs, "shift_v", 0);
-  return e;
 }
 
 Eigen::Vector2d derotate_pixel(const Eigen::Matrix3d& K, const Eigen::Vector2d& px,
@@ -121,7 +79,7 @@ ScaleRotation estimate_scale_rotation(const Eigen::Matrix3d& K,
       for (std::size_t i = 0; i < n; ++i)
         res[i] = (q[i] - s * p[i] - Eigen::Vector2d(tu, tv)).norm();
       std::vector<double> tmp = res;
-      const double sigma = std::max(0.3, 1.4826 * median_of(tmp));
+      const double sigma = std::max(0.3, 1.4826 * median_in_place(tmp));
       for (std::size_t i = 0; i < n; ++i) w[i] = res[i] < 3.0 * sigma ? 1.0 : 0.0;
     }
     if (!(s > 0.05)) return out;
@@ -137,9 +95,9 @@ ScaleRotation estimate_scale_rotation(const Eigen::Matrix3d& K,
   double mad = 0;
   if (!ratios.empty()) {
     std::vector<double> tmp = ratios;
-    const double med = median_of(tmp);
+    const double med = median_in_place(tmp);
     for (double& r : ratios) r = std::abs(r - med);
-    mad = 1.4826 * median_of(ratios);
+    mad = 1.4826 * median_in_place(ratios);
   }
   out.ok = std::isfinite(s) && std::isfinite(rotation);
   out.scale = 1.0 / s;  // size of the current features relative to the reference
@@ -281,10 +239,10 @@ void EpipolarImagePerception::reset_tracks() {
 }
 
 void EpipolarImagePerception::detect_and_match(const cv::Mat& image) {
-  auto t0 = Clock::now();
+  auto t0 = SteadyClock::now();
   const Features& cur = extractor_.extract(image);
   features_ms_ = ms_since(t0);
-  t0 = Clock::now();
+  t0 = SteadyClock::now();
   const std::vector<Match> matches =
       match_descriptors(cur.descriptors, ref_.descriptors, options_.matching, &match_work_);
   matching_ms_ = ms_since(t0);
@@ -341,7 +299,7 @@ Observation EpipolarImagePerception::process(const camera::Frame& frame) {
   if (!o.enabled) {
     detect_and_match(frame.image);
   } else {
-    auto t0 = Clock::now();
+    auto t0 = SteadyClock::now();
     if (frame.image.channels() == 1) {
       frame.image.copyTo(gray_);
     } else {
@@ -365,7 +323,7 @@ Observation EpipolarImagePerception::process(const camera::Frame& frame) {
       matching_ms_ = 0.0;
     }
   }
-  auto t0 = Clock::now();
+  auto t0 = SteadyClock::now();
   x_cur_.resize(track_cur_.size());
   x_ref_.resize(track_cur_.size());
   for (std::size_t i = 0; i < track_cur_.size(); ++i) {

@@ -113,7 +113,7 @@ TEST(EpipolarController, KinematicHomingGoesThroughThePhases) {
     const estimation::Estimate est{p, {}, true};
     const auto out = c.step(obs, est, t);
     status = out.status;
-    if (phases.empty() || phases.back() != out.phase) phases.push_back(out.phase);
+    if (phases.empty() || phases.back() != out.phase) phases.emplace_back(out.phase);
     EXPECT_LE(std::abs(out.twist.v), o.max_v + 1e-12);
     EXPECT_LE(std::abs(out.twist.omega), o.max_omega + 1e-12);
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
@@ -150,7 +150,7 @@ TEST(EpipolarController, OffsetCompensationAddsTheTwoShortMoves) {
     vision::to_observation(e, obs);
     const auto out = c.step(obs, {p, {}, true}, t);
     status = out.status;
-    if (phases.empty() || phases.back() != out.phase) phases.push_back(out.phase);
+    if (phases.empty() || phases.back() != out.phase) phases.emplace_back(out.phase);
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
   }
   EXPECT_EQ(status, control::Status::converged);

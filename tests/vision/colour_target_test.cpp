@@ -271,7 +271,10 @@ TEST(ColourTarget, WrongImagesAndOptionsThrow) {
 TEST(ColourTargetPerception, FillsTheObservation) {
   ColourTargetPerception perception;
   const Quad truth = square({160.2, 120.9}, 35.0, 0.1);
-  camera::Frame frame{render({320, 240}, cv::Scalar(255, 255, 255), {shape(truth, kRed)}), 1.5, 42};
+  camera::Frame frame;
+  frame.image = render({320, 240}, cv::Scalar(255, 255, 255), {shape(truth, kRed)});
+  frame.stamp = 1.5;
+  frame.index = 42;
   const Observation obs = perception.process(frame);
   EXPECT_TRUE(obs.valid);
   EXPECT_EQ(obs.status, "ok");

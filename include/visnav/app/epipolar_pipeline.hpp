@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "visnav/app/pipeline.hpp"
+#include "visnav/app/system.hpp"
 #include "visnav/control/epipolar.hpp"
 #include "visnav/core/rng.hpp"
 #include "visnav/sim/renderer.hpp"
@@ -35,6 +36,16 @@ struct EpipolarConfig {
 /// Parses the `perception` and `controller` sections of an epipolar-homing scenario.
 EpipolarConfig parse_epipolar_config(const Scenario& scenario);
 
+/// The epipolar controller of the scenario's config.
+std::unique_ptr<control::EpipolarController> make_epipolar_controller(const Scenario& scenario);
+
+/// Image mode on real or rendered frames: features of the goal image, mutual matching (or KLT
+/// tracking), MAPSAC epipoles, and the controller.
+SystemParts make_epipolar_image_parts(const Scenario& scenario, const cv::Mat& goal_image);
+
+/// The registry entry of system `epipolar-homing`.
+SystemInfo epipolar_homing_system();
+
 class EpipolarPipeline : public Pipeline {
  public:
   explicit EpipolarPipeline(const Scenario& scenario);
@@ -43,7 +54,9 @@ class EpipolarPipeline : public Pipeline {
 
   Loop loop() override;
   const camera::PinholeCamera& camera_model() const override { return camera_; }
-  const std::vector<Eigen::Vector2d>& desired_pixels() const override { return desired_pixels_; }
+  const std::vector<Eigen::Vector2d>& desired_pixels() const override {
+    return parts_.desired_pixels;
+  }
   const cv::Mat& goal_image() const override { return goal_image_; }
   const sim::World& world() const override { return world_; }
   geometry::Pose2 goal_pose() const override { return config_.goal; }
@@ -62,11 +75,9 @@ class EpipolarPipeline : public Pipeline {
   Rng rng_;
   SimulatedPlatform platform_;
   std::unique_ptr<camera::CameraSource> camera_source_;
-  std::unique_ptr<vision::Perception> perception_;
-  std::unique_ptr<control::EpipolarController> controller_;
+  SystemParts parts_;
   std::unique_ptr<robot::SafetyFilter> safety_;
   cv::Mat goal_image_;
-  std::vector<Eigen::Vector2d> desired_pixels_;
 };
 
 }  // namespace visnav::app

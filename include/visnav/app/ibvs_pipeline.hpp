@@ -1,11 +1,15 @@
 #pragma once
 // The colour-target IBVS system of "Set-Point Control of a Mobile Robot with Real-Time Visual
-// Servoing" assembled for simulation: world, simulated robot and camera, colour-target
-// perception with a simulated range finder, IBVS controller, safety filter.
+// Servoing": colour-target perception (plus, in simulation, the paper's range finder), the IBVS
+// controller and the safety filter; its simulated pipeline adds the world, robot and camera.
+// Scenario sections `perception` and `controller` are parsed strictly here (keys below).
+#include <array>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "visnav/app/pipeline.hpp"
+#include "visnav/app/system.hpp"
 #include "visnav/control/ibvs.hpp"
 #include "visnav/sim/renderer.hpp"
 #include "visnav/sim/simulated_camera.hpp"
@@ -15,6 +19,51 @@
 
 namespace visnav::app {
 
+struct IbvsPerceptionConfig {
+  /// HSV ranges (OpenCV scale: H 0..180), each [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi].
+  std::vector<std::array<double, 6>> hsv_ranges{{0, 120, 70, 10, 255, 255},
+                                                {170, 120, 70, 180, 255, 255}};
+  int min_area_px = 30;
+  bool subpixel = true;
+};
+
+struct IbvsControllerConfig {
+  geometry::Pose2 goal{2.2, 0.0, 0.0};  ///< pose at which the desired image is taken
+  double gain_at_zero = 1.2;
+  double gain_at_infinity = 0.4;
+  double slope_at_zero = 30.0;
+  /// measured (the simulator's range finder) | apparent_size | desired
+  control::IbvsController::Depth depth = control::IbvsController::Depth::measured;
+  double range_noise_m = 0.005;  ///< range finder noise (measured depth)
+  control::IbvsController::Interaction interaction = control::IbvsController::Interaction::current;
+  double convergence_px = 0.5;
+  int convergence_frames = 5;
+  /// > 0: turn on the spot until the target's RMS error in u is below this, then servo (not in
+  /// the paper; removes the sideways drift of the plain law from large heading offsets).
+  double align_first_px = 0.0;
+  double stall_time_s = 3.0;  ///< give up when the error stops improving this long (0: never)
+  /// Side of the coloured square (m) on a real target; in simulation the world's poster gives it.
+  double target_side_m = 0.2;
+};
+
+struct IbvsConfig {
+  IbvsPerceptionConfig perception;
+  IbvsControllerConfig controller;
+};
+
+/// Parses the `perception` and `controller` sections of an ibvs-colour scenario.
+IbvsConfig parse_ibvs_config(const Scenario& scenario);
+
+/// Perception and controller from the goal image: the desired points are the target's corners
+/// found in it. `desired_depths` (one per corner): the range finder's reading at the goal; without
+/// it they come from the square's apparent size in the goal image (`target_side_m`).
+SystemParts make_ibvs_parts(const Scenario& scenario, const cv::Mat& goal_image,
+                            double target_side_m,
+                            const std::optional<std::vector<double>>& desired_depths);
+
+/// The registry entry of system `ibvs-colour`.
+SystemInfo ibvs_colour_system();
+
 class IbvsPipeline : public Pipeline {
  public:
   explicit IbvsPipeline(const Scenario& scenario);
@@ -23,24 +72,25 @@ class IbvsPipeline : public Pipeline {
 
   Loop loop() override;
   const camera::PinholeCamera& camera_model() const override { return camera_; }
-  const std::vector<Eigen::Vector2d>& desired_pixels() const override { return desired_pixels_; }
+  const std::vector<Eigen::Vector2d>& desired_pixels() const override {
+    return parts_.desired_pixels;
+  }
   const cv::Mat& goal_image() const override { return goal_image_; }
   const sim::World& world() const override { return world_; }
-  geometry::Pose2 goal_pose() const override { return scenario_.ibvs.goal; }
+  geometry::Pose2 goal_pose() const override { return config_.controller.goal; }
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
 
  private:
   Scenario scenario_;
+  IbvsConfig config_;
   sim::World world_;
   camera::PinholeCamera camera_;
   Rng rng_;
   SimulatedPlatform platform_;
   std::unique_ptr<sim::SimulatedCamera> sim_camera_;
-  std::unique_ptr<vision::Perception> perception_;
-  std::unique_ptr<control::IbvsController> controller_;
-  std::unique_ptr<robot::SafetyFilter> safety_;
   cv::Mat goal_image_;
-  std::vector<Eigen::Vector2d> desired_pixels_;
+  SystemParts parts_;
+  std::unique_ptr<robot::SafetyFilter> safety_;
 };
 
 }  // namespace visnav::app

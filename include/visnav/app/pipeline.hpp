@@ -61,7 +61,7 @@ class SimulatedPlatform {
   double time_ = 0.0;
 };
 
-/// The pipeline of `scenario.system`.
+/// The simulated pipeline of `scenario.system` (from the system registry).
 std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario);
 
 /// The common part of metrics.json: scenario, status, final errors against `goal`, path,

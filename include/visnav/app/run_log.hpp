@@ -32,10 +32,6 @@ struct RunLog {
   std::size_t size() const { return t.size(); }
 };
 
-/// Median and 99th percentile of a sample (0 for an empty one).
-double median(std::vector<double> v);
-double percentile(std::vector<double> v, double p);
-
 /// Path length of the true trajectory (falls back to odometry when there is no truth).
 double path_length(const RunLog& log);
 

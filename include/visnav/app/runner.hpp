@@ -48,6 +48,10 @@ struct Loop {
   std::function<geometry::Pose2()> ground_truth;
   /// Called after every step (recording, progress).
   std::function<void(const StepRecord&)> on_step;
+  /// Loop time in seconds (a live robot: the wall clock); empty: step * dt (simulation, replays).
+  std::function<double()> clock;
+  /// Asked when a grab returns no frame: true ends the run (a recording has ended).
+  std::function<bool()> stop;
 };
 
 struct RunOptions {
@@ -62,7 +66,7 @@ struct RunOptions {
 
 struct RunResult {
   control::Status status = control::Status::running;
-  std::string reason;  ///< "converged", "timed out", "target lost", ...
+  std::string reason;  ///< "converged", "timed out", "target lost", "end of frames", ...
   int steps = 0;
   double time = 0.0;
   bool timed_out = false;

@@ -2,6 +2,7 @@
 // A scenario file picks every part of a run: world, robot, camera, perception, controller and run
 // settings. Parsing is strict (unknown keys are errors with file, line and nearest valid key).
 #include <Eigen/Core>
+#include <any>
 #include <array>
 #include <string>
 #include <vector>
@@ -70,30 +71,6 @@ struct CameraConfig {
   bool mipmaps = true;
 };
 
-struct PerceptionConfig {
-  /// HSV ranges (OpenCV scale: H 0..180), each [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi].
-  std::vector<std::array<double, 6>> hsv_ranges{{0, 120, 70, 10, 255, 255},
-                                                {170, 120, 70, 180, 255, 255}};
-  int min_area_px = 30;
-  bool subpixel = true;
-};
-
-struct IbvsConfig {
-  geometry::Pose2 goal{2.2, 0.0, 0.0};  ///< pose at which the desired image is taken
-  double gain_at_zero = 1.2;
-  double gain_at_infinity = 0.4;
-  double slope_at_zero = 30.0;
-  std::string depth = "measured";  ///< measured | apparent_size | desired
-  double range_noise_m = 0.005;    ///< range finder noise (measured depth)
-  std::string interaction = "current";  ///< current | desired | mean
-  double convergence_px = 0.5;
-  int convergence_frames = 5;
-  /// > 0: turn on the spot until the target's RMS error in u is below this, then servo (not in
-  /// the paper; removes the sideways drift of the plain law from large heading offsets).
-  double align_first_px = 0.0;
-  double stall_time_s = 3.0;  ///< give up when the error stops improving this long (0: never)
-};
-
 struct RunConfig {
   double dt = 0.05;
   double max_time = 60.0;
@@ -103,6 +80,9 @@ struct RunConfig {
   double lost_timeout_s = 1.0;  ///< a run ends as lost after this long without the target
   /// Success also requires the final RMS feature error below this (pixels).
   double success_feature_px = 1.0;
+  /// Save every camera frame losslessly into the run folder's frames/ (with the goal image),
+  /// for `visnav drive` replays.
+  bool save_frames = false;
 };
 
 struct Scenario {
@@ -117,16 +97,16 @@ struct Scenario {
   geometry::Pose2 start{0.0, 0.0, 0.0};
   robot::OdometryNoise odometry;
   robot::SafetyFilter::Options safety;
-  PerceptionConfig perception;  ///< system ibvs-colour
-  IbvsConfig ibvs;              ///< system ibvs-colour
-  /// The raw `perception` and `controller` sections, for systems that parse their own
-  /// (strictly, in their pipeline's constructor, before anything is written).
+  /// The raw `perception` and `controller` sections: each system parses its own, strictly
+  /// (SystemInfo::parse, called by parse_scenario before anything is written).
   ConfigNode perception_node;
   ConfigNode controller_node;
+  /// What the system's parser made of them (its own config type; see app::system_config<T>).
+  std::any config;
 };
 
-/// The systems `visnav run` knows.
-const std::vector<std::string>& known_systems();
+/// A pose section {x, y, theta_deg} (strict keys); `fallback` where absent. For systems' parsers.
+geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback);
 
 /// Parses a scenario (a loaded root node, after --set overrides were applied).
 Scenario parse_scenario(const ConfigNode& root);

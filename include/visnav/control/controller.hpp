@@ -1,6 +1,7 @@
 #pragma once
 // The controller interface of the loop: observation + estimate -> twist, phase and status.
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -24,7 +25,9 @@ inline const char* to_string(Status s) {
 
 struct ControlOutput {
   geometry::Twist2 twist;
-  std::string phase;
+  /// Printable name of the controller's phase (its phase enum's to_string, static storage), for
+  /// logs, plots and reasons; controllers keep their state as the enum itself.
+  std::string_view phase;
   Status status = Status::running;
   /// Named values the recorder logs (feature error, gain, ...).
   std::vector<std::pair<std::string, double>> diagnostics;

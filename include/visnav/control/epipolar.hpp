@@ -32,6 +32,23 @@ Eigen::Matrix2d decoupling_matrix(double e_c, double e_t, double f, double d);
 /// and writes its time derivative.
 double desired_epipole(double t, double e0, double x0, double T_e, double* rate = nullptr);
 
+/// Phases of the homing (see the header comment); `degenerate`: failed at the start (the scene
+/// looks planar or the epipoles never settle).
+enum class EpipolarPhase {
+  init,
+  align,
+  approach,
+  last_metre,
+  offset_forward,
+  rotate,
+  offset_back,
+  done,
+  degenerate
+};
+/// "init", "align", "approach", "last-metre", "offset-forward", "rotate", "offset-back", "done",
+/// "degenerate": the names in logs, plots and metrics.
+std::string_view to_string(EpipolarPhase phase);
+
 class EpipolarController : public Controller {
  public:
   struct Options {
@@ -77,7 +94,7 @@ class EpipolarController : public Controller {
   explicit EpipolarController(const Options& options);
   ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
                      double t) override;
-  const std::string& phase() const { return phase_; }
+  EpipolarPhase phase() const { return phase_; }
   const Options& options() const { return options_; }
 
   /// The desired epipoles at time t (for plots): (e_c^des, e_t^des), pixels relative to the
@@ -86,10 +103,10 @@ class EpipolarController : public Controller {
 
  private:
   ControlOutput hold_or_stop(const std::string& why, double t);
-  void enter(const std::string& phase, double t);
+  void enter(EpipolarPhase phase, double t);
 
   Options options_;
-  std::string phase_ = "init";
+  EpipolarPhase phase_ = EpipolarPhase::init;
   double phase_start_ = 0.0;
   double align_start_ = 0.0;
   double e_c0_ = 0.0, e_t0_ = 0.0;

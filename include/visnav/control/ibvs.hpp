@@ -47,6 +47,10 @@ std::vector<double> depths_from_apparent_size(
 double rms_pixel_error(const std::vector<Eigen::Vector2d>& p,
                        const std::vector<Eigen::Vector2d>& q);
 
+/// Phases of the set-point IBVS controller.
+enum class IbvsPhase { align, servo, converged, stalled, lost };
+std::string_view to_string(IbvsPhase phase);
+
 /// The set-point IBVS controller. State across calls: convergence counter and the align phase.
 class IbvsController : public Controller {
  public:

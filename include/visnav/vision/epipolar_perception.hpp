@@ -22,8 +22,7 @@
 
 namespace visnav::vision {
 
-/// What the epipolar controller consumes for one frame. Carried through the loop as named
-/// diagnostics of the generic Observation (to_observation / from_observation), so it is logged.
+/// What the epipolar controller consumes for one frame: the payload of the loop's Observation.
 struct EpipolarObservation {
   bool valid = false;  ///< enough matches and a usable estimate
   std::string status = "no frame";
@@ -49,9 +48,9 @@ struct EpipolarObservation {
   double shift_v = 0.0;
 };
 
-/// Writes `e` into `obs` (valid, status, diagnostics) and reads it back.
+/// Makes `e` the payload of `obs` (with its valid flag and status) and logs its values as
+/// diagnostics (for the run's CSV and plots; the controller reads the payload).
 void to_observation(const EpipolarObservation& e, Observation& obs);
-EpipolarObservation from_observation(const Observation& obs);
 
 /// The last-metre measurement: rotation about the camera's vertical axis and the scale of the
 /// current features relative to the reference, by alternating de-rotation and a robust scale

@@ -1,7 +1,9 @@
 #pragma once
 // What perception hands to estimation and control for one frame. One struct for all systems:
-// each fills the parts it measures; `valid` is false when the target or scene was lost.
+// the common parts (validity, status, image points) and the system's own typed measurement as a
+// payload; `valid` is false when the target or scene was lost.
 #include <Eigen/Core>
+#include <any>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,8 +22,18 @@ struct Observation {
   std::vector<Eigen::Vector2d> points;
   /// Depth of each point along the optical axis when measured (range finder, apparent size).
   std::vector<double> depths;
-  /// Named scalar diagnostics for the logs (area, matches, inliers, ...).
+  /// The system's own measurement (vision::EpipolarObservation, mapping::StereoMappingStep, ...),
+  /// set by its perception and read by its controller with payload_as<T>(): typed end to end.
+  std::any payload;
+  /// Named scalar diagnostics for the logs and plots only (area, matches, inliers, ...); no
+  /// controller reads them.
   std::vector<std::pair<std::string, double>> diagnostics;
+
+  /// The payload if it holds a T, else nullptr.
+  template <class T>
+  const T* payload_as() const {
+    return std::any_cast<T>(&payload);
+  }
 };
 
 /// Turns frames into observations (colour target, features and epipoles, stereo map, ...).

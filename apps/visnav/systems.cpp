@@ -1,0 +1,68 @@
+// `visnav systems [--json]` lists the registered systems; `visnav scenarios [--json]` the
+// built-in scenarios with their system and description.
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "visnav/app/scenario.hpp"
+#include "visnav/app/system.hpp"
+
+namespace visnav::cli {
+namespace {
+
+int list_systems(bool json) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& s : app::systems()) {
+    int scenarios = 0;
+    for (const auto& [name, text] : app::builtin_scenarios())
+      if (app::load_scenario(name, {}).system == s.name) ++scenarios;
+    out.push_back({{"name", s.name},
+                   {"description", s.description},
+                   {"docs", s.docs},
+                   {"drive", static_cast<bool>(s.drive)},
+                   {"builtin_scenarios", scenarios}});
+  }
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  for (const auto& s : out)
+    std::cout << fmt::format("{:<18} {}\n{:<18} {} · {} built-in scenario(s){}\n",
+                             s["name"].get<std::string>(), s["description"].get<std::string>(), "",
+                             s["docs"].get<std::string>(), s["builtin_scenarios"].get<int>(),
+                             s["drive"].get<bool>() ? " · visnav drive" : " · simulation only");
+  return 0;
+}
+
+int list_scenarios(bool json) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [name, text] : app::builtin_scenarios()) {
+    const app::Scenario s = app::load_scenario(name, {});
+    out.push_back({{"name", name}, {"system", s.system}, {"description", s.description}});
+  }
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  for (const auto& s : out)
+    std::cout << fmt::format("{:<36} {:<16} {}\n", s["name"].get<std::string>(),
+                             s["system"].get<std::string>(), s["description"].get<std::string>());
+  return 0;
+}
+
+const bool registered_systems = register_command(5, [](CLI::App& app) -> Runner {
+  auto json = std::make_shared<bool>(false);
+  auto* sub = app.add_subcommand("systems", "List the systems a scenario can run");
+  sub->add_flag("--json", *json, "Print JSON");
+  return [json] { return list_systems(*json); };
+});
+
+const bool registered_scenarios = register_command(6, [](CLI::App& app) -> Runner {
+  auto json = std::make_shared<bool>(false);
+  auto* sub = app.add_subcommand("scenarios", "List the built-in scenarios");
+  sub->add_flag("--json", *json, "Print JSON");
+  return [json] { return list_scenarios(*json); };
+});
+
+}  // namespace
+}  // namespace visnav::cli

@@ -1,0 +1,19 @@
+#pragma once
+// Small statistics every module uses: medians and percentiles of samples.
+#include <span>
+#include <vector>
+
+namespace visnav {
+
+/// Median of `v` (the upper one, v[n/2] in sorted order, for an even count), reordering `v` in
+/// place without allocating: for per-frame hot paths. `empty_value` for an empty sample.
+double median_in_place(std::span<double> v, double empty_value = 0.0);
+
+/// Median of a copy of `v` (see median_in_place).
+double median(std::vector<double> v, double empty_value = 0.0);
+
+/// The p-th percentile (0..100) with linear interpolation between order statistics; 0 for an
+/// empty sample.
+double percentile(std::vector<double> v, double p);
+
+}  // namespace visnav

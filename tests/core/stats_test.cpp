@@ -1,0 +1,49 @@
+#include "visnav/core/stats.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "visnav/core/stage_clock.hpp"
+
+namespace visnav {
+namespace {
+
+TEST(Stats, MedianOddEvenEmpty) {
+  EXPECT_DOUBLE_EQ(median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_DOUBLE_EQ(median({4.0, 1.0, 3.0, 2.0}), 3.0);  // the upper median
+  EXPECT_DOUBLE_EQ(median({}), 0.0);
+  EXPECT_TRUE(std::isnan(median({}, std::nan(""))));
+}
+
+TEST(Stats, MedianInPlaceReordersOnly) {
+  std::vector<double> v{5, 9, 1, 7, 3};
+  EXPECT_DOUBLE_EQ(median_in_place(v), 5.0);
+  std::sort(v.begin(), v.end());
+  EXPECT_EQ(v, (std::vector<double>{1, 3, 5, 7, 9}));
+}
+
+TEST(Stats, PercentileInterpolates) {
+  const std::vector<double> v{0, 10, 20, 30, 40};
+  EXPECT_DOUBLE_EQ(percentile(v, 0), 0.0);
+  EXPECT_DOUBLE_EQ(percentile(v, 100), 40.0);
+  EXPECT_DOUBLE_EQ(percentile(v, 50), 20.0);
+  EXPECT_DOUBLE_EQ(percentile(v, 62.5), 25.0);
+  EXPECT_DOUBLE_EQ(percentile({}, 50), 0.0);
+  EXPECT_DOUBLE_EQ(percentile(v, 150), 40.0);  // clamped
+}
+
+TEST(StageClock, LapsAreNonNegativeAndAdd) {
+  StageClock clock;
+  const auto t0 = SteadyClock::now();
+  volatile double x = 0;
+  for (int i = 0; i < 100000; ++i) x = x + std::sqrt(static_cast<double>(i));
+  const double a = clock.lap_ms();
+  const double b = clock.lap_ms();
+  EXPECT_GT(a, 0.0);
+  EXPECT_GE(b, 0.0);
+  EXPECT_LE(a + b, ms_since(t0) + 1e-6);
+}
+
+}  // namespace
+}  // namespace visnav

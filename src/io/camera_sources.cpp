@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -115,10 +115,15 @@ bool natural_less(const std::string& a, const std::string& b) {
 }
 
 namespace {
-bool is_image_file(const fs::path& p) {
+std::string lower_extension(const fs::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+bool is_image_file(const fs::path& p) {
+  const std::string ext = lower_extension(p);
   static const char* kExt[] = {".png",  ".jpg", ".jpeg", ".bmp", ".tif",
                                ".tiff", ".ppm", ".pgm",  ".webp"};
   return std::any_of(std::begin(kExt), std::end(kExt), [&](const char* e) { return ext == e; });
@@ -182,16 +187,16 @@ void ImageFolderCamera::read_frames_csv(const std::string& csv) {
     require(!idx.empty() && res.ec == std::errc() && res.ptr == idx.data() + idx.size(),
             "'{}' line {}: index '{}' is not an integer", csv, line, idx);
     require(std::isfinite(stamp), "'{}' line {}: stamp {} is not finite", csv, line, stamp);
-    require(stamps_.empty() || stamp >= stamps_.back(), "'{}' line {}: stamp {} is before {}",
-            csv, line, stamp, stamps_.back());
+    require(stamps_.empty() || stamp >= stamps_.back(), "'{}' line {}: stamp {} is before {}", csv,
+            line, stamp, stamps_.back());
     const fs::path file = fs::path(folder_) / row[c_file];
     require(!row[c_file].empty() && fs::is_regular_file(file, ec),
             "'{}' line {}: image '{}' does not exist", csv, line, file.string());
     std::string right;
     if (has_right && !row[c_right].empty()) {
       right = (fs::path(folder_) / row[c_right]).string();
-      require(fs::is_regular_file(right, ec), "'{}' line {}: right image '{}' does not exist",
-              csv, line, right);
+      require(fs::is_regular_file(right, ec), "'{}' line {}: right image '{}' does not exist", csv,
+              line, right);
     }
     files_.push_back(file.string());
     right_.push_back(std::move(right));
@@ -240,16 +245,8 @@ std::optional<camera::Frame> ImageFolderCamera::grab() {
 
 namespace {
 
-std::string lower_extension(const fs::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
-constexpr const char* kVideoExtensions[] = {".mp4", ".avi", ".mkv",  ".webm", ".mov",
-                                            ".m4v", ".mpg", ".mpeg", ".ogv",  ".wmv",
-                                            ".flv", ".mjpeg"};
+constexpr const char* kVideoExtensions[] = {".mp4", ".avi",  ".mkv", ".webm", ".mov", ".m4v",
+                                            ".mpg", ".mpeg", ".ogv", ".wmv",  ".flv", ".mjpeg"};
 
 bool is_video_file(const fs::path& p) {
   const std::string ext = lower_extension(p);
@@ -257,13 +254,18 @@ bool is_video_file(const fs::path& p) {
                      [&](const char* e) { return ext == e; });
 }
 
+// A V4L2 index: /dev/videoN with N small enough for an int.
 bool is_integer(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isdigit(c) != 0;
-  });
+  return !s.empty() && s.size() < 6 &&
+         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
 }
 
 }  // namespace
+
+bool is_device_spec(const std::string& spec) {
+  std::error_code ec;
+  return is_integer(spec) || (!spec.empty() && fs::is_character_file(spec, ec));
+}
 
 std::unique_ptr<camera::CameraSource> open_camera_source(const std::string& spec,
                                                          const CameraSourceOptions& options) {
@@ -276,7 +278,7 @@ std::unique_ptr<camera::CameraSource> open_camera_source(const std::string& spec
   device.fps = options.fps;
   device.api = cv::CAP_V4L2;
   std::error_code ec;
-  if (is_integer(spec) && spec.size() < 6) {
+  if (is_integer(spec)) {
     const std::string path = "/dev/video" + spec;
     require(fs::exists(path, ec), "camera source '{}' ({}): no such file, folder or device", spec,
             path);
@@ -311,25 +313,46 @@ cv::Mat camera_matrix(const camera::Intrinsics& k) {
   cv::eigen2cv(k.matrix(), m);
   return m;
 }
-}  // namespace
 
-UndistortedSource::UndistortedSource(std::unique_ptr<camera::CameraSource> source,
-                                     const camera::CameraCalibration& calibration,
-                                     Options options)
-    : source_(std::move(source)), interpolation_(options.interpolation) {
-  require(source_ != nullptr, "UndistortedSource: no source");
+/// The output intrinsics and the maps, shared by UndistortedSource and undistort_image().
+camera::Intrinsics undistortion_maps(const camera::CameraCalibration& calibration,
+                                     const UndistortedSourceOptions& options, cv::Mat& map1,
+                                     cv::Mat& map2) {
   const camera::Intrinsics& k = calibration.intrinsics;
   k.validate();
-  output_ = options.new_intrinsics.value_or(k);
-  output_.validate();
-  require(output_.width == k.width && output_.height == k.height,
-          "UndistortedSource: new intrinsics are for {}x{}, the calibration for {}x{}",
-          output_.width, output_.height, k.width, k.height);
-  size_ = cv::Size(k.width, k.height);
+  const camera::Intrinsics output = options.new_intrinsics.value_or(k);
+  output.validate();
+  require(output.width == k.width && output.height == k.height,
+          "undistortion: new intrinsics are for {}x{}, the calibration for {}x{}", output.width,
+          output.height, k.width, k.height);
   const std::vector<double> dist(calibration.distortion.k.begin(), calibration.distortion.k.end());
   // CV_16SC2 fixed-point maps: what cv::undistort uses internally, and faster to remap.
-  cv::initUndistortRectifyMap(camera_matrix(k), dist, cv::Mat(), camera_matrix(output_), size_,
-                              CV_16SC2, map1_, map2_);
+  cv::initUndistortRectifyMap(camera_matrix(k), dist, cv::Mat(), camera_matrix(output),
+                              cv::Size(k.width, k.height), CV_16SC2, map1, map2);
+  return output;
+}
+}  // namespace
+
+cv::Mat undistort_image(const cv::Mat& image, const camera::CameraCalibration& calibration,
+                        const UndistortedSourceOptions& options) {
+  const camera::Intrinsics& k = calibration.intrinsics;
+  require(!image.empty(), "undistort: empty image");
+  require(image.cols == k.width && image.rows == k.height,
+          "undistort: the image is {}x{} but the calibration is for {}x{} images", image.cols,
+          image.rows, k.width, k.height);
+  cv::Mat map1, map2, out;
+  undistortion_maps(calibration, options, map1, map2);
+  cv::remap(image, out, map1, map2, options.interpolation, cv::BORDER_CONSTANT);
+  return out;
+}
+
+UndistortedSource::UndistortedSource(std::unique_ptr<camera::CameraSource> source,
+                                     const camera::CameraCalibration& calibration, Options options)
+    : source_(std::move(source)),
+      size_(calibration.intrinsics.width, calibration.intrinsics.height),
+      interpolation_(options.interpolation) {
+  require(source_ != nullptr, "UndistortedSource: no source");
+  output_ = undistortion_maps(calibration, options, map1_, map2_);
 }
 
 std::optional<camera::Frame> UndistortedSource::grab() {

@@ -16,9 +16,8 @@
 
 namespace visnav::io {
 
-std::string command_json(double t, const geometry::Twist2& twist,
-                         const robot::WheelSpeeds& wheels, std::string_view phase,
-                         std::string_view status) {
+std::string command_json(double t, const geometry::Twist2& twist, const robot::WheelSpeeds& wheels,
+                         std::string_view phase, std::string_view status) {
   // Keys in the documented order (ordered_json), so the lines read well in a terminal.
   nlohmann::ordered_json j;
   j["t"] = t;

@@ -191,12 +191,11 @@ TEST_F(CameraSourcesTest, OpenCameraSourcePicksByKind) {
   for (char& c : ext) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   const fs::path upper_ext = fs::path(upper).replace_extension(ext);
   fs::rename(upper, upper_ext);
-  EXPECT_NE(dynamic_cast<VideoFileCamera*>(open_camera_source(upper_ext.string()).get()),
-            nullptr);
+  EXPECT_NE(dynamic_cast<VideoFileCamera*>(open_camera_source(upper_ext.string()).get()), nullptr);
 
   // Missing paths and devices.
   for (const std::string& missing : {(dir_ / "nothing.mp4").string(), (dir_ / "nodir").string(),
-                                    std::string("/dev/video97"), std::string("97")}) {
+                                     std::string("/dev/video97"), std::string("97")}) {
     const std::string e = error_of([&] { open_camera_source(missing); });
     EXPECT_NE(e.find("no such file, folder or device"), std::string::npos) << missing << ": " << e;
     EXPECT_NE(e.find(missing), std::string::npos) << e;
@@ -208,6 +207,13 @@ TEST_F(CameraSourcesTest, OpenCameraSourcePicksByKind) {
   // A character device that is not a camera: V4L2 cannot open it.
   EXPECT_THROW(open_camera_source("/dev/null"), visnav::Error);
   EXPECT_THROW(open_camera_source(""), visnav::Error);
+
+  EXPECT_TRUE(is_device_spec("0"));
+  EXPECT_TRUE(is_device_spec("/dev/null"));  // any character device
+  EXPECT_FALSE(is_device_spec(dir_.string()));
+  EXPECT_FALSE(is_device_spec(file));
+  EXPECT_FALSE(is_device_spec("/dev/video97"));  // missing
+  EXPECT_FALSE(is_device_spec(""));
   CameraSourceOptions bad;
   bad.fps = -1;
   EXPECT_THROW(open_camera_source(dir_.string(), bad), visnav::Error);
@@ -245,6 +251,11 @@ TEST(UndistortedSource, MatchesCvUndistortOnARealImage) {
   // Control: the distortion is strong (k1 = -0.27), so the raw image is far from the reference.
   EXPECT_GT(cv::norm(raw, reference, cv::NORM_L1) / static_cast<double>(raw.total()), 10.0);
   EXPECT_FALSE(source.grab().has_value());
+  // The one-shot function (goal images) gives the same pixels as the source.
+  EXPECT_LE(cv::norm(undistort_image(raw, calib), reference, cv::NORM_INF), 1.0);
+  const std::string e = error_of([&] { undistort_image(raw(cv::Rect(0, 0, 320, 240)), calib); });
+  EXPECT_NE(e.find("320x240"), std::string::npos) << e;
+  EXPECT_NE(e.find("640x480"), std::string::npos) << e;
 
   // Told otherwise: a new camera matrix (half the focal length shows the whole sensor).
   camera::Intrinsics wide = calib.intrinsics;
@@ -265,7 +276,7 @@ TEST(UndistortedSource, MatchesCvUndistortOnARealImage) {
 
 TEST_F(CameraSourcesTest, UndistortedSourceRejectsAnotherSize) {
   cv::imwrite((dir_ / "a.png").string(), image(1));  // 50x40
-  camera::CameraCalibration calib;                    // 640x480
+  camera::CameraCalibration calib;                   // 640x480
   UndistortedSource source(std::make_unique<ImageFolderCamera>(dir_.string()), calib);
   const std::string e = error_of([&] { source.grab(); });
   EXPECT_NE(e.find("50x40"), std::string::npos) << e;

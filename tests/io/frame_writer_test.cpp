@@ -176,8 +176,7 @@ TEST_F(FrameWriterTest, BrokenFramesCsvIsAnErrorNamingTheRow) {
             std::string::npos);
   EXPECT_NE(message("index,stamp,file,right\nx,0.1,frame_000000.png,\n").find("index 'x'"),
             std::string::npos);
-  EXPECT_NE(message("index,time,file\n0,0.1,frame_000000.png\n").find("stamp"),
-            std::string::npos);
+  EXPECT_NE(message("index,time,file\n0,0.1,frame_000000.png\n").find("stamp"), std::string::npos);
   EXPECT_NE(message("index,stamp,file,right\n").find("no frames"), std::string::npos);
   // Control: a valid file without the optional right column.
   EXPECT_EQ(message("index,stamp,file\n0,0.5,frame_000000.png\n"), "no error");

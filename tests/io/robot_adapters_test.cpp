@@ -2,13 +2,12 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
@@ -226,9 +225,9 @@ struct UdpListener {
 TEST_F(RobotAdaptersTest, UdpOnLoopbackOneDatagramPerCommand) {
   UdpListener listener;
   ASSERT_GT(listener.port, 0);
-  for (const std::string& spec : {"udp:" + std::to_string(listener.port),
-                                 "udp:127.0.0.1:" + std::to_string(listener.port),
-                                 "udp:localhost:" + std::to_string(listener.port)}) {
+  for (const std::string& spec :
+       {"udp:" + std::to_string(listener.port), "udp:127.0.0.1:" + std::to_string(listener.port),
+        "udp:localhost:" + std::to_string(listener.port)}) {
     SCOPED_TRACE(spec);
     auto r = open_robot_adapter(spec, params());
     drive(*r);
@@ -277,8 +276,7 @@ TEST_F(RobotAdaptersTest, SpecsAndErrors) {
     return std::string("no error");
   };
   for (const std::string bad : {"", "serial:/dev/ttyUSB0", "json", "jsonl:", "udp"}) {
-    EXPECT_NE(message(bad).find("udp:HOST:PORT"), std::string::npos) << bad << ": "
-                                                                     << message(bad);
+    EXPECT_NE(message(bad).find("udp:HOST:PORT"), std::string::npos) << bad << ": " << message(bad);
   }
   for (const std::string bad : {"udp:", "udp:0", "udp:65536", "udp:12ab", "udp:host:", "udp:-5"}) {
     EXPECT_NE(message(bad).find("1..65535"), std::string::npos) << bad << ": " << message(bad);

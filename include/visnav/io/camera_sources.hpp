@@ -145,6 +145,10 @@ struct CameraSourceOptions {
 std::unique_ptr<camera::CameraSource> open_camera_source(const std::string& spec,
                                                          const CameraSourceOptions& options = {});
 
+/// True if open_camera_source() would open `spec` as a live device (a bare integer, or an
+/// existing character device such as /dev/video0): frames arrive in real time, not on demand.
+bool is_device_spec(const std::string& spec);
+
 // ---- undistortion -------------------------------------------------------------------------
 
 struct UndistortedSourceOptions {
@@ -153,6 +157,12 @@ struct UndistortedSourceOptions {
   std::optional<camera::Intrinsics> new_intrinsics;
   int interpolation = 1;  ///< cv::INTER_LINEAR, as cv::undistort
 };
+
+/// Undistorts one image taken with the calibrated camera (e.g. a goal image), exactly as
+/// UndistortedSource undistorts frames. visnav::Error naming both sizes if the image's size
+/// differs from the calibration's.
+cv::Mat undistort_image(const cv::Mat& image, const camera::CameraCalibration& calibration,
+                        const UndistortedSourceOptions& options = {});
 
 /// Undistorts every frame of another source with maps computed once
 /// (cv::initUndistortRectifyMap + cv::remap, as cv::undistort does per call).

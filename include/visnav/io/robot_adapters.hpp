@@ -26,9 +26,8 @@
 namespace visnav::io {
 
 /// The JSON text of one command (no trailing newline); see the top of this file.
-std::string command_json(double t, const geometry::Twist2& twist,
-                         const robot::WheelSpeeds& wheels, std::string_view phase,
-                         std::string_view status);
+std::string command_json(double t, const geometry::Twist2& twist, const robot::WheelSpeeds& wheels,
+                         std::string_view phase, std::string_view status);
 
 /// The part every adapter shares: wheel speeds, the JSON object, dead reckoning. Subclasses only
 /// deliver the text (send()).

@@ -64,7 +64,9 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
     geometry::Twist2 commanded = loop.safety->filter(settle_left < 0 ? out.twist : geometry::Twist2{},
                                                      t, settle_left < 0 ? last_fresh : t);
     rec.stage_ms.emplace_back("control", clock.lap_ms());
-    loop.robot->annotate(t, out.phase, control::to_string(out.status));
+    // A watchdog stop says so in the command stream (the controller's status would not).
+    loop.robot->annotate(t, out.phase,
+                         loop.safety->watchdog_tripped() ? "watchdog" : control::to_string(out.status));
     loop.robot->command(commanded);
 
     rec.true_pose = loop.ground_truth ? std::optional(loop.ground_truth()) : std::nullopt;

@@ -6,6 +6,7 @@
 
 #include "command.hpp"
 #include "visnav/camera/calibration.hpp"
+#include "visnav/camera/calibration_report.hpp"
 #include "visnav/core/error.hpp"
 
 namespace visnav::cli {
@@ -20,24 +21,6 @@ struct CalibArgs {
   bool fix_aspect = false;
 };
 
-nlohmann::json camera_json(const camera::CalibrationResult& r) {
-  const auto& K = r.calibration.intrinsics;
-  nlohmann::json views = nlohmann::json::array();
-  for (const auto& v : r.views)
-    views.push_back({{"image", v.name}, {"found", v.found}, {"used", v.used},
-                     {"rms_px", v.rms_px}});
-  return {{"rms_px", r.rms_px},
-          {"views_used", r.views_used},
-          {"views", views},
-          {"width", K.width},
-          {"height", K.height},
-          {"fx", K.fx},
-          {"fy", K.fy},
-          {"cx", K.cx},
-          {"cy", K.cy},
-          {"distortion", r.calibration.distortion.k}};
-}
-
 std::string ros_path(const std::string& out) {
   std::filesystem::path p(out);
   return (p.parent_path() / (p.stem().string() + "_camera_info.yaml")).string();
@@ -45,10 +28,7 @@ std::string ros_path(const std::string& out) {
 
 camera::CalibrationOptions options_of(const CalibArgs& a) {
   require(a.square > 0.0, "--square must be > 0 (metres), got {}", a.square);
-  camera::CalibrationOptions o;
-  o.board = camera::parse_board(a.board, a.square);
-  o.fix_aspect_ratio = a.fix_aspect;
-  return o;
+  return camera::calibration_options(camera::parse_board(a.board, a.square), a.fix_aspect);
 }
 
 int calibrate_command(const CalibArgs& a) {
@@ -59,7 +39,7 @@ int calibrate_command(const CalibArgs& a) {
     camera::write_opencv_calibration(a.out, r.calibration);
     camera::write_ros_camera_info(ros_path(a.out), r.calibration);
   }
-  nlohmann::json j = camera_json(r);
+  nlohmann::json j = camera::calibration_json(r);
   if (!a.out.empty()) j["files"] = {a.out, ros_path(a.out)};
   if (a.json) {
     std::cout << j.dump(2) << "\n";
@@ -96,8 +76,8 @@ int calibrate_stereo_command(const CalibArgs& a) {
                       {"pairs_used", r.pairs_used},
                       {"views_used", r.pairs_used},
                       {"baseline_m", r.rig.baseline_m()},
-                      {"left", camera_json(r.left)},
-                      {"right", camera_json(r.right)},
+                      {"left", camera::calibration_json(r.left)},
+                      {"right", camera::calibration_json(r.right)},
                       {"fx", r.rig.left.intrinsics.fx},
                       {"fy", r.rig.left.intrinsics.fy},
                       {"cx", r.rig.left.intrinsics.cx},

@@ -25,3 +25,17 @@ endforeach()
 visnav_tests(scenario visnav_app)
 visnav_tests(cli visnav_app)
 visnav_tests(data visnav_app)
+
+# Installs the build into a temporary prefix and builds a consumer with find_package(visnav).
+add_subdirectory(install)
+
+# The Python module's unittest suite, one ctest test per TestCase (they run in parallel).
+if(TARGET visnav_python)
+  foreach(case RunTest TwoViewTest CalibrateTest DisparityTest ErrorTest)
+    add_test(NAME python.${case}
+      COMMAND ${VISNAV_PYTHON} -m unittest -v test_visnav.${case}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)
+    set_tests_properties(python.${case} PROPERTIES LABELS python TIMEOUT 300
+      ENVIRONMENT "PYTHONPATH=${VISNAV_PYTHON_DIR};VISNAV_CLI=$<TARGET_FILE:visnav>;VISNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

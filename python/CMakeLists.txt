@@ -1,0 +1,20 @@
+# The `visnav` Python module (pybind11), built into <build>/python/ (PYTHONPATH=<build>/python).
+# Debian's interpreter by default: it has numpy, a pyenv/virtualenv python on PATH may not.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the visnav module")
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+find_package(pybind11 2.6 CONFIG REQUIRED)  # after Python3: uses the FindPython3 result
+
+# NO_EXTRAS: no LTO and no stripping, which would only slow the link of the big static libraries.
+pybind11_add_module(visnav_python MODULE NO_EXTRAS
+  visnav_module.cpp convert.cpp)
+set_target_properties(visnav_python PROPERTIES OUTPUT_NAME visnav
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+target_compile_options(visnav_python PRIVATE ${VISNAV_WARNINGS})
+target_compile_definitions(visnav_python PRIVATE VISNAV_VERSION="${PROJECT_VERSION}")
+target_link_libraries(visnav_python PRIVATE visnav::visnav)
+
+# For tests/CMakeLists.txt.
+set(VISNAV_PYTHON ${Python3_EXECUTABLE} PARENT_SCOPE)
+set(VISNAV_PYTHON_DIR ${PROJECT_BINARY_DIR}/python PARENT_SCOPE)

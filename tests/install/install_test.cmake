@@ -1,0 +1,40 @@
+# Script for the install.consumer test (see CMakeLists.txt). Fails with the step that failed.
+set(prefix ${WORK_DIR}/prefix)
+set(consumer_build ${WORK_DIR}/consumer-build)
+file(REMOVE_RECURSE ${WORK_DIR})
+
+function(step name)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "install test: ${name} failed (${rc}):\n${out}\n${err}")
+  endif()
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+
+step("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+foreach(f include/visnav/app/scenario.hpp lib/libvisnav_core.a lib/libvisnav_app.a bin/visnav
+          lib/cmake/visnav/visnavConfig.cmake lib/cmake/visnav/visnavConfigVersion.cmake
+          lib/cmake/visnav/visnavTargets.cmake)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "install test: ${prefix}/${f} was not installed")
+  endif()
+endforeach()
+
+set(launcher)
+if(CXX_LAUNCHER)
+  set(launcher -DCMAKE_CXX_COMPILER_LAUNCHER=${CXX_LAUNCHER})
+endif()
+step("consumer configure" ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${consumer_build}
+     -G ${GENERATOR} -DCMAKE_BUILD_TYPE=${BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
+     ${launcher} -DCMAKE_PREFIX_PATH=${prefix} -DVISNAV_EXPECTED_PREFIX=${prefix})
+step("consumer build" ${CMAKE_COMMAND} --build ${consumer_build})
+step("consumer run" ${consumer_build}/visnav_consumer ${DATA_DIR}/box.png
+     ${DATA_DIR}/box_in_scene.png)
+message(STATUS "consumer output:\n${step_output}")
+# The box pair: two faces of a box, so F (as `visnav epipolar` finds) with most matches inliers.
+foreach(expected "scenario epipolar-homing-points system epipolar-homing\n"
+                 "two-view model F inliers [0-9][0-9]+ of [0-9][0-9][0-9]+\n")
+  if(NOT step_output MATCHES "${expected}")
+    message(FATAL_ERROR "install test: consumer output lacks '${expected}':\n${step_output}")
+  endif()
+endforeach()

@@ -21,6 +21,13 @@
 namespace visnav::python {
 namespace {
 
+// The C++ work runs without the GIL, so Python threads can run meanwhile.
+template <typename F>
+auto without_gil(F&& f) {
+  py::gil_scoped_release release;
+  return f();
+}
+
 cv::Mat read_grey_image(const std::string& path) { return camera::load_grey_images({path})[0]; }
 
 py::dict run(const std::string& scenario, const py::dict& overrides, const py::object& out,
@@ -30,11 +37,7 @@ py::dict run(const std::string& scenario, const py::dict& overrides, const py::o
   if (!out.is_none()) o.out_dir = out.cast<std::string>();
   o.runs_base = runs_base;
   o.write_outputs = write_outputs;
-  app::RunScenarioResult r;
-  {
-    py::gil_scoped_release release;
-    r = app::run_scenario(s, o);
-  }
+  const app::RunScenarioResult r = without_gil([&] { return app::run_scenario(s, o); });
   py::dict d;
   d["metrics"] = to_python(r.metrics);
   d["success"] = r.success;
@@ -66,11 +69,8 @@ py::dict two_view(const py::object& img1, const py::object& img2, const std::str
   o.max_features = max_features;
   const Image a = to_image(img1, "img1", vision::read_colour_image);
   const Image b = to_image(img2, "img2", vision::read_colour_image);
-  vision::ImagePairResult r;
-  {
-    py::gil_scoped_release release;
-    r = vision::analyse_image_pair(a.mat, b.mat, o);
-  }
+  const vision::ImagePairResult r =
+      without_gil([&] { return vision::analyse_image_pair(a.mat, b.mat, o); });
   py::dict d = to_python(vision::image_pair_json(r, o));
   const vision::TwoViewResult& g = r.geometry;
   d["F"] = py::cast(Eigen::Matrix3d(g.fundamental.model));
@@ -120,11 +120,8 @@ py::dict calibrate(const py::list& images, const py::object& board, double squar
     require(labels.size() == mats.size(), "calibrate: {} names for {} images", labels.size(),
             mats.size());
   }
-  camera::CalibrationResult r;
-  {
-    py::gil_scoped_release release;
-    r = camera::calibrate_camera(mats, labels, o);
-  }
+  const camera::CalibrationResult r =
+      without_gil([&] { return camera::calibrate_camera(mats, labels, o); });
   py::dict d = to_python(camera::calibration_json(r));
   d["K"] = py::cast(r.calibration.intrinsics.matrix());
   py::array_t<double> dist(5);
@@ -144,11 +141,8 @@ py::dict disparity(const py::object& left, const py::object& right, int max_disp
   o.block_size = block_size;
   const Image l = to_image(left, "left", vision::read_colour_image);
   const Image r = to_image(right, "right", vision::read_colour_image);
-  vision::DisparityResult res;
-  {
-    py::gil_scoped_release release;
-    res = vision::compute_disparity(l.mat, r.mat, o);
-  }
+  const vision::DisparityResult res =
+      without_gil([&] { return vision::compute_disparity(l.mat, r.mat, o); });
   py::dict d;
   d["disparity"] = to_numpy_float(res.disparity);
   d["density"] = res.density;

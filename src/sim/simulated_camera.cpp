@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "visnav/core/error.hpp"
+#include "visnav/sim/outdoor_scene.hpp"
 
 namespace visnav::sim {
 
@@ -70,15 +71,14 @@ Eigen::Isometry3d SimulatedStereoCamera::left_T_right() const {
   return T;
 }
 
-std::optional<camera::StereoFrame> SimulatedStereoCamera::grab() {
-  const Eigen::Isometry3d world_T_left = world_T_left_();
-  camera::StereoFrame f;
-  f.left.stamp = f.right.stamp = clock_();
-  f.left.index = f.right.index = count_++;
-  renderer_.render(world_, world_T_left, f.left.image, &rng_,
-                   render_depth_ ? &writable(left_depth_) : nullptr);
-  renderer_.render(world_, world_T_left * left_T_right(), f.right.image, &rng_);
-  return f;
+std::optional<camera::Frame> SimulatedStereoCamera::grab() {
+  last_pose_ = world_T_left_();
+  frame_.stamp = clock_();
+  frame_.index = count_++;
+  render_stereo_pair(renderer_, world_, last_pose_, baseline_, writable(frame_.image),
+                     writable(frame_.right), render_depth_ ? &writable(left_depth_) : nullptr,
+                     &rng_);
+  return frame_;
 }
 
 }  // namespace visnav::sim

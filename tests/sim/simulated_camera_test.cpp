@@ -85,15 +85,16 @@ TEST(SimulatedStereoCamera, RightViewIsShiftedByTheDisparityAndDepthIsGiven) {
   EXPECT_TRUE(st.left_T_right().translation().isApprox(Eigen::Vector3d(b, 0, 0)));
   const auto sf = st.grab();
   ASSERT_TRUE(sf.has_value());
-  EXPECT_DOUBLE_EQ(sf->left.stamp, 1.5);
+  EXPECT_DOUBLE_EQ(sf->stamp, 1.5);
+  EXPECT_TRUE(st.last_pose().isApprox(pose_at(0.0)));
   ASSERT_EQ(st.left_depth().size(), cv::Size(80, 60));
   EXPECT_NEAR(st.left_depth().at<float>(30, 40), Z, 1e-4);
   // right(x - d) == left(x) for the integer disparity d = 5.
   const int d = 5;
-  const cv::Mat l = sf->left.image(cv::Rect(d, 0, 80 - d, 60));
-  const cv::Mat r = sf->right.image(cv::Rect(0, 0, 80 - d, 60));
+  const cv::Mat l = sf->image(cv::Rect(d, 0, 80 - d, 60));
+  const cv::Mat r = sf->right(cv::Rect(0, 0, 80 - d, 60));
   EXPECT_LE(cv::norm(l, r, cv::NORM_INF), 1.0);
-  EXPECT_GT(cv::norm(sf->left.image, sf->right.image, cv::NORM_INF), 10.0);
+  EXPECT_GT(cv::norm(sf->image, sf->right, cv::NORM_INF), 10.0);
   EXPECT_THROW(SimulatedStereoCamera(
                    w, renderer, [] { return pose_at(0.0); }, [] { return 0.0; }, 0.0),
                Error);

@@ -22,15 +22,4 @@ class CameraSource {
   virtual std::optional<Frame> grab() = 0;
 };
 
-struct StereoFrame {
-  Frame left;
-  Frame right;
-};
-
-class StereoSource {
- public:
-  virtual ~StereoSource() = default;
-  virtual std::optional<StereoFrame> grab() = 0;
-};
-
 }  // namespace visnav::camera

@@ -46,17 +46,19 @@ class SimulatedCamera : public camera::CameraSource {
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
 };
 
-/// A rectified stereo pair: the right camera sits baseline_m along the left camera's optical x
-/// axis (same orientation, same intrinsics). Optionally also renders the left depth (CV_32F z,
-/// +inf where nothing is hit) for ground truth.
-class SimulatedStereoCamera : public camera::StereoSource {
+/// A rectified stereo pair behind the loop's mono seam: grab() renders, from the true pose of the
+/// left camera, a Frame whose `image` is the left view and `right` the right view (the right
+/// camera sits baseline_m along the left camera's optical x axis, same orientation and
+/// intrinsics; sim::render_stereo_pair). Optionally also renders the left depth (CV_32F z, +inf
+/// where nothing is hit) for ground truth. The world must outlive the camera.
+class SimulatedStereoCamera : public camera::CameraSource {
  public:
   SimulatedStereoCamera(const World& world, Renderer renderer,
                         std::function<Eigen::Isometry3d()> world_T_left,
                         std::function<double()> clock, double baseline_m,
                         bool render_left_depth = false, Rng rng = Rng(1));
 
-  std::optional<camera::StereoFrame> grab() override;
+  std::optional<camera::Frame> grab() override;
 
   const Renderer& renderer() const { return renderer_; }
   double baseline() const { return baseline_; }
@@ -64,6 +66,8 @@ class SimulatedStereoCamera : public camera::StereoSource {
   Eigen::Isometry3d left_T_right() const;
   /// Depth of the last left image (empty unless render_left_depth).
   const cv::Mat& left_depth() const { return left_depth_; }
+  /// Ground truth: world_T_left at which the last frame was rendered.
+  const Eigen::Isometry3d& last_pose() const { return last_pose_; }
 
  private:
   const World& world_;
@@ -74,7 +78,9 @@ class SimulatedStereoCamera : public camera::StereoSource {
   bool render_depth_;
   Rng rng_;
   std::int64_t count_ = 0;
+  camera::Frame frame_;  // buffers reused while no returned Frame shares them
   cv::Mat left_depth_;
+  Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
 };
 
 }  // namespace visnav::sim

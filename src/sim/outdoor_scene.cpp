@@ -282,11 +282,15 @@ StereoSequence write_stereo_sequence(const std::string& dir, const OutdoorScene&
   return seq;
 }
 
-RenderedStereoSequence render_reference_stereo_sequence(int frames) {
+OutdoorSceneOptions reference_outdoor_scene_options() {
   OutdoorSceneOptions so;
   so.random_obstacles = 60;
   so.corridor_amplitude_m = 2.0;
-  const OutdoorScene scene = make_outdoor_scene(so);
+  return so;
+}
+
+RenderedStereoSequence render_reference_stereo_sequence(int frames) {
+  const OutdoorScene scene = make_outdoor_scene(reference_outdoor_scene_options());
   StereoSequenceOptions q;
   q.width = 640;
   q.height = 480;

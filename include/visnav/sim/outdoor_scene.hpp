@@ -103,6 +103,10 @@ struct RenderedStereoSequence {
   std::vector<cv::Mat> left, right;
 };
 
+/// The scene of the reference sequence (and of `visnav stereo --render-sequence`): 60 obstacles
+/// along a winding corridor (amplitude 2 m).
+OutdoorSceneOptions reference_outdoor_scene_options();
+
 /// The benchmarks' reference sequence: 60 obstacles along a winding corridor, 640x480,
 /// f = 400 px, pixel noise 1 grey level, fixed seeds (the same images in every benchmark).
 RenderedStereoSequence render_reference_stereo_sequence(int frames);

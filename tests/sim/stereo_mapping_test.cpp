@@ -1,0 +1,92 @@
+// The stereo mapping system on the benchmarks' rendered outdoor sequence (640x480, f = 400 px,
+// 0.25 m steps along a winding corridor through 60 obstacles): drift against the true poses and
+// the global map against the scene's true occupancy, with control cases that must score worse.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "visnav/mapping/stereo_mapping.hpp"
+#include "visnav/sim/outdoor_scene.hpp"
+#include "visnav/sim/outdoor_truth.hpp"
+
+namespace visnav::sim {
+namespace {
+
+struct Mapped {
+  mapping::DriftResult drift;
+  mapping::MapQuality quality, shifted, blank;
+  int failures = 0;
+};
+
+const Mapped& mapped() {
+  static const Mapped m = [] {
+    constexpr int kFrames = 40;  // 10 m
+    const RenderedStereoSequence seq = render_reference_stereo_sequence(kFrames);
+    mapping::StereoMappingOptions o;
+    const camera::Intrinsics& K = seq.sequence.intrinsics;
+    o.geometry = {K.fx, seq.sequence.baseline_m, K.cx, K.cy};
+    mapping::StereoMapper mapper(o);
+    for (int k = 0; k < kFrames; ++k) mapper.step(seq.left[k], seq.right[k]);
+    Mapped out;
+    out.failures = mapper.odometry_failures();
+    std::vector<Eigen::Isometry3d> truth;
+    for (const auto k : mapper.trajectory_frames())
+      truth.push_back(seq.sequence.world_T_left[static_cast<std::size_t>(k)]);
+    out.drift = mapping::evaluate_drift(mapper.trajectory(), truth);
+    // The map's world is the first frame's ground frame; put it where that frame truly was.
+    const Eigen::Isometry3d world_T_map = truth.front() * mapper.trajectory().front().inverse();
+    const mapping::Grid map = mapper.classified_map();
+    const OutdoorScene scene = make_outdoor_scene(reference_outdoor_scene_options());
+    const mapping::Grid truth_grid =
+        outdoor_truth_grid(scene, map.geometry, world_T_map, truth, K);
+    out.quality = mapping::compare_maps(map, truth_grid);
+    mapping::Grid shifted = map;  // the same map 1 m (10 cells) further along +x
+    shifted.cells = cv::Mat(map.cells.size(), CV_8U, cv::Scalar(mapping::kUnknown));
+    map.cells.colRange(0, map.cells.cols - 10).copyTo(shifted.cells.colRange(10, map.cells.cols));
+    out.shifted = mapping::compare_maps(shifted, truth_grid);
+    mapping::Grid blank = map;  // a map that saw no obstacles at all
+    blank.cells.setTo(mapping::kFree, map.cells == mapping::kOccupied);
+    out.blank = mapping::compare_maps(blank, truth_grid);
+    std::printf("stereo mapping, %d frames: drift %.3f m over %.2f m (%.2f %%), heading %.2f deg, "
+                "%d VO failures\n  map: occupied IoU %.3f (precision %.3f recall %.3f), free IoU "
+                "%.3f, unknown IoU %.3f\n  shifted 1 m: occupied %.3f free %.3f; blank: occupied "
+                "%.3f\n",
+                kFrames, out.drift.final_error_m, out.drift.path_length_m, out.drift.drift_percent,
+                out.drift.final_heading_error_deg, out.failures, out.quality.occupied_iou,
+                out.quality.occupied_precision, out.quality.occupied_recall,
+                out.quality.free_iou, out.quality.unknown_iou, out.shifted.occupied_iou,
+                out.shifted.free_iou, out.blank.occupied_iou);
+    return out;
+  }();
+  return m;
+}
+
+TEST(StereoMapping, DriftOnTheRenderedSequenceIsSmall) {
+  const Mapped& m = mapped();
+  EXPECT_EQ(m.drift.frames, 40);
+  EXPECT_NEAR(m.drift.path_length_m, 9.75, 0.3);
+  // Measured 0.012 m (0.12 %) and 0.06 deg; the 50 m drive of docs/stereo-navigation.md ends at
+  // 0.35 %. The bounds leave 5x for other OpenCV builds / floating-point orders.
+  EXPECT_LT(m.drift.drift_percent, 0.6);
+  EXPECT_LT(m.drift.final_heading_error_deg, 0.5);
+  EXPECT_EQ(m.failures, 0);
+}
+
+TEST(StereoMapping, MapMatchesTheTrueOccupancyAndControlsScoreWorse) {
+  const Mapped& m = mapped();
+  EXPECT_GT(m.quality.cells, 100000);
+  // Measured: occupied IoU 0.39 (precision 0.44, recall 0.78), free 0.46, unknown 0.98 (most of
+  // the 80 m x 60 m grid is unseen in both). Precision is low because the front faces smear in
+  // depth (docs/stereo-navigation.md, local grid); truth counts occluded cells as seen.
+  EXPECT_GT(m.quality.occupied_iou, 0.3);
+  EXPECT_GT(m.quality.occupied_precision, 0.35);
+  EXPECT_GT(m.quality.occupied_recall, 0.65);
+  EXPECT_GT(m.quality.free_iou, 0.38);
+  EXPECT_GT(m.quality.unknown_iou, 0.9);
+  // Controls: the map shifted by 1 m (measured 0.03), and a map without obstacles.
+  EXPECT_LT(m.shifted.occupied_iou, 0.5 * m.quality.occupied_iou);
+  EXPECT_LT(m.blank.occupied_iou, 1e-9);
+}
+
+}  // namespace
+}  // namespace visnav::sim

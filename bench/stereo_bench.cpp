@@ -1,16 +1,13 @@
-// Stereo pipeline stages at 640x480 with 64 disparities on a rendered outdoor pair, beside
-// OpenCV's own step (raw StereoSGBM::compute). `visnav bench` has the same stages as a section.
+// The stereo mapping system (mapping::StereoMapper) at 640x480 with 64 disparities on the rendered
+// reference sequence: whole steps, and its stage clocks reported as counters, beside OpenCV's own
+// disparity step (raw StereoSGBM::compute). `visnav bench` has the same stages as a section.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "visnav/mapping/ground_plane.hpp"
-#include "visnav/mapping/occupancy_grid.hpp"
+#include "visnav/mapping/stereo_mapping.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
-#include "visnav/vision/point_cloud.hpp"
-#include "visnav/vision/stereo.hpp"
-#include "visnav/vision/visual_odometry.hpp"
 
 namespace {
 
@@ -18,7 +15,7 @@ using namespace visnav;
 
 struct Data {
   std::vector<cv::Mat> left, right;
-  vision::StereoGeometry geometry;
+  mapping::StereoMappingOptions options;
 };
 
 const Data& data() {
@@ -28,18 +25,44 @@ const Data& data() {
     const sim::StereoSequence& seq = rendered.sequence;
     out.left = std::move(rendered.left);
     out.right = std::move(rendered.right);
-    out.geometry = {seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx, seq.intrinsics.cy};
+    out.options.geometry = {seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx,
+                            seq.intrinsics.cy};
     return out;
   }();
   return d;
 }
 
-void BM_Disparity(benchmark::State& s) {
-  vision::StereoMatcher m;
-  data();  // render outside the timed loop
-  for (auto _ : s) benchmark::DoNotOptimize(m.compute(data().left[0], data().right[0]).density);
+// One StereoMapper step per iteration, cycling through the sequence (a new mapper when it wraps,
+// so odometry always sees consecutive frames). Counters: mean stage times, ms.
+void BM_StereoMapperStep(benchmark::State& s) {
+  const Data& d = data();  // render outside the timed loop
+  auto mapper = std::make_unique<mapping::StereoMapper>(d.options);
+  mapping::StereoMappingTimings sum;
+  std::size_t k = 0;
+  for (auto _ : s) {
+    const mapping::StereoMappingStep& st = mapper->step(d.left[k], d.right[k]);
+    sum.odometry_ms += st.ms.odometry_ms;
+    sum.disparity_ms += st.ms.disparity_ms;
+    sum.cloud_ms += st.ms.cloud_ms;
+    sum.ground_ms += st.ms.ground_ms;
+    sum.local_grid_ms += st.ms.local_grid_ms;
+    sum.fusion_ms += st.ms.fusion_ms;
+    if (++k == d.left.size()) {
+      s.PauseTiming();
+      k = 0;
+      mapper = std::make_unique<mapping::StereoMapper>(d.options);
+      s.ResumeTiming();
+    }
+  }
+  const double n = static_cast<double>(s.iterations());
+  s.counters["odometry_ms"] = sum.odometry_ms / n;
+  s.counters["disparity_ms"] = sum.disparity_ms / n;
+  s.counters["cloud_ms"] = sum.cloud_ms / n;
+  s.counters["ground_ms"] = sum.ground_ms / n;
+  s.counters["local_grid_ms"] = sum.local_grid_ms / n;
+  s.counters["fusion_ms"] = sum.fusion_ms / n;
 }
-BENCHMARK(BM_Disparity)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StereoMapperStep)->Unit(benchmark::kMillisecond);
 
 void BM_OpenCvSgbmRaw(benchmark::State& s) {
   cv::Mat l, r, d;
@@ -50,30 +73,5 @@ void BM_OpenCvSgbmRaw(benchmark::State& s) {
   for (auto _ : s) sgbm->compute(l, r, d);
 }
 BENCHMARK(BM_OpenCvSgbmRaw)->Unit(benchmark::kMillisecond);
-
-void BM_CloudGroundGrid(benchmark::State& s) {
-  const cv::Mat disp = vision::compute_disparity(data().left[0], data().right[0]).disparity;
-  vision::PointCloud cloud;
-  mapping::LocalGrid grid;
-  Rng rng(1);
-  for (auto _ : s) {
-    vision::disparity_to_cloud(disp, data().geometry, {}, cloud);
-    const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
-    mapping::build_local_grid(cloud, plane.camera_T_ground, {}, grid);
-  }
-}
-BENCHMARK(BM_CloudGroundGrid)->Unit(benchmark::kMillisecond);
-
-void BM_Odometry(benchmark::State& s) {
-  vision::VisualOdometryOptions o;
-  o.geometry = data().geometry;
-  vision::StereoVisualOdometry vo(o);
-  std::size_t k = 0;
-  for (auto _ : s) {
-    vo.process(data().left[k % data().left.size()], data().right[k % data().left.size()]);
-    if (++k % data().left.size() == 0) vo.reset();
-  }
-}
-BENCHMARK(BM_Odometry)->Unit(benchmark::kMillisecond);
 
 }  // namespace

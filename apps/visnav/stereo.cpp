@@ -15,10 +15,10 @@
 #include "visnav/core/error.hpp"
 #include "visnav/mapping/ground_plane.hpp"
 #include "visnav/mapping/occupancy_grid.hpp"
+#include "visnav/mapping/stereo_mapping.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
 #include "visnav/vision/point_cloud.hpp"
 #include "visnav/vision/stereo.hpp"
-#include "visnav/vision/visual_odometry.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -166,6 +166,26 @@ std::vector<std::string> list_frames(const std::string& dir, const std::string& 
   return out;
 }
 
+/// poses.csv of a rendered sequence (frame, x, y, z, qw, qx, qy, qz of world_T_left); empty if
+/// the file is absent.
+std::vector<Eigen::Isometry3d> read_true_poses(const std::string& path) {
+  std::vector<Eigen::Isometry3d> truth;
+  std::ifstream gt(path);
+  std::string line;
+  if (!gt || !std::getline(gt, line)) return truth;
+  while (std::getline(gt, line)) {
+    double v[8];
+    require(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2],
+                        &v[3], &v[4], &v[5], &v[6], &v[7]) == 8,
+            "{}: line {} is not frame,x,y,z,qw,qx,qy,qz", path, truth.size() + 2);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(v[4], v[5], v[6], v[7]).normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+    truth.push_back(T);
+  }
+  return truth;
+}
+
 int sequence(const StereoArgs& a) {
   std::error_code ec;
   require(fs::is_directory(a.sequence, ec), "{}: no such directory", a.sequence);
@@ -182,20 +202,11 @@ int sequence(const StereoArgs& a) {
   require(s.geometry.has_value(),
           "stereo --sequence: needs the geometry (calib.yml in the folder, --calib or "
           "--focal/--baseline)");
-  vision::VisualOdometryOptions vo;
-  vo.geometry = *s.geometry;
-  vision::StereoVisualOdometry odo(vo);
-  vision::DisparityOptions dopt;
-  dopt.max_disparity = a.max_disparity;
-  vision::StereoMatcher matcher(dopt);
-  mapping::LogOddsGrid global;
-  vision::PointCloud cloud;
-  mapping::LocalGrid local;
-  Rng rng(1);
-  std::optional<Eigen::Isometry3d> world_T_c0;  // world = ground frame of the first frame
-  std::vector<Eigen::Isometry3d> traj;
-  int failed = 0;
-  double vo_ms = 0.0, map_ms = 0.0;
+  mapping::StereoMappingOptions mo;
+  mo.geometry = *s.geometry;
+  mo.disparity.max_disparity = a.max_disparity;
+  mapping::StereoMapper mapper(mo);
+  mapping::StereoMappingTimings total;
   cv::Mat left, right;
   for (std::size_t k = 0; k < lefts.size(); ++k) {
     left = read_image(lefts[k]);
@@ -208,64 +219,44 @@ int sequence(const StereoArgs& a) {
       left = l2;
       right = r2;
     }
-    auto t0 = std::chrono::steady_clock::now();
-    const auto& st = odo.process(left, right);
-    vo_ms += ms_since(t0);
-    if (k > 0 && !st.ok) ++failed;
-    t0 = std::chrono::steady_clock::now();
-    const auto& d = matcher.compute(left, right);
-    vision::disparity_to_cloud(d.disparity, *s.geometry, {}, cloud);
-    const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
-    if (!world_T_c0) {
-      require(plane.found, "{}: no ground plane in the first frame", a.sequence);
-      world_T_c0 = plane.camera_T_ground.inverse();
-    }
-    const Eigen::Isometry3d world_T_ck = *world_T_c0 * odo.pose();
-    traj.push_back(world_T_ck);
-    if (plane.found) {
-      mapping::build_local_grid(cloud, plane.camera_T_ground, {}, local);
-      global.fuse(local.grid, mapping::planar_pose(world_T_ck * plane.camera_T_ground));
-    }
-    map_ms += ms_since(t0);
+    const mapping::StereoMappingStep& st = mapper.step(left, right);
+    require(k > 0 || st.ok, "{}: no ground plane in the first frame", a.sequence);
+    total.odometry_ms += st.ms.odometry_ms;
+    total.disparity_ms += st.ms.disparity_ms;
+    total.cloud_ms += st.ms.cloud_ms;
+    total.ground_ms += st.ms.ground_ms;
+    total.local_grid_ms += st.ms.local_grid_ms;
+    total.fusion_ms += st.ms.fusion_ms;
   }
+  const auto& traj = mapper.trajectory();
   double length = 0.0;
   for (std::size_t k = 1; k < traj.size(); ++k)
     length += (traj[k].translation() - traj[k - 1].translation()).norm();
+  const double n = static_cast<double>(lefts.size());
   nlohmann::json j = {{"frames", lefts.size()},
-                      {"failed_steps", failed},
+                      {"failed_steps", mapper.odometry_failures()},
                       {"path_length_m", length},
-                      {"vo_ms_mean", vo_ms / lefts.size()},
-                      {"mapping_ms_mean", map_ms / lefts.size()}};
-  const mapping::Grid map = global.classify();
+                      {"vo_ms_mean", total.odometry_ms / n},
+                      {"mapping_ms_mean", (total.total_ms() - total.odometry_ms) / n},
+                      {"stage_ms_mean",
+                       {{"odometry", total.odometry_ms / n},
+                        {"disparity", total.disparity_ms / n},
+                        {"cloud", total.cloud_ms / n},
+                        {"ground_plane", total.ground_ms / n},
+                        {"local_grid", total.local_grid_ms / n},
+                        {"fusion", total.fusion_ms / n}}}};
+  const mapping::Grid map = mapper.classified_map();
   j["map"] = {{"occupied", map.count(mapping::kOccupied)},
               {"free", map.count(mapping::kFree)},
               {"resolution_m", map.geometry.resolution_m}};
-  // Ground truth from a rendered sequence (poses.csv): final drift relative to the first pose.
-  std::ifstream gt(a.sequence + "/poses.csv");
-  if (gt) {
-    std::string line;
-    std::getline(gt, line);
-    std::vector<Eigen::Isometry3d> truth;
-    while (std::getline(gt, line)) {
-      double v[8];
-      if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3],
-                      &v[4], &v[5], &v[6], &v[7]) != 8)
-        continue;
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.linear() = Eigen::Quaterniond(v[4], v[5], v[6], v[7]).normalized().toRotationMatrix();
-      T.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
-      truth.push_back(T);
-    }
-    if (truth.size() == traj.size() && truth.size() > 1) {
-      // Compare relative motions in the first camera frame.
-      const Eigen::Isometry3d est = world_T_c0->inverse() * traj.back();
-      const Eigen::Isometry3d tru = truth.front().inverse() * truth.back();
-      double tl = 0.0;
-      for (std::size_t k = 1; k < truth.size(); ++k)
-        tl += (truth[k].translation() - truth[k - 1].translation()).norm();
-      const double e = (est.translation() - tru.translation()).norm();
-      j["truth"] = {{"length_m", tl}, {"final_error_m", e}, {"drift_percent", 100.0 * e / tl}};
-    }
+  // Ground truth of a rendered sequence (poses.csv): drift of the relative motion.
+  const std::vector<Eigen::Isometry3d> truth = read_true_poses(a.sequence + "/poses.csv");
+  if (truth.size() == lefts.size() && truth.size() > 1 && traj.size() == truth.size()) {
+    const mapping::DriftResult d = mapping::evaluate_drift(traj, truth);
+    j["truth"] = {{"length_m", d.path_length_m},
+                  {"final_error_m", d.final_error_m},
+                  {"drift_percent", d.drift_percent},
+                  {"heading_error_deg", d.final_heading_error_deg}};
   }
   if (!a.out.empty()) {
     fs::create_directories(a.out, ec);
@@ -275,12 +266,11 @@ int sequence(const StereoArgs& a) {
     for (std::size_t k = 0; k < traj.size(); ++k) {
       // Heading of the optical axis (z) on the world ground plane.
       const Eigen::Vector3d z = traj[k].rotation().col(2);
-      const double yaw = std::atan2(z.y(), z.x());
-      t << fmt::format("{},{:.4f},{:.4f},{:.4f},{:.5f}\n", k, traj[k].translation().x(),
-                       traj[k].translation().y(), traj[k].translation().z(), yaw);
+      t << fmt::format("{},{:.4f},{:.4f},{:.4f},{:.5f}\n", mapper.trajectory_frames()[k],
+                       traj[k].translation().x(), traj[k].translation().y(),
+                       traj[k].translation().z(), std::atan2(z.y(), z.x()));
     }
-    cv::Mat pic = mapping::grid_picture(map, 1);
-    cv::imwrite(a.out + "/global_map.png", pic);
+    cv::imwrite(a.out + "/global_map.png", mapping::grid_picture(map, 1));
     std::ofstream(a.out + "/metrics.json") << j.dump(2) << "\n";
     j["files"] = {"trajectory.csv", "global_map.png", "metrics.json"};
   }
@@ -289,8 +279,8 @@ int sequence(const StereoArgs& a) {
   } else {
     std::cout << fmt::format("{} frames, path {:.2f} m, {} failed VO steps, VO {:.1f} ms/frame, "
                              "mapping {:.1f} ms/frame\n",
-                             lefts.size(), length, failed, j["vo_ms_mean"].get<double>(),
-                             j["mapping_ms_mean"].get<double>());
+                             lefts.size(), length, mapper.odometry_failures(),
+                             j["vo_ms_mean"].get<double>(), j["mapping_ms_mean"].get<double>());
     if (j.contains("truth"))
       std::cout << fmt::format("  drift vs truth: {:.3f} m over {:.2f} m ({:.2f} %)\n",
                                j["truth"]["final_error_m"].get<double>(),
@@ -302,10 +292,7 @@ int sequence(const StereoArgs& a) {
 
 int render_sequence(const StereoArgs& a) {
   require(a.frames >= 2 && a.frames <= 100000, "--frames must be >= 2, got {}", a.frames);
-  sim::OutdoorSceneOptions so;
-  so.random_obstacles = 60;
-  so.corridor_amplitude_m = 2.0;
-  const sim::OutdoorScene scene = sim::make_outdoor_scene(so);
+  const sim::OutdoorScene scene = sim::make_outdoor_scene(sim::reference_outdoor_scene_options());
   sim::StereoSequenceOptions q;
   q.frames = a.frames;
   q.width = 640;

@@ -4,6 +4,7 @@
 
 #include "visnav/app/epipolar_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
+#include "visnav/app/stereo_mapping_pipeline.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/geometry/se3.hpp"
 
@@ -12,6 +13,7 @@ namespace visnav::app {
 std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario) {
   if (scenario.system == "ibvs-colour") return std::make_unique<IbvsPipeline>(scenario);
   if (scenario.system == "epipolar-homing") return std::make_unique<EpipolarPipeline>(scenario);
+  if (scenario.system == "stereo-mapping") return std::make_unique<StereoMappingPipeline>(scenario);
   fail("{}: system '{}' has no pipeline", scenario.source, scenario.system);
 }
 

@@ -9,7 +9,8 @@ namespace visnav::app {
 const std::vector<std::pair<std::string, std::string>>& builtin_scenario_texts();
 
 const std::vector<std::string>& known_systems() {
-  static const std::vector<std::string> systems{"ibvs-colour", "epipolar-homing"};
+  static const std::vector<std::string> systems{"ibvs-colour", "epipolar-homing",
+                                                "stereo-mapping"};
   return systems;
 }
 

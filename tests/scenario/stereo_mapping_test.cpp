@@ -40,12 +40,13 @@ TEST(StereoMappingScenario, RunsEndToEndWithDriftAndMapQuality) {
   EXPECT_GT(m["path_length_m"].get<double>(), 7.5);
   EXPECT_EQ(st["vo_failures"].get<int>(), 0);
   EXPECT_EQ(st["mapped_frames"], st["frames"]);
-  // Measured (8 m): DRIFT_MEASURED.
-  EXPECT_LT(st["drift"]["drift_percent"].get<double>(), 1.0);
+  // Measured on 8 m (111 frames): drift 0.094 %, heading 0.15 deg; occupied IoU 0.41 (recall
+  // 0.89), free IoU 0.59. Bounds with room for other OpenCV builds; the 20 m run: 0.32 %.
+  EXPECT_LT(st["drift"]["drift_percent"].get<double>(), 0.5);
   EXPECT_LT(st["drift"]["heading_error_deg"].get<double>(), 1.0);
   EXPECT_GT(st["map"]["occupied_iou"].get<double>(), 0.3);
-  EXPECT_GT(st["map"]["free_iou"].get<double>(), 0.35);
-  EXPECT_GT(st["map"]["occupied_recall"].get<double>(), 0.6);
+  EXPECT_GT(st["map"]["free_iou"].get<double>(), 0.45);
+  EXPECT_GT(st["map"]["occupied_recall"].get<double>(), 0.7);
   EXPECT_GT(st["stage_ms_median"]["disparity_ms"].get<double>(), 0.0);
   // The run folder: metrics, the map with the paths, drift against distance, the report.
   for (const char* f : {"metrics.json", "stereo_map.svg", "drift.svg", "report.html",

@@ -40,13 +40,7 @@ void BM_StereoMapperStep(benchmark::State& s) {
   mapping::StereoMappingTimings sum;
   std::size_t k = 0;
   for (auto _ : s) {
-    const mapping::StereoMappingStep& st = mapper->step(d.left[k], d.right[k]);
-    sum.odometry_ms += st.ms.odometry_ms;
-    sum.disparity_ms += st.ms.disparity_ms;
-    sum.cloud_ms += st.ms.cloud_ms;
-    sum.ground_ms += st.ms.ground_ms;
-    sum.local_grid_ms += st.ms.local_grid_ms;
-    sum.fusion_ms += st.ms.fusion_ms;
+    sum += mapper->step(d.left[k], d.right[k]).ms;
     if (++k == d.left.size()) {
       s.PauseTiming();
       k = 0;

@@ -221,12 +221,7 @@ int sequence(const StereoArgs& a) {
     }
     const mapping::StereoMappingStep& st = mapper.step(left, right);
     require(k > 0 || st.ok, "{}: no ground plane in the first frame", a.sequence);
-    total.odometry_ms += st.ms.odometry_ms;
-    total.disparity_ms += st.ms.disparity_ms;
-    total.cloud_ms += st.ms.cloud_ms;
-    total.ground_ms += st.ms.ground_ms;
-    total.local_grid_ms += st.ms.local_grid_ms;
-    total.fusion_ms += st.ms.fusion_ms;
+    total += st.ms;
   }
   const auto& traj = mapper.trajectory();
   double length = 0.0;

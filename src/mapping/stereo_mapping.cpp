@@ -25,6 +25,16 @@ void timed(double& ms, F&& f) {
 
 }  // namespace
 
+StereoMappingTimings& StereoMappingTimings::operator+=(const StereoMappingTimings& o) {
+  odometry_ms += o.odometry_ms;
+  disparity_ms += o.disparity_ms;
+  cloud_ms += o.cloud_ms;
+  ground_ms += o.ground_ms;
+  local_grid_ms += o.local_grid_ms;
+  fusion_ms += o.fusion_ms;
+  return *this;
+}
+
 void StereoMappingOptions::validate() const {
   geometry.validate();
   disparity.validate();

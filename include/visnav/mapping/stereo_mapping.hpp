@@ -46,6 +46,8 @@ struct StereoMappingTimings {
   double total_ms() const {
     return odometry_ms + disparity_ms + cloud_ms + ground_ms + local_grid_ms + fusion_ms;
   }
+  /// Accumulates (for means over a sequence).
+  StereoMappingTimings& operator+=(const StereoMappingTimings& o);
 };
 
 /// What one pair did.

@@ -4,6 +4,7 @@
 
 #include "visnav/app/epipolar_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
+#include "visnav/app/stereo_mapping_pipeline.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/core/error.hpp"
 
@@ -13,6 +14,7 @@ const std::vector<SystemInfo>& systems() {
   static const std::vector<SystemInfo> all{
       ibvs_colour_system(),
       epipolar_homing_system(),
+      stereo_mapping_system(),
   };
   return all;
 }

@@ -8,14 +8,11 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "visnav/core/error.hpp"
+#include "visnav/core/stage_clock.hpp"
 
 namespace visnav::vision {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 nlohmann::json mat9(const Eigen::Matrix3d& M) {
   nlohmann::json a = nlohmann::json::array();
@@ -67,7 +64,7 @@ ImagePairResult analyse_image_pair(const cv::Mat& img1, const cv::Mat& img2,
   require(!img1.empty() && !img2.empty(), "two-view: empty image");
 
   ImagePairResult r;
-  auto t0 = Clock::now();
+  auto t0 = SteadyClock::now();
   FeatureExtractor ex(fo);
   r.features1 = ex.extract(img1);
   r.features2 = ex.extract(img2);
@@ -75,7 +72,7 @@ ImagePairResult analyse_image_pair(const cv::Mat& img1, const cv::Mat& img2,
   require(r.features1.keypoints.size() >= 7 && r.features2.keypoints.size() >= 7,
           "two-view: too few features ({} and {}): textureless image?",
           r.features1.keypoints.size(), r.features2.keypoints.size());
-  t0 = Clock::now();
+  t0 = SteadyClock::now();
   r.matches = match_descriptors(r.features1.descriptors, r.features2.descriptors);
   r.match_ms = ms_since(t0);
   require(r.matches.size() >= 7, "two-view: too few matches ({} < 7)", r.matches.size());
@@ -87,7 +84,7 @@ ImagePairResult analyse_image_pair(const cv::Mat& img1, const cv::Mat& img2,
     r.x2.emplace_back(p2.x, p2.y);
     scores.push_back(m.distance);
   }
-  t0 = Clock::now();
+  t0 = SteadyClock::now();
   to.epipoles.image_width = img1.cols;
   to.epipoles.image_height = img1.rows;
   r.geometry = estimate_two_view(r.x1, r.x2, to, scores);

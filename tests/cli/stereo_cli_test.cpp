@@ -11,33 +11,17 @@
 #include <algorithm>
 #include <string>
 
+#include "cli_helpers.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 const std::string kCli = VISNAV_CLI;
 const std::string kData = std::string(VISNAV_SOURCE_DIR) + "/data/chessboard/";
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = kCli + " " + args + " 2>/tmp/visnav_stereo_cli_err.txt";
-  std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), &pclose);
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p.get())) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p.release());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string err_text() {
-  std::ifstream in("/tmp/visnav_stereo_cli_err.txt");
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using CliRun = visnav::test::CliResult;
+// Each call has its own stdout/stderr files: tests run in parallel processes under ctest -j.
+CliRun run(const std::string& args) { return visnav::test::run_cli(args); }
 
 std::string images(const std::string& side) {
   std::string s;
@@ -57,7 +41,7 @@ TEST(StereoCli, CalibrateOpenCvSamples) {
   const fs::path d = temp_dir("calib");
   const CliRun r = run("calibrate" + images("left") + " --board 9x6 --square 0.025 --json --out " +
                     (d / "left.yml").string());
-  ASSERT_EQ(r.code, 0) << err_text();
+  ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_LT(j["rms_px"].get<double>(), 0.45);
   EXPECT_GE(j["views_used"].get<int>(), 12);
@@ -72,14 +56,14 @@ TEST(StereoCli, CalibrateStereoAndUseIt) {
   const std::string rig = (d / "rig.yml").string();
   const CliRun r = run("calibrate-stereo" + images("left") + " --right" + images("right") +
                     " --board 9x6 --square 0.025 --json --out " + rig);
-  ASSERT_EQ(r.code, 0) << err_text();
+  ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GT(j["baseline_m"].get<double>(), 0.0);
   EXPECT_EQ(j["R"].size(), 3u);
   EXPECT_EQ(j["T"].size(), 3u);
   const CliRun s = run("stereo " + kData + "left01.jpg " + kData + "right01.jpg --calib " + rig +
                     " --json --out " + (d / "out").string());
-  ASSERT_EQ(s.code, 0) << err_text();
+  ASSERT_EQ(s.code, 0) << s.err;
   const auto js = nlohmann::json::parse(s.out);
   EXPECT_TRUE(js["rectified"].get<bool>());
   EXPECT_TRUE(fs::exists(d / "out" / "disparity.pfm"));
@@ -90,10 +74,10 @@ TEST(StereoCli, CalibrateStereoAndUseIt) {
 TEST(StereoCli, SequenceRenderOdometryAndMap) {
   const fs::path d = temp_dir("seq");
   const CliRun g = run("stereo --render-sequence " + (d / "seq").string() + " --frames 24 --json");
-  ASSERT_EQ(g.code, 0) << err_text();
+  ASSERT_EQ(g.code, 0) << g.err;
   const CliRun s = run("stereo --sequence " + (d / "seq").string() + " --json --out " +
                     (d / "run").string());
-  ASSERT_EQ(s.code, 0) << err_text();
+  ASSERT_EQ(s.code, 0) << s.err;
   const auto j = nlohmann::json::parse(s.out);
   EXPECT_EQ(j["frames"].get<int>(), 24);
   EXPECT_EQ(j["failed_steps"].get<int>(), 0);
@@ -106,7 +90,7 @@ TEST(StereoCli, SequenceRenderOdometryAndMap) {
   const CliRun p = run("stereo " + (d / "seq" / "left_0000.png").string() + " " +
                     (d / "seq" / "right_0000.png").string() +
                     " --focal 400 --baseline 0.12 --json --out " + (d / "pair").string());
-  ASSERT_EQ(p.code, 0) << err_text();
+  ASSERT_EQ(p.code, 0) << p.err;
   const auto jp = nlohmann::json::parse(p.out);
   EXPECT_TRUE(jp["ground"]["found"].get<bool>());
   EXPECT_NEAR(jp["ground"]["camera_height_m"].get<double>(), 0.6, 0.05);
@@ -116,7 +100,7 @@ TEST(StereoCli, SequenceRenderOdometryAndMap) {
   const CliRun q = run("stereo " + (d / "seq" / "left_0000.png").string() + " " +
                     (d / "seq" / "right_0000.png").string() + " --json --out " +
                     (d / "disp").string());
-  ASSERT_EQ(q.code, 0) << err_text();
+  ASSERT_EQ(q.code, 0) << q.err;
   EXPECT_TRUE(fs::exists(d / "disp" / "disparity.pfm"));
   EXPECT_FALSE(fs::exists(d / "disp" / "cloud.ply"));
 }
@@ -126,7 +110,7 @@ TEST(StereoCli, BadInputsExitWithCode2AndOneLine) {
   auto expect_bad = [](const std::string& args, const std::string& needle) {
     const CliRun r = run(args);
     EXPECT_EQ(r.code, 2) << args;
-    const std::string e = err_text();
+    const std::string e = r.err;
     EXPECT_NE(e.find(needle), std::string::npos) << args << " -> " << e;
     EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 1) << e;
   };

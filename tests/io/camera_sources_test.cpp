@@ -13,22 +13,16 @@
 #include "visnav/io/json_io.hpp"
 #include "visnav/io/video.hpp"
 
+#include "../support/temp_dir_test.hpp"
+
 namespace visnav::io {
 namespace {
 
 namespace fs = std::filesystem;
 
-class CameraSourcesTest : public ::testing::Test {
+class CameraSourcesTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("visnav_io_cam_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  CameraSourcesTest() : TempDirTest("visnav_io_cam_") {}
 };
 
 cv::Mat image(int i) {

@@ -11,23 +11,16 @@
 #include "visnav/core/error.hpp"
 #include "visnav/io/json_io.hpp"
 
+#include "../support/temp_dir_test.hpp"
+
 namespace visnav::io {
 namespace {
 
 namespace fs = std::filesystem;
 
-class CsvTest : public ::testing::Test {
+class CsvTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("visnav_io_csv_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  CsvTest() : TempDirTest("visnav_io_csv_") {}
 };
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }

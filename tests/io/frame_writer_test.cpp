@@ -10,21 +10,16 @@
 #include "visnav/io/csv.hpp"
 #include "visnav/io/json_io.hpp"
 
+#include "../support/temp_dir_test.hpp"
+
 namespace visnav::io {
 namespace {
 
 namespace fs = std::filesystem;
 
-class FrameWriterTest : public ::testing::Test {
+class FrameWriterTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("visnav_io_frames_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  FrameWriterTest() : TempDirTest("visnav_io_frames_", false) {}
 };
 
 // Noise-like content, so any lossy step would change pixels.

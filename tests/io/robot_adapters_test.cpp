@@ -16,23 +16,17 @@
 
 #include "visnav/core/error.hpp"
 
+#include "../support/temp_dir_test.hpp"
+
 namespace visnav::io {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class RobotAdaptersTest : public ::testing::Test {
+class RobotAdaptersTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("visnav_io_robot_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  RobotAdaptersTest() : TempDirTest("visnav_io_robot_") {}
 };
 
 robot::DiffDriveParams params() {

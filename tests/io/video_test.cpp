@@ -8,22 +8,16 @@
 
 #include "visnav/core/error.hpp"
 
+#include "../support/temp_dir_test.hpp"
+
 namespace visnav::io {
 namespace {
 
 namespace fs = std::filesystem;
 
-class VideoTest : public ::testing::Test {
+class VideoTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("visnav_io_video_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  VideoTest() : TempDirTest("visnav_io_video_") {}
 };
 
 cv::Mat test_frame(int i, cv::Size size) {

@@ -98,6 +98,7 @@ SvgPlot time_series_plot(const std::vector<double>& t, const std::vector<TimeSer
   o.y_label = options.y_label;
   o.width = options.width;
   o.height = options.height;
+  o.robust_y = options.robust_y;
   SvgPlot plot(o);
   // Time axis tight on the data: bands and lines start at the left edge.
   double t0 = 0, t1 = 0;
@@ -113,7 +114,9 @@ SvgPlot time_series_plot(const std::vector<double>& t, const std::vector<TimeSer
   for (const auto& s : series) {
     require(s.values.size() == t.size(), "time_series_plot: series '{}' has {} values for {} times",
             s.name, s.values.size(), t.size());
-    plot.add_line(s.name, t, s.values, s.color, s.dashed);
+    LineSeries line{s.name, t, s.values, s.color, s.dashed};
+    line.reference = s.dashed;
+    plot.add_line(std::move(line));
   }
   return plot;
 }

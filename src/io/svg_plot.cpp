@@ -139,6 +139,14 @@ std::string marker_svg(MarkerShape shape, double x, double y, double r, const st
   return {};
 }
 
+/// An outlier marker: a small triangle just inside the plot edge, pointing at the edge.
+std::string edge_triangle_svg(double x, double edge_y, bool up, const std::string& color) {
+  const double tip = up ? edge_y + 1.0 : edge_y - 1.0, base = up ? tip + 7.0 : tip - 7.0;
+  return fmt::format(
+      "<path d=\"M{} {}L{} {}L{} {}Z\" fill=\"{}\" stroke=\"#ffffff\" stroke-width=\"0.8\"/>",
+      px(x), px(tip), px(x + 4.0), px(base), px(x - 4.0), px(base), xml_escape(color));
+}
+
 struct LegendEntry {
   enum Kind { kLine, kMarker, kBand } kind;
   std::string name;
@@ -182,6 +190,30 @@ std::string xml_escape(const std::string& text) {
     }
   }
   return out;
+}
+
+std::pair<double, double> robust_window(const std::vector<double>& ys, const RobustRange& robust) {
+  std::vector<double> v;
+  v.reserve(ys.size());
+  for (double y : ys) {
+    if (std::isfinite(y)) v.push_back(y);
+  }
+  if (v.empty()) return {0.0, 1.0};
+  std::sort(v.begin(), v.end());
+  // Linear interpolation between order statistics.
+  auto quantile = [&](double f) {
+    const double pos = std::clamp(std::isfinite(f) ? f : 0.0, 0.0, 1.0) * (v.size() - 1);
+    const auto i = static_cast<std::size_t>(pos);
+    const std::size_t j = std::min(i + 1, v.size() - 1);
+    return v[i] + (pos - i) * (v[j] - v[i]);
+  };
+  const double lo = quantile(std::min(robust.low, robust.high));
+  const double hi = quantile(std::max(robust.low, robust.high));
+  const double reach = (std::isfinite(robust.margin) ? std::max(0.0, robust.margin) : 0.0) * (hi - lo);
+  // The extreme samples still within reach; both exist because v.front() <= lo <= hi <= v.back().
+  const double first = *std::lower_bound(v.begin(), v.end(), lo - reach);
+  const double last = *(std::upper_bound(v.begin(), v.end(), hi + reach) - 1);
+  return {first, last};
 }
 
 std::vector<double> nice_ticks(double lo, double hi, int target) {
@@ -306,10 +338,52 @@ std::string SvgPlot::to_svg() const {
     extend(xr, any_x, b.x0);
     extend(xr, any_x, b.x1);
   }
+  // A robust y window, kept only when it leaves some sample outside.
+  std::optional<Range> keep;
+  if (o.robust_y && !o.y_range) {
+    std::vector<double> ys;
+    for (const auto& l : lines_) {
+      if (l.reference) continue;
+      const std::size_t n = std::min(l.xs.size(), l.ys.size());
+      for (std::size_t i = 0; i < n; ++i) {
+        if (std::isfinite(l.xs[i]) && std::isfinite(l.ys[i])) ys.push_back(l.ys[i]);
+      }
+    }
+    if (!ys.empty()) {
+      const auto [lo, hi] = robust_window(ys, *o.robust_y);
+      Range w{lo, hi};
+      bool any_w = true;
+      auto cover = [&](const std::vector<double>& xs, const std::vector<double>& vs) {
+        const std::size_t n = std::min(xs.size(), vs.size());
+        for (std::size_t i = 0; i < n; ++i) {
+          if (std::isfinite(xs[i])) extend(w, any_w, vs[i]);
+        }
+      };
+      for (const auto& l : lines_) {
+        if (l.reference) cover(l.xs, l.ys);
+      }
+      for (const auto& m : markers_) cover(m.xs, m.ys);
+      if (std::any_of(ys.begin(), ys.end(), [&](double y) { return y < w.lo || y > w.hi; })) {
+        keep = w;
+      }
+    }
+  }
+  auto clipped = [&](const LineSeries& l, double y) {
+    return keep && !l.reference && (y < keep->lo || y > keep->hi);
+  };
+  std::size_t n_clipped = 0;
+  for (const auto& l : lines_) {
+    const std::size_t n = std::min(l.xs.size(), l.ys.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (std::isfinite(l.xs[i]) && std::isfinite(l.ys[i]) && clipped(l, l.ys[i])) ++n_clipped;
+    }
+  }
   const bool x_is_bands_only = !has_data && any_x;
   xr = o.x_range ? fixed_range(*o.x_range)
                  : finish_range(xr, any_x, x_is_bands_only ? 0 : o.padding);
-  yr = o.y_range ? fixed_range(*o.y_range) : finish_range(yr, any_y, o.padding);
+  yr = o.y_range ? fixed_range(*o.y_range)
+       : keep     ? finish_range(*keep, true, o.padding)
+                  : finish_range(yr, any_y, o.padding);
 
   // ---- legend entries.
   std::vector<LegendEntry> legend;
@@ -323,6 +397,13 @@ std::string SvgPlot::to_svg() const {
     LegendEntry e{LegendEntry::kMarker, markers_[i].name, marker_colours[i]};
     e.shape = markers_[i].shape;
     e.filled = markers_[i].filled;
+    legend.push_back(e);
+  }
+  const std::string clipped_note =
+      fmt::format("{} outlier{} clipped", n_clipped, n_clipped == 1 ? "" : "s");
+  if (n_clipped > 0) {
+    LegendEntry e{LegendEntry::kMarker, clipped_note, "#666666"};
+    e.shape = MarkerShape::kTriangle;
     legend.push_back(e);
   }
   {
@@ -464,8 +545,8 @@ std::string SvgPlot::to_svg() const {
     std::string d;
     bool pen_down = false;
     for (std::size_t k = 0; k < n; ++k) {
-      if (!std::isfinite(l.xs[k]) || !std::isfinite(l.ys[k])) {
-        pen_down = false;  // a gap
+      if (!std::isfinite(l.xs[k]) || !std::isfinite(l.ys[k]) || clipped(l, l.ys[k])) {
+        pen_down = false;  // a gap; outliers are marked on the edge below
         continue;
       }
       d += fmt::format("{}{} {}", pen_down ? "L" : "M", px(sx(l.xs[k])), px(sy(l.ys[k])));
@@ -485,6 +566,28 @@ std::string SvgPlot::to_svg() const {
     }
   }
   svg += "</g>\n";
+  if (n_clipped > 0) {
+    svg += "<g class=\"clipped-outliers\">\n";
+    for (std::size_t i = 0; i < lines_.size(); ++i) {
+      const auto& l = lines_[i];
+      const std::size_t n = std::min(l.xs.size(), l.ys.size());
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!std::isfinite(l.xs[k]) || !std::isfinite(l.ys[k]) || !clipped(l, l.ys[k])) continue;
+        const double x = sx(l.xs[k]);
+        if (x < left - 0.5 || x > right + 0.5) continue;  // outside a fixed x range
+        const bool up = sy(l.ys[k]) < top;               // beyond the upper edge on screen
+        svg += edge_triangle_svg(x, up ? top : bottom, up, line_colours[i]);
+        svg += '\n';
+      }
+    }
+    svg += "</g>\n";
+    if (!show_legend) {
+      svg += fmt::format(
+          "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#555555\" text-anchor=\"end\">{}"
+          "</text>\n",
+          px(right - 6), px(top + 22), xml_escape(clipped_note));
+    }
+  }
   for (const auto& a : annotations_) {
     if (!std::isfinite(a.x) || !std::isfinite(a.y) || a.text.empty()) continue;
     const std::string anchor =

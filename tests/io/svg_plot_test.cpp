@@ -349,5 +349,108 @@ TEST(Plots, TimeSeriesWithPhases) {
   EXPECT_THROW(time_series_plot(t, {{"short", {1, 2}, "", false}}), visnav::Error);
 }
 
+/// The y tick values of a plot (the labels right-aligned left of the plot area).
+std::vector<double> y_ticks(const std::string& svg) {
+  std::vector<double> out;
+  const std::regex re(R"re(<text x="[-0-9.]+" y="[-0-9.]+" text-anchor="end">([-0-9.]+)</text>)re");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator();
+       ++it) {
+    out.push_back(std::stod((*it)[1]));
+  }
+  return out;
+}
+
+std::size_t count_of(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = 0; (p = s.find(what, p)) != std::string::npos; p += what.size()) ++n;
+  return n;
+}
+
+/// 200 samples of a slow sine of amplitude 100 around 20, like an epipole that is followed.
+std::vector<double> bulk_signal() {
+  std::vector<double> v;
+  for (int k = 0; k < 200; ++k) v.push_back(20.0 + 100.0 * std::sin(0.03 * k));
+  return v;
+}
+
+std::vector<double> sample_times(std::size_t n) {
+  std::vector<double> t;
+  for (std::size_t k = 0; k < n; ++k) t.push_back(0.1 * static_cast<double>(k));
+  return t;
+}
+
+TEST(RobustRange, OneSpikeDoesNotStretchTheAxis) {
+  std::vector<double> y = bulk_signal();
+  y[120] = 5000.0;
+  const auto t = sample_times(y.size());
+  const std::string svg = time_series_plot(t, {{"measured", y, "#4e79a7", false}}).to_svg();
+  expect_well_formed(svg);
+  const auto ticks = y_ticks(svg);
+  ASSERT_GE(ticks.size(), 3u);
+  EXPECT_LE(ticks.back(), 200.0);   // near the bulk's 120, far from 5000
+  EXPECT_GE(ticks.front(), -200.0);
+  EXPECT_NE(svg.find("<g class=\"clipped-outliers\">"), std::string::npos);
+  EXPECT_NE(svg.find("1 outlier clipped"), std::string::npos);
+  // One triangle on the upper edge, in the line's colour; the line breaks there.
+  const std::string group = svg.substr(svg.find("clipped-outliers"));
+  EXPECT_EQ(count_of(group.substr(0, group.find("</g>")), "fill=\"#4e79a7\""), 1u);
+  EXPECT_EQ(paths_with_stroke(svg, "#4e79a7").size(), 1u);
+  EXPECT_EQ(count_of(paths_with_stroke(svg, "#4e79a7")[0], "M"), 2u);
+
+  // Control: the same plot without the robust range spans the spike.
+  TimeSeriesOptions plain;
+  plain.robust_y.reset();
+  const std::string full = time_series_plot(t, {{"measured", y, "", false}}, {}, plain).to_svg();
+  EXPECT_GE(y_ticks(full).back(), 4000.0);
+  EXPECT_EQ(full.find("clipped"), std::string::npos);
+}
+
+TEST(RobustRange, DataWithoutOutliersKeepsItsNaturalRange) {
+  const auto y = bulk_signal();
+  const auto t = sample_times(y.size());
+  TimeSeriesOptions plain;
+  plain.robust_y.reset();
+  const std::string robust = time_series_plot(t, {{"measured", y, "", false}}).to_svg();
+  EXPECT_EQ(robust, time_series_plot(t, {{"measured", y, "", false}}, {}, plain).to_svg());
+  EXPECT_EQ(robust.find("clipped"), std::string::npos);
+  // A fast initial transient is data, not an outlier: within the margin of the bulk's span.
+  std::vector<double> decay;
+  for (int k = 0; k < 200; ++k) decay.push_back(180.0 * std::exp(-k / 40.0));
+  EXPECT_EQ(time_series_plot(t, {{"error", decay, "", false}}).to_svg().find("clipped"),
+            std::string::npos);
+}
+
+TEST(RobustRange, ReferenceCurvesAreAlwaysCovered) {
+  std::vector<double> y(200, 0.0);
+  y[50] = y[150] = -3000.0;  // 1 % wild samples
+  std::vector<double> desired(200, 0.0);
+  desired[0] = 400.0;  // the desired curve starts far from the (flat) measured bulk
+  const auto t = sample_times(y.size());
+  const std::string svg = time_series_plot(t, {{"measured", y, "", false},
+                                               {"desired", desired, "#d62728", true}})
+                              .to_svg();
+  const auto ticks = y_ticks(svg);
+  ASSERT_FALSE(ticks.empty());
+  EXPECT_GE(ticks.back(), 400.0);
+  EXPECT_GT(ticks.front(), -1000.0);
+  EXPECT_NE(svg.find("2 outliers clipped"), std::string::npos);
+  // The desired curve is drawn whole: one unbroken path.
+  ASSERT_EQ(paths_with_stroke(svg, "#d62728").size(), 1u);
+  EXPECT_EQ(count_of(paths_with_stroke(svg, "#d62728")[0], "M"), 1u);
+}
+
+TEST(RobustRange, WindowOfSamples) {
+  std::vector<double> y(100);
+  for (int k = 0; k < 100; ++k) y[k] = k;
+  EXPECT_EQ(robust_window(y, {}), std::make_pair(0.0, 99.0));  // nothing beyond: full range
+  y[50] = 1e6;
+  y[51] = kNaN;
+  const auto [lo, hi] = robust_window(y, {});
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_EQ(hi, 99.0);  // 1e6 is beyond 10 % of the 1..99 % span
+  EXPECT_EQ(robust_window({}, {}), std::make_pair(0.0, 1.0));
+  EXPECT_EQ(robust_window({kNaN, 5.0}, {}), std::make_pair(5.0, 5.0));
+}
+
 }  // namespace
 }  // namespace visnav::io

@@ -2,6 +2,7 @@
 // Convenience plot builders for the visnav run reports, on plain vectors. Each returns an SvgPlot
 // so the caller can add more before calling to_svg() / save().
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,8 @@ struct TimeSeries {
   std::string name;
   std::vector<double> values;  ///< same length as the time vector; NaN = gap
   std::string color;
+  /// Dashed series are the references (desired values, the controller's output): the robust y
+  /// range always covers them and never clips them.
   bool dashed = false;
 };
 
@@ -75,6 +78,9 @@ struct TimeSeriesOptions {
   std::string x_label = "t [s]";
   int width = 640;
   int height = 340;
+  /// The y axis follows the bulk of the measured signals, so one wild sample (an epipole at
+  /// infinity) does not flatten the rest; unset: every finite sample is in range.
+  std::optional<RobustRange> robust_y = RobustRange{};
 };
 
 /// Signals against time with optional phase bands: feature error vs time (Set-Point paper

@@ -20,6 +20,8 @@ struct LineSeries {
   std::string color;  ///< CSS colour; empty = next palette colour
   bool dashed = false;
   double width = 2.0;  ///< stroke width, px
+  /// A desired / reference curve: a robust y range always covers it and never clips it.
+  bool reference = false;
 };
 
 struct MarkerSeries {
@@ -50,6 +52,17 @@ struct PhaseBand {
   std::string color;  ///< empty = colour by label from the band palette
 };
 
+/// A y range that rare outliers cannot stretch: the [low, high] quantiles of the finite samples
+/// of the non-reference lines, widened to keep the samples within `margin` times that span (so
+/// data without outliers keeps its full range) and to cover the reference lines and the markers.
+/// Samples beyond it break their line and are drawn as small triangles on the edge they passed,
+/// and counted in the legend ("3 outliers clipped").
+struct RobustRange {
+  double low = 0.01;
+  double high = 0.99;
+  double margin = 0.1;
+};
+
 /// The default categorical palette (Tableau 10), used in order for series without a colour.
 const std::vector<std::string>& plot_palette();
 
@@ -68,6 +81,7 @@ class SvgPlot {
     bool legend = true;  ///< legend to the right of the plot area, if anything is named
     std::optional<std::pair<double, double>> x_range;  ///< fixed range instead of the data's
     std::optional<std::pair<double, double>> y_range;
+    std::optional<RobustRange> robust_y;  ///< ignored when y_range is set
     double padding = 0.04;  ///< fraction of the data range added on each side
   };
 
@@ -98,6 +112,10 @@ class SvgPlot {
   std::vector<Annotation> annotations_;
   std::vector<PhaseBand> bands_;
 };
+
+/// The window [lo, hi] of `ys` (non-finite values ignored) that RobustRange keeps, before any
+/// reference curve widens it; the full finite range when nothing lies beyond, {0, 1} when empty.
+std::pair<double, double> robust_window(const std::vector<double>& ys, const RobustRange& robust);
 
 /// "Nice" tick positions (1, 2, 5 x 10^k steps) covering [lo, hi], about `target` of them.
 std::vector<double> nice_ticks(double lo, double hi, int target = 6);

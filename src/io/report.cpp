@@ -6,6 +6,8 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 
 #include "visnav/core/error.hpp"
@@ -53,9 +55,35 @@ figcaption { font-size:13px; color:var(--muted); margin-top:4px; }
 .placeholder { padding:30px 40px; border:1px dashed var(--line); color:var(--muted); }
 video { max-width:100%; border-radius:4px; background:#000; display:block; }
 .note { color:var(--muted); font-size:13px; }
+.summary .status { display:flex; align-items:center; gap:14px; flex-wrap:wrap; margin-bottom:14px; }
+.badge { display:inline-block; padding:3px 12px; border-radius:999px; font-weight:700;
+  font-size:14px; letter-spacing:.02em; color:#fff; }
+.badge.ok { background:#1a7f37; } .badge.bad { background:#cf222e; }
+.summary.ok { border-left:6px solid #1a7f37; } .summary.bad { border-left:6px solid #cf222e; }
+.summary .reason { font-size:15px; } .summary .who { color:var(--muted); font-size:13px; }
+.tiles { display:grid; grid-template-columns:repeat(auto-fill, minmax(132px, 1fr)); gap:10px; }
+.tile { background:var(--bg); border:1px solid #eaeef2; border-radius:6px; padding:8px 12px; }
+.tile .label { color:var(--muted); font-size:12.5px; }
+.tile .value { font-size:21px; font-weight:600; font-variant-numeric:tabular-nums; }
+.tile .unit { font-size:14px; font-weight:400; color:var(--muted); margin-left:3px; }
+.groups { display:grid; grid-template-columns:repeat(auto-fill, minmax(380px, 1fr)); gap:12px;
+  align-items:start; }
+details.group { border:1px solid #eaeef2; border-radius:6px; padding:4px 10px 8px; }
+details.group > summary { cursor:pointer; font-weight:600; padding:4px 0; }
+table.metrics td.v table.metrics { width:auto; font-size:12.5px; }
+table.metrics td.v table.metrics td, table.metrics td.v table.metrics th { padding:2px 8px; }
+.kv { white-space:nowrap; margin-right:12px; display:inline-block; }
+.kv .k { color:var(--muted); margin-right:4px; }
 )css";
 
 std::string esc(const std::string& s) { return xml_escape(s); }
+
+/// Four significant digits (what a reader compares), whole numbers in full up to a billion.
+std::string number_text(double d) {
+  const double a = std::abs(d);
+  if (a >= 1e4 && a < 1e9) return fmt::format("{:.0f}", d);
+  return fmt::format("{:.4g}", d);
+}
 
 std::string scalar_text(const nlohmann::json& v) {
   switch (v.type()) {
@@ -71,7 +99,7 @@ std::string scalar_text(const nlohmann::json& v) {
       const double d = v.get<double>();
       if (std::isnan(d)) return "NaN";
       if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
-      return fmt::format("{:.6g}", d);
+      return number_text(d);
     }
     case nlohmann::json::value_t::string:
       return v.get<std::string>();
@@ -103,6 +131,185 @@ void flatten(const nlohmann::json& v, const std::string& key,
     return;
   }
   out.emplace_back(key.empty() ? "value" : key, scalar_text(v));
+}
+
+bool all_scalars(const nlohmann::json& v) {
+  return std::all_of(v.begin(), v.end(), [](const nlohmann::json& c) { return is_scalar(c); });
+}
+
+/// An object whose children are objects of scalars with the same keys (per-stage timings,
+/// start and goal poses): one table with a row per child and a column per key.
+bool is_matrix(const nlohmann::json& v) {
+  if (!v.is_object() || v.size() < 2) return false;
+  const nlohmann::json* first = nullptr;
+  for (const auto& [k, child] : v.items()) {
+    if (!child.is_object() || child.empty() || !all_scalars(child)) return false;
+    if (!first) {
+      first = &child;
+      continue;
+    }
+    if (child.size() != first->size()) return false;
+    for (const auto& [ck, cv] : child.items()) {
+      if (!first->contains(ck)) return false;
+    }
+  }
+  return true;
+}
+
+std::string value_html(const nlohmann::json& v);
+
+std::string matrix_html(const nlohmann::json& v) {
+  std::string h = "<table class=\"metrics\"><tr><th></th>";
+  const auto& cols = v.begin().value();
+  for (const auto& [ck, cv] : cols.items()) h += "<th>" + esc(ck) + "</th>";
+  h += "</tr>";
+  for (const auto& [k, row] : v.items()) {
+    h += "<tr><td class=\"k\">" + esc(k) + "</td>";
+    for (const auto& [ck, cv] : cols.items()) h += "<td>" + esc(scalar_text(row[ck])) + "</td>";
+    h += "</tr>";
+  }
+  return h + "</table>";
+}
+
+/// Rows of a table, one per key of an object (or index of an array).
+std::string rows_html(const nlohmann::json& v) {
+  std::string h;
+  auto row = [&](const std::string& k, const nlohmann::json& child) {
+    h += fmt::format("<tr><td class=\"k\">{}</td><td class=\"v\">{}</td></tr>\n", esc(k),
+                     value_html(child));
+  };
+  if (v.is_object()) {
+    for (const auto& [k, child] : v.items()) row(k, child);
+  } else {
+    for (std::size_t i = 0; i < v.size(); ++i) row(fmt::format("[{}]", i), v[i]);
+  }
+  return h;
+}
+
+/// A value in one cell: scalars as text, short scalar arrays and small objects of scalars inline,
+/// uniform objects as a matrix, anything else as a nested table.
+std::string value_html(const nlohmann::json& v) {
+  if (is_scalar(v)) return esc(scalar_text(v));
+  if (v.empty()) return v.is_object() ? "{}" : "[]";
+  if (v.is_array() && all_scalars(v) && v.size() <= 12) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + scalar_text(v[i]);
+    return esc(s + "]");
+  }
+  if (v.is_object() && all_scalars(v) && v.size() <= 8) {
+    std::string h;
+    for (const auto& [k, child] : v.items()) {
+      h += fmt::format("<span class=\"kv\"><span class=\"k\">{}</span>{}</span>", esc(k),
+                       esc(scalar_text(child)));
+    }
+    return h;
+  }
+  if (is_matrix(v)) return matrix_html(v);
+  return "<table class=\"metrics\">" + rows_html(v) + "</table>";
+}
+
+std::string group_html(const std::string& name, const nlohmann::json& v) {
+  return fmt::format(
+      "<details class=\"group\" open><summary>{}</summary>\n<table class=\"metrics\">\n{}"
+      "</table></details>\n",
+      esc(name), is_matrix(v) ? "<tr><td class=\"v\">" + matrix_html(v) + "</td></tr>"
+                              : rows_html(v));
+}
+
+/// The metrics by section: the top-level scalars as "run", then one group per top-level object
+/// (final first, start and goal together, timing), the others in their order.
+std::string metrics_html(const nlohmann::json& metrics) {
+  if (!metrics.is_object()) return group_html("value", nlohmann::json{{"value", metrics}});
+  nlohmann::json run = nlohmann::json::object();
+  std::vector<std::pair<std::string, nlohmann::json>> groups;
+  for (const auto& [k, v] : metrics.items()) {
+    if (!v.is_object() || v.empty()) run[k] = v;
+  }
+  auto take = [&](const std::string& k) {
+    if (metrics.contains(k) && metrics[k].is_object() && !metrics[k].empty()) {
+      groups.emplace_back(k, metrics[k]);
+    }
+  };
+  take("final");
+  const bool start_goal = metrics.contains("start") && metrics.contains("goal") &&
+                          metrics["start"].is_object() && metrics["goal"].is_object() &&
+                          !metrics["start"].empty() && !metrics["goal"].empty();
+  if (start_goal) {
+    groups.emplace_back("start / goal",
+                        nlohmann::json{{"start", metrics["start"]}, {"goal", metrics["goal"]}});
+  }
+  take("timing");
+  for (const auto& [k, v] : metrics.items()) {
+    if (k == "final" || k == "timing" || (start_goal && (k == "start" || k == "goal"))) continue;
+    if (v.is_object() && !v.empty()) groups.emplace_back(k, v);
+  }
+  std::string h = "<div class=\"groups\">\n";
+  if (!run.empty()) h += group_html("run", run);
+  for (const auto& [k, v] : groups) h += group_html(k, v);
+  return h + "</div>\n";
+}
+
+/// metrics[a][b]... as a finite number, if it is one.
+std::optional<double> number_at(const nlohmann::json& metrics,
+                                std::initializer_list<const char*> path) {
+  const nlohmann::json* v = &metrics;
+  for (const char* k : path) {
+    if (!v->is_object() || !v->contains(k)) return std::nullopt;
+    v = &(*v)[k];
+  }
+  if (!v->is_number()) return std::nullopt;
+  const double d = v->get<double>();
+  if (!std::isfinite(d)) return std::nullopt;
+  return d;
+}
+
+std::string text_at(const nlohmann::json& metrics, const char* key) {
+  return metrics.contains(key) && !metrics[key].is_null() ? scalar_text(metrics[key]) : "";
+}
+
+/// The card a reader sees first: did it work, why, how far from the goal, how fast.
+std::string summary_html(const nlohmann::json& metrics) {
+  if (!metrics.is_object() || !(metrics.contains("success") || metrics.contains("status"))) {
+    return {};
+  }
+  const bool ok = metrics.contains("success") && metrics["success"].is_boolean()
+                      ? metrics["success"].get<bool>()
+                      : text_at(metrics, "status") == "converged";
+  std::string h = fmt::format(
+      "<section id=\"summary\" class=\"summary {}\"><h2>Summary</h2>\n<div class=\"status\">"
+      "<span class=\"badge {}\">{}</span>",
+      ok ? "ok" : "bad", ok ? "ok" : "bad", ok ? "success" : "failure");
+  const std::string status = text_at(metrics, "status"), reason = text_at(metrics, "reason");
+  std::string why = status;
+  if (!reason.empty() && reason != status) why += (why.empty() ? "" : ": ") + reason;
+  if (!why.empty()) h += "<span class=\"reason\">" + esc(why) + "</span>";
+  std::string who;
+  for (const char* k : {"scenario", "system"}) {
+    const std::string t = text_at(metrics, k);
+    if (!t.empty()) who += (who.empty() ? "" : " · ") + std::string(k) + " " + t;
+  }
+  if (metrics.contains("seed")) who += " · seed " + text_at(metrics, "seed");
+  if (!who.empty()) h += "<span class=\"who\">" + esc(who) + "</span>";
+  h += "</div>\n<div class=\"tiles\">\n";
+  auto tile = [&](const char* label, std::optional<double> value, const char* unit) {
+    if (!value) return;
+    h += fmt::format(
+        "<div class=\"tile\"><div class=\"label\">{}</div><div class=\"value\">{}<span "
+        "class=\"unit\">{}</span></div></div>\n",
+        label, esc(number_text(*value)), unit);
+  };
+  tile("final position error", number_at(metrics, {"final", "position_error_m"}), "m");
+  tile("final heading error", number_at(metrics, {"final", "heading_error_deg"}), "deg");
+  tile("final feature error", number_at(metrics, {"final", "feature_error_px"}), "px");
+  tile("path length", number_at(metrics, {"path_length_m"}), "m");
+  tile("simulated time", number_at(metrics, {"sim_time_s"}), "s");
+  tile("steps", number_at(metrics, {"steps"}), "");
+  const auto frame_ms = number_at(metrics, {"timing", "frame_ms_median"});
+  tile("frame rate",
+       frame_ms && *frame_ms > 0 ? std::optional<double>(1000.0 / *frame_ms) : std::nullopt,
+       "fps");
+  tile("frame time p99", number_at(metrics, {"timing", "frame_ms_p99"}), "ms");
+  return h + "</div>\n</section>\n";
 }
 
 /// The width attribute of the root <svg> element ("" if absent or not a plain number).
@@ -202,21 +409,19 @@ std::string render_html_report(const std::string& title, const nlohmann::json& m
   h += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   h += fmt::format("<title>{}</title>\n<style>{}</style>\n</head>\n<body>\n", esc(title), kCss);
   h += fmt::format("<header><h1>{}</h1><nav>", esc(title));
-  const auto rows = flatten_metrics(metrics);
-  if (!rows.empty()) h += "<a href=\"#metrics\">Metrics</a>";
+  const std::string summary = summary_html(metrics);
+  const bool has_metrics = !metrics.is_null() && !(metrics.is_object() && metrics.empty());
+  if (!summary.empty()) h += "<a href=\"#summary\">Summary</a>";
+  if (has_metrics) h += "<a href=\"#metrics\">Metrics</a>";
   for (std::size_t i = 0; i < sections.size(); ++i) {
     h += fmt::format("<a href=\"#s{}\">{}</a>", i + 1, esc(sections[i].title));
   }
   if (!video_file.empty()) h += "<a href=\"#video\">Camera view</a>";
   h += "</nav></header>\n<main>\n";
 
-  if (!rows.empty()) {
-    h += "<section id=\"metrics\"><h2>Metrics</h2>\n<table class=\"metrics\">\n";
-    h += "<tr><th>metric</th><th>value</th></tr>\n";
-    for (const auto& [k, v] : rows) {
-      h += fmt::format("<tr><td class=\"k\">{}</td><td class=\"v\">{}</td></tr>\n", esc(k), esc(v));
-    }
-    h += "</table>\n</section>\n";
+  h += summary;
+  if (has_metrics) {
+    h += "<section id=\"metrics\"><h2>Metrics</h2>\n" + metrics_html(metrics) + "</section>\n";
   }
 
   for (std::size_t i = 0; i < sections.size(); ++i) {

@@ -82,10 +82,11 @@ TEST_F(ReportTest, EmbedsImagesSvgsAndMetrics) {
   EXPECT_NE(html.find("<p id=\"extra\">extra markup</p>"), std::string::npos);
   EXPECT_NE(html.find("(empty image)"), std::string::npos);
   EXPECT_NE(html.find("</html>"), std::string::npos);
-  // Metrics: flattened keys, formatted values, escaped text.
+  // Metrics: grouped by section, formatted values, escaped text.
   for (const char* s :
-       {">converged<", ">true<", ">final_error_px<", ">0.123457<", ">timing.perception_ms<",
-        ">3.5<", ">final_pose<", ">[1, 2, 0.5]<", ">a &lt;b&gt; &amp; c<", ">NaN<"}) {
+       {">converged<", ">true<", ">final_error_px<", ">0.1235<", "<summary>timing</summary>",
+        ">perception_ms<", ">3.5<", ">final_pose<", ">[1, 2, 0.5]<", ">a &lt;b&gt; &amp; c<",
+        ">NaN<"}) {
     EXPECT_NE(html.find(s), std::string::npos) << s;
   }
   // The PNG decodes back to exactly the image given.
@@ -233,6 +234,96 @@ TEST(SampleReport, AllPlotKindsInOnePage) {
   for (std::size_t p = 0; (p = html.find("<svg", p)) != std::string::npos; ++p) ++svgs;
   EXPECT_EQ(svgs, 4u);
   if (!keep) fs::remove_all(dir);
+}
+
+/// The metrics of a real run (the shape common_metrics writes, trimmed).
+nlohmann::json run_metrics(bool success) {
+  nlohmann::json m = nlohmann::json::parse(R"({
+    "scenario": "epipolar-homing-points", "system": "epipolar-homing", "seed": 1,
+    "success": true, "status": "converged", "reason": "converged",
+    "steps": 554, "sim_time_s": 55.300000000000004, "path_length_m": 11.298013816387515,
+    "final": {"position_error_m": 0.033032461493949644, "heading_error_deg": 0.07146580651559084,
+              "feature_error_px": null,
+              "pose": {"theta_deg": -0.0714, "x": -0.0168, "y": -0.0284}},
+    "start": {"theta_deg": -5.0, "x": -10.0, "y": 2.0},
+    "goal": {"theta_deg": 0.0, "x": 0.0, "y": 0.0},
+    "timing": {"frame_ms_median": 20.0, "frame_ms_p99": 46.553306660000054,
+               "stages": {"grab": {"median_ms": 16.41, "p99_ms": 39.6},
+                          "perceive": {"median_ms": 1.23, "p99_ms": 17.6}}},
+    "epipolar": {"mode": "points", "phase_start_s": {"align": 0.0, "approach": 8.0}}
+  })");
+  if (!success) {
+    m.merge_patch({{"success", false},
+                   {"status", "lost"},
+                   {"reason", "target lost for 2 s"},
+                   {"final", {{"feature_error_px", 12.5}}}});
+  }
+  return m;
+}
+
+std::string between(const std::string& html, const std::string& from, const std::string& to) {
+  const auto a = html.find(from);
+  if (a == std::string::npos) return {};
+  const auto b = html.find(to, a);
+  return html.substr(a, b == std::string::npos ? std::string::npos : b - a);
+}
+
+TEST(ReportLayout, SummaryCardComesFirstWithStatusAndFinalErrors) {
+  const std::string html = render_html_report("run", run_metrics(true), {}, "", "");
+  const auto summary = html.find("id=\"summary\"");
+  ASSERT_NE(summary, std::string::npos);
+  EXPECT_LT(summary, html.find("id=\"metrics\""));
+  const std::string card = between(html, "id=\"summary\"", "</section>");
+  for (const char* s : {"badge ok\">success<", ">converged<", "final position error", ">0.03303<",
+                        "final heading error", ">0.07147<", "path length", ">11.3<",
+                        "simulated time", ">55.3<", ">554<", "frame rate", ">50<", "fps",
+                        "frame time p99", ">46.55<"}) {
+    EXPECT_NE(card.find(s), std::string::npos) << s;
+  }
+  // No feature error measured: no tile for it.
+  EXPECT_EQ(card.find("final feature error"), std::string::npos);
+
+  const std::string failed =
+      between(render_html_report("run", run_metrics(false), {}, "", ""), "id=\"summary\"",
+              "</section>");
+  for (const char* s : {"summary bad", "badge bad\">failure<", "lost: target lost for 2 s",
+                        "final feature error", ">12.5<"}) {
+    EXPECT_NE(failed.find(s), std::string::npos) << s;
+  }
+  // Metrics that are not a run's (no status) get no card.
+  EXPECT_EQ(render_html_report("x", {{"a", 1}}, {}, "", "").find("id=\"summary\""),
+            std::string::npos);
+}
+
+TEST(ReportLayout, MetricsAreGroupedBySectionNotFlattened) {
+  const std::string html = render_html_report("run", run_metrics(true), {}, "", "");
+  const std::string metrics = between(html, "id=\"metrics\"", "</section>");
+  // One group per top-level object, final first, start and goal together.
+  std::vector<std::size_t> at;
+  for (const char* g : {"<summary>run</summary>", "<summary>final</summary>",
+                        "<summary>start / goal</summary>", "<summary>timing</summary>",
+                        "<summary>epipolar</summary>"}) {
+    at.push_back(metrics.find(g));
+    EXPECT_NE(at.back(), std::string::npos) << g;
+  }
+  EXPECT_TRUE(std::is_sorted(at.begin(), at.end()));
+  EXPECT_EQ(metrics.find("<summary>start</summary>"), std::string::npos);
+  // No dotted keys anywhere.
+  for (const char* s : {"final.", "timing.", "stages.", "epipolar."}) {
+    EXPECT_EQ(metrics.find(">" + std::string(s)), std::string::npos) << s;
+  }
+  // Stage timings: a matrix, one row per stage, a column per statistic.
+  const std::string timing = between(metrics, "<summary>timing</summary>", "</details>");
+  for (const char* s : {"<th>median_ms</th><th>p99_ms</th>", ">grab</td><td>16.41</td><td>39.6<",
+                        ">perceive</td><td>1.23</td><td>17.6<"}) {
+    EXPECT_NE(timing.find(s), std::string::npos) << s;
+  }
+  // Start and goal as rows of one table; a pose in one cell.
+  const std::string poses = between(metrics, "<summary>start / goal</summary>", "</details>");
+  EXPECT_NE(poses.find(">start</td><td>-5</td><td>-10</td><td>2<"), std::string::npos);
+  const std::string final_group = between(metrics, "<summary>final</summary>", "</details>");
+  EXPECT_NE(final_group.find("<span class=\"k\">x</span>-0.0168</span>"), std::string::npos);
+  EXPECT_NE(final_group.find(">feature_error_px</td><td class=\"v\">null<"), std::string::npos);
 }
 
 }  // namespace

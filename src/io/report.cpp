@@ -7,8 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <initializer_list>
-#include <optional>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "visnav/core/error.hpp"
 #include "visnav/io/base64.hpp"
@@ -212,8 +212,8 @@ std::string group_html(const std::string& name, const nlohmann::json& v) {
   return fmt::format(
       "<details class=\"group\" open><summary>{}</summary>\n<table class=\"metrics\">\n{}"
       "</table></details>\n",
-      esc(name), is_matrix(v) ? "<tr><td class=\"v\">" + matrix_html(v) + "</td></tr>"
-                              : rows_html(v));
+      esc(name),
+      is_matrix(v) ? "<tr><td class=\"v\">" + matrix_html(v) + "</td></tr>" : rows_html(v));
 }
 
 /// The metrics by section: the top-level scalars as "run", then one group per top-level object
@@ -306,8 +306,7 @@ std::string summary_html(const nlohmann::json& metrics) {
   tile("steps", number_at(metrics, {"steps"}), "");
   const auto frame_ms = number_at(metrics, {"timing", "frame_ms_median"});
   tile("frame rate",
-       frame_ms && *frame_ms > 0 ? std::optional<double>(1000.0 / *frame_ms) : std::nullopt,
-       "fps");
+       frame_ms && *frame_ms > 0 ? std::optional<double>(1000.0 / *frame_ms) : std::nullopt, "fps");
   tile("frame time p99", number_at(metrics, {"timing", "frame_ms_p99"}), "ms");
   return h + "</div>\n</section>\n";
 }

@@ -209,7 +209,8 @@ std::pair<double, double> robust_window(const std::vector<double>& ys, const Rob
   };
   const double lo = quantile(std::min(robust.low, robust.high));
   const double hi = quantile(std::max(robust.low, robust.high));
-  const double reach = (std::isfinite(robust.margin) ? std::max(0.0, robust.margin) : 0.0) * (hi - lo);
+  const double reach =
+      (std::isfinite(robust.margin) ? std::max(0.0, robust.margin) : 0.0) * (hi - lo);
   // The extreme samples still within reach; both exist because v.front() <= lo <= hi <= v.back().
   const double first = *std::lower_bound(v.begin(), v.end(), lo - reach);
   const double last = *(std::upper_bound(v.begin(), v.end(), hi + reach) - 1);
@@ -382,8 +383,8 @@ std::string SvgPlot::to_svg() const {
   xr = o.x_range ? fixed_range(*o.x_range)
                  : finish_range(xr, any_x, x_is_bands_only ? 0 : o.padding);
   yr = o.y_range ? fixed_range(*o.y_range)
-       : keep     ? finish_range(*keep, true, o.padding)
-                  : finish_range(yr, any_y, o.padding);
+       : keep    ? finish_range(*keep, true, o.padding)
+                 : finish_range(yr, any_y, o.padding);
 
   // ---- legend entries.
   std::vector<LegendEntry> legend;
@@ -575,7 +576,7 @@ std::string SvgPlot::to_svg() const {
         if (!std::isfinite(l.xs[k]) || !std::isfinite(l.ys[k]) || !clipped(l, l.ys[k])) continue;
         const double x = sx(l.xs[k]);
         if (x < left - 0.5 || x > right + 0.5) continue;  // outside a fixed x range
-        const bool up = sy(l.ys[k]) < top;               // beyond the upper edge on screen
+        const bool up = sy(l.ys[k]) < top;                // beyond the upper edge on screen
         svg += edge_triangle_svg(x, up ? top : bottom, up, line_colours[i]);
         svg += '\n';
       }

@@ -83,10 +83,9 @@ TEST_F(ReportTest, EmbedsImagesSvgsAndMetrics) {
   EXPECT_NE(html.find("(empty image)"), std::string::npos);
   EXPECT_NE(html.find("</html>"), std::string::npos);
   // Metrics: grouped by section, formatted values, escaped text.
-  for (const char* s :
-       {">converged<", ">true<", ">final_error_px<", ">0.1235<", "<summary>timing</summary>",
-        ">perception_ms<", ">3.5<", ">final_pose<", ">[1, 2, 0.5]<", ">a &lt;b&gt; &amp; c<",
-        ">NaN<"}) {
+  for (const char* s : {">converged<", ">true<", ">final_error_px<", ">0.1235<",
+                        "<summary>timing</summary>", ">perception_ms<", ">3.5<", ">final_pose<",
+                        ">[1, 2, 0.5]<", ">a &lt;b&gt; &amp; c<", ">NaN<"}) {
     EXPECT_NE(html.find(s), std::string::npos) << s;
   }
   // The PNG decodes back to exactly the image given.
@@ -274,18 +273,17 @@ TEST(ReportLayout, SummaryCardComesFirstWithStatusAndFinalErrors) {
   ASSERT_NE(summary, std::string::npos);
   EXPECT_LT(summary, html.find("id=\"metrics\""));
   const std::string card = between(html, "id=\"summary\"", "</section>");
-  for (const char* s : {"badge ok\">success<", ">converged<", "final position error", ">0.03303<",
-                        "final heading error", ">0.07147<", "path length", ">11.3<",
-                        "simulated time", ">55.3<", ">554<", "frame rate", ">50<", "fps",
-                        "frame time p99", ">46.55<"}) {
+  for (const char* s :
+       {"badge ok\">success<", ">converged<", "final position error", ">0.03303<",
+        "final heading error", ">0.07147<", "path length", ">11.3<", "simulated time", ">55.3<",
+        ">554<", "frame rate", ">50<", "fps", "frame time p99", ">46.55<"}) {
     EXPECT_NE(card.find(s), std::string::npos) << s;
   }
   // No feature error measured: no tile for it.
   EXPECT_EQ(card.find("final feature error"), std::string::npos);
 
-  const std::string failed =
-      between(render_html_report("run", run_metrics(false), {}, "", ""), "id=\"summary\"",
-              "</section>");
+  const std::string failed = between(render_html_report("run", run_metrics(false), {}, "", ""),
+                                     "id=\"summary\"", "</section>");
   for (const char* s : {"summary bad", "badge bad\">failure<", "lost: target lost for 2 s",
                         "final feature error", ">12.5<"}) {
     EXPECT_NE(failed.find(s), std::string::npos) << s;
@@ -300,9 +298,9 @@ TEST(ReportLayout, MetricsAreGroupedBySectionNotFlattened) {
   const std::string metrics = between(html, "id=\"metrics\"", "</section>");
   // One group per top-level object, final first, start and goal together.
   std::vector<std::size_t> at;
-  for (const char* g : {"<summary>run</summary>", "<summary>final</summary>",
-                        "<summary>start / goal</summary>", "<summary>timing</summary>",
-                        "<summary>epipolar</summary>"}) {
+  for (const char* g :
+       {"<summary>run</summary>", "<summary>final</summary>", "<summary>start / goal</summary>",
+        "<summary>timing</summary>", "<summary>epipolar</summary>"}) {
     at.push_back(metrics.find(g));
     EXPECT_NE(at.back(), std::string::npos) << g;
   }

@@ -387,7 +387,7 @@ TEST(RobustRange, OneSpikeDoesNotStretchTheAxis) {
   expect_well_formed(svg);
   const auto ticks = y_ticks(svg);
   ASSERT_GE(ticks.size(), 3u);
-  EXPECT_LE(ticks.back(), 200.0);   // near the bulk's 120, far from 5000
+  EXPECT_LE(ticks.back(), 200.0);  // near the bulk's 120, far from 5000
   EXPECT_GE(ticks.front(), -200.0);
   EXPECT_NE(svg.find("<g class=\"clipped-outliers\">"), std::string::npos);
   EXPECT_NE(svg.find("1 outlier clipped"), std::string::npos);
@@ -426,9 +426,9 @@ TEST(RobustRange, ReferenceCurvesAreAlwaysCovered) {
   std::vector<double> desired(200, 0.0);
   desired[0] = 400.0;  // the desired curve starts far from the (flat) measured bulk
   const auto t = sample_times(y.size());
-  const std::string svg = time_series_plot(t, {{"measured", y, "", false},
-                                               {"desired", desired, "#d62728", true}})
-                              .to_svg();
+  const std::string svg =
+      time_series_plot(t, {{"measured", y, "", false}, {"desired", desired, "#d62728", true}})
+          .to_svg();
   const auto ticks = y_ticks(svg);
   ASSERT_FALSE(ticks.empty());
   EXPECT_GE(ticks.back(), 400.0);

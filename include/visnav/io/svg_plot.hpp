@@ -82,7 +82,7 @@ class SvgPlot {
     std::optional<std::pair<double, double>> x_range;  ///< fixed range instead of the data's
     std::optional<std::pair<double, double>> y_range;
     std::optional<RobustRange> robust_y;  ///< ignored when y_range is set
-    double padding = 0.04;  ///< fraction of the data range added on each side
+    double padding = 0.04;                ///< fraction of the data range added on each side
   };
 
   SvgPlot() = default;

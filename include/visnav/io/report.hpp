@@ -1,6 +1,7 @@
 #pragma once
 // One self-contained HTML report per run: inline CSS, inline SVG plots, images as base64 PNG
-// data URIs, a metrics table flattened from JSON, and the camera-view video (embedded as a data
+// data URIs, a summary card (status, final errors, frame rate) and the metrics grouped by their
+// top-level sections, and the camera-view video (embedded as a data
 // URI when small enough, otherwise referenced by its relative file name).
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>

@@ -291,6 +291,9 @@ nlohmann::json EpipolarPipeline::metrics(const RunResult& run, const RunLog& log
 
 std::vector<std::pair<std::string, std::string>> EpipolarPipeline::extra_plots(
     const RunLog& log) const {
+  // Near the goal the epipoles are ill-conditioned (hundreds of px of noise over the last third
+  // of a run): the axes follow the 5-95 % band, so the paper's trajectories stay visible.
+  const io::RobustRange kEpipoleRange{0.05, 0.95, 0.1};
   const double nan = std::numeric_limits<double>::quiet_NaN();
   auto column = [&](const std::string& name) {
     std::vector<double> v(log.size(), nan);
@@ -305,6 +308,7 @@ std::vector<std::pair<std::string, std::string>> EpipolarPipeline::extra_plots(
   {
     io::TimeSeriesOptions o;
     o.title = "Current epipole e_c (paper Fig. 6/7)";
+    o.robust_y = kEpipoleRange;
     o.y_label = "e_c - c_x [px]";
     plots.emplace_back("epipole_current",
                        io::time_series_plot(log.t,
@@ -318,6 +322,7 @@ std::vector<std::pair<std::string, std::string>> EpipolarPipeline::extra_plots(
   {
     io::TimeSeriesOptions o;
     o.title = "Target epipole e_t (paper Fig. 6/7)";
+    o.robust_y = kEpipoleRange;
     o.y_label = "e_t - c_x [px]";
     plots.emplace_back("epipole_target",
                        io::time_series_plot(log.t,

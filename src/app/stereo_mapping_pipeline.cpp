@@ -8,6 +8,7 @@
 #include "visnav/geometry/se3.hpp"
 #include "visnav/io/plots.hpp"
 #include "visnav/sim/outdoor_truth.hpp"
+#include "visnav/core/stats.hpp"
 
 namespace visnav::app {
 

@@ -8,6 +8,7 @@
 
 #include "visnav/core/error.hpp"
 #include "visnav/io/json_io.hpp"
+#include "visnav/core/stats.hpp"
 
 namespace visnav::io {
 
@@ -200,13 +201,7 @@ std::pair<double, double> robust_window(const std::vector<double>& ys, const Rob
   }
   if (v.empty()) return {0.0, 1.0};
   std::sort(v.begin(), v.end());
-  // Linear interpolation between order statistics.
-  auto quantile = [&](double f) {
-    const double pos = std::clamp(std::isfinite(f) ? f : 0.0, 0.0, 1.0) * (v.size() - 1);
-    const auto i = static_cast<std::size_t>(pos);
-    const std::size_t j = std::min(i + 1, v.size() - 1);
-    return v[i] + (pos - i) * (v[j] - v[i]);
-  };
+  auto quantile = [&](double f) { return percentile(v, 100.0 * (std::isfinite(f) ? f : 0.0)); };
   const double lo = quantile(std::min(robust.low, robust.high));
   const double hi = quantile(std::max(robust.low, robust.high));
   const double reach =

@@ -14,22 +14,16 @@
 #include "visnav/io/plots.hpp"
 #include "visnav/io/video.hpp"
 
+#include "../support/temp_dir_test.hpp"
+
 namespace visnav::io {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ReportTest : public ::testing::Test {
+class ReportTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("visnav_io_report_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  ReportTest() : TempDirTest("visnav_io_report_") {}
 };
 
 cv::Mat pattern_image() {

@@ -1,7 +1,6 @@
 // `visnav drive SCENARIO --camera SOURCE [--robot ADAPTER] [--calib FILE] [--goal-image FILE]
 //  [--set key=value ...] [--json]`: a system's perception, controller and safety filter on real
 // frames (a V4L2 device, a video file or an image folder), commanding a robot adapter.
-#include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,6 +11,7 @@
 #include "visnav/core/error.hpp"
 #include "visnav/io/camera_sources.hpp"
 #include "visnav/io/robot_adapters.hpp"
+#include "visnav/vision/two_view_report.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -35,10 +35,7 @@ std::vector<std::string> calibration_overrides(const camera::CameraCalibration& 
 
 cv::Mat read_goal_image(const std::string& path, const std::optional<camera::CameraCalibration>& c) {
   if (path.empty()) return {};
-  std::error_code ec;
-  require(std::filesystem::is_regular_file(path, ec), "--goal-image {}: no such file", path);
-  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
-  require(!image.empty(), "--goal-image {}: cannot be read as an image", path);
+  cv::Mat image = vision::read_colour_image(path);
   if (c) {  // taken with the same camera: undistorted like every frame
     require(image.cols == c->intrinsics.width && image.rows == c->intrinsics.height,
             "--goal-image {}: {}x{}, but the calibration is for {}x{}", path, image.cols,

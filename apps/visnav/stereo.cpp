@@ -20,6 +20,7 @@
 #include "visnav/vision/point_cloud.hpp"
 #include "visnav/vision/stereo.hpp"
 #include "visnav/core/stage_clock.hpp"
+#include "visnav/vision/two_view_report.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -35,13 +36,7 @@ struct StereoArgs {
   bool json = false;
 };
 
-cv::Mat read_image(const std::string& path) {
-  std::error_code ec;
-  require(fs::is_regular_file(path, ec), "{}: no such image file", path);
-  cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
-  require(!m.empty(), "{}: cannot be read as an image", path);
-  return m;
-}
+cv::Mat read_image(const std::string& path) { return vision::read_colour_image(path); }
 
 // Geometry from --calib / --focal+--baseline; rectification only for a stereo calibration.
 struct Setup {

@@ -46,9 +46,9 @@ void replace_fundamental_by_opencv(ImagePairResult& r, const EpipoleOptions& epi
 
 cv::Mat read_colour_image(const std::string& path) {
   std::error_code ec;
-  require(std::filesystem::is_regular_file(path, ec), "cannot read '{}': no such file", path);
+  require(std::filesystem::is_regular_file(path, ec), "{}: no such image file", path);
   cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-  require(!img.empty(), "'{}' is not a readable image", path);
+  require(!img.empty(), "{}: cannot be read as an image", path);
   return img;
 }
 

@@ -62,6 +62,16 @@ double WaypointFollower::project(const Eigen::Vector2d& p) const {
   return best_s;
 }
 
+std::string_view to_string(WaypointPhase phase) {
+  switch (phase) {
+    case WaypointPhase::follow: return "follow";
+    case WaypointPhase::turn: return "turn";
+    case WaypointPhase::approach: return "approach";
+    case WaypointPhase::arrived: return "arrived";
+  }
+  return "unknown";
+}
+
 ControlOutput WaypointFollower::step(const vision::Observation&,
                                      const estimation::Estimate& estimate, double) {
   ControlOutput out;
@@ -73,7 +83,7 @@ ControlOutput WaypointFollower::step(const vision::Observation&,
   if (done_ || (to_goal <= options_.goal_tolerance_m &&
                 progress_m_ >= length_m() - options_.lookahead_m)) {
     done_ = true;
-    out.phase = "arrived";
+    out.phase = to_string(WaypointPhase::arrived);
     out.status = Status::converged;
     return out;
   }
@@ -85,7 +95,7 @@ ControlOutput WaypointFollower::step(const vision::Observation&,
   out.diagnostics.push_back({"lateral_m", local.y()});
   out.diagnostics.push_back({"bearing_deg", bearing * 180.0 / M_PI});
   if (std::abs(bearing) > options_.turn_in_place_rad) {
-    out.phase = "turn";
+    out.phase = to_string(WaypointPhase::turn);
     out.twist = {0.0, std::copysign(options_.max_omega, bearing)};
     return out;
   }
@@ -95,7 +105,7 @@ ControlOutput WaypointFollower::step(const vision::Observation&,
   if (approaching) v = std::min(v, options_.approach_gain * to_goal);
   // Keep the curvature: lower v rather than saturate omega alone (which would leave the arc).
   if (std::abs(v * kappa) > options_.max_omega) v = options_.max_omega / std::abs(kappa);
-  out.phase = approaching ? "approach" : "follow";
+  out.phase = to_string(approaching ? WaypointPhase::approach : WaypointPhase::follow);
   out.twist = {v, v * kappa};
   out.diagnostics.push_back({"curvature", kappa});
   return out;

@@ -10,6 +10,11 @@
 
 namespace visnav::control {
 
+/// Phases of the follower: along the route, turning on the spot towards it, slowing down for the
+/// last waypoint, arrived.
+enum class WaypointPhase { follow, turn, approach, arrived };
+std::string_view to_string(WaypointPhase phase);
+
 class WaypointFollower : public Controller {
  public:
   struct Options {

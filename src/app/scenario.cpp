@@ -230,7 +230,7 @@ Scenario parse_scenario(const ConfigNode& root) {
   return s;
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+ConfigNode load_scenario_node(const std::string& path, const std::vector<std::string>& overrides) {
   ConfigNode root;
   if (path.empty()) {
     const auto& builtins = builtin_scenarios();
@@ -249,7 +249,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     root = ConfigNode::load_file(path);
   }
   for (const auto& o : overrides) root.apply_override(o);
-  Scenario s = parse_scenario(root);
+  return root;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  Scenario s = parse_scenario(load_scenario_node(path, overrides));
   if (path.empty()) s.source = "<built-in default>";
   return s;
 }

@@ -110,6 +110,9 @@ geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallba
 
 /// Parses a scenario (a loaded root node, after --set overrides were applied).
 Scenario parse_scenario(const ConfigNode& root);
+/// The YAML of a scenario file or built-in (the default for an empty path) with the overrides
+/// applied, before parsing (e.g. to write out a scenario that reproduces a run).
+ConfigNode load_scenario_node(const std::string& path, const std::vector<std::string>& overrides);
 /// Loads a scenario file (or the built-in default for an empty path) and applies overrides.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 /// Names and YAML text of the built-in scenarios (embedded copies of scenarios/*.yaml).

@@ -1,0 +1,121 @@
+// `visnav sweep SCENARIO --starts N [--domain x0:x1,y0:y1,th0:th1] [--grid NX,NY,NTH] [--seed S]
+//  [--set k=v ...] [--shard I/K] [--jobs J] --out DIR [--json]` and
+// `visnav sweep merge DIR... --out DIR [--json]`.
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <regex>
+
+#include "command.hpp"
+#include "visnav/app/sweep.hpp"
+#include "visnav/core/error.hpp"
+
+namespace visnav::cli {
+namespace {
+
+struct SweepArgs {
+  std::string scenario, domain, grid, shard = "1/1", out;
+  std::vector<std::string> sets, merge_dirs;
+  int starts = 100, jobs = 0;
+  std::uint64_t seed = 1;
+  bool json = false;
+};
+
+void print_summary(const nlohmann::json& s, const std::string& out) {
+  const auto ci = s["wilson95"];
+  std::cout << fmt::format("  {} of {} starts succeeded: {:.1f} % (95 % Wilson interval {:.1f}-{:.1f} %)\n",
+                           s["successes"].get<int>(), s["runs"].get<int>(),
+                           100.0 * s["success_rate"].get<double>(), 100.0 * ci[0].get<double>(),
+                           100.0 * ci[1].get<double>());
+  const auto& p = s["position_error_m"]["successes"];
+  if (p.is_object())
+    std::cout << fmt::format("  final position error of the successes: median {:.3f} m, p90 {:.3f} m\n",
+                             p["median"].get<double>(), p["p90"].get<double>());
+  for (const auto& [reason, count] : s["failure_reasons"].items())
+    std::cout << fmt::format("  {} x {}\n", count.get<int>(), reason);
+  std::cout << "  wrote " << out << "/ (runs.jsonl, summary.json, sweep.svg"
+            << (s["successes"] != s["runs"] ? ", failures/" : "") << ")\n";
+}
+
+int sweep_command(const SweepArgs& a) {
+  require(!a.out.empty(), "sweep: --out DIR is required");
+  app::SweepOptions o;
+  o.starts = a.starts;
+  o.seed = a.seed;
+  o.overrides = a.sets;
+  o.jobs = a.jobs;
+  if (!a.domain.empty()) o.domain = app::parse_sweep_domain(a.domain);
+  if (!a.grid.empty()) {
+    int nx = 0, ny = 0, nt = 0;
+    char tail = 0;
+    require(std::sscanf(a.grid.c_str(), "%d,%d,%d%c", &nx, &ny, &nt, &tail) == 3,
+            "--grid '{}': expected NX,NY,NTH", a.grid);
+    o.grid = std::array<int, 3>{nx, ny, nt};
+  }
+  std::smatch m;
+  static const std::regex shard_re(R"(^(\d{1,7})/(\d{1,7})$)");
+  require(std::regex_match(a.shard, m, shard_re), "--shard '{}': expected I/K", a.shard);
+  o.shard = std::stoi(m[1].str());
+  o.shards = std::stoi(m[2].str());
+  const bool tty = isatty(STDOUT_FILENO) && !a.json;
+  if (tty)
+    o.progress = [](int done, int total) {
+      std::fprintf(stdout, "\r  [%-30s] %d/%d", std::string(30 * done / total, '#').c_str(), done,
+                   total);
+      std::fflush(stdout);
+    };
+  const app::SweepResult r = app::run_sweep(a.scenario, o);
+  if (tty) std::cout << "\r" << std::string(60, ' ') << "\r";
+  app::write_sweep(a.out, r);
+  if (a.json)
+    std::cout << r.summary.dump(2) << "\n";
+  else
+    print_summary(r.summary, a.out);
+  return 0;
+}
+
+int merge_command(const SweepArgs& a) {
+  require(!a.out.empty(), "sweep merge: --out DIR is required");
+  bool complete = false;
+  const app::SweepResult r = app::merge_sweeps(a.merge_dirs, &complete);
+  app::write_sweep(a.out, r);
+  if (a.json) {
+    std::cout << r.summary.dump(2) << "\n";
+  } else {
+    print_summary(r.summary, a.out);
+    if (!complete)
+      std::cout << fmt::format("  incomplete: {} of {} starts\n", r.runs.size(),
+                               r.sweep["starts"].get<std::size_t>());
+  }
+  return complete ? 0 : 1;
+}
+
+const bool registered = register_command(12, [](CLI::App& app) -> Runner {
+  auto a = std::make_shared<SweepArgs>();
+  auto* sub = app.add_subcommand(
+      "sweep", "Run a scenario from many starts: success rate with its 95 % interval");
+  sub->add_option("scenario", a->scenario, "Scenario YAML file or built-in name");
+  sub->add_option("--starts", a->starts, "Random starts (default 100)");
+  sub->add_option("--domain", a->domain,
+                  "Start domain x0:x1,y0:y1,th0:th1 (m, m, deg; default start +-1 m, +-10 deg)");
+  sub->add_option("--grid", a->grid, "Grid NX,NY,NTH over the domain instead of random starts");
+  sub->add_option("--seed", a->seed, "Seed of the starts; run k uses run.seed = seed + k");
+  sub->add_option("--set", a->sets, "Override a scenario value for every run (repeatable)");
+  sub->add_option("--shard", a->shard, "Run shard I of K (start k is in shard k % K + 1)");
+  sub->add_option("--jobs", a->jobs, "Runs in parallel (default: all hardware threads)");
+  sub->add_option("--out", a->out, "Sweep folder");
+  sub->add_flag("--json", a->json, "Print summary.json");
+  auto* merge = sub->add_subcommand("merge", "Merge the folders of a sweep's shards");
+  merge->add_option("dirs", a->merge_dirs, "Shard folders")->required();
+  merge->add_option("--out", a->out, "Merged sweep folder");
+  merge->add_flag("--json", a->json, "Print summary.json");
+  return [a, merge] {
+    if (merge->parsed()) return merge_command(*a);
+    require(!a->scenario.empty(), "sweep: give a SCENARIO (or 'sweep merge DIR...')");
+    return sweep_command(*a);
+  };
+});
+
+}  // namespace
+}  // namespace visnav::cli

@@ -24,6 +24,10 @@ inline std::vector<CommandEntry>& command_registry() {
   return registry;
 }
 
+/// SIGINT and SIGTERM stop the robot and end the run cleanly (status "interrupted", the run
+/// folder written whole) instead of killing the process mid-write.
+void stop_runs_on_signals();
+
 inline bool register_command(int order, CommandFactory factory) {
   command_registry().push_back({order, std::move(factory)});
   return true;

@@ -54,6 +54,7 @@ int drive_command(const DriveArgs& a) {
   }
   overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
   const app::Scenario scenario = app::load_scenario(a.scenario, overrides);
+  stop_runs_on_signals();
   const cv::Mat goal = read_goal_image(a.goal_image, calib);
 
   io::CameraSourceOptions co;

@@ -4,8 +4,22 @@
 #include <exception>
 #include <iostream>
 
+#include <csignal>
+
 #include "command.hpp"
+#include "visnav/app/runner.hpp"
 #include "visnav/core/error.hpp"
+
+namespace visnav::cli {
+namespace {
+extern "C" void on_stop_signal(int) { app::request_interrupt(); }
+}  // namespace
+
+void stop_runs_on_signals() {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+}
+}  // namespace visnav::cli
 
 int main(int argc, char** argv) {
   CLI::App app{

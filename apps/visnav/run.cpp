@@ -23,6 +23,7 @@ int run_command(const RunArgs& a) {
   std::vector<std::string> overrides = a.sets;
   if (a.seed >= 0) overrides.push_back("run.seed=" + std::to_string(a.seed));
   const app::Scenario scenario = app::load_scenario(a.scenario, overrides);
+  stop_runs_on_signals();
 
   app::RunScenarioOptions options;
   options.out_dir = a.out;

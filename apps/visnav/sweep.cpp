@@ -58,6 +58,7 @@ int sweep_command(const SweepArgs& a) {
   require(std::regex_match(a.shard, m, shard_re), "--shard '{}': expected I/K", a.shard);
   o.shard = std::stoi(m[1].str());
   o.shards = std::stoi(m[2].str());
+  stop_runs_on_signals();
   const bool tty = isatty(STDOUT_FILENO) && !a.json;
   if (tty)
     o.progress = [](int done, int total) {

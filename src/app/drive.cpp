@@ -71,8 +71,9 @@ DriveResult drive(const Scenario& s, camera::CameraSource& camera, robot::Robot&
   result.run = run_loop(loop, ro);
   result.summary = {{"scenario", s.name},
                     {"system", s.system},
-                    {"status", result.run.timed_out ? "timed_out"
-                                                    : control::to_string(result.run.status)},
+                    {"status", result.run.interrupted ? "interrupted"
+                               : result.run.timed_out ? "timed_out"
+                                                      : control::to_string(result.run.status)},
                     {"reason", result.run.reason},
                     {"steps", result.run.steps},
                     {"frames", result.frames},

@@ -31,23 +31,6 @@ class StampSource : public camera::CameraSource {
   std::int64_t count_ = 0;
 };
 
-/// Loses frames at random (a flaky link); the loop and the controller must survive it.
-class DroppingSource : public camera::CameraSource {
- public:
-  DroppingSource(std::unique_ptr<camera::CameraSource> inner, double p, Rng rng)
-      : inner_(std::move(inner)), p_(p), rng_(rng) {}
-  std::optional<camera::Frame> grab() override {
-    auto f = inner_->grab();
-    if (p_ > 0 && rng_.uniform() < p_) return std::nullopt;
-    return f;
-  }
-
- private:
-  std::unique_ptr<camera::CameraSource> inner_;
-  double p_;
-  Rng rng_;
-};
-
 std::vector<Eigen::Vector3d> sample_plane_points(const std::vector<PlaneConfig>& planes, int n,
                                                  Rng& rng) {
   std::vector<Eigen::Vector3d> pts;
@@ -70,14 +53,13 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
   c.measure.assumed = s.camera.intrinsics;
   const ConfigNode& p = s.perception_node;
   if (p.defined()) {
-    p.check_keys({"mode", "points", "noise_px", "outlier_fraction", "drop_probability",
+    p.check_keys({"mode", "points", "noise_px", "outlier_fraction",
                   "features", "max_features", "grid", "ratio", "sigma_px", "min_matches",
                   "assumed", "contrast_threshold", "tracking"});
     c.mode = p.choice("mode", c.mode, {"images", "points"});
     c.num_points = p.integer("points", c.num_points, 8, 100000);
     c.point_noise_px = p.number("noise_px", c.point_noise_px, 0, 100);
     c.outlier_fraction = p.number("outlier_fraction", c.outlier_fraction, 0, 0.9);
-    c.drop_probability = p.number("drop_probability", c.drop_probability, 0, 0.9);
     c.features.type = vision::parse_feature_type(p.get<std::string>("features", "sift"));
     c.features.max_features = p.integer("max_features", 600, 0, 100000);
     c.features.sift_contrast_threshold =
@@ -222,15 +204,13 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
   auto true_camera = [this] { return platform_.true_world_T_camera(); };
   auto clock = [this] { return platform_.time(); };
   const bool images = config_.mode == "images";
-  std::unique_ptr<camera::CameraSource> source;
   if (images || s.run.video || s.run.save_frames) {
-    source = std::make_unique<sim::SimulatedCamera>(world_, renderer, true_camera, clock,
-                                                    s.camera.latency_frames, rng_.split());
+    camera_source_ = std::make_unique<sim::SimulatedCamera>(
+        world_, renderer, true_camera, clock, s.camera.latency_frames, rng_.split());
   } else {
-    source = std::make_unique<StampSource>(clock);
+    camera_source_ = std::make_unique<StampSource>(clock);
   }
-  camera_source_ = std::make_unique<DroppingSource>(std::move(source), config_.drop_probability,
-                                                    rng_.split());
+  rng_.split();  // (was the frame-drop stream, now faults.drop_probability: keeps the others)
 
   if (images) {
     parts_ = make_epipolar_image_parts(s, goal_image_);

@@ -14,7 +14,11 @@ std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario) {
 
 SimulatedPlatform::SimulatedPlatform(const Scenario& s, Rng rng)
     : robot_T_camera_(s.camera.mount.robot_T_camera()),
-      robot_(std::make_unique<sim::SimulatedRobot>(s.drive, s.start, s.odometry, rng)) {}
+      robot_(std::make_unique<sim::SimulatedRobot>(s.drive, s.start, s.odometry, rng)),
+      camera_faults_(s.camera_faults),
+      robot_faults_(s.robot_faults),
+      // Its own stream, from the seed: faults do not change the other random draws of a run.
+      fault_rng_(static_cast<std::uint64_t>(s.run.seed) ^ 0xFA017FA017ull) {}
 
 Eigen::Isometry3d SimulatedPlatform::world_T_camera(const geometry::Pose2& robot_pose) const {
   return geometry::to_isometry(robot_pose) * robot_T_camera_;
@@ -24,10 +28,18 @@ Loop SimulatedPlatform::loop(camera::CameraSource* camera, vision::Perception* p
                              control::Controller* controller, robot::SafetyFilter* safety) {
   Loop loop;
   loop.camera = camera;
+  loop.robot = robot_.get();
+  if (camera_faults_.any()) {
+    faulty_camera_ = std::make_unique<sim::FaultyCamera>(*camera, camera_faults_, fault_rng_.split());
+    loop.camera = faulty_camera_.get();
+  }
+  if (robot_faults_.any()) {
+    faulty_robot_ = std::make_unique<sim::FaultyRobot>(*robot_, robot_faults_, fault_rng_.split());
+    loop.robot = faulty_robot_.get();
+  }
   loop.perception = perception;
   loop.controller = controller;
   loop.safety = safety;
-  loop.robot = robot_.get();
   loop.advance = [this](double dt) {
     robot_->step(dt);
     time_ += dt;
@@ -58,7 +70,9 @@ nlohmann::json common_metrics(const Scenario& scenario, const RunResult& run, co
   m["system"] = scenario.system;
   m["seed"] = scenario.run.seed;
   m["success"] = success;
-  m["status"] = run.timed_out ? "timed_out" : control::to_string(run.status);
+  m["status"] = run.interrupted ? "interrupted"
+                : run.timed_out ? "timed_out"
+                                : control::to_string(run.status);
   m["reason"] = run.reason;
   m["steps"] = run.steps;
   m["sim_time_s"] = run.time;

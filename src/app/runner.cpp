@@ -1,11 +1,21 @@
 #include "visnav/app/runner.hpp"
 
+#include <atomic>
 #include <cmath>
 
 #include "visnav/core/error.hpp"
 #include "visnav/core/stage_clock.hpp"
 
 namespace visnav::app {
+
+namespace {
+std::atomic<bool> g_interrupt{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "signal handlers need a lock-free flag");
+}  // namespace
+
+void request_interrupt() { g_interrupt.store(true, std::memory_order_relaxed); }
+bool interrupt_requested() { return g_interrupt.load(std::memory_order_relaxed); }
+void clear_interrupt() { g_interrupt.store(false, std::memory_order_relaxed); }
 
 RunResult run_loop(Loop& loop, const RunOptions& options) {
   require(loop.camera && loop.perception && loop.controller && loop.safety && loop.robot,
@@ -26,6 +36,12 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
   for (int step = 0; loop.clock || step <= max_steps; ++step) {
     const double t = loop.clock ? loop.clock() : step * options.dt;
     if (loop.clock && t > options.max_time) break;
+    if (interrupt_requested()) {
+      result.interrupted = true;
+      result.reason = "interrupted";
+      loop.robot->stop();
+      break;
+    }
     StepRecord rec;
     rec.step = step;
     rec.t = t;

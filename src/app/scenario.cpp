@@ -185,6 +185,25 @@ void parse_robot(const ConfigNode& n, Scenario& s) {
   }
 }
 
+void parse_faults(const ConfigNode& n, Scenario& s) {
+  if (!n.defined()) return;
+  n.check_keys({"drop_probability", "drop_burst_frames", "latency_spike_probability",
+                "latency_spike_frames", "blur_probability", "blur_px", "noise_burst_probability",
+                "noise_burst_sigma", "command_loss_probability"});
+  auto& c = s.camera_faults;
+  c.drop_probability = n.number("drop_probability", c.drop_probability, 0, 0.99);
+  c.drop_burst_frames = n.integer("drop_burst_frames", c.drop_burst_frames, 1, 10000);
+  c.latency_spike_probability =
+      n.number("latency_spike_probability", c.latency_spike_probability, 0, 0.99);
+  c.latency_spike_frames = n.integer("latency_spike_frames", c.latency_spike_frames, 1, 1000);
+  c.blur_probability = n.number("blur_probability", c.blur_probability, 0, 0.99);
+  c.blur_px = n.number("blur_px", c.blur_px, 1, 200);
+  c.noise_burst_probability = n.number("noise_burst_probability", c.noise_burst_probability, 0, 0.99);
+  c.noise_burst_sigma = n.number("noise_burst_sigma", c.noise_burst_sigma, 0, 255);
+  s.robot_faults.command_loss_probability =
+      n.number("command_loss_probability", s.robot_faults.command_loss_probability, 0, 0.99);
+}
+
 void parse_safety(const ConfigNode& n, robot::SafetyFilter::Options& o) {
   if (!n.defined()) return;
   n.check_keys({"max_v", "max_omega", "max_accel_v", "max_accel_omega", "watchdog_timeout_s"});
@@ -199,7 +218,7 @@ void parse_safety(const ConfigNode& n, robot::SafetyFilter::Options& o) {
 
 Scenario parse_scenario(const ConfigNode& root) {
   root.check_keys({"name", "description", "system", "run", "world", "camera", "robot", "safety",
-                   "perception", "controller"});
+                   "faults", "perception", "controller"});
   Scenario s;
   s.source = root.file();
   s.name = root.get<std::string>("name", std::filesystem::path(root.file()).stem().string());
@@ -223,6 +242,7 @@ Scenario parse_scenario(const ConfigNode& root) {
   parse_camera(root.child("camera"), s.camera);
   parse_robot(root.child("robot"), s);
   parse_safety(root.child("safety"), s.safety);
+  parse_faults(root.child("faults"), s);
   s.safety.drive = s.drive;
   s.perception_node = root.child("perception");
   s.controller_node = root.child("controller");

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "visnav/app/run_scenario.hpp"
+#include "visnav/app/runner.hpp"
 #include "visnav/app/scenario.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/core/rng.hpp"
@@ -161,12 +162,13 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
                                                      o.domain->y1, o.domain->th0_deg,
                                                      o.domain->th1_deg})
                                       : json(nullptr)}};
-  result.runs.resize(mine.size());
+  result.runs.resize(mine.size());  // (an interrupted sweep keeps only the runs it did)
   std::atomic<std::size_t> next{0};
   std::mutex progress_mutex;
   int done = 0;
   auto worker = [&] {
-    for (std::size_t i = next++; i < mine.size(); i = next++) {
+    // After an interruption the started runs end as "interrupted" and no new one starts.
+    for (std::size_t i = next++; i < mine.size() && !interrupt_requested(); i = next++) {
       result.runs[i] = run_one(scenario, mine[i], o.overrides);
       std::lock_guard lock(progress_mutex);
       ++done;
@@ -179,6 +181,10 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& t : threads) t.join();
+  result.runs.erase(std::remove_if(result.runs.begin(), result.runs.end(),
+                                   [](const json& r) { return r.is_null(); }),
+                    result.runs.end());
+  if (interrupt_requested()) result.sweep["interrupted"] = true;
   result.summary = summarize_sweep(result.sweep, result.runs);
   return result;
 }

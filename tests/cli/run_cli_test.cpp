@@ -103,3 +103,22 @@ TEST(RunCli, RunFolderAndJson) {
   EXPECT_EQ(saved["steps"], m["steps"]);
   std::filesystem::remove_all(out);
 }
+
+TEST(RunCli, InterruptStopsTheRobotAndWritesAWholeRunFolder) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("visnav_interrupt_" + std::to_string(::getpid())))
+          .string();
+  std::filesystem::remove_all(dir);
+  // SIGINT 4 s into a run that takes much longer.
+  const std::string cmd = "timeout --preserve-status -s INT 4 " + std::string(VISNAV_CLI) +
+                          " run epipolar-homing --quiet --out " + dir + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const auto m = nlohmann::json::parse(visnav::test::slurp(dir + "/metrics.json"));
+  EXPECT_EQ(m["status"], "interrupted");
+  EXPECT_FALSE(m["success"].get<bool>());
+  for (const char* f : {"report.html", "trajectory.csv", "path.svg"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  std::filesystem::remove_all(dir);
+}

@@ -57,7 +57,7 @@ INSTANTIATE_TEST_SUITE_P(Starts, PointModeStart,
                                            Start{-6, 2.5, -25}, Start{-10, -3, 15}));
 
 TEST(EpipolarHoming, PointModeSurvivesDroppedFrames) {
-  expect_at_goal(run("epipolar-homing-points", {"perception.drop_probability=0.2"}));
+  expect_at_goal(run("epipolar-homing-points", {"faults.drop_probability=0.2"}));
 }
 
 TEST(EpipolarHoming, ImageModePaperStart) {

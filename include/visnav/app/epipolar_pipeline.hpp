@@ -22,7 +22,6 @@ struct EpipolarConfig {
   int num_points = 300;         ///< point mode: points sampled on the scene's planes
   double point_noise_px = 1.0;  ///< point mode: Gaussian noise of the projections
   double outlier_fraction = 0.0;
-  double drop_probability = 0.0;  ///< frames lost on the way (the loop must survive them)
   vision::FeatureOptions features;
   vision::MatchOptions matching;
   vision::EpipolarTrackingOptions tracking;  ///< image mode: KLT between re-detections

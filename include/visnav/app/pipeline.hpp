@@ -12,6 +12,7 @@
 #include "visnav/app/scenario.hpp"
 #include "visnav/camera/pinhole.hpp"
 #include "visnav/io/report.hpp"
+#include "visnav/sim/faults.hpp"
 #include "visnav/sim/simulated_robot.hpp"
 #include "visnav/sim/world.hpp"
 
@@ -51,13 +52,19 @@ class SimulatedPlatform {
   const Eigen::Isometry3d& robot_T_camera() const { return robot_T_camera_; }
   double time() const { return time_; }
   const sim::SimulatedRobot& robot() const { return *robot_; }
-  /// The loop: these devices, and advance() moving the robot and the clock.
+  /// The loop: these devices (behind the scenario's injected faults, if any), and advance()
+  /// moving the robot and the clock.
   Loop loop(camera::CameraSource* camera, vision::Perception* perception,
             control::Controller* controller, robot::SafetyFilter* safety);
 
  private:
   Eigen::Isometry3d robot_T_camera_;
   std::unique_ptr<sim::SimulatedRobot> robot_;
+  sim::CameraFaults camera_faults_;
+  sim::RobotFaults robot_faults_;
+  Rng fault_rng_;
+  std::unique_ptr<sim::FaultyCamera> faulty_camera_;
+  std::unique_ptr<sim::FaultyRobot> faulty_robot_;
   double time_ = 0.0;
 };
 

@@ -70,7 +70,15 @@ struct RunResult {
   int steps = 0;
   double time = 0.0;
   bool timed_out = false;
+  bool interrupted = false;  ///< ended by request_interrupt() (SIGINT, SIGTERM)
 };
+
+/// Asks every running loop to stop the robot and end at its next step (status "interrupted").
+/// Async-signal-safe: the CLI calls it from its SIGINT / SIGTERM handler.
+void request_interrupt();
+bool interrupt_requested();
+/// Forgets a request (tests; a process that runs again after an interruption).
+void clear_interrupt();
 
 /// Runs the loop until the controller reports a final status or max_time passes.
 RunResult run_loop(Loop& loop, const RunOptions& options);

@@ -14,6 +14,7 @@
 #include "visnav/robot/diff_drive.hpp"
 #include "visnav/robot/odometry.hpp"
 #include "visnav/robot/safety_filter.hpp"
+#include "visnav/sim/faults.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
 
 namespace visnav::app {
@@ -97,6 +98,11 @@ struct Scenario {
   geometry::Pose2 start{0.0, 0.0, 0.0};
   robot::OdometryNoise odometry;
   robot::SafetyFilter::Options safety;
+  /// Injected faults (`faults:`), applied by SimulatedPlatform to every system's camera and
+  /// robot. Outlier matches are `perception.outlier_fraction` (epipolar point mode), wheel slip
+  /// `robot.odometry.slip_left/right`.
+  sim::CameraFaults camera_faults;
+  sim::RobotFaults robot_faults;
   /// The raw `perception` and `controller` sections: each system parses its own, strictly
   /// (SystemInfo::parse, called by parse_scenario before anything is written).
   ConfigNode perception_node;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 
 #include "visnav/core/error.hpp"
 
@@ -15,6 +16,10 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Paths keep at least this fraction of the larger of |Q|, |P| from the feature. Behind the
+// feature the infimum |Q| + |P| is only approached by swings round it ever closer; the bound
+// keeps those paths finite (within ~1e-4 of the infimum) and their bearings well conditioned.
+constexpr double kMinRange = 1e-4;
 
 double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
 
@@ -37,7 +42,9 @@ struct Geometry {
   double delta, t, cos_delta;
 };
 
-Vector2d polar(double u, double psi) { return std::exp(u) * Vector2d(std::cos(psi), std::sin(psi)); }
+Vector2d polar(double u, double psi) {
+  return std::exp(u) * Vector2d(std::cos(psi), std::sin(psi));
+}
 
 double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -80,6 +87,7 @@ Join spiral_spiral(const Vector2d& q, const Vector2d& p, int s1, const Geometry&
   for (int k = -6; k <= 6; ++k) {
     const double u = 0.5 * (uq + up) + s1 * (psq - psp - 2.0 * kPi * k) / (2.0 * g.t);
     if (!(std::abs(u - 0.5 * (uq + up)) < 60.0)) continue;  // radii beyond e^+-60: useless
+    if (u < std::log(kMinRange * std::max(q.norm(), p.norm()))) continue;
     const double r = std::exp(u);
     const double len = (std::abs(q.norm() - r) + std::abs(r - p.norm())) / g.cos_delta;
     if (len < best.length) best = {u, psq - s1 * g.t * (u - uq), len};
@@ -87,8 +95,8 @@ Join spiral_spiral(const Vector2d& q, const Vector2d& p, int s1, const Geometry&
   return best;
 }
 
-std::vector<Piece> spiral_spiral_pieces(const Vector2d& q, const Vector2d& p, int s1,
-                                        const Join& j, const Geometry& g) {
+std::vector<Piece> spiral_spiral_pieces(const Vector2d& q, const Vector2d& p, int s1, const Join& j,
+                                        const Geometry& g) {
   const double uq = std::log(q.norm()), up = std::log(p.norm());
   return {spiral_piece(s1, uq, std::atan2(q.y(), q.x()), j.u, g),
           spiral_piece(-s1, j.u, j.psi, up, g)};
@@ -140,57 +148,128 @@ Candidate straight_then_spiral(const Vector2d& a, const Vector2d& b, int s, cons
   return best;
 }
 
-// SL from a, tangent at R1 to a spiral of family s, which meets the spiral of family -s through
-// b after a rotation. The tangency points from a lie on the two circles through the feature and
-// a of radius |a| / (2 sin Delta) (inscribed angle pi - Delta); 1-D search over them.
-Candidate straight_spiral_spiral(const Vector2d& a, const Vector2d& b, int s, const Geometry& g) {
+// The points R where an approaching SL from a ends tangent to a spiral (the cone's edge): the
+// two circles through the feature and a of radius |a| / (2 sin Delta) (inscribed angle
+// pi - Delta), parametrised by side and angle.
+struct Tangency {
+  Vector2d a;
+  Vector2d centre[2];
+  double radius;
+};
+
+Tangency tangency_circles(const Vector2d& a, const Geometry& g) {
   const double r = a.norm() / (2.0 * std::sin(g.delta));
   const double h = std::sqrt(std::max(0.0, r * r - 0.25 * a.squaredNorm()));
   const Vector2d n = Vector2d(-a.y(), a.x()).normalized();
+  return {a, {0.5 * a - h * n, 0.5 * a + h * n}, r};
+}
+
+// The tangency point at (side, phi) when the SL a -> R is feasible and R is on family s.
+std::optional<Vector2d> tangency(const Tangency& c, int side, double phi, int s,
+                                 const Geometry& g) {
+  const Vector2d r1 = c.centre[side] + c.radius * Vector2d(std::cos(phi), std::sin(phi));
+  if (r1.norm() < kMinRange * c.a.norm() || (r1 - c.a).norm() < 1e-9 * c.a.norm()) {
+    return std::nullopt;
+  }
+  const Vector2d d = (r1 - c.a).normalized();
+  if (d.dot(-r1) <= 0.0) return std::nullopt;  // only an approaching SL ends on the cone's edge
+  const double beta = wrap(std::atan2(-r1.y(), -r1.x()) - std::atan2(d.y(), d.x()));
+  if ((beta > 0 ? 1 : -1) != s) return std::nullopt;
+  if (!straight_segment_in_fov(c.a, r1, Vector2d::Zero(), g.delta + 1e-7)) return std::nullopt;
+  return r1;
+}
+
+// Golden-section refinement of f on [lo, hi] (an infinite value, i.e. infeasible, steers it
+// back); returns the better of `start` and the refined point.
+template <typename F>
+double golden(F&& f, double start, double lo, double hi) {
+  const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+  for (int it = 0; it < 50; ++it) {
+    const double m1 = hi - gr * (hi - lo), m2 = lo + gr * (hi - lo);
+    if (f(m1) < f(m2)) {
+      hi = m2;
+    } else {
+      lo = m1;
+    }
+  }
+  const double mid = 0.5 * (lo + hi);
+  return f(mid) < f(start) ? mid : start;
+}
+
+// SL from a, tangent at R1 to a spiral of family s, a rotation, the spiral of family -s and, if
+// `final_straight`, a receding SL leaving that spiral tangentially at R3 for b (else the spiral
+// runs through b). R3 is a tangency point seen from b (the path reversed). Dense search over the
+// tangency circles, then golden-section refinement, coordinate-wise.
+Candidate straight_spiral_spiral(const Vector2d& a, const Vector2d& b, int s, bool final_straight,
+                                 const Geometry& g) {
+  const Tangency ca = tangency_circles(a, g), cb = tangency_circles(b, g);
+  const int n = final_straight ? 240 : 1440;
+  const double step = 2.0 * kPi / n;
   Candidate best;
-  for (int side = -1; side <= 1; side += 2) {
-    const Vector2d centre = 0.5 * a + side * h * n;
-    auto eval = [&](double phi, Candidate* out) {
-      const Vector2d r1 = centre + r * Vector2d(std::cos(phi), std::sin(phi));
-      if (r1.norm() < 1e-9 * a.norm() || (r1 - a).norm() < 1e-9 * a.norm()) return kInf;
-      const Vector2d d = (r1 - a).normalized();
-      if (d.dot(-r1) <= 0.0) return kInf;  // only an approaching SL can end on the cone's edge
-      const double beta = wrap(std::atan2(-r1.y(), -r1.x()) - std::atan2(d.y(), d.x()));
-      if ((beta > 0 ? 1 : -1) != s) return kInf;
-      if (!straight_segment_in_fov(a, r1, Vector2d::Zero(), g.delta + 1e-7)) return kInf;
-      const Join j = spiral_spiral(r1, b, s, g);
-      const double len = (r1 - a).norm() + j.length;
-      if (out != nullptr && len < out->length) {
-        out->length = len;
-        out->pieces = {straight_piece(a, r1)};
-        for (const Piece& p : spiral_spiral_pieces(r1, b, s, j, g)) out->pieces.push_back(p);
+  struct Param {
+    int side;
+    double phi;
+  };
+  auto eval = [&](const Param& p1, const Param& p3, Candidate* out) {
+    const auto r1 = tangency(ca, p1.side, p1.phi, s, g);
+    if (!r1) return kInf;
+    Vector2d r3 = b;
+    if (final_straight) {
+      const auto t3 = tangency(cb, p3.side, p3.phi, -s, g);
+      if (!t3) return kInf;
+      r3 = *t3;
+    }
+    const Join j = spiral_spiral(*r1, r3, s, g);
+    const double len = (*r1 - a).norm() + j.length + (b - r3).norm();
+    if (out != nullptr && len < out->length) {
+      out->length = len;
+      out->pieces = {straight_piece(a, *r1)};
+      for (const Piece& x : spiral_spiral_pieces(*r1, r3, s, j, g)) out->pieces.push_back(x);
+      if (final_straight) out->pieces.push_back(straight_piece(r3, b));
+    }
+    return len;
+  };
+  // Candidate angles where each end is feasible at all (prunes the pair search).
+  auto feasible = [&](const Tangency& c, int fam) {
+    std::vector<Param> out;
+    for (int side = 0; side < 2; ++side) {
+      for (int i = 0; i < n; ++i) {
+        if (tangency(c, side, step * i, fam, g)) out.push_back({side, step * i});
       }
-      return len;
-    };
-    constexpr int kSamples = 1440;
-    double best_phi = 0.0, best_len = kInf;
-    for (int i = 0; i < kSamples; ++i) {
-      const double phi = 2.0 * kPi * i / kSamples, len = eval(phi, nullptr);
+    }
+    return out;
+  };
+  const std::vector<Param> ends1 = feasible(ca, s);
+  const std::vector<Param> ends3 = final_straight ? feasible(cb, -s) : std::vector<Param>{{0, 0}};
+  Param b1{0, 0}, b3{0, 0};
+  double best_len = kInf;
+  for (const Param& p1 : ends1) {
+    for (const Param& p3 : ends3) {
+      const double len = eval(p1, p3, nullptr);
       if (len < best_len) {
         best_len = len;
-        best_phi = phi;
+        b1 = p1;
+        b3 = p3;
       }
     }
-    if (best_len == kInf) continue;
-    // Golden section within one sample either side (infinite = infeasible steers it back).
-    double lo = best_phi - 2.0 * kPi / kSamples, hi = best_phi + 2.0 * kPi / kSamples;
-    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
-    for (int it = 0; it < 60; ++it) {
-      const double m1 = hi - gr * (hi - lo), m2 = lo + gr * (hi - lo);
-      if (eval(m1, nullptr) < eval(m2, nullptr)) {
-        hi = m2;
-      } else {
-        lo = m1;
-      }
-    }
-    eval(best_phi, &best);
-    eval(0.5 * (lo + hi), &best);
   }
+  if (best_len == kInf) return best;
+  for (int round = 0; round < (final_straight ? 6 : 1); ++round) {
+    const double w = step * std::pow(0.5, round);
+    b1.phi = golden(
+        [&](double x) {
+          return eval({b1.side, x}, b3, nullptr);
+        },
+        b1.phi, b1.phi - w, b1.phi + w);
+    if (final_straight) {
+      b3.phi = golden(
+          [&](double x) {
+            return eval(b1, {b3.side, x}, nullptr);
+          },
+          b3.phi, b3.phi - w, b3.phi + w);
+    }
+  }
+  eval(b1, b3, &best);
   return best;
 }
 
@@ -239,9 +318,10 @@ void name(Candidate& c, const Vector2d& q, const Vector2d& p, const Geometry& g)
   }
   if (!c.pieces.empty() && c.pieces.back().spiral) c.word += "_P";
   static const std::map<std::string, std::string> kRegions = {
-      {"SL-T1_P", "III"},    {"SL-T2_P", "III'"},   {"T2-SL", "II"},       {"T1-SL", "II'"},
-      {"T1*T2_P", "V"},      {"T2*T1_P", "IV"},     {"SL-T1*T2_P", "VII"}, {"SL-T2*T1_P", "VI"},
-      {"T1*T2-SL", "II"},    {"T2*T1-SL", "II'"},   {"T1_P", "T1_P"},      {"T2_P", "T2_P"}};
+      {"SL-T1_P", "III"},      {"SL-T2_P", "III'"},     {"T2-SL", "II"},       {"T1-SL", "II'"},
+      {"T1*T2_P", "V"},        {"T2*T1_P", "IV"},       {"SL-T1*T2_P", "VII"}, {"SL-T2*T1_P", "VI"},
+      {"T1*T2-SL", "II"},      {"T2*T1-SL", "II'"},     {"T1_P", "T1_P"},      {"T2_P", "T2_P"},
+      {"SL-T1*T2-SL", "VIII"}, {"SL-T2*T1-SL", "VIII'"}};
   if (c.word == "SL") {
     c.region = (p - q).dot(-q) > 0.0 ? "I" : "I'";
   } else {
@@ -271,12 +351,10 @@ std::vector<Candidate> candidates(const Vector2d& q, const Vector2d& p, const Ge
     c.length = j.length;
     out.push_back(c);
 
-    c = straight_spiral_spiral(q, p, s, g);
-    out.push_back(c);
-
+    out.push_back(straight_spiral_spiral(q, p, s, false, g));
     // Reversed SL-T(s)*T(-s)_Q from the goal: Q on T(-s), rotation, T(s), SL to the goal.
-    c = reverse_path(straight_spiral_spiral(p, q, s, g), g);
-    out.push_back(c);
+    out.push_back(reverse_path(straight_spiral_spiral(p, q, s, false, g), g));
+    out.push_back(straight_spiral_spiral(q, p, s, true, g));
   }
   std::erase_if(out, [](const Candidate& c) { return !(c.length < kInf); });
   for (Candidate& c : out) name(c, q, p, g);
@@ -324,8 +402,8 @@ FovPath to_path(const Candidate& c, const Frame& f, const Geometry& g, const Fov
         // A rotation on the spot: turn through the feature's side, keeping it in view.
         const double bearing0 = wrap(std::atan2(-x.y(), -x.x()) - thp);
         const double bearing1 = wrap(std::atan2(-x.y(), -x.x()) - th);
-        const int n = static_cast<int>(std::ceil(std::abs(bearing1 - bearing0) /
-                                                 o.rotation_step_rad));
+        const int n =
+            static_cast<int>(std::ceil(std::abs(bearing1 - bearing0) / o.rotation_step_rad));
         for (int i = 1; i < n; ++i) {
           const double b = bearing0 + (bearing1 - bearing0) * i / n;
           pts.emplace_back(x, std::atan2(-x.y(), -x.x()) - b);
@@ -435,8 +513,8 @@ std::vector<FovPath> fov_path_candidates(const Vector2d& start, const Vector2d& 
   return synthesise(start, goal, options, true);
 }
 
-std::vector<FovPartitionCurve> fov_partition_curves(const Vector2d& goal,
-                                                    const FovPathOptions& o, double extent) {
+std::vector<FovPartitionCurve> fov_partition_curves(const Vector2d& goal, const FovPathOptions& o,
+                                                    double extent) {
   validate(goal + (goal - o.landmark), goal, o);  // a start beyond the goal: always valid
   const Vector2d rel = goal - o.landmark;
   const Frame f{o.landmark, std::atan2(rel.y(), rel.x())};

@@ -37,8 +37,8 @@ TEST(FovSpiral, ArcLengthMatchesNumericIntegration) {
       Eigen::Vector2d prev = at(rho1, 0.0);
       for (int i = 1; i <= n; ++i) {
         const double psi = psi_end * i / n;
-        const Eigen::Vector2d x = rho1 * std::exp(-s * psi / t) *
-                                  Eigen::Vector2d(std::cos(psi), std::sin(psi));
+        const Eigen::Vector2d x =
+            rho1 * std::exp(-s * psi / t) * Eigen::Vector2d(std::cos(psi), std::sin(psi));
         len += (x - prev).norm();
         prev = x;
       }
@@ -103,13 +103,13 @@ TEST(FovPath, RegionsOfTheChapter) {
     const char* region;
     const char* word;
   };
-  for (const Case& c : {Case{at(2.5, 5), "I", "SL"}, Case{at(0.5, 5), "I'", "SL"},
-                        Case{at(3.5, 35), "III", "SL-T1_P"}, Case{at(3.5, -35), "III'", "SL-T2_P"},
-                        Case{at(0.6, 15), "II", "T2-SL"}, Case{at(0.6, -15), "II'", "T1-SL"},
-                        Case{at(1.5, 45), "V", "T1*T2_P"}, Case{at(1.5, -45), "IV", "T2*T1_P"},
-                        Case{at(2.5, 90), "VII", "SL-T1*T2_P"},
-                        Case{at(2.5, -90), "VI", "SL-T2*T1_P"},
-                        Case{at(0.3, 90), "II", "T1*T2-SL"}, Case{at(0.3, -90), "II'", "T2*T1-SL"}}) {
+  for (const Case& c :
+       {Case{at(2.5, 5), "I", "SL"}, Case{at(0.5, 5), "I'", "SL"},
+        Case{at(3.5, 35), "III", "SL-T1_P"}, Case{at(3.5, -35), "III'", "SL-T2_P"},
+        Case{at(0.6, 15), "II", "T2-SL"}, Case{at(0.6, -15), "II'", "T1-SL"},
+        Case{at(1.5, 45), "V", "T1*T2_P"}, Case{at(1.5, -45), "IV", "T2*T1_P"},
+        Case{at(2.5, 90), "VII", "SL-T1*T2_P"}, Case{at(2.5, -90), "VI", "SL-T2*T1_P"},
+        Case{at(0.3, 90), "II", "T1*T2-SL"}, Case{at(0.3, -90), "II'", "T2*T1-SL"}}) {
     const FovPath p = shortest_fov_path(c.start, goal, o);
     EXPECT_EQ(p.region, c.region) << c.start.transpose();
     EXPECT_EQ(p.word, c.word) << c.start.transpose();
@@ -139,8 +139,7 @@ TEST(FovPath, SamplesStayInViewAreDenseAndJoinStartToGoal) {
           // compared with the mean heading of its ends (second-order exact on a curve).
           const double turn = std::remainder(p.samples[i].z() - p.samples[i - 1].z(), 2 * kPi);
           if (step > 1e-9 && std::abs(turn) < 0.2) {
-            const Eigen::Vector2d dir =
-                (p.samples[i] - p.samples[i - 1]).head<2>() / step;
+            const Eigen::Vector2d dir = (p.samples[i] - p.samples[i - 1]).head<2>() / step;
             const double th = p.samples[i - 1].z() + 0.5 * turn;
             EXPECT_GT(std::abs(dir.dot(Eigen::Vector2d(std::cos(th), std::sin(th)))),
                       std::cos(0.02));
@@ -167,8 +166,14 @@ TEST(FovPath, MirrorStartMirrorsRegionAndKeepsLength) {
       const FovPath b = shortest_fov_path(at(rho, -psi), goal, o);
       EXPECT_NEAR(a.length_m, b.length_m, 1e-7 * a.length_m);
       const std::map<std::string, std::string> mirror = {
-          {"I", "I"}, {"I'", "I'"}, {"II", "II'"}, {"III", "III'"}, {"V", "IV"}, {"VII", "VI"}};
-      ASSERT_TRUE(mirror.count(a.region)) << a.region;  // psi > 0: the unprimed side
+          {"I", "I"},  {"I'", "I'"},  {"II", "II'"},    {"III", "III'"},
+          {"V", "IV"}, {"VII", "VI"}, {"VIII", "VIII'"}};
+      if (a.region.starts_with("VIII")) {
+        // Behind the feature the swing round it costs ~nothing either way: either side may win.
+        EXPECT_TRUE(b.region.starts_with("VIII")) << b.region;
+        continue;
+      }
+      ASSERT_TRUE(mirror.count(a.region)) << a.region << " " << a.word << " " << rho << " " << psi;
       EXPECT_EQ(mirror.at(a.region), b.region) << rho << " " << psi;
     }
   }
@@ -178,8 +183,8 @@ TEST(FovPath, ReversedProblemHasTheSameLength) {
   // Paths are reversible, so Q -> P and P -> Q (same landmark) are equally long.
   FovPathOptions o;
   o.half_fov_rad = 30 * kDeg;
-  for (const auto& [q, p] : {std::pair{at(0.4, 100), at(1, 0)}, {at(2, 70), at(0.7, -20)},
-                             {at(3, 170), at(1.5, 10)}}) {
+  for (const auto& [q, p] :
+       {std::pair{at(0.4, 100), at(1, 0)}, {at(2, 70), at(0.7, -20)}, {at(3, 170), at(1.5, 10)}}) {
     EXPECT_NEAR(shortest_fov_path(q, p, o).length_m, shortest_fov_path(p, q, o).length_m, 1e-6);
   }
 }

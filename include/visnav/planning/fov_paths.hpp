@@ -41,7 +41,10 @@ struct FovPath {
   std::string word;
   /// Region of the chapter's partition (I, I', II, II', III, III', IV, V, VI, VII), in the frame
   /// where the feature is at the origin and the goal on the +x axis (unprimed: II, III, V, VII
-  /// lie at psi > 0, i.e. to the left looking from the feature to the goal).
+  /// lie at psi > 0, i.e. to the left looking from the feature to the goal). "VIII" / "VIII'"
+  /// (word SL-T1*T2-SL / SL-T2*T1-SL) is not in the chapter: found shorter behind the feature,
+  /// where the infimum |Q| + |P| is approached by paths swinging round the feature ever closer.
+  /// "T1_P" / "T2_P": the start lies on that spiral. Other degenerate words: "other".
   std::string region;
   double length_m = 0.0;
   std::vector<FovArc> arcs;
@@ -56,10 +59,9 @@ struct FovPath {
 FovPath shortest_fov_path(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
                           const FovPathOptions& options);
 
-/// Every candidate word the synthesis compares (SL, SL-T_P, T-SL, T*T_P, SL-T*T_P, T*T-SL, each
-/// side), feasible ones only, shortest first; the first is shortest_fov_path(). For tests/docs.
-std::vector<FovPath> fov_path_candidates(const Eigen::Vector2d& start,
-                                         const Eigen::Vector2d& goal,
+/// Every candidate word the synthesis compares (SL, SL-T_P, T-SL, T*T_P, SL-T*T_P, T*T-SL,
+/// SL-T*T-SL, each side), feasible ones only, shortest first; the first is shortest_fov_path().
+std::vector<FovPath> fov_path_candidates(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
                                          const FovPathOptions& options);
 
 /// Length of a logarithmic spiral arc of characteristic angle +-Delta between radii rho1, rho2.
@@ -83,7 +85,6 @@ struct FovPartitionCurve {
   std::vector<Eigen::Vector2d> points;
 };
 std::vector<FovPartitionCurve> fov_partition_curves(const Eigen::Vector2d& goal,
-                                                    const FovPathOptions& options,
-                                                    double extent);
+                                                    const FovPathOptions& options, double extent);
 
 }  // namespace visnav::planning

@@ -84,7 +84,10 @@ Join spiral_spiral(const Vector2d& q, const Vector2d& p, int s1, const Geometry&
   const double uq = std::log(q.norm()), up = std::log(p.norm());
   const double psq = std::atan2(q.y(), q.x()), psp = std::atan2(p.y(), p.x());
   Join best;
-  for (int k = -6; k <= 6; ++k) {
+  // The length grows with the junction's distance (in u) from the midpoint of u_Q and u_P,
+  // which the branch k* = (psi_Q - psi_P) / 2 pi hits: only the branches next to it matter.
+  const int k0 = static_cast<int>(std::floor((psq - psp) / (2.0 * kPi)));
+  for (int k = k0 - 1; k <= k0 + 2; ++k) {
     const double u = 0.5 * (uq + up) + s1 * (psq - psp - 2.0 * kPi * k) / (2.0 * g.t);
     if (!(std::abs(u - 0.5 * (uq + up)) < 60.0)) continue;  // radii beyond e^+-60: useless
     if (u < std::log(kMinRange * std::max(q.norm(), p.norm()))) continue;
@@ -203,7 +206,7 @@ double golden(F&& f, double start, double lo, double hi) {
 Candidate straight_spiral_spiral(const Vector2d& a, const Vector2d& b, int s, bool final_straight,
                                  const Geometry& g) {
   const Tangency ca = tangency_circles(a, g), cb = tangency_circles(b, g);
-  const int n = final_straight ? 240 : 1440;
+  const int n = final_straight ? 180 : 1440;
   const double step = 2.0 * kPi / n;
   Candidate best;
   struct Param {

@@ -32,10 +32,6 @@ FovLattice::FovLattice(const Eigen::Vector2d& goal, const FovLatticeOptions& opt
     }
   }
   const int start = index(goal);
-  const auto pos = [&](int i) {
-    return Eigen::Vector2d(o.landmark.x() + (i % n_ - half) * o.cell_m,
-                           o.landmark.y() + (i / n_ - half) * o.cell_m);
-  };
   const int centre = half * n_ + half;  // the landmark's node: never a state
   require(start != centre, "lattice: goal is at the landmark");
   dist_.assign(static_cast<std::size_t>(n_) * n_, std::numeric_limits<double>::infinity());
@@ -48,7 +44,7 @@ FovLattice::FovLattice(const Eigen::Vector2d& goal, const FovLatticeOptions& opt
     queue.pop();
     if (d > dist_[i]) continue;
     const int ix = i % n_, iy = i / n_;
-    const Eigen::Vector2d a = pos(i);
+    const Eigen::Vector2d a = position(i);
     for (const auto& [dx, dy] : steps) {
       const int jx = ix + dx, jy = iy + dy;
       if (jx < 0 || jy < 0 || jx >= n_ || jy >= n_) continue;
@@ -56,7 +52,7 @@ FovLattice::FovLattice(const Eigen::Vector2d& goal, const FovLatticeOptions& opt
       if (j == centre) continue;
       const double nd = d + o.cell_m * std::sqrt(static_cast<double>(dx * dx + dy * dy));
       if (nd >= dist_[j]) continue;
-      if (!straight_segment_in_fov(a, pos(j), o.landmark, o.half_fov_rad)) continue;
+      if (!straight_segment_in_fov(a, position(j), o.landmark, o.half_fov_rad)) continue;
       dist_[j] = nd;
       queue.emplace(nd, j);
     }
@@ -72,11 +68,13 @@ int FovLattice::index(const Eigen::Vector2d& p) const {
   return static_cast<int>(iy * n_ + ix);
 }
 
-Eigen::Vector2d FovLattice::node(const Eigen::Vector2d& p) const {
-  const int i = index(p), half = n_ / 2;
+Eigen::Vector2d FovLattice::position(int i) const {
+  const int half = n_ / 2;
   return {options_.landmark.x() + (i % n_ - half) * options_.cell_m,
           options_.landmark.y() + (i / n_ - half) * options_.cell_m};
 }
+
+Eigen::Vector2d FovLattice::node(const Eigen::Vector2d& p) const { return position(index(p)); }
 
 double FovLattice::distance(const Eigen::Vector2d& start) const { return dist_[index(start)]; }
 

@@ -32,6 +32,7 @@ class FovLattice {
 
  private:
   int index(const Eigen::Vector2d& p) const;
+  Eigen::Vector2d position(int i) const;
   FovLatticeOptions options_;
   int n_ = 0;  // nodes per side
   std::vector<double> dist_;

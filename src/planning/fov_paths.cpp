@@ -18,8 +18,12 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Paths keep at least this fraction of the larger of |Q|, |P| from the feature. Behind the
 // feature the infimum |Q| + |P| is only approached by swings round it ever closer; the bound
-// keeps those paths finite (within ~1e-4 of the infimum) and their bearings well conditioned.
-constexpr double kMinRange = 1e-4;
+// keeps those paths finite (within ~1e-7 of the infimum) and the bearings of their samples
+// meaningful in double precision. A view narrower than about 6 degrees cannot swing round the
+// feature within it (that takes radii shrinking by exp(pi / tan(Delta))): no path is found then.
+constexpr double kMinRange = 1e-7;
+// Sampling beyond this many samples is refused (a narrow view can make the optimum huge).
+constexpr double kMaxSamples = 5e6;
 
 double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
 
@@ -40,6 +44,7 @@ struct Candidate {
 
 struct Geometry {
   double delta, t, cos_delta;
+  double min_radius;  // kMinRange x the larger of |Q|, |P|: no arc comes closer to the feature
 };
 
 Vector2d polar(double u, double psi) {
@@ -90,7 +95,7 @@ Join spiral_spiral(const Vector2d& q, const Vector2d& p, int s1, const Geometry&
   for (int k = k0 - 1; k <= k0 + 2; ++k) {
     const double u = 0.5 * (uq + up) + s1 * (psq - psp - 2.0 * kPi * k) / (2.0 * g.t);
     if (!(std::abs(u - 0.5 * (uq + up)) < 60.0)) continue;  // radii beyond e^+-60: useless
-    if (u < std::log(kMinRange * std::max(q.norm(), p.norm()))) continue;
+    if (u < std::log(g.min_radius)) continue;
     const double r = std::exp(u);
     const double len = (std::abs(q.norm() - r) + std::abs(r - p.norm())) / g.cos_delta;
     if (len < best.length) best = {u, psq - s1 * g.t * (u - uq), len};
@@ -111,7 +116,7 @@ std::vector<Piece> spiral_spiral_pieces(const Vector2d& q, const Vector2d& p, in
 Candidate straight_then_spiral(const Vector2d& a, const Vector2d& b, int s, const Geometry& g) {
   const double ub = std::log(b.norm()), psb = std::atan2(b.y(), b.x());
   const double scale = std::max(a.norm(), b.norm());
-  const double u_lo = std::log(1e-4 * std::min(a.norm(), b.norm()));
+  const double u_lo = std::log(g.min_radius);
   const double u_hi = std::log(scale / std::sin(g.delta) * 1.01 + scale);
   const double du = std::min(2e-3, 2.0 * kPi / g.t / 60.0);
   auto point = [&](double u) { return polar(u, psb - s * g.t * (u - ub)); };
@@ -171,7 +176,7 @@ Tangency tangency_circles(const Vector2d& a, const Geometry& g) {
 std::optional<Vector2d> tangency(const Tangency& c, int side, double phi, int s,
                                  const Geometry& g) {
   const Vector2d r1 = c.centre[side] + c.radius * Vector2d(std::cos(phi), std::sin(phi));
-  if (r1.norm() < kMinRange * c.a.norm() || (r1 - c.a).norm() < 1e-9 * c.a.norm()) {
+  if (r1.norm() < g.min_radius || (r1 - c.a).norm() < 1e-9 * c.a.norm()) {
     return std::nullopt;
   }
   const Vector2d d = (r1 - c.a).normalized();
@@ -464,7 +469,8 @@ std::vector<FovPath> synthesise(const Vector2d& start, const Vector2d& goal,
   const Vector2d sr = start - o.landmark;
   const Vector2d q(c * sr.x() + s * sr.y(), -s * sr.x() + c * sr.y());
   const Vector2d p(rel.norm(), 0.0);
-  const Geometry g{o.half_fov_rad, std::tan(o.half_fov_rad), std::cos(o.half_fov_rad)};
+  const Geometry g{o.half_fov_rad, std::tan(o.half_fov_rad), std::cos(o.half_fov_rad),
+                   kMinRange * std::max(q.norm(), p.norm())};
   std::vector<FovPath> out;
   if ((q - p).norm() < 1e-12) {
     FovPath here{.word = "*", .region = "P", .length_m = 0.0, .arcs = {}, .samples = {}};
@@ -472,11 +478,22 @@ std::vector<FovPath> synthesise(const Vector2d& start, const Vector2d& goal,
     out.push_back(here);
     return out;
   }
-  for (const Candidate& cand : candidates(q, p, g)) {
+  const std::vector<Candidate> found = candidates(q, p, g);
+  require(!found.empty(),
+          "no path keeps the landmark in a {:.3g} deg half view from ({}, {}) while staying "
+          "{:.0e} x range away from it: the view is too narrow to go round the landmark",
+          o.half_fov_rad / kPi * 180, start.x(), start.y(), kMinRange);
+  for (const Candidate& cand : found) {
+    const double samples = cand.length / o.sample_step_m;
+    if (samples > kMaxSamples) {
+      require(all || !out.empty(),
+              "the shortest path is {:.4g} m long: more than {:.0e} samples at {} m", cand.length,
+              kMaxSamples, o.sample_step_m);
+      continue;
+    }
     out.push_back(to_path(cand, f, g, o));
     if (!all) break;
   }
-  require(!out.empty(), "no FOV-feasible path found (internal error)");
   return out;
 }
 

@@ -129,7 +129,7 @@ TEST(FovPath, SamplesStayInViewAreDenseAndJoinStartToGoal) {
         ASSERT_GE(p.samples.size(), 2u);
         EXPECT_LT((p.samples.front().head<2>() - q).norm(), 1e-9);
         EXPECT_LT((p.samples.back().head<2>() - goal).norm(), 1e-8);
-        EXPECT_LE(max_feature_bearing(p.samples, o.landmark), o.half_fov_rad + 1e-9);
+        EXPECT_LE(max_feature_bearing(p.samples, o.landmark), o.half_fov_rad + 1e-7);
         double along = 0.0, gap = 0.0;
         for (std::size_t i = 1; i < p.samples.size(); ++i) {
           const double step = (p.samples[i] - p.samples[i - 1]).head<2>().norm();

@@ -54,8 +54,9 @@ struct FovPath {
 };
 
 /// The shortest FOV-feasible path from `start` to `goal` (any start and final heading: rotations
-/// are free). visnav::Error for Delta outside (0, pi/2), non-finite input, or start or goal at
-/// the landmark.
+/// are free). visnav::Error for Delta outside (0, pi/2), non-finite input, start or goal at the
+/// landmark, and when no path stays 1e-7 x range off the landmark (views narrower than ~6 deg,
+/// start behind the landmark) or the path would need more than 5e6 samples.
 FovPath shortest_fov_path(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
                           const FovPathOptions& options);
 

@@ -83,10 +83,8 @@ void write_svg(const std::string& file, const planning::FovPath& path, const Eig
   po.width = 760;
   po.equal_aspect = true;
   po.auto_height = true;
-  po.title = fmt::format(
-      "Shortest path under a {:.0f} deg half field of view: {} (region {}), "
-      "{:.3f} m",
-      o.half_fov_rad / kDeg, path.word, path.region, path.length_m);
+  po.title = fmt::format("half view {:.0f} deg: {} (region {}), {:.3f} m", o.half_fov_rad / kDeg,
+                         path.word, path.region, path.length_m);
   po.x_label = "x (m)";
   po.y_label = "y (m)";
   po.x_range = {{o.landmark.x() - extent, o.landmark.x() + extent}};

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "visnav/vision/fundamental.hpp"
+
 namespace visnav::control {
 
 // In the robot frame the feature is at (a, b) (forward, left) and w above the camera; normalised
@@ -32,6 +34,16 @@ double translation_image_y(const Eigen::Vector2d& start, double x) {
 double spiral_turn_rate(const Eigen::Vector2d& xy, const FovImageModel& m) {
   const double x = xy.x(), y = xy.y();
   return m.fx * x * y / (m.fy * m.feature_height_m * (x * x + m.fx * m.fx));
+}
+
+std::optional<double> fov_omega_from_matches(const Eigen::Matrix3d& K,
+                                             std::span<const Eigen::Vector2d> x_current,
+                                             std::span<const Eigen::Vector2d> x_desired) {
+  const auto F = vision::planar_motion_fundamental(K, x_current, x_desired);
+  if (!F) return std::nullopt;
+  // E = [t]x R_y(theta) maps current-camera coordinates into the desired camera; turning the
+  // robot left (about z up = optical -y) rotates coordinates by theta = +Omega about optical y.
+  return vision::planar_motion_from_fundamental(K, *F).theta;
 }
 
 }  // namespace visnav::control

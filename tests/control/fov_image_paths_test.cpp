@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "visnav/camera/pinhole.hpp"
 #include "visnav/planning/fov_paths.hpp"
@@ -105,6 +107,35 @@ TEST(FovImage, SpiralKeepsXAndTurnsAtTheImageRate) {
       ++checked;
     }
     EXPECT_GT(checked, 100);
+  }
+}
+
+TEST(FovImage, OmegaFromTheFundamentalMatrixMatchesTheTruth) {
+  const Rig rig;
+  const Eigen::Matrix3d K = rig.camera.intrinsics().matrix();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coord(-1.5, 1.5), height(0.0, 1.5);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  // Scene points round the feature; the desired pose P and several current poses Q.
+  std::vector<Eigen::Vector3d> scene;
+  for (int i = 0; i < 60; ++i) scene.emplace_back(coord(rng) - 2.0, coord(rng), height(rng));
+  const Eigen::Vector3d desired(1.5, 0.2, kPi - 0.05);
+  for (const Eigen::Vector3d& current :
+       {Eigen::Vector3d(3.0, 1.0, kPi - 0.5), Eigen::Vector3d(2.5, -1.2, kPi + 0.6),
+        Eigen::Vector3d(1.0, 0.8, kPi - 0.2)}) {
+    std::vector<Eigen::Vector2d> xc, xd;
+    for (const Eigen::Vector3d& X : scene) {
+      Rig r = rig;
+      r.feature = X;
+      const Eigen::Vector2d pc = r.image(current.x(), current.y(), current.z());
+      const Eigen::Vector2d pd = r.image(desired.x(), desired.y(), desired.z());
+      xc.push_back(pc + Eigen::Vector2d(160.0 + noise(rng), 120.0 + noise(rng)));
+      xd.push_back(pd + Eigen::Vector2d(160.0 + noise(rng), 120.0 + noise(rng)));
+    }
+    const auto omega = fov_omega_from_matches(K, xc, xd);
+    ASSERT_TRUE(omega.has_value());
+    const double truth = std::remainder(desired.z() - current.z(), 2 * kPi);
+    EXPECT_NEAR(*omega, truth, 0.01) << current.transpose();
   }
 }
 

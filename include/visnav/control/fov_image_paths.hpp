@@ -5,6 +5,8 @@
 // above the optical centre. Pixel offsets from the principal point: X = u - cx (right),
 // Y = v - cy (down); fx, fy the focal lengths in pixels.
 #include <Eigen/Core>
+#include <optional>
+#include <span>
 
 namespace visnav::control {
 
@@ -37,5 +39,13 @@ double translation_image_y(const Eigen::Vector2d& start, double x);
 /// (1.12), logarithmic spiral: X stays constant iff omega / v = fx X Y / (fy w (X^2 + fx^2)).
 /// (The extracted (1.12) has the fraction upside down; it contradicts (1.4), which gives this.)
 double spiral_turn_rate(const Eigen::Vector2d& xy, const FovImageModel& model);
+
+/// Omega, the heading change (counter-clockwise, radians) from the current view to the desired
+/// view, from matched pixels (x_current[i] <-> x_desired[i], at least 3, level camera on the
+/// robot): the planar-motion fundamental matrix (vision/fundamental.hpp) and its rotation about
+/// the optical y axis. nullopt when F cannot be estimated.
+std::optional<double> fov_omega_from_matches(const Eigen::Matrix3d& K,
+                                             std::span<const Eigen::Vector2d> x_current,
+                                             std::span<const Eigen::Vector2d> x_desired);
 
 }  // namespace visnav::control

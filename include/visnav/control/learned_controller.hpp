@@ -1,0 +1,85 @@
+#pragma once
+// The learned visual servo of the KSU-IMR paper (sections IV-V): the rotation error is first
+// removed with the epipolar geometry between the current and the goal view, then a learned map
+// from the 8 image points to the posture difference drives the robot. The map reaches this
+// controller through GoalRegressor, so control/ does not depend on learning/ (the layering puts
+// learning below control); learning::MlpGoalRegressor is the network behind it.
+#include <Eigen/Core>
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "visnav/control/controller.hpp"
+#include "visnav/geometry/pose2.hpp"
+
+namespace visnav::control {
+
+/// Payload of the learned-servo perception (Observation::payload).
+struct LearnedServoObservation {
+  /// The 8 target points (square A TL, TR, BR, BL, then square B), pixels; also
+  /// Observation::points.
+  std::vector<Eigen::Vector2d> pixels;
+  /// Camera yaw relative to the goal view from the planar-motion essential matrix of the 8
+  /// points against the goal image's (radians, positive = turned left); valid when rotation_ok.
+  bool rotation_ok = false;
+  double rotation = 0.0;
+};
+
+/// Image points -> the goal pose in the robot frame (dx, dy, dtheta).
+class GoalRegressor {
+ public:
+  virtual ~GoalRegressor() = default;
+  virtual geometry::Pose2 goal_in_robot(std::span<const Eigen::Vector2d> pixels) const = 0;
+};
+
+/// Gains of the polar-coordinate posture law (Astolfi): rho, alpha = bearing of the goal
+/// position, beta = dtheta - alpha; v = k_rho rho cos(alpha), omega = k_alpha alpha + k_beta beta.
+/// Locally exponentially stable for k_rho > 0, k_beta < 0, k_alpha > k_rho.
+struct PostureGains {
+  double k_rho = 0.5;
+  double k_alpha = 1.2;
+  double k_beta = -0.3;
+  double final_radius_m = 0.03;  ///< inside this radius only the heading is corrected
+  void validate() const;
+};
+
+/// The posture law on a goal offset (also what labels the command comparison of training).
+geometry::Twist2 posture_law(const geometry::Pose2& goal_in_robot, const PostureGains& gains);
+
+enum class LearnedPhase { align, servo, converged, lost };
+std::string_view to_string(LearnedPhase phase);
+
+class LearnedController : public Controller {
+ public:
+  struct Options {
+    std::shared_ptr<const GoalRegressor> regressor;
+    /// The goal image's 8 points, for the feature-error diagnostic and the convergence test.
+    std::vector<Eigen::Vector2d> desired_pixels;
+    bool align_first = true;     ///< remove the epipolar rotation first (the paper's order)
+    double align_tol_deg = 2.0;  ///< ... until it is below this
+    double align_gain = 1.0;     ///< omega = -align_gain * rotation while aligning
+    PostureGains gains;
+    double position_tol_m = 0.03;  ///< converged: predicted offset below these ...
+    double heading_tol_deg = 2.0;
+    int convergence_frames = 5;  ///< ... for this many frames in a row
+    double max_v = 0.0;          ///< > 0: scale (v, omega) to these limits (keeps the ratio)
+    double max_omega = 0.0;
+    void validate() const;
+  };
+
+  explicit LearnedController(Options options);
+
+  /// Reads payload_as<LearnedServoObservation>(); an observation without it, or invalid, is
+  /// "lost". Diagnostics: feature_error_px, pred_dx, pred_dy, pred_dtheta, epipolar_rotation,
+  /// v_cmd, omega_cmd.
+  ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
+                     double t) override;
+
+ private:
+  Options options_;
+  LearnedPhase phase_ = LearnedPhase::align;
+  int frames_below_ = 0;
+};
+
+}  // namespace visnav::control

@@ -1,0 +1,121 @@
+#include "visnav/control/learned_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "visnav/control/ibvs.hpp"
+#include "visnav/core/error.hpp"
+
+namespace visnav::control {
+
+void PostureGains::validate() const {
+  require(std::isfinite(k_rho) && k_rho > 0, "posture law: k_rho must be > 0, got {}", k_rho);
+  require(std::isfinite(k_alpha) && k_alpha > k_rho, "posture law: k_alpha must be > k_rho, got {}",
+          k_alpha);
+  require(std::isfinite(k_beta) && k_beta <= 0, "posture law: k_beta must be <= 0, got {}", k_beta);
+  require(std::isfinite(final_radius_m) && final_radius_m >= 0,
+          "posture law: final_radius_m must be >= 0, got {}", final_radius_m);
+}
+
+geometry::Twist2 posture_law(const geometry::Pose2& d, const PostureGains& g) {
+  const double rho = std::hypot(d.x, d.y);
+  if (rho < g.final_radius_m) return {0.0, (g.k_alpha - g.k_beta) * 0.5 * d.theta};
+  // Behind the robot: drive backwards (alpha measured from the rear) instead of turning round.
+  double alpha = std::atan2(d.y, d.x);
+  double sign = 1.0;
+  if (std::abs(alpha) > M_PI / 2) {
+    alpha = geometry::wrap_angle(alpha + M_PI);
+    sign = -1.0;
+  }
+  const double beta = geometry::wrap_angle(d.theta - alpha);
+  return {sign * g.k_rho * rho * std::cos(alpha), g.k_alpha * alpha + g.k_beta * beta};
+}
+
+std::string_view to_string(LearnedPhase phase) {
+  switch (phase) {
+    case LearnedPhase::align:
+      return "align";
+    case LearnedPhase::servo:
+      return "servo";
+    case LearnedPhase::converged:
+      return "converged";
+    case LearnedPhase::lost:
+      return "lost";
+  }
+  return "unknown";
+}
+
+void LearnedController::Options::validate() const {
+  require(regressor != nullptr, "learned controller: no regressor");
+  require(!desired_pixels.empty(), "learned controller: no desired pixels");
+  require(std::isfinite(align_tol_deg) && align_tol_deg > 0,
+          "learned controller: align_tol_deg must be > 0, got {}", align_tol_deg);
+  require(std::isfinite(align_gain) && align_gain > 0,
+          "learned controller: align_gain must be > 0, got {}", align_gain);
+  gains.validate();
+  require(std::isfinite(position_tol_m) && position_tol_m > 0,
+          "learned controller: position_tol_m must be > 0, got {}", position_tol_m);
+  require(std::isfinite(heading_tol_deg) && heading_tol_deg > 0,
+          "learned controller: heading_tol_deg must be > 0, got {}", heading_tol_deg);
+  require(convergence_frames >= 1, "learned controller: convergence_frames must be >= 1");
+  require(std::isfinite(max_v) && max_v >= 0 && std::isfinite(max_omega) && max_omega >= 0,
+          "learned controller: max_v and max_omega must be >= 0");
+}
+
+LearnedController::LearnedController(Options options) : options_(std::move(options)) {
+  options_.validate();
+  phase_ = options_.align_first ? LearnedPhase::align : LearnedPhase::servo;
+}
+
+ControlOutput LearnedController::step(const vision::Observation& obs,
+                                      const estimation::Estimate& /*estimate*/, double /*t*/) {
+  ControlOutput out;
+  const auto* m = obs.payload_as<LearnedServoObservation>();
+  if (!obs.valid || !m || m->pixels.size() != options_.desired_pixels.size()) {
+    frames_below_ = 0;
+    out.phase = to_string(LearnedPhase::lost);
+    out.status = Status::lost;
+    out.diagnostics = {{"feature_error_px", std::nan("")}, {"v_cmd", 0.0}, {"omega_cmd", 0.0}};
+    return out;
+  }
+  const double rms_px = rms_pixel_error(m->pixels, options_.desired_pixels);
+  const geometry::Pose2 d = options_.regressor->goal_in_robot(m->pixels);
+
+  geometry::Twist2 cmd;
+  if (phase_ == LearnedPhase::align) {
+    // Rotation first: turn on the spot until the epipolar rotation to the goal view is removed.
+    if (m->rotation_ok && std::abs(m->rotation) > geometry::deg2rad(options_.align_tol_deg))
+      cmd.omega = -options_.align_gain * m->rotation;
+    else
+      phase_ = LearnedPhase::servo;
+  }
+  if (phase_ == LearnedPhase::servo || phase_ == LearnedPhase::converged) {
+    const bool inside = std::hypot(d.x, d.y) < options_.position_tol_m &&
+                        std::abs(d.theta) < geometry::deg2rad(options_.heading_tol_deg);
+    frames_below_ = inside ? frames_below_ + 1 : 0;
+    phase_ = frames_below_ >= options_.convergence_frames ? LearnedPhase::converged
+                                                          : LearnedPhase::servo;
+    if (phase_ == LearnedPhase::servo) cmd = posture_law(d, options_.gains);
+  }
+  double scale = 1.0;
+  if (options_.max_v > 0 && std::abs(cmd.v) > options_.max_v)
+    scale = std::min(scale, options_.max_v / std::abs(cmd.v));
+  if (options_.max_omega > 0 && std::abs(cmd.omega) > options_.max_omega)
+    scale = std::min(scale, options_.max_omega / std::abs(cmd.omega));
+  cmd.v *= scale;
+  cmd.omega *= scale;
+
+  out.twist = cmd;
+  out.phase = to_string(phase_);
+  out.status = phase_ == LearnedPhase::converged ? Status::converged : Status::running;
+  out.diagnostics = {{"feature_error_px", rms_px},
+                     {"pred_dx", d.x},
+                     {"pred_dy", d.y},
+                     {"pred_dtheta", d.theta},
+                     {"epipolar_rotation", m->rotation_ok ? m->rotation : std::nan("")},
+                     {"v_cmd", cmd.v},
+                     {"omega_cmd", cmd.omega}};
+  return out;
+}
+
+}  // namespace visnav::control

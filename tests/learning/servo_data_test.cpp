@@ -1,0 +1,93 @@
+#include "visnav/learning/servo_data.hpp"
+
+#include <gtest/gtest.h>
+
+#include "visnav/core/error.hpp"
+#include "visnav/geometry/se3.hpp"
+#include "visnav/learning/goal_regressor.hpp"
+
+namespace visnav::learning {
+namespace {
+
+// Two squares of side 0.2 m facing -x: A (red) at x = 3.0, y = +0.15; B (blue) nearer, y = -0.15.
+ServoGeometry test_geometry() {
+  ServoGeometry g;
+  g.camera = camera::PinholeCamera(camera::Intrinsics{300, 300, 159.5, 119.5, 320, 240});
+  g.robot_T_camera =
+      geometry::make_isometry(geometry::body_R_optical(), Eigen::Vector3d(0.1, 0.0, 0.3));
+  g.goal = {1.8, 0.0, 0.0};
+  for (const auto& [x, yc] : {std::pair{3.0, 0.15}, std::pair{2.8, -0.15}}) {
+    // Seen from -x: TL is at +y (the robot's left), top at z = 0.4.
+    g.points.push_back({x, yc + 0.1, 0.4});
+    g.points.push_back({x, yc - 0.1, 0.4});
+    g.points.push_back({x, yc - 0.1, 0.2});
+    g.points.push_back({x, yc + 0.1, 0.2});
+  }
+  return g;
+}
+
+TEST(ServoData, FeaturesAreUvAndApparentEdgeLength) {
+  const ServoGeometry g = test_geometry();
+  const auto px = project_servo_points(g, g.goal, 0.0);
+  ASSERT_TRUE(px.has_value());
+  const Eigen::VectorXd f = servo_features(*px);
+  ASSERT_EQ(f.size(), kServoInputs);
+  EXPECT_DOUBLE_EQ(f[0], (*px)[0].x());
+  EXPECT_DOUBLE_EQ(f[1], (*px)[0].y());
+  // Square A at depth 1.1 m from the camera: edge 300 * 0.2 / 1.1 px.
+  EXPECT_NEAR(f[2], 300 * 0.2 / 1.1, 1e-9);
+  EXPECT_NEAR(f[3 * 4 + 2], 300 * 0.2 / 0.9, 1e-9);  // square B, 0.9 m
+  // TL of A is left of TR of A on screen.
+  EXPECT_LT((*px)[0].x(), (*px)[1].x());
+  std::vector<Eigen::Vector2d> seven(px->begin(), px->begin() + 7);
+  EXPECT_THROW(servo_features(seven), Error);
+}
+
+TEST(ServoData, LabelIsGoalInRobotFrame) {
+  const Eigen::Vector3d l = servo_label({1.0, 0.5, M_PI / 2}, {1.0, 1.5, M_PI / 2});
+  EXPECT_NEAR(l.x(), 1.0, 1e-12);  // 1 m straight ahead of a robot facing +y
+  EXPECT_NEAR(l.y(), 0.0, 1e-12);
+  EXPECT_NEAR(l.z(), 0.0, 1e-12);
+}
+
+TEST(ServoData, ReproducibleFromTheSeedAndInRange) {
+  const ServoGeometry g = test_geometry();
+  ServoDataOptions o;
+  o.samples = 300;
+  int last = 0;
+  const ServoData a = generate_servo_data(g, o, [&](int done, int) { last = done; });
+  const ServoData b = generate_servo_data(g, o);
+  EXPECT_EQ(last, 300);
+  EXPECT_EQ(a.X, b.X);
+  EXPECT_EQ(a.Y, b.Y);
+  o.seed = 2;
+  const ServoData c = generate_servo_data(g, o);
+  EXPECT_NE(a.X, c.X);
+  for (int i = 0; i < a.Y.rows(); ++i) {
+    EXPECT_GE(a.Y(i, 0), o.behind_min_m - o.lateral_m - 1e-9);
+    EXPECT_LE(std::abs(a.Y(i, 2)), geometry::deg2rad(o.heading_deg) + 1e-9);
+  }
+  // Impossible ranges: the target is never seen, an error rather than a hang.
+  o.behind_min_m = -6;  // beyond the target, facing away from it
+  o.behind_max_m = -5;
+  EXPECT_THROW(generate_servo_data(g, o), Error);
+}
+
+TEST(EpipolarRotation, SignAndSizeOfTheYawToTheGoalView) {
+  const ServoGeometry g = test_geometry();
+  const auto goal_px = project_servo_points(g, g.goal, 0.0);
+  ASSERT_TRUE(goal_px);
+  for (double yaw_deg : {-12.0, -4.0, 5.0, 10.0}) {
+    const geometry::Pose2 pose{1.0, 0.2, geometry::deg2rad(yaw_deg)};
+    const auto px = project_servo_points(g, pose, 0.0);
+    ASSERT_TRUE(px) << yaw_deg;
+    const auto r = epipolar_rotation(g.camera.intrinsics(), *goal_px, *px);
+    ASSERT_TRUE(r) << yaw_deg;
+    EXPECT_NEAR(geometry::rad2deg(*r), yaw_deg, 0.5) << yaw_deg;
+  }
+  // At the goal itself there is no translation: no rotation estimate.
+  EXPECT_FALSE(epipolar_rotation(g.camera.intrinsics(), *goal_px, *goal_px));
+}
+
+}  // namespace
+}  // namespace visnav::learning

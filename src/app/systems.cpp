@@ -4,6 +4,7 @@
 
 #include "visnav/app/epipolar_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
+#include "visnav/app/learned_servo_pipeline.hpp"
 #include "visnav/app/stereo_mapping_pipeline.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/core/error.hpp"
@@ -15,6 +16,7 @@ const std::vector<SystemInfo>& systems() {
       ibvs_colour_system(),
       epipolar_homing_system(),
       stereo_mapping_system(),
+      learned_servo_system(),
   };
   return all;
 }

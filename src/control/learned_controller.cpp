@@ -9,26 +9,30 @@
 namespace visnav::control {
 
 void PostureGains::validate() const {
-  require(std::isfinite(k_rho) && k_rho > 0, "posture law: k_rho must be > 0, got {}", k_rho);
-  require(std::isfinite(k_alpha) && k_alpha > k_rho, "posture law: k_alpha must be > k_rho, got {}",
-          k_alpha);
-  require(std::isfinite(k_beta) && k_beta <= 0, "posture law: k_beta must be <= 0, got {}", k_beta);
-  require(std::isfinite(final_radius_m) && final_radius_m >= 0,
-          "posture law: final_radius_m must be >= 0, got {}", final_radius_m);
+  auto positive = [](double x) { return std::isfinite(x) && x > 0; };
+  require(positive(k_v) && positive(k_heading) && positive(lookahead) &&
+              positive(min_lookahead_m) && positive(max_heading_deg) && max_heading_deg <= 90,
+          "posture law: k_v, k_heading, lookahead, min_lookahead_m must be > 0 and "
+          "max_heading_deg in (0, 90]");
+  require(
+      std::isfinite(min_v) && min_v >= 0 && std::isfinite(final_radius_m) && final_radius_m >= 0,
+      "posture law: min_v and final_radius_m must be >= 0");
 }
 
 geometry::Twist2 posture_law(const geometry::Pose2& d, const PostureGains& g) {
-  const double rho = std::hypot(d.x, d.y);
-  if (rho < g.final_radius_m) return {0.0, (g.k_alpha - g.k_beta) * 0.5 * d.theta};
-  // Behind the robot: drive backwards (alpha measured from the rear) instead of turning round.
-  double alpha = std::atan2(d.y, d.x);
-  double sign = 1.0;
-  if (std::abs(alpha) > M_PI / 2) {
-    alpha = geometry::wrap_angle(alpha + M_PI);
-    sign = -1.0;
-  }
-  const double beta = geometry::wrap_angle(d.theta - alpha);
-  return {sign * g.k_rho * rho * std::cos(alpha), g.k_alpha * alpha + g.k_beta * beta};
+  if (std::hypot(d.x, d.y) < g.final_radius_m) return {0.0, g.k_heading * d.theta};
+  // The robot in the goal frame: ex < 0 behind the goal, ey to its left, et its heading.
+  const geometry::Pose2 r = d.inverse();
+  const double remaining = -r.x;
+  const double ahead = std::max(g.min_lookahead_m, g.lookahead * std::abs(remaining));
+  const double carrot_x = std::min(r.x + ahead, 0.0);
+  const double max_h = geometry::deg2rad(g.max_heading_deg);
+  double heading = std::atan2(-r.y, std::max(carrot_x - r.x, 1e-3));
+  if (remaining < 0) heading = std::atan2(r.y, std::max(r.x - carrot_x, 1e-3));  // reversing
+  heading = std::clamp(heading, -max_h, max_h);
+  double v = g.k_v * remaining * std::cos(r.theta);
+  if (std::abs(v) < g.min_v) v = std::copysign(g.min_v, remaining);
+  return {v, g.k_heading * geometry::wrap_angle(heading - r.theta)};
 }
 
 std::string_view to_string(LearnedPhase phase) {
@@ -37,6 +41,8 @@ std::string_view to_string(LearnedPhase phase) {
       return "align";
     case LearnedPhase::servo:
       return "servo";
+    case LearnedPhase::turn:
+      return "turn";
     case LearnedPhase::converged:
       return "converged";
     case LearnedPhase::lost:
@@ -89,13 +95,19 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
     else
       phase_ = LearnedPhase::servo;
   }
-  if (phase_ == LearnedPhase::servo || phase_ == LearnedPhase::converged) {
-    const bool inside = std::hypot(d.x, d.y) < options_.position_tol_m &&
-                        std::abs(d.theta) < geometry::deg2rad(options_.heading_tol_deg);
+  if (phase_ != LearnedPhase::align) {
+    // Near the goal only the heading is corrected; the hysteresis (2x) keeps the network's
+    // residual error from switching the robot between driving and turning.
+    const double rho = std::hypot(d.x, d.y);
+    if (rho < options_.position_tol_m) near_ = true;
+    if (rho > 2.0 * options_.position_tol_m) near_ = false;
+    const bool inside = near_ && std::abs(d.theta) < geometry::deg2rad(options_.heading_tol_deg);
     frames_below_ = inside ? frames_below_ + 1 : 0;
     phase_ = frames_below_ >= options_.convergence_frames ? LearnedPhase::converged
+             : near_                                      ? LearnedPhase::turn
                                                           : LearnedPhase::servo;
     if (phase_ == LearnedPhase::servo) cmd = posture_law(d, options_.gains);
+    if (phase_ == LearnedPhase::turn) cmd.omega = options_.gains.k_heading * d.theta;
   }
   double scale = 1.0;
   if (options_.max_v > 0 && std::abs(cmd.v) > options_.max_v)

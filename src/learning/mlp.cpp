@@ -89,6 +89,8 @@ void MlpOptions::validate() const {
           max_epochs);
   require(epochs_per_check >= 1 && epochs_per_check <= max_epochs,
           "mlp: epochs_per_check must be in [1, max_epochs], got {}", epochs_per_check);
+  require(std::isfinite(rprop_dw0) && rprop_dw0 > 0 && rprop_dw0 <= 10,
+          "mlp: rprop_dw0 must be in (0, 10], got {}", rprop_dw0);
   require(patience_checks >= 1, "mlp: patience_checks must be >= 1, got {}", patience_checks);
   require(std::isfinite(validation_fraction) && validation_fraction > 0 && validation_fraction < 1,
           "mlp: validation_fraction must be in (0, 1), got {}", validation_fraction);
@@ -188,7 +190,7 @@ TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   model->setLayerSizes(cv::Mat(layers_).reshape(1, 1));
   model->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 0, 0);
   if (options.method == TrainMethod::rprop)
-    model->setTrainMethod(cv::ml::ANN_MLP::RPROP, 0.1, FLT_EPSILON);
+    model->setTrainMethod(cv::ml::ANN_MLP::RPROP, options.rprop_dw0, FLT_EPSILON);
   else
     model->setTrainMethod(cv::ml::ANN_MLP::BACKPROP, options.learning_rate, options.momentum);
   model->setTermCriteria(

@@ -80,7 +80,10 @@ ServoData generate_servo_data(const ServoGeometry& g, const ServoDataOptions& o,
             "learned servo data: only {} of {} drawn postures see all {} points; widen the "
             "camera's view or narrow the ranges",
             i, draws, kServoPoints);
-    const geometry::Pose2 offset{-rng.uniform(o.behind_min_m, o.behind_max_m),
+    // Distance behind the goal drawn with density falling linearly: more samples near the goal,
+    // where the loop needs the network's precision, still all of the range.
+    const double u = 1.0 - std::sqrt(rng.uniform());
+    const geometry::Pose2 offset{-(o.behind_min_m + u * (o.behind_max_m - o.behind_min_m)),
                                  rng.uniform(-o.lateral_m, o.lateral_m),
                                  geometry::deg2rad(rng.uniform(-o.heading_deg, o.heading_deg))};
     const geometry::Pose2 pose = g.goal * offset;

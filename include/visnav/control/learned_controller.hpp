@@ -33,21 +33,30 @@ class GoalRegressor {
   virtual geometry::Pose2 goal_in_robot(std::span<const Eigen::Vector2d> pixels) const = 0;
 };
 
-/// Gains of the polar-coordinate posture law (Astolfi): rho, alpha = bearing of the goal
-/// position, beta = dtheta - alpha; v = k_rho rho cos(alpha), omega = k_alpha alpha + k_beta beta.
-/// Locally exponentially stable for k_rho > 0, k_beta < 0, k_alpha > k_rho.
+/// Posture law towards a goal behind a target the camera must keep in view: the robot steers at
+/// a carrot on the goal's line of approach, `lookahead` of the remaining distance ahead of the
+/// robot's projection on that line (never past the goal), with the desired heading clamped to
+/// +-max_heading so the target stays in the field of view; v = k_v * remaining distance along the
+/// line (backwards when past the goal); inside final_radius only the heading is corrected. Unlike
+/// a polar-coordinate (Astolfi) law it does not swing towards the goal point at the end, which
+/// turns the camera away from the target.
 struct PostureGains {
-  double k_rho = 0.5;
-  double k_alpha = 1.2;
-  double k_beta = -0.3;
-  double final_radius_m = 0.03;  ///< inside this radius only the heading is corrected
+  double k_v = 0.5;        ///< 1/s
+  double k_heading = 1.5;  ///< 1/s
+  double lookahead = 0.6;  ///< carrot distance / remaining distance
+  double min_lookahead_m = 0.15;
+  double max_heading_deg = 15.0;
+  double min_v = 0.03;  ///< m/s while outside final_radius (no creeping to a halt)
+  double final_radius_m = 0.02;
   void validate() const;
 };
 
 /// The posture law on a goal offset (also what labels the command comparison of training).
 geometry::Twist2 posture_law(const geometry::Pose2& goal_in_robot, const PostureGains& gains);
 
-enum class LearnedPhase { align, servo, converged, lost };
+/// align: epipolar rotation removal; servo: posture law on the network's estimate; turn: within
+/// position_tol_m, heading only; converged; lost.
+enum class LearnedPhase { align, servo, turn, converged, lost };
 std::string_view to_string(LearnedPhase phase);
 
 class LearnedController : public Controller {
@@ -80,6 +89,7 @@ class LearnedController : public Controller {
   Options options_;
   LearnedPhase phase_ = LearnedPhase::align;
   int frames_below_ = 0;
+  bool near_ = false;
 };
 
 }  // namespace visnav::control

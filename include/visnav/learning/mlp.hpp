@@ -32,9 +32,12 @@ struct MlpOptions {
   TrainMethod method = TrainMethod::rprop;
   double learning_rate = 0.001;  ///< backprop: weight gradient scale
   double momentum = 0.1;         ///< backprop: momentum
-  int max_epochs = 600;
-  int epochs_per_check = 10;  ///< validation error is measured every this many epochs
-  int patience_checks = 8;    ///< stop after this many checks without improvement
+  /// RPROP: initial step. Each check restarts RPROP (ANN_MLP keeps no step sizes across
+  /// train() calls), so a small step (not OpenCV's 0.1) keeps the restarts from undoing progress.
+  double rprop_dw0 = 0.01;
+  int max_epochs = 2000;
+  int epochs_per_check = 50;  ///< validation error is measured every this many epochs
+  int patience_checks = 6;    ///< stop after this many checks without improvement
   double validation_fraction = 0.2;
   std::uint64_t seed = 1;  ///< weight initialisation and the validation split
 

@@ -1,0 +1,406 @@
+#include "visnav/app/learned_servo_pipeline.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "visnav/app/build_world.hpp"
+#include "visnav/control/ibvs.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/core/stage_clock.hpp"
+#include "visnav/learning/goal_regressor.hpp"
+#include "visnav/robot/diff_drive.hpp"
+#include "visnav/vision/colour_target.hpp"
+
+namespace visnav::app {
+
+namespace fs = std::filesystem;
+using Type = LearnedServoConfig::Type;
+
+namespace {
+
+// Square A is red (H wraps at 0), square B blue; the grass floor and grey walls are neither.
+vision::ColourTargetOptions square_options(int square, int min_area_px) {
+  vision::ColourTargetOptions o;
+  if (square == 1) o.ranges = {{cv::Scalar(100, 120, 60), cv::Scalar(130, 255, 255)}};
+  o.min_area_px = min_area_px;
+  return o;
+}
+
+void parse_training(const ConfigNode& n, LearnedServoConfig& c) {
+  if (!n.defined()) return;
+  n.check_keys({"samples", "seed", "hidden", "method", "max_epochs", "behind_min_m", "behind_max_m",
+                "lateral_m", "heading_deg", "pixel_noise"});
+  auto& d = c.data;
+  d.samples = n.integer("samples", d.samples, 10, 10000000);
+  d.seed = static_cast<std::uint64_t>(n.integer("seed", static_cast<int>(d.seed), 0));
+  const auto h = n.numbers("hidden", {double(c.mlp.hidden[0]), double(c.mlp.hidden[1])}, 2);
+  for (int k = 0; k < 2; ++k) {
+    require(h[k] >= 1 && h[k] <= 4096 && h[k] == std::floor(h[k]),
+            "{}: hidden layer sizes must be integers in [1, 4096]", n.where("hidden"));
+    c.mlp.hidden[k] = static_cast<int>(h[k]);
+  }
+  c.mlp.method = learning::parse_train_method(n.choice("method", "rprop", {"rprop", "backprop"}));
+  c.mlp.max_epochs = n.integer("max_epochs", c.mlp.max_epochs, 10, 1000000);
+  d.behind_min_m = n.number("behind_min_m", d.behind_min_m, -100, 100);
+  d.behind_max_m = n.number("behind_max_m", d.behind_max_m, -100, 100);
+  d.lateral_m = n.number("lateral_m", d.lateral_m, 0, 100);
+  d.heading_deg = n.number("heading_deg", d.heading_deg, 0, 90);
+  d.pixel_noise = n.number("pixel_noise", d.pixel_noise, 0, 100);
+  d.validate();
+}
+
+std::string resolve_model(const Scenario& s, const std::string& model) {
+  if (model.empty() || fs::path(model).is_absolute() || s.source.empty() || s.source.front() == '<')
+    return model;
+  return (fs::path(s.source).parent_path() / model).lexically_normal().string();
+}
+
+fs::path cache_dir() {
+  if (const char* d = std::getenv("VISNAV_CACHE_DIR"); d && *d) return d;
+  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return fs::path(d) / "visnav";
+  if (const char* d = std::getenv("HOME"); d && *d) return fs::path(d) / ".cache" / "visnav";
+  return fs::temp_directory_path() / "visnav-cache";
+}
+
+// FNV-1a over a description of everything that shapes the default model.
+std::string model_key(const Scenario& s) {
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
+  const learning::ServoGeometry g = learned_servo_geometry(s);
+  std::string text = fmt::format(
+      "v1 K {} {} {} {} {} {} T {} goal {} {} {} data {} {} {} {} {} {} {} {} mlp {} {} {} {}",
+      s.camera.intrinsics.fx, s.camera.intrinsics.fy, s.camera.intrinsics.cx,
+      s.camera.intrinsics.cy, s.camera.intrinsics.width, s.camera.intrinsics.height,
+      fmt::join(g.robot_T_camera.matrix().reshaped(), ","), c.goal.x, c.goal.y, c.goal.theta,
+      c.data.behind_min_m, c.data.behind_max_m, c.data.lateral_m, c.data.heading_deg,
+      c.data.pixel_noise, c.data.margin_px, c.data.samples, c.data.seed, c.mlp.hidden[0],
+      c.mlp.hidden[1], to_string(c.mlp.method), c.mlp.max_epochs);
+  for (const auto& p : g.points) text += fmt::format(" {} {} {}", p.x(), p.y(), p.z());
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ull;
+  return fmt::format("{:016x}", h);
+}
+
+/// The 8 points, their per-square depths from the apparent size (under the assumed camera, for
+/// the analytic law) and the epipolar rotation to the goal view.
+class LearnedServoPerception : public vision::Perception {
+ public:
+  LearnedServoPerception(int min_area_px, camera::Intrinsics assumed, double side_m)
+      : options_{square_options(0, min_area_px), square_options(1, min_area_px)},
+        assumed_(assumed),
+        side_m_(side_m) {}
+
+  void set_goal(std::vector<Eigen::Vector2d> goal_pixels) { goal_ = std::move(goal_pixels); }
+
+  /// Both squares' corners, or the status saying which is missing.
+  std::optional<std::vector<Eigen::Vector2d>> detect(const cv::Mat& image, std::string& status) {
+    std::vector<Eigen::Vector2d> pts;
+    for (int k = 0; k < 2; ++k) {
+      const vision::ColourTargetResult r =
+          vision::detect_colour_target(image, options_[k], buffers_);
+      if (!r.found) {
+        status = fmt::format("square {}: {}", k == 0 ? "A (red)" : "B (blue)", r.status);
+        return std::nullopt;
+      }
+      pts.insert(pts.end(), r.corners.begin(), r.corners.end());
+    }
+    status = "ok";
+    return pts;
+  }
+
+  vision::Observation process(const camera::Frame& frame) override {
+    vision::Observation obs;
+    obs.stamp = frame.stamp;
+    obs.frame_index = frame.index;
+    const auto pts = detect(frame.image, obs.status);
+    obs.diagnostics = {{"target_found", pts ? 1.0 : 0.0}};
+    if (!pts) return obs;
+    obs.valid = true;
+    obs.points = *pts;
+    const camera::PinholeCamera cam(assumed_);
+    for (int k = 0; k < 2; ++k) {
+      std::vector<Eigen::Vector2d> n;
+      for (int i = 0; i < 4; ++i) n.push_back(cam.pixel_to_normalized((*pts)[4 * k + i]));
+      const auto z = control::depths_from_apparent_size(n, side_m_);
+      obs.depths.insert(obs.depths.end(), z.begin(), z.end());
+    }
+    control::LearnedServoObservation m;
+    m.pixels = *pts;
+    if (!goal_.empty()) {
+      const auto r = learning::epipolar_rotation(assumed_, goal_, *pts);
+      m.rotation_ok = r.has_value();
+      m.rotation = r.value_or(0.0);
+    }
+    obs.diagnostics.push_back({"epipolar_rotation_deg", geometry::rad2deg(m.rotation)});
+    obs.payload = std::move(m);
+    return obs;
+  }
+
+ private:
+  std::array<vision::ColourTargetOptions, 2> options_;
+  vision::ColourTargetBuffers buffers_;
+  camera::Intrinsics assumed_;
+  double side_m_;
+  std::vector<Eigen::Vector2d> goal_;
+};
+
+std::vector<sim::Poster> two_posters(const Scenario& s, const sim::World& world) {
+  require(world.posters().size() >= 2,
+          "scenario '{}': the learned servo needs two posters (red, then blue) in world.posters",
+          s.name);
+  return {world.posters()[0], world.posters()[1]};
+}
+
+}  // namespace
+
+LearnedServoConfig parse_learned_servo_config(const Scenario& s) {
+  LearnedServoConfig c;
+  c.assumed = s.camera.intrinsics;
+  if (const ConfigNode p = s.perception_node; p.defined()) {
+    p.check_keys({"min_area_px", "assumed"});
+    c.min_area_px = p.integer("min_area_px", c.min_area_px, 1, 1 << 24);
+    const ConfigNode a = p.child("assumed");
+    if (a.defined()) {
+      a.check_keys({"fx", "fy", "cx", "cy"});
+      c.assumed.fx = a.number("fx", c.assumed.fx, 1, 1e5);
+      c.assumed.fy = a.number("fy", c.assumed.fy, 1, 1e5);
+      c.assumed.cx = a.number("cx", c.assumed.cx, -1e5, 1e5);
+      c.assumed.cy = a.number("cy", c.assumed.cy, -1e5, 1e5);
+    }
+  }
+  c.learned.max_v = s.safety.max_v;
+  c.learned.max_omega = s.safety.max_omega;
+  if (const ConfigNode n = s.controller_node; n.defined()) {
+    n.check_keys({"type", "goal", "model", "align_first", "align_tol_deg", "align_gain", "k_v",
+                  "k_heading", "lookahead", "max_heading_deg", "position_tol_m", "heading_tol_deg",
+                  "convergence_frames", "ibvs_gain", "ibvs_convergence_px", "ibvs_stall_time_s",
+                  "training"});
+    c.type =
+        n.choice("type", "learned", {"learned", "ibvs"}) == "ibvs" ? Type::ibvs : Type::learned;
+    c.goal = parse_pose(n.child("goal"), c.goal);
+    c.model = resolve_model(s, n.get<std::string>("model", ""));
+    auto& l = c.learned;
+    l.align_first = n.get<bool>("align_first", l.align_first);
+    l.align_tol_deg = n.number("align_tol_deg", l.align_tol_deg, 0.01, 90);
+    l.align_gain = n.number("align_gain", l.align_gain, 1e-3, 100);
+    l.gains.k_v = n.number("k_v", l.gains.k_v, 1e-3, 100);
+    l.gains.k_heading = n.number("k_heading", l.gains.k_heading, 1e-3, 100);
+    l.gains.lookahead = n.number("lookahead", l.gains.lookahead, 1e-3, 100);
+    l.gains.max_heading_deg = n.number("max_heading_deg", l.gains.max_heading_deg, 0.1, 90);
+    l.position_tol_m = n.number("position_tol_m", l.position_tol_m, 1e-4, 10);
+    l.heading_tol_deg = n.number("heading_tol_deg", l.heading_tol_deg, 1e-3, 90);
+    l.convergence_frames = n.integer("convergence_frames", l.convergence_frames, 1, 10000);
+    l.gains.validate();
+    c.ibvs_gain = n.number("ibvs_gain", c.ibvs_gain, 1e-3, 100);
+    c.ibvs_convergence_px = n.number("ibvs_convergence_px", c.ibvs_convergence_px, 1e-3, 1000);
+    c.ibvs_stall_time_s = n.number("ibvs_stall_time_s", c.ibvs_stall_time_s, 0, 1e4);
+    parse_training(n.child("training"), c);
+  }
+  c.mlp.seed = c.data.seed;
+  return c;
+}
+
+learning::ServoGeometry learned_servo_geometry(const Scenario& s) {
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
+  const sim::World world = build_world(s.world);
+  learning::ServoGeometry g;
+  g.camera = camera::PinholeCamera(s.camera.intrinsics, s.camera.distortion);
+  g.robot_T_camera = s.camera.mount.robot_T_camera();
+  g.goal = c.goal;
+  for (const auto& p : two_posters(s, world))
+    g.points.insert(g.points.end(), p.corners.begin(), p.corners.end());
+  return g;
+}
+
+std::string default_learned_model_path(const Scenario& s) {
+  return (cache_dir() / fmt::format("learned-servo-{}.yml", model_key(s))).string();
+}
+
+nlohmann::json LearnedTraining::to_json() const {
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& p : result.curve)
+    curve.push_back(
+        {{"epoch", p.epoch}, {"train_mse", p.train_mse}, {"validation_mse", p.validation_mse}});
+  return {
+      {"samples", samples},
+      {"rejected_postures", rejected},
+      {"train_samples", result.train_samples},
+      {"validation_samples", result.validation_samples},
+      {"best_epoch", result.best_epoch},
+      {"train_mse", result.train_mse},
+      {"validation_mse", result.validation_mse},
+      {"validation_rms",
+       {{"dx_m", result.validation_rms.at(0)},
+        {"dy_m", result.validation_rms.at(1)},
+        {"dtheta_rad", result.validation_rms.at(2)}}},
+      {"command_rms",
+       {{"v_mps", command_rms_v}, {"omega_radps", command_rms_omega}, {"wheel_radps", wheel_rms}}},
+      {"data_seconds", data_seconds},
+      {"train_seconds", result.seconds},
+      {"curve", curve}};
+}
+
+LearnedTraining train_learned_servo(const Scenario& s, const LearnedTrainOptions& o) {
+  LearnedServoConfig c = system_config<LearnedServoConfig>(s);
+  if (o.samples > 0) c.data.samples = o.samples;
+  if (o.seed >= 0) c.data.seed = c.mlp.seed = static_cast<std::uint64_t>(o.seed);
+  const learning::ServoGeometry g = learned_servo_geometry(s);
+  LearnedTraining t;
+  const auto t0 = SteadyClock::now();
+  const learning::ServoData data = learning::generate_servo_data(g, c.data, o.data_progress);
+  t.data_seconds = ms_since(t0) / 1000.0;
+  t.samples = static_cast<int>(data.X.rows());
+  t.rejected = data.rejected;
+  t.result = t.mlp.train(data.X, data.Y, c.mlp, o.train_progress);
+
+  // Command comparison on the validation split: which rows those are is the Mlp's seeded shuffle,
+  // so the comparison runs on fresh samples from the same ranges instead (same distribution).
+  learning::ServoDataOptions vo = c.data;
+  vo.samples = std::max(10, t.result.validation_samples);
+  vo.seed = c.data.seed + 7919;
+  const learning::ServoData val = learning::generate_servo_data(g, vo);
+  const Eigen::MatrixXd pred = t.mlp.predict_rows(val.X);
+  double sv = 0, sw = 0, swheel = 0;
+  for (Eigen::Index i = 0; i < val.X.rows(); ++i) {
+    auto twist = [&](const Eigen::RowVectorXd& y) {
+      return control::posture_law({y[0], y[1], y[2]}, c.learned.gains);
+    };
+    const geometry::Twist2 a = twist(pred.row(i)), b = twist(val.Y.row(i));
+    const robot::WheelSpeeds wa = robot::to_wheel_speeds(a, s.drive),
+                             wb = robot::to_wheel_speeds(b, s.drive);
+    sv += (a.v - b.v) * (a.v - b.v);
+    sw += (a.omega - b.omega) * (a.omega - b.omega);
+    swheel += 0.5 * ((wa.left - wb.left) * (wa.left - wb.left) +
+                     (wa.right - wb.right) * (wa.right - wb.right));
+  }
+  const double n = static_cast<double>(val.X.rows());
+  t.command_rms_v = std::sqrt(sv / n);
+  t.command_rms_omega = std::sqrt(sw / n);
+  t.wheel_rms = std::sqrt(swheel / n);
+  return t;
+}
+
+namespace {
+
+/// The model of a scenario: its file, or the cached default (trained now if missing).
+learning::Mlp obtain_model(const Scenario& s, std::string& path) {
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
+  if (!c.model.empty()) {
+    path = c.model;
+    return learning::Mlp::load(path, learning::kServoInputs, learning::kServoOutputs);
+  }
+  path = default_learned_model_path(s);
+  if (fs::exists(path))
+    return learning::Mlp::load(path, learning::kServoInputs, learning::kServoOutputs);
+  LearnedTraining t = train_learned_servo(s, {});
+  std::error_code ec;
+  fs::create_directories(fs::path(path).parent_path(), ec);
+  // Written under a temporary name and renamed, so a concurrent run never reads half a file.
+  const std::string tmp = fmt::format("{}.tmp{}", path, static_cast<long>(::getpid()));
+  t.mlp.save(tmp);
+  fs::rename(tmp, path, ec);
+  require(!ec, "cannot store the trained model at '{}': {}", path, ec.message());
+  return std::move(t.mlp);
+}
+
+}  // namespace
+
+SystemInfo learned_servo_system() {
+  SystemInfo info;
+  info.name = "learned-servo";
+  info.description =
+      "ANN_MLP visual servo on 8 points after epipolar rotation removal (Neural "
+      "Network Vision-Based Visual Servoing ... KSU-IMR)";
+  info.docs = "docs/learned-servoing.md";
+  info.parse = [](const Scenario& s) { return std::any(parse_learned_servo_config(s)); };
+  info.simulate = [](const Scenario& s) { return std::make_unique<LearnedServoPipeline>(s); };
+  return info;
+}
+
+LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
+    : scenario_(scenario),
+      config_(system_config<LearnedServoConfig>(scenario_)),
+      world_(build_world(scenario_.world)),
+      camera_(scenario_.camera.intrinsics, scenario_.camera.distortion),
+      rng_(static_cast<std::uint64_t>(scenario_.run.seed)),
+      platform_(scenario_, rng_.split()) {
+  const Scenario& s = scenario_;
+  const std::vector<sim::Poster> posters = two_posters(s, world_);
+  sim::RenderOptions ro;
+  ro.supersample = s.camera.supersample;
+  ro.noise_sigma = s.camera.noise_sigma;
+  ro.mipmaps = s.camera.mipmaps;
+  sim::Renderer renderer(camera_, ro);
+  Rng goal_rng = rng_.split();
+  renderer.render(world_, platform_.world_T_camera(config_.goal), goal_image_, &goal_rng);
+
+  auto perception = std::make_unique<LearnedServoPerception>(config_.min_area_px, config_.assumed,
+                                                             posters[0].side_m);
+  std::string status;
+  const auto goal_px = perception->detect(goal_image_, status);
+  require(goal_px.has_value(), "scenario '{}': the goal image does not show both squares ({})",
+          s.name, status);
+  // The network was trained on the posters' corners in this order: the detector must agree.
+  const auto projected = learning::project_servo_points(learned_servo_geometry(s), config_.goal, 0);
+  require(projected && control::rms_pixel_error(*projected, *goal_px) < 3.0,
+          "scenario '{}': the detected goal corners do not match the posters' corners", s.name);
+  perception->set_goal(*goal_px);
+  parts_.desired_pixels = *goal_px;
+
+  if (config_.type == Type::learned) {
+    auto regressor = std::make_shared<learning::MlpGoalRegressor>(obtain_model(s, model_path_));
+    control::LearnedController::Options lo = config_.learned;
+    lo.regressor = std::move(regressor);
+    lo.desired_pixels = *goal_px;
+    parts_.controller = std::make_unique<control::LearnedController>(lo);
+  } else {
+    control::IbvsController::Options io;
+    io.camera = camera::PinholeCamera(config_.assumed);
+    io.robot_T_camera = s.camera.mount.robot_T_camera();
+    io.desired_pixels = *goal_px;
+    const camera::PinholeCamera cam(config_.assumed);
+    for (int k = 0; k < 2; ++k) {
+      std::vector<Eigen::Vector2d> n;
+      for (int i = 0; i < 4; ++i) n.push_back(cam.pixel_to_normalized((*goal_px)[4 * k + i]));
+      const auto z = control::depths_from_apparent_size(n, posters[0].side_m);
+      io.desired_depths.insert(io.desired_depths.end(), z.begin(), z.end());
+    }
+    io.depth = control::IbvsController::Depth::measured;  // the perception's apparent size
+    io.gain = control::AdaptiveGain::constant(config_.ibvs_gain);
+    io.convergence_px = config_.ibvs_convergence_px;
+    io.convergence_frames = config_.learned.convergence_frames;
+    io.stall_time_s = config_.ibvs_stall_time_s;
+    io.max_v = s.safety.max_v;
+    io.max_omega = s.safety.max_omega;
+    parts_.controller = std::make_unique<control::IbvsController>(io);
+  }
+  parts_.perception = std::move(perception);
+
+  auto true_camera = [this] { return platform_.true_world_T_camera(); };
+  sim_camera_ = std::make_unique<sim::SimulatedCamera>(
+      world_, renderer, true_camera, [this] { return platform_.time(); }, s.camera.latency_frames,
+      rng_.split());
+  safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
+}
+
+Loop LearnedServoPipeline::loop() {
+  return platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
+                        safety_.get());
+}
+
+nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog& log) const {
+  const double final_feature = last_finite(log.feature_error_px);
+  const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
+                       final_feature < scenario_.run.success_feature_px;
+  nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(),
+                                    config_.goal, final_feature, success);
+  m["learned_servo"] = {{"controller", config_.type == Type::learned ? "learned" : "ibvs"},
+                        {"model", model_path_},
+                        {"assumed_fx", config_.assumed.fx},
+                        {"assumed_cx", config_.assumed.cx}};
+  return m;
+}
+
+}  // namespace visnav::app

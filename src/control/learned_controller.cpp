@@ -11,7 +11,7 @@ namespace visnav::control {
 void PostureGains::validate() const {
   auto positive = [](double x) { return std::isfinite(x) && x > 0; };
   require(positive(k_v) && positive(k_heading) && positive(lookahead) &&
-              positive(min_lookahead_m) && positive(max_heading_deg) && max_heading_deg <= 90,
+              positive(min_lookahead_m) && positive(reverse_v) && positive(max_heading_deg) && max_heading_deg <= 90,
           "posture law: k_v, k_heading, lookahead, min_lookahead_m must be > 0 and "
           "max_heading_deg in (0, 90]");
   require(
@@ -106,7 +106,22 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
     phase_ = frames_below_ >= options_.convergence_frames ? LearnedPhase::converged
              : near_                                      ? LearnedPhase::turn
                                                           : LearnedPhase::servo;
-    if (phase_ == LearnedPhase::servo) cmd = posture_law(d, options_.gains);
+    if (phase_ == LearnedPhase::servo) {
+      // Too close to the goal to remove the lateral error within the heading limit: back up
+      // along the line (steering so that reversing reduces the offset), then approach again.
+      const geometry::Pose2 r = d.inverse();
+      const double ey = std::abs(r.y), remaining = -r.x;
+      if (ey > options_.position_tol_m && remaining < 1.5 * ey) reversing_ = true;
+      if (remaining > 3.0 * ey + 0.1) reversing_ = false;
+      if (reversing_) {
+        const double max_h = geometry::deg2rad(options_.gains.max_heading_deg);
+        const double heading = std::clamp(std::atan2(r.y, 0.3), -max_h, max_h);
+        cmd = {-options_.gains.reverse_v,
+               options_.gains.k_heading * geometry::wrap_angle(heading - r.theta)};
+      } else {
+        cmd = posture_law(d, options_.gains);
+      }
+    }
     if (phase_ == LearnedPhase::turn) cmd.omega = options_.gains.k_heading * d.theta;
   }
   double scale = 1.0;

@@ -48,6 +48,9 @@ struct PostureGains {
   double max_heading_deg = 15.0;
   double min_v = 0.03;  ///< m/s while outside final_radius (no creeping to a halt)
   double final_radius_m = 0.02;
+  /// The controller backs up at this speed (m/s) when the lateral error is too large for the
+  /// remaining distance, then approaches again (each approach shrinks the lateral error).
+  double reverse_v = 0.1;
   void validate() const;
 };
 
@@ -90,6 +93,7 @@ class LearnedController : public Controller {
   LearnedPhase phase_ = LearnedPhase::align;
   int frames_below_ = 0;
   bool near_ = false;
+  bool reversing_ = false;
 };
 
 }  // namespace visnav::control

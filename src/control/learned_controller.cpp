@@ -11,7 +11,8 @@ namespace visnav::control {
 void PostureGains::validate() const {
   auto positive = [](double x) { return std::isfinite(x) && x > 0; };
   require(positive(k_v) && positive(k_heading) && positive(lookahead) &&
-              positive(min_lookahead_m) && positive(reverse_v) && positive(max_heading_deg) && max_heading_deg <= 90,
+              positive(min_lookahead_m) && positive(reverse_v) && positive(max_heading_deg) &&
+              max_heading_deg <= 90,
           "posture law: k_v, k_heading, lookahead, min_lookahead_m must be > 0 and "
           "max_heading_deg in (0, 90]");
   require(

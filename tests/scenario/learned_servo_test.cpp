@@ -1,0 +1,110 @@
+// Closed loop of the learned visual servo (KSU-IMR paper, sections IV-V) on rendered images: a
+// model trained inside the test drives the robot to the goal from several starts; the analytic
+// IBVS law on the same points and perception stalls from a lateral start (the control case); a
+// bad model file is a visnav::Error and, through the CLI, exit code 2 with one line.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "visnav/app/learned_servo_pipeline.hpp"
+#include "visnav/app/run_scenario.hpp"
+#include "visnav/core/error.hpp"
+
+using namespace visnav::app;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kScenario = std::string(VISNAV_SOURCE_DIR) + "/scenarios/learned-servo.yaml";
+
+class LearnedServo : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("visnav_learned_servo_test_" + std::to_string(::getpid())));
+    fs::create_directories(*dir_);
+    model_ = new std::string((*dir_ / "model.yml").string());
+    const Scenario s = load_scenario(kScenario, {});
+    LearnedTraining t = train_learned_servo(s, {});
+    t.mlp.save(*model_);
+    validation_rms_ = t.result.validation_rms;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete model_;
+  }
+  static nlohmann::json run(std::vector<std::string> overrides) {
+    overrides.insert(overrides.begin(), {"run.video=false", "controller.model=" + *model_});
+    RunScenarioOptions o;
+    o.write_outputs = false;
+    return run_scenario(load_scenario(kScenario, overrides), o).metrics;
+  }
+  static fs::path* dir_;
+  static std::string* model_;
+  static std::vector<double> validation_rms_;
+};
+fs::path* LearnedServo::dir_ = nullptr;
+std::string* LearnedServo::model_ = nullptr;
+std::vector<double> LearnedServo::validation_rms_;
+
+struct Start {
+  double x, y, theta_deg;
+};
+
+std::vector<std::string> start(const Start& s) {
+  return {"robot.start.x=" + std::to_string(s.x), "robot.start.y=" + std::to_string(s.y),
+          "robot.start.theta_deg=" + std::to_string(s.theta_deg)};
+}
+
+}  // namespace
+
+TEST_F(LearnedServo, TheNetworkLearnsThePostureDifference) {
+  ASSERT_EQ(validation_rms_.size(), 3u);
+  EXPECT_LT(validation_rms_[0], 0.03);  // dx, m
+  EXPECT_LT(validation_rms_[1], 0.03);  // dy, m
+  EXPECT_LT(validation_rms_[2], 0.03);  // dtheta, rad
+}
+
+TEST_F(LearnedServo, ReachesTheGoalFromSeveralStarts) {
+  for (const Start& s :
+       {Start{0.8, 0.2, 12}, Start{0.7, -0.1, -8}, Start{1.2, -0.15, -8}, Start{1.0, -0.24, -7}}) {
+    const nlohmann::json m = run(start(s));
+    EXPECT_EQ(m["status"], "converged") << s.x << " " << s.y << " " << s.theta_deg;
+    EXPECT_LE(m["final"]["position_error_m"].get<double>(), 0.04) << m["final"].dump(2);
+    EXPECT_LE(m["final"]["heading_error_deg"].get<double>(), 2.0) << m["final"].dump(2);
+  }
+}
+
+TEST_F(LearnedServo, AnalyticIbvsOnTheSamePointsStallsFromALateralStart) {
+  const nlohmann::json m = run([] {
+    auto o = start({0.62, 0.19, 9});
+    o.push_back("controller.type=ibvs");
+    return o;
+  }());
+  EXPECT_EQ(m["status"], "failed");
+  EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.1);
+}
+
+TEST_F(LearnedServo, BadModelFileIsAnErrorAndExitCode2) {
+  const std::string bad = (*dir_ / "bad.yml").string();
+  {
+    std::ifstream in(*model_);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(bad) << text.substr(0, text.size() / 2);
+  }
+  EXPECT_THROW(run({"controller.model=" + bad}), visnav::Error);
+  const std::string cmd = std::string(VISNAV_CLI) +
+                          " run learned-servo --quiet --set controller.model=" + bad + " 2>" +
+                          (*dir_ / "err.txt").string();
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  std::ifstream err(*dir_ / "err.txt");
+  std::string line, all;
+  int lines = 0;
+  while (std::getline(err, line)) ++lines, all += line;
+  EXPECT_EQ(lines, 1) << all;
+  EXPECT_NE(all.find("bad.yml"), std::string::npos) << all;
+}

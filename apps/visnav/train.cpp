@@ -1,6 +1,6 @@
-// `visnav train SCENARIO [--samples N] [--seed S] [--out MODEL] [--json]`: trains the network of a
-// learned-servo scenario (docs/learned-servoing.md). Default output: the cached model that
-// `visnav run SCENARIO` uses when the scenario names none.
+// `visnav train SCENARIO [--samples N] [--seed S] [--hidden A,B] [--out MODEL] [--json]`: trains
+// the network of a learned-servo scenario (docs/learned-servoing.md). Default output: the cached
+// model that `visnav run SCENARIO` uses when the scenario names none.
 #include <unistd.h>
 
 #include <cstdio>
@@ -19,6 +19,7 @@ struct TrainArgs {
   std::string scenario = "learned-servo";
   int samples = -1;
   int seed = -1;
+  std::string hidden;
   std::string out;
   bool json = false;
 };
@@ -31,14 +32,19 @@ void bar(const char* what, double fraction, const std::string& tail) {
 }
 
 int train_command(const TrainArgs& a) {
-  const app::Scenario scenario = app::load_scenario(a.scenario, {});
+  // Overrides go into the scenario, so the default output path (a hash of the training settings)
+  // names exactly the model trained; `visnav run` with the same --set finds it.
+  std::vector<std::string> overrides;
+  if (a.samples > 0) overrides.push_back(fmt::format("controller.training.samples={}", a.samples));
+  if (a.seed >= 0) overrides.push_back(fmt::format("controller.training.seed={}", a.seed));
+  if (!a.hidden.empty())
+    overrides.push_back(fmt::format("controller.training.hidden=[{}]", a.hidden));
+  const app::Scenario scenario = app::load_scenario(a.scenario, overrides);
   require(scenario.system == "learned-servo",
           "scenario '{}' runs system '{}'; visnav train needs a learned-servo scenario",
           scenario.name, scenario.system);
   const std::string out = a.out.empty() ? app::default_learned_model_path(scenario) : a.out;
   app::LearnedTrainOptions o;
-  o.samples = a.samples;
-  o.seed = a.seed;
   const bool tty = isatty(STDERR_FILENO) && !a.json;
   if (tty) {
     o.data_progress = [](int done, int total) {
@@ -88,6 +94,7 @@ const bool registered = register_command(35, [](CLI::App& app) -> Runner {
       ->check(CLI::Range(10, 10000000));
   sub->add_option("--seed", args->seed, "Seed of data and weights (overrides the scenario)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--hidden", args->hidden, "Hidden layer sizes A,B (overrides the scenario)");
   sub->add_option("--out", args->out,
                   "Model file (default: the cached model `visnav run` uses for this scenario)");
   sub->add_flag("--json", args->json, "Print the training report as JSON");

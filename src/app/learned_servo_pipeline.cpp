@@ -83,6 +83,20 @@ std::string model_key(const Scenario& s) {
   return fmt::format("{:016x}", h);
 }
 
+/// Depth of each of the 8 corners from its square's apparent size under intrinsics K.
+std::vector<double> square_depths(const camera::Intrinsics& K,
+                                  const std::vector<Eigen::Vector2d>& pixels, double side_m) {
+  const camera::PinholeCamera cam(K);
+  std::vector<double> depths;
+  for (int k = 0; k < 2; ++k) {
+    std::vector<Eigen::Vector2d> n;
+    for (int i = 0; i < 4; ++i) n.push_back(cam.pixel_to_normalized(pixels[4 * k + i]));
+    const auto z = control::depths_from_apparent_size(n, side_m);
+    depths.insert(depths.end(), z.begin(), z.end());
+  }
+  return depths;
+}
+
 /// The 8 points, their per-square depths from the apparent size (under the assumed camera, for
 /// the analytic law) and the epipolar rotation to the goal view.
 class LearnedServoPerception : public vision::Perception {
@@ -119,13 +133,7 @@ class LearnedServoPerception : public vision::Perception {
     if (!pts) return obs;
     obs.valid = true;
     obs.points = *pts;
-    const camera::PinholeCamera cam(assumed_);
-    for (int k = 0; k < 2; ++k) {
-      std::vector<Eigen::Vector2d> n;
-      for (int i = 0; i < 4; ++i) n.push_back(cam.pixel_to_normalized((*pts)[4 * k + i]));
-      const auto z = control::depths_from_apparent_size(n, side_m_);
-      obs.depths.insert(obs.depths.end(), z.begin(), z.end());
-    }
+    obs.depths = square_depths(assumed_, *pts, side_m_);
     control::LearnedServoObservation m;
     m.pixels = *pts;
     if (!goal_.empty()) {
@@ -360,13 +368,7 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
     io.camera = camera::PinholeCamera(config_.assumed);
     io.robot_T_camera = s.camera.mount.robot_T_camera();
     io.desired_pixels = *goal_px;
-    const camera::PinholeCamera cam(config_.assumed);
-    for (int k = 0; k < 2; ++k) {
-      std::vector<Eigen::Vector2d> n;
-      for (int i = 0; i < 4; ++i) n.push_back(cam.pixel_to_normalized((*goal_px)[4 * k + i]));
-      const auto z = control::depths_from_apparent_size(n, posters[0].side_m);
-      io.desired_depths.insert(io.desired_depths.end(), z.begin(), z.end());
-    }
+    io.desired_depths = square_depths(config_.assumed, *goal_px, posters[0].side_m);
     io.depth = control::IbvsController::Depth::measured;  // the perception's apparent size
     io.gain = control::AdaptiveGain::constant(config_.ibvs_gain);
     io.convergence_px = config_.ibvs_convergence_px;

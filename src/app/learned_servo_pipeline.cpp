@@ -358,11 +358,9 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
   parts_.desired_pixels = *goal_px;
 
   if (config_.type == Type::learned) {
-    auto regressor = std::make_shared<learning::MlpGoalRegressor>(obtain_model(s, model_path_));
-    control::LearnedController::Options lo = config_.learned;
-    lo.regressor = std::move(regressor);
-    lo.desired_pixels = *goal_px;
-    parts_.controller = std::make_unique<control::LearnedController>(lo);
+    // A named or cached model is loaded (and checked) now; a missing default model is trained
+    // when the run starts (loop()), so assembling a pipeline stays cheap.
+    if (!config_.model.empty() || fs::exists(default_learned_model_path(s))) make_learned();
   } else {
     control::IbvsController::Options io;
     io.camera = camera::PinholeCamera(config_.assumed);
@@ -387,7 +385,15 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
 
+void LearnedServoPipeline::make_learned() {
+  control::LearnedController::Options lo = config_.learned;
+  lo.regressor = std::make_shared<learning::MlpGoalRegressor>(obtain_model(scenario_, model_path_));
+  lo.desired_pixels = parts_.desired_pixels;
+  parts_.controller = std::make_unique<control::LearnedController>(lo);
+}
+
 Loop LearnedServoPipeline::loop() {
+  if (!parts_.controller) make_learned();
   return platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
                         safety_.get());
 }

@@ -98,6 +98,8 @@ class LearnedServoPipeline : public Pipeline {
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
 
  private:
+  void make_learned();  // loads or trains the model, builds the learned controller
+
   Scenario scenario_;
   LearnedServoConfig config_;
   sim::World world_;

@@ -87,8 +87,7 @@ void MlpOptions::validate() const {
           "mlp: momentum must be in [0, 1), got {}", momentum);
   require(max_epochs >= 1 && max_epochs <= 1000000, "mlp: max_epochs must be in [1, 1e6], got {}",
           max_epochs);
-  require(epochs_per_check >= 1 && epochs_per_check <= max_epochs,
-          "mlp: epochs_per_check must be in [1, max_epochs], got {}", epochs_per_check);
+  require(epochs_per_check >= 1, "mlp: epochs_per_check must be >= 1, got {}", epochs_per_check);
   require(std::isfinite(rprop_dw0) && rprop_dw0 > 0 && rprop_dw0 <= 10,
           "mlp: rprop_dw0 must be in (0, 10], got {}", rprop_dw0);
   require(patience_checks >= 1, "mlp: patience_checks must be >= 1, got {}", patience_checks);
@@ -186,6 +185,7 @@ TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   const Eigen::MatrixXd Yts = scale_out(Yt), Yvs = scale_out(Yv);
 
   layers_ = {inputs_, options.hidden[0], options.hidden[1], outputs_};
+  const int check = std::min(options.epochs_per_check, options.max_epochs);
   auto model = cv::ml::ANN_MLP::create();
   model->setLayerSizes(cv::Mat(layers_).reshape(1, 1));
   model->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 0, 0);
@@ -193,8 +193,7 @@ TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
     model->setTrainMethod(cv::ml::ANN_MLP::RPROP, options.rprop_dw0, FLT_EPSILON);
   else
     model->setTrainMethod(cv::ml::ANN_MLP::BACKPROP, options.learning_rate, options.momentum);
-  model->setTermCriteria(
-      cv::TermCriteria(cv::TermCriteria::MAX_ITER, options.epochs_per_check, 0.0));
+  model->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, check, 0.0));
   impl_->model = model;
   const auto data =
       cv::ml::TrainData::create(to_float_mat(Xts), cv::ml::ROW_SAMPLE, to_float_mat(Yts));
@@ -207,10 +206,9 @@ TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   double best = std::numeric_limits<double>::infinity();
   std::string best_model;
   int since_best = 0;
-  for (int epoch = options.epochs_per_check; epoch <= options.max_epochs;
-       epoch += options.epochs_per_check) {
+  for (int epoch = check; epoch <= options.max_epochs; epoch += check) {
     const int flags = cv::ml::ANN_MLP::NO_INPUT_SCALE | cv::ml::ANN_MLP::NO_OUTPUT_SCALE |
-                      (epoch == options.epochs_per_check ? 0 : cv::ml::ANN_MLP::UPDATE_WEIGHTS);
+                      (epoch == check ? 0 : cv::ml::ANN_MLP::UPDATE_WEIGHTS);
     model->train(data, flags);
     CurvePoint p;
     p.epoch = epoch;

@@ -36,7 +36,7 @@ struct MlpOptions {
   /// train() calls), so a small step (not OpenCV's 0.1) keeps the restarts from undoing progress.
   double rprop_dw0 = 0.01;
   int max_epochs = 2000;
-  int epochs_per_check = 50;  ///< validation error is measured every this many epochs
+  int epochs_per_check = 50;  ///< validation error every this many epochs (at most max_epochs)
   int patience_checks = 6;    ///< stop after this many checks without improvement
   double validation_fraction = 0.2;
   std::uint64_t seed = 1;  ///< weight initialisation and the validation split

@@ -1,0 +1,149 @@
+#include "visnav/control/learned_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "visnav/control/ibvs.hpp"
+#include "visnav/core/error.hpp"
+
+namespace visnav::control {
+
+void PostureGains::validate() const {
+  auto positive = [](double x) { return std::isfinite(x) && x > 0; };
+  require(positive(k_v) && positive(k_heading) && positive(lookahead) &&
+              positive(min_lookahead_m) && positive(reverse_v) && positive(max_heading_deg) &&
+              max_heading_deg <= 90,
+          "posture law: k_v, k_heading, lookahead, min_lookahead_m must be > 0 and "
+          "max_heading_deg in (0, 90]");
+  require(
+      std::isfinite(min_v) && min_v >= 0 && std::isfinite(final_radius_m) && final_radius_m >= 0,
+      "posture law: min_v and final_radius_m must be >= 0");
+}
+
+geometry::Twist2 posture_law(const geometry::Pose2& d, const PostureGains& g) {
+  if (std::hypot(d.x, d.y) < g.final_radius_m) return {0.0, g.k_heading * d.theta};
+  // The robot in the goal frame: ex < 0 behind the goal, ey to its left, et its heading.
+  const geometry::Pose2 r = d.inverse();
+  const double remaining = -r.x;
+  const double ahead = std::max(g.min_lookahead_m, g.lookahead * std::abs(remaining));
+  const double carrot_x = std::min(r.x + ahead, 0.0);
+  const double max_h = geometry::deg2rad(g.max_heading_deg);
+  double heading = std::atan2(-r.y, std::max(carrot_x - r.x, 1e-3));
+  if (remaining < 0) heading = std::atan2(r.y, std::max(r.x - carrot_x, 1e-3));  // reversing
+  heading = std::clamp(heading, -max_h, max_h);
+  double v = g.k_v * remaining * std::cos(r.theta);
+  if (std::abs(v) < g.min_v) v = std::copysign(g.min_v, remaining);
+  return {v, g.k_heading * geometry::wrap_angle(heading - r.theta)};
+}
+
+std::string_view to_string(LearnedPhase phase) {
+  switch (phase) {
+    case LearnedPhase::align:
+      return "align";
+    case LearnedPhase::servo:
+      return "servo";
+    case LearnedPhase::turn:
+      return "turn";
+    case LearnedPhase::converged:
+      return "converged";
+    case LearnedPhase::lost:
+      return "lost";
+  }
+  return "unknown";
+}
+
+void LearnedController::Options::validate() const {
+  require(regressor != nullptr, "learned controller: no regressor");
+  require(!desired_pixels.empty(), "learned controller: no desired pixels");
+  require(std::isfinite(align_tol_deg) && align_tol_deg > 0,
+          "learned controller: align_tol_deg must be > 0, got {}", align_tol_deg);
+  require(std::isfinite(align_gain) && align_gain > 0,
+          "learned controller: align_gain must be > 0, got {}", align_gain);
+  gains.validate();
+  require(std::isfinite(position_tol_m) && position_tol_m > 0,
+          "learned controller: position_tol_m must be > 0, got {}", position_tol_m);
+  require(std::isfinite(heading_tol_deg) && heading_tol_deg > 0,
+          "learned controller: heading_tol_deg must be > 0, got {}", heading_tol_deg);
+  require(convergence_frames >= 1, "learned controller: convergence_frames must be >= 1");
+  require(std::isfinite(max_v) && max_v >= 0 && std::isfinite(max_omega) && max_omega >= 0,
+          "learned controller: max_v and max_omega must be >= 0");
+}
+
+LearnedController::LearnedController(Options options) : options_(std::move(options)) {
+  options_.validate();
+  phase_ = options_.align_first ? LearnedPhase::align : LearnedPhase::servo;
+}
+
+ControlOutput LearnedController::step(const vision::Observation& obs,
+                                      const estimation::Estimate& /*estimate*/, double /*t*/) {
+  ControlOutput out;
+  const auto* m = obs.payload_as<LearnedServoObservation>();
+  if (!obs.valid || !m || m->pixels.size() != options_.desired_pixels.size()) {
+    frames_below_ = 0;
+    out.phase = to_string(LearnedPhase::lost);
+    out.status = Status::lost;
+    out.diagnostics = {{"feature_error_px", std::nan("")}, {"v_cmd", 0.0}, {"omega_cmd", 0.0}};
+    return out;
+  }
+  const double rms_px = rms_pixel_error(m->pixels, options_.desired_pixels);
+  const geometry::Pose2 d = options_.regressor->goal_in_robot(m->pixels);
+
+  geometry::Twist2 cmd;
+  if (phase_ == LearnedPhase::align) {
+    // Rotation first: turn on the spot until the epipolar rotation to the goal view is removed.
+    if (m->rotation_ok && std::abs(m->rotation) > geometry::deg2rad(options_.align_tol_deg))
+      cmd.omega = -options_.align_gain * m->rotation;
+    else
+      phase_ = LearnedPhase::servo;
+  }
+  if (phase_ != LearnedPhase::align) {
+    // Near the goal only the heading is corrected; the hysteresis (2x) keeps the network's
+    // residual error from switching the robot between driving and turning.
+    const double rho = std::hypot(d.x, d.y);
+    if (rho < options_.position_tol_m) near_ = true;
+    if (rho > 2.0 * options_.position_tol_m) near_ = false;
+    const bool inside = near_ && std::abs(d.theta) < geometry::deg2rad(options_.heading_tol_deg);
+    frames_below_ = inside ? frames_below_ + 1 : 0;
+    phase_ = frames_below_ >= options_.convergence_frames ? LearnedPhase::converged
+             : near_                                      ? LearnedPhase::turn
+                                                          : LearnedPhase::servo;
+    if (phase_ == LearnedPhase::servo) {
+      // Too close to the goal to remove the lateral error within the heading limit: back up
+      // along the line (steering so that reversing reduces the offset), then approach again.
+      const geometry::Pose2 r = d.inverse();
+      const double ey = std::abs(r.y), remaining = -r.x;
+      if (ey > options_.position_tol_m && remaining < 1.5 * ey) reversing_ = true;
+      if (remaining > 3.0 * ey + 0.1) reversing_ = false;
+      if (reversing_) {
+        const double max_h = geometry::deg2rad(options_.gains.max_heading_deg);
+        const double heading = std::clamp(std::atan2(r.y, 0.3), -max_h, max_h);
+        cmd = {-options_.gains.reverse_v,
+               options_.gains.k_heading * geometry::wrap_angle(heading - r.theta)};
+      } else {
+        cmd = posture_law(d, options_.gains);
+      }
+    }
+    if (phase_ == LearnedPhase::turn) cmd.omega = options_.gains.k_heading * d.theta;
+  }
+  double scale = 1.0;
+  if (options_.max_v > 0 && std::abs(cmd.v) > options_.max_v)
+    scale = std::min(scale, options_.max_v / std::abs(cmd.v));
+  if (options_.max_omega > 0 && std::abs(cmd.omega) > options_.max_omega)
+    scale = std::min(scale, options_.max_omega / std::abs(cmd.omega));
+  cmd.v *= scale;
+  cmd.omega *= scale;
+
+  out.twist = cmd;
+  out.phase = to_string(phase_);
+  out.status = phase_ == LearnedPhase::converged ? Status::converged : Status::running;
+  out.diagnostics = {{"feature_error_px", rms_px},
+                     {"pred_dx", d.x},
+                     {"pred_dy", d.y},
+                     {"pred_dtheta", d.theta},
+                     {"epipolar_rotation", m->rotation_ok ? m->rotation : std::nan("")},
+                     {"v_cmd", cmd.v},
+                     {"omega_cmd", cmd.omega}};
+  return out;
+}
+
+}  // namespace visnav::control

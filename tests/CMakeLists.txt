@@ -16,7 +16,9 @@ function(visnav_tests dir lib)
     add_dependencies(${dir}_tests visnav)  # these run the CLI
   endif()
   gtest_discover_tests(${dir}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600)
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600
+    # Trained models (learned-servo) go to the build tree, not the user's ~/.cache.
+    ENVIRONMENT "VISNAV_CACHE_DIR=${PROJECT_BINARY_DIR}/test-cache")
 endfunction()
 
 foreach(m core geometry camera robot vision estimation mapping planning control learning sim io app)

@@ -315,10 +315,19 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& path, const ch
   }
   require(!m.empty(), "{}: field '{}' is not a matrix", path, key);
   m.convertTo(m, CV_64F);
-  if (cols == 0) {  // distortion: any 1xN or Nx1 with N in {4, 5, 8}
+  if (cols == 0) {  // distortion: 1xN or Nx1 with N one of OpenCV's 4, 5, 8, 12, 14
+    require(m.rows == 1 || m.cols == 1, "{}: field '{}' is {}x{}, expected a vector", path, key,
+            m.rows, m.cols);
     m = m.reshape(1, 1);
-    require(m.cols == 4 || m.cols == 5 || m.cols == 8,
-            "{}: field '{}' has {} coefficients, expected 4, 5 or 8", path, key, m.cols);
+    require(m.cols == 4 || m.cols == 5 || m.cols == 8 || m.cols == 12 || m.cols == 14,
+            "{}: field '{}' has {} coefficients, expected 4, 5, 8, 12 or 14", path, key, m.cols);
+    // We model plumb_bob (k1 k2 p1 p2 k3): the rational (k4-k6), thin-prism (s1-s4) and tilt
+    // (tx, ty) terms must be zero rather than silently dropped.
+    for (int i = 5; i < m.cols; ++i)
+      require(m.at<double>(0, i) == 0.0,
+              "{}: field '{}' coefficient {} is {}; only the 5-coefficient plumb_bob model (k1 k2 "
+              "p1 p2 k3) is supported, the rational / thin-prism / tilt terms must be zero",
+              path, key, i, m.at<double>(0, i));
     cv::Mat d = cv::Mat::zeros(1, 5, CV_64F);
     for (int i = 0; i < std::min(5, m.cols); ++i) d.at<double>(0, i) = m.at<double>(0, i);
     m = d;
@@ -338,7 +347,10 @@ int read_int(const cv::FileStorage& fs, const std::string& path, const char* key
   const cv::FileNode n = fs[key];
   if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
   require(n.isInt() || n.isReal(), "{}: field '{}' is not a number", path, key);
-  return static_cast<int>(n.real());
+  const double v = n.real();  // range-checked before the cast (NaN or 1e30 would be undefined)
+  require(v >= 1.0 && v <= 1e6 && v == std::floor(v), "{}: field '{}' must be an integer in "
+          "1..1000000, got {}", path, key, v);
+  return static_cast<int>(v);
 }
 
 cv::FileStorage open_read(const std::string& path) {

@@ -175,9 +175,27 @@ LogOddsGrid::LogOddsGrid(const LogOddsOptions& options) : options_(options) {
   log_odds_ = cv::Mat::zeros(options_.geometry.rows, options_.geometry.cols, CV_32F);
 }
 
+namespace {
+
+// Index of the world cell containing coordinate v (origin o, resolution res), clamped to
+// [-1, n] before the cast: a pose far outside the map must not overflow the int.
+int clamped_cell(double v, double o, double res, int n) {
+  return static_cast<int>(std::clamp(std::floor((v - o) / res), -1.0, static_cast<double>(n)));
+}
+
+}  // namespace
+
 void LogOddsGrid::fuse(const Grid& local, const geometry::Pose2& world_T_local) {
   const GridGeometry& lg = local.geometry;
   const GridGeometry& wg = options_.geometry;
+  lg.validate();
+  require(local.cells.type() == CV_8U && local.cells.rows == lg.rows && local.cells.cols == lg.cols,
+          "log-odds map: local grid cells are {}x{} (type {}), its geometry says {}x{} CV_8U",
+          local.cells.rows, local.cells.cols, local.cells.type(), lg.rows, lg.cols);
+  require(std::isfinite(world_T_local.x) && std::isfinite(world_T_local.y) &&
+              std::isfinite(world_T_local.theta),
+          "log-odds map: pose ({}, {}, {}) is not finite", world_T_local.x, world_T_local.y,
+          world_T_local.theta);
   // Bounding box of the local grid in the world (eq. (4) applied to its corners).
   Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
   for (int k = 0; k < 4; ++k) {
@@ -187,10 +205,11 @@ void LogOddsGrid::fuse(const Grid& local, const geometry::Pose2& world_T_local) 
     lo = lo.cwiseMin(w);
     hi = hi.cwiseMax(w);
   }
-  const int c0 = std::max(0, static_cast<int>(std::floor((lo.x() - wg.origin.x()) / wg.resolution_m)));
-  const int c1 = std::min(wg.cols - 1, static_cast<int>(std::floor((hi.x() - wg.origin.x()) / wg.resolution_m)));
-  const int r0 = std::max(0, static_cast<int>(std::floor((lo.y() - wg.origin.y()) / wg.resolution_m)));
-  const int r1 = std::min(wg.rows - 1, static_cast<int>(std::floor((hi.y() - wg.origin.y()) / wg.resolution_m)));
+  const double res = wg.resolution_m;
+  const int c0 = std::max(0, clamped_cell(lo.x(), wg.origin.x(), res, wg.cols));
+  const int c1 = std::min(wg.cols - 1, clamped_cell(hi.x(), wg.origin.x(), res, wg.cols));
+  const int r0 = std::max(0, clamped_cell(lo.y(), wg.origin.y(), res, wg.rows));
+  const int r1 = std::min(wg.rows - 1, clamped_cell(hi.y(), wg.origin.y(), res, wg.rows));
   const geometry::Pose2 local_T_world = world_T_local.inverse();
   const Eigen::Matrix2d R = local_T_world.rotation();
   const Eigen::Vector2d t = local_T_world.translation();

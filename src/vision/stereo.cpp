@@ -215,17 +215,31 @@ cv::Mat read_pfm(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   require(static_cast<bool>(in), "{}: cannot read", path);
   std::string magic;
-  int w = 0, h = 0;
+  long long w = 0, h = 0;
   double scale = 0.0;
   in >> magic >> w >> h >> scale;
-  require(in && magic == "Pf" && w > 0 && h > 0 && scale != 0.0,
-          "{}: not a grey PFM file (Pf header)", path);
+  require(in && magic == "Pf", "{}: not a grey PFM file (Pf header)", path);
+  // Bounded before anything is allocated: the header must not make us reserve memory the file
+  // cannot fill (w and h each within 2^16 keeps w * h * 4 far from overflow).
+  constexpr long long kMaxSide = 1 << 16;
+  require(w > 0 && h > 0 && w <= kMaxSide && h <= kMaxSide,
+          "{}: PFM size {}x{} out of range (1..{} per side)", path, w, h, kMaxSide);
+  require(std::isfinite(scale) && scale != 0.0, "{}: PFM scale {} must be finite and non-zero",
+          path, scale);
   require(scale < 0.0, "{}: big-endian PFM not supported", path);
   in.get();  // the single whitespace after the scale
-  cv::Mat m(h, w, CV_32F);
-  for (int y = h - 1; y >= 0; --y)
+  require(static_cast<bool>(in), "{}: truncated PFM data (no pixels)", path);
+  const std::streampos data_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const long long available = static_cast<long long>(in.tellg() - data_start);
+  const long long needed = w * h * static_cast<long long>(sizeof(float));
+  require(available >= needed,
+          "{}: truncated PFM data ({} bytes for {}x{}, need {})", path, available, w, h, needed);
+  in.seekg(data_start);
+  cv::Mat m(static_cast<int>(h), static_cast<int>(w), CV_32F);
+  for (int y = m.rows - 1; y >= 0; --y)
     in.read(reinterpret_cast<char*>(m.ptr<float>(y)),
-            static_cast<std::streamsize>(sizeof(float) * static_cast<std::size_t>(w)));
+            static_cast<std::streamsize>(sizeof(float) * static_cast<std::size_t>(m.cols)));
   require(static_cast<bool>(in), "{}: truncated PFM data", path);
   return m;
 }

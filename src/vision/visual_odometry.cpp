@@ -59,6 +59,10 @@ double refine_stereo_pose(const std::vector<Eigen::Vector3d>& points,
                           const std::vector<cv::Point2f>& left,
                           const std::vector<cv::Point2f>& right, const StereoGeometry& g,
                           int iterations, Eigen::Isometry3d& T, Matrix6d* information) {
+  require(left.size() == points.size() && right.size() == points.size(),
+          "refine stereo pose: {} points but {} left and {} right pixels", points.size(),
+          left.size(), right.size());
+  require(iterations >= 0, "refine stereo pose: iterations must be >= 0, got {}", iterations);
   const double f = g.focal_px, b = g.baseline_m;
   Matrix6d H = Matrix6d::Zero();
   double rms = 0.0;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -170,6 +171,61 @@ TEST(Calibration, StereoRigFromOpenCvSamplesAndRoundTrip) {
     EXPECT_NE(std::string(e.what()).find("'M1'"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(is_stereo_calibration_file(broken));
+}
+
+// A hand-written stereo file (OpenCV FileStorage, as stereo_calib.cpp writes it) with the given
+// D1 coefficients and image width.
+std::string stereo_file(const std::string& name, const std::string& d1,
+                        const std::string& width = "640") {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  auto mat = [](int rows, int cols, const std::string& data) {
+    return "!!opencv-matrix\n  rows: " + std::to_string(rows) + "\n  cols: " +
+           std::to_string(cols) + "\n  dt: d\n  data: " + data + "\n";
+  };
+  const int n1 = static_cast<int>(std::count(d1.begin(), d1.end(), ',')) + 1;
+  const std::string K = mat(3, 3, "[400., 0., 320., 0., 400., 240., 0., 0., 1.]");
+  std::ofstream(path) << "%YAML:1.0\n---\nimage_width: " << width << "\nimage_height: 480\n"
+                      << "M1: " << K << "D1: " << mat(1, n1, d1) << "M2: " << K
+                      << "D2: " << mat(1, 5, "[0.1, 0.01, 0., 0., 0.]")
+                      << "R: " << mat(3, 3, "[1., 0., 0., 0., 1., 0., 0., 0., 1.]")
+                      << "T: " << mat(3, 1, "[-0.12, 0., 0.]");
+  return path;
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    read_stereo_calibration(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The reader kept the first five of eight coefficients and silently dropped k4-k6 of a rational
+// model; every OpenCV length (4, 5, 8, 12, 14) is read now, and nonzero terms beyond plumb_bob are
+// an error naming the coefficient.
+TEST(Calibration, StereoReaderRejectsRationalTermsItCannotModel) {
+  const std::string rational =
+      stereo_file("rational.yml", "[0.1, 0.01, 0.001, 0.002, 0.0001, 0.5, 0.02, 0.003]");
+  EXPECT_NE(error_of(rational).find("'D1' coefficient 5 is 0.5"), std::string::npos)
+      << error_of(rational);
+  const std::string tilt = stereo_file(
+      "tilt.yml", "[0.1, 0.01, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0.004]");
+  EXPECT_NE(error_of(tilt).find("coefficient 13"), std::string::npos) << error_of(tilt);
+  EXPECT_NE(error_of(stereo_file("six.yml", "[0.1, 0.01, 0., 0., 0., 0.]")).find("6 coeff"),
+            std::string::npos);
+  EXPECT_NE(error_of(stereo_file("nan_w.yml", "[0.1, 0.01, 0., 0.]", ".nan")).find("image_width"),
+            std::string::npos);
+  EXPECT_NE(error_of(stereo_file("big_w.yml", "[0.1, 0.01, 0., 0.]", "1e30")).find("image_width"),
+            std::string::npos);
+  // Controls: 14 coefficients with zero extra terms, and plain plumb_bob, read as plumb_bob.
+  for (const char* d1 : {"[0.1, 0.01, 0.001, 0.002, 0.0001, 0., 0., 0., 0., 0., 0., 0., 0., 0.]",
+                         "[0.1, 0.01, 0.001, 0.002, 0.0001]"}) {
+    const StereoCalibration rig = read_stereo_calibration(stereo_file("ok.yml", d1));
+    EXPECT_DOUBLE_EQ(rig.left.distortion.k[3], 0.002) << d1;
+    EXPECT_DOUBLE_EQ(rig.left.distortion.k[4], 0.0001) << d1;
+    EXPECT_NEAR(rig.baseline_m(), 0.12, 1e-12);
+  }
 }
 
 }  // namespace

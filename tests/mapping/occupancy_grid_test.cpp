@@ -126,6 +126,31 @@ TEST(LogOddsGrid, FusesRotatedLocalGridsByEquation4) {
   EXPECT_THROW(LogOddsGrid(LogOddsOptions{o.geometry, -1.0}), Error);
 }
 
+// Bad input that read out of bounds before (cells smaller than the geometry: at<>(lr, lc) past the
+// Mat; a NaN pose: floor(NaN) cast to int) is an Error; a pose far off the map is a no-op.
+TEST(LogOddsGrid, RejectsInconsistentLocalGridsAndNonFinitePoses) {
+  LogOddsOptions o;
+  o.geometry = GridGeometry{0.1, {-5.0, -5.0}, 100, 100};
+  LogOddsGrid map(o);
+  Grid local;
+  local.geometry = GridGeometry{0.1, {0.0, -1.0}, 30, 20};
+  local.cells = cv::Mat(2, 3, CV_8U, cv::Scalar(kOccupied));  // geometry says 20 x 30
+  EXPECT_THROW(map.fuse(local, {}), Error);
+  local.cells = cv::Mat(20, 30, CV_32F, cv::Scalar(1.0f));  // right size, wrong type
+  EXPECT_THROW(map.fuse(local, {}), Error);
+  local.cells = cv::Mat(20, 30, CV_8U, cv::Scalar(kOccupied));
+  Grid zero_res = local;
+  zero_res.geometry.resolution_m = 0.0;
+  EXPECT_THROW(map.fuse(zero_res, {}), Error);
+  EXPECT_THROW(map.fuse(local, {std::nan(""), 0.0, 0.0}), Error);
+  EXPECT_THROW(map.fuse(local, {0.0, 0.0, INFINITY}), Error);
+  map.fuse(local, {1e30, -1e30, 0.3});  // control: finite but far away, nothing to update
+  EXPECT_EQ(map.classify().count(kUnknown), 100 * 100);
+  map.fuse(local, {});  // control: the same grid at the origin does mark cells
+  EXPECT_EQ(map.classify().count(kOccupied), 30 * 20);
+  EXPECT_EQ(map.updates(), 2);
+}
+
 TEST(Grid, PlanarPoseAndPicture) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).matrix();

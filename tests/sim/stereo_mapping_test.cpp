@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "visnav/core/error.hpp"
 #include "visnav/mapping/stereo_mapping.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
 #include "visnav/sim/outdoor_truth.hpp"
@@ -86,6 +87,22 @@ TEST(StereoMapping, MapMatchesTheTrueOccupancyAndControlsScoreWorse) {
   // Controls: the map shifted by 1 m (measured 0.03), and a map without obstacles.
   EXPECT_LT(m.shifted.occupied_iou, 0.5 * m.quality.occupied_iou);
   EXPECT_LT(m.blank.occupied_iou, 1e-9);
+}
+
+// A non-finite camera pose cast floor(NaN) to int before (undefined); now an Error. Control: a
+// finite pose far off the grid sees nothing, so every cell stays unknown.
+TEST(OutdoorTruth, RejectsNonFinitePosesAndIgnoresFarOnes) {
+  const OutdoorScene scene = make_outdoor_scene(reference_outdoor_scene_options());
+  const mapping::GridGeometry g{0.1, {0.0, -2.0}, 40, 40};
+  const camera::Intrinsics K{400, 400, 320, 240, 640, 480};
+  Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
+  bad.translation().x() = std::nan("");
+  const Eigen::Isometry3d id = Eigen::Isometry3d::Identity();
+  EXPECT_THROW(outdoor_truth_grid(scene, g, id, {bad}, K), Error);
+  EXPECT_THROW(outdoor_truth_grid(scene, g, bad, {id}, K), Error);
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() = Eigen::Vector3d(1e30, -1e30, 0.0);
+  EXPECT_EQ(outdoor_truth_grid(scene, g, id, {far}, K).count(mapping::kUnknown), 40 * 40);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -101,6 +102,26 @@ TEST(Stereo, PfmRoundTripKeepsInfinity) {
   EXPECT_FLOAT_EQ(back.at<float>(4, 6), 46.25f);
   EXPECT_FLOAT_EQ(back.at<float>(0, 0), 0.25f);
   EXPECT_THROW(read_pfm(::testing::TempDir() + "/missing.pfm"), Error);
+}
+
+// Headers that promise more pixels than the file holds (read_pfm trusted them and allocated and
+// read w x h floats), absurd sizes and truncated files are Errors, not allocations.
+TEST(Stereo, PfmRejectsLyingHeadersAndTruncatedFiles) {
+  const std::string p = ::testing::TempDir() + "/bad.pfm";
+  auto read_bytes = [&](const std::string& bytes) {
+    std::ofstream(p, std::ios::binary) << bytes;
+    return read_pfm(p);
+  };
+  const std::string four_pixels(16, '\0');
+  EXPECT_EQ(read_bytes("Pf\n2 2\n-1\n" + four_pixels).size(), cv::Size(2, 2));  // control
+  EXPECT_THROW(read_bytes("Pf\n2 3\n-1\n" + four_pixels), Error);               // 6 promised
+  EXPECT_THROW(read_bytes("Pf\n2 2\n-1\n" + four_pixels.substr(0, 15)), Error);  // cut short
+  EXPECT_THROW(read_bytes("Pf\n100000 100000\n-1\n" + four_pixels), Error);
+  EXPECT_THROW(read_bytes("Pf\n2147483647 2147483647\n-1\n"), Error);
+  EXPECT_THROW(read_bytes("Pf\n-2 2\n-1\n" + four_pixels), Error);
+  EXPECT_THROW(read_bytes("Pf\n2 2\nnan\n" + four_pixels), Error);
+  EXPECT_THROW(read_bytes("Pf\n2 2\n-1"), Error);  // nothing after the scale
+  EXPECT_THROW(read_bytes("PF\n2 2\n-1\n" + four_pixels), Error);  // colour PFM
 }
 
 TEST(PointCloud, Equation1) {

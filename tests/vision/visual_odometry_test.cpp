@@ -54,6 +54,21 @@ TEST(VisualOdometry, GaussNewtonRecoversMotionAndCovarianceShrinks) {
   EXPECT_LT(cov_large.trace(), 0.3 * cov_small.trace());
 }
 
+// Arrays of different lengths read left[i] / right[i] past their ends before; now an Error.
+TEST(VisualOdometry, RefineRejectsMismatchedArrays) {
+  const StereoGeometry g{400.0, 0.12, 319.5, 239.5};
+  const Synthetic s = make(Eigen::Isometry3d::Identity(), g, 30, 0.0, 3);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  std::vector<cv::Point2f> short_left(s.left.begin(), s.left.begin() + 3);
+  EXPECT_THROW(refine_stereo_pose(s.points, short_left, s.right, g, 5, T), Error);
+  EXPECT_THROW(refine_stereo_pose(s.points, s.left, {}, g, 5, T), Error);
+  EXPECT_THROW(refine_stereo_pose(s.points, s.left, s.right, g, -1, T), Error);
+  // Control: the same arrays, consistent, refine to the (identity) truth with no noise (the
+  // residual, measured 7.5e-6 px, is the float rounding of the pixels).
+  EXPECT_LT(refine_stereo_pose(s.points, s.left, s.right, g, 5, T), 1e-4);
+  EXPECT_LT(T.translation().norm(), 1e-6);
+}
+
 TEST(VisualOdometry, FirstFrameAndBadInputs) {
   VisualOdometryOptions o;
   o.geometry = {200.0, 0.12, 159.5, 119.5};

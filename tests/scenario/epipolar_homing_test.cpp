@@ -78,13 +78,21 @@ TEST(EpipolarHoming, StartOnTheBaselineEndsDefined) {
   EXPECT_EQ(m["status"], "converged") << m.dump(2);
 }
 
-TEST(EpipolarHoming, PlanarSceneEndsDefined) {
-  // A single plane: F is not determined by the data (GRIC prefers H).
+TEST(EpipolarHoming, PlanarSceneStopsWithAReasonBeforeTheTimeLimit) {
+  // A single plane: F is not determined by the data (GRIC prefers H), so the epipoles steer the
+  // robot wrong. Measured: it turns to -52 deg, drives 2.37 m, loses the plane from view and
+  // ends "lost" ("too few matches") at 17.1 s, phase stopped. What is defined, and asserted: it
+  // does not claim success, it does not run out the clock, it names why, and it is stopped.
   const auto m =
       run("epipolar-homing-points",
           {"world.planes=[{centre: [8.0, 0.0, 1.5], yaw_deg: 180, size: [12.0, 4.0]}]",
            "run.max_time=30"});
-  EXPECT_TRUE(defined_final_status(m)) << m.dump(2);
+  const std::string status = m["status"];
+  EXPECT_TRUE(status == "lost" || status == "failed") << m.dump(2);
+  EXPECT_FALSE(m.value("reason", std::string()).empty()) << m.dump(2);
+  EXPECT_LT(m["sim_time_s"].get<double>(), 30.0) << m.dump(2);
+  EXPECT_EQ(m["epipolar"]["final_phase"], "stopped") << m.dump(2);
+  EXPECT_LT(m["path_length_m"].get<double>(), 5.0) << m.dump(2);  // measured 2.37 m
 }
 
 TEST(EpipolarHoming, TooFewMatchesStopsSafely) {

@@ -260,6 +260,9 @@ TEST(OutdoorScene, StereoOdometryDriftOn50mSequence) {
   EXPECT_EQ(r.failed_steps, 0);
   EXPECT_LE(r.final_error, 0.02 * r.length);
   EXPECT_LE(r.max_error, 0.02 * r.length);
+  // Measured 0.218 m (0.44 %) final, 0.231 m max and 0.59 deg rotation error; the rotation
+  // bound leaves about the same 3-4x margin as the 2 % position bounds.
+  EXPECT_LT(r.yaw_error_deg, 2.0);
 }
 
 }  // namespace

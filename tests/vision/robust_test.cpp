@@ -104,7 +104,12 @@ TEST_P(RobustSuite, GeneralSceneAccuracy) {
   // The epipole error against OpenCV's FM_RANSAC on the same correspondences is reported,
   // not asserted here: with 300 points at 50 % outliers (and MAPSAC at >= 1 px, 30 %) ours is
   // measured worse (docs/two-view.md, known gap); RobustVsOpenCV asserts the 500-point case.
-  EXPECT_TRUE(std::isfinite(sum.epipole_px));
+  // Against the truth: measured 0.0 px without noise, 3.6-8.1 px at 0.5 px / 20 %, 13-57 px at
+  // 1 px / 30 %, 35-98 px at 2 px / 30 %, 64-73 px at 1 px / 50 %, at most 13x the oracle's
+  // error (MAPSAC, 1 px / 30 %: 57.4 vs 4.4 px). A wrong F puts the epipole hundreds of pixels
+  // off; the bound leaves 1.5x over the worst case measured.
+  EXPECT_LT(sum.epipole_px, 20.0 * oracle.epipole_px + 0.5);
+  EXPECT_LT(sum.epipole_px, 150.0);
   std::printf("[ suite ] %s noise %.1f outliers %.0f%%: epipole %.1f px (FM_RANSAC %.1f, oracle %.1f)\n",
               to_string(method), c.noise, 100 * c.outliers, sum.epipole_px, cv_epipole,
               oracle.epipole_px);
@@ -167,7 +172,7 @@ TEST(Homography, PlanarSceneRecoveredRobustly) {
   EXPECT_LT(r.inlier_rms_px, 1.5);
 }
 
-TEST(PlanarMotionRobust, AsAccurateAsGeneralOnGroundMotionWithFewerIterations) {
+TEST(PlanarMotionRobust, FarFewerIterationsWithinTwiceTheGeneralEpipoleErrorOnGroundMotion) {
   SceneSpec spec;
   spec.R = geometry::rot_y(0.2);
   spec.t = Eigen::Vector3d(0.4, 0.0, -1.0);
@@ -189,10 +194,12 @@ TEST(PlanarMotionRobust, AsAccurateAsGeneralOnGroundMotionWithFewerIterations) {
     it_planar += p.iterations;
     it_general += g.iterations;
   }
-  // 3-point samples need far fewer iterations. Its accuracy is reported, not asserted: the
-  // planar model is refined algebraically only (docs/two-view.md has the measured numbers).
-  EXPECT_LT(it_planar, it_general);
-  EXPECT_TRUE(std::isfinite(e_planar) && std::isfinite(e_general));
+  // 3-point samples need far fewer iterations (measured 265 vs 4029). It is less accurate, not
+  // as accurate: the planar model is refined algebraically only; measured epipole error sums
+  // 220.5 px planar vs 143.7 px general (1.5x), asserted within 2x of the general model.
+  EXPECT_LT(10 * it_planar, it_general);
+  EXPECT_LT(e_planar, 2.0 * e_general);
+  EXPECT_LT(e_general, 250.0);
   std::printf("[ planar motion ] epipole error sum planar %.1f px general %.1f px, iterations %d vs %d\n",
               e_planar, e_general, it_planar, it_general);
 }

@@ -68,13 +68,20 @@ TEST(Stereo, TextureFilterRemovesFlatRegions) {
   random_dot_pair(l, r, truth);
   l(cv::Rect(60, 10, 60, 40)).setTo(128);
   r(cv::Rect(40, 10, 60, 40)).setTo(128);
-  DisparityOptions o;
-  o.max_disparity = 48;
-  const DisparityResult d = compute_disparity(l, r, o);
-  int valid = 0;
-  for (int y = 20; y < 40; ++y)
-    for (int x = 75; x < 105; ++x) valid += std::isfinite(d.disparity.at<float>(y, x));
-  EXPECT_EQ(valid, 0);
+  auto valid_in_flat_region = [&](double min_texture) {
+    DisparityOptions o;
+    o.max_disparity = 48;
+    o.min_texture = min_texture;
+    const DisparityResult d = compute_disparity(l, r, o);
+    int valid = 0;
+    for (int y = 20; y < 40; ++y)
+      for (int x = 75; x < 105; ++x) valid += std::isfinite(d.disparity.at<float>(y, x));
+    return valid;
+  };
+  EXPECT_EQ(valid_in_flat_region(DisparityOptions{}.min_texture), 0);
+  // Control: without the filter the matcher does report (arbitrary) disparities there, so the
+  // zero above is the filter's doing. Measured: all 600 pixels valid.
+  EXPECT_GT(valid_in_flat_region(0.0), 540);
 }
 
 TEST(Stereo, BadInputs) {

@@ -5,7 +5,30 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 VISNAV = $(BUILD)/visnav
 
-.PHONY: all deps configure build demo test bench clean
+# `make test SANITIZE=address,undefined`: the same suite under GCC's sanitizers, in its own build
+# folder (the Python module is off: an ASan extension cannot be loaded by an uninstrumented
+# python). Any UB report fails its test.
+SANITIZE ?=
+comma := ,
+ifneq ($(SANITIZE),)
+BUILD := build/sanitize-$(subst $(comma),-,$(SANITIZE))
+SAN_FLAGS = -fsanitize=$(SANITIZE) -fno-sanitize-recover=all -fno-omit-frame-pointer
+CMAKE_FLAGS += -DVISNAV_BUILD_PYTHON=OFF -DVISNAV_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" \
+	"-DCMAKE_EXE_LINKER_FLAGS=$(SAN_FLAGS)" "-DCMAKE_SHARED_LINKER_FLAGS=$(SAN_FLAGS)"
+# The install test builds an uninstrumented consumer against the instrumented libraries.
+CTEST_FLAGS = -LE install
+export ASAN_OPTIONS ?= detect_leaks=0:abort_on_error=1
+export UBSAN_OPTIONS ?= print_stacktrace=1:halt_on_error=1
+endif
+
+# `make fuzz`: the libFuzzer harnesses of fuzz/ (clang, ASan + UBSan) in build/fuzz, each run for
+# FUZZ_RUNS inputs from its seed corpus fuzz/corpus/<name>/ (new inputs go to build/fuzz/corpus,
+# crashes to build/fuzz/crashes).
+FUZZ_BUILD ?= build/fuzz
+FUZZ_RUNS ?= 20000
+FUZZERS = scenario calibration pfm frames_csv image
+
+.PHONY: all deps configure build demo test bench clean fuzz
 
 all: build
 
@@ -25,11 +48,29 @@ demo: configure
 	@$(VISNAV) run
 
 test: build
-	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) $(CTEST_FLAGS)
 
 bench: build
 	@$(VISNAV) bench
 	@for b in $(BUILD)/*_bench; do echo "== $$b"; $$b --benchmark_min_time=0.2; done
+
+fuzz: deps
+	@command -v clang++-14 >/dev/null || { echo "make fuzz needs clang-14 and libclang-rt-14-dev" \
+	  "(sudo apt-get install clang-14 libclang-rt-14-dev)"; exit 1; }
+	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DVISNAV_FUZZ=ON \
+	  -DVISNAV_BUILD_TESTS=OFF -DVISNAV_BUILD_BENCH=OFF -DVISNAV_BUILD_PYTHON=OFF $(CMAKE_FLAGS) >/dev/null
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZERS))
+	@for f in $(FUZZERS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$f $(FUZZ_BUILD)/crashes/$$f; \
+	  echo "== fuzz_$$f: $(FUZZ_RUNS) runs"; \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=0 \
+	    $(FUZZ_BUILD)/fuzz_$$f -runs=$(FUZZ_RUNS) -max_len=8192 -rss_limit_mb=2048 -timeout=10 \
+	    -artifact_prefix=$(FUZZ_BUILD)/crashes/$$f/ -print_final_stats=1 \
+	    $(FUZZ_BUILD)/corpus/$$f fuzz/corpus/$$f 2>&1 | grep -E "stat::|Done|ERROR|SUMMARY|crash-|==[0-9]+==" \
+	    || true; \
+	  test -z "$$(ls $(FUZZ_BUILD)/crashes/$$f)" || { echo "fuzz_$$f: crashes in $(FUZZ_BUILD)/crashes/$$f"; exit 1; }; \
+	done
 
 clean:
 	rm -rf $(BUILD)

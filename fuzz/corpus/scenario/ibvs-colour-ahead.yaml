@@ -1,0 +1,53 @@
+# Set-Point Control of a Mobile Robot with Real-Time Visual Servoing: the "straight ahead" case.
+# The red square poster stands straight ahead of the robot, facing it; the desired image is the
+# one seen from the goal pose 0.7 m in front of it (teach by showing).
+name: ibvs-colour-ahead
+description: IBVS set-point control, colour target straight ahead (paper section 4.3)
+system: ibvs-colour
+run:
+  dt: 0.05            # 20 Hz camera and control
+  max_time: 40
+  seed: 1
+world:
+  floor_texture: grass
+  walls: true
+  wall_texture: checker   # plain grey walls: a red brick wall would look like the target
+  room_size_m: 9
+  posters:
+    - {centre: [3.0, 0.0, 0.3], yaw_deg: 180, side_m: 0.2, border_m: 0.05}
+  boxes:
+    - {centre: [3.07, 0.0, 0.25], size: [0.12, 0.4, 0.5], texture: solid}
+camera:
+  width: 320
+  height: 240
+  fx: 300
+  fy: 300
+  noise_sigma: 1.0
+  supersample: 2
+  mount: {position: [0.1, 0.0, 0.3], pitch_deg: 0}
+robot:                # the X80SV: 18 cm wheels
+  wheel_radius: 0.09
+  axle_length: 0.26
+  max_wheel_speed: 8.0
+  max_wheel_accel: 20.0
+  start: {x: 0.0, y: 0.0, theta_deg: 0}
+  odometry: {wheel_speed_sigma: 0.02}
+safety:
+  max_v: 0.4
+  max_omega: 1.0
+  max_accel_v: 0.8
+  max_accel_omega: 2.0
+  watchdog_timeout_s: 0.3
+perception:
+  hsv_ranges: [[0, 120, 60, 10, 255, 255], [170, 120, 60, 180, 255, 255]]
+  min_area_px: 20
+controller:
+  type: ibvs
+  goal: {x: 2.2, y: 0.0, theta_deg: 0}
+  depth: measured     # the paper's on-board range finder
+  range_noise_m: 0.005
+  gain_at_zero: 1.2
+  gain_at_infinity: 0.4
+  slope_at_zero: 30
+  convergence_px: 0.5
+  convergence_frames: 5

@@ -1,0 +1,52 @@
+# Stereo-Based Visual Navigation of Mobile Robots in Unknown Environments, section 3: the robot
+# drives 20 m along a winding corridor (amplitude 2 m) through 60 random boxes and cylinders on
+# gently uneven ground; every frame goes through stereo visual odometry, disparity, the point
+# cloud, the ground plane, the local grid and its fusion into the global map. Metrics: drift of
+# the visual odometry against the true camera poses, the global map against the true occupancy.
+# 640x480 (f = 400 px): at 320x240 the odometry drifts about 10 times more
+# (docs/stereo-navigation.md).
+name: stereo-mapping
+description: Stereo odometry, ground plane, local grids and the global map on a 20 m outdoor drive
+system: stereo-mapping
+run:
+  dt: 0.2             # 5 Hz camera and control: 8 cm between frames at 0.4 m/s
+  max_time: 80
+  seed: 1
+  settle_steps: 3
+world:
+  type: outdoor
+  outdoor:
+    seed: 7
+    obstacles: 60
+    corridor_amplitude_m: 2.0
+    corridor_period_m: 40
+camera:
+  width: 640
+  height: 480
+  fx: 400
+  fy: 400
+  noise_sigma: 1.0
+  supersample: 1
+  mount: {position: [0.1, 0.0, 0.6], pitch_deg: 7}
+robot:
+  wheel_radius: 0.1
+  axle_length: 0.4
+  max_wheel_speed: 8.0
+  max_wheel_accel: 10.0
+  start: {x: 0.0, y: 0.0, theta_deg: 17.4}   # along the corridor: atan(2 pi 2 / 40)
+  odometry: {wheel_speed_sigma: 0.02}
+safety:
+  max_v: 0.4
+  max_omega: 0.6
+  max_accel_v: 0.5
+  max_accel_omega: 1.5
+  watchdog_timeout_s: 1.0
+perception:
+  baseline_m: 0.12
+  max_disparity: 64
+controller:
+  type: waypoints
+  route: corridor
+  length_m: 20
+  spacing_m: 1.0
+  lookahead_m: 1.0

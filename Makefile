@@ -26,7 +26,7 @@ endif
 # crashes to build/fuzz/crashes).
 FUZZ_BUILD ?= build/fuzz
 FUZZ_RUNS ?= 20000
-FUZZERS = scenario calibration pfm frames_csv image
+FUZZERS = calibration pfm image frames_csv scenario
 
 .PHONY: all deps configure build demo test bench clean fuzz
 

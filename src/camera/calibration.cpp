@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "opencv_matrix.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/core/stats.hpp"
 
@@ -307,6 +308,7 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& path, const ch
                     int cols) {
   const cv::FileNode n = fs[key];
   if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
+  detail::check_opencv_matrix_node(n, path, key);
   cv::Mat m;
   try {
     n >> m;

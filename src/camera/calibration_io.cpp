@@ -11,6 +11,7 @@
 #include <opencv2/core/persistence.hpp>
 #include <vector>
 
+#include "opencv_matrix.hpp"
 #include "visnav/core/config.hpp"
 #include "visnav/core/error.hpp"
 
@@ -75,6 +76,21 @@ CameraCalibration assemble(const std::string& path, const std::vector<double>& K
 
 // ---- OpenCV FileStorage -------------------------------------------------------------------------
 
+}  // namespace
+
+void detail::check_opencv_matrix_node(const cv::FileNode& n, const std::string& path,
+                                      const char* key) {
+  if (!n.isMap()) fail("{}: field '{}' must be an opencv-matrix (rows, cols, dt, data)", path, key);
+  for (const char* dim : {"rows", "cols"}) {
+    const cv::FileNode d = n[dim];
+    if (!d.isInt() || static_cast<int>(d) < 1 || static_cast<int>(d) > 64)
+      fail("{}: field '{}.{}' must be an integer in 1..64", path, key, dim);
+  }
+  if (!n["data"].isSeq()) fail("{}: field '{}.data' must be a list of numbers", path, key);
+}
+
+namespace {
+
 int read_cv_int(const cv::FileStorage& fs, const std::string& path, const char* key) {
   const cv::FileNode n = fs[key];
   if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
@@ -85,7 +101,7 @@ int read_cv_int(const cv::FileStorage& fs, const std::string& path, const char* 
 cv::Mat read_cv_matrix(const cv::FileStorage& fs, const std::string& path, const char* key) {
   const cv::FileNode n = fs[key];
   if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
-  if (!n.isMap()) fail("{}: field '{}' must be an opencv-matrix (rows, cols, dt, data)", path, key);
+  detail::check_opencv_matrix_node(n, path, key);
   cv::Mat m;
   try {
     n >> m;

@@ -235,6 +235,16 @@ TEST_F(CalibrationIo, OpenCvMissingAndBadFields) {
     t.replace(t.find("image_width: 640"), 16, "image_width: 0");
     expect_error(write("w0.yml", t), "image_width");
   }
+  {
+    // A mangled matrix header: OpenCV would allocate rows x cols (here 3 x 10^8 doubles, 2.4 GB)
+    // before looking at the data; found by fuzz_calibration (an out-of-memory abort).
+    std::string t = base;
+    t.replace(t.find("cols: 3"), 7, "cols: 100000000");
+    expect_error(write("huge_cols.yml", t), "camera_matrix.cols");
+    t = base;
+    t.replace(t.find("cols: 3"), 7, "cols: three");
+    expect_error(write("text_cols.yml", t), "camera_matrix.cols");
+  }
   expect_error(write("garbage.yml", "%YAML:1.0\n---\ncamera_matrix: [unclosed\n"), "garbage.yml");
   expect_error(write("garbage.xml", "<?xml version=\"1.0\"?>\n<opencv_storage><camera_matrix>"),
                "garbage.xml");

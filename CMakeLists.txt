@@ -121,7 +121,7 @@ if(VISNAV_FUZZ)
     endif()
   endforeach()
   # Each harness links only the module it fuzzes, so the first can run before all are built.
-  foreach(pair scenario:app calibration:camera pfm:vision frames_csv:io image:vision)
+  foreach(pair scenario:app calibration:camera pfm:vision frames_csv:camera image:vision)
     string(REPLACE ":" ";" pair ${pair})
     list(GET pair 0 name)
     list(GET pair 1 module)
@@ -131,4 +131,9 @@ if(VISNAV_FUZZ)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${fuzz_sanitizers})
     target_link_libraries(fuzz_${name} PRIVATE visnav::${module})
   endforeach()
+  # The CSV and frames.csv readers, compiled into their harness: visnav::io would pull in
+  # (and build) every module above it for two files.
+  target_sources(fuzz_frames_csv PRIVATE ${PROJECT_SOURCE_DIR}/src/io/csv.cpp
+    ${PROJECT_SOURCE_DIR}/src/io/camera_sources.cpp ${PROJECT_SOURCE_DIR}/src/io/json_io.cpp
+    ${PROJECT_SOURCE_DIR}/src/io/frame_writer.cpp)
 endif()

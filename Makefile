@@ -58,16 +58,17 @@ fuzz: deps
 	@command -v clang++-14 >/dev/null || { echo "make fuzz needs clang-14 and libclang-rt-14-dev" \
 	  "(sudo apt-get install clang-14 libclang-rt-14-dev)"; exit 1; }
 	@cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" \
 	  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DVISNAV_FUZZ=ON \
 	  -DVISNAV_BUILD_TESTS=OFF -DVISNAV_BUILD_BENCH=OFF -DVISNAV_BUILD_PYTHON=OFF $(CMAKE_FLAGS) >/dev/null
 	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZERS))
 	@for f in $(FUZZERS); do \
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$f $(FUZZ_BUILD)/crashes/$$f; \
 	  echo "== fuzz_$$f: $(FUZZ_RUNS) runs"; \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=0 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=0 OPENCV_LOG_LEVEL=SILENT \
 	    $(FUZZ_BUILD)/fuzz_$$f -runs=$(FUZZ_RUNS) -max_len=8192 -rss_limit_mb=2048 -timeout=10 \
 	    -artifact_prefix=$(FUZZ_BUILD)/crashes/$$f/ -print_final_stats=1 \
-	    $(FUZZ_BUILD)/corpus/$$f fuzz/corpus/$$f 2>&1 | grep -E "stat::|Done|ERROR|SUMMARY|crash-|==[0-9]+==" \
+	    $(FUZZ_BUILD)/corpus/$$f fuzz/corpus/$$f 2>&1 | grep -E "^stat::(number_of_executed_units|average_exec_per_sec)|^Done|==ERROR|SUMMARY|Test unit" \
 	    || true; \
 	  test -z "$$(ls $(FUZZ_BUILD)/crashes/$$f)" || { echo "fuzz_$$f: crashes in $(FUZZ_BUILD)/crashes/$$f"; exit 1; }; \
 	done

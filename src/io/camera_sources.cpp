@@ -187,8 +187,10 @@ void ImageFolderCamera::read_frames_csv(const std::string& csv) {
     require(!idx.empty() && res.ec == std::errc() && res.ptr == idx.data() + idx.size(),
             "'{}' line {}: index '{}' is not an integer", csv, line, idx);
     require(std::isfinite(stamp), "'{}' line {}: stamp {} is not finite", csv, line, stamp);
-    require(stamps_.empty() || stamp >= stamps_.back(), "'{}' line {}: stamp {} is before {}", csv,
-            line, stamp, stamps_.back());
+    // Not one require(): its message arguments are evaluated first, and back() of the empty
+    // vector on the first row is undefined (found by fuzz_frames_csv under UBSan).
+    if (!stamps_.empty() && stamp < stamps_.back())
+      fail("'{}' line {}: stamp {} is before {}", csv, line, stamp, stamps_.back());
     const fs::path file = fs::path(folder_) / row[c_file];
     require(!row[c_file].empty() && fs::is_regular_file(file, ec),
             "'{}' line {}: image '{}' does not exist", csv, line, file.string());

@@ -109,7 +109,9 @@ std::string ConfigNode::where(const std::string& key) const {
 }
 
 ConfigNode ConfigNode::child(const std::string& key) const {
-  YAML::Node n = node_.IsMap() ? node_[key] : YAML::Node();
+  // A missing key is a valid null node, not yaml-cpp's "zombie" one: assigning a zombie (e.g. a
+  // scenario without a perception: section) throws YAML::InvalidNode (found by fuzz_scenario).
+  YAML::Node n = node_.IsMap() && node_[key].IsDefined() ? node_[key] : YAML::Node();
   return ConfigNode(n, file_, qualified(key));
 }
 

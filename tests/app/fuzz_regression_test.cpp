@@ -1,6 +1,9 @@
 // The fuzzers' inputs replayed in the normal suite: every seed of fuzz/corpus/<name>/ is read
 // (valid inputs, so without an Error), and every input kept in fuzz/regressions/<name>/ (one that
 // crashed a harness before its fix) ends in visnav::Error, which the CLI turns into exit code 2.
+// Crashing inputs that are valid once fixed are seeds: corpus/scenario/empty.yaml and
+// no-perception-section.yaml threw YAML::InvalidNode; corpus/frames_csv/quoted.csv read back()
+// of an empty vector (UBSan; only the sanitizer build sees that one).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -47,7 +50,7 @@ TEST(FuzzInputs, SeedCorpusIsRead) {
       EXPECT_NO_THROW(target(read_bytes(p))) << p;
       ++n;
     }
-  EXPECT_GE(n, 15);  // the corpus is there (5 scenarios, 5 calibrations, 3 PFM, 2 CSV, 3 images)
+  EXPECT_GE(n, 17);  // the corpus is there (7 scenarios, 5 calibrations, 3 PFM, 2 CSV, 3 images)
 }
 
 TEST(FuzzInputs, EveryKeptCrashIsAnError) {

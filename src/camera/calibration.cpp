@@ -365,6 +365,7 @@ cv::FileStorage open_read(const std::string& path) {
     fail("{}: not an OpenCV FileStorage (YAML/XML) file", path);
   }
   require(fs.isOpened(), "{}: not an OpenCV FileStorage (YAML/XML) file", path);
+  detail::check_opencv_root(fs, path);
   return fs;
 }
 

@@ -78,6 +78,10 @@ CameraCalibration assemble(const std::string& path, const std::vector<double>& K
 
 }  // namespace
 
+void detail::check_opencv_root(const cv::FileStorage& fs, const std::string& path) {
+  if (!fs.root().isMap()) fail("{}: the top level must be a map of fields", path);
+}
+
 void detail::check_opencv_matrix_node(const cv::FileNode& n, const std::string& path,
                                       const char* key) {
   if (!n.isMap()) fail("{}: field '{}' must be an opencv-matrix (rows, cols, dt, data)", path, key);
@@ -124,6 +128,7 @@ CameraCalibration read_opencv(const std::string& path) {
   } catch (const cv::Exception& e) {
     fail("{}: malformed OpenCV FileStorage file: {}", path, e.msg);
   }
+  detail::check_opencv_root(fs, path);
   const int width = read_cv_int(fs, path, "image_width");
   const int height = read_cv_int(fs, path, "image_height");
   const cv::Mat K = read_cv_matrix(fs, path, "camera_matrix");

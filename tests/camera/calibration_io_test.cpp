@@ -245,6 +245,8 @@ TEST_F(CalibrationIo, OpenCvMissingAndBadFields) {
     t.replace(t.find("cols: 3"), 7, "cols: three");
     expect_error(write("text_cols.yml", t), "camera_matrix.cols");
   }
+  // A top-level list: OpenCV's fs[key] asserted (an uncaught cv::Exception; fuzz_calibration).
+  expect_error(write("list.yml", "%YAML:1.0\n---\n- row 09\n- 1\n"), "top level");
   expect_error(write("garbage.yml", "%YAML:1.0\n---\ncamera_matrix: [unclosed\n"), "garbage.yml");
   expect_error(write("garbage.xml", "<?xml version=\"1.0\"?>\n<opencv_storage><camera_matrix>"),
                "garbage.xml");

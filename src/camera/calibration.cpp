@@ -312,7 +312,7 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& path, const ch
   cv::Mat m;
   try {
     n >> m;
-  } catch (const cv::Exception&) {
+  } catch (const std::exception&) {
     fail("{}: field '{}' is not a matrix", path, key);
   }
   require(!m.empty(), "{}: field '{}' is not a matrix", path, key);
@@ -361,7 +361,7 @@ cv::FileStorage open_read(const std::string& path) {
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
+  } catch (const std::exception&) {  // cv::Exception, or std::length_error from the parser
     fail("{}: not an OpenCV FileStorage (YAML/XML) file", path);
   }
   require(fs.isOpened(), "{}: not an OpenCV FileStorage (YAML/XML) file", path);

@@ -111,6 +111,8 @@ cv::Mat read_cv_matrix(const cv::FileStorage& fs, const std::string& path, const
     n >> m;
   } catch (const cv::Exception& e) {
     fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, e.msg);
+  } catch (const std::exception& e) {
+    fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, e.what());
   }
   if (m.empty())
     fail("{}: field '{}' is not a valid opencv-matrix (rows, cols, dt, data)", path, key);
@@ -127,6 +129,8 @@ CameraCalibration read_opencv(const std::string& path) {
       fail("{}: cannot be opened as an OpenCV FileStorage file", path);
   } catch (const cv::Exception& e) {
     fail("{}: malformed OpenCV FileStorage file: {}", path, e.msg);
+  } catch (const std::exception& e) {  // OpenCV's parser throws std::length_error on some input
+    fail("{}: malformed OpenCV FileStorage file: {}", path, e.what());
   }
   detail::check_opencv_root(fs, path);
   const int width = read_cv_int(fs, path, "image_width");

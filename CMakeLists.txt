@@ -103,3 +103,37 @@ endif()
 if(VISNAV_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# libFuzzer harnesses (fuzz/*.cpp, `make fuzz`): clang only. The libraries are built with the
+# fuzzer's coverage instrumentation and AddressSanitizer + UndefinedBehaviorSanitizer (any UB
+# report aborts, so the fuzzer counts it as a crash); each harness links libFuzzer's main.
+option(VISNAV_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang)" OFF)
+if(VISNAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VISNAV_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  set(fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  foreach(t ${VISNAV_MODULES})
+    get_target_property(type ${t} TYPE)
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+      target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link ${fuzz_sanitizers})
+    endif()
+  endforeach()
+  # Each harness links only the module it fuzzes, so the first can run before all are built.
+  foreach(pair scenario:app calibration:camera pfm:vision frames_csv:camera image:vision)
+    string(REPLACE ":" ";" pair ${pair})
+    list(GET pair 0 name)
+    list(GET pair 1 module)
+    add_executable(fuzz_${name} ${PROJECT_SOURCE_DIR}/fuzz/fuzz_${name}.cpp)
+    target_compile_options(fuzz_${name} PRIVATE ${VISNAV_WARNINGS} -fsanitize=fuzzer
+                                                ${fuzz_sanitizers})
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${fuzz_sanitizers})
+    target_link_libraries(fuzz_${name} PRIVATE visnav::${module})
+  endforeach()
+  # The CSV and frames.csv readers, compiled into their harness: visnav::io would pull in
+  # (and build) every module above it for two files.
+  target_sources(fuzz_frames_csv PRIVATE ${PROJECT_SOURCE_DIR}/src/io/csv.cpp
+    ${PROJECT_SOURCE_DIR}/src/io/camera_sources.cpp ${PROJECT_SOURCE_DIR}/src/io/json_io.cpp
+    ${PROJECT_SOURCE_DIR}/src/io/frame_writer.cpp)
+endif()

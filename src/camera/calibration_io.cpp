@@ -11,6 +11,7 @@
 #include <opencv2/core/persistence.hpp>
 #include <vector>
 
+#include "opencv_matrix.hpp"
 #include "visnav/core/config.hpp"
 #include "visnav/core/error.hpp"
 
@@ -75,6 +76,25 @@ CameraCalibration assemble(const std::string& path, const std::vector<double>& K
 
 // ---- OpenCV FileStorage -------------------------------------------------------------------------
 
+}  // namespace
+
+void detail::check_opencv_root(const cv::FileStorage& fs, const std::string& path) {
+  if (!fs.root().isMap()) fail("{}: the top level must be a map of fields", path);
+}
+
+void detail::check_opencv_matrix_node(const cv::FileNode& n, const std::string& path,
+                                      const char* key) {
+  if (!n.isMap()) fail("{}: field '{}' must be an opencv-matrix (rows, cols, dt, data)", path, key);
+  for (const char* dim : {"rows", "cols"}) {
+    const cv::FileNode d = n[dim];
+    if (!d.isInt() || static_cast<int>(d) < 1 || static_cast<int>(d) > 64)
+      fail("{}: field '{}.{}' must be an integer in 1..64", path, key, dim);
+  }
+  if (!n["data"].isSeq()) fail("{}: field '{}.data' must be a list of numbers", path, key);
+}
+
+namespace {
+
 int read_cv_int(const cv::FileStorage& fs, const std::string& path, const char* key) {
   const cv::FileNode n = fs[key];
   if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
@@ -85,12 +105,14 @@ int read_cv_int(const cv::FileStorage& fs, const std::string& path, const char* 
 cv::Mat read_cv_matrix(const cv::FileStorage& fs, const std::string& path, const char* key) {
   const cv::FileNode n = fs[key];
   if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
-  if (!n.isMap()) fail("{}: field '{}' must be an opencv-matrix (rows, cols, dt, data)", path, key);
+  detail::check_opencv_matrix_node(n, path, key);
   cv::Mat m;
   try {
     n >> m;
   } catch (const cv::Exception& e) {
     fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, e.msg);
+  } catch (const std::exception& e) {
+    fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, e.what());
   }
   if (m.empty())
     fail("{}: field '{}' is not a valid opencv-matrix (rows, cols, dt, data)", path, key);
@@ -107,7 +129,10 @@ CameraCalibration read_opencv(const std::string& path) {
       fail("{}: cannot be opened as an OpenCV FileStorage file", path);
   } catch (const cv::Exception& e) {
     fail("{}: malformed OpenCV FileStorage file: {}", path, e.msg);
+  } catch (const std::exception& e) {  // OpenCV's parser throws std::length_error on some input
+    fail("{}: malformed OpenCV FileStorage file: {}", path, e.what());
   }
+  detail::check_opencv_root(fs, path);
   const int width = read_cv_int(fs, path, "image_width");
   const int height = read_cv_int(fs, path, "image_height");
   const cv::Mat K = read_cv_matrix(fs, path, "camera_matrix");

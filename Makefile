@@ -13,7 +13,8 @@ comma := ,
 ifneq ($(SANITIZE),)
 BUILD := build/sanitize-$(subst $(comma),-,$(SANITIZE))
 SAN_FLAGS = -fsanitize=$(SANITIZE) -fno-sanitize-recover=all -fno-omit-frame-pointer
-CMAKE_FLAGS += -DVISNAV_BUILD_PYTHON=OFF -DVISNAV_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" \
+# `override`: flags given on the command line (CMAKE_FLAGS=...) are kept and these are added.
+override CMAKE_FLAGS += -DVISNAV_BUILD_PYTHON=OFF -DVISNAV_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" \
 	"-DCMAKE_EXE_LINKER_FLAGS=$(SAN_FLAGS)" "-DCMAKE_SHARED_LINKER_FLAGS=$(SAN_FLAGS)"
 # The install test builds an uninstrumented consumer against the instrumented libraries.
 CTEST_FLAGS = -LE install

@@ -1,0 +1,80 @@
+#pragma once
+// Shortest safe paths on an occupancy grid, for "Stereo-Based Visual Navigation of Mobile Robots
+// in Unknown Environments" (section 4: A* on the global map, keeping away from obstacles).
+//
+// The costmap follows what ROS users know from Nav2's inflation layer: the distance d of every
+// cell centre to the nearest occupied cell centre (cv::distanceTransform, exact L2); cells with
+// d < clearance_m are forbidden (the robot's radius plus a margin: the hard clearance), and past
+// it a soft cost 252 exp(-k (d - clearance_m)) in [0, 252] discourages passing close. A* is
+// 8-connected with the octile heuristic; a step from cell a to neighbour b costs
+// its length x (1 + clearance_weight x cost(b) / 252 + unknown_cost x [b unknown]), so with
+// clearance_weight = 0 and unknown_cost = 0 the result is a shortest 8-connected path among the
+// allowed cells. Diagonal steps may not cut the corner of a forbidden cell.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "visnav/mapping/occupancy_grid.hpp"
+
+namespace visnav::planning {
+
+struct CostmapOptions {
+  double clearance_m = 0.3;      ///< hard: nearer to an obstacle than this is forbidden
+  double cost_decay_per_m = 3.0;  ///< k of the inflation cost 252 exp(-k (d - clearance))
+  /// Unknown cells: traversable (true, as Nav2's allow_unknown, which exploration needs: its goals
+  /// lie on the border of the unknown) or forbidden. They never count as obstacles for d.
+  bool unknown_traversable = true;
+  void validate() const;
+};
+
+struct Costmap {
+  mapping::GridGeometry geometry;
+  cv::Mat distance_m;  ///< CV_32F: distance of each cell centre to the nearest occupied centre
+  cv::Mat cost;        ///< CV_8U: 0..252 inflation cost, 255 forbidden
+  cv::Mat unknown;     ///< CV_8U: 1 where the map cell is unknown
+  bool allowed(int r, int c) const { return cost.at<std::uint8_t>(r, c) != kForbidden; }
+  static constexpr std::uint8_t kForbidden = 255;
+};
+
+Costmap build_costmap(const mapping::Grid& grid, const CostmapOptions& options = {});
+
+struct AStarOptions {
+  double clearance_weight = 1.0;  ///< weight of the inflation cost (0: shortest path)
+  double unknown_cost = 0.0;      ///< extra cost per metre through unknown cells
+  void validate() const;
+};
+
+enum class PlanStatus { kFound, kNoPath, kStartBlocked, kGoalBlocked };
+std::string_view to_string(PlanStatus s);
+
+struct GridPath {
+  PlanStatus status = PlanStatus::kNoPath;
+  std::vector<Eigen::Vector2i> cells;     ///< (row, col) from start to goal
+  std::vector<Eigen::Vector2d> points;    ///< cell centres (m), same order
+  double length_m = 0.0;                  ///< centre to centre
+  double cost = 0.0;                      ///< the A* cost of the path (m-equivalent)
+  int expanded = 0;                       ///< cells taken off the open list
+  /// The smallest distance to an obstacle along the path (infinity on an empty map).
+  double min_clearance_m = 0.0;
+};
+
+/// A* search. Reuses its buffers across calls (one planner per thread), hence a class.
+class GridPlanner {
+ public:
+  explicit GridPlanner(AStarOptions options = {});
+  /// start and goal in metres. Outside the grid or on a forbidden cell: kStartBlocked /
+  /// kGoalBlocked; no connection: kNoPath after the reachable cells are exhausted (never a hang).
+  GridPath plan(const Costmap& map, const Eigen::Vector2d& start, const Eigen::Vector2d& goal);
+  const AStarOptions& options() const { return options_; }
+
+ private:
+  AStarOptions options_;
+  std::vector<double> g_;
+  std::vector<std::int32_t> parent_;
+  std::vector<std::uint32_t> stamp_;  ///< g_/parent_ are valid where stamp_ == search_
+  std::vector<std::uint32_t> closed_;  ///< closed where closed_ == search_
+  std::uint32_t search_ = 0;
+};
+
+}  // namespace visnav::planning

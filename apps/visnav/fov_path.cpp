@@ -28,20 +28,6 @@ struct FovArgs {
   bool json = false;
 };
 
-Eigen::Vector2d parse_point(const std::string& text, const char* what) {
-  const auto comma = text.find(',');
-  require(comma != std::string::npos, "--{}: expected X,Y, got '{}'", what, text);
-  const std::string xs = text.substr(0, comma), ys = text.substr(comma + 1);
-  char* end = nullptr;
-  const double x = std::strtod(xs.c_str(), &end);
-  require(!xs.empty() && *end == '\0', "--{}: '{}' is not a number", what, xs);
-  const double y = std::strtod(ys.c_str(), &end);
-  require(!ys.empty() && *end == '\0', "--{}: '{}' is not a number", what, ys);
-  require(std::isfinite(x) && std::isfinite(y), "--{}: coordinates must be finite, got '{}'", what,
-          text);
-  return {x, y};
-}
-
 const char* kind_name(planning::FovArcKind k) {
   switch (k) {
     case planning::FovArcKind::kStraight:

@@ -81,6 +81,10 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
   GridPath out;
   const mapping::GridGeometry& geo = map.geometry;
   require(start.allFinite() && goal.allFinite(), "planner: start and goal must be finite");
+  require(map.cost.type() == CV_8U && map.unknown.type() == CV_8U && map.cost.isContinuous() &&
+              map.unknown.isContinuous() && map.cost.rows == geo.rows && map.cost.cols == geo.cols &&
+              map.unknown.size() == map.cost.size(),
+          "planner: the costmap's layers do not match its {}x{} geometry", geo.cols, geo.rows);
   int sr = 0, sc = 0, gr = 0, gc = 0;
   if (!geo.cell_of(start, sr, sc) || !map.allowed(sr, sc)) {
     out.status = PlanStatus::kStartBlocked;
@@ -92,61 +96,65 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
   }
   const int cols = geo.cols, rows = geo.rows;
   const std::size_t n = static_cast<std::size_t>(rows) * cols;
-  if (g_.size() != n || ++search_ == 0) {
-    g_.assign(n, 0.0);
-    parent_.assign(n, -1);
-    stamp_.assign(n, 0);
-    closed_.assign(n, 0);
-    search_ = 1;
+  if (nodes_.size() != n || search_ >= 0x7ffffffeu) {
+    nodes_.assign(n, Node{0.0, -1, 0});
+    search_ = 0;
   }
+  ++search_;
+  const std::uint32_t seen = 2 * search_, closed = seen + 1;
   const double res = geo.resolution_m;
   const double w = options_.clearance_weight / 252.0, unknown_w = options_.unknown_cost;
+  const std::uint8_t* cost = map.cost.ptr<std::uint8_t>();
+  const std::uint8_t* unknown = map.unknown.ptr<std::uint8_t>();
+  auto allowed = [cost](std::int32_t i) { return cost[i] != Costmap::kForbidden; };
   // Octile distance in metres: admissible, since every step costs at least its length.
   auto heuristic = [&](int r, int c) {
     const int dr = std::abs(r - gr), dc = std::abs(c - gc);
     return res * (std::max(dr, dc) + (std::numbers::sqrt2 - 1.0) * std::min(dr, dc));
   };
   struct Open {
-    double f, g;
+    double f;
+    float h;
     std::int32_t index;
-    // Min-heap on f; among equal f, the deeper node first (fewer expansions on open ground).
-    bool operator<(const Open& o) const { return f != o.f ? f > o.f : g < o.g; }
+    // Min-heap on f; among equal f, the node nearer the goal first (fewer expansions on open
+    // ground).
+    bool operator<(const Open& o) const { return f > o.f || (f == o.f && h > o.h); }
   };
   std::priority_queue<Open> open;
   const std::int32_t start_index = sr * cols + sc, goal_index = gr * cols + gc;
-  g_[start_index] = 0.0;
-  parent_[start_index] = -1;
-  stamp_[start_index] = search_;
-  open.push({heuristic(sr, sc), 0.0, start_index});
+  nodes_[start_index] = {0.0, -1, seen};
+  open.push({heuristic(sr, sc), 0.0f, start_index});
   static constexpr int kDr[8] = {-1, 1, 0, 0, -1, -1, 1, 1};
   static constexpr int kDc[8] = {0, 0, -1, 1, -1, 1, -1, 1};
+  const double kLength[2] = {res, std::numbers::sqrt2 * res};
   bool found = false;
   while (!open.empty()) {
-    const Open top = open.top();
+    const std::int32_t u = open.top().index;
     open.pop();
-    if (closed_[top.index] == search_) continue;
-    closed_[top.index] = search_;
+    Node& node = nodes_[u];
+    if (node.state == closed) continue;
+    node.state = closed;
     ++out.expanded;
-    if (top.index == goal_index) {
+    if (u == goal_index) {
       found = true;
       break;
     }
-    const int r = top.index / cols, c = top.index % cols;
+    const int r = u / cols, c = u % cols;
     for (int k = 0; k < 8; ++k) {
       const int nr = r + kDr[k], nc = c + kDc[k];
-      if (nr < 0 || nc < 0 || nr >= rows || nc >= cols || !map.allowed(nr, nc)) continue;
-      const bool diagonal = k >= 4;
-      if (diagonal && (!map.allowed(r, nc) || !map.allowed(nr, c))) continue;  // no corner cut
+      if (nr < 0 || nc < 0 || nr >= rows || nc >= cols) continue;
       const std::int32_t ni = nr * cols + nc;
-      if (closed_[ni] == search_) continue;
-      const double factor = 1.0 + w * map.cost.at<std::uint8_t>(nr, nc) +
-                            unknown_w * map.unknown.at<std::uint8_t>(nr, nc);
-      const double g = top.g + (diagonal ? std::numbers::sqrt2 : 1.0) * res * factor;
-      if (stamp_[ni] == search_ && g >= g_[ni]) continue;
-      stamp_[ni] = search_;
-      g_[ni] = g;
-      parent_[ni] = top.index;
-      open.push({g + heuristic(nr, nc), g, ni});
+      if (!allowed(ni)) continue;
+      const bool diagonal = k >= 4;
+      if (diagonal && (!allowed(r * cols + nc) || !allowed(nr * cols + c))) continue;  // corner
+      Node& next = nodes_[ni];
+      if (next.state == closed) continue;
+      const double g =
+          node.g + kLength[diagonal] * (1.0 + w * cost[ni] + unknown_w * unknown[ni]);
+      if (next.state == seen && g >= next.g) continue;
+      next = {g, u, seen};
+      const double h = heuristic(nr, nc);
+      open.push({g + h, static_cast<float>(h), ni});
     }
   }
   if (!found) {
@@ -154,7 +162,7 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
     return out;
   }
   out.status = PlanStatus::kFound;
-  for (std::int32_t i = goal_index; i >= 0; i = parent_[i]) {
+  for (std::int32_t i = goal_index; i >= 0; i = nodes_[i].parent) {
     out.cells.push_back({i / cols, i % cols});
   }
   std::reverse(out.cells.begin(), out.cells.end());
@@ -166,7 +174,7 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
         std::min(out.min_clearance_m, double(map.distance_m.at<float>(cell.x(), cell.y())));
     if (k > 0) out.length_m += (out.points[k] - out.points[k - 1]).norm();
   }
-  out.cost = g_[goal_index];
+  out.cost = nodes_[goal_index].g;
   return out;
 }
 

@@ -70,10 +70,13 @@ class GridPlanner {
 
  private:
   AStarOptions options_;
-  std::vector<double> g_;
-  std::vector<std::int32_t> parent_;
-  std::vector<std::uint32_t> stamp_;  ///< g_/parent_ are valid where stamp_ == search_
-  std::vector<std::uint32_t> closed_;  ///< closed where closed_ == search_
+  // One record per cell, so that a visit touches one cache line (the grids are megabytes).
+  struct Node {
+    double g;
+    std::int32_t parent;
+    std::uint32_t state;  ///< 2 search_: seen this search; 2 search_ + 1: closed
+  };
+  std::vector<Node> nodes_;
   std::uint32_t search_ = 0;
 };
 

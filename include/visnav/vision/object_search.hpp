@@ -1,0 +1,69 @@
+#pragma once
+// The searched object of "Stereo-Based Visual Navigation of Mobile Robots in Unknown
+// Environments" (section 4.3): "presented to the mobile robot by only a sample image", found "by
+// its corresponding hue histogram". Here: a hue-saturation histogram of the sample's coloured
+// pixels, back-projected (cv::calcBackProject) into the left image, the largest blob kept; the
+// same in the right image of the rectified pair, which must lie on the same rows and to the left
+// (positive disparity) — the stereo confirmation that rejects a red patch seen by one camera
+// only; the disparity refined by matching the left blob's pixels along the right rows (masked
+// normalised correlation, sub-pixel); and the object's 3-D position from that disparity, moved by the object's radius along
+// the viewing ray (the cameras see the near surface of a ball, not its centre).
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "visnav/vision/stereo.hpp"
+
+namespace visnav::vision {
+
+struct ObjectModelOptions {
+  int hue_bins = 30;
+  int saturation_bins = 32;
+  int min_saturation = 60;  ///< pixels greyer than this carry no hue and are ignored
+  int min_value = 40;       ///< nor are dark ones
+  void validate() const;
+};
+
+struct ObjectModel {
+  cv::Mat histogram;  ///< CV_32F, hue x saturation, normalised to a maximum of 255
+  ObjectModelOptions options;
+};
+
+/// Learns the model from one sample image (BGR). A sample with fewer than 20 coloured pixels is
+/// a visnav::Error (nothing to learn from).
+ObjectModel learn_object(const cv::Mat& sample_bgr, const ObjectModelOptions& options = {});
+
+struct ObjectDetectionOptions {
+  double back_projection_threshold = 64;  ///< of 255
+  double min_area_px = 30;
+  double max_row_difference_px = 4;  ///< left/right centroids of a rectified pair
+  double object_radius_m = 0.25;     ///< to place the centre behind the seen surface
+  void validate() const;
+};
+
+struct ObjectBlob {
+  bool found = false;
+  cv::Rect box;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< pixels
+  double area_px = 0.0;
+};
+
+/// The back-projection above threshold, after a 3x3 opening (CV_8U, 255 = object colour).
+cv::Mat find_object_mask(const cv::Mat& bgr, const ObjectModel& model,
+                         const ObjectDetectionOptions& options = {});
+/// The largest blob of find_object_mask.
+ObjectBlob find_object(const cv::Mat& bgr, const ObjectModel& model,
+                       const ObjectDetectionOptions& options = {});
+
+struct StereoObject {
+  bool found = false;      ///< seen in both images, consistently
+  const char* reason = "";  ///< why not: "not in left", "not in right", "rows differ", ...
+  ObjectBlob left, right;
+  double disparity_px = 0.0;
+  Eigen::Vector3d position_camera = Eigen::Vector3d::Zero();  ///< centre, left optical frame
+};
+
+StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
+                           const ObjectModel& model, const StereoGeometry& geometry,
+                           const ObjectDetectionOptions& options = {});
+
+}  // namespace visnav::vision

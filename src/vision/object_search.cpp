@@ -1,0 +1,160 @@
+#include "visnav/vision/object_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "visnav/core/error.hpp"
+
+namespace visnav::vision {
+
+namespace {
+
+cv::Mat hsv_of(const cv::Mat& bgr, const char* what) {
+  require(!bgr.empty() && bgr.type() == CV_8UC3, "{}: expected a BGR 8-bit image, got {}", what,
+          bgr.empty() ? std::string("an empty image") : cv::typeToString(bgr.type()));
+  cv::Mat hsv;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  return hsv;
+}
+
+cv::Mat coloured_mask(const cv::Mat& hsv, const ObjectModelOptions& o) {
+  cv::Mat mask;
+  cv::inRange(hsv, cv::Scalar(0, o.min_saturation, o.min_value), cv::Scalar(180, 256, 256), mask);
+  return mask;
+}
+
+}  // namespace
+
+void ObjectModelOptions::validate() const {
+  require(hue_bins >= 2 && hue_bins <= 180 && saturation_bins >= 2 && saturation_bins <= 256,
+          "object model: bins out of range ({} hue, {} saturation)", hue_bins, saturation_bins);
+  require(min_saturation >= 0 && min_saturation < 256 && min_value >= 0 && min_value < 256,
+          "object model: min saturation / value must be in [0, 255]");
+}
+
+void ObjectDetectionOptions::validate() const {
+  require(std::isfinite(back_projection_threshold) && back_projection_threshold >= 0 &&
+              back_projection_threshold < 255,
+          "object detection: threshold must be in [0, 255)");
+  require(std::isfinite(min_area_px) && min_area_px >= 1, "object detection: min area must be >= 1");
+  require(std::isfinite(max_row_difference_px) && max_row_difference_px >= 0,
+          "object detection: max row difference must be >= 0");
+  require(std::isfinite(object_radius_m) && object_radius_m >= 0,
+          "object detection: radius must be >= 0");
+}
+
+ObjectModel learn_object(const cv::Mat& sample_bgr, const ObjectModelOptions& options) {
+  options.validate();
+  const cv::Mat hsv = hsv_of(sample_bgr, "object sample");
+  const cv::Mat mask = coloured_mask(hsv, options);
+  require(cv::countNonZero(mask) >= 20,
+          "object sample: only {} coloured pixels (saturation >= {}, value >= {}): nothing to learn",
+          cv::countNonZero(mask), options.min_saturation, options.min_value);
+  ObjectModel m;
+  m.options = options;
+  const int channels[] = {0, 1};
+  const int sizes[] = {options.hue_bins, options.saturation_bins};
+  const float hue[] = {0, 180}, sat[] = {0, 256};
+  const float* ranges[] = {hue, sat};
+  cv::calcHist(&hsv, 1, channels, mask, m.histogram, 2, sizes, ranges);
+  cv::normalize(m.histogram, m.histogram, 0, 255, cv::NORM_MINMAX);
+  return m;
+}
+
+cv::Mat find_object_mask(const cv::Mat& bgr, const ObjectModel& model,
+                         const ObjectDetectionOptions& options) {
+  options.validate();
+  require(!model.histogram.empty(), "object detection: the model is empty");
+  const cv::Mat hsv = hsv_of(bgr, "object detection");
+  const int channels[] = {0, 1};
+  const float hue[] = {0, 180}, sat[] = {0, 256};
+  const float* ranges[] = {hue, sat};
+  cv::Mat back;
+  cv::calcBackProject(&hsv, 1, channels, model.histogram, back, ranges);
+  back &= coloured_mask(hsv, model.options);  // grey pixels' hue is noise
+  cv::Mat binary = back > options.back_projection_threshold;
+  cv::morphologyEx(binary, binary, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
+  return binary;
+}
+
+ObjectBlob find_object(const cv::Mat& bgr, const ObjectModel& model,
+                       const ObjectDetectionOptions& options) {
+  const cv::Mat binary = find_object_mask(bgr, model, options);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+  ObjectBlob blob;
+  for (int k = 1; k < n; ++k) {
+    const double area = stats.at<int>(k, cv::CC_STAT_AREA);
+    if (area < options.min_area_px || area <= blob.area_px) continue;
+    blob.found = true;
+    blob.area_px = area;
+    blob.box = {stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT)};
+    blob.centroid = {centroids.at<double>(k, 0), centroids.at<double>(k, 1)};
+  }
+  return blob;
+}
+
+StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
+                           const ObjectModel& model, const StereoGeometry& geometry,
+                           const ObjectDetectionOptions& options) {
+  geometry.validate();
+  require(left_bgr.size() == right_bgr.size(), "object detection: left {}x{} and right {}x{} differ",
+          left_bgr.cols, left_bgr.rows, right_bgr.cols, right_bgr.rows);
+  StereoObject out;
+  out.left = find_object(left_bgr, model, options);
+  if (!out.left.found) {
+    out.reason = "not in left";
+    return out;
+  }
+  out.right = find_object(right_bgr, model, options);
+  if (!out.right.found) {
+    out.reason = "not in right";
+    return out;
+  }
+  if (std::abs(out.left.centroid.y() - out.right.centroid.y()) > options.max_row_difference_px) {
+    out.reason = "rows differ";
+    return out;
+  }
+  // A blob cut by the image border has a shifted centroid, hence a wrong disparity: wait until
+  // the whole object is in view.
+  const cv::Rect inside(1, 1, left_bgr.cols - 2, left_bgr.rows - 2);
+  if ((out.left.box & inside) != out.left.box || (out.right.box & inside) != out.right.box) {
+    out.reason = "at the image border";
+    return out;
+  }
+  // The blobs' centroids differ by the shape of their thresholded masks; the disparity comes
+  // from matching the left blob's pixels (its mask, so the background around the ball does not
+  // vote) along the same rows of the right image, around the centroids' disparity.
+  const double rough = out.left.centroid.x() - out.right.centroid.x();
+  const cv::Rect tb = out.left.box;
+  const int search = std::max(4, tb.width / 2);
+  const int x0 = std::max(0, tb.x - static_cast<int>(std::lround(rough)) - search);
+  const int x1 = std::min(right_bgr.cols, tb.x + tb.width - static_cast<int>(std::lround(rough)) + search);
+  out.disparity_px = rough;
+  if (x1 - x0 > tb.width + 2) {
+    cv::Mat mask = find_object_mask(left_bgr, model, options)(tb).clone();
+    cv::Mat scores;
+    cv::matchTemplate(right_bgr(cv::Rect(x0, tb.y, x1 - x0, tb.height)), left_bgr(tb), scores,
+                      cv::TM_CCORR_NORMED, mask);
+    cv::Point best;
+    cv::minMaxLoc(scores, nullptr, nullptr, nullptr, &best);
+    double sub = 0.0;  // parabola through the best score and its neighbours
+    if (best.x > 0 && best.x + 1 < scores.cols) {
+      const float a = scores.at<float>(0, best.x - 1), b = scores.at<float>(0, best.x),
+                  c = scores.at<float>(0, best.x + 1);
+      const double denom = a - 2.0 * b + c;
+      if (std::abs(denom) > 1e-12) sub = std::clamp(0.5 * (a - c) / denom, -0.5, 0.5);
+    }
+    out.disparity_px = tb.x - (x0 + best.x + sub);
+  }
+  const double z = geometry.depth(out.disparity_px);
+  const Eigen::Vector3d surface((out.left.centroid.x() - geometry.cu) * z / geometry.focal_px,
+                                (out.left.centroid.y() - geometry.cv) * z / geometry.focal_px, z);
+  out.position_camera = surface + options.object_radius_m * surface.normalized();
+  out.found = true;
+  return out;
+}
+
+}  // namespace visnav::vision

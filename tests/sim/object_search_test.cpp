@@ -1,0 +1,115 @@
+// The searched object (vision/object_search) on rendered outdoor pairs: learned from one sample
+// image, found in both images, located in 3-D; not found where it is not.
+#include "visnav/vision/object_search.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "visnav/core/error.hpp"
+#include "visnav/core/rng.hpp"
+#include "visnav/sim/outdoor_scene.hpp"
+#include "visnav/sim/renderer.hpp"
+
+namespace visnav::sim {
+namespace {
+
+constexpr double kBaseline = 0.12, kF = 400.0;
+constexpr int kW = 640, kH = 480;
+
+OutdoorSceneOptions scene_options(bool ball) {
+  OutdoorSceneOptions o;
+  o.random_obstacles = 12;
+  o.corridor_half_width_m = 1.5;
+  o.ball = ball;
+  o.ball_xy = {5.0, 0.6};
+  return o;
+}
+
+struct Pair {
+  cv::Mat left, right;
+  Eigen::Isometry3d world_T_left;
+};
+
+Pair render(const OutdoorScene& scene, double x, double y, double yaw) {
+  RenderOptions ro;
+  ro.noise_sigma = 1.0;
+  Renderer renderer(camera::PinholeCamera(camera::Intrinsics{kF, kF, 319.5, 239.5, kW, kH}), ro);
+  Rng rng(3);
+  Pair p;
+  p.world_T_left = camera_pose_on_ground(scene, x, y, yaw, 0.6, 0.12);
+  render_stereo_pair(renderer, scene.world, p.world_T_left, kBaseline, p.left, p.right, nullptr,
+                     &rng);
+  return p;
+}
+
+// The "one sample image": the ball seen from 1.5 m, its bounding box cut out.
+cv::Mat sample_image(const OutdoorScene& scene) {
+  const Pair close = render(scene, 3.5, 0.6, 0.0);
+  const vision::ObjectBlob where = vision::find_object(
+      close.left, vision::learn_object(close.left(cv::Rect(300, 220, 40, 40)).clone()));
+  EXPECT_TRUE(where.found);
+  return close.left(where.box).clone();
+}
+
+vision::ObjectModel sample_model(const OutdoorScene& scene) {
+  return vision::learn_object(sample_image(scene));
+}
+
+TEST(ObjectSearch, FoundInBothImagesAndLocatedInThreeD) {
+  const OutdoorScene scene = make_outdoor_scene(scene_options(true));
+  const vision::ObjectModel model = sample_model(scene);
+  const vision::StereoGeometry geometry{kF, kBaseline, 319.5, 239.5};
+  const Eigen::Vector3d truth(5.0, 0.6, scene.ground_height(5.0, 0.6) + 0.25);
+  for (const auto& [x, y, yaw] : {std::tuple{0.0, 0.0, 0.0}, std::tuple{1.0, -1.0, 0.3},
+                                  std::tuple{2.0, 1.5, -0.3}}) {
+    const Pair p = render(scene, x, y, yaw);
+    const vision::StereoObject o = vision::locate_object(p.left, p.right, model, geometry);
+    ASSERT_TRUE(o.found) << o.reason << " from " << x << "," << y;
+    const Eigen::Vector3d world = p.world_T_left * o.position_camera;
+    const double distance = (truth - p.world_T_left.translation()).norm();
+    std::printf("ball from (%.1f, %.1f, %.1f rad), %.2f m: disparity %.2f px, error %.3f m\n", x, y,
+                yaw, distance, o.disparity_px, (world - truth).norm());
+    EXPECT_LT((world - truth).norm(), 0.05 * distance);  // 5 % of the range
+  }
+}
+
+TEST(ObjectSearch, AbsentObjectAndOneEyedRedPatchAreRejected) {
+  const OutdoorScene with = make_outdoor_scene(scene_options(true));
+  const cv::Mat sample = sample_image(with);
+  const vision::ObjectModel model = vision::learn_object(sample);
+  const vision::StereoGeometry geometry{kF, kBaseline, 319.5, 239.5};
+  cv::Mat patch;
+  cv::resize(sample, patch, {30, 30});
+  const OutdoorScene without = make_outdoor_scene(scene_options(false));
+  Pair p = render(without, 0.0, 0.0, 0.0);
+  vision::StereoObject o = vision::locate_object(p.left, p.right, model, geometry);
+  EXPECT_FALSE(o.found);
+  EXPECT_STREQ(o.reason, "not in left");
+  // A red patch in the left image only (a reflection, a glitch): no stereo confirmation.
+  patch.copyTo(p.left(cv::Rect(305, 285, 30, 30)));
+  o = vision::locate_object(p.left, p.right, model, geometry);
+  EXPECT_TRUE(o.left.found);
+  EXPECT_FALSE(o.found);
+  EXPECT_STREQ(o.reason, "not in right");
+  // Control: the same patch in both, shifted by 10 px, is confirmed at Z = f b / 10.
+  patch.copyTo(p.right(cv::Rect(295, 285, 30, 30)));
+  o = vision::locate_object(p.left, p.right, model, geometry);
+  EXPECT_TRUE(o.found) << o.reason;
+  EXPECT_NEAR(o.disparity_px, 10.0, 0.5);
+}
+
+TEST(ObjectSearch, BadInputIsAnError) {
+  EXPECT_THROW(vision::learn_object(cv::Mat(50, 50, CV_8UC3, cv::Scalar(128, 128, 128))), Error);
+  EXPECT_THROW(vision::learn_object(cv::Mat(50, 50, CV_8U, cv::Scalar(0))), Error);
+  EXPECT_THROW(vision::learn_object(cv::Mat()), Error);
+  const vision::ObjectModel m =
+      vision::learn_object(cv::Mat(20, 20, CV_8UC3, cv::Scalar(0, 0, 255)));
+  EXPECT_THROW(vision::locate_object(cv::Mat(10, 10, CV_8UC3), cv::Mat(10, 12, CV_8UC3), m,
+                                     {kF, kBaseline, 5, 5}),
+               Error);
+  EXPECT_THROW(vision::find_object(cv::Mat(10, 10, CV_8UC3), vision::ObjectModel{}), Error);
+}
+
+}  // namespace
+}  // namespace visnav::sim

@@ -173,7 +173,53 @@ FovImagePlanResult solve_fov_image_plan(const std::string& word, const Eigen::Ve
     require(result.pinned == free, "image plan: word '{}': cannot pin {} free unknowns", word, free);
   }
 
-  // The image alone: points spread from start to desired, spiral ends on their edge.
+  // Levenberg-Marquardt with a forward-difference Jacobian (a handful of unknowns).
+  auto solve = [&](Eigen::VectorXd& z, int& iterations) {
+    Eigen::VectorXd r = c.residual(z);
+    double cost = r.squaredNorm();
+    double lambda = 1e-3;
+    int it = 0;
+    for (; it < o.max_iterations && cost > o.tolerance; ++it) {
+      Eigen::MatrixXd J(r.size(), n_unknown);
+      for (int j = 0; j < n_unknown; ++j) {
+        Eigen::VectorXd zh = z;
+        const double h = 1e-8 * std::max(1.0, std::abs(z[j]));
+        zh[j] += h;
+        J.col(j) = (c.residual(zh) - r) / h;
+      }
+      const Eigen::MatrixXd JtJ = J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * r;
+      bool improved = false;
+      while (lambda < 1e12) {
+        Eigen::MatrixXd A = JtJ;
+        A.diagonal() += lambda * (JtJ.diagonal().array() + 1e-12).matrix();
+        const Eigen::VectorXd z_new = z + A.ldlt().solve(-g);
+        const Eigen::VectorXd r_new = c.residual(z_new);
+        const double cost_new = r_new.squaredNorm();
+        if (std::isfinite(cost_new) && cost_new < cost) {
+          improved = cost - cost_new >= 1e-16 * cost;
+          z = z_new;
+          r = r_new;
+          cost = cost_new;
+          lambda = std::max(lambda / 3.0, 1e-12);
+          break;
+        }
+        lambda *= 4.0;
+      }
+      if (!improved) break;
+    }
+    iterations += it;
+    return cost;
+  };
+  // The chapter keeps a solution only if the feature stays in the view: every point within
+  // the plan's edge (the equations also have roots outside it).
+  auto in_view = [&](const Eigen::VectorXd& z) {
+    for (int k = 0; k < n_unknown; k += 2)
+      if (std::abs(z[k]) > c.edge + 1e-6) return false;
+    return true;
+  };
+
+  // First from the image alone: points spread from start to desired, spiral ends on their edge.
   Eigen::VectorXd z(n_unknown);
   for (int k = 1; k < n_arcs; ++k) {
     const double s = static_cast<double>(k) / n_arcs;
@@ -183,51 +229,40 @@ FovImagePlanResult solve_fov_image_plan(const std::string& word, const Eigen::Ve
     z.segment<2>(2 * (k - 1)) = p;
   }
   for (const auto& [i, v] : c.pins) z[i] = v;
-
-  // Levenberg-Marquardt with a forward-difference Jacobian (a handful of unknowns).
-  Eigen::VectorXd r = c.residual(z);
-  double cost = r.squaredNorm();
-  double lambda = 1e-3;
-  int it = 0;
-  for (; it < o.max_iterations && cost > o.tolerance; ++it) {
-    Eigen::MatrixXd J(r.size(), n_unknown);
-    for (int j = 0; j < n_unknown; ++j) {
-      Eigen::VectorXd zh = z;
-      const double h = 1e-8 * std::max(1.0, std::abs(z[j]));
-      zh[j] += h;
-      J.col(j) = (c.residual(zh) - r) / h;
-    }
-    const Eigen::MatrixXd JtJ = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * r;
-    bool improved = false;
-    while (lambda < 1e12) {
-      Eigen::MatrixXd A = JtJ;
-      A.diagonal() += lambda * (JtJ.diagonal().array() + 1e-12).matrix();
-      const Eigen::VectorXd step = A.ldlt().solve(-g);
-      const Eigen::VectorXd z_new = z + step;
-      const Eigen::VectorXd r_new = c.residual(z_new);
-      const double cost_new = r_new.squaredNorm();
-      if (std::isfinite(cost_new) && cost_new < cost) {
-        z = z_new;
-        r = r_new;
-        const bool tiny = cost - cost_new < 1e-16 * cost;
-        cost = cost_new;
-        lambda = std::max(lambda / 3.0, 1e-12);
-        improved = !tiny;
-        break;
-      }
-      lambda *= 4.0;
-    }
-    if (!improved) break;
+  double cost = solve(z, result.iterations);
+  const double accept = std::max(o.tolerance, 1e-14);
+  if ((cost > accept || !in_view(z)) &&
+      static_cast<int>(reconstruction.size()) == n_arcs - 1) {
+    // Another root, or none: start from the (scaled) reconstruction, as the chapter does to
+    // disambiguate.
+    for (int k = 1; k < n_arcs; ++k)
+      z.segment<2>(2 * (k - 1)) = normalise(reconstruction[static_cast<std::size_t>(k - 1)]);
+    cost = solve(z, result.iterations);
+    result.from_reconstruction = true;
   }
-  result.iterations = it;
   result.residual = std::sqrt(cost);
-  result.converged = cost <= std::max(o.tolerance, 1e-14);
+  result.converged = cost <= accept && in_view(z);
   for (int k = 0; k < n_arcs; ++k) {
     const Eigen::Vector2d s = c.point(z, k), e = c.point(z, k + 1);
     result.arcs.push_back({c.arcs[k], {s.x() * m.fx, s.y() * m.fy}, {e.x() * m.fx, e.y() * m.fy}});
   }
   return result;
+}
+
+std::vector<Eigen::Vector2d> sample_image_arcs(const std::vector<FovImageArc>& arcs,
+                                               const FovImageModel& model, double step_px) {
+  require(std::isfinite(step_px) && step_px > 0, "image arcs: the step must be > 0");
+  std::vector<Eigen::Vector2d> out;
+  for (const FovImageArc& a : arcs) {
+    const int n = std::min(100000, 1 + static_cast<int>((a.to - a.from).norm() / step_px));
+    for (int i = 0; i <= n; ++i) {
+      const double s = static_cast<double>(i) / n;
+      Eigen::Vector2d p = (1 - s) * a.from + s * a.to;
+      if (a.kind == FovImageArcKind::kRotation) p.y() = rotation_image_y(a.from, p.x(), model);
+      out.push_back(p);
+    }
+  }
+  return out;
 }
 
 Eigen::Vector2d fov_feature_image(const Eigen::Vector3d& pose, const Eigen::Vector2d& landmark,

@@ -44,6 +44,8 @@ TEST_P(FovImagePlanWords, MatchesTheProjectedSwitchingPoses) {
   const FovImagePlanResult r =
       solve_fov_image_plan(path.word, truth.front(), truth.back(), omega, o, inner);
   ASSERT_TRUE(r.converged) << path.word << " residual " << r.residual;
+  // The image alone sufficed here (the reconstruction only pins the free unknowns).
+  EXPECT_FALSE(r.from_reconstruction) << path.word;
   ASSERT_EQ(r.arcs.size() + 1, truth.size());
   // To 2e-3 px: the planner's junctions are found by bisection / golden section (measured
   // worst 6.3e-4 px, SL-T1*T2_P); the LM residual itself is below 1e-7.

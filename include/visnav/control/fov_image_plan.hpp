@@ -45,6 +45,9 @@ struct FovImagePlanResult {
   /// image path"): pinned to the reconstruction's values, Y at the ends of the first ones'
   /// spirals. 0 for SL, SL-T_P, T-SL, T*T_P.
   int pinned = 0;
+  /// The image-only start guess led to no root inside the view and the LM was started again
+  /// from the reconstruction.
+  bool from_reconstruction = false;
   std::vector<FovImageArc> arcs;
 };
 
@@ -55,13 +58,21 @@ struct FovImagePlanResult {
 /// spiral X = -+fx tan(Delta) at both ends, and the heading changes sum to Omega:
 ///   sum over rotations [atan(X_end/fx) - atan(X_start/fx)] + sum over spirals X/fx ln(Y_s/Y_e).
 /// `reconstruction`: the switching points of a (scaled) 3-D reconstruction, in the order of the
-/// unknowns (fov_switching_images without its first and last point); used only to pin the free
-/// unknowns (and required then). The start guess is the image alone: points interpolated from
-/// start to desired, spiral points on their edge. visnav::Error on a bad word or input.
+/// unknowns (fov_switching_images without its first and last point); used to pin the free
+/// unknowns (required then) and as a second start guess. The first start guess is the image
+/// alone: points interpolated from start to desired, spiral points on their edge; when it ends
+/// in no root or a root with the feature outside the plan's view (|X| > fx tan Delta), the LM
+/// starts again from the reconstruction. Converged: a root inside the view. visnav::Error on a
+/// bad word or input.
 FovImagePlanResult solve_fov_image_plan(const std::string& word, const Eigen::Vector2d& start_px,
                                         const Eigen::Vector2d& desired_px, double omega,
                                         const FovImagePlanOptions& options,
                                         const std::vector<Eigen::Vector2d>& reconstruction = {});
+
+/// The image path of the arcs, sampled at most `step_px` apart: conics on rotations (1.9),
+/// straight segments on translations and spirals.
+std::vector<Eigen::Vector2d> sample_image_arcs(const std::vector<FovImageArc>& arcs,
+                                               const FovImageModel& model, double step_px = 1.0);
 
 /// The feature's image (pixel offsets) at the switching poses of a planned path, from the robot's
 /// start heading to its goal heading: the start, then for each rotation its end and for each arc

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "visnav/app/epipolar_pipeline.hpp"
+#include "visnav/app/fov_path_ibvs_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
 #include "visnav/app/learned_servo_pipeline.hpp"
 #include "visnav/app/stereo_mapping_pipeline.hpp"
@@ -17,6 +18,7 @@ const std::vector<SystemInfo>& systems() {
       epipolar_homing_system(),
       stereo_mapping_system(),
       learned_servo_system(),
+      fov_path_ibvs_system(),
   };
   return all;
 }

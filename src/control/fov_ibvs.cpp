@@ -168,6 +168,8 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
   }
   out.twist = scale_into_limits(u, options_.max_v, options_.max_omega);
   out.diagnostics = {{"arc", static_cast<double>(arc_)},
+                     {"feature_error_px",
+                      (p - (options_.desired_pixel - options_.principal_point)).norm()},
                      {"lyapunov", lyapunov},
                      {"target_u", arc.to.x() + options_.principal_point.x()},
                      {"target_v", arc.to.y() + options_.principal_point.y()}};

@@ -41,7 +41,8 @@ void parse_controller(const ConfigNode& n, FovPathControllerConfig& c) {
   c.goal = parse_pose(n.child("goal"), c.goal);
   c.feature_height_m = n.number("feature_height_m", c.feature_height_m, -100, 100);
   require(c.feature_height_m != 0.0,
-          "{}: the feature must be above or below the camera (a level feature's range is not seen)",
+          "{}: 'controller.feature_height_m' must be non-zero: a feature level with the camera "
+          "shows no range",
           n.where("feature_height_m"));
   c.plan_half_fov_deg = n.number("plan_half_fov_deg", c.plan_half_fov_deg, 1, 89);
   c.gains.rotation = n.number("gain_rotation", c.gains.rotation, 1e-3, 100);

@@ -116,7 +116,8 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
   if (phase_ == FovIbvsPhase::kDone) return finish(phase_, Status::converged);
   if (phase_ == FovIbvsPhase::kNoOmega || phase_ == FovIbvsPhase::kNoPlan)
     return finish(phase_, Status::failed);
-  if (!obs.valid || !f) return finish(phase_, Status::running);  // zero twist until seen again
+  // Zero twist while the feature is not seen; the loop ends the run after run.lost_timeout_s.
+  if (!obs.valid || !f) return finish(phase_, Status::lost);
   const Eigen::Vector2d p = f->pixel - options_.principal_point;
 
   if (phase_ == FovIbvsPhase::kPlanning) {

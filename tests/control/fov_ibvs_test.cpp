@@ -161,7 +161,7 @@ TEST(FovIbvs, FailsWithoutOmegaAndWaitsWhileTheFeatureIsLost) {
   o.principal_point = {160, 120};
   FovIbvsController ctl(o);
   vision::Observation lost;
-  EXPECT_EQ(ctl.step(lost, {}, 0.0).status, Status::running);
+  EXPECT_EQ(ctl.step(lost, {}, 0.0).status, Status::lost);
   vision::Observation obs;
   obs.valid = true;
   obs.payload = vision::FovFeatureObservation{{150, 80}, std::nullopt, 0};

@@ -76,7 +76,8 @@ struct FovIbvsPlan {
 class FovIbvsController : public Controller {
  public:
   explicit FovIbvsController(FovIbvsOptions options);
-  /// Reads the vision::FovFeatureObservation payload; invalid observations give a zero twist.
+  /// Reads the vision::FovFeatureObservation payload; an invalid observation gives a zero twist
+  /// and Status::lost (the loop's lost timeout decides when the run ends).
   ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
                      double t) override;
   const FovIbvsPlan& plan() const { return plan_; }

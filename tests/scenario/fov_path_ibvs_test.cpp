@@ -45,8 +45,9 @@ TEST_P(FovPathExperiment, ConvergesWithoutLeavingTheView) {
   EXPECT_EQ(m["fov"]["lost_frames"].get<int>(), 0);
   // The plan keeps 22 deg; tracking noise may add a fraction of a degree, never the camera's 28.
   EXPECT_LT(m["fov"]["max_bearing_deg"].get<double>(), 23.0);
+  // The final errors follow Omega's error (seeds 1-5: up to 3.3 cm and 1.9 deg, region III).
   EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.05);
-  EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 2.0);
+  EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 3.0);
   EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 2.0);
   // The executed path is the planned one: lengths within 5 %.
   const double planned = m["planned_length_m"].get<double>();

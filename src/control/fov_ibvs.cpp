@@ -127,7 +127,13 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
                                                                      Status::failed);
       return finish(phase_, Status::running);
     }
-    plan_ = make_plan(p, *f->omega, options_);
+    // Impossible geometry (the feature seen below the horizon, a start at the goal, no feasible
+    // path) ends the run as failed, not as bad input: it comes from the images.
+    try {
+      plan_ = make_plan(p, *f->omega, options_);
+    } catch (const Error&) {
+      plan_.ok = false;
+    }
     if (!plan_.ok) return finish(FovIbvsPhase::kNoPlan, Status::failed);
     arc_ = 0;
     phase_ = arc_phase();

@@ -170,6 +170,12 @@ TEST(FovIbvs, FailsWithoutOmegaAndWaitsWhileTheFeatureIsLost) {
   EXPECT_EQ(out.status, Status::failed);
   EXPECT_EQ(out.phase, "failed: no Omega from F");
   EXPECT_EQ(out.twist.v, 0.0);
+  // A feature seen below the horizon (Y > 0 with w > 0) cannot be reconstructed: failed, no throw.
+  FovIbvsController below(o);
+  obs.payload = vision::FovFeatureObservation{{150, 160}, 0.1, 30};
+  const ControlOutput b = below.step(obs, {}, 0.0);
+  EXPECT_EQ(b.status, Status::failed);
+  EXPECT_EQ(b.phase, "failed: no image plan");
 }
 
 }  // namespace

@@ -97,11 +97,16 @@ void parse_controller(const Scenario& s, StereoMappingConfig& c) {
 }  // namespace
 
 StereoMappingConfig parse_stereo_mapping_config(const Scenario& s) {
-  require(s.world.type == "outdoor", "{}: system stereo-mapping needs 'world.type: outdoor'",
-          s.source);
+  StereoMappingConfig c = parse_stereo_perception_config(s);
+  parse_controller(s, c);
+  return c;
+}
+
+StereoMappingConfig parse_stereo_perception_config(const Scenario& s) {
+  require(s.world.type == "outdoor", "{}: system {} needs 'world.type: outdoor'", s.source,
+          s.system);
   StereoMappingConfig c;
   parse_perception(s.perception_node, c);
-  parse_controller(s, c);
   const camera::Intrinsics& K = s.camera.intrinsics;
   require(K.fx == K.fy, "{}: stereo-mapping needs square pixels (fx = fy), got {} and {}",
           s.source, K.fx, K.fy);
@@ -150,8 +155,11 @@ vision::Observation StereoMappingPerception::process(const camera::Frame& frame)
 }
 
 StereoMappingPipeline::StereoMappingPipeline(const Scenario& s)
+    : StereoMappingPipeline(s, system_config<StereoMappingConfig>(s)) {}
+
+StereoMappingPipeline::StereoMappingPipeline(const Scenario& s, StereoMappingConfig config)
     : scenario_(s),
-      config_(system_config<StereoMappingConfig>(s)),
+      config_(std::move(config)),
       scene_(sim::make_outdoor_scene(s.world.outdoor)),
       camera_(s.camera.intrinsics, s.camera.distortion),
       rng_(static_cast<std::uint64_t>(s.run.seed)),
@@ -171,7 +179,9 @@ StereoMappingPipeline::StereoMappingPipeline(const Scenario& s)
       config_.baseline_m, false, rng_.split());
   mapper_ = std::make_unique<mapping::StereoMapper>(config_.mapping);
   perception_ = std::make_unique<StereoMappingPerception>(*mapper_);
-  controller_ = std::make_unique<control::WaypointFollower>(config_.waypoints, config_.follower);
+  if (!config_.waypoints.empty()) {
+    controller_ = std::make_unique<control::WaypointFollower>(config_.waypoints, config_.follower);
+  }
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
 
@@ -185,6 +195,7 @@ Eigen::Isometry3d StereoMappingPipeline::world_T_camera(const geometry::Pose2& r
 
 geometry::Pose2 StereoMappingPipeline::goal_pose() const {
   const auto& w = config_.waypoints;
+  if (w.size() < 2) return scenario_.start;
   const Eigen::Vector2d d = w.back() - w[w.size() - 2];
   return {w.back().x(), w.back().y(), std::atan2(d.y(), d.x())};
 }

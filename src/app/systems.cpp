@@ -6,6 +6,7 @@
 #include "visnav/app/fov_path_ibvs_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
 #include "visnav/app/learned_servo_pipeline.hpp"
+#include "visnav/app/stereo_exploration_pipeline.hpp"
 #include "visnav/app/stereo_mapping_pipeline.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/core/error.hpp"
@@ -19,6 +20,7 @@ const std::vector<SystemInfo>& systems() {
       stereo_mapping_system(),
       learned_servo_system(),
       fov_path_ibvs_system(),
+      stereo_exploration_system(),
   };
   return all;
 }

@@ -36,6 +36,9 @@ struct StereoMappingConfig {
 /// Parses the `perception` and `controller` sections of a stereo-mapping scenario; the
 /// corridor route needs the scene (scenario.world.outdoor) and the start.
 StereoMappingConfig parse_stereo_mapping_config(const Scenario& scenario);
+/// Only the `perception` section and the rig (for systems that drive differently on the same
+/// mapping, e.g. stereo-exploration); the route stays empty.
+StereoMappingConfig parse_stereo_perception_config(const Scenario& scenario);
 
 /// The registry entry of system `stereo-mapping` (simulation only: `visnav stereo --sequence`
 /// maps a folder of real pairs with the same mapping::StereoMapper).
@@ -56,6 +59,9 @@ class StereoMappingPerception : public vision::Perception {
 class StereoMappingPipeline : public Pipeline {
  public:
   explicit StereoMappingPipeline(const Scenario& scenario);
+  /// With the configuration given (a derived system's): without waypoints, no route follower is
+  /// built and the derived class supplies the loop's perception and controller.
+  StereoMappingPipeline(const Scenario& scenario, StereoMappingConfig config);
   StereoMappingPipeline(const StereoMappingPipeline&) = delete;
   StereoMappingPipeline& operator=(const StereoMappingPipeline&) = delete;
 
@@ -77,7 +83,7 @@ class StereoMappingPipeline : public Pipeline {
   /// (pitched and rolled with it), the camera on its mount.
   Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot) const;
 
- private:
+ protected:
   /// The true camera poses of the mapper's trajectory frames, and where the mapper's world
   /// frame truly lies (world_T_map); false before the mapper has a world frame.
   bool truth(std::vector<Eigen::Isometry3d>& true_cameras, Eigen::Isometry3d& world_T_map) const;

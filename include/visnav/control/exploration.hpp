@@ -1,0 +1,106 @@
+#pragma once
+// The navigation loop of "Stereo-Based Visual Navigation of Mobile Robots in Unknown
+// Environments" (sections 4-5): on the global map that stereo builds, choose the next frontier
+// (planning/frontiers), plan a safe path to it (A* with clearance), smooth it (B-spline), time it,
+// and track it by backstepping (eq. (8)); stop when the searched object is seen in both images.
+// The robot's pose is the stereo visual odometry's (the map's own frame), never the truth.
+//
+// Observations carry an ExplorationStep payload (the mapping step and the object detection);
+// the controller reads the global map from the mapper it was built with.
+#include <Eigen/Geometry>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "visnav/control/backstepping.hpp"
+#include "visnav/control/controller.hpp"
+#include "visnav/mapping/stereo_mapping.hpp"
+#include "visnav/planning/frontiers.hpp"
+#include "visnav/planning/path_smoothing.hpp"
+#include "visnav/vision/object_search.hpp"
+
+namespace visnav::control {
+
+/// What perception gives the exploration controller per frame.
+struct ExplorationStep {
+  mapping::StereoMappingStep mapping;
+  vision::StereoObject object;  ///< in the left optical frame of this frame
+};
+
+enum class ExplorationPhase {
+  kStarting,
+  kPlanning,
+  kTracking,
+  kLookingAround,  ///< no frontier to go to: turn a full circle, replanning, before giving up
+  kFound,
+  kExplored,
+  kStuck
+};
+std::string_view to_string(ExplorationPhase p);
+
+struct ExplorationOptions {
+  planning::CostmapOptions costmap{0.45, 3.0, true};
+  planning::AStarOptions planner{1.0, 0.0};
+  planning::FrontierOptions frontiers;
+  planning::SmoothingOptions smoothing;
+  planning::SpeedProfileOptions speed{0.3, 0.3, 0.15};
+  BacksteppingGains gains;
+  /// The search area in the map frame (the ground under the camera at the start: x forward,
+  /// y left): cells outside are treated as walls, so exploration ends when it is covered.
+  Eigen::Vector2d area_min{-2.0, -8.0}, area_max{14.0, 8.0};
+  double replan_period_s = 3.0;  ///< the map grows: replan this often along a path
+  double start_turn_s = 0.0;     ///< turn on the spot this long first (look around); 0: no
+  double start_turn_omega = 0.4;
+  int found_frames = 2;          ///< consecutive stereo detections that end the search
+  /// A path whose remaining part crosses a newly forbidden cell is replanned at once.
+  double max_tracking_error_m = 0.6;  ///< further off the reference: replan from here
+  void validate() const;
+};
+
+class ExplorationController : public Controller {
+ public:
+  /// robot_T_camera: the camera mount (base to left optical frame).
+  ExplorationController(const mapping::StereoMapper& mapper, const Eigen::Isometry3d& robot_T_camera,
+                        ExplorationOptions options = {});
+  ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
+                     double t) override;
+
+  /// The object's centre in the map frame once found.
+  const std::optional<Eigen::Vector3d>& object_in_map() const { return object_; }
+  /// The robot's base poses in the map frame (from the visual odometry), one per valid frame.
+  const std::vector<geometry::Pose2>& poses() const { return poses_; }
+  /// Every planned (smoothed) path, with the time it was planned.
+  const std::vector<std::pair<double, std::vector<geometry::Pose2>>>& plans() const { return plans_; }
+  /// Frontier goals in the order chosen; blacklisted ones.
+  const std::vector<Eigen::Vector2d>& goals() const { return goals_; }
+  const std::vector<Eigen::Vector2d>& blacklist() const { return explorer_.blacklist(); }
+  /// The map as last planned on (fenced by the area).
+  const mapping::Grid& planning_map() const { return grid_; }
+  ExplorationPhase phase() const { return phase_; }
+  /// The last frontier choice (why the others were skipped).
+  const planning::FrontierChoice& last_choice() const { return last_choice_; }
+
+ private:
+  bool replan(double t, const geometry::Pose2& pose);
+  ControlOutput look_around(double t, const geometry::Pose2& pose);
+
+  const mapping::StereoMapper& mapper_;
+  Eigen::Isometry3d camera_T_robot_;
+  ExplorationOptions options_;
+  planning::FrontierExplorer explorer_;
+  ExplorationPhase phase_ = ExplorationPhase::kStarting;
+  mapping::Grid grid_;
+  planning::Costmap costmap_;
+  std::optional<planning::TimedPath> path_;
+  double path_start_ = 0.0, last_plan_ = -1e9, start_time_ = -1.0;
+  int detections_ = 0;
+  double looked_rad_ = 0.0, look_theta_ = 0.0;  ///< turned so far while looking around
+  ExplorationPhase give_up_ = ExplorationPhase::kStuck;  ///< the verdict if the turn finds nothing
+  std::optional<Eigen::Vector3d> object_;
+  std::vector<geometry::Pose2> poses_;
+  std::vector<std::pair<double, std::vector<geometry::Pose2>>> plans_;
+  std::vector<Eigen::Vector2d> goals_;
+  planning::FrontierChoice last_choice_;
+};
+
+}  // namespace visnav::control

@@ -1,0 +1,207 @@
+#include "visnav/control/exploration.hpp"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "visnav/core/error.hpp"
+
+namespace visnav::control {
+
+using geometry::Pose2;
+
+std::string_view to_string(ExplorationPhase p) {
+  switch (p) {
+    case ExplorationPhase::kStarting:
+      return "starting";
+    case ExplorationPhase::kPlanning:
+      return "planning";
+    case ExplorationPhase::kTracking:
+      return "tracking";
+    case ExplorationPhase::kLookingAround:
+      return "looking around";
+    case ExplorationPhase::kFound:
+      return "found";
+    case ExplorationPhase::kExplored:
+      return "explored";
+    case ExplorationPhase::kStuck:
+      return "stuck";
+  }
+  return "?";
+}
+
+void ExplorationOptions::validate() const {
+  costmap.validate();
+  planner.validate();
+  frontiers.validate();
+  smoothing.validate();
+  speed.validate();
+  gains.validate();
+  require(area_min.allFinite() && area_max.allFinite() && (area_max - area_min).minCoeff() > 1.0,
+          "exploration: the search area must be at least 1 m each way");
+  require(std::isfinite(replan_period_s) && replan_period_s > 0, "exploration: replan period must be > 0");
+  require(std::isfinite(start_turn_s) && start_turn_s >= 0, "exploration: start turn must be >= 0");
+  require(std::isfinite(start_turn_omega), "exploration: start turn rate must be finite");
+  require(found_frames >= 1, "exploration: found_frames must be >= 1");
+  require(std::isfinite(max_tracking_error_m) && max_tracking_error_m > 0,
+          "exploration: max tracking error must be > 0");
+}
+
+ExplorationController::ExplorationController(const mapping::StereoMapper& mapper,
+                                             const Eigen::Isometry3d& robot_T_camera,
+                                             ExplorationOptions options)
+    : mapper_(mapper),
+      camera_T_robot_(robot_T_camera.inverse()),
+      options_(options),
+      explorer_(options.frontiers, options.planner) {
+  options_.validate();
+}
+
+bool ExplorationController::replan(double t, const Pose2& pose) {
+  grid_ = mapper_.classified_map();
+  const mapping::GridGeometry& g = grid_.geometry;
+  // The fence: outside the search area is a wall.
+  cv::Mat inside(grid_.cells.size(), CV_8U, cv::Scalar(0));
+  const int c0 = std::clamp(static_cast<int>(std::floor((options_.area_min.x() - g.origin.x()) / g.resolution_m)), 0, g.cols);
+  const int c1 = std::clamp(static_cast<int>(std::ceil((options_.area_max.x() - g.origin.x()) / g.resolution_m)), 0, g.cols);
+  const int r0 = std::clamp(static_cast<int>(std::floor((options_.area_min.y() - g.origin.y()) / g.resolution_m)), 0, g.rows);
+  const int r1 = std::clamp(static_cast<int>(std::ceil((options_.area_max.y() - g.origin.y()) / g.resolution_m)), 0, g.rows);
+  inside(cv::Rect(c0, r0, c1 - c0, r1 - r0)).setTo(1);
+  grid_.cells.setTo(mapping::kOccupied, inside == 0);
+  // The robot stands where it is: its footprint is free whatever the noise says.
+  int rr = 0, rc = 0;
+  const bool on_map = g.cell_of({pose.x, pose.y}, rr, rc);
+  const int radius = static_cast<int>(std::ceil(0.25 / g.resolution_m));
+  if (on_map) cv::circle(grid_.cells, {rc, rr}, radius, cv::Scalar(mapping::kFree), cv::FILLED);
+  costmap_ = planning::build_costmap(grid_, options_.costmap);
+  // Inside the clearance band (it was pushed there, or the map moved an obstacle nearer): let it
+  // drive out rather than declare the start blocked.
+  if (on_map && !costmap_.allowed(rr, rc)) {
+    const int band = static_cast<int>(std::ceil(options_.costmap.clearance_m / g.resolution_m));
+    cv::Mat disc(costmap_.cost.size(), CV_8U, cv::Scalar(0));
+    cv::circle(disc, {rc, rr}, band, cv::Scalar(1), cv::FILLED);
+    costmap_.cost.setTo(252, (disc != 0) & (grid_.cells != mapping::kOccupied));
+  }
+  last_choice_ = explorer_.update(t, grid_, costmap_, {pose.x, pose.y});
+  const planning::FrontierChoice& choice = last_choice_;
+  last_plan_ = t;
+  if (choice.status != planning::FrontierStatus::kChosen) {
+    give_up_ = choice.status == planning::FrontierStatus::kExplored ? ExplorationPhase::kExplored
+                                                                   : ExplorationPhase::kStuck;
+    path_.reset();
+    return false;
+  }
+  if (goals_.empty() || (goals_.back() - choice.frontier.goal).norm() > 1e-9) {
+    goals_.push_back(choice.frontier.goal);
+  }
+  const planning::SmoothPath smooth = planning::smooth_path(costmap_, choice.path, options_.smoothing);
+  if (smooth.samples.size() < 2) {
+    path_.reset();
+    return true;  // the goal is under the robot: the explorer drops it next time
+  }
+  path_.emplace(smooth, options_.speed);
+  path_start_ = t;
+  plans_.emplace_back(t, smooth.samples);
+  return true;
+}
+
+ControlOutput ExplorationController::step(const vision::Observation& observation,
+                                          const estimation::Estimate& /*estimate*/, double t) {
+  ControlOutput out;
+  switch (phase_) {
+    case ExplorationPhase::kFound:
+      out.phase = to_string(phase_);
+      out.status = Status::converged;
+      return out;
+    case ExplorationPhase::kExplored:
+    case ExplorationPhase::kStuck:
+      out.phase = to_string(phase_);
+      out.status = Status::failed;
+      return out;
+    default:
+      break;
+  }
+  const ExplorationStep* step = observation.payload_as<ExplorationStep>();
+  if (!observation.valid || step == nullptr || !step->mapping.ok) {
+    out.phase = to_string(phase_);  // no map frame yet, or a frame without the pair: wait
+    return out;
+  }
+  const Pose2 pose = mapping::planar_pose(step->mapping.world_T_camera * camera_T_robot_);
+  poses_.push_back(pose);
+  if (step->object.found) {
+    ++detections_;
+    if (detections_ >= options_.found_frames) {
+      object_ = step->mapping.world_T_camera * step->object.position_camera;
+      phase_ = ExplorationPhase::kFound;
+      out.phase = to_string(phase_);
+      out.status = Status::converged;
+      return out;
+    }
+  } else {
+    detections_ = 0;
+  }
+  if (start_time_ < 0) start_time_ = t;
+  if (t - start_time_ < options_.start_turn_s) {
+    out.twist = {0.0, options_.start_turn_omega};
+    out.phase = to_string(phase_);
+    return out;
+  }
+  bool need = !path_ || t - last_plan_ >= options_.replan_period_s ||
+              t - path_start_ > path_->duration();
+  if (!need) {
+    const planning::ReferenceState ref = path_->at(t - path_start_);
+    need = geometry::position_distance(ref.pose, pose) > options_.max_tracking_error_m;
+  }
+  if (phase_ == ExplorationPhase::kLookingAround) return look_around(t, pose);
+  if (need) {
+    phase_ = ExplorationPhase::kPlanning;
+    if (!replan(t, pose)) {
+      // Nothing to go to from here (the map is young, or what is left is out of sight): look
+      // around first; exploration ends only when a full turn shows nothing new.
+      phase_ = ExplorationPhase::kLookingAround;
+      looked_rad_ = 0.0;
+      look_theta_ = pose.theta;
+      return look_around(t, pose);
+    }
+    if (!path_) {
+      out.phase = to_string(phase_);
+      return out;
+    }
+  }
+  phase_ = ExplorationPhase::kTracking;
+  planning::ReferenceState ref = path_->at(t - path_start_);
+  // Facing away from the path (a goal behind): turn on the spot first, holding the reference.
+  const double heading_error = geometry::wrap_angle(ref.pose.theta - pose.theta);
+  if (ref.s < 0.05 && std::abs(heading_error) > 0.8) {
+    path_start_ = t;
+    out.twist = {0.0, std::copysign(options_.start_turn_omega, heading_error)};
+  } else {
+    const BacksteppingCommand cmd = backstepping_command(pose, ref, options_.gains);
+    out.twist = cmd.twist;
+    out.diagnostics = {{"e_x", cmd.error.x()}, {"e_y", cmd.error.y()}, {"e_theta", cmd.error.z()},
+                       {"v_ref", ref.v}};
+  }
+  out.phase = to_string(phase_);
+  return out;
+}
+
+ControlOutput ExplorationController::look_around(double t, const Pose2& pose) {
+  ControlOutput out;
+  looked_rad_ += std::abs(geometry::wrap_angle(pose.theta - look_theta_));
+  look_theta_ = pose.theta;
+  if (t - last_plan_ >= 1.0 && replan(t, pose) && path_) {
+    phase_ = ExplorationPhase::kTracking;
+    out.phase = to_string(phase_);
+    return out;  // the next step tracks the new path
+  }
+  if (looked_rad_ >= 2.0 * M_PI) {
+    phase_ = give_up_;
+    out.phase = to_string(phase_);
+    out.status = Status::failed;
+    return out;
+  }
+  out.twist = {0.0, options_.start_turn_omega};
+  out.phase = to_string(phase_);
+  return out;
+}
+
+}  // namespace visnav::control

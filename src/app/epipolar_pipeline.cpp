@@ -204,9 +204,12 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
   auto true_camera = [this] { return platform_.true_world_T_camera(); };
   auto clock = [this] { return platform_.time(); };
   const bool images = config_.mode == "images";
+  // The camera's noise stream is split off whether or not frames are rendered, so that recording
+  // a video (point mode renders only for it) never changes the run's other random streams.
+  Rng camera_rng = rng_.split();
   if (images || s.run.video || s.run.save_frames) {
     camera_source_ = std::make_unique<sim::SimulatedCamera>(
-        world_, renderer, true_camera, clock, s.camera.latency_frames, rng_.split());
+        world_, renderer, true_camera, clock, s.camera.latency_frames, camera_rng);
   } else {
     camera_source_ = std::make_unique<StampSource>(clock);
   }

@@ -129,7 +129,10 @@ TEST_F(SweepTest, FailedStartsAreWrittenAsReproducingScenarios) {
   EXPECT_TRUE(std::filesystem::exists(dir_ / "sweep.svg"));
   const std::string repro = file("failures/epipolar-homing-points-start-1.yaml");
   ASSERT_TRUE(std::filesystem::exists(repro));
-  const Scenario s = load_scenario(repro, {"run.video=false"});
+  // Loaded as a user runs it (video on, while the sweep records none): recording must not change
+  // the run (it once did: point mode split its camera noise stream only when rendering).
+  const Scenario s = load_scenario(repro, {});
+  EXPECT_TRUE(s.run.video);
   EXPECT_DOUBLE_EQ(s.start.x, r.runs[1]["start"]["x"].get<double>());
   EXPECT_EQ(s.run.seed, r.runs[1]["seed"].get<int>());
   RunScenarioOptions ro;

@@ -38,7 +38,7 @@ sim::World build_world(const WorldConfig& c) {
   }
   for (const auto& p : c.posters)
     world.add_poster(p.centre, p.yaw, p.side_m, p.border_m,
-                     cv::Vec3b(p.colour_bgr[0], p.colour_bgr[1], p.colour_bgr[2]));
+                     cv::Vec3b(p.colour_bgr[0], p.colour_bgr[1], p.colour_bgr[2]), p.motion);
   return world;
 }
 

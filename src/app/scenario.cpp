@@ -54,6 +54,23 @@ void parse_outdoor(const ConfigNode& n, sim::OutdoorSceneOptions& o) {
   o.ball_xy = parse_vec2(n, "ball_xy", o.ball_xy);
 }
 
+void parse_motion(const ConfigNode& n, sim::Motion& m) {
+  if (!n.defined()) return;
+  n.check_keys({"velocity", "amplitude", "period_s", "start_s", "stop_s"});
+  m.velocity = parse_vec2(n, "velocity", m.velocity);
+  m.amplitude = parse_vec2(n, "amplitude", m.amplitude);
+  for (int k = 0; k < 2; ++k)
+    require(std::abs(m.velocity[k]) <= 100 && std::abs(m.amplitude[k]) <= 1000,
+            "{}: motion velocity must be within +-100 m/s and amplitude within +-1000 m",
+            n.where());
+  m.period_s = n.number("period_s", m.period_s, 0, 1e5);
+  m.start_s = n.number("start_s", m.start_s, 0, 1e5);
+  if (n.has("stop_s")) m.stop_s = n.number("stop_s", 0.0, 0, 1e5);
+  require(m.amplitude.isZero(0.0) || m.period_s > 0,
+          "{}: a motion 'amplitude' needs 'period_s' > 0", n.where());
+  require(m.stop_s > m.start_s, "{}: motion 'stop_s' must be after 'start_s'", n.where());
+}
+
 void parse_world(const ConfigNode& n, WorldConfig& w) {
   if (!n.defined()) return;
   n.check_keys({"type", "outdoor", "floor_size_m", "floor_texture", "floor_tile_m", "walls", "room_size_m",
@@ -76,7 +93,7 @@ void parse_world(const ConfigNode& n, WorldConfig& w) {
     w.posters.clear();
     for (std::size_t i = 0; i < list.size(); ++i) {
       const ConfigNode p = list.at(i);
-      p.check_keys({"centre", "yaw_deg", "side_m", "border_m", "colour_bgr"});
+      p.check_keys({"centre", "yaw_deg", "side_m", "border_m", "colour_bgr", "motion"});
       PosterConfig c;
       c.centre = parse_vec3(p, "centre", c.centre);
       c.yaw = deg2rad(p.number("yaw_deg", geometry::rad2deg(c.yaw), -360, 360));
@@ -87,6 +104,7 @@ void parse_world(const ConfigNode& n, WorldConfig& w) {
         require(col[k] >= 0 && col[k] <= 255, "{}: colour_bgr values must be 0..255", p.where());
         c.colour_bgr[k] = static_cast<int>(col[k]);
       }
+      parse_motion(p.child("motion"), c.motion);
       w.posters.push_back(c);
     }
   }

@@ -304,7 +304,7 @@ Renderer& Renderer::operator=(const Renderer& o) {
 }
 
 void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_camera,
-                         cv::Mat& colour) {
+                         double time_s, cv::Mat& colour) {
   const cv::Vec3b bg = options_.background;
   colour.setTo(cv::Scalar(bg[0], bg[1], bg[2]));
   inv_z_.setTo(cv::Scalar(inv_far_));
@@ -314,6 +314,16 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
   const Eigen::Vector3d tr = camera_T_world.translation();
   const auto& tris = world.triangles();
   const std::size_t n = tris.size();
+  // A moving mesh is a translated one: fold its offset into the translation (p' = R (p + d) + t).
+  // Static meshes keep `tr` itself, so a static world renders exactly as before.
+  const bool moving = world.has_motion();
+  if (moving) {
+    mesh_tr_.assign(static_cast<std::size_t>(world.mesh_count()), tr);
+    for (int m = 0; m < world.mesh_count(); ++m) {
+      const Eigen::Vector3d d = world.mesh_offset(m, time_s);
+      if (!d.isZero(0.0)) mesh_tr_[static_cast<std::size_t>(m)] = tr + R * d;
+    }
+  }
   cam_pts_.resize(3 * n);
   order_.clear();
   const double near = options_.near_m, far = options_.far_m;
@@ -325,8 +335,9 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
     Eigen::Vector3d* p = &cam_pts_[3 * i];
     int out_l = 0, out_r = 0, out_t = 0, out_b = 0, behind = 0, beyond = 0;
     double zmin = 1e300;
+    const Eigen::Vector3d& t_i = moving ? mesh_tr_[static_cast<std::size_t>(tris[i].mesh)] : tr;
     for (int k = 0; k < 3; ++k) {
-      p[k] = R * tris[i].p[k] + tr;
+      p[k] = R * tris[i].p[k] + t_i;
       const double x = p[k].x(), y = p[k].y(), z = p[k].z();
       out_l += K.fx * x + l_off * z < 0;
       out_r += K.fx * x + r_off * z > 0;
@@ -377,13 +388,14 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
 }
 
 void Renderer::render(const World& world, const Eigen::Isometry3d& world_T_camera, cv::Mat& bgr_out,
-                      Rng* noise_rng, cv::Mat* depth_out) {
+                      Rng* noise_rng, cv::Mat* depth_out, double time_s) {
   require(world_T_camera.matrix().allFinite(), "render pose is not finite");
+  require(std::isfinite(time_s), "render time is not finite");
   const int W = camera_.width(), H = camera_.height(), k = options_.supersample;
   const bool direct = k == 1 && !distorted_;
   bgr_out.create(H, W, CV_8UC3);
   cv::Mat& raster = direct ? bgr_out : colour_;
-  rasterise(world, world_T_camera, raster);
+  rasterise(world, world_T_camera, time_s, raster);
 
   const cv::Mat* hi_colour = &colour_;
   const cv::Mat* hi_q = &inv_z_;

@@ -39,7 +39,8 @@ std::optional<camera::Frame> SimulatedCamera::grab() {
   slot.pose = world_T_camera_();
   slot.frame.stamp = clock_();
   slot.frame.index = count_;
-  renderer_.render(world_, slot.pose, writable(slot.frame.image), &rng_);
+  renderer_.render(world_, slot.pose, writable(slot.frame.image), &rng_, nullptr,
+                   slot.frame.stamp);
   ++count_;
   // The frame rendered latency_ grabs ago, or the first one while the pipe fills.
   const std::int64_t want = std::max<std::int64_t>(0, count_ - 1 - latency_);

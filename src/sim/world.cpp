@@ -42,6 +42,42 @@ void check_tile(double tile_m) {
 
 }  // namespace
 
+Eigen::Vector3d Motion::offset(double t) const {
+  const double tau = std::clamp(t, start_s, std::max(start_s, stop_s)) - start_s;
+  Eigen::Vector2d d = velocity * tau;
+  if (period_s > 0) d += amplitude * std::sin(2 * M_PI * tau / period_s);
+  return {d.x(), d.y(), 0.0};
+}
+
+void Motion::validate() const {
+  require(velocity.allFinite() && amplitude.allFinite(), "motion velocity/amplitude must be finite");
+  require(std::isfinite(start_s) && !std::isnan(stop_s), "motion start_s/stop_s must be finite");
+  require(stop_s > start_s, "motion stop_s {} must be after start_s {}", stop_s, start_s);
+  require(std::isfinite(period_s) && period_s >= 0, "motion period_s {} must be >= 0", period_s);
+  require(amplitude.isZero(0.0) || period_s > 0,
+          "motion with a sinusoid amplitude needs period_s > 0");
+}
+
+std::array<Eigen::Vector3d, 4> Poster::corners_at(double t) const {
+  std::array<Eigen::Vector3d, 4> c = corners;
+  if (motion.moving())
+    for (auto& p : c) p += motion.offset(t);
+  return c;
+}
+
+void World::set_motion(int mesh, const Motion& motion) {
+  mesh_triangle_count(mesh);  // checks the id
+  motion.validate();
+  std::erase_if(motions_, [&](const auto& m) { return m.first == mesh; });
+  if (motion.moving()) motions_.emplace_back(mesh, motion);
+}
+
+Eigen::Vector3d World::mesh_offset(int mesh, double t) const {
+  for (const auto& [id, m] : motions_)
+    if (id == mesh) return m.offset(t);
+  return Eigen::Vector3d::Zero();
+}
+
 int World::add_texture(Texture texture) {
   require(!texture.levels.empty() && texture.levels[0].type() == CV_8UC3,
           "texture must hold a BGR CV_8UC3 image (use Texture::from_image)");
@@ -119,10 +155,11 @@ int World::add_box(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, d
 }
 
 Poster World::add_poster(const Eigen::Vector3d& centre, double facing_yaw, double side_m,
-                         double border_m, const cv::Vec3b& colour_bgr) {
+                         double border_m, const cv::Vec3b& colour_bgr, const Motion& motion) {
   require(std::isfinite(side_m) && side_m > 0, "poster side {} m must be positive", side_m);
   require(std::isfinite(border_m) && border_m >= 0, "poster border {} m must be >= 0", border_m);
   require(centre.allFinite() && std::isfinite(facing_yaw), "poster pose must be finite");
+  motion.validate();
   constexpr int kSquarePx = 128;
   const int border_px =
       static_cast<int>(std::min(4096.0, std::round(kSquarePx * border_m / side_m)));
@@ -137,6 +174,8 @@ Poster World::add_poster(const Eigen::Vector3d& centre, double facing_yaw, doubl
   poster.mesh =
       add_plane(centre, poster.normal, Eigen::Vector3d::UnitZ(), total, total, tex, {1.0, 1.0});
   poster.corners = plane_corners(centre, poster.normal, Eigen::Vector3d::UnitZ(), side_m, side_m);
+  set_motion(poster.mesh, motion);
+  poster.motion = motion;
   posters_.push_back(poster);
   return poster;
 }

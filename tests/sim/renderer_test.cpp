@@ -256,6 +256,56 @@ TEST(Renderer, FloorOnlySceneSplitsAtTheHorizon) {
   }
 }
 
+World poster_world(const Eigen::Vector3d& centre, const Motion& motion) {
+  World w;
+  w.add_floor({20, 20}, w.add_texture(make_grass_texture(3)), 1.0);
+  w.add_poster(centre, M_PI, 0.3, 0.05, {0, 0, 220}, motion);
+  return w;
+}
+
+cv::Point2d red_centroid(const cv::Mat& img) {
+  cv::Mat mask;
+  cv::inRange(img, cv::Scalar(0, 0, 150), cv::Scalar(60, 60, 255), mask);
+  const cv::Moments m = cv::moments(mask, true);
+  return {m.m10 / m.m00, m.m01 / m.m00};
+}
+
+TEST(Renderer, MovingPosterIsDrawnAtItsPoseAtTheFrameTime) {
+  const PinholeCamera cam(intrinsics(160, 120, 150.0));
+  Renderer r(cam, {.supersample = 2});
+  const Eigen::Isometry3d pose = camera_pose({0, 0, 1.0}, 0.0, 0.0);
+  Motion m;
+  m.velocity = {0.0, 0.1};
+  m.amplitude = {0.2, 0.0};
+  m.period_s = 8.0;
+  const World moving = poster_world({2.0, 0.0, 1.0}, m);
+  cv::Mat at0, at2, shifted, still;
+  r.render(moving, pose, at0, nullptr, nullptr, 0.0);
+  r.render(moving, pose, at2, nullptr, nullptr, 2.0);
+  // At t = 2 s: 0.2 m along y, and the sinusoid's peak (0.2 m) along x, away from the camera.
+  r.render(poster_world({2.2, 0.2, 1.0}, Motion{}), pose, shifted);
+  r.render(poster_world({2.0, 0.0, 1.0}, Motion{}), pose, still);
+  // At t = 0 the moving poster is where it was built: the same image, bit for bit.
+  EXPECT_EQ(cv::norm(at0, still, cv::NORM_INF), 0.0);
+  // At t = 2 the image is that of a poster built at the displaced pose (up to the rounding of
+  // R (p + d) + t against R p' + t on a few edge pixels).
+  cv::Mat diff;
+  cv::absdiff(at2, shifted, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  EXPECT_LE(cv::countNonZero(diff > 2), 3);
+  const cv::Point2d c0 = red_centroid(at0), c2 = red_centroid(at2), cs = red_centroid(shifted);
+  EXPECT_NEAR(c2.x, cs.x, 0.02);
+  EXPECT_NEAR(c2.y, cs.y, 0.02);
+  // Control: it did move (to the left in the image, +y world is -u), by about f * 0.2 / 2.2.
+  EXPECT_LT(c2.x, c0.x - 10.0);
+  // A static world ignores the time: bit for bit the same at any t.
+  const World fixed = poster_world({2.0, 0.0, 1.0}, Motion{});
+  cv::Mat late;
+  r.render(fixed, pose, late, nullptr, nullptr, 123.0);
+  EXPECT_EQ(cv::norm(late, still, cv::NORM_INF), 0.0);
+  EXPECT_THROW(r.render(fixed, pose, late, nullptr, nullptr, std::nan("")), Error);
+}
+
 TEST(Renderer, EmptyWorldRendersBackgroundAndInfiniteDepth) {
   const PinholeCamera cam(intrinsics(64, 48, 50.0));
   RenderOptions opt;

@@ -23,6 +23,28 @@ Eigen::Isometry3d pose_at(double y) {
   return geometry::make_isometry(geometry::body_R_optical(), {0.0, y, 0.0});
 }
 
+TEST(SimulatedCamera, RendersMovingMeshesAtTheClockTime) {
+  World w;
+  Motion m;
+  m.velocity = {0.0, 0.5};
+  w.add_poster({3.0, 0.0, 0.0}, M_PI, 0.5, 0.0, {0, 0, 255}, m);
+  const camera::PinholeCamera cam({60, 60, 15.5, 11.5, 32, 24});
+  Renderer renderer(cam);
+  double t = 0.0;
+  SimulatedCamera sc(w, renderer, [] { return pose_at(0.0); }, [&] { return t; }, 0, Rng(3));
+  for (double time : {0.0, 0.4, 1.0}) {
+    t = time;
+    cv::Mat expect;
+    renderer.render(w, pose_at(0.0), expect, nullptr, nullptr, time);
+    const auto f = sc.grab();
+    ASSERT_TRUE(f.has_value());
+    EXPECT_EQ(cv::norm(f->image, expect, cv::NORM_INF), 0.0) << time;
+  }
+  cv::Mat at0;
+  renderer.render(w, pose_at(0.0), at0);
+  EXPECT_GT(cv::norm(at0, sc.grab()->image, cv::NORM_INF), 0.0);  // the poster did move
+}
+
 TEST(SimulatedCamera, ReturnsTheFrameRenderedLatencyGrabsAgo) {
   const World w = strip_world();
   const camera::PinholeCamera cam({60, 60, 15.5, 11.5, 32, 24});

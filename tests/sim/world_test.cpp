@@ -119,6 +119,54 @@ TEST(World, PosterCornersAreTheColouredSquare) {
   EXPECT_NEAR(u * tex.width(), border_px, 1e-9);
 }
 
+TEST(World, MovingPosterPoseAtTime) {
+  Motion m;
+  m.velocity = {0.1, -0.05};
+  m.amplitude = {0.0, 0.2};
+  m.period_s = 4.0;
+  m.start_s = 1.0;
+  m.stop_s = 5.0;
+  World w;
+  const Poster p = w.add_poster({2.0, 0.5, 1.0}, M_PI, 0.3, 0.05, {0, 0, 255}, m);
+  EXPECT_TRUE(w.has_motion());
+  // Before start and at start: where it was built.
+  EXPECT_EQ(p.corners_at(0.0), p.corners);
+  EXPECT_EQ(p.corners_at(1.0), p.corners);
+  // One second in: v * 1 s plus a quarter period of the sinusoid (its peak).
+  const Eigen::Vector3d d2(0.1, -0.05 + 0.2, 0.0);
+  for (int k = 0; k < 4; ++k) EXPECT_TRUE(p.corners_at(2.0)[k].isApprox(p.corners[k] + d2));
+  EXPECT_TRUE(w.mesh_offset(p.mesh, 2.0).isApprox(d2));
+  // After stop_s it stays at the pose of stop_s (4 s of motion, a whole period).
+  const Eigen::Vector3d d_end(0.4, -0.2, 0.0);
+  EXPECT_TRUE(w.mesh_offset(p.mesh, 5.0).isApprox(d_end, 1e-12));
+  EXPECT_TRUE(w.mesh_offset(p.mesh, 50.0).isApprox(d_end, 1e-12));
+  EXPECT_LT((p.corners_at(9.0)[2] - (p.corners[2] + d_end)).norm(), 1e-12);
+  // A static poster in the same world does not move; nor does any other mesh.
+  const Poster q = w.add_poster({2.0, -0.5, 1.0}, M_PI, 0.3, 0.05, {255, 0, 0});
+  EXPECT_EQ(q.corners_at(3.0), q.corners);
+  EXPECT_EQ(w.mesh_offset(q.mesh, 3.0), Eigen::Vector3d::Zero());
+  EXPECT_FALSE(World().has_motion());
+  // A zero motion is no motion.
+  World s;
+  s.add_poster({2.0, 0.5, 1.0}, M_PI, 0.3, 0.05, {0, 0, 255}, Motion{});
+  EXPECT_FALSE(s.has_motion());
+}
+
+TEST(World, RejectsBadMotion) {
+  World w;
+  Motion m;
+  m.amplitude = {0.1, 0.0};  // a sinusoid without a period
+  EXPECT_THROW(w.add_poster({0, 0, 1}, 0, 0.2, 0.05, {0, 0, 255}, m), Error);
+  m.period_s = 2.0;
+  m.stop_s = -1.0;  // before start
+  EXPECT_THROW(w.add_poster({0, 0, 1}, 0, 0.2, 0.05, {0, 0, 255}, m), Error);
+  m.stop_s = 3.0;
+  m.velocity = {std::nan(""), 0.0};
+  EXPECT_THROW(w.add_poster({0, 0, 1}, 0, 0.2, 0.05, {0, 0, 255}, m), Error);
+  EXPECT_EQ(w.triangle_count(), 0);  // checked before anything is added
+  EXPECT_THROW(w.set_motion(0, Motion{}), Error);  // no such mesh
+}
+
 TEST(World, RejectsBadInput) {
   World w;
   const int tex = w.add_texture(make_solid_texture({1, 2, 3}));

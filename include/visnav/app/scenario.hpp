@@ -16,6 +16,7 @@
 #include "visnav/robot/safety_filter.hpp"
 #include "visnav/sim/faults.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
+#include "visnav/sim/world.hpp"
 
 namespace visnav::app {
 
@@ -25,6 +26,9 @@ struct PosterConfig {
   double side_m = 0.2;                    ///< side of the coloured square
   double border_m = 0.05;                 ///< white border around it
   std::array<int, 3> colour_bgr{0, 0, 220};
+  /// `motion: {velocity: [vx, vy], amplitude: [ax, ay], period_s, start_s, stop_s}` (a moving
+  /// target; default static). `centre` is its pose at t = 0.
+  sim::Motion motion;
 };
 
 struct BoxConfig {

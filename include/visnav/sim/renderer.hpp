@@ -40,8 +40,9 @@ class Renderer {
   /// options.noise_sigma > 0 and noise_rng is given. depth_out (optional) receives CV_32F optical
   /// z per pixel, +inf where nothing was hit (with supersampling: from the mean 1/z of the pixel's
   /// samples, exact for planes; with distortion: nearest sample of the undistorted raster).
+  /// Moving meshes (World::set_motion) are drawn at their pose at time_s.
   void render(const World& world, const Eigen::Isometry3d& world_T_camera, cv::Mat& bgr_out,
-              Rng* noise_rng = nullptr, cv::Mat* depth_out = nullptr);
+              Rng* noise_rng = nullptr, cv::Mat* depth_out = nullptr, double time_s = 0.0);
 
   const camera::PinholeCamera& camera() const { return camera_; }
   const RenderOptions& options() const { return options_; }
@@ -50,7 +51,8 @@ class Renderer {
   const camera::Intrinsics& raster_intrinsics() const { return raster_K_; }
 
  private:
-  void rasterise(const World& world, const Eigen::Isometry3d& world_T_camera, cv::Mat& colour);
+  void rasterise(const World& world, const Eigen::Isometry3d& world_T_camera, double time_s,
+                 cv::Mat& colour);
 
   camera::PinholeCamera camera_;
   RenderOptions options_;
@@ -67,6 +69,7 @@ class Renderer {
   cv::Mat hi_colour_, hi_inv_z_;     // hi-res distorted image
   cv::Mat noise_;
   std::vector<Eigen::Vector3d> cam_pts_;
+  std::vector<Eigen::Vector3d> mesh_tr_;  // per mesh: camera_T_world translation incl. its motion
   std::vector<std::pair<float, int>> order_;
 };
 

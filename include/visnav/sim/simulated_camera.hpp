@@ -12,10 +12,10 @@
 
 namespace visnav::sim {
 
-/// grab() renders the view at the current true pose and returns the frame rendered
-/// latency_frames grabs earlier (stamped with the time it was rendered). Until that many frames
-/// exist it returns the oldest one (the first), so the source never runs dry. The world must
-/// outlive the camera.
+/// grab() renders the view at the current true pose (moving meshes at the clock's time) and
+/// returns the frame rendered latency_frames grabs earlier (stamped with the time it was
+/// rendered). Until that many frames exist it returns the oldest one (the first), so the source
+/// never runs dry. The world must outlive the camera.
 class SimulatedCamera : public camera::CameraSource {
  public:
   SimulatedCamera(const World& world, Renderer renderer,

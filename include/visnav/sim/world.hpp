@@ -3,7 +3,9 @@
 // (ground truth for feature-based methods). World frame: REP-103, z up, the floor is z = 0.
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 #include "visnav/sim/texture.hpp"
@@ -27,6 +29,23 @@ struct Mesh {
   int triangle_count = 0;
 };
 
+/// Rigid translation of a mesh over time (a moving target), in the world's horizontal plane:
+/// from start_s it moves at constant `velocity` plus amplitude * sin(2 pi (t - start_s) /
+/// period_s), until stop_s, then stays where it is. offset(t) is the displacement from the pose
+/// the mesh was built at (zero before start_s).
+struct Motion {
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();   ///< m/s
+  Eigen::Vector2d amplitude = Eigen::Vector2d::Zero();  ///< m
+  double period_s = 0.0;                                ///< > 0 when amplitude is non-zero
+  double start_s = 0.0;
+  double stop_s = std::numeric_limits<double>::infinity();
+  bool moving() const { return !velocity.isZero(0.0) || !amplitude.isZero(0.0); }
+  Eigen::Vector3d offset(double t) const;
+  /// Throws visnav::Error for non-finite values, a sinusoid without a positive period or
+  /// stop_s <= start_s.
+  void validate() const;
+};
+
 /// A vertical square colour target on a white border.
 struct Poster {
   int mesh = -1;
@@ -38,6 +57,9 @@ struct Poster {
   cv::Vec3b colour{0, 0, 255};
   double side_m = 0.0;
   double border_m = 0.0;  ///< actual border (rounded to a whole number of texels)
+  Motion motion;          ///< how it moves; `centre` and `corners` are its pose at t = 0
+  /// The corners at time t (the rendered ones: corners + motion.offset(t)).
+  std::array<Eigen::Vector3d, 4> corners_at(double t) const;
 };
 
 class World {
@@ -67,8 +89,9 @@ class World {
   /// world x); `centre` is the centre of the coloured square of side side_m; the white border is
   /// border_m wide (rounded to the texture's texel grid). Adds its own texture; the returned
   /// Poster (also kept in posters()) holds the true corner positions.
+  /// A moving poster (`motion`) is rendered at its pose at the frame's time.
   Poster add_poster(const Eigen::Vector3d& centre, double facing_yaw, double side_m,
-                    double border_m, const cv::Vec3b& colour_bgr);
+                    double border_m, const cv::Vec3b& colour_bgr, const Motion& motion = {});
   /// Floor z = 0 of size (x, y) metres centred at `centre_xy`, texture tiled every tile_m.
   int add_floor(const Eigen::Vector2d& size, int texture, double tile_m,
                 const Eigen::Vector2d& centre_xy = {0.0, 0.0});
@@ -91,6 +114,12 @@ class World {
   int triangle_count() const { return static_cast<int>(triangles_.size()); }
   int mesh_count() const { return static_cast<int>(meshes_.size()); }
   int mesh_triangle_count(int mesh) const;
+  /// Makes mesh `mesh` move (see Motion; validated).
+  void set_motion(int mesh, const Motion& motion);
+  /// True when some mesh moves (the renderer then offsets those meshes by their motion).
+  bool has_motion() const { return !motions_.empty(); }
+  /// Displacement of mesh `mesh` at time t (zero for a static mesh).
+  Eigen::Vector3d mesh_offset(int mesh, double t) const;
 
  private:
   void check_texture(int texture) const;
@@ -100,6 +129,7 @@ class World {
   std::vector<Mesh> meshes_;
   std::vector<Landmark> landmarks_;
   std::vector<Poster> posters_;
+  std::vector<std::pair<int, Motion>> motions_;  // moving meshes only (few)
 };
 
 }  // namespace visnav::sim

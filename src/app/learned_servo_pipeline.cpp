@@ -158,7 +158,21 @@ std::vector<sim::Poster> two_posters(const Scenario& s, const sim::World& world)
   require(world.posters().size() >= 2,
           "scenario '{}': the learned servo needs two posters (red, then blue) in world.posters",
           s.name);
+  const sim::Motion& a = world.posters()[0].motion;
+  const sim::Motion& b = world.posters()[1].motion;
+  // The goal is defined relative to the target (as the goal image is): a target whose squares
+  // moved apart would no longer be the one the network was trained on.
+  require(a.velocity == b.velocity && a.amplitude == b.amplitude && a.period_s == b.period_s &&
+              a.start_s == b.start_s && a.stop_s == b.stop_s,
+          "scenario '{}': the two posters of the target must have the same 'motion'", s.name);
   return {world.posters()[0], world.posters()[1]};
+}
+
+/// The goal moved with the target: the target only translates, so the goal relative to it is the
+/// goal at t = 0 shifted by the target's displacement.
+geometry::Pose2 moved_goal(const geometry::Pose2& goal, const sim::Poster& target, double t) {
+  const Eigen::Vector3d d = target.motion.offset(t);
+  return {goal.x + d.x(), goal.y + d.y(), goal.theta};
 }
 
 }  // namespace
@@ -398,16 +412,46 @@ Loop LearnedServoPipeline::loop() {
                         safety_.get());
 }
 
+geometry::Pose2 LearnedServoPipeline::goal_pose() const {
+  return moved_goal(config_.goal, world_.posters()[0], platform_.time());
+}
+
 nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
   const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
                        final_feature < scenario_.run.success_feature_px;
+  // Final errors are relative to the target: against the goal where the target has taken it.
   nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(),
-                                    config_.goal, final_feature, success);
+                                    goal_pose(), final_feature, success);
   m["learned_servo"] = {{"controller", config_.type == Type::learned ? "learned" : "ibvs"},
                         {"model", model_path_},
                         {"assumed_fx", config_.assumed.fx},
                         {"assumed_cx", config_.assumed.cx}};
+  if (const sim::Poster& target = world_.posters()[0]; target.motion.moving()) {
+    // Tracking: the robot's position error relative to the moving target, while it moves (after
+    // the approach: the last half of the motion) and when it stops.
+    const sim::Motion& mo = target.motion;
+    const double stop = std::min(mo.stop_s, run.time);
+    const double from = 0.5 * (mo.start_s + stop);
+    double sum = 0, worst = 0, at_stop = std::nan("");
+    int n = 0;
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const double e = geometry::position_distance(log.truth[i],
+                                                   moved_goal(config_.goal, target, log.t[i]));
+      if (log.t[i] <= stop) at_stop = e;
+      if (log.t[i] < from || log.t[i] > stop) continue;
+      sum += e * e;
+      worst = std::max(worst, e);
+      ++n;
+    }
+    const Eigen::Vector3d d = mo.offset(run.time);
+    m["learned_servo"]["target"] = {
+        {"moving", true},
+        {"displacement_m", {d.x(), d.y()}},
+        {"tracking_rms_m", n ? nlohmann::json(std::sqrt(sum / n)) : nlohmann::json(nullptr)},
+        {"tracking_max_m", n ? nlohmann::json(worst) : nlohmann::json(nullptr)},
+        {"error_at_stop_m", std::isfinite(at_stop) ? nlohmann::json(at_stop) : nlohmann::json(nullptr)}};
+  }
   return m;
 }
 

@@ -4,6 +4,7 @@
 // bad model file is a visnav::Error and, through the CLI, exit code 2 with one line.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,8 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kScenario = std::string(VISNAV_SOURCE_DIR) + "/scenarios/learned-servo.yaml";
+const std::string kMoving =
+    std::string(VISNAV_SOURCE_DIR) + "/scenarios/learned-servo-moving.yaml";
 
 class LearnedServo : public ::testing::Test {
  protected:
@@ -36,11 +39,12 @@ class LearnedServo : public ::testing::Test {
     delete dir_;
     delete model_;
   }
-  static nlohmann::json run(std::vector<std::string> overrides) {
+  static nlohmann::json run(std::vector<std::string> overrides,
+                            const std::string& scenario = kScenario) {
     overrides.insert(overrides.begin(), {"run.video=false", "controller.model=" + *model_});
     RunScenarioOptions o;
     o.write_outputs = false;
-    return run_scenario(load_scenario(kScenario, overrides), o).metrics;
+    return run_scenario(load_scenario(scenario, overrides), o).metrics;
   }
   static fs::path* dir_;
   static std::string* model_;
@@ -76,6 +80,37 @@ TEST_F(LearnedServo, ReachesTheGoalFromSeveralStarts) {
     EXPECT_LE(m["final"]["position_error_m"].get<double>(), 0.04) << m["final"].dump(2);
     EXPECT_LE(m["final"]["heading_error_deg"].get<double>(), 2.0) << m["final"].dump(2);
   }
+}
+
+TEST_F(LearnedServo, MovingTargetSharesTheStaticModel) {
+  // Same camera, goal, target (at t = 0) and training: one cached model serves both scenarios.
+  EXPECT_EQ(default_learned_model_path(load_scenario(kMoving, {})),
+            default_learned_model_path(load_scenario(kScenario, {})));
+  // Control: a different training setting is a different model.
+  EXPECT_NE(default_learned_model_path(load_scenario(kMoving, {"controller.training.seed=2"})),
+            default_learned_model_path(load_scenario(kScenario, {})));
+}
+
+TEST_F(LearnedServo, FollowsAMovingTargetAndConvergesRelativeToIt) {
+  const nlohmann::json m = run({}, kMoving);
+  ASSERT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_TRUE(m["success"].get<bool>());
+  // Final errors are relative to the target, which has moved 0.72 m away and 0.1 m sideways.
+  const nlohmann::json& target = m["learned_servo"]["target"];
+  EXPECT_NEAR(target["displacement_m"][0].get<double>(), 0.72, 1e-9);
+  EXPECT_NEAR(target["displacement_m"][1].get<double>(), 0.096, 1e-9);
+  EXPECT_LE(m["final"]["position_error_m"].get<double>(), 0.04) << m["final"].dump(2);
+  EXPECT_LE(m["final"]["heading_error_deg"].get<double>(), 2.0) << m["final"].dump(2);
+  EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 8.0);
+  EXPECT_NEAR(m["goal"]["x"].get<double>(), 1.8 + 0.72, 1e-9);
+  // Control: against the goal where it was at t = 0 the robot is far off (it did follow).
+  const double dx = m["final"]["pose"]["x"].get<double>() - 1.8;
+  const double dy = m["final"]["pose"]["y"].get<double>();
+  EXPECT_GT(std::hypot(dx, dy), 0.6);
+  // While the target moves the robot trails it by about speed / k_v = 6 cm (no feed-forward).
+  EXPECT_LT(target["tracking_rms_m"].get<double>(), 0.08);
+  EXPECT_GT(target["tracking_rms_m"].get<double>(), 0.03);
+  EXPECT_LT(target["tracking_max_m"].get<double>(), 0.10);
 }
 
 TEST_F(LearnedServo, AnalyticIbvsOnTheSamePointsStallsFromALateralStart) {

@@ -94,7 +94,8 @@ class LearnedServoPipeline : public Pipeline {
   }
   const cv::Mat& goal_image() const override { return goal_image_; }
   const sim::World& world() const override { return world_; }
-  geometry::Pose2 goal_pose() const override { return config_.goal; }
+  /// The goal relative to the target: where a moving target has taken it by now.
+  geometry::Pose2 goal_pose() const override;
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
 
  private:

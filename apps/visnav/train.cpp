@@ -1,6 +1,7 @@
-// `visnav train SCENARIO [--samples N] [--seed S] [--hidden A,B] [--out MODEL] [--json]`: trains
-// the network of a learned-servo scenario (docs/learned-servoing.md). Default output: the cached
-// model that `visnav run SCENARIO` uses when the scenario names none.
+// `visnav train SCENARIO [--samples N] [--seed S] [--hidden A,B] [--out MODEL] [--report DIR]
+// [--json]`: trains the network of a learned-servo scenario (docs/learned-servoing.md). Default
+// output: the cached model that `visnav run SCENARIO` uses when the scenario names none;
+// --report writes the training report's SVGs (loss curve, command scatter) into DIR.
 #include <unistd.h>
 
 #include <cstdio>
@@ -21,6 +22,7 @@ struct TrainArgs {
   int seed = -1;
   std::string hidden;
   std::string out;
+  std::string report;
   bool json = false;
 };
 
@@ -64,12 +66,17 @@ int train_command(const TrainArgs& a) {
 
   nlohmann::json j = t.to_json();
   j["model"] = out;
+  if (!a.report.empty()) j["report"] = app::write_training_report(t, a.report);
   j["scenario"] = scenario.name;
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
   const auto& r = t.result;
+  const std::string report_line =
+      a.report.empty() ? std::string()
+                       : fmt::format("  report: {}\n",
+                                     fmt::join(j["report"].get<std::vector<std::string>>(), ", "));
   std::cout << fmt::format(
       "visnav train: {} ({} samples: {} training, {} validation; {} postures out of view)\n"
       "  data {:.2f} s, training {:.2f} s, best epoch {}\n"
@@ -77,11 +84,11 @@ int train_command(const TrainArgs& a) {
       "  validation RMS: dx {:.4f} m, dy {:.4f} m, dtheta {:.3f} deg\n"
       "  command vs true-pose command (RMS): v {:.4f} m/s, omega {:.4f} rad/s, wheels {:.4f} "
       "rad/s\n"
-      "  model: {}\n",
+      "  model: {}\n{}",
       scenario.name, t.samples, r.train_samples, r.validation_samples, t.rejected, t.data_seconds,
       r.seconds, r.best_epoch, r.train_mse, r.validation_mse, r.validation_rms.at(0),
       r.validation_rms.at(1), r.validation_rms.at(2) * 180.0 / M_PI, t.command_rms_v,
-      t.command_rms_omega, t.wheel_rms, out);
+      t.command_rms_omega, t.wheel_rms, out, report_line);
   return 0;
 }
 
@@ -97,6 +104,8 @@ const bool registered = register_command(35, [](CLI::App& app) -> Runner {
   sub->add_option("--hidden", args->hidden, "Hidden layer sizes A,B (overrides the scenario)");
   sub->add_option("--out", args->out,
                   "Model file (default: the cached model `visnav run` uses for this scenario)");
+  sub->add_option("--report", args->report,
+                  "Folder for the training report's SVGs (loss against epoch, command scatter)");
   sub->add_flag("--json", args->json, "Print the training report as JSON");
   return [args] { return train_command(*args); };
 });

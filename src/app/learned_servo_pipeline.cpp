@@ -10,6 +10,7 @@
 #include "visnav/control/ibvs.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/core/stage_clock.hpp"
+#include "visnav/io/svg_plot.hpp"
 #include "visnav/learning/goal_regressor.hpp"
 #include "visnav/robot/diff_drive.hpp"
 #include "visnav/vision/colour_target.hpp"
@@ -180,12 +181,14 @@ geometry::Pose2 moved_goal(const geometry::Pose2& goal, const sim::Poster& targe
 LearnedServoConfig parse_learned_servo_config(const Scenario& s) {
   LearnedServoConfig c;
   c.assumed = s.camera.intrinsics;
+  c.assumed_mount = s.camera.mount;
   if (const ConfigNode p = s.perception_node; p.defined()) {
     p.check_keys({"min_area_px", "assumed"});
     c.min_area_px = p.integer("min_area_px", c.min_area_px, 1, 1 << 24);
     const ConfigNode a = p.child("assumed");
     if (a.defined()) {
-      a.check_keys({"fx", "fy", "cx", "cy"});
+      a.check_keys({"fx", "fy", "cx", "cy", "mount"});
+      c.assumed_mount = parse_mount(a.child("mount"), c.assumed_mount);
       c.assumed.fx = a.number("fx", c.assumed.fx, 1, 1e5);
       c.assumed.fy = a.number("fy", c.assumed.fy, 1, 1e5);
       c.assumed.cx = a.number("cx", c.assumed.cx, -1e5, 1e5);
@@ -292,6 +295,8 @@ LearnedTraining train_learned_servo(const Scenario& s, const LearnedTrainOptions
     const geometry::Twist2 a = twist(pred.row(i)), b = twist(val.Y.row(i));
     const robot::WheelSpeeds wa = robot::to_wheel_speeds(a, s.drive),
                              wb = robot::to_wheel_speeds(b, s.drive);
+    t.wheels_learned.push_back(wa);
+    t.wheels_true.push_back(wb);
     sv += (a.v - b.v) * (a.v - b.v);
     sw += (a.omega - b.omega) * (a.omega - b.omega);
     swheel += 0.5 * ((wa.left - wb.left) * (wa.left - wb.left) +
@@ -302,6 +307,67 @@ LearnedTraining train_learned_servo(const Scenario& s, const LearnedTrainOptions
   t.command_rms_omega = std::sqrt(sw / n);
   t.wheel_rms = std::sqrt(swheel / n);
   return t;
+}
+
+std::vector<std::string> write_training_report(const LearnedTraining& t, const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  require(fs::is_directory(dir), "cannot create the training report folder '{}'", dir);
+  const auto& r = t.result;
+
+  io::SvgPlot::Options lo;
+  lo.title = fmt::format("error (23) on scaled outputs; best epoch {}, validation RMS dx {:.1f} "
+                         "cm, dy {:.1f} cm, dtheta {:.2f} deg",
+                         r.best_epoch, 100 * r.validation_rms.at(0), 100 * r.validation_rms.at(1),
+                         geometry::rad2deg(r.validation_rms.at(2)));
+  lo.x_label = "epoch";
+  lo.y_label = "log10 error (23)";
+  lo.width = 720;
+  io::SvgPlot loss(lo);
+  std::vector<double> epochs, train, val;
+  for (const auto& p : r.curve) {
+    epochs.push_back(p.epoch);
+    train.push_back(p.train_mse > 0 ? std::log10(p.train_mse) : std::nan(""));
+    val.push_back(p.validation_mse > 0 ? std::log10(p.validation_mse) : std::nan(""));
+  }
+  loss.add_line("training", epochs, train, "#1f77b4");
+  loss.add_line("validation", epochs, val, "#d62728");
+  if (r.validation_mse > 0)
+    loss.add_marker("kept weights", r.best_epoch, std::log10(r.validation_mse),
+                    io::MarkerShape::kDiamond, "#2ca02c");
+
+  io::SvgPlot::Options so;
+  so.title = fmt::format("wheel speeds, network estimate vs true pose (same posture law): RMS "
+                         "{:.3f} rad/s over {} samples",
+                         t.wheel_rms, t.wheels_true.size());
+  so.x_label = "wheel speed from the true pose difference [rad/s]";
+  so.y_label = "from the network's estimate [rad/s]";
+  so.equal_aspect = true;
+  so.auto_height = true;
+  so.width = 560;
+  io::SvgPlot scatter(so);
+  io::MarkerSeries left{"left wheel", {}, {}, io::MarkerShape::kCircle, "#1f77b4", 2.0, true};
+  io::MarkerSeries right{"right wheel", {}, {}, io::MarkerShape::kCircle, "#ff7f0e", 2.0, true};
+  double lo_w = 0, hi_w = 0;
+  for (std::size_t i = 0; i < t.wheels_true.size(); ++i) {
+    left.xs.push_back(t.wheels_true[i].left);
+    left.ys.push_back(t.wheels_learned[i].left);
+    right.xs.push_back(t.wheels_true[i].right);
+    right.ys.push_back(t.wheels_learned[i].right);
+    for (double w : {t.wheels_true[i].left, t.wheels_true[i].right}) {
+      lo_w = std::min(lo_w, w);
+      hi_w = std::max(hi_w, w);
+    }
+  }
+  scatter.add_line({"equal", {lo_w, hi_w}, {lo_w, hi_w}, "#555555", true, 1.0, true});
+  scatter.add_markers(left);
+  scatter.add_markers(right);
+
+  const std::string loss_path = (fs::path(dir) / "training-loss.svg").string();
+  const std::string scatter_path = (fs::path(dir) / "command-scatter.svg").string();
+  loss.save(loss_path);
+  scatter.save(scatter_path);
+  return {loss_path, scatter_path};
 }
 
 namespace {
@@ -378,7 +444,7 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
   } else {
     control::IbvsController::Options io;
     io.camera = camera::PinholeCamera(config_.assumed);
-    io.robot_T_camera = s.camera.mount.robot_T_camera();
+    io.robot_T_camera = config_.assumed_mount.robot_T_camera();
     io.desired_pixels = *goal_px;
     io.desired_depths = square_depths(config_.assumed, *goal_px, posters[0].side_m);
     io.depth = control::IbvsController::Depth::measured;  // the perception's apparent size
@@ -426,7 +492,9 @@ nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog&
   m["learned_servo"] = {{"controller", config_.type == Type::learned ? "learned" : "ibvs"},
                         {"model", model_path_},
                         {"assumed_fx", config_.assumed.fx},
-                        {"assumed_cx", config_.assumed.cx}};
+                        {"assumed_cx", config_.assumed.cx},
+                        {"assumed_mount_y", config_.assumed_mount.position.y()},
+                        {"assumed_mount_yaw_deg", geometry::rad2deg(config_.assumed_mount.yaw)}};
   if (const sim::Poster& target = world_.posters()[0]; target.motion.moving()) {
     // Tracking: the robot's position error relative to the moving target, while it moves (after
     // the approach: the last half of the motion) and when it stops.

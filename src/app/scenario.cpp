@@ -29,6 +29,20 @@ Eigen::Vector3d parse_vec3(const ConfigNode& n, const std::string& key, const Ei
   return {v[0], v[1], v[2]};
 }
 
+}  // namespace
+
+robot::CameraMount parse_mount(const ConfigNode& m, const robot::CameraMount& fallback) {
+  if (!m.defined()) return fallback;
+  m.check_keys({"position", "pitch_deg", "yaw_deg"});
+  robot::CameraMount c = fallback;
+  c.position = parse_vec3(m, "position", c.position);
+  c.pitch = deg2rad(m.number("pitch_deg", 0.0, -89, 89));
+  c.yaw = deg2rad(m.number("yaw_deg", 0.0, -180, 180));
+  return c;
+}
+
+namespace {
+
 Eigen::Vector2d parse_vec2(const ConfigNode& n, const std::string& key, const Eigen::Vector2d& d) {
   const auto v = n.numbers(key, {d.x(), d.y()}, 2);
   return {v[0], v[1]};
@@ -170,13 +184,7 @@ void parse_camera(const ConfigNode& n, CameraConfig& c) {
   K.cy = n.number("cy", 0.5 * K.height - 0.5, -1e5, 1e5);
   const auto d = n.numbers("distortion", {0, 0, 0, 0, 0}, 5);
   for (int i = 0; i < 5; ++i) c.distortion.k[i] = d[i];
-  if (n.has("mount")) {
-    const ConfigNode m = n.child("mount");
-    m.check_keys({"position", "pitch_deg", "yaw_deg"});
-    c.mount.position = parse_vec3(m, "position", c.mount.position);
-    c.mount.pitch = deg2rad(m.number("pitch_deg", 0.0, -89, 89));
-    c.mount.yaw = deg2rad(m.number("yaw_deg", 0.0, -180, 180));
-  }
+  c.mount = parse_mount(n.child("mount"), c.mount);
   c.noise_sigma = n.number("noise_sigma", c.noise_sigma, 0, 100);
   c.supersample = n.integer("supersample", c.supersample, 1, 4);
   c.latency_frames = n.integer("latency_frames", c.latency_frames, 0, 100);

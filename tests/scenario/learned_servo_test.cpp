@@ -30,14 +30,15 @@ class LearnedServo : public ::testing::Test {
     fs::create_directories(*dir_);
     model_ = new std::string((*dir_ / "model.yml").string());
     const Scenario s = load_scenario(kScenario, {});
-    LearnedTraining t = train_learned_servo(s, {});
-    t.mlp.save(*model_);
-    validation_rms_ = t.result.validation_rms;
+    training_ = new LearnedTraining(train_learned_servo(s, {}));
+    training_->mlp.save(*model_);
+    validation_rms_ = training_->result.validation_rms;
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
     delete dir_;
     delete model_;
+    delete training_;
   }
   static nlohmann::json run(std::vector<std::string> overrides,
                             const std::string& scenario = kScenario) {
@@ -49,7 +50,9 @@ class LearnedServo : public ::testing::Test {
   static fs::path* dir_;
   static std::string* model_;
   static std::vector<double> validation_rms_;
+  static LearnedTraining* training_;
 };
+LearnedTraining* LearnedServo::training_ = nullptr;
 fs::path* LearnedServo::dir_ = nullptr;
 std::string* LearnedServo::model_ = nullptr;
 std::vector<double> LearnedServo::validation_rms_;
@@ -80,6 +83,45 @@ TEST_F(LearnedServo, ReachesTheGoalFromSeveralStarts) {
     EXPECT_LE(m["final"]["position_error_m"].get<double>(), 0.04) << m["final"].dump(2);
     EXPECT_LE(m["final"]["heading_error_deg"].get<double>(), 2.0) << m["final"].dump(2);
   }
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+int count(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+TEST_F(LearnedServo, TrainingReportWritesTheLossCurveAndTheCommandScatter) {
+  const auto paths = write_training_report(*training_, (*dir_ / "report").string());
+  ASSERT_EQ(paths.size(), 2u);
+  const std::string loss = slurp(paths[0]), scatter = slurp(paths[1]);
+  EXPECT_EQ(loss.rfind("<svg", 0), 0u);
+  EXPECT_NE(loss.find("validation"), std::string::npos);
+  EXPECT_NE(loss.find(fmt::format("best epoch {}", training_->result.best_epoch)),
+            std::string::npos);
+  EXPECT_GE(training_->result.curve.size(), 5u);
+  EXPECT_EQ(scatter.rfind("<svg", 0), 0u);
+  // Every comparison sample is a left and a right point (1200 samples: validation split size).
+  const std::size_t n = training_->wheels_true.size();
+  EXPECT_EQ(n, training_->wheels_learned.size());
+  EXPECT_GE(n, 1000u);
+  EXPECT_GE(count(scatter, "<circle"), static_cast<int>(2 * n));
+  // The CLI writes the same two files with --report (a small, quick training).
+  const fs::path cli_dir = *dir_ / "cli-report";
+  const std::string cmd = std::string(VISNAV_CLI) + " train learned-servo --samples 300 --out " +
+                          (*dir_ / "small.yml").string() + " --report " + cli_dir.string() +
+                          " --json > " + (*dir_ / "train.json").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const nlohmann::json j = nlohmann::json::parse(slurp((*dir_ / "train.json").string()));
+  ASSERT_EQ(j["report"].size(), 2u);
+  for (const auto& p : j["report"]) EXPECT_EQ(slurp(p.get<std::string>()).rfind("<svg", 0), 0u);
+  EXPECT_TRUE(fs::exists(cli_dir / "training-loss.svg"));
+  EXPECT_TRUE(fs::exists(cli_dir / "command-scatter.svg"));
 }
 
 TEST_F(LearnedServo, MovingTargetSharesTheStaticModel) {

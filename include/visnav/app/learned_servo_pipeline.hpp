@@ -32,6 +32,9 @@ struct LearnedServoConfig {
   /// What the system believes the camera is (the analytic law and the epipolar rotation use it);
   /// default: the scenario's camera. The rendered images always come from the scenario's camera.
   camera::Intrinsics assumed;
+  /// The camera mount the analytic law believes (perception.assumed.mount); default: the
+  /// scenario's (true) mount, which renders the images and on which the network is trained.
+  robot::CameraMount assumed_mount;
   // controller
   enum class Type { learned, ibvs } type = Type::learned;
   geometry::Pose2 goal{1.8, 0.0, 0.0};
@@ -72,8 +75,18 @@ struct LearnedTraining {
   /// posture estimate and the command from the true one (the same posture law), and of the wheel
   /// speeds (rad/s) that follow (the paper's "difference in wheel motors movements").
   double command_rms_v = 0.0, command_rms_omega = 0.0, wheel_rms = 0.0;
+  /// The samples behind wheel_rms: wheel speeds from the network's estimate and from the true
+  /// pose difference, one pair per comparison sample.
+  std::vector<robot::WheelSpeeds> wheels_learned, wheels_true;
   nlohmann::json to_json() const;
 };
+
+/// The training report's pictures, written into `dir` (created): training-loss.svg (error (23)
+/// against epoch, training and validation, log10 scale; the kept epoch marked) and
+/// command-scatter.svg (wheel speeds from the network's estimate against those from the true
+/// pose, with the diagonal). Returns the paths written.
+std::vector<std::string> write_training_report(const LearnedTraining& training,
+                                               const std::string& dir);
 
 /// Generates the data and trains the network of a learned-servo scenario.
 LearnedTraining train_learned_servo(const Scenario& scenario, const LearnedTrainOptions& options);

@@ -118,6 +118,10 @@ struct Scenario {
 /// A pose section {x, y, theta_deg} (strict keys); `fallback` where absent. For systems' parsers.
 geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback);
 
+/// A camera mount section {position, pitch_deg, yaw_deg} (strict keys; absent angles are 0);
+/// `fallback` where the section is absent.
+robot::CameraMount parse_mount(const ConfigNode& node, const robot::CameraMount& fallback);
+
 /// Parses a scenario (a loaded root node, after --set overrides were applied).
 Scenario parse_scenario(const ConfigNode& root);
 /// The YAML of a scenario file or built-in (the default for an empty path) with the overrides

@@ -316,10 +316,7 @@ std::vector<std::string> write_training_report(const LearnedTraining& t, const s
   const auto& r = t.result;
 
   io::SvgPlot::Options lo;
-  lo.title = fmt::format("error (23) on scaled outputs; best epoch {}, validation RMS dx {:.1f} "
-                         "cm, dy {:.1f} cm, dtheta {:.2f} deg",
-                         r.best_epoch, 100 * r.validation_rms.at(0), 100 * r.validation_rms.at(1),
-                         geometry::rad2deg(r.validation_rms.at(2)));
+  lo.title = fmt::format("training: error (23), best epoch {}", r.best_epoch);
   lo.x_label = "epoch";
   lo.y_label = "log10 error (23)";
   lo.width = 720;
@@ -337,9 +334,7 @@ std::vector<std::string> write_training_report(const LearnedTraining& t, const s
                     io::MarkerShape::kDiamond, "#2ca02c");
 
   io::SvgPlot::Options so;
-  so.title = fmt::format("wheel speeds, network estimate vs true pose (same posture law): RMS "
-                         "{:.3f} rad/s over {} samples",
-                         t.wheel_rms, t.wheels_true.size());
+  so.title = fmt::format("wheel speeds: RMS difference {:.3f} rad/s", t.wheel_rms);
   so.x_label = "wheel speed from the true pose difference [rad/s]";
   so.y_label = "from the network's estimate [rad/s]";
   so.equal_aspect = true;

@@ -104,6 +104,7 @@ TEST_F(LearnedServo, TrainingReportWritesTheLossCurveAndTheCommandScatter) {
   EXPECT_NE(loss.find("validation"), std::string::npos);
   EXPECT_NE(loss.find(fmt::format("best epoch {}", training_->result.best_epoch)),
             std::string::npos);
+  EXPECT_NE(scatter.find(fmt::format("{:.3f} rad/s", training_->wheel_rms)), std::string::npos);
   EXPECT_GE(training_->result.curve.size(), 5u);
   EXPECT_EQ(scatter.rfind("<svg", 0), 0u);
   // Every comparison sample is a left and a right point (1200 samples: validation split size).

@@ -513,7 +513,8 @@ nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog&
         {"displacement_m", {d.x(), d.y()}},
         {"tracking_rms_m", n ? nlohmann::json(std::sqrt(sum / n)) : nlohmann::json(nullptr)},
         {"tracking_max_m", n ? nlohmann::json(worst) : nlohmann::json(nullptr)},
-        {"error_at_stop_m", std::isfinite(at_stop) ? nlohmann::json(at_stop) : nlohmann::json(nullptr)}};
+        {"error_at_stop_m",
+         std::isfinite(at_stop) ? nlohmann::json(at_stop) : nlohmann::json(nullptr)}};
   }
   return m;
 }

@@ -50,7 +50,8 @@ Eigen::Vector3d Motion::offset(double t) const {
 }
 
 void Motion::validate() const {
-  require(velocity.allFinite() && amplitude.allFinite(), "motion velocity/amplitude must be finite");
+  require(velocity.allFinite() && amplitude.allFinite(),
+          "motion velocity/amplitude must be finite");
   require(std::isfinite(start_s) && !std::isnan(stop_s), "motion start_s/stop_s must be finite");
   require(stop_s > start_s, "motion stop_s {} must be after start_s {}", stop_s, start_s);
   require(std::isfinite(period_s) && period_s >= 0, "motion period_s {} must be >= 0", period_s);

@@ -125,6 +125,24 @@ TEST_F(LearnedServo, TrainingReportWritesTheLossCurveAndTheCommandScatter) {
   EXPECT_TRUE(fs::exists(cli_dir / "command-scatter.svg"));
 }
 
+TEST_F(LearnedServo, AssumedMountIsWhatTheAnalyticLawBelieves) {
+  const Scenario off = load_scenario(
+      kScenario, {"camera.mount.position=[0.1,0.05,0.3]", "camera.mount.yaw_deg=-5",
+                  "perception.assumed.mount.position=[0.1,0,0.3]"});
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(off);
+  EXPECT_EQ(c.assumed_mount.position, Eigen::Vector3d(0.1, 0.0, 0.3));
+  EXPECT_EQ(c.assumed_mount.yaw, 0.0);
+  EXPECT_NEAR(off.camera.mount.yaw, -5 * M_PI / 180, 1e-12);
+  // The network is trained on the true mount: another cache key than the centred camera's.
+  EXPECT_NE(default_learned_model_path(off),
+            default_learned_model_path(load_scenario(kScenario, {})));
+  // Control: without perception.assumed.mount the analytic law believes the true mount.
+  const Scenario same = load_scenario(kScenario, {"camera.mount.position=[0.1,0.05,0.3]"});
+  EXPECT_EQ(system_config<LearnedServoConfig>(same).assumed_mount.position,
+            Eigen::Vector3d(0.1, 0.05, 0.3));
+  EXPECT_THROW(load_scenario(kScenario, {"perception.assumed.mount.roll_deg=3"}), visnav::Error);
+}
+
 TEST_F(LearnedServo, MovingTargetSharesTheStaticModel) {
   // Same camera, goal, target (at t = 0) and training: one cached model serves both scenarios.
   EXPECT_EQ(default_learned_model_path(load_scenario(kMoving, {})),

@@ -10,6 +10,7 @@
 #include "visnav/control/ibvs.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/core/stage_clock.hpp"
+#include "visnav/io/svg_plot.hpp"
 #include "visnav/learning/goal_regressor.hpp"
 #include "visnav/robot/diff_drive.hpp"
 #include "visnav/vision/colour_target.hpp"
@@ -158,7 +159,21 @@ std::vector<sim::Poster> two_posters(const Scenario& s, const sim::World& world)
   require(world.posters().size() >= 2,
           "scenario '{}': the learned servo needs two posters (red, then blue) in world.posters",
           s.name);
+  const sim::Motion& a = world.posters()[0].motion;
+  const sim::Motion& b = world.posters()[1].motion;
+  // The goal is defined relative to the target (as the goal image is): a target whose squares
+  // moved apart would no longer be the one the network was trained on.
+  require(a.velocity == b.velocity && a.amplitude == b.amplitude && a.period_s == b.period_s &&
+              a.start_s == b.start_s && a.stop_s == b.stop_s,
+          "scenario '{}': the two posters of the target must have the same 'motion'", s.name);
   return {world.posters()[0], world.posters()[1]};
+}
+
+/// The goal moved with the target: the target only translates, so the goal relative to it is the
+/// goal at t = 0 shifted by the target's displacement.
+geometry::Pose2 moved_goal(const geometry::Pose2& goal, const sim::Poster& target, double t) {
+  const Eigen::Vector3d d = target.motion.offset(t);
+  return {goal.x + d.x(), goal.y + d.y(), goal.theta};
 }
 
 }  // namespace
@@ -166,12 +181,14 @@ std::vector<sim::Poster> two_posters(const Scenario& s, const sim::World& world)
 LearnedServoConfig parse_learned_servo_config(const Scenario& s) {
   LearnedServoConfig c;
   c.assumed = s.camera.intrinsics;
+  c.assumed_mount = s.camera.mount;
   if (const ConfigNode p = s.perception_node; p.defined()) {
     p.check_keys({"min_area_px", "assumed"});
     c.min_area_px = p.integer("min_area_px", c.min_area_px, 1, 1 << 24);
     const ConfigNode a = p.child("assumed");
     if (a.defined()) {
-      a.check_keys({"fx", "fy", "cx", "cy"});
+      a.check_keys({"fx", "fy", "cx", "cy", "mount"});
+      c.assumed_mount = parse_mount(a.child("mount"), c.assumed_mount);
       c.assumed.fx = a.number("fx", c.assumed.fx, 1, 1e5);
       c.assumed.fy = a.number("fy", c.assumed.fy, 1, 1e5);
       c.assumed.cx = a.number("cx", c.assumed.cx, -1e5, 1e5);
@@ -278,6 +295,8 @@ LearnedTraining train_learned_servo(const Scenario& s, const LearnedTrainOptions
     const geometry::Twist2 a = twist(pred.row(i)), b = twist(val.Y.row(i));
     const robot::WheelSpeeds wa = robot::to_wheel_speeds(a, s.drive),
                              wb = robot::to_wheel_speeds(b, s.drive);
+    t.wheels_learned.push_back(wa);
+    t.wheels_true.push_back(wb);
     sv += (a.v - b.v) * (a.v - b.v);
     sw += (a.omega - b.omega) * (a.omega - b.omega);
     swheel += 0.5 * ((wa.left - wb.left) * (wa.left - wb.left) +
@@ -288,6 +307,62 @@ LearnedTraining train_learned_servo(const Scenario& s, const LearnedTrainOptions
   t.command_rms_omega = std::sqrt(sw / n);
   t.wheel_rms = std::sqrt(swheel / n);
   return t;
+}
+
+std::vector<std::string> write_training_report(const LearnedTraining& t, const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  require(fs::is_directory(dir), "cannot create the training report folder '{}'", dir);
+  const auto& r = t.result;
+
+  io::SvgPlot::Options lo;
+  lo.title = fmt::format("training: error (23), best epoch {}", r.best_epoch);
+  lo.x_label = "epoch";
+  lo.y_label = "log10 error (23)";
+  lo.width = 720;
+  io::SvgPlot loss(lo);
+  std::vector<double> epochs, train, val;
+  for (const auto& p : r.curve) {
+    epochs.push_back(p.epoch);
+    train.push_back(p.train_mse > 0 ? std::log10(p.train_mse) : std::nan(""));
+    val.push_back(p.validation_mse > 0 ? std::log10(p.validation_mse) : std::nan(""));
+  }
+  loss.add_line("training", epochs, train, "#1f77b4");
+  loss.add_line("validation", epochs, val, "#d62728");
+  if (r.validation_mse > 0)
+    loss.add_marker("kept weights", r.best_epoch, std::log10(r.validation_mse),
+                    io::MarkerShape::kDiamond, "#2ca02c");
+
+  io::SvgPlot::Options so;
+  so.title = fmt::format("wheel speeds: RMS difference {:.3f} rad/s", t.wheel_rms);
+  so.x_label = "wheel speed from the true pose difference [rad/s]";
+  so.y_label = "from the network's estimate [rad/s]";
+  so.equal_aspect = true;
+  so.auto_height = true;
+  so.width = 560;
+  io::SvgPlot scatter(so);
+  io::MarkerSeries left{"left wheel", {}, {}, io::MarkerShape::kCircle, "#1f77b4", 2.0, true};
+  io::MarkerSeries right{"right wheel", {}, {}, io::MarkerShape::kCircle, "#ff7f0e", 2.0, true};
+  double lo_w = 0, hi_w = 0;
+  for (std::size_t i = 0; i < t.wheels_true.size(); ++i) {
+    left.xs.push_back(t.wheels_true[i].left);
+    left.ys.push_back(t.wheels_learned[i].left);
+    right.xs.push_back(t.wheels_true[i].right);
+    right.ys.push_back(t.wheels_learned[i].right);
+    for (double w : {t.wheels_true[i].left, t.wheels_true[i].right}) {
+      lo_w = std::min(lo_w, w);
+      hi_w = std::max(hi_w, w);
+    }
+  }
+  scatter.add_line({"equal", {lo_w, hi_w}, {lo_w, hi_w}, "#555555", true, 1.0, true});
+  scatter.add_markers(left);
+  scatter.add_markers(right);
+
+  const std::string loss_path = (fs::path(dir) / "training-loss.svg").string();
+  const std::string scatter_path = (fs::path(dir) / "command-scatter.svg").string();
+  loss.save(loss_path);
+  scatter.save(scatter_path);
+  return {loss_path, scatter_path};
 }
 
 namespace {
@@ -364,7 +439,7 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
   } else {
     control::IbvsController::Options io;
     io.camera = camera::PinholeCamera(config_.assumed);
-    io.robot_T_camera = s.camera.mount.robot_T_camera();
+    io.robot_T_camera = config_.assumed_mount.robot_T_camera();
     io.desired_pixels = *goal_px;
     io.desired_depths = square_depths(config_.assumed, *goal_px, posters[0].side_m);
     io.depth = control::IbvsController::Depth::measured;  // the perception's apparent size
@@ -398,16 +473,49 @@ Loop LearnedServoPipeline::loop() {
                         safety_.get());
 }
 
+geometry::Pose2 LearnedServoPipeline::goal_pose() const {
+  return moved_goal(config_.goal, world_.posters()[0], platform_.time());
+}
+
 nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
   const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
                        final_feature < scenario_.run.success_feature_px;
+  // Final errors are relative to the target: against the goal where the target has taken it.
   nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(),
-                                    config_.goal, final_feature, success);
+                                    goal_pose(), final_feature, success);
   m["learned_servo"] = {{"controller", config_.type == Type::learned ? "learned" : "ibvs"},
                         {"model", model_path_},
                         {"assumed_fx", config_.assumed.fx},
-                        {"assumed_cx", config_.assumed.cx}};
+                        {"assumed_cx", config_.assumed.cx},
+                        {"assumed_mount_y", config_.assumed_mount.position.y()},
+                        {"assumed_mount_yaw_deg", geometry::rad2deg(config_.assumed_mount.yaw)}};
+  if (const sim::Poster& target = world_.posters()[0]; target.motion.moving()) {
+    // Tracking: the robot's position error relative to the moving target, while it moves (after
+    // the approach: the last half of the motion) and when it stops.
+    const sim::Motion& mo = target.motion;
+    const double stop = std::min(mo.stop_s, run.time);
+    const double from = 0.5 * (mo.start_s + stop);
+    double sum = 0, worst = 0, at_stop = std::nan("");
+    int n = 0;
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const double e = geometry::position_distance(log.truth[i],
+                                                   moved_goal(config_.goal, target, log.t[i]));
+      if (log.t[i] <= stop) at_stop = e;
+      if (log.t[i] < from || log.t[i] > stop) continue;
+      sum += e * e;
+      worst = std::max(worst, e);
+      ++n;
+    }
+    const Eigen::Vector3d d = mo.offset(run.time);
+    m["learned_servo"]["target"] = {
+        {"moving", true},
+        {"displacement_m", {d.x(), d.y()}},
+        {"tracking_rms_m", n ? nlohmann::json(std::sqrt(sum / n)) : nlohmann::json(nullptr)},
+        {"tracking_max_m", n ? nlohmann::json(worst) : nlohmann::json(nullptr)},
+        {"error_at_stop_m",
+         std::isfinite(at_stop) ? nlohmann::json(at_stop) : nlohmann::json(nullptr)}};
+  }
   return m;
 }
 

@@ -29,6 +29,20 @@ Eigen::Vector3d parse_vec3(const ConfigNode& n, const std::string& key, const Ei
   return {v[0], v[1], v[2]};
 }
 
+}  // namespace
+
+robot::CameraMount parse_mount(const ConfigNode& m, const robot::CameraMount& fallback) {
+  if (!m.defined()) return fallback;
+  m.check_keys({"position", "pitch_deg", "yaw_deg"});
+  robot::CameraMount c = fallback;
+  c.position = parse_vec3(m, "position", c.position);
+  c.pitch = deg2rad(m.number("pitch_deg", 0.0, -89, 89));
+  c.yaw = deg2rad(m.number("yaw_deg", 0.0, -180, 180));
+  return c;
+}
+
+namespace {
+
 Eigen::Vector2d parse_vec2(const ConfigNode& n, const std::string& key, const Eigen::Vector2d& d) {
   const auto v = n.numbers(key, {d.x(), d.y()}, 2);
   return {v[0], v[1]};
@@ -54,6 +68,23 @@ void parse_outdoor(const ConfigNode& n, sim::OutdoorSceneOptions& o) {
   o.ball_xy = parse_vec2(n, "ball_xy", o.ball_xy);
 }
 
+void parse_motion(const ConfigNode& n, sim::Motion& m) {
+  if (!n.defined()) return;
+  n.check_keys({"velocity", "amplitude", "period_s", "start_s", "stop_s"});
+  m.velocity = parse_vec2(n, "velocity", m.velocity);
+  m.amplitude = parse_vec2(n, "amplitude", m.amplitude);
+  for (int k = 0; k < 2; ++k)
+    require(std::abs(m.velocity[k]) <= 100 && std::abs(m.amplitude[k]) <= 1000,
+            "{}: motion velocity must be within +-100 m/s and amplitude within +-1000 m",
+            n.where());
+  m.period_s = n.number("period_s", m.period_s, 0, 1e5);
+  m.start_s = n.number("start_s", m.start_s, 0, 1e5);
+  if (n.has("stop_s")) m.stop_s = n.number("stop_s", 0.0, 0, 1e5);
+  require(m.amplitude.isZero(0.0) || m.period_s > 0,
+          "{}: a motion 'amplitude' needs 'period_s' > 0", n.where());
+  require(m.stop_s > m.start_s, "{}: motion 'stop_s' must be after 'start_s'", n.where());
+}
+
 void parse_world(const ConfigNode& n, WorldConfig& w) {
   if (!n.defined()) return;
   n.check_keys({"type", "outdoor", "floor_size_m", "floor_texture", "floor_tile_m", "walls", "room_size_m",
@@ -76,7 +107,7 @@ void parse_world(const ConfigNode& n, WorldConfig& w) {
     w.posters.clear();
     for (std::size_t i = 0; i < list.size(); ++i) {
       const ConfigNode p = list.at(i);
-      p.check_keys({"centre", "yaw_deg", "side_m", "border_m", "colour_bgr"});
+      p.check_keys({"centre", "yaw_deg", "side_m", "border_m", "colour_bgr", "motion"});
       PosterConfig c;
       c.centre = parse_vec3(p, "centre", c.centre);
       c.yaw = deg2rad(p.number("yaw_deg", geometry::rad2deg(c.yaw), -360, 360));
@@ -87,6 +118,7 @@ void parse_world(const ConfigNode& n, WorldConfig& w) {
         require(col[k] >= 0 && col[k] <= 255, "{}: colour_bgr values must be 0..255", p.where());
         c.colour_bgr[k] = static_cast<int>(col[k]);
       }
+      parse_motion(p.child("motion"), c.motion);
       w.posters.push_back(c);
     }
   }
@@ -152,13 +184,7 @@ void parse_camera(const ConfigNode& n, CameraConfig& c) {
   K.cy = n.number("cy", 0.5 * K.height - 0.5, -1e5, 1e5);
   const auto d = n.numbers("distortion", {0, 0, 0, 0, 0}, 5);
   for (int i = 0; i < 5; ++i) c.distortion.k[i] = d[i];
-  if (n.has("mount")) {
-    const ConfigNode m = n.child("mount");
-    m.check_keys({"position", "pitch_deg", "yaw_deg"});
-    c.mount.position = parse_vec3(m, "position", c.mount.position);
-    c.mount.pitch = deg2rad(m.number("pitch_deg", 0.0, -89, 89));
-    c.mount.yaw = deg2rad(m.number("yaw_deg", 0.0, -180, 180));
-  }
+  c.mount = parse_mount(n.child("mount"), c.mount);
   c.noise_sigma = n.number("noise_sigma", c.noise_sigma, 0, 100);
   c.supersample = n.integer("supersample", c.supersample, 1, 4);
   c.latency_frames = n.integer("latency_frames", c.latency_frames, 0, 100);

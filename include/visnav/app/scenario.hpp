@@ -16,6 +16,7 @@
 #include "visnav/robot/safety_filter.hpp"
 #include "visnav/sim/faults.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
+#include "visnav/sim/world.hpp"
 
 namespace visnav::app {
 
@@ -25,6 +26,9 @@ struct PosterConfig {
   double side_m = 0.2;                    ///< side of the coloured square
   double border_m = 0.05;                 ///< white border around it
   std::array<int, 3> colour_bgr{0, 0, 220};
+  /// `motion: {velocity: [vx, vy], amplitude: [ax, ay], period_s, start_s, stop_s}` (a moving
+  /// target; default static). `centre` is its pose at t = 0.
+  sim::Motion motion;
 };
 
 struct BoxConfig {
@@ -113,6 +117,10 @@ struct Scenario {
 
 /// A pose section {x, y, theta_deg} (strict keys); `fallback` where absent. For systems' parsers.
 geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback);
+
+/// A camera mount section {position, pitch_deg, yaw_deg} (strict keys; absent angles are 0);
+/// `fallback` where the section is absent.
+robot::CameraMount parse_mount(const ConfigNode& node, const robot::CameraMount& fallback);
 
 /// Parses a scenario (a loaded root node, after --set overrides were applied).
 Scenario parse_scenario(const ConfigNode& root);

@@ -158,8 +158,8 @@ StereoExplorationPipeline::StereoExplorationPipeline(const Scenario& s)
   }
   exploration_perception_ = std::make_unique<StereoExplorationPerception>(
       *mapper_, vision::learn_object(sample_), c.detection);
-  explorer_ = std::make_unique<control::ExplorationController>(*mapper_, platform_.robot_T_camera(),
-                                                               c.exploration);
+  explorer_ = std::make_unique<control::ExplorationController>(
+      [this] { return mapper_->classified_map(); }, platform_.robot_T_camera(), c.exploration);
 }
 
 Loop StereoExplorationPipeline::loop() {

@@ -46,10 +46,10 @@ void ExplorationOptions::validate() const {
           "exploration: max tracking error must be > 0");
 }
 
-ExplorationController::ExplorationController(const mapping::StereoMapper& mapper,
+ExplorationController::ExplorationController(MapSource map,
                                              const Eigen::Isometry3d& robot_T_camera,
                                              ExplorationOptions options)
-    : mapper_(mapper),
+    : map_(std::move(map)),
       camera_T_robot_(robot_T_camera.inverse()),
       options_(options),
       explorer_(options.frontiers, options.planner) {
@@ -57,7 +57,7 @@ ExplorationController::ExplorationController(const mapping::StereoMapper& mapper
 }
 
 bool ExplorationController::replan(double t, const Pose2& pose) {
-  grid_ = mapper_.classified_map();
+  grid_ = map_();
   const mapping::GridGeometry& g = grid_.geometry;
   // The fence: outside the search area is a wall.
   cv::Mat inside(grid_.cells.size(), CV_8U, cv::Scalar(0));

@@ -6,8 +6,10 @@
 // The robot's pose is the stereo visual odometry's (the map's own frame), never the truth.
 //
 // Observations carry an ExplorationStep payload (the mapping step and the object detection);
-// the controller reads the global map from the mapper it was built with.
+// the controller reads the global map (classified, in the mapping step's world frame) from the
+// function it was built with (the stereo mapper's in the system; a synthetic one in tests).
 #include <Eigen/Geometry>
+#include <functional>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -59,8 +61,9 @@ struct ExplorationOptions {
 
 class ExplorationController : public Controller {
  public:
+  using MapSource = std::function<mapping::Grid()>;
   /// robot_T_camera: the camera mount (base to left optical frame).
-  ExplorationController(const mapping::StereoMapper& mapper, const Eigen::Isometry3d& robot_T_camera,
+  ExplorationController(MapSource map, const Eigen::Isometry3d& robot_T_camera,
                         ExplorationOptions options = {});
   ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
                      double t) override;
@@ -84,7 +87,7 @@ class ExplorationController : public Controller {
   bool replan(double t, const geometry::Pose2& pose);
   ControlOutput look_around(double t, const geometry::Pose2& pose);
 
-  const mapping::StereoMapper& mapper_;
+  MapSource map_;
   Eigen::Isometry3d camera_T_robot_;
   ExplorationOptions options_;
   planning::FrontierExplorer explorer_;

@@ -33,6 +33,7 @@ struct StereoArgs {
   int max_disparity = 64;
   int frames = 200;
   bool wls = false;
+  bool plain = false;
   bool json = false;
 };
 
@@ -89,12 +90,17 @@ int single_pair(const StereoArgs& a) {
   vision::DisparityOptions o;
   o.max_disparity = a.max_disparity;
   o.wls_filter = a.wls;
+  o.dense = !a.plain && !a.wls;
   const auto t0 = SteadyClock::now();
   const vision::DisparityResult d = vision::compute_disparity(left, right, o);
   nlohmann::json j = {{"width", left.cols},
                       {"height", left.rows},
                       {"max_disparity", a.max_disparity},
                       {"density", d.density},
+                      {"dense", o.dense},
+                      {"occluded", d.occluded},
+                      {"mismatched", d.mismatched},
+                      {"filled", d.filled},
                       {"disparity_ms", ms_since(t0)},
                       {"rectified", s.rect.has_value()}};
   std::vector<std::string> files;
@@ -103,8 +109,9 @@ int single_pair(const StereoArgs& a) {
     fs::create_directories(a.out, ec);
     require(!ec, "{}: cannot create directory", a.out);
     vision::write_pfm(a.out + "/disparity.pfm", d.disparity);
+    vision::write_pfm(a.out + "/confidence.pfm", d.confidence);
     cv::imwrite(a.out + "/disparity.png", vision::colourise_disparity(d.disparity, a.max_disparity));
-    files = {"disparity.pfm", "disparity.png"};
+    files = {"disparity.pfm", "confidence.pfm", "disparity.png"};
   }
   if (s.geometry) {
     const vision::PointCloud cloud = vision::disparity_to_cloud(d.disparity, *s.geometry, {}, left);
@@ -307,7 +314,9 @@ const bool registered = register_command(32, [](CLI::App& app) -> Runner {
   sub->add_option("--cx", a->cx, "Principal point x (default: image centre)");
   sub->add_option("--cy", a->cy, "Principal point y (default: image centre)");
   sub->add_option("--max-disparity", a->max_disparity, "Disparity search range (pixels)");
-  sub->add_flag("--wls", a->wls, "Edge-aware WLS post-filter");
+  sub->add_flag("--wls", a->wls, "Edge-aware WLS post-filter (instead of the dense one)");
+  sub->add_flag("--plain", a->plain,
+                "SGBM + texture filter only, no dense post-processing (holes stay holes)");
   sub->add_option("--out", a->out, "Output folder");
   sub->add_option("--sequence", a->sequence, "Folder of left_*.png / right_*.png pairs");
   sub->add_option("--render-sequence", a->render_sequence,

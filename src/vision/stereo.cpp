@@ -32,6 +32,15 @@ void to_grey(const cv::Mat& in, cv::Mat& out, const char* which) {
 
 int num_disparities(const DisparityOptions& o) { return (o.max_disparity + 15) / 16 * 16; }
 
+// Pixel classes of the dense post-processing.
+enum Label : std::uint8_t { kConsistent = 0, kOccluded = 1, kMismatch = 2, kUntextured = 4 };
+// An untextured pixel is kept or filled only where enclosed: this many directions with a valid
+// pixel, one of them upwards (the sky is open upwards; the ground at the image bottom downwards).
+constexpr int kEnclosedDirections = 5;
+
+// The 8 fill directions (Hirschmueller 2008, section 3.4.3).
+constexpr int kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+
 // Fixed-point CV_16S disparity (x16) -> float pixels, invalid (< 0 or the minDisparity-1 marker)
 // -> +inf. Returns the number of valid pixels.
 int convert_disparity(const cv::Mat& raw, cv::Mat& out) {
@@ -75,6 +84,11 @@ void DisparityOptions::validate() const {
           min_texture, texture_window);
   require(p1 >= 0 && p2 >= 0 && (p1 == 0 || p2 == 0 || p2 > p1),
           "stereo: SGM penalties need 0 <= P1 < P2, got P1={} P2={}", p1, p2);
+  require(!(dense && wls_filter), "stereo: dense post-processing and the WLS filter exclude "
+          "each other");
+  require(lr_tolerance_px > 0.0 && fill_radius >= 1 && min_fill_directions >= 1 &&
+              min_fill_directions <= 8,
+          "stereo: dense needs LR tolerance > 0, fill radius >= 1 and 1..8 fill directions");
 }
 
 StereoMatcher::StereoMatcher(const DisparityOptions& options) : options_(options) {
@@ -82,13 +96,16 @@ StereoMatcher::StereoMatcher(const DisparityOptions& options) : options_(options
   const int b = options_.block_size;
   const int p1 = options_.p1 > 0 ? options_.p1 : 8 * b * b;
   const int p2 = options_.p2 > 0 ? options_.p2 : 32 * b * b;
+  // Dense mode does its own left-right check against an explicit right map.
   auto sgbm = cv::StereoSGBM::create(0, num_disparities(options_), b, p1, p2,
-                                     options_.lr_max_diff, options_.prefilter_cap,
+                                     options_.dense ? -1 : options_.lr_max_diff,
+                                     options_.prefilter_cap,
                                      options_.uniqueness_ratio, options_.speckle_window,
                                      options_.speckle_range,
                                      options_.full_dp ? cv::StereoSGBM::MODE_HH
                                                       : cv::StereoSGBM::MODE_SGBM_3WAY);
   left_ = sgbm;
+  if (options_.dense) right_ = cv::ximgproc::createRightMatcher(sgbm);
   if (options_.wls_filter) {
     right_ = cv::ximgproc::createRightMatcher(sgbm);
     auto wls = cv::ximgproc::createDisparityWLSFilter(sgbm);
@@ -107,6 +124,11 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
           num_disparities(options_));
   to_grey(left, grey_l_, "left");
   to_grey(right, grey_r_, "right");
+  for (const auto& [img, which] : {std::pair{&grey_l_, "left"}, std::pair{&grey_r_, "right"}}) {
+    double lo = 0.0, hi = 0.0;
+    cv::minMaxLoc(*img, &lo, &hi);
+    require(hi > lo, "stereo: {} image is uniform (every pixel {}): nothing to match", which, lo);
+  }
   auto sgbm = left_.dynamicCast<cv::StereoMatcher>();
   sgbm->compute(grey_l_, grey_r_, raw_);
   int valid = 0;
@@ -126,7 +148,8 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
   } else {
     valid = convert_disparity(raw_, result_.disparity);
   }
-  if (options_.min_texture > 0.0) {
+  // Dense mode decides on untextured pixels itself (densify, step 3).
+  if (options_.min_texture > 0.0 || options_.dense) {
     cv::Sobel(grey_l_, sobel_, CV_16S, 1, 0, 3);
     sobel_ = cv::abs(sobel_);
     cv::boxFilter(sobel_, texture_, CV_32F, cv::Size(options_.texture_window, options_.texture_window));
@@ -135,14 +158,176 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
       const float* tx = texture_.ptr<float>(y);
       float* d = result_.disparity.ptr<float>(y);
       for (int x = 0; x < texture_.cols; ++x)
-        if (tx[x] < t && std::isfinite(d[x])) {
+        if (tx[x] < t && std::isfinite(d[x]) && !options_.dense) {
           d[x] = kInf;
           --valid;
         }
     }
   }
+  result_.occluded = result_.mismatched = result_.filled = 0;
+  if (options_.dense) {
+    right_.dynamicCast<cv::StereoMatcher>()->compute(grey_r_, grey_l_, raw_right_);
+    densify();
+    valid = cv::countNonZero(result_.confidence > 0.0f);
+  } else {
+    result_.confidence.create(result_.disparity.size(), CV_32F);
+    for (int y = 0; y < result_.disparity.rows; ++y) {
+      const float* d = result_.disparity.ptr<float>(y);
+      float* c = result_.confidence.ptr<float>(y);
+      for (int x = 0; x < result_.disparity.cols; ++x) c[x] = std::isfinite(d[x]) ? 1.0f : 0.0f;
+    }
+  }
   result_.density = static_cast<double>(valid) / static_cast<double>(left.total());
   return result_;
+}
+
+void StereoMatcher::densify() {
+  cv::Mat& disp = result_.disparity;
+  cv::Mat& conf = result_.confidence;
+  const int w = disp.cols, h = disp.rows;
+  const float tol = static_cast<float>(options_.lr_tolerance_px);
+  const float tex_full = static_cast<float>(4.0 * options_.min_texture);
+  const std::int16_t right_invalid = static_cast<std::int16_t>(-16 * num_disparities(options_));
+  label_.create(h, w, CV_8U);
+  right_disp_.create(h, w, CV_32F);
+  conf.create(h, w, CV_32F);
+  std::vector<std::uint8_t> hit(static_cast<std::size_t>(w));
+  // 1. Left-right check. A left pixel that fails it is occluded when no right pixel maps back
+  //    onto it (its scene point is hidden in the right view), otherwise a mismatch.
+  for (int y = 0; y < h; ++y) {
+    const std::int16_t* rr = raw_right_.ptr<std::int16_t>(y);
+    float* dr = right_disp_.ptr<float>(y);
+    std::fill(hit.begin(), hit.end(), 0);
+    for (int q = 0; q < w; ++q) {
+      dr[q] = rr[q] > right_invalid ? -static_cast<float>(rr[q]) * (1.0f / 16.0f) : kInf;
+      if (!std::isfinite(dr[q])) continue;
+      const float xl = static_cast<float>(q) + dr[q];
+      for (int x = std::max(0, static_cast<int>(std::ceil(xl - tol)));
+           x <= std::min(w - 1, static_cast<int>(std::floor(xl + tol))); ++x)
+        hit[static_cast<std::size_t>(x)] = 1;
+    }
+    float* d = disp.ptr<float>(y);
+    float* c = conf.ptr<float>(y);
+    std::uint8_t* lab = label_.ptr<std::uint8_t>(y);
+    const float* tx = texture_.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      c[x] = 0.0f;
+      // Untextured pixels (flag bit): SGM may have propagated a right value into them (a plain
+      // road) or matched noise (the sky); step 3 keeps or fills them only where enclosed.
+      const std::uint8_t flag =
+          options_.min_texture > 0.0 && tx[x] < options_.min_texture ? kUntextured : 0;
+      if (std::isfinite(d[x])) {
+        const int q = static_cast<int>(std::lround(static_cast<float>(x) - d[x]));
+        const float diff = q >= 0 && q < w ? std::abs(d[x] - dr[q]) : kInf;
+        if (diff <= tol) {
+          lab[x] = kConsistent | flag;
+          c[x] = 1.0f - 0.5f * diff / tol;  // refined below; > 0 marks "consistent"
+          continue;
+        }
+      }
+      lab[x] = (hit[static_cast<std::size_t>(x)] ? kMismatch : kOccluded) | flag;
+      d[x] = kInf;
+    }
+  }
+  // 2. Nearest consistent textured disparity along each of 8 directions, within fill_radius: one
+  //    sweep per direction (the neighbour in that direction is always swept first).
+  candidates_.resize(8);
+  cv::Mat dist(h, w, CV_16S);
+  const int radius = options_.fill_radius;
+  for (int k = 0; k < 8; ++k) {
+    const int sx = kDirs[k][0], sy = kDirs[k][1];
+    cv::Mat& cand = candidates_[static_cast<std::size_t>(k)];
+    cand.create(h, w, CV_32F);
+    for (int i = 0; i < h; ++i) {
+      const int y = sy > 0 ? h - 1 - i : i;
+      const int yn = y + sy;
+      for (int j = 0; j < w; ++j) {
+        const int x = sx > 0 ? w - 1 - j : j;
+        const int xn = x + sx;
+        float v = kInf;
+        std::int16_t n = 0;
+        if (xn >= 0 && xn < w && yn >= 0 && yn < h) {
+          if (label_.at<std::uint8_t>(yn, xn) == kConsistent) {
+            v = disp.at<float>(yn, xn);
+            n = 1;
+          } else if (dist.at<std::int16_t>(yn, xn) > 0 &&
+                     dist.at<std::int16_t>(yn, xn) < radius) {
+            v = cand.at<float>(yn, xn);
+            n = static_cast<std::int16_t>(dist.at<std::int16_t>(yn, xn) + 1);
+          }
+        }
+        cand.at<float>(y, x) = v;
+        dist.at<std::int16_t>(y, x) = n;
+      }
+    }
+  }
+  // 3. Fill: occlusions from the background (second-lowest candidate: the lowest may be noise),
+  //    mismatches from the neighbourhood (median). Confidence falls with the candidates' spread.
+  float vals[8];
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* lab = label_.ptr<std::uint8_t>(y);
+    float* d = disp.ptr<float>(y);
+    float* c = conf.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      if (lab[x] == kConsistent) continue;
+      int n = 0;
+      bool up = false;
+      for (int k = 0; k < 8; ++k) {
+        const float v = candidates_[static_cast<std::size_t>(k)].at<float>(y, x);
+        if (!std::isfinite(v)) continue;
+        vals[n++] = v;
+        up = up || kDirs[k][1] < 0;
+      }
+      if (lab[x] & kUntextured) {
+        if (n < kEnclosedDirections || !up) {
+          lab[x] = kUntextured;
+          c[x] = 0.0f;
+          continue;
+        }
+        lab[x] = static_cast<std::uint8_t>(lab[x] & ~kUntextured);
+        if (lab[x] == kConsistent) continue;
+      }
+      (lab[x] == kOccluded ? result_.occluded : result_.mismatched)++;
+      if (n < options_.min_fill_directions) continue;
+      // Insertion sort: at most 8 values (std::sort trips GCC 12's array-bounds warning here).
+      for (int i = 1; i < n; ++i)
+        for (int j = i; j > 0 && vals[j - 1] > vals[j]; --j) std::swap(vals[j - 1], vals[j]);
+      const float chosen = lab[x] == kOccluded ? vals[n >= 2 ? 1 : 0] : vals[n / 2];
+      const float spread = vals[(3 * n) / 4 < n ? (3 * n) / 4 : n - 1] - vals[n / 4];
+      d[x] = chosen;
+      c[x] = (lab[x] == kOccluded ? 0.35f : 0.3f) / (1.0f + spread);
+      ++result_.filled;
+    }
+  }
+  // 4. 3x3 median (values only where there are some; untextured pixels stay holes), then the
+  //    confidence of consistent pixels: LR agreement x smoothness x texture, mapped to 0.5..1.
+  cv::medianBlur(disp, filtered_, 3);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* lab = label_.ptr<std::uint8_t>(y);
+    const float* m = filtered_.ptr<float>(y);
+    float* d = disp.ptr<float>(y);
+    float* c = conf.ptr<float>(y);
+    const float* tx = texture_.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      if (c[x] <= 0.0f) {
+        d[x] = kInf;
+        continue;
+      }
+      if (std::isfinite(m[x])) d[x] = m[x];
+      if (lab[x] != kConsistent) continue;
+      float lo = d[x], hi = d[x];
+      for (int yy = std::max(0, y - 1); yy <= std::min(h - 1, y + 1); ++yy)
+        for (int xx = std::max(0, x - 1); xx <= std::min(w - 1, x + 1); ++xx) {
+          const float v = filtered_.at<float>(yy, xx);
+          if (!std::isfinite(v)) continue;
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+      const float smooth = 1.0f / (1.0f + std::max(0.0f, hi - lo - 1.0f));
+      const float tex = tex_full > 0.0f ? std::min(1.0f, tx[x] / tex_full) : 1.0f;
+      c[x] = 0.5f + 0.5f * ((2.0f * c[x] - 1.0f) * smooth * tex);
+    }
+  }
 }
 
 DisparityResult compute_disparity(const cv::Mat& left, const cv::Mat& right,
@@ -171,7 +356,7 @@ DisparityErrorStats evaluate_disparity(const cv::Mat& disparity, const cv::Mat& 
           "evaluate_disparity: need two CV_32F images of the same size");
   DisparityErrorStats s;
   std::vector<float> errs;
-  int valid = 0, bad1 = 0, bad2 = 0;
+  int valid = 0, bad1 = 0, bad2 = 0, bad2_all = 0;
   double sum = 0.0;
   for (int y = border; y < truth.rows - border; ++y) {
     const float* t = truth.ptr<float>(y);
@@ -179,16 +364,25 @@ DisparityErrorStats evaluate_disparity(const cv::Mat& disparity, const cv::Mat& 
     for (int x = std::max(border, left_border); x < truth.cols - border; ++x) {
       if (!std::isfinite(t[x]) || t[x] <= 0.0f) continue;
       ++s.evaluated;
-      if (!std::isfinite(d[x])) continue;
+      if (!std::isfinite(d[x])) {
+        ++bad2_all;
+        continue;
+      }
       ++valid;
       const float e = std::abs(d[x] - t[x]);
       errs.push_back(e);
       sum += e;
       if (e > 1.0f) ++bad1;
-      if (e > 2.0f) ++bad2;
+      if (e > 2.0f) {
+        ++bad2;
+        ++bad2_all;
+      }
     }
   }
-  if (s.evaluated > 0) s.density = static_cast<double>(valid) / s.evaluated;
+  if (s.evaluated > 0) {
+    s.density = static_cast<double>(valid) / s.evaluated;
+    s.bad2_all = static_cast<double>(bad2_all) / s.evaluated;
+  }
   if (valid > 0) {
     s.bad1 = static_cast<double>(bad1) / valid;
     s.bad2 = static_cast<double>(bad2) / valid;
@@ -197,6 +391,38 @@ DisparityErrorStats evaluate_disparity(const cv::Mat& disparity, const cv::Mat& 
     s.median_abs_px = errs[errs.size() / 2];
   }
   return s;
+}
+
+double confidence_auc(const cv::Mat& disparity, const cv::Mat& confidence, const cv::Mat& truth,
+                      double bad_px, int left_border, int border) {
+  require(disparity.type() == CV_32F && confidence.type() == CV_32F && truth.type() == CV_32F &&
+              disparity.size() == truth.size() && confidence.size() == truth.size(),
+          "confidence_auc: need three CV_32F images of the same size");
+  std::vector<std::pair<float, bool>> scored;  // (confidence, good)
+  for (int y = border; y < truth.rows - border; ++y) {
+    const float* t = truth.ptr<float>(y);
+    const float* d = disparity.ptr<float>(y);
+    const float* c = confidence.ptr<float>(y);
+    for (int x = std::max(border, left_border); x < truth.cols - border; ++x)
+      if (std::isfinite(t[x]) && t[x] > 0.0f && std::isfinite(d[x]))
+        scored.emplace_back(c[x], std::abs(d[x] - t[x]) <= bad_px);
+  }
+  // Mann-Whitney U with ties counted half: sort by confidence, sum the ranks of the good pixels.
+  std::sort(scored.begin(), scored.end());
+  double rank_sum = 0.0;
+  long long good = 0;
+  for (std::size_t i = 0; i < scored.size();) {
+    std::size_t j = i;
+    long long good_here = 0;
+    while (j < scored.size() && scored[j].first == scored[i].first) good_here += scored[j++].second;
+    rank_sum += static_cast<double>(good_here) * (0.5 * static_cast<double>(i + j - 1) + 1.0);
+    good += good_here;
+    i = j;
+  }
+  const long long bad = static_cast<long long>(scored.size()) - good;
+  if (good == 0 || bad == 0) return 0.5;
+  const double g = static_cast<double>(good);
+  return (rank_sum - g * (g + 1.0) / 2.0) / (g * static_cast<double>(bad));
 }
 
 void write_pfm(const std::string& path, const cv::Mat& disparity) {

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cli_helpers.hpp"
+#include "visnav/vision/stereo.hpp"
 
 namespace {
 
@@ -103,6 +104,23 @@ TEST(StereoCli, SequenceRenderOdometryAndMap) {
   ASSERT_EQ(q.code, 0) << q.err;
   EXPECT_TRUE(fs::exists(d / "disp" / "disparity.pfm"));
   EXPECT_FALSE(fs::exists(d / "disp" / "cloud.ply"));
+  // Dense by default: a disparity and a confidence of the image's size, confidence in [0, 1].
+  const cv::Mat disp = visnav::vision::read_pfm((d / "disp" / "disparity.pfm").string());
+  const cv::Mat conf = visnav::vision::read_pfm((d / "disp" / "confidence.pfm").string());
+  EXPECT_EQ(disp.size(), cv::Size(640, 480));
+  EXPECT_EQ(conf.size(), disp.size());
+  double lo = 0.0, hi = 0.0;
+  cv::minMaxLoc(conf, &lo, &hi);
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LE(hi, 1.0);
+  const auto jq = nlohmann::json::parse(q.out);
+  EXPECT_TRUE(jq["dense"].get<bool>());
+  EXPECT_GT(jq["filled"].get<int>(), 0);
+  // --plain: the old pipeline, with holes (control for the density above).
+  const CliRun q2 = run("stereo " + (d / "seq" / "left_0000.png").string() + " " +
+                     (d / "seq" / "right_0000.png").string() + " --plain --json");
+  ASSERT_EQ(q2.code, 0) << q2.err;
+  EXPECT_LT(nlohmann::json::parse(q2.out)["density"].get<double>(), jq["density"].get<double>());
 }
 
 TEST(StereoCli, BadInputsExitWithCode2AndOneLine) {
@@ -126,6 +144,12 @@ TEST(StereoCli, BadInputsExitWithCode2AndOneLine) {
   const std::string small = (d / "small.png").string();
   cv::imwrite(small, cv::Mat(240, 320, CV_8UC3, cv::Scalar(90, 120, 30)));
   expect_bad("stereo " + kData + "left01.jpg " + small, "is 640x480 but");
+  // All black, and a zero baseline.
+  const std::string black = (d / "black.png").string();
+  cv::imwrite(black, cv::Mat(480, 640, CV_8UC3, cv::Scalar(0, 0, 0)));
+  expect_bad("stereo " + black + " " + black, "image is uniform");
+  expect_bad("stereo " + kData + "left01.jpg " + kData + "right01.jpg --focal 500 --baseline 0",
+             "must both be > 0");
   const std::string rig = (d / "partial.yml").string();
   std::ofstream(rig) << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\nM1: !!opencv-matrix\n"
                         "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., "

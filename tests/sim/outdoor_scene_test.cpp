@@ -116,6 +116,33 @@ TEST(OutdoorScene, DisparityMatchesGroundTruthDepth) {
               sw.bad2, sw.mean_abs_px);
   EXPECT_GT(sw.density, 0.85);
   EXPECT_LT(sw.bad2, 0.10);
+
+  // Dense (Hirschmueller post-processing) against the plain pipeline and bare OpenCV SGBM (no
+  // texture filter), all in this run, every pixel with truth counted (holes as bad). The truth is
+  // exact, occlusions included.
+  vision::DisparityOptions raw = o;
+  raw.min_texture = 0.0;
+  vision::DisparityOptions dense = o;
+  dense.dense = true;
+  const auto rr = vision::compute_disparity(p.left, p.right, raw);
+  const auto dr = vision::compute_disparity(p.left, p.right, dense);
+  const auto sr = vision::evaluate_disparity(rr.disparity, in_range, 64, 4);
+  const auto sd = vision::evaluate_disparity(dr.disparity, in_range, 64, 4);
+  const double auc = vision::confidence_auc(dr.disparity, dr.confidence, in_range, 2.0, 64, 4);
+  std::printf("bad2 with holes counted bad: OpenCV SGBM %.4f (density %.3f), ours %.4f (%.3f), "
+              "dense %.4f (%.3f; bad2 among valid %.4f; %d occluded %d mismatched %d filled); "
+              "confidence AUC %.3f\n",
+              sr.bad2_all, sr.density, s.bad2_all, s.density, sd.bad2_all, sd.density, sd.bad2,
+              dr.occluded, dr.mismatched, dr.filled, auc);
+  // Measured: SGBM 0.0275 at 0.989, ours 0.0624 at 0.946, dense 0.0382 at 0.983 (2.2 % bad among
+  // valid), AUC 0.838. Bare SGBM stays ahead here: it answers on untextured ground, which the
+  // texture filter (there for the sky) removes and dense mode only restores where enclosed.
+  EXPECT_GT(sd.density, 0.975);
+  EXPECT_GT(s.bad2_all, 0.055);  // control: the plain pipeline fails the next bound
+  EXPECT_LT(sd.bad2_all, 0.045);
+  EXPECT_LT(sd.bad2, 0.03);
+  // The confidence ranks errors: chance is 0.5; demand a margin of 0.25 over it.
+  EXPECT_GT(auc, 0.75);
 }
 
 struct GridEval {

@@ -16,34 +16,32 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// Random-dot pair: background plane at disparity 20 and a square at disparity 36 (integer and
-// half-pixel shifts of a smooth random texture), with the true left disparity.
+// Random-dot pair: background plane at disparity 20 and a square at disparity 36, each surface
+// with its own smooth random texture (so the pair is physical: the background the square hides in
+// one view is not a copy of the square), with the true left disparity.
 void random_dot_pair(cv::Mat& left, cv::Mat& right, cv::Mat& truth) {
   const int w = 320, h = 240;
-  cv::Mat tex(h, w + 80, CV_32F);
+  cv::Mat back(h, w + 80, CV_32F), front(h, w + 80, CV_32F);
   cv::RNG rng(7);
-  rng.fill(tex, cv::RNG::UNIFORM, 0.0, 255.0);
-  cv::GaussianBlur(tex, tex, cv::Size(0, 0), 0.8);
+  rng.fill(back, cv::RNG::UNIFORM, 0.0, 255.0);
+  rng.fill(front, cv::RNG::UNIFORM, 0.0, 255.0);
+  cv::GaussianBlur(back, back, cv::Size(0, 0), 0.8);
+  cv::GaussianBlur(front, front, cv::Size(0, 0), 0.8);
   left.create(h, w, CV_8U);
   right.create(h, w, CV_8U);
   truth.create(h, w, CV_32F);
-  cv::Mat right_f(h, w, CV_32F);
-  // right(x) = left(x + d(x)): sample the texture at x + 40 (left) and x + 40 + d (right).
+  auto in_square = [](int x, int y) { return x >= 130 && x < 230 && y >= 70 && y < 170; };
+  // Surfaces are textured in left-image coordinates: the left pixel x sees texture column x, the
+  // right pixel xr sees the surface point of left column xr + d.
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const bool in_square = x >= 130 && x < 230 && y >= 70 && y < 170;
-      const float d = in_square ? 36.0f : 20.0f;
-      truth.at<float>(y, x) = d;
-      left.at<uchar>(y, x) = cv::saturate_cast<uchar>(tex.at<float>(y, x + 40));
-    }
-  for (int y = 0; y < h; ++y)
-    for (int xr = 0; xr < w; ++xr) {
-      // The right pixel xr sees the left pixel xl = xr + d; the square occludes the background.
-      const int xs = xr + 36;
-      const bool sq = xs >= 130 && xs < 230 && y >= 70 && y < 170;
-      const int xl = sq ? xs : xr + 20;
-      right.at<uchar>(y, xr) =
-          xl < w ? left.at<uchar>(y, xl) : cv::saturate_cast<uchar>(tex.at<float>(y, xl + 40));
+      const bool sq = in_square(x, y);
+      truth.at<float>(y, x) = sq ? 36.0f : 20.0f;
+      left.at<uchar>(y, x) = cv::saturate_cast<uchar>(sq ? front.at<float>(y, x)
+                                                         : back.at<float>(y, x));
+      const bool sq_r = in_square(x + 36, y);  // the square occludes the background
+      right.at<uchar>(y, x) = cv::saturate_cast<uchar>(sq_r ? front.at<float>(y, x + 36)
+                                                            : back.at<float>(y, x + 20));
     }
 }
 
@@ -84,10 +82,56 @@ TEST(Stereo, TextureFilterRemovesFlatRegions) {
   EXPECT_GT(valid_in_flat_region(0.0), 540);
 }
 
+// Hirschmueller's post-processing on the random-dot pair, whose truth includes the occlusion: the
+// 16 px band left of the square (disparity 36 over 20) is background the right camera cannot see.
+TEST(Stereo, DenseFillsOcclusionsFromTheBackground) {
+  cv::Mat l, r, truth;
+  random_dot_pair(l, r, truth);
+  DisparityOptions o;
+  o.max_disparity = 48;
+  const DisparityResult plain = compute_disparity(l, r, o);
+  o.dense = true;
+  const DisparityResult dense = compute_disparity(l, r, o);
+  ASSERT_EQ(dense.confidence.type(), CV_32F);
+  EXPECT_GT(dense.occluded, 16 * 80);  // the band, ~16 x 100 pixels
+  auto band = [&](const cv::Mat& d, int& valid, int& background) {
+    valid = background = 0;
+    for (int y = 75; y < 165; ++y)
+      for (int x = 115; x < 129; ++x) {
+        const float v = d.at<float>(y, x);
+        valid += std::isfinite(v);
+        background += std::isfinite(v) && std::abs(v - 20.0f) <= 1.0f;
+      }
+  };
+  int pv = 0, pb = 0, dv = 0, db = 0;
+  band(plain.disparity, pv, pb);
+  band(dense.disparity, dv, db);
+  const int n = 90 * 14;
+  std::printf("occluded band (%d px): plain valid %d background %d; dense valid %d background %d\n",
+              n, pv, pb, dv, db);
+  EXPECT_LT(pv, n / 2);       // control: the plain pipeline leaves the band mostly empty
+  EXPECT_GT(dv, n * 98 / 100);  // dense fills it ...
+  EXPECT_GT(db, n * 95 / 100);  // ... from the background side, not with the square's 36
+  const DisparityErrorStats sp = evaluate_disparity(plain.disparity, truth, 48, 4);
+  const DisparityErrorStats sd = evaluate_disparity(dense.disparity, truth, 48, 4);
+  std::printf("random dot: plain density %.3f bad2 %.4f bad2(invalid=bad) %.4f; dense density "
+              "%.3f bad2 %.4f bad2(invalid=bad) %.4f\n",
+              sp.density, sp.bad2, sp.bad2_all, sd.density, sd.bad2, sd.bad2_all);
+  // Measured: plain density 0.976, bad2 0.0264 with holes counted bad; dense 0.994 and 0.0090.
+  EXPECT_GT(sd.density, 0.99);
+  EXPECT_LT(sd.bad2_all, 0.012);
+  EXPECT_GT(sp.bad2_all, 0.02);  // control: the old pipeline fails that bound
+}
+
 TEST(Stereo, BadInputs) {
   cv::Mat a(240, 320, CV_8U, cv::Scalar(0)), b(240, 300, CV_8U, cv::Scalar(0));
   EXPECT_THROW(compute_disparity(a, b), Error);
   EXPECT_THROW(compute_disparity(cv::Mat(), a), Error);
+  EXPECT_THROW(compute_disparity(a, a), Error);  // all black: nothing to match
+  cv::Mat l, r, truth;
+  random_dot_pair(l, r, truth);
+  EXPECT_THROW(compute_disparity(l, cv::Mat(l.size(), CV_8U, cv::Scalar(0))), Error);
+  EXPECT_NO_THROW(compute_disparity(l, r));  // control
   DisparityOptions o;
   o.block_size = 4;
   EXPECT_THROW(StereoMatcher{o}, Error);

@@ -10,6 +10,13 @@
 // simulator) BT costs do as well and are much faster. On top: OpenCV's left-right consistency
 // check (disp12MaxDiff), uniqueness test, speckle filter, and optionally the edge-aware
 // weighted-least-squares post-filter of ximgproc (which uses an explicit right-matcher LR check).
+//
+// `dense` adds the post-processing of Hirschmueller (2008), section 3.4, on the SGBM output: an
+// explicit right disparity map for the left-right check, which also tells occlusions (no right
+// pixel maps back onto the left one) from mismatches; occluded pixels filled from the background
+// side (second-lowest of the nearest valid disparities along 8 directions) and mismatches from
+// their neighbourhood (median of the same 8); a 3x3 median; and a per-pixel confidence.
+// Untextured pixels (the texture filter) carry no information and are never filled.
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -47,12 +54,23 @@ struct DisparityOptions {
   bool wls_filter = false;    ///< edge-aware WLS post-filter (ximgproc); fills holes
   double wls_lambda = 8000.0;
   double wls_sigma = 1.5;
+  bool dense = false;         ///< Hirschmueller post-processing (see above); excludes wls_filter
+  double lr_tolerance_px = 1.0;  ///< dense: |d_left - d_right| accepted as consistent
+  int fill_radius = 64;          ///< dense: how far (pixels) the 8 fill directions look
+  int min_fill_directions = 3;   ///< dense: directions that must find a valid pixel to fill
   void validate() const;
 };
 
 struct DisparityResult {
   cv::Mat disparity;     ///< CV_32F left disparity in pixels; +inf where invalid
+  /// CV_32F in [0, 1]: how far the disparity can be trusted (dense mode; otherwise 1 where valid,
+  /// 0 elsewhere). Consistent matches score 0.5..1 (LR agreement, texture, smoothness), filled
+  /// pixels below 0.4 (agreement of their fill candidates), invalid ones 0.
+  cv::Mat confidence;
   double density = 0.0;  ///< fraction of valid pixels
+  int occluded = 0;      ///< dense: pixels classified as occluded (before filling)
+  int mismatched = 0;    ///< dense: pixels classified as mismatched (before filling)
+  int filled = 0;        ///< dense: occluded + mismatched pixels that got a value
 };
 
 /// Holds the matcher objects and buffers across frames (no per-frame allocation once sized).
@@ -64,9 +82,11 @@ class StereoMatcher {
   const DisparityOptions& options() const { return options_; }
 
  private:
-  DisparityOptions options_;
   cv::Ptr<cv::Algorithm> left_, right_, wls_;
-  cv::Mat grey_l_, grey_r_, raw_, raw_right_, filtered_, sobel_, texture_;
+  void densify();
+  DisparityOptions options_;
+  cv::Mat grey_l_, grey_r_, raw_, raw_right_, filtered_, sobel_, texture_, right_disp_, label_;
+  std::vector<cv::Mat> candidates_;  // dense: nearest valid disparity per fill direction
   DisparityResult result_;
 };
 
@@ -83,6 +103,9 @@ struct DisparityErrorStats {
   double bad2 = 0.0;      ///< ... > 2 px
   double mean_abs_px = 0.0;
   double median_abs_px = 0.0;
+  /// Fraction of all evaluated pixels that are invalid or off by > 2 px (Middlebury's
+  /// "invalid = bad" figure: a hole is as useless to a planner as a wrong value).
+  double bad2_all = 0.0;
   int evaluated = 0;      ///< pixels with ground truth (and outside the border)
 };
 
@@ -90,6 +113,13 @@ struct DisparityErrorStats {
 /// least `border` pixels away from the image edges (and the max-disparity band on the left) count.
 DisparityErrorStats evaluate_disparity(const cv::Mat& disparity, const cv::Mat& truth,
                                        int left_border = 64, int border = 4);
+
+/// How well `confidence` ranks errors: the area under the ROC curve of telling good pixels
+/// (|error| <= bad_px) from bad ones by confidence, over the valid estimates that have ground
+/// truth (same borders as evaluate_disparity). 0.5 = chance, 1 = every good pixel ranks above
+/// every bad one. Returns 0.5 when there are no good or no bad pixels.
+double confidence_auc(const cv::Mat& disparity, const cv::Mat& confidence, const cv::Mat& truth,
+                      double bad_px = 2.0, int left_border = 64, int border = 4);
 
 /// Middlebury PFM (grey "Pf", little endian, bottom row first); +inf stays +inf.
 void write_pfm(const std::string& path, const cv::Mat& disparity);

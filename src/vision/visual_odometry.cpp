@@ -1,10 +1,12 @@
 #include "visnav/vision/visual_odometry.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
@@ -53,6 +55,27 @@ void VisualOdometryOptions::validate() const {
   require(ransac_iterations >= 1 && ransac_threshold_px > 0.0 && min_inliers >= 6,
           "visual odometry: RANSAC needs >= 1 iteration, threshold > 0, >= 6 inliers");
   require(pixel_sigma_px > 0.0, "visual odometry: pixel sigma must be > 0");
+  require(max_condition > 1.0, "visual odometry: max condition must be > 1, got {}", max_condition);
+  require(seed_inlier_fraction >= 0.0 && seed_inlier_fraction <= 1.0,
+          "visual odometry: seed inlier fraction must be in 0..1, got {}", seed_inlier_fraction);
+}
+
+double planar_pose_nees(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth,
+                        const Matrix6d& cov) {
+  // Right-perturbation error: truth = est * exp(e), e = (R^T (t_true - t_est), log(R^T R_true)).
+  const Eigen::Matrix3d R = est.rotation();
+  const Eigen::Vector3d et = R.transpose() * (truth.translation() - est.translation());
+  const Eigen::AngleAxisd aa(R.transpose() * truth.rotation());
+  const Eigen::Vector3d er = aa.angle() * aa.axis();
+  const Eigen::Vector3d e(et.x(), et.z(), er.y());
+  constexpr int idx[3] = {0, 2, 4};
+  Eigen::Matrix3d P;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) P(i, j) = cov(idx[i], idx[j]);
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(P);
+  require(ldlt.info() == Eigen::Success && ldlt.isPositive() && P.diagonal().minCoeff() > 0.0,
+          "planar_pose_nees: covariance is not positive definite");
+  return e.dot(ldlt.solve(e));
 }
 
 double refine_stereo_pose(const std::vector<Eigen::Vector3d>& points,
@@ -102,6 +125,48 @@ double refine_stereo_pose(const std::vector<Eigen::Vector3d>& points,
   if (information) *information = H;
   return rms;
 }
+
+namespace {
+
+// Information matrix of curr_T_prev (left perturbation, as refine_stereo_pose) with each
+// residual's covariance sigma^2 (I + A G G^T A^T): the current pixels' noise plus the previous
+// frame's triangulation noise carried by the point (G = d point / d (u_l, v_l, u_r) of eq. (1),
+// A = d residual / d point). Without the second term the covariance is several times too small:
+// the points are measurements too. *chi2: sum of the whitened squared residuals.
+Matrix6d weighted_information(const std::vector<Eigen::Vector3d>& points,
+                              const std::vector<cv::Point2f>& left,
+                              const std::vector<cv::Point2f>& right, const StereoGeometry& g,
+                              const Eigen::Isometry3d& T, double sigma2, double* chi2) {
+  const double f = g.focal_px, b = g.baseline_m;
+  Matrix6d H = Matrix6d::Zero();
+  *chi2 = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d& X = points[i];
+    const Eigen::Vector3d p = T * X;
+    if (p.z() < 1e-3 || X.z() < 1e-3) continue;
+    const double d = f * b / X.z();  // previous-frame disparity
+    Eigen::Matrix3d G;  // columns: d X / d u_l, d v_l, d u_r
+    G << X.z() / f - X.x() / d, 0.0, X.x() / d, -X.y() / d, X.z() / f, X.y() / d, -X.z() / d, 0.0,
+        X.z() / d;
+    const double iz = 1.0 / p.z(), iz2 = iz * iz;
+    Eigen::Matrix3d Jp;
+    Jp << f * iz, 0, -f * p.x() * iz2, 0, f * iz, -f * p.y() * iz2, f * iz, 0,
+        -f * (p.x() - b) * iz2;
+    Eigen::Matrix<double, 3, 6> J;
+    J.leftCols<3>() = Jp;
+    J.rightCols<3>() = -Jp * geometry::skew(p);
+    const Eigen::Matrix3d A = Jp * T.rotation() * G;
+    const Eigen::Matrix3d S = sigma2 * (Eigen::Matrix3d::Identity() + A * A.transpose());
+    const Eigen::Matrix3d W = S.inverse();
+    const Eigen::Vector3d r(f * p.x() * iz + g.cu - left[i].x, f * p.y() * iz + g.cv - left[i].y,
+                            f * (p.x() - b) * iz + g.cu - right[i].x);
+    H += J.transpose() * W * J;
+    *chi2 += r.dot(W * r);
+  }
+  return H;
+}
+
+}  // namespace
 
 StereoVisualOdometry::StereoVisualOdometry(const VisualOdometryOptions& options)
     : options_(options) {
@@ -284,68 +349,98 @@ const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, con
 
   const StereoGeometry& g = options_.geometry;
   bool ok = false;
-  Eigen::Isometry3d curr_T_prev = last_motion_.inverse();
+  Eigen::Isometry3d curr_T_prev = last_motion_.inverse();  // constant-velocity prediction
+  step_.seeded = false;
+  step_.condition = 0.0;
+  // Matches whose stereo reprojection error under T is within gate x the RANSAC threshold.
+  auto stereo_inliers = [&](const Eigen::Isometry3d& T, std::vector<int>& out, double gate = 1.0) {
+    const double thr2 = std::pow(gate * options_.ransac_threshold_px, 2);
+    out.clear();
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const Eigen::Vector3d p = T * pts[k];
+      if (p.z() < 1e-3) continue;
+      const double ul = g.focal_px * p.x() / p.z() + g.cu - ol[k].x;
+      const double vl = g.focal_px * p.y() / p.z() + g.cv - ol[k].y;
+      const double ur = g.focal_px * (p.x() - g.baseline_m) / p.z() + g.cu - orr[k].x;
+      if (ul * ul + vl * vl <= thr2 && ur * ur <= thr2) out.push_back(static_cast<int>(k));
+    }
+  };
   if (step_.matches >= options_.min_inliers) {
-    const cv::Mat K = (cv::Mat_<double>(3, 3) << g.focal_px, 0, g.cu, 0, g.focal_px, g.cv, 0, 0, 1);
-    cv::Mat rvec, tvec, R;
+    Eigen::Isometry3d T = curr_T_prev;
     std::vector<int> inl;
-    // Seed from the constant-velocity prediction.
-    cv::Mat Rp;
-    cv::eigen2cv(Eigen::Matrix3d(curr_T_prev.rotation()), Rp);
-    cv::Rodrigues(Rp, rvec);
-    cv::eigen2cv(Eigen::Vector3d(curr_T_prev.translation()), tvec);
-    cv::setRNGSeed(static_cast<int>(frames_));  // deterministic runs
-    const bool found = cv::solvePnPRansac(pts_cv, ol, K, cv::noArray(), rvec, tvec, false,
-                                          options_.ransac_iterations,
-                                          static_cast<float>(options_.ransac_threshold_px), 0.999,
-                                          inl, cv::SOLVEPNP_AP3P);
-    if (found && static_cast<int>(inl.size()) >= options_.min_inliers) {
-      cv::Rodrigues(rvec, R);
-      Eigen::Matrix3d Re;
-      Eigen::Vector3d te;
-      cv::cv2eigen(R, Re);
-      cv::cv2eigen(tvec, te);
-      Eigen::Isometry3d T = geometry::make_isometry(Re, te);
+    bool have_pose = false;
+    // The seed: when the prediction already explains most matches, Gauss-Newton starts from it
+    // (RANSAC's minimal AP3P solver cannot take a guess: solvePnPRansac's useExtrinsicGuess only
+    // reaches its SOLVEPNP_ITERATIVE refinement). The prediction is a few pixels off on a bend,
+    // hence the wider gate; rounds 1-2 below re-select at the RANSAC threshold.
+    if (options_.seed_inlier_fraction > 0.0) {
+      constexpr double kSeedGate = 3.0;
+      stereo_inliers(curr_T_prev, inl, kSeedGate);
+      const double need = std::max<double>(options_.min_inliers,
+                                           options_.seed_inlier_fraction * step_.matches);
+      have_pose = step_.seeded = static_cast<double>(inl.size()) >= need;
+    }
+    if (!have_pose) {
+      const cv::Mat K =
+          (cv::Mat_<double>(3, 3) << g.focal_px, 0, g.cu, 0, g.focal_px, g.cv, 0, 0, 1);
+      cv::Mat rvec, tvec, R;
+      cv::setRNGSeed(static_cast<int>(frames_));  // deterministic runs
+      const bool found = cv::solvePnPRansac(pts_cv, ol, K, cv::noArray(), rvec, tvec, false,
+                                            options_.ransac_iterations,
+                                            static_cast<float>(options_.ransac_threshold_px),
+                                            0.999, inl, cv::SOLVEPNP_AP3P);
+      if (found && static_cast<int>(inl.size()) >= options_.min_inliers) {
+        cv::Rodrigues(rvec, R);
+        Eigen::Matrix3d Re;
+        Eigen::Vector3d te;
+        cv::cv2eigen(R, Re);
+        cv::cv2eigen(tvec, te);
+        T = geometry::make_isometry(Re, te);
+        have_pose = true;
+      }
+    }
+    if (have_pose) {
       // Gauss-Newton on both images, re-selecting inliers on the stereo reprojection error.
       std::vector<Eigen::Vector3d> ip;
       std::vector<cv::Point2f> il, ir;
       Matrix6d info = Matrix6d::Zero();
-      // Round 0 refines on RANSAC's (left-image) inliers; later rounds re-select on the stereo
-      // error of the refined pose (left-only PnP is too coarse to judge the right image).
+      // Round 0 refines on the seed's or RANSAC's (left-image) inliers; later rounds re-select
+      // on the stereo error of the refined pose (left-only PnP is too coarse to judge the right
+      // image).
       for (int round = 0; round < 3; ++round) {
+        if (round > 0) stereo_inliers(T, inl);
         ip.clear();
         il.clear();
         ir.clear();
-        const double thr2 = options_.ransac_threshold_px * options_.ransac_threshold_px;
-        if (round == 0) {
-          for (int k : inl) {
-            ip.push_back(pts[static_cast<std::size_t>(k)]);
-            il.push_back(ol[static_cast<std::size_t>(k)]);
-            ir.push_back(orr[static_cast<std::size_t>(k)]);
-          }
-        } else {
-          for (std::size_t k = 0; k < pts.size(); ++k) {
-            const Eigen::Vector3d p = T * pts[k];
-            if (p.z() < 1e-3) continue;
-            const double ul = g.focal_px * p.x() / p.z() + g.cu - ol[k].x;
-            const double vl = g.focal_px * p.y() / p.z() + g.cv - ol[k].y;
-            const double ur = g.focal_px * (p.x() - g.baseline_m) / p.z() + g.cu - orr[k].x;
-            if (ul * ul + vl * vl <= thr2 && ur * ur <= thr2) {
-              ip.push_back(pts[k]);
-              il.push_back(ol[k]);
-              ir.push_back(orr[k]);
-            }
-          }
+        for (int k : inl) {
+          ip.push_back(pts[static_cast<std::size_t>(k)]);
+          il.push_back(ol[static_cast<std::size_t>(k)]);
+          ir.push_back(orr[static_cast<std::size_t>(k)]);
         }
         if (static_cast<int>(ip.size()) < options_.min_inliers) break;
         step_.rms_px = refine_stereo_pose(ip, il, ir, g, options_.gauss_newton_iterations, T, &info);
       }
-      if (static_cast<int>(ip.size()) >= options_.min_inliers) {
-        ok = true;
-        curr_T_prev = T;
-        step_.inliers = static_cast<int>(ip.size());
+      const int n = static_cast<int>(ip.size());
+      if (n >= options_.min_inliers) {
+        // Rank / condition check before inverting: a degenerate point layout (all far, all on
+        // a line) leaves directions unobserved, and their "variance" would be noise.
         const double s2 = options_.pixel_sigma_px * options_.pixel_sigma_px;
-        step_.covariance = s2 * info.inverse();
+        double chi2 = 0.0;
+        info = weighted_information(ip, il, ir, g, T, s2, &chi2);
+        const Eigen::SelfAdjointEigenSolver<Matrix6d> es(info);
+        const double lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(5);
+        step_.condition = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+        if (lmin > 0.0 && step_.condition <= options_.max_condition) {
+          ok = true;
+          curr_T_prev = T;
+          step_.inliers = n;
+          // Variance factor: residuals larger than the assumed noise widen the covariance.
+          const double factor =
+              options_.residual_sigma ? std::max(1.0, chi2 / (3.0 * n - 6.0)) : 1.0;
+          step_.covariance = factor * es.eigenvectors() *
+                             es.eigenvalues().cwiseInverse().asDiagonal() *
+                             es.eigenvectors().transpose();
+        }
       }
     }
   }

@@ -13,6 +13,7 @@
 #include <filesystem>
 
 #include "visnav/camera/calibration.hpp"
+#include "visnav/core/stats.hpp"
 #include "visnav/mapping/ground_plane.hpp"
 #include "visnav/mapping/occupancy_grid.hpp"
 #include "visnav/vision/point_cloud.hpp"
@@ -287,9 +288,95 @@ TEST(OutdoorScene, StereoOdometryDriftOn50mSequence) {
   EXPECT_EQ(r.failed_steps, 0);
   EXPECT_LE(r.final_error, 0.02 * r.length);
   EXPECT_LE(r.max_error, 0.02 * r.length);
-  // Measured 0.218 m (0.44 %) final, 0.231 m max and 0.59 deg rotation error; the rotation
-  // bound leaves about the same 3-4x margin as the 2 % position bounds.
+  // Measured 0.114 m (0.23 %) final, 0.135 m max and 0.26 deg rotation error with the
+  // constant-velocity seed (0.218 m, 0.44 % and 0.59 deg with RANSAC on every step); the rotation
+  // bound leaves a wide margin, as the 2 % position bounds do.
   EXPECT_LT(r.yaw_error_deg, 2.0);
+}
+
+struct NeesResult {
+  double mean = 0.0, lo = 0.0, hi = 0.0;
+  int seeded = 0, steps = 0, failed = 0;
+};
+
+// Monte-Carlo consistency of the VO covariance: `runs` short drives (each its own random scene,
+// start and image noise), the NEES of the final 3-dof pose against the truth, for each of the
+// option sets (all on the same images).
+std::vector<NeesResult> vo_nees(int runs, int frames,
+                                const std::vector<vision::VisualOdometryOptions>& variants,
+                                int first_seed = 200) {
+  std::vector<NeesResult> out(variants.size());
+  for (int m = 0; m < runs; ++m) {
+    OutdoorSceneOptions so;
+    so.seed = static_cast<std::uint64_t>(first_seed + m);
+    so.random_obstacles = 60;
+    so.corridor_amplitude_m = 2.0;
+    so.ball = false;
+    const OutdoorScene scene = make_outdoor_scene(so);
+    StereoSequenceOptions q;
+    q.frames = frames;
+    q.width = 640;
+    q.height = 480;
+    q.focal_px = 400.0;
+    q.seed = static_cast<std::uint64_t>(10 * first_seed + m);
+    const StereoSequence seq = plan_stereo_sequence(scene, q);
+    RenderOptions ro;
+    ro.noise_sigma = q.noise_sigma;
+    Renderer renderer(camera::PinholeCamera(seq.intrinsics), ro);
+    Rng rng(q.seed);
+    std::vector<vision::StereoVisualOdometry> odos;
+    for (vision::VisualOdometryOptions vo : variants) {
+      vo.geometry = {seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx, seq.intrinsics.cy};
+      odos.emplace_back(vo);
+    }
+    cv::Mat left, right;
+    for (std::size_t k = 0; k < seq.world_T_left.size(); ++k) {
+      render_stereo_pair(renderer, scene.world, seq.world_T_left[k], seq.baseline_m, left, right,
+                         nullptr, &rng);
+      for (std::size_t v = 0; v < odos.size(); ++v) {
+        const auto& st = odos[v].process(left, right);
+        if (k == 0) continue;
+        ++out[v].steps;
+        out[v].seeded += st.seeded;
+        out[v].failed += !st.ok;
+      }
+    }
+    const Eigen::Isometry3d truth = seq.world_T_left[0].inverse() * seq.world_T_left.back();
+    for (std::size_t v = 0; v < odos.size(); ++v)
+      out[v].mean +=
+          vision::planar_pose_nees(odos[v].pose(), truth, odos[v].pose_covariance()) / runs;
+  }
+  for (auto& r : out) {
+    // The mean of `runs` NEES values of 3 dof is chi2(3 runs) / runs.
+    r.lo = chi_square_quantile(0.025, 3.0 * runs) / runs;
+    r.hi = chi_square_quantile(0.975, 3.0 * runs) / runs;
+  }
+  return out;
+}
+
+TEST(OutdoorScene, StereoOdometryCovarianceIsConsistent) {
+  // pixel_sigma_px (0.75) was set on seeds 100..111; these runs (200..215) are disjoint.
+  const int runs = 16;
+  vision::VisualOdometryOptions old;
+  old.pixel_sigma_px = 0.5;  // control: the former noise figure makes the covariance too small
+  const auto n = vo_nees(runs, 6, {vision::VisualOdometryOptions{}, old});
+  const NeesResult& r = n[0];
+  std::printf("VO NEES (3 dof, %d runs of 5 steps): mean %.2f, 95 %% interval [%.2f, %.2f]; "
+              "with 0.5 px: %.2f; %d of %d steps seeded, %d failed\n",
+              runs, r.mean, r.lo, r.hi, n[1].mean, r.seeded, r.steps, r.failed);
+  EXPECT_GT(n[1].mean, r.hi);
+  EXPECT_EQ(r.failed, 0);
+  EXPECT_GT(r.mean, r.lo);
+  EXPECT_LT(r.mean, r.hi);
+  EXPECT_GT(r.seeded, r.steps / 2);  // the constant-velocity seed is used
+}
+
+TEST(OutdoorScene, StereoOdometryRejectsIllConditionedSteps) {
+  vision::VisualOdometryOptions vo;
+  vo.max_condition = 1.5;  // no real information matrix is this well conditioned
+  const auto n = vo_nees(1, 3, {vo, vision::VisualOdometryOptions{}});
+  EXPECT_EQ(n[0].failed, n[0].steps);
+  EXPECT_EQ(n[1].failed, 0);  // control
 }
 
 }  // namespace

@@ -16,4 +16,9 @@ double median(std::vector<double> v, double empty_value = 0.0);
 /// empty sample.
 double percentile(std::vector<double> v, double p);
 
+/// Quantile of the chi-square distribution with `dof` degrees of freedom at probability p in
+/// (0, 1), by the Wilson-Hilferty cube-root normal approximation (relative error < 1 % for
+/// dof >= 3 at the 2.5 / 97.5 % points): for NEES consistency bounds.
+double chi_square_quantile(double p, double dof);
+
 }  // namespace visnav

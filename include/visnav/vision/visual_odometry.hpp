@@ -6,7 +6,8 @@
 // the motion through two trifocal tensors with an iterated sigma-point Kalman filter; we instead
 // minimise the stereo reprojection error of the previous frame's triangulated points in the
 // current left and right images by Gauss-Newton (the libviso2 formulation), seeded by P3P-RANSAC,
-// and take the pose covariance from the Gauss-Newton normal equations: sigma^2 (J^T J)^-1.
+// and take the pose covariance from the normal equations, each residual weighted by its
+// covariance (current pixel noise plus the previous frame's triangulation noise).
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
@@ -32,7 +33,21 @@ struct VisualOdometryOptions {
   int ransac_iterations = 150;
   double ransac_threshold_px = 2.0;
   int gauss_newton_iterations = 8;
-  double pixel_sigma_px = 0.5;  ///< image noise assumed for the covariance
+  /// Feature localisation noise assumed for the covariance, which propagates it through both the
+  /// current observations and the previous frame's triangulation of the points.
+  /// 0.75 px: the value that makes the NEES consistent on Monte-Carlo runs of the rendered
+  /// outdoor scene (seeds 100..111), checked on disjoint runs by the sim tests.
+  double pixel_sigma_px = 0.75;
+  /// Widen the covariance by the a-posteriori variance factor (whitened chi2 / (3n - 6)) when
+  /// the residuals are larger than pixel_sigma_px explains.
+  bool residual_sigma = true;
+  /// A step whose Gauss-Newton information matrix is rank deficient or has a condition number
+  /// above this is rejected (its inverse would be a meaningless covariance).
+  double max_condition = 1e12;
+  /// Test the constant-velocity prediction first: if it already explains this fraction of the
+  /// matches (stereo reprojection error within 3 ransac_threshold_px), Gauss-Newton starts from it
+  /// and RANSAC is skipped. 0 disables (always RANSAC).
+  double seed_inlier_fraction = 0.6;
   int min_inliers = 12;
   void validate() const;
 };
@@ -47,6 +62,8 @@ struct VisualOdometryStep {
   int matches = 0;         ///< circular matches with the previous frame
   int inliers = 0;
   double rms_px = 0.0;     ///< reprojection RMS of the inliers after Gauss-Newton
+  bool seeded = false;     ///< Gauss-Newton started from the constant-velocity prediction
+  double condition = 0.0;  ///< condition number of the information matrix (0: not computed)
 };
 
 /// State across frames: the previous frame's features and the accumulated pose.
@@ -88,6 +105,13 @@ class StereoVisualOdometry {
   VisualOdometryStep step_;
   int frames_ = 0;
 };
+
+/// NEES of the three planar degrees of freedom of the optical frame (x, z and the rotation about
+/// y) of an estimated world_T_camera against the truth in the same world frame, given the 6x6
+/// covariance of the estimate (translation, rotation perturbation on the right, as
+/// StereoVisualOdometry::pose_covariance). Consistent estimates average 3.
+double planar_pose_nees(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth,
+                        const Matrix6d& covariance);
 
 /// Gauss-Newton refinement of curr_T_prev on the stereo reprojection error of points (previous
 /// left frame) observed at left / right pixels of the current pair. Returns the RMS error (px);

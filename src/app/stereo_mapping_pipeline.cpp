@@ -232,6 +232,12 @@ nlohmann::json StereoMappingPipeline::metrics(const RunResult& run, const RunLog
                    {"max_error_m", d.max_error_m},
                    {"heading_error_deg", d.final_heading_error_deg},
                    {"rotation_error_deg", d.final_rotation_error_deg}};
+    int nees_frames = 0;
+    const double nees = mapping::trajectory_nees_mean(
+        mapper_->trajectory(), mapper_->trajectory_covariances(), true_cameras, &nees_frames);
+    // 3 for a consistent covariance (frames of one run are correlated: no chi2 interval here;
+    // the sim tests check it over independent runs).
+    st["vo"] = {{"nees_mean", nees}, {"nees_frames", nees_frames}, {"nees_expected", 3.0}};
     const mapping::Grid map = mapper_->classified_map();
     const mapping::Grid truth_grid = sim::outdoor_truth_grid(
         scene_, map.geometry, world_T_map, true_cameras, camera_.intrinsics());

@@ -77,6 +77,7 @@ const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& 
   s.world_T_camera = *world_T_odometry_ * odometry_.pose();
   trajectory_.push_back(s.world_T_camera);
   trajectory_frames_.push_back(s.frame);
+  trajectory_covariances_.push_back(odometry_.pose_covariance());
   if (!s.plane_found) return s;
   timed(s.ms.local_grid_ms, [&] {
     build_local_grid(cloud_, s.plane.camera_T_ground, options_.local_grid, local_);
@@ -167,6 +168,24 @@ DriftResult evaluate_drift(const std::vector<Eigen::Isometry3d>& estimate,
   }
   d.drift_percent = d.path_length_m > 0.0 ? 100.0 * d.final_error_m / d.path_length_m : 0.0;
   return d;
+}
+
+double trajectory_nees_mean(const std::vector<Eigen::Isometry3d>& estimate,
+                            const std::vector<vision::Matrix6d>& covariances,
+                            const std::vector<Eigen::Isometry3d>& truth, int* frames) {
+  require(estimate.size() == covariances.size() && estimate.size() == truth.size(),
+          "trajectory NEES: {} poses, {} covariances, {} true poses", estimate.size(),
+          covariances.size(), truth.size());
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t k = 1; k < estimate.size(); ++k) {
+    if (!(covariances[k].diagonal().minCoeff() > 0.0)) continue;
+    sum += vision::planar_pose_nees(estimate.front().inverse() * estimate[k],
+                                    truth.front().inverse() * truth[k], covariances[k]);
+    ++n;
+  }
+  if (frames) *frames = n;
+  return n > 0 ? sum / n : 0.0;
 }
 
 }  // namespace visnav::mapping

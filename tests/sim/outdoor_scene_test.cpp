@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fmt/format.h>
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <filesystem>
@@ -194,6 +195,36 @@ GridEval evaluate_local_grid(double slope) {
     cv::imwrite(dir + "/true_cloud_grid.png", mapping::grid_picture(tg.grid));
     cv::imwrite(dir + "/disp.png", vision::colourise_disparity(d.disparity, 64));
     cv::imwrite(dir + "/true_disp.png", vision::colourise_disparity(vision::disparity_from_depth(p.depth, p.geometry), 64));
+  }
+  {
+    // Error sources: the same grid (same plane, thresholds) from the true disparity, i.e. without
+    // disparity noise, and from the dense disparity. Measured (flat / sloped): estimate 0.404 /
+    // 0.459, true disparity 0.815 / 0.874, dense 0.176 / 0.249: disparity noise costs the most
+    // (false occupied cells one cell in front of faces and radial streaks past obstacle sides);
+    // the dense fill adds many more (its occlusion fills land beside the obstacles).
+    const auto tg = mapping::build_local_grid(true_cloud, plane.camera_T_ground, lo);
+    vision::DisparityOptions od = o;
+    od.dense = true;
+    const auto dd = vision::compute_disparity(p.left, p.right, od);
+    const auto dg = mapping::build_local_grid(vision::disparity_to_cloud(dd.disparity, p.geometry),
+                                              plane.camera_T_ground, lo);
+    auto conf = [&](const cv::Mat& est) {
+      int tp = 0, fp = 0, fn = 0;
+      for (int r = 0; r < g.rows; ++r)
+        for (int c = 0; c < g.cols; ++c) {
+          if (!seen.at<std::uint8_t>(r, c)) continue;
+          const bool a = est.at<std::uint8_t>(r, c) == mapping::kOccupied;
+          const bool b = truth.at<std::uint8_t>(r, c) == mapping::kOccupied;
+          tp += a && b;
+          fp += a && !b;
+          fn += !a && b;
+        }
+      return fmt::format("tp {} fp {} fn {} iou {:.3f}", tp, fp, fn,
+                         mapping::occupied_iou(est, truth, seen));
+    };
+    std::printf("  occupied cells: estimate %s | true disparity %s | dense %s\n",
+                conf(grid.grid.cells).c_str(), conf(tg.grid.cells).c_str(),
+                conf(dg.grid.cells).c_str());
   }
   GridEval e;
   e.occ_iou = mapping::occupied_iou(grid.grid.cells, truth, seen);

@@ -81,6 +81,11 @@ class StereoMapper {
   /// world_T_camera of every step since the world frame exists, and the step (frame) of each.
   const std::vector<Eigen::Isometry3d>& trajectory() const { return trajectory_; }
   const std::vector<std::int64_t>& trajectory_frames() const { return trajectory_frames_; }
+  /// The odometry's accumulated pose covariance at each trajectory pose (6x6, translation and
+  /// rotation perturbations on the right, since the odometry's first frame).
+  const std::vector<vision::Matrix6d>& trajectory_covariances() const {
+    return trajectory_covariances_;
+  }
   /// Steps after the first whose odometry failed (the pose kept a constant-velocity guess).
   int odometry_failures() const { return odometry_failures_; }
   const StereoMappingOptions& options() const { return options_; }
@@ -100,6 +105,7 @@ class StereoMapper {
   std::optional<Eigen::Isometry3d> world_T_odometry_;  ///< odometry origin in the world
   std::vector<Eigen::Isometry3d> trajectory_;
   std::vector<std::int64_t> trajectory_frames_;
+  std::vector<vision::Matrix6d> trajectory_covariances_;
   int odometry_failures_ = 0;
   std::int64_t frames_ = 0;
   StereoMappingStep step_;
@@ -140,5 +146,13 @@ struct DriftResult {
 
 DriftResult evaluate_drift(const std::vector<Eigen::Isometry3d>& estimate,
                            const std::vector<Eigen::Isometry3d>& truth);
+
+/// Mean NEES (vision::planar_pose_nees, 3 dof; 3 when consistent) of the trajectory relative to
+/// its first pose against the true one, with the covariances of
+/// StereoMapper::trajectory_covariances (poses whose covariance is still zero are skipped).
+/// *frames: how many poses were averaged.
+double trajectory_nees_mean(const std::vector<Eigen::Isometry3d>& estimate,
+                            const std::vector<vision::Matrix6d>& covariances,
+                            const std::vector<Eigen::Isometry3d>& truth, int* frames = nullptr);
 
 }  // namespace visnav::mapping

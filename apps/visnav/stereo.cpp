@@ -8,6 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 #include <optional>
 
 #include "command.hpp"
@@ -80,6 +81,11 @@ int single_pair(const StereoArgs& a) {
   cv::Mat left = read_image(a.left), right = read_image(a.right);
   require(left.size() == right.size(), "stereo: {} is {}x{} but {} is {}x{}", a.left, left.cols,
           left.rows, a.right, right.cols, right.rows);
+  for (const auto& [img, path] : {std::pair{&left, &a.left}, std::pair{&right, &a.right}}) {
+    double lo = 0.0, hi = 0.0;
+    cv::minMaxLoc(img->reshape(1), &lo, &hi);
+    require(hi > lo, "stereo: {} is uniform (every pixel {}): nothing to match", *path, lo);
+  }
   const Setup s = make_setup(a, left.size());
   if (s.rect) {
     cv::Mat l2, r2;

@@ -124,11 +124,6 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
           num_disparities(options_));
   to_grey(left, grey_l_, "left");
   to_grey(right, grey_r_, "right");
-  for (const auto& [img, which] : {std::pair{&grey_l_, "left"}, std::pair{&grey_r_, "right"}}) {
-    double lo = 0.0, hi = 0.0;
-    cv::minMaxLoc(*img, &lo, &hi);
-    require(hi > lo, "stereo: {} image is uniform (every pixel {}): nothing to match", which, lo);
-  }
   auto sgbm = left_.dynamicCast<cv::StereoMatcher>();
   sgbm->compute(grey_l_, grey_r_, raw_);
   int valid = 0;

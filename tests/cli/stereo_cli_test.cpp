@@ -147,7 +147,7 @@ TEST(StereoCli, BadInputsExitWithCode2AndOneLine) {
   // All black, and a zero baseline.
   const std::string black = (d / "black.png").string();
   cv::imwrite(black, cv::Mat(480, 640, CV_8UC3, cv::Scalar(0, 0, 0)));
-  expect_bad("stereo " + black + " " + black, "image is uniform");
+  expect_bad("stereo " + black + " " + black, "is uniform");
   expect_bad("stereo " + kData + "left01.jpg " + kData + "right01.jpg --focal 500 --baseline 0",
              "must both be > 0");
   const std::string rig = (d / "partial.yml").string();

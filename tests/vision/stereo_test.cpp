@@ -127,11 +127,14 @@ TEST(Stereo, BadInputs) {
   cv::Mat a(240, 320, CV_8U, cv::Scalar(0)), b(240, 300, CV_8U, cv::Scalar(0));
   EXPECT_THROW(compute_disparity(a, b), Error);
   EXPECT_THROW(compute_disparity(cv::Mat(), a), Error);
-  EXPECT_THROW(compute_disparity(a, a), Error);  // all black: nothing to match
+  // All black (a camera in the dark): no answer anywhere, not an error (a robot keeps going; the
+  // CLI rejects such a pair itself). Dense mode must not invent disparities there either.
+  DisparityOptions dense;
+  dense.dense = true;
+  EXPECT_EQ(compute_disparity(a, a, dense).density, 0.0);
   cv::Mat l, r, truth;
   random_dot_pair(l, r, truth);
-  EXPECT_THROW(compute_disparity(l, cv::Mat(l.size(), CV_8U, cv::Scalar(0))), Error);
-  EXPECT_NO_THROW(compute_disparity(l, r));  // control
+  EXPECT_LT(compute_disparity(l, cv::Mat(l.size(), CV_8U, cv::Scalar(0)), dense).density, 0.05);
   DisparityOptions o;
   o.block_size = 4;
   EXPECT_THROW(StereoMatcher{o}, Error);

@@ -3,11 +3,13 @@
 // disparity step (raw StereoSGBM::compute). `visnav bench` has the same stages as a section.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/mapping/stereo_mapping.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
+#include "visnav/vision/stereo.hpp"
 
 namespace {
 
@@ -67,5 +69,39 @@ void BM_OpenCvSgbmRaw(benchmark::State& s) {
   for (auto _ : s) sgbm->compute(l, r, d);
 }
 BENCHMARK(BM_OpenCvSgbmRaw)->Unit(benchmark::kMillisecond);
+
+// Our disparity (plain: SGBM + texture filter; dense: + Hirschmueller post-processing) against
+// bare OpenCV SGBM, interleaved in the same iterations so that the ratios see the same machine
+// load. Counters: mean ms of each and the ratios to SGBM.
+void BM_DisparityVsSgbm(benchmark::State& s) {
+  cv::Mat l, r, d;
+  cv::cvtColor(data().left[0], l, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(data().right[0], r, cv::COLOR_BGR2GRAY);
+  auto sgbm = cv::StereoSGBM::create(0, 64, 5, 200, 800, 1, 31, 10, 100, 2,
+                                     cv::StereoSGBM::MODE_SGBM_3WAY);
+  vision::DisparityOptions o;
+  vision::StereoMatcher plain(o);
+  o.dense = true;
+  vision::StereoMatcher dense(o);
+  double t_sgbm = 0.0, t_plain = 0.0, t_dense = 0.0;
+  auto ms = [](auto&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+        .count();
+  };
+  for (auto _ : s) {
+    t_sgbm += ms([&] { sgbm->compute(l, r, d); });
+    t_plain += ms([&] { benchmark::DoNotOptimize(plain.compute(l, r).density); });
+    t_dense += ms([&] { benchmark::DoNotOptimize(dense.compute(l, r).density); });
+  }
+  const double n = static_cast<double>(s.iterations());
+  s.counters["sgbm_ms"] = t_sgbm / n;
+  s.counters["plain_ms"] = t_plain / n;
+  s.counters["dense_ms"] = t_dense / n;
+  s.counters["plain_over_sgbm"] = t_plain / t_sgbm;
+  s.counters["dense_over_sgbm"] = t_dense / t_sgbm;
+}
+BENCHMARK(BM_DisparityVsSgbm)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "visnav/core/error.hpp"
 #include "visnav/core/stage_clock.hpp"
 
 namespace visnav {
@@ -43,6 +44,17 @@ TEST(StageClock, LapsAreNonNegativeAndAdd) {
   EXPECT_GT(a, 0.0);
   EXPECT_GE(b, 0.0);
   EXPECT_LE(a + b, ms_since(t0) + 1e-6);
+}
+
+// Against tabulated chi-square quantiles.
+TEST(Stats, ChiSquareQuantile) {
+  EXPECT_NEAR(chi_square_quantile(0.975, 48), 69.023, 0.1);
+  EXPECT_NEAR(chi_square_quantile(0.025, 48), 30.755, 0.1);
+  EXPECT_NEAR(chi_square_quantile(0.95, 3), 7.815, 0.05);
+  // The approximation's weak spot: the lower tail of few degrees of freedom (0.181 vs 0.216).
+  EXPECT_NEAR(chi_square_quantile(0.025, 3), 0.216, 0.04);
+  EXPECT_THROW(chi_square_quantile(1.0, 3), Error);
+  EXPECT_THROW(chi_square_quantile(0.5, 0), Error);
 }
 
 }  // namespace

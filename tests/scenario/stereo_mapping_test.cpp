@@ -48,6 +48,12 @@ TEST(StereoMappingScenario, RunsEndToEndWithDriftAndMapQuality) {
   EXPECT_GT(st["map"]["free_iou"].get<double>(), 0.45);
   EXPECT_GT(st["map"]["occupied_recall"].get<double>(), 0.7);
   EXPECT_GT(st["stage_ms_median"]["disparity_ms"].get<double>(), 0.0);
+  // The VO covariance's consistency on this run: 3 when consistent, but one run's frames are
+  // correlated, so only a wide band (measured 0.54 here, 2.40 on the 20 m run); the Monte-Carlo
+  // test in tests/sim checks the chi2 interval.
+  EXPECT_GT(st["vo"]["nees_frames"].get<int>(), 100);
+  EXPECT_GT(st["vo"]["nees_mean"].get<double>(), 0.2);
+  EXPECT_LT(st["vo"]["nees_mean"].get<double>(), 12.0);
   // The run folder: metrics, the map with the paths, drift against distance, the report.
   for (const char* f : {"metrics.json", "stereo_map.svg", "drift.svg", "report.html",
                         "trajectory.csv"})

@@ -17,8 +17,9 @@ double median(std::vector<double> v, double empty_value = 0.0);
 double percentile(std::vector<double> v, double p);
 
 /// Quantile of the chi-square distribution with `dof` degrees of freedom at probability p in
-/// (0, 1), by the Wilson-Hilferty cube-root normal approximation (relative error < 1 % for
-/// dof >= 3 at the 2.5 / 97.5 % points): for NEES consistency bounds.
+/// (0, 1), by the Wilson-Hilferty cube-root normal approximation: for NEES consistency bounds.
+/// Within 0.1 % at the 2.5 / 97.5 % points for 48 dof, 0.1 % at the 95 % point for 3 dof, but
+/// 16 % low at the 2.5 % point for 3 dof (0.181 vs 0.216): use it for dof >= ~30 in the tails.
 double chi_square_quantile(double p, double dof);
 
 }  // namespace visnav

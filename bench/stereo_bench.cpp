@@ -60,13 +60,21 @@ void BM_StereoMapperStep(benchmark::State& s) {
 }
 BENCHMARK(BM_StereoMapperStep)->Unit(benchmark::kMillisecond);
 
-void BM_OpenCvSgbmRaw(benchmark::State& s) {
+// Bare OpenCV SGBM with our default parameters, on the first pair in grey.
+struct RawSgbm {
   cv::Mat l, r, d;
-  cv::cvtColor(data().left[0], l, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(data().right[0], r, cv::COLOR_BGR2GRAY);
-  auto sgbm = cv::StereoSGBM::create(0, 64, 5, 200, 800, 1, 31, 10, 100, 2,
-                                     cv::StereoSGBM::MODE_SGBM_3WAY);
-  for (auto _ : s) sgbm->compute(l, r, d);
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, 64, 5, 200, 800, 1, 31, 10, 100, 2,
+                                                        cv::StereoSGBM::MODE_SGBM_3WAY);
+  RawSgbm() {
+    cv::cvtColor(data().left[0], l, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(data().right[0], r, cv::COLOR_BGR2GRAY);
+  }
+  void compute() { sgbm->compute(l, r, d); }
+};
+
+void BM_OpenCvSgbmRaw(benchmark::State& s) {
+  RawSgbm raw;
+  for (auto _ : s) raw.compute();
 }
 BENCHMARK(BM_OpenCvSgbmRaw)->Unit(benchmark::kMillisecond);
 
@@ -74,11 +82,8 @@ BENCHMARK(BM_OpenCvSgbmRaw)->Unit(benchmark::kMillisecond);
 // bare OpenCV SGBM, interleaved in the same iterations so that the ratios see the same machine
 // load. Counters: mean ms of each and the ratios to SGBM.
 void BM_DisparityVsSgbm(benchmark::State& s) {
-  cv::Mat l, r, d;
-  cv::cvtColor(data().left[0], l, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(data().right[0], r, cv::COLOR_BGR2GRAY);
-  auto sgbm = cv::StereoSGBM::create(0, 64, 5, 200, 800, 1, 31, 10, 100, 2,
-                                     cv::StereoSGBM::MODE_SGBM_3WAY);
+  RawSgbm raw;
+  const cv::Mat &l = raw.l, &r = raw.r;
   vision::DisparityOptions o;
   vision::StereoMatcher plain(o);
   o.dense = true;
@@ -91,7 +96,7 @@ void BM_DisparityVsSgbm(benchmark::State& s) {
         .count();
   };
   for (auto _ : s) {
-    t_sgbm += ms([&] { sgbm->compute(l, r, d); });
+    t_sgbm += ms([&] { raw.compute(); });
     t_plain += ms([&] { benchmark::DoNotOptimize(plain.compute(l, r).density); });
     t_dense += ms([&] { benchmark::DoNotOptimize(dense.compute(l, r).density); });
   }

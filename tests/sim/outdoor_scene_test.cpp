@@ -266,18 +266,29 @@ struct DriftResult {
 };
 
 // Runs stereo VO over a rendered drive along the scene's corridor and compares with the truth.
-DriftResult run_vo_sequence(int frames, double step_m) {
+// The VO drives' scene: 60 random obstacles beside a winding corridor.
+OutdoorScene vo_scene(std::uint64_t seed) {
   OutdoorSceneOptions so;
+  so.seed = seed;
   so.random_obstacles = 60;
   so.corridor_amplitude_m = 2.0;
   so.ball = false;
-  const OutdoorScene scene = make_outdoor_scene(so);
+  return make_outdoor_scene(so);
+}
+
+StereoSequenceOptions vo_sequence_options(int frames) {
   StereoSequenceOptions q;
   q.frames = frames;
-  q.step_m = step_m;
   q.width = 640;  // at 320x240 the same drive drifts ~3 %: too few well-localised corners
   q.height = 480;
   q.focal_px = 400.0;
+  return q;
+}
+
+DriftResult run_vo_sequence(int frames, double step_m) {
+  const OutdoorScene scene = vo_scene(OutdoorSceneOptions{}.seed);
+  StereoSequenceOptions q = vo_sequence_options(frames);
+  q.step_m = step_m;
   const StereoSequence seq = plan_stereo_sequence(scene, q);
   RenderOptions ro;
   ro.noise_sigma = q.noise_sigma;
@@ -338,17 +349,8 @@ std::vector<NeesResult> vo_nees(int runs, int frames,
                                 int first_seed = 200) {
   std::vector<NeesResult> out(variants.size());
   for (int m = 0; m < runs; ++m) {
-    OutdoorSceneOptions so;
-    so.seed = static_cast<std::uint64_t>(first_seed + m);
-    so.random_obstacles = 60;
-    so.corridor_amplitude_m = 2.0;
-    so.ball = false;
-    const OutdoorScene scene = make_outdoor_scene(so);
-    StereoSequenceOptions q;
-    q.frames = frames;
-    q.width = 640;
-    q.height = 480;
-    q.focal_px = 400.0;
+    const OutdoorScene scene = vo_scene(static_cast<std::uint64_t>(first_seed + m));
+    StereoSequenceOptions q = vo_sequence_options(frames);
     q.seed = static_cast<std::uint64_t>(10 * first_seed + m);
     const StereoSequence seq = plan_stereo_sequence(scene, q);
     RenderOptions ro;

@@ -8,11 +8,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fmt/format.h>
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <filesystem>
 
 #include "visnav/camera/calibration.hpp"
+#include "visnav/core/stats.hpp"
 #include "visnav/mapping/ground_plane.hpp"
 #include "visnav/mapping/occupancy_grid.hpp"
 #include "visnav/vision/point_cloud.hpp"
@@ -116,6 +118,33 @@ TEST(OutdoorScene, DisparityMatchesGroundTruthDepth) {
               sw.bad2, sw.mean_abs_px);
   EXPECT_GT(sw.density, 0.85);
   EXPECT_LT(sw.bad2, 0.10);
+
+  // Dense (Hirschmueller post-processing) against the plain pipeline and bare OpenCV SGBM (no
+  // texture filter), all in this run, every pixel with truth counted (holes as bad). The truth is
+  // exact, occlusions included.
+  vision::DisparityOptions raw = o;
+  raw.min_texture = 0.0;
+  vision::DisparityOptions dense = o;
+  dense.dense = true;
+  const auto rr = vision::compute_disparity(p.left, p.right, raw);
+  const auto dr = vision::compute_disparity(p.left, p.right, dense);
+  const auto sr = vision::evaluate_disparity(rr.disparity, in_range, 64, 4);
+  const auto sd = vision::evaluate_disparity(dr.disparity, in_range, 64, 4);
+  const double auc = vision::confidence_auc(dr.disparity, dr.confidence, in_range, 2.0, 64, 4);
+  std::printf("bad2 with holes counted bad: OpenCV SGBM %.4f (density %.3f), ours %.4f (%.3f), "
+              "dense %.4f (%.3f; bad2 among valid %.4f; %d occluded %d mismatched %d filled); "
+              "confidence AUC %.3f\n",
+              sr.bad2_all, sr.density, s.bad2_all, s.density, sd.bad2_all, sd.density, sd.bad2,
+              dr.occluded, dr.mismatched, dr.filled, auc);
+  // Measured: SGBM 0.0275 at 0.989, ours 0.0624 at 0.946, dense 0.0382 at 0.983 (2.2 % bad among
+  // valid), AUC 0.838. Bare SGBM stays ahead here: it answers on untextured ground, which the
+  // texture filter (there for the sky) removes and dense mode only restores where enclosed.
+  EXPECT_GT(sd.density, 0.975);
+  EXPECT_GT(s.bad2_all, 0.055);  // control: the plain pipeline fails the next bound
+  EXPECT_LT(sd.bad2_all, 0.045);
+  EXPECT_LT(sd.bad2, 0.03);
+  // The confidence ranks errors: chance is 0.5; demand a margin of 0.25 over it.
+  EXPECT_GT(auc, 0.75);
 }
 
 struct GridEval {
@@ -167,6 +196,36 @@ GridEval evaluate_local_grid(double slope) {
     cv::imwrite(dir + "/disp.png", vision::colourise_disparity(d.disparity, 64));
     cv::imwrite(dir + "/true_disp.png", vision::colourise_disparity(vision::disparity_from_depth(p.depth, p.geometry), 64));
   }
+  {
+    // Error sources: the same grid (same plane, thresholds) from the true disparity, i.e. without
+    // disparity noise, and from the dense disparity. Measured (flat / sloped): estimate 0.404 /
+    // 0.459, true disparity 0.815 / 0.874, dense 0.176 / 0.249: disparity noise costs the most
+    // (false occupied cells one cell in front of faces and radial streaks past obstacle sides);
+    // the dense fill adds many more (its occlusion fills land beside the obstacles).
+    const auto tg = mapping::build_local_grid(true_cloud, plane.camera_T_ground, lo);
+    vision::DisparityOptions od = o;
+    od.dense = true;
+    const auto dd = vision::compute_disparity(p.left, p.right, od);
+    const auto dg = mapping::build_local_grid(vision::disparity_to_cloud(dd.disparity, p.geometry),
+                                              plane.camera_T_ground, lo);
+    auto conf = [&](const cv::Mat& est) {
+      int tp = 0, fp = 0, fn = 0;
+      for (int r = 0; r < g.rows; ++r)
+        for (int c = 0; c < g.cols; ++c) {
+          if (!seen.at<std::uint8_t>(r, c)) continue;
+          const bool a = est.at<std::uint8_t>(r, c) == mapping::kOccupied;
+          const bool b = truth.at<std::uint8_t>(r, c) == mapping::kOccupied;
+          tp += a && b;
+          fp += a && !b;
+          fn += !a && b;
+        }
+      return fmt::format("tp {} fp {} fn {} iou {:.3f}", tp, fp, fn,
+                         mapping::occupied_iou(est, truth, seen));
+    };
+    std::printf("  occupied cells: estimate %s | true disparity %s | dense %s\n",
+                conf(grid.grid.cells).c_str(), conf(tg.grid.cells).c_str(),
+                conf(dg.grid.cells).c_str());
+  }
   GridEval e;
   e.occ_iou = mapping::occupied_iou(grid.grid.cells, truth, seen);
   e.free_iou = mapping::free_iou(grid.grid.cells, truth, seen);
@@ -207,18 +266,29 @@ struct DriftResult {
 };
 
 // Runs stereo VO over a rendered drive along the scene's corridor and compares with the truth.
-DriftResult run_vo_sequence(int frames, double step_m) {
+// The VO drives' scene: 60 random obstacles beside a winding corridor.
+OutdoorScene vo_scene(std::uint64_t seed) {
   OutdoorSceneOptions so;
+  so.seed = seed;
   so.random_obstacles = 60;
   so.corridor_amplitude_m = 2.0;
   so.ball = false;
-  const OutdoorScene scene = make_outdoor_scene(so);
+  return make_outdoor_scene(so);
+}
+
+StereoSequenceOptions vo_sequence_options(int frames) {
   StereoSequenceOptions q;
   q.frames = frames;
-  q.step_m = step_m;
   q.width = 640;  // at 320x240 the same drive drifts ~3 %: too few well-localised corners
   q.height = 480;
   q.focal_px = 400.0;
+  return q;
+}
+
+DriftResult run_vo_sequence(int frames, double step_m) {
+  const OutdoorScene scene = vo_scene(OutdoorSceneOptions{}.seed);
+  StereoSequenceOptions q = vo_sequence_options(frames);
+  q.step_m = step_m;
   const StereoSequence seq = plan_stereo_sequence(scene, q);
   RenderOptions ro;
   ro.noise_sigma = q.noise_sigma;
@@ -260,9 +330,86 @@ TEST(OutdoorScene, StereoOdometryDriftOn50mSequence) {
   EXPECT_EQ(r.failed_steps, 0);
   EXPECT_LE(r.final_error, 0.02 * r.length);
   EXPECT_LE(r.max_error, 0.02 * r.length);
-  // Measured 0.218 m (0.44 %) final, 0.231 m max and 0.59 deg rotation error; the rotation
-  // bound leaves about the same 3-4x margin as the 2 % position bounds.
+  // Measured 0.114 m (0.23 %) final, 0.135 m max and 0.26 deg rotation error with the
+  // constant-velocity seed (0.218 m, 0.44 % and 0.59 deg with RANSAC on every step); the rotation
+  // bound leaves a wide margin, as the 2 % position bounds do.
   EXPECT_LT(r.yaw_error_deg, 2.0);
+}
+
+struct NeesResult {
+  double mean = 0.0, lo = 0.0, hi = 0.0;
+  int seeded = 0, steps = 0, failed = 0;
+};
+
+// Monte-Carlo consistency of the VO covariance: `runs` short drives (each its own random scene,
+// start and image noise), the NEES of the final 3-dof pose against the truth, for each of the
+// option sets (all on the same images).
+std::vector<NeesResult> vo_nees(int runs, int frames,
+                                const std::vector<vision::VisualOdometryOptions>& variants,
+                                int first_seed = 200) {
+  std::vector<NeesResult> out(variants.size());
+  for (int m = 0; m < runs; ++m) {
+    const OutdoorScene scene = vo_scene(static_cast<std::uint64_t>(first_seed + m));
+    StereoSequenceOptions q = vo_sequence_options(frames);
+    q.seed = static_cast<std::uint64_t>(10 * first_seed + m);
+    const StereoSequence seq = plan_stereo_sequence(scene, q);
+    RenderOptions ro;
+    ro.noise_sigma = q.noise_sigma;
+    Renderer renderer(camera::PinholeCamera(seq.intrinsics), ro);
+    Rng rng(q.seed);
+    std::vector<vision::StereoVisualOdometry> odos;
+    for (vision::VisualOdometryOptions vo : variants) {
+      vo.geometry = {seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx, seq.intrinsics.cy};
+      odos.emplace_back(vo);
+    }
+    cv::Mat left, right;
+    for (std::size_t k = 0; k < seq.world_T_left.size(); ++k) {
+      render_stereo_pair(renderer, scene.world, seq.world_T_left[k], seq.baseline_m, left, right,
+                         nullptr, &rng);
+      for (std::size_t v = 0; v < odos.size(); ++v) {
+        const auto& st = odos[v].process(left, right);
+        if (k == 0) continue;
+        ++out[v].steps;
+        out[v].seeded += st.seeded;
+        out[v].failed += !st.ok;
+      }
+    }
+    const Eigen::Isometry3d truth = seq.world_T_left[0].inverse() * seq.world_T_left.back();
+    for (std::size_t v = 0; v < odos.size(); ++v)
+      out[v].mean +=
+          vision::planar_pose_nees(odos[v].pose(), truth, odos[v].pose_covariance()) / runs;
+  }
+  for (auto& r : out) {
+    // The mean of `runs` NEES values of 3 dof is chi2(3 runs) / runs.
+    r.lo = chi_square_quantile(0.025, 3.0 * runs) / runs;
+    r.hi = chi_square_quantile(0.975, 3.0 * runs) / runs;
+  }
+  return out;
+}
+
+TEST(OutdoorScene, StereoOdometryCovarianceIsConsistent) {
+  // pixel_sigma_px (0.75) was set on seeds 100..111; these runs (200..215) are disjoint.
+  const int runs = 16;
+  vision::VisualOdometryOptions old;
+  old.pixel_sigma_px = 0.5;  // control: the former noise figure makes the covariance too small
+  const auto n = vo_nees(runs, 6, {vision::VisualOdometryOptions{}, old});
+  const NeesResult& r = n[0];
+  std::printf("VO NEES (3 dof, %d runs of 5 steps): mean %.2f, 95 %% interval [%.2f, %.2f]; "
+              "with 0.5 px: %.2f; %d of %d steps seeded, %d failed\n",
+              runs, r.mean, r.lo, r.hi, n[1].mean, r.seeded, r.steps, r.failed);
+  EXPECT_GT(n[1].mean, r.hi);
+  EXPECT_EQ(r.failed, 0);
+  EXPECT_GT(r.mean, r.lo);
+  EXPECT_LT(r.mean, r.hi);
+  EXPECT_GT(r.seeded, r.steps / 2);  // the constant-velocity seed is used
+}
+
+TEST(OutdoorScene, StereoOdometryRejectsIllConditionedSteps) {
+  vision::VisualOdometryOptions vo;
+  vo.max_condition = 1.5;  // no real information matrix is this well conditioned
+  const auto n = vo_nees(1, 3, {vo, vision::VisualOdometryOptions{}});
+  EXPECT_EQ(n[0].failed, n[0].steps);
+  EXPECT_EQ(n[1].failed, 0);  // control
 }
 
 }  // namespace

@@ -19,6 +19,8 @@ std::string_view to_string(ExplorationPhase p) {
       return "tracking";
     case ExplorationPhase::kLookingAround:
       return "looking around";
+    case ExplorationPhase::kApproaching:
+      return "approaching";
     case ExplorationPhase::kFound:
       return "found";
     case ExplorationPhase::kExplored:
@@ -42,6 +44,10 @@ void ExplorationOptions::validate() const {
   require(std::isfinite(start_turn_s) && start_turn_s >= 0, "exploration: start turn must be >= 0");
   require(std::isfinite(start_turn_omega), "exploration: start turn rate must be finite");
   require(found_frames >= 1, "exploration: found_frames must be >= 1");
+  require(std::isfinite(max_found_range_m) && max_found_range_m > 0 &&
+              std::isfinite(approach_standoff_m) && approach_standoff_m >= 0 &&
+              approach_standoff_m < max_found_range_m,
+          "exploration: need 0 <= approach standoff < max found range");
   require(std::isfinite(max_tracking_error_m) && max_tracking_error_m > 0,
           "exploration: max tracking error must be > 0");
 }
@@ -52,7 +58,8 @@ ExplorationController::ExplorationController(MapSource map,
     : map_(std::move(map)),
       camera_T_robot_(robot_T_camera.inverse()),
       options_(options),
-      explorer_(options.frontiers, options.planner) {
+      explorer_(options.frontiers, options.planner),
+      approach_planner_(options.planner) {
   options_.validate();
 }
 
@@ -80,6 +87,18 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
     cv::Mat disc(costmap_.cost.size(), CV_8U, cv::Scalar(0));
     cv::circle(disc, {rc, rr}, band, cv::Scalar(1), cv::FILLED);
     costmap_.cost.setTo(252, (disc != 0) & (grid_.cells != mapping::kOccupied));
+  }
+  if (approach_goal_) {
+    const planning::GridPath path = approach_planner_.plan(costmap_, {pose.x, pose.y}, *approach_goal_);
+    last_plan_ = t;
+    if (path.status == planning::PlanStatus::kFound && path.points.size() >= 2) {
+      const planning::SmoothPath smooth = planning::smooth_path(costmap_, path, options_.smoothing);
+      path_.emplace(smooth, options_.speed);
+      path_start_ = t;
+      plans_.emplace_back(t, smooth.samples);
+      return true;
+    }
+    approach_goal_.reset();  // cannot get nearer: back to the frontiers
   }
   last_choice_ = explorer_.update(t, grid_, costmap_, {pose.x, pose.y});
   const planning::FrontierChoice& choice = last_choice_;
@@ -127,9 +146,18 @@ ControlOutput ExplorationController::step(const vision::Observation& observation
   }
   const Pose2 pose = mapping::planar_pose(step->mapping.world_T_camera * camera_T_robot_);
   poses_.push_back(pose);
+  bool approach_now = false;
   if (step->object.found) {
-    ++detections_;
-    if (detections_ >= options_.found_frames) {
+    const Eigen::Vector3d in_map = step->mapping.world_T_camera * step->object.position_camera;
+    const Eigen::Vector2d to_object = in_map.head<2>() - Eigen::Vector2d(pose.x, pose.y);
+    if (to_object.norm() > options_.max_found_range_m) {
+      // Too far to trust the disparity: go nearer (once per sighting), keep exploring otherwise.
+      detections_ = 0;
+      if (!approach_goal_) {
+        approach_goal_ = in_map.head<2>() - options_.approach_standoff_m * to_object.normalized();
+        approach_now = true;
+      }
+    } else if (++detections_ >= options_.found_frames) {
       object_ = step->mapping.world_T_camera * step->object.position_camera;
       phase_ = ExplorationPhase::kFound;
       out.phase = to_string(phase_);
@@ -145,7 +173,10 @@ ControlOutput ExplorationController::step(const vision::Observation& observation
     out.phase = to_string(phase_);
     return out;
   }
-  bool need = !path_ || t - last_plan_ >= options_.replan_period_s ||
+  if (approach_goal_ && path_ && !approach_now && t - path_start_ > path_->duration()) {
+    approach_goal_.reset();  // arrived (and still not near enough to see it): explore on
+  }
+  bool need = approach_now || !path_ || t - last_plan_ >= options_.replan_period_s ||
               t - path_start_ > path_->duration();
   if (!need) {
     const planning::ReferenceState ref = path_->at(t - path_start_);
@@ -167,7 +198,7 @@ ControlOutput ExplorationController::step(const vision::Observation& observation
       return out;
     }
   }
-  phase_ = ExplorationPhase::kTracking;
+  phase_ = approach_goal_ ? ExplorationPhase::kApproaching : ExplorationPhase::kTracking;
   planning::ReferenceState ref = path_->at(t - path_start_);
   // Facing away from the path (a goal behind): turn on the spot first, holding the reference.
   const double heading_error = geometry::wrap_angle(ref.pose.theta - pose.theta);

@@ -34,6 +34,7 @@ enum class ExplorationPhase {
   kPlanning,
   kTracking,
   kLookingAround,  ///< no frontier to go to: turn a full circle, replanning, before giving up
+  kApproaching,    ///< the object was seen far away: drive nearer to locate it well
   kFound,
   kExplored,
   kStuck
@@ -54,6 +55,10 @@ struct ExplorationOptions {
   double start_turn_s = 0.0;     ///< turn on the spot this long first (look around); 0: no
   double start_turn_omega = 0.4;
   int found_frames = 2;          ///< consecutive stereo detections that end the search
+  /// A detection farther than this is not trusted for the position (the disparity of a far ball
+  /// is a few pixels): the robot first drives to approach_standoff_m before the object.
+  double max_found_range_m = 5.0;
+  double approach_standoff_m = 3.0;
   /// A path whose remaining part crosses a newly forbidden cell is replanned at once.
   double max_tracking_error_m = 0.6;  ///< further off the reference: replan from here
   void validate() const;
@@ -100,6 +105,8 @@ class ExplorationController : public Controller {
   double looked_rad_ = 0.0, look_theta_ = 0.0;  ///< turned so far while looking around
   ExplorationPhase give_up_ = ExplorationPhase::kStuck;  ///< the verdict if the turn finds nothing
   std::optional<Eigen::Vector3d> object_;
+  std::optional<Eigen::Vector2d> approach_goal_;
+  planning::GridPlanner approach_planner_;
   std::vector<geometry::Pose2> poses_;
   std::vector<std::pair<double, std::vector<geometry::Pose2>>> plans_;
   std::vector<Eigen::Vector2d> goals_;

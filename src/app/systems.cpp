@@ -5,6 +5,7 @@
 #include "visnav/app/epipolar_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
 #include "visnav/app/learned_servo_pipeline.hpp"
+#include "visnav/app/pbvs_pipeline.hpp"
 #include "visnav/app/stereo_mapping_pipeline.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/core/error.hpp"
@@ -17,6 +18,8 @@ const std::vector<SystemInfo>& systems() {
       epipolar_homing_system(),
       stereo_mapping_system(),
       learned_servo_system(),
+      pbvs_fov_system(),
+      pbvs_single_law_system(),
   };
   return all;
 }

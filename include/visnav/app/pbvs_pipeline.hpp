@@ -1,0 +1,89 @@
+#pragma once
+// The PBVS system of "Unicycle-like Robots with Eye-In-Hand Monocular Cameras: from PBVS Towards
+// IBVS" (section 1.3): colour posters as features of known height, least-squares then EKF
+// localisation in the goal frame, and the polar Lyapunov controller, switched to keep the
+// features in view (`pbvs-fov`) or law (1.7) alone (`pbvs-single-law`). Simulation only: the
+// EKF needs the odometry the loop hands to its estimate. Sections parsed strictly here
+// (docs/pbvs-fov.md lists the keys).
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "visnav/app/pipeline.hpp"
+#include "visnav/app/system.hpp"
+#include "visnav/control/pbvs_fov.hpp"
+#include "visnav/estimation/feature_ekf.hpp"
+#include "visnav/sim/simulated_camera.hpp"
+#include "visnav/vision/colour_features.hpp"
+
+namespace visnav::app {
+
+struct PbvsFeatureConfig {
+  std::array<double, 6> hsv{20, 120, 80, 40, 255, 255};  ///< [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi]
+  double height_m = 0.1;  ///< known height of the feature (the poster's centre) above the floor
+};
+
+struct PbvsConfig {
+  std::vector<PbvsFeatureConfig> features;
+  int min_area_px = 12;
+  int min_features = 1;  ///< fewer found: the observation is invalid (the robot stops)
+  control::PbvsFovController::Options controller;
+  estimation::FeatureEkfOptions ekf;
+};
+
+/// Parses the `perception` and `controller` sections of a pbvs scenario; `switching` is the
+/// system's (pbvs-fov: true, pbvs-single-law: false).
+PbvsConfig parse_pbvs_config(const Scenario& scenario, bool switching);
+
+SystemInfo pbvs_fov_system();
+SystemInfo pbvs_single_law_system();
+
+class PbvsPipeline : public Pipeline {
+ public:
+  explicit PbvsPipeline(const Scenario& scenario);
+  PbvsPipeline(const PbvsPipeline&) = delete;
+  PbvsPipeline& operator=(const PbvsPipeline&) = delete;
+
+  Loop loop() override;
+  const camera::PinholeCamera& camera_model() const override { return camera_; }
+  const std::vector<Eigen::Vector2d>& desired_pixels() const override { return desired_; }
+  const cv::Mat& goal_image() const override { return goal_image_; }
+  const sim::World& world() const override { return world_; }
+  geometry::Pose2 goal_pose() const override { return config_.controller.goal; }
+  nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
+  std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
+
+ private:
+  struct EkfSample {
+    double t = 0.0;
+    geometry::Pose2 estimate;  ///< goal frame
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    geometry::Pose2 truth;     ///< goal frame
+    double nees = 0.0;
+  };
+  /// The loop's estimate: least squares on the first frame, then EKF predict / update.
+  estimation::Estimate estimate(const vision::Observation& observation,
+                                const geometry::Pose2& odometry);
+  /// Per log step: the worst true bearing of the features (rad).
+  std::vector<double> true_bearings(const RunLog& log, std::size_t feature) const;
+
+  Scenario scenario_;
+  PbvsConfig config_;
+  sim::World world_;
+  camera::PinholeCamera camera_;
+  Rng rng_;
+  SimulatedPlatform platform_;
+  std::unique_ptr<sim::SimulatedCamera> sim_camera_;
+  cv::Mat goal_image_;
+  std::vector<Eigen::Vector2d> desired_;
+  std::vector<Eigen::Vector2d> true_features_;  ///< world, the posters' centres
+  std::unique_ptr<vision::ColourFeaturesPerception> perception_;
+  std::unique_ptr<control::PbvsFovController> controller_;
+  std::unique_ptr<robot::SafetyFilter> safety_;
+  std::unique_ptr<estimation::FeatureEkf> ekf_;
+  bool localised_ = false;
+  geometry::Pose2 last_odometry_;
+  int gated_ = 0;
+  std::vector<EkfSample> ekf_log_;
+};
+
+}  // namespace visnav::app

@@ -26,7 +26,7 @@ TEST(PbvsFov, ParksWithEveryFeatureInView) {
   EXPECT_EQ(m["fov"]["violations"].get<int>(), 0);
   EXPECT_LT(m["fov"]["max_bearing_deg"].get<double>(), 30.0);
   EXPECT_GE(m["fov"]["switches"].get<int>(), 1);
-  EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.2);
+  EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.3);  // the dead zone, 0.25 m
   EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 3.0);
   EXPECT_LT(m["ekf"]["final_position_error_m"].get<double>(), 0.1);
   EXPECT_LT(m["ekf"]["nees_mean"].get<double>(), 30.0);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "visnav/app/build_world.hpp"
 #include "visnav/core/error.hpp"
@@ -320,9 +321,13 @@ std::vector<std::pair<std::string, std::string>> PbvsPipeline::extra_plots(
     }
     plot.add_line("EKF estimate", ex, ey, "#ff7f0e", true);
     bool named = false;
-    for (std::size_t i = 1; i < log.size(); ++i) {
+    // Sliding along the border switches every few steps: one cone per 0.3 m of path is enough.
+    std::optional<Pose2> last_cone;
+    for (std::size_t i = 1; i < log.size() && i < log.truth.size(); ++i) {
       const bool law = log.phase[i].rfind("law", 0) == 0;
-      if (!law || log.phase[i] == log.phase[i - 1] || i >= log.truth.size()) continue;
+      if (!law || log.phase[i] == log.phase[i - 1]) continue;
+      if (last_cone && geometry::position_distance(*last_cone, log.truth[i]) < 0.3) continue;
+      last_cone = log.truth[i];
       const Pose2 cam = log.truth[i] * config_.controller.robot_T_camera;
       for (const double side : {-delta, delta}) {
         plot.add_line(named ? "" : "FOV cone at a switch",

@@ -6,6 +6,7 @@
 #include "visnav/app/fov_path_ibvs_pipeline.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
 #include "visnav/app/learned_servo_pipeline.hpp"
+#include "visnav/app/pbvs_pipeline.hpp"
 #include "visnav/app/stereo_exploration_pipeline.hpp"
 #include "visnav/app/stereo_mapping_pipeline.hpp"
 #include "visnav/app/system.hpp"
@@ -21,6 +22,8 @@ const std::vector<SystemInfo>& systems() {
       learned_servo_system(),
       fov_path_ibvs_system(),
       stereo_exploration_system(),
+      pbvs_fov_system(),
+      pbvs_single_law_system(),
   };
   return all;
 }

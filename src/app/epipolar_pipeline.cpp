@@ -104,7 +104,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
     n.check_keys({"type", "goal", "distance_m", "k_c", "k_t", "T_e", "singular_px",
                   "align_tolerance_px", "max_align_v", "approach_v", "jump_px", "median_window",
                   "jump_count", "last_metre_scale", "switch_min_scale", "scene_depth_m", "k_s", "min_v",
-                  "scale_tolerance", "k_r", "rotation_tolerance_deg", "converge_frames",
+                  "scale_tolerance", "scale_passes", "k_r", "rotation_tolerance_deg", "converge_frames",
                   "compensate_offset", "max_dropped_frames", "max_time_in_phase",
                   "success_position_m", "success_heading_deg"});
     n.choice("type", "epipolar", {"epipolar"});
@@ -126,6 +126,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
     k.k_s = n.number("k_s", k.k_s, 1e-3, 100);
     k.min_v = n.number("min_v", k.min_v, 0, 10);
     k.scale_tolerance = n.number("scale_tolerance", k.scale_tolerance, 1e-5, 0.5);
+    k.scale_passes = n.integer("scale_passes", k.scale_passes, 1, 10);
     k.k_r = n.number("k_r", k.k_r, 1e-3, 100);
     k.rotation_tolerance =
         deg2rad(n.number("rotation_tolerance_deg", rad2deg(k.rotation_tolerance), 1e-3, 45));

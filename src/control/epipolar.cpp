@@ -58,6 +58,8 @@ EpipolarController::EpipolarController(const Options& o) : options_(o) {
           "epipolar controller: approach_v, max_v and max_omega must be > 0");
   require(o.median_window >= 1 && o.jump_count >= 1 && o.converge_frames >= 1,
           "epipolar controller: median_window, jump_count and converge_frames must be >= 1");
+  require(o.scale_passes >= 1, "epipolar controller: scale_passes must be >= 1, got {}",
+          o.scale_passes);
   require(o.camera_offset_m >= 0, "epipolar controller: camera_offset_m must be >= 0, got {}",
           o.camera_offset_m);
 }
@@ -148,6 +150,20 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
 
   geometry::Twist2 cmd;
   double ecd = kNaN, etd = kNaN;
+  // The camera offset is compensated in the first pass only: later passes start and end at
+  // rho ~ 0, where rotating on the spot moves the camera by 2 a sin(rho / 2) ~ 0.
+  const bool compensate_now = o.compensate_offset && o.camera_offset_m > 0 && passes_ == 0;
+  // End of a pass: another last metre at the heading just reached (see Options::scale_passes),
+  // or done.
+  const auto finish = [&](double now) {
+    if (++passes_ < o.scale_passes) {
+      enter(EpipolarPhase::last_metre, now);
+      hold_theta_ = estimate.pose.theta;
+    } else {
+      enter(EpipolarPhase::done, now);
+      out.status = Status::converged;
+    }
+  };
   if (phase_ == EpipolarPhase::init) {
     dropped_ = 0;
     if (e.scale_ok && e.scale > o.last_metre_scale && (e.prefers_h || !epi_ok)) {
@@ -219,9 +235,7 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       if (++done_count_ >= o.converge_frames) {
         cmd = {};
         offset_start_ = estimate.pose;
-        enter(o.compensate_offset && o.camera_offset_m > 0 ? EpipolarPhase::offset_forward
-                                                          : EpipolarPhase::rotate,
-              t);
+        enter(compensate_now ? EpipolarPhase::offset_forward : EpipolarPhase::rotate, t);
       }
     } else {
       done_count_ = 0;
@@ -237,8 +251,7 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       if (phase_ == EpipolarPhase::offset_forward) {
         enter(EpipolarPhase::rotate, t);
       } else {
-        enter(EpipolarPhase::done, t);
-        out.status = Status::converged;
+        finish(t);
       }
     }
   } else if (phase_ == EpipolarPhase::rotate) {
@@ -251,11 +264,10 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       if (++done_count_ >= o.converge_frames) {
         cmd = {};
         offset_start_ = estimate.pose;
-        if (o.compensate_offset && o.camera_offset_m > 0) {
+        if (compensate_now) {
           enter(EpipolarPhase::offset_back, t);
         } else {
-          enter(EpipolarPhase::done, t);
-          out.status = Status::converged;
+          finish(t);
         }
       }
     } else {

@@ -121,8 +121,9 @@ TEST(EpipolarController, KinematicHomingGoesThroughThePhases) {
   EXPECT_EQ(status, control::Status::converged);
   EXPECT_LT(std::hypot(p.x, p.y), 0.05) << p.x << " " << p.y;
   EXPECT_LT(std::abs(p.theta), 0.5 * M_PI / 180);
-  const std::vector<std::string> expected{"init", "align", "approach", "last-metre", "rotate",
-                                          "done"};
+  // Two last-metre passes (Options::scale_passes): the second one starts at the reference heading.
+  const std::vector<std::string> expected{"init",       "align",  "approach", "last-metre",
+                                          "rotate",     "last-metre", "rotate", "done"};
   // "init" lasts zero steps: the first step already enters "align".
   std::vector<std::string> seen;
   for (const auto& ph : phases)
@@ -154,9 +155,50 @@ TEST(EpipolarController, OffsetCompensationAddsTheTwoShortMoves) {
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
   }
   EXPECT_EQ(status, control::Status::converged);
-  const std::vector<std::string> expected{"last-metre", "offset-forward", "rotate", "offset-back",
-                                          "done"};
+  // The offset is compensated in the first pass only; the second pass starts and ends at rho ~ 0.
+  const std::vector<std::string> expected{"last-metre",  "offset-forward", "rotate",
+                                          "offset-back", "last-metre",     "rotate", "done"};
   EXPECT_EQ(phases, expected);
+}
+
+namespace {
+// Last metre from 1 m behind the goal, turned by 0.25 rad, with the feature scale biased by
+// 2 rho delta' as a principal point delta' = delta / f off biases it (docs/epipolar-servoing.md);
+// returns the final pose.
+geometry::Pose2 last_metre_with_scale_bias(int passes, double delta_over_f) {
+  EpipolarController::Options o;
+  o.scale_passes = passes;
+  EpipolarController c(o);
+  geometry::Pose2 p{-1.0, 0.0, 0.25};
+  control::Status status = control::Status::running;
+  for (double t = 0; t < 90 && status == control::Status::running; t += 0.1) {
+    vision::EpipolarObservation e;
+    e.valid = e.scale_ok = true;
+    e.matches = 100;
+    e.prefers_h = true;
+    e.scale = 8.0 / (8.0 - p.x) * (1.0 + 2.0 * p.theta * delta_over_f);
+    e.rotation = p.theta;
+    vision::Observation obs;
+    vision::to_observation(e, obs);
+    const auto out = c.step(obs, {p, {}, true}, t);
+    status = out.status;
+    p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
+  }
+  EXPECT_EQ(status, control::Status::converged);
+  return p;
+}
+}  // namespace
+
+TEST(EpipolarController, SecondPassRemovesTheScaleBiasOfTheDerotation) {
+  // delta' = 20 / 300: one pass stops where the biased scale is 1, about 8 m * 3.3 % = 27 cm
+  // short of the reference depth; the second pass, at rho ~ 0, ends at it.
+  const geometry::Pose2 one = last_metre_with_scale_bias(1, 20.0 / 300.0);
+  const geometry::Pose2 two = last_metre_with_scale_bias(2, 20.0 / 300.0);
+  const geometry::Pose2 exact = last_metre_with_scale_bias(2, 0.0);  // control: no bias
+  EXPECT_LT(one.x, -0.15) << one.x;
+  EXPECT_LT(std::abs(two.x), 0.02) << two.x;
+  EXPECT_LT(std::abs(exact.x), 0.02) << exact.x;
+  EXPECT_LT(std::abs(two.theta), 0.5 * M_PI / 180) << two.theta;
 }
 
 TEST(EpipolarController, TooFewMatchesStopsAsLost) {

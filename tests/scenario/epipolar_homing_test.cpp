@@ -103,6 +103,24 @@ TEST(EpipolarHoming, TooFewMatchesStopsSafely) {
   EXPECT_LT(m["path_length_m"].get<double>(), 0.05);
 }
 
+TEST(EpipolarHoming, PrincipalPointErrorDoesNotBecomeAForwardError) {
+  // Assumed c_x 20 px off. One last-metre pass (the control case) fits the scale through a
+  // de-rotation by the whole heading difference (13.5 deg) about the wrong centre: the scale is
+  // biased by ~2 rho delta / f = 3 % and the robot stops ~30 cm past the goal (measured 31.9 cm).
+  // The second pass, at rho ~ 0, removes it (measured -1.9 / -0.4 / +1.2 cm over seeds 1-3). The
+  // lateral error (8.5-11.6 cm) comes from the approach's bearing, biased by delta / f.
+  const auto one = run("epipolar-homing-principal-point", {"controller.scale_passes=1"});
+  const auto two = run("epipolar-homing-principal-point");
+  EXPECT_EQ(one["status"], "converged") << one.dump(2);
+  EXPECT_EQ(two["status"], "converged") << two.dump(2);
+  EXPECT_GT(one["final"]["goal_frame"]["forward_m"].get<double>(), 0.2) << one["final"].dump(2);
+  EXPECT_LT(std::abs(two["final"]["goal_frame"]["forward_m"].get<double>()), 0.05)
+      << two["final"].dump(2);
+  EXPECT_LT(std::abs(two["final"]["goal_frame"]["left_m"].get<double>()), 0.15)
+      << two["final"].dump(2);
+  EXPECT_LE(two["final"]["heading_error_deg"].get<double>(), 2.0) << two["final"].dump(2);
+}
+
 TEST(EpipolarHoming, CameraOffsetCompensation) {
   const auto plain = run("epipolar-homing-points", {"camera.mount.position=[0.3, 0.0, 0.5]"});
   const auto comp = run("epipolar-homing-points", {"camera.mount.position=[0.3, 0.0, 0.5]",

@@ -11,7 +11,9 @@
 //   approach   straight along the baseline, e_c held at 0, until the epipoles degrade;
 //   last-metre distance closed from the scale of the features relative to the reference image;
 //   offset-forward / rotate / offset-back   remove the heading error from the image rotation,
-//              optionally compensating a known camera offset ahead of the rotation axis.
+//              optionally compensating a known camera offset ahead of the rotation axis;
+//   then last-metre and rotate once more from the reference heading (Options::scale_passes),
+//              where a wrong principal point no longer biases the scale.
 #include <Eigen/Core>
 #include <deque>
 #include <string>
@@ -80,6 +82,13 @@ class EpipolarController : public Controller {
     double k_s = 0.6;            ///< last-metre gain (1/s) on the distance from the scale
     double min_v = 0.02;         ///< last-metre speed floor until the scale is reached
     double scale_tolerance = 0.002;
+    /// Last-metre passes: after the final rotation the last metre and the rotation run again
+    /// (at most `scale_passes` times in all). The first pass fits the scale with the current
+    /// points de-rotated by the whole heading difference rho through the assumed K; a principal
+    /// point off by delta px biases that scale by about 2 rho delta / f (3 % for rho = 13.5 deg,
+    /// delta = 20 px: 30 cm). In the second pass rho is ~0, the de-rotation is the identity and
+    /// the scale is free of the calibration.
+    int scale_passes = 2;
     double k_r = 0.8;            ///< gain of the final rotation (1/s)
     double rotation_tolerance = 0.3 * M_PI / 180.0;
     int converge_frames = 3;
@@ -113,6 +122,7 @@ class EpipolarController : public Controller {
   bool started_ = false;
   std::deque<double> hist_c_, hist_t_, hist_scale_;
   int rejected_ = 0, h_count_ = 0, dropped_ = 0, done_count_ = 0;
+  int passes_ = 0;  // last-metre passes finished
   geometry::Twist2 last_cmd_;
   double hold_theta_ = 0.0;
   geometry::Pose2 offset_start_;

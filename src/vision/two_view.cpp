@@ -134,7 +134,26 @@ TwoViewResult estimate_two_view(std::span<const Eigen::Vector2d> x1,
       gf.push_back(ef[i]), gh.push_back(eh[i]);
   out.gric_f = gric(gf, sigma, 3, 7);
   out.gric_h = gric(gh, sigma, 2, 8);
-  out.model = out.gric_h < out.gric_f ? TwoViewModel::kHomography : TwoViewModel::kFundamental;
+  out.gric_f_all = gric(ef, sigma, 3, 7);
+  out.gric_h_all = gric(eh, sigma, 2, 8);
+  constexpr double kChi2Dof2At99 = 9.21;
+  int h_outliers = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool off_h = eh[i] > kChi2Dof2At99 * sigma * sigma;
+    h_outliers += off_h;
+    if (off_h && out.fundamental.inlier_mask[i]) ++out.parallax_points;
+  }
+  bool h = false;
+  switch (options.selection) {
+    case ModelSelection::kGricInliers: h = out.gric_h < out.gric_f; break;
+    case ModelSelection::kGricAll: h = out.gric_h_all < out.gric_f_all; break;
+    case ModelSelection::kParallax:
+      h = out.homography.ok &&
+          (out.parallax_points < options.min_parallax_points ||
+           out.parallax_points < options.min_parallax_fraction * h_outliers);
+      break;
+  }
+  out.model = h ? TwoViewModel::kHomography : TwoViewModel::kFundamental;
   out.ok = true;
   out.status = out.model == TwoViewModel::kHomography
                    ? "ok: homography preferred (planar scene, pure rotation or short baseline)"

@@ -61,11 +61,31 @@ double gric(std::span<const double> sq_errors, double sigma, int d, int k, doubl
 
 enum class TwoViewModel { kFundamental, kHomography };
 
+/// How estimate_two_view chooses between F and H.
+enum class ModelSelection {
+  /// GRIC over the points that are inliers of F or H (mismatches left out).
+  kGricInliers,
+  /// Torr's GRIC over all correspondences: every mismatch favours F by about 0.6, every point on
+  /// a dominant plane favours H by about 0.4, so both errors happen (docs/two-view.md).
+  kGricAll,
+  /// Parallax count: F when enough F inliers are off H (squared H residual above the chi2(2)
+  /// 99 % band, 9.21 sigma^2): at least `min_parallax_points`, and at least
+  /// `min_parallax_fraction` of all the points H rejects, i.e. F explains most of what H does
+  /// not (an F fitted to a plane or a rotation is not determined and picks up a few
+  /// mismatches, ~10 % of them; real parallax is most of H's outliers). Asks whether the data
+  /// determine F rather than which model is more economical: a few planes or a far scene with
+  /// a turn are F, one plane or a rotation is H.
+  kParallax,
+};
+
 struct TwoViewOptions {
   RobustOptions fundamental;  ///< robust F estimation
   RobustOptions homography;   ///< robust H estimation (for GRIC and the final rotation)
   /// Noise sigma for GRIC (pixels); <= 0 estimates it from the F inliers (robust median).
   double gric_sigma_px = 0.0;
+  ModelSelection selection = ModelSelection::kParallax;
+  int min_parallax_points = 10;
+  double min_parallax_fraction = 0.5;
   EpipoleOptions epipoles;
 };
 
@@ -80,6 +100,9 @@ struct TwoViewResult {
   double gric_f = 0.0;
   double gric_h = 0.0;
   double gric_sigma_px = 0.0;  ///< the sigma used
+  double gric_f_all = 0.0;     ///< GRIC over all correspondences (Torr)
+  double gric_h_all = 0.0;
+  int parallax_points = 0;  ///< F inliers off H (see ModelSelection::kParallax)
   /// GRIC's choice: kHomography means planar scene, pure rotation or too short a baseline,
   /// so F (and its epipoles) are not determined by the data.
   TwoViewModel model = TwoViewModel::kFundamental;

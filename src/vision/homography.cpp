@@ -92,4 +92,72 @@ HomographyDecomposition decompose_homography(const Eigen::Matrix3d& H, const Eig
   return out;
 }
 
+namespace {
+// Residuals (4 per point) of the symmetric transfer error; false when a point maps to infinity.
+bool transfer_residuals(const Eigen::Matrix3d& H, std::span<const Eigen::Vector2d> x1,
+                        std::span<const Eigen::Vector2d> x2, Eigen::VectorXd& r) {
+  const Eigen::Matrix3d Hi = H.inverse();
+  if (!Hi.allFinite()) return false;
+  r.resize(4 * static_cast<Eigen::Index>(x1.size()));
+  for (std::size_t i = 0; i < x1.size(); ++i) {
+    const Eigen::Vector3d a = H * x1[i].homogeneous(), b = Hi * x2[i].homogeneous();
+    if (std::abs(a.z()) < 1e-12 || std::abs(b.z()) < 1e-12) return false;
+    r.segment<2>(4 * i) = a.hnormalized() - x2[i];
+    r.segment<2>(4 * i + 2) = b.hnormalized() - x1[i];
+  }
+  return true;
+}
+}  // namespace
+
+Eigen::Matrix3d refine_homography_symmetric(const Eigen::Matrix3d& H0,
+                                            std::span<const Eigen::Vector2d> x1,
+                                            std::span<const Eigen::Vector2d> x2,
+                                            int max_iterations) {
+  Eigen::Matrix3d H = H0 / H0.norm();
+  const std::size_t n = std::min(x1.size(), x2.size());
+  Eigen::VectorXd r, rt;
+  if (n < 5 || !transfer_residuals(H, x1.first(n), x2.first(n), r)) return H;
+  double cost = r.squaredNorm(), lambda = 1e-3;
+  Eigen::MatrixXd J(r.size(), 9);
+  for (int it = 0; it < max_iterations; ++it) {
+    // Central differences on the 9 entries (the scale direction is left to the damping and
+    // removed by the renormalisation after each step).
+    for (int k = 0; k < 9; ++k) {
+      const double h = 1e-6;
+      Eigen::Matrix3d Hp = H, Hm = H;
+      Hp(k / 3, k % 3) += h;
+      Hm(k / 3, k % 3) -= h;
+      Eigen::VectorXd rp, rm;
+      if (!transfer_residuals(Hp, x1.first(n), x2.first(n), rp) ||
+          !transfer_residuals(Hm, x1.first(n), x2.first(n), rm))
+        return H;
+      J.col(k) = (rp - rm) / (2 * h);
+    }
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
+    bool improved = false;
+    for (int tries = 0; tries < 10 && !improved; ++tries) {
+      Eigen::MatrixXd Ad = A;
+      Ad.diagonal() += lambda * (A.diagonal().array() + 1e-12).matrix();
+      const Eigen::VectorXd d = Ad.ldlt().solve(-g);
+      Eigen::Matrix3d Hn = H;
+      for (int k = 0; k < 9; ++k) Hn(k / 3, k % 3) += d(k);
+      Hn /= Hn.norm();
+      if (transfer_residuals(Hn, x1.first(n), x2.first(n), rt) && rt.squaredNorm() < cost) {
+        const double gain = cost - rt.squaredNorm();
+        H = Hn;
+        r = rt;
+        cost = rt.squaredNorm();
+        lambda = std::max(lambda / 10, 1e-12);
+        improved = true;
+        if (gain < 1e-10 * cost) return H;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) break;
+  }
+  return H;
+}
+
 }  // namespace visnav::vision

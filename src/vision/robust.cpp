@@ -119,8 +119,9 @@ struct HomographyProblem {
   }
   Eigen::Matrix3d refine(const Eigen::Matrix3d& M, std::span<const Eigen::Vector2d> a,
                          std::span<const Eigen::Vector2d> b) const {
+    // DLT (algebraic) on the inliers, then LM on the symmetric transfer error (geometric).
     auto H = homography_dlt(a, b);
-    return H ? *H : M;
+    return refine_homography_symmetric(H ? *H : M, a, b);
   }
   void prepare() {}
   void errors_sq(const Eval& ev, std::size_t b, std::size_t e, double* out) const {

@@ -99,6 +99,19 @@ vision::Observation ideal_obs(const geometry::Pose2& p, double f, double cx, dou
   return obs;
 }
 
+// Near the goal: epipoles unusable (GRIC prefers H), only the feature scale and rotation.
+vision::Observation last_metre_obs(double scale, double rotation) {
+  vision::EpipolarObservation e;
+  e.valid = e.scale_ok = true;
+  e.matches = 100;
+  e.prefers_h = true;
+  e.scale = scale;
+  e.rotation = rotation;
+  vision::Observation obs;
+  vision::to_observation(e, obs);
+  return obs;
+}
+
 }  // namespace
 
 TEST(EpipolarController, KinematicHomingGoesThroughThePhases) {
@@ -141,14 +154,7 @@ TEST(EpipolarController, OffsetCompensationAddsTheTwoShortMoves) {
   geometry::Pose2 p{-0.3, 0.0, 0.17};
   control::Status status = control::Status::running;
   for (double t = 0; t < 60 && status == control::Status::running; t += 0.1) {
-    vision::EpipolarObservation e;
-    e.valid = e.scale_ok = true;
-    e.matches = 100;
-    e.prefers_h = true;
-    e.scale = 8.0 / (8.0 - p.x);
-    e.rotation = p.theta;
-    vision::Observation obs;
-    vision::to_observation(e, obs);
+    const vision::Observation obs = last_metre_obs(8.0 / (8.0 - p.x), p.theta);
     const auto out = c.step(obs, {p, {}, true}, t);
     status = out.status;
     if (phases.empty() || phases.back() != out.phase) phases.emplace_back(out.phase);
@@ -172,14 +178,8 @@ geometry::Pose2 last_metre_with_scale_bias(int passes, double delta_over_f) {
   geometry::Pose2 p{-1.0, 0.0, 0.25};
   control::Status status = control::Status::running;
   for (double t = 0; t < 90 && status == control::Status::running; t += 0.1) {
-    vision::EpipolarObservation e;
-    e.valid = e.scale_ok = true;
-    e.matches = 100;
-    e.prefers_h = true;
-    e.scale = 8.0 / (8.0 - p.x) * (1.0 + 2.0 * p.theta * delta_over_f);
-    e.rotation = p.theta;
-    vision::Observation obs;
-    vision::to_observation(e, obs);
+    const vision::Observation obs =
+        last_metre_obs(8.0 / (8.0 - p.x) * (1.0 + 2.0 * p.theta * delta_over_f), p.theta);
     const auto out = c.step(obs, {p, {}, true}, t);
     status = out.status;
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);

@@ -10,8 +10,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "../vision/rendered_pair.hpp"
-#include "visnav/vision/features.hpp"
-#include "visnav/vision/matching.hpp"
+#include "../vision/matched_pair.hpp"
 #include "visnav/vision/two_view.hpp"
 
 namespace visnav::vision {
@@ -75,27 +74,10 @@ Outcome run_case(const PairCase& c) {
   cv::Mat img1, img2;
   r.render(w, T1, img1);
   r.render(w, T2, img2);
-  FeatureOptions fo;
-  fo.max_features = 1500;
-  FeatureExtractor ex1(fo), ex2(fo);
-  const Features& f1 = ex1.extract(img1);
-  const Features& f2 = ex2.extract(img2);
-  MatchOptions mo;
-  mo.ratio = 0.9;
-  const auto m = match_descriptors(f1.descriptors, f2.descriptors, mo);
-  std::vector<Eigen::Vector2d> x1, x2;
-  std::vector<cv::Point2f> c1, c2;
-  std::vector<float> scores;
-  for (const auto& mm : m) {
-    const cv::Point2f a = f1.keypoints[mm.index1].pt, b = f2.keypoints[mm.index2].pt;
-    x1.emplace_back(a.x, a.y);
-    x2.emplace_back(b.x, b.y);
-    c1.push_back(a);
-    c2.push_back(b);
-    scores.push_back(mm.distance);
-  }
+  const test::MatchedPair mp = test::match_pair(img1, img2, 0.9);
+  const auto& [x1, x2, c1, c2, scores] = mp;
   Outcome o;
-  o.matches = static_cast<int>(m.size());
+  o.matches = static_cast<int>(x1.size());
   const Eigen::Vector2d truth = test::true_epipole(cam.intrinsics(), T1, T2);
   TwoViewOptions tv;
   TwoViewResult ours;

@@ -16,6 +16,14 @@ std::optional<Eigen::Matrix3d> homography_dlt(std::span<const Eigen::Vector2d> x
                                               std::span<const Eigen::Vector2d> x2,
                                               std::span<const double> weights = {});
 
+/// Geometric refinement: Levenberg-Marquardt on the symmetric transfer error
+/// sum d(x2, H x1)^2 + d(x1, H^-1 x2)^2 over the given correspondences (all of them inliers),
+/// from H (e.g. the DLT). Returns H (unit Frobenius norm) unchanged when it does not improve.
+Eigen::Matrix3d refine_homography_symmetric(const Eigen::Matrix3d& H,
+                                            std::span<const Eigen::Vector2d> x1,
+                                            std::span<const Eigen::Vector2d> x2,
+                                            int max_iterations = 20);
+
 struct HomographyDecomposition {
   bool ok = false;
   std::string status;

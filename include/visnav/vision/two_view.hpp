@@ -83,7 +83,7 @@ struct TwoViewOptions {
   RobustOptions homography;   ///< robust H estimation (for GRIC and the final rotation)
   /// Noise sigma for GRIC (pixels); <= 0 estimates it from the F inliers (robust median).
   double gric_sigma_px = 0.0;
-  ModelSelection selection = ModelSelection::kParallax;
+  ModelSelection selection = ModelSelection::kGricInliers;
   int min_parallax_points = 10;
   double min_parallax_fraction = 0.5;
   EpipoleOptions epipoles;

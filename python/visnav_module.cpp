@@ -134,10 +134,11 @@ py::dict calibrate(const py::list& images, const py::object& board, double squar
 }
 
 py::dict disparity(const py::object& left, const py::object& right, int max_disparity, bool wls,
-                   int block_size) {
+                   int block_size, bool plain) {
   vision::DisparityOptions o;
   o.max_disparity = max_disparity;
   o.wls_filter = wls;
+  o.dense = !plain && !wls;  // as `visnav stereo`: dense unless --plain or --wls
   o.block_size = block_size;
   const Image l = to_image(left, "left", vision::read_colour_image);
   const Image r = to_image(right, "right", vision::read_colour_image);
@@ -145,6 +146,7 @@ py::dict disparity(const py::object& left, const py::object& right, int max_disp
       without_gil([&] { return vision::compute_disparity(l.mat, r.mat, o); });
   py::dict d;
   d["disparity"] = to_numpy_float(res.disparity);
+  if (!res.confidence.empty()) d["confidence"] = to_numpy_float(res.confidence);
   d["density"] = res.density;
   d["width"] = res.disparity.cols;
   d["height"] = res.disparity.rows;
@@ -199,8 +201,9 @@ PYBIND11_MODULE(visnav, m) {
         "per_view_errors (RMS px, -1 where the board was not found).\n"
         "board: (cols, rows) inner corners or 'COLSxROWS'; square: metres.");
   m.def("disparity", &disparity, "left"_a, "right"_a, "max_disparity"_a = 64, "wls"_a = false,
-        "block_size"_a = 5,
-        "Disparity of a rectified pair (paths or uint8 arrays), as `visnav stereo LEFT RIGHT`: "
-        "{'disparity': float32 HxW (pixels, inf where invalid), 'density', 'width', 'height', "
+        "block_size"_a = 5, "plain"_a = false,
+        "Disparity of a rectified pair (paths or uint8 arrays), as `visnav stereo LEFT RIGHT` "
+        "(dense post-processing unless plain or wls): {'disparity': float32 HxW (pixels, inf "
+        "where invalid), 'confidence': float32 HxW in [0, 1], 'density', 'width', 'height', "
         "'max_disparity'}.");
 }

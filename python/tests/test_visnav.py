@@ -158,8 +158,14 @@ class CalibrateTest(unittest.TestCase):
 
 class DisparityTest(unittest.TestCase):
     def test_aloe_matches_cli(self):
-        cli = cli_json("stereo", ALOE_L, ALOE_R, "--max-disparity", "192")
-        r = visnav.disparity(ALOE_L, ALOE_R, max_disparity=192)
+        # Dense by default in both; --plain / plain=True the SGBM + filters alone.
+        for flags, kwargs in (((), {}), (("--plain",), {"plain": True})):
+            cli = cli_json("stereo", ALOE_L, ALOE_R, "--max-disparity", "192", *flags)
+            r = visnav.disparity(ALOE_L, ALOE_R, max_disparity=192, **kwargs)
+            self.assertAlmostEqual(r["density"], cli["density"], places=12, msg=str(flags))
+        self.assertEqual(r["confidence"].shape, r["disparity"].shape)
+        cli = cli_json("stereo", ALOE_L, ALOE_R, "--max-disparity", "192", "--plain")
+        r = visnav.disparity(ALOE_L, ALOE_R, max_disparity=192, plain=True)
         d = r["disparity"]
         self.assertEqual(d.dtype, np.float32)
         self.assertEqual(d.shape, (cli["height"], cli["width"]))
@@ -175,12 +181,14 @@ class DisparityTest(unittest.TestCase):
 
     def test_arrays_and_control(self):
         left, right = visnav.imread(ALOE_L), visnav.imread(ALOE_R)
-        r = visnav.disparity(left, right, max_disparity=192)
+        r = visnav.disparity(left, right, max_disparity=192, plain=True)
         self.assertAlmostEqual(r["density"],
-                               visnav.disparity(ALOE_L, ALOE_R, max_disparity=192)["density"],
+                               visnav.disparity(ALOE_L, ALOE_R, max_disparity=192,
+                                                plain=True)["density"],
                                places=12)
-        # Control: swapped images have no consistent positive disparity.
-        swapped = visnav.disparity(right, left, max_disparity=192)
+        # Control: swapped images have no consistent positive disparity (plain: the dense
+        # post-processing would fill the holes it leaves).
+        swapped = visnav.disparity(right, left, max_disparity=192, plain=True)
         self.assertLess(swapped["density"], 0.5 * r["density"])
 
 

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "visnav/app/run_log.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/io/plots.hpp"
+#include "visnav/io/report.hpp"
 
 namespace visnav::app {
 
@@ -119,11 +121,20 @@ vision::Observation StereoExplorationPerception::process(const camera::Frame& fr
   step.mapping = mapper_.step(frame.image, frame.right);
   step.object = vision::locate_object(frame.image, frame.right, model_,
                                       mapper_.options().geometry, detection_);
+  // For the report: this frame as the robot saw it, with what the object search made of it.
+  view_ = frame.image.channels() == 3 ? frame.image.clone() : cv::Mat();
+  if (!view_.empty() && step.object.left.found) {
+    const cv::Scalar colour = step.object.found ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 200, 255);
+    cv::rectangle(view_, step.object.left.box, colour, 2);
+    cv::putText(view_, step.object.found ? fmt::format("ball, d = {:.1f} px", step.object.disparity_px)
+                                         : std::string(step.object.reason),
+                step.object.left.box.tl() + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1);
+  }
+  mapper_.disparity().copyTo(disparity_);
   o.valid = step.mapping.ok;
   o.status = !step.mapping.ok ? "no ground plane yet" : step.object.found ? "object seen" : "ok";
-  o.diagnostics = {{"vo_inliers", static_cast<double>(step.mapping.odometry.inliers)},
-                   {"object_seen", step.object.found ? 1.0 : 0.0},
-                   {"disparity_density", step.mapping.disparity_density}};
+  o.diagnostics = stereo_mapping_diagnostics(step.mapping);
+  o.diagnostics.emplace_back("object_seen", step.object.found ? 1.0 : 0.0);
   o.payload = std::move(step);
   return o;
 }
@@ -320,6 +331,31 @@ std::vector<std::pair<std::string, std::string>> StereoExplorationPipeline::extr
   plot.add_markers(obstacles);
   plot.add_markers(occupied);
   plots.emplace_back("exploration", plot.to_svg());
+
+  // The last frame (the one that found the ball, when it was found) and its disparity, as the
+  // paper's Fig. 11 shows them.
+  const cv::Mat& view = exploration_perception_->last_view();
+  const cv::Mat& disparity = exploration_perception_->last_disparity();
+  if (!view.empty() && disparity.size() == view.size()) {
+    cv::Mat scaled, colour;
+    const double max_d = exploration_config_.stereo.mapping.disparity.max_disparity;
+    cv::Mat valid = disparity < max_d + 1;  // invalid pixels are +inf
+    disparity.convertTo(scaled, CV_8U, 255.0 / max_d);
+    cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
+    colour.setTo(cv::Scalar(0, 0, 0), ~valid);
+    const int w = view.cols, h = view.rows;
+    plots.emplace_back(
+        "last_frame",
+        fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {0} {1}\" width=\"{0}\" "
+                    "height=\"{1}\"><image x=\"0\" y=\"0\" width=\"{2}\" height=\"{3}\" href=\"{4}\"/>"
+                    "<image x=\"{5}\" y=\"0\" width=\"{2}\" height=\"{3}\" href=\"{6}\"/>"
+                    "<text x=\"8\" y=\"{7}\" font-family=\"sans-serif\" font-size=\"14\">last left "
+                    "image and the object search</text><text x=\"{8}\" y=\"{7}\" "
+                    "font-family=\"sans-serif\" font-size=\"14\">its disparity (0-{9:.0f} px; black: none)"
+                    "</text></svg>",
+                    2 * w + 10, h + 24, w, h, io::png_data_uri(view), w + 10, io::png_data_uri(colour),
+                    h + 18, w + 18, max_d));
+  }
   return plots;
 }
 

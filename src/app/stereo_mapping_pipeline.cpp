@@ -127,6 +127,22 @@ SystemInfo stereo_mapping_system() {
   return info;
 }
 
+std::vector<std::pair<std::string, double>> stereo_mapping_diagnostics(
+    const mapping::StereoMappingStep& s) {
+  return {{"disparity_density", s.disparity_density},
+          {"vo_inliers", static_cast<double>(s.odometry.inliers)},
+          {"vo_ok", s.odometry.ok ? 1.0 : 0.0},
+          {"plane_found", s.plane_found ? 1.0 : 0.0},
+          {"camera_height_m", s.plane.camera_height_m},
+          {"local_occupied", static_cast<double>(s.local_occupied)},
+          {"odometry_ms", s.ms.odometry_ms},
+          {"disparity_ms", s.ms.disparity_ms},
+          {"cloud_ms", s.ms.cloud_ms},
+          {"ground_ms", s.ms.ground_ms},
+          {"local_grid_ms", s.ms.local_grid_ms},
+          {"fusion_ms", s.ms.fusion_ms}};
+}
+
 vision::Observation StereoMappingPerception::process(const camera::Frame& frame) {
   vision::Observation o;
   o.stamp = frame.stamp;
@@ -139,18 +155,7 @@ vision::Observation StereoMappingPerception::process(const camera::Frame& frame)
   o.valid = s.ok;
   o.status = !s.ok ? "no ground plane yet" : !s.odometry.ok ? "odometry lost" : "ok";
   o.payload = s;
-  o.diagnostics = {{"disparity_density", s.disparity_density},
-                   {"vo_inliers", static_cast<double>(s.odometry.inliers)},
-                   {"vo_ok", s.odometry.ok ? 1.0 : 0.0},
-                   {"plane_found", s.plane_found ? 1.0 : 0.0},
-                   {"camera_height_m", s.plane.camera_height_m},
-                   {"local_occupied", static_cast<double>(s.local_occupied)},
-                   {"odometry_ms", s.ms.odometry_ms},
-                   {"disparity_ms", s.ms.disparity_ms},
-                   {"cloud_ms", s.ms.cloud_ms},
-                   {"ground_ms", s.ms.ground_ms},
-                   {"local_grid_ms", s.ms.local_grid_ms},
-                   {"fusion_ms", s.ms.fusion_ms}};
+  o.diagnostics = stereo_mapping_diagnostics(s);
   return o;
 }
 

@@ -35,9 +35,13 @@ class StereoExplorationPerception : public vision::Perception {
                               vision::ObjectDetectionOptions detection)
       : mapper_(mapper), model_(std::move(model)), detection_(detection) {}
   vision::Observation process(const camera::Frame& frame) override;
+  /// The last frame's left image with the detection drawn, and its disparity (for the report).
+  const cv::Mat& last_view() const { return view_; }
+  const cv::Mat& last_disparity() const { return disparity_; }
 
  private:
   mapping::StereoMapper& mapper_;
+  cv::Mat view_, disparity_;
   vision::ObjectModel model_;
   vision::ObjectDetectionOptions detection_;
 };

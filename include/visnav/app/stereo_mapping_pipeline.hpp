@@ -40,6 +40,11 @@ StereoMappingConfig parse_stereo_mapping_config(const Scenario& scenario);
 /// mapping, e.g. stereo-exploration); the route stays empty.
 StereoMappingConfig parse_stereo_perception_config(const Scenario& scenario);
 
+/// The per-step values the loop logs for a mapping step (stage times, odometry, plane); the
+/// pipeline's metrics take their medians.
+std::vector<std::pair<std::string, double>> stereo_mapping_diagnostics(
+    const mapping::StereoMappingStep& step);
+
 /// The registry entry of system `stereo-mapping` (simulation only: `visnav stereo --sequence`
 /// maps a folder of real pairs with the same mapping::StereoMapper).
 SystemInfo stereo_mapping_system();

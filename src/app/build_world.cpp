@@ -42,4 +42,12 @@ sim::World build_world(const WorldConfig& c) {
   return world;
 }
 
+sim::RenderOptions render_options(const CameraConfig& camera) {
+  sim::RenderOptions ro;
+  ro.supersample = camera.supersample;
+  ro.noise_sigma = camera.noise_sigma;
+  ro.mipmaps = camera.mipmaps;
+  return ro;
+}
+
 }  // namespace visnav::app

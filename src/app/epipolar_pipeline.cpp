@@ -192,10 +192,7 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
       camera_(s.camera.intrinsics, s.camera.distortion),
       rng_(static_cast<std::uint64_t>(s.run.seed)),
       platform_(s, rng_.split()) {
-  sim::RenderOptions ro;
-  ro.supersample = s.camera.supersample;
-  ro.noise_sigma = s.camera.noise_sigma;
-  ro.mipmaps = s.camera.mipmaps;
+  sim::RenderOptions ro = render_options(s.camera);
   sim::Renderer renderer(camera_, ro);
   const Eigen::Isometry3d goal_camera = platform_.world_T_camera(config_.goal);
   // Teach by showing: the one image taken at the goal.

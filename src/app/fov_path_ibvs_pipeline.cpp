@@ -144,10 +144,7 @@ FovPathIbvsPipeline::FovPathIbvsPipeline(const Scenario& scenario)
           s.name);
   feature_world_ = s.world.posters.front().centre;
 
-  sim::RenderOptions ro;
-  ro.supersample = s.camera.supersample;
-  ro.noise_sigma = s.camera.noise_sigma;
-  ro.mipmaps = s.camera.mipmaps;
+  sim::RenderOptions ro = render_options(s.camera);
   sim::Renderer renderer(camera_, ro);
   Rng goal_rng = rng_.split();
   renderer.render(world_, platform_.world_T_camera(config_.controller.goal), goal_image_,

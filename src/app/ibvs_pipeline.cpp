@@ -196,10 +196,7 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
   require(!world_.posters().empty(), "scenario '{}': the world has no colour poster", s.name);
   const sim::Poster poster = world_.posters().front();
 
-  sim::RenderOptions ro;
-  ro.supersample = s.camera.supersample;
-  ro.noise_sigma = s.camera.noise_sigma;
-  ro.mipmaps = s.camera.mipmaps;
+  sim::RenderOptions ro = render_options(s.camera);
   sim::Renderer renderer(camera_, ro);
   const Eigen::Isometry3d world_T_goal_camera = platform_.world_T_camera(config_.controller.goal);
   Rng goal_rng = rng_.split();

@@ -411,10 +411,7 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
       platform_(scenario_, rng_.split()) {
   const Scenario& s = scenario_;
   const std::vector<sim::Poster> posters = two_posters(s, world_);
-  sim::RenderOptions ro;
-  ro.supersample = s.camera.supersample;
-  ro.noise_sigma = s.camera.noise_sigma;
-  ro.mipmaps = s.camera.mipmaps;
+  sim::RenderOptions ro = render_options(s.camera);
   sim::Renderer renderer(camera_, ro);
   Rng goal_rng = rng_.split();
   renderer.render(world_, platform_.world_T_camera(config_.goal), goal_image_, &goal_rng);

@@ -158,10 +158,7 @@ PbvsPipeline::PbvsPipeline(const Scenario& scenario)
   for (const auto& f : config_.features) options.push_back(feature_options(config_, f));
   perception_ = std::make_unique<vision::ColourFeaturesPerception>(options, config_.min_features);
 
-  sim::RenderOptions ro;
-  ro.supersample = s.camera.supersample;
-  ro.noise_sigma = s.camera.noise_sigma;
-  ro.mipmaps = s.camera.mipmaps;
+  sim::RenderOptions ro = render_options(s.camera);
   sim::Renderer renderer(camera_, ro);
   Rng goal_rng = rng_.split();
   renderer.render(world_, platform_.world_T_camera(config_.controller.goal), goal_image_,

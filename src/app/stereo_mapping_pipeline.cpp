@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "visnav/app/build_world.hpp"
 #include "visnav/app/run_log.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/geometry/se3.hpp"
@@ -171,10 +172,7 @@ StereoMappingPipeline::StereoMappingPipeline(const Scenario& s, StereoMappingCon
       platform_(s, rng_.split()) {
   require(s.camera.distortion.is_zero(),
           "{}: stereo-mapping renders a rectified pair: camera.distortion must be zero", s.source);
-  sim::RenderOptions ro;
-  ro.supersample = s.camera.supersample;
-  ro.noise_sigma = s.camera.noise_sigma;
-  ro.mipmaps = s.camera.mipmaps;
+  sim::RenderOptions ro = render_options(s.camera);
   auto true_left = [this] {
     true_cameras_.push_back(world_T_camera(platform_.robot().true_pose()));
     return true_cameras_.back();

@@ -47,7 +47,7 @@ void parse_controller(const ConfigNode& n, StereoExplorationConfig& c) {
   c.ball_max_range_m = n.number("ball_max_range_m", c.ball_max_range_m, c.ball_min_range_m, 1000);
   c.ball_min_bearing_deg = n.number("ball_min_bearing_deg", c.ball_min_bearing_deg, 0, 180);
   c.object_sample = n.get<std::string>("object_sample", c.object_sample);
-  c.robot_radius_m = n.number("robot_radius_m", c.robot_radius_m, 0.01, 10);
+  e.robot_radius_m = n.number("robot_radius_m", e.robot_radius_m, 0.01, 10);
 }
 
 // The field of this run: the obstacle layout from run.seed, the ball out of sight (see
@@ -121,15 +121,9 @@ vision::Observation StereoExplorationPerception::process(const camera::Frame& fr
   step.mapping = mapper_.step(frame.image, frame.right);
   step.object = vision::locate_object(frame.image, frame.right, model_,
                                       mapper_.options().geometry, detection_);
-  // For the report: this frame as the robot saw it, with what the object search made of it.
-  view_ = frame.image.channels() == 3 ? frame.image.clone() : cv::Mat();
-  if (!view_.empty() && step.object.left.found) {
-    const cv::Scalar colour = step.object.found ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 200, 255);
-    cv::rectangle(view_, step.object.left.box, colour, 2);
-    cv::putText(view_, step.object.found ? fmt::format("ball, d = {:.1f} px", step.object.disparity_px)
-                                         : std::string(step.object.reason),
-                step.object.left.box.tl() + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1);
-  }
+  // Kept for the report (the run ends on the frame that finds the ball); drawn only there.
+  frame.image.copyTo(left_);
+  object_ = step.object;
   mapper_.disparity().copyTo(disparity_);
   o.valid = step.mapping.ok;
   o.status = !step.mapping.ok ? "no ground plane yet" : step.object.found ? "object seen" : "ok";
@@ -203,7 +197,7 @@ double footprint_distance(const sim::OutdoorObstacle& ob, double x, double y) {
 nlohmann::json StereoExplorationPipeline::metrics(const RunResult& run, const RunLog& log) const {
   nlohmann::json m = StereoMappingPipeline::metrics(run, log);
   const control::ExplorationController& ex = *explorer_;
-  const double radius = exploration_config_.robot_radius_m;
+  const double radius = exploration_config_.exploration.robot_radius_m;
   // Safety against the truth: clearance of the true path to every obstacle (the ball included).
   double min_clearance = std::numeric_limits<double>::infinity();
   int collisions = 0;
@@ -334,8 +328,17 @@ std::vector<std::pair<std::string, std::string>> StereoExplorationPipeline::extr
 
   // The last frame (the one that found the ball, when it was found) and its disparity, as the
   // paper's Fig. 11 shows them.
-  const cv::Mat& view = exploration_perception_->last_view();
   const cv::Mat& disparity = exploration_perception_->last_disparity();
+  cv::Mat view = exploration_perception_->last_left().clone();
+  if (!view.empty() && view.channels() == 1) cv::cvtColor(view, view, cv::COLOR_GRAY2BGR);
+  const vision::StereoObject& object = exploration_perception_->last_object();
+  if (!view.empty() && object.left.found) {
+    const cv::Scalar colour = object.found ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 200, 255);
+    cv::rectangle(view, object.left.box, colour, 2);
+    cv::putText(view, object.found ? fmt::format("ball, d = {:.1f} px", object.disparity_px)
+                                   : std::string(object.reason),
+                object.left.box.tl() + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1);
+  }
   if (!view.empty() && disparity.size() == view.size()) {
     cv::Mat scaled, colour;
     const double max_d = exploration_config_.stereo.mapping.disparity.max_disparity;

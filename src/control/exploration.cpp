@@ -48,6 +48,8 @@ void ExplorationOptions::validate() const {
               std::isfinite(approach_standoff_m) && approach_standoff_m >= 0 &&
               approach_standoff_m < max_found_range_m,
           "exploration: need 0 <= approach standoff < max found range");
+  require(std::isfinite(robot_radius_m) && robot_radius_m > 0,
+          "exploration: robot radius must be > 0");
   require(std::isfinite(max_tracking_error_m) && max_tracking_error_m > 0,
           "exploration: max tracking error must be > 0");
 }
@@ -77,7 +79,7 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
   // The robot stands where it is: its footprint is free whatever the noise says.
   int rr = 0, rc = 0;
   const bool on_map = g.cell_of({pose.x, pose.y}, rr, rc);
-  const int radius = static_cast<int>(std::ceil(0.25 / g.resolution_m));
+  const int radius = static_cast<int>(std::ceil(options_.robot_radius_m / g.resolution_m));
   if (on_map) cv::circle(grid_.cells, {rc, rr}, radius, cv::Scalar(mapping::kFree), cv::FILLED);
   costmap_ = planning::build_costmap(grid_, options_.costmap);
   // Inside the clearance band (it was pushed there, or the map moved an obstacle nearer): let it

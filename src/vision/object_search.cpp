@@ -78,9 +78,9 @@ cv::Mat find_object_mask(const cv::Mat& bgr, const ObjectModel& model,
   return binary;
 }
 
-ObjectBlob find_object(const cv::Mat& bgr, const ObjectModel& model,
-                       const ObjectDetectionOptions& options) {
-  const cv::Mat binary = find_object_mask(bgr, model, options);
+namespace {
+
+ObjectBlob largest_blob(const cv::Mat& binary, const ObjectDetectionOptions& options) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
   ObjectBlob blob;
@@ -96,6 +96,13 @@ ObjectBlob find_object(const cv::Mat& bgr, const ObjectModel& model,
   return blob;
 }
 
+}  // namespace
+
+ObjectBlob find_object(const cv::Mat& bgr, const ObjectModel& model,
+                       const ObjectDetectionOptions& options) {
+  return largest_blob(find_object_mask(bgr, model, options), options);
+}
+
 StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
                            const ObjectModel& model, const StereoGeometry& geometry,
                            const ObjectDetectionOptions& options) {
@@ -103,7 +110,8 @@ StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
   require(left_bgr.size() == right_bgr.size(), "object detection: left {}x{} and right {}x{} differ",
           left_bgr.cols, left_bgr.rows, right_bgr.cols, right_bgr.rows);
   StereoObject out;
-  out.left = find_object(left_bgr, model, options);
+  const cv::Mat left_mask = find_object_mask(left_bgr, model, options);  // also the match mask
+  out.left = largest_blob(left_mask, options);
   if (!out.left.found) {
     out.reason = "not in left";
     return out;
@@ -134,7 +142,7 @@ StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
   const int x1 = std::min(right_bgr.cols, tb.x + tb.width - static_cast<int>(std::lround(rough)) + search);
   out.disparity_px = rough;
   if (x1 - x0 > tb.width + 2) {
-    cv::Mat mask = find_object_mask(left_bgr, model, options)(tb).clone();
+    const cv::Mat mask = left_mask(tb).clone();
     cv::Mat scores;
     cv::matchTemplate(right_bgr(cv::Rect(x0, tb.y, x1 - x0, tb.height)), left_bgr(tb), scores,
                       cv::TM_CCORR_NORMED, mask);

@@ -22,7 +22,6 @@ struct StereoExplorationConfig {
   bool random_field = true;
   double ball_min_range_m = 5.0, ball_max_range_m = 9.0, ball_min_bearing_deg = 60.0;
   std::string object_sample;  ///< image file of the object; empty: rendered from 1.5 m
-  double robot_radius_m = 0.25;  ///< for the collision count in the metrics
 };
 
 StereoExplorationConfig parse_stereo_exploration_config(const Scenario& scenario);
@@ -35,13 +34,15 @@ class StereoExplorationPerception : public vision::Perception {
                               vision::ObjectDetectionOptions detection)
       : mapper_(mapper), model_(std::move(model)), detection_(detection) {}
   vision::Observation process(const camera::Frame& frame) override;
-  /// The last frame's left image with the detection drawn, and its disparity (for the report).
-  const cv::Mat& last_view() const { return view_; }
+  /// The last frame's left image, its disparity and the object search on it (for the report).
+  const cv::Mat& last_left() const { return left_; }
   const cv::Mat& last_disparity() const { return disparity_; }
+  const vision::StereoObject& last_object() const { return object_; }
 
  private:
   mapping::StereoMapper& mapper_;
-  cv::Mat view_, disparity_;
+  cv::Mat left_, disparity_;
+  vision::StereoObject object_;
   vision::ObjectModel model_;
   vision::ObjectDetectionOptions detection_;
 };

@@ -59,8 +59,10 @@ struct ExplorationOptions {
   /// is a few pixels): the robot first drives to approach_standoff_m before the object.
   double max_found_range_m = 5.0;
   double approach_standoff_m = 3.0;
-  /// A path whose remaining part crosses a newly forbidden cell is replanned at once.
   double max_tracking_error_m = 0.6;  ///< further off the reference: replan from here
+  /// The robot's footprint: set free on the map where it stands (it is there, whatever the
+  /// noise says), and the collision radius of the system's metrics.
+  double robot_radius_m = 0.25;
   void validate() const;
 };
 

@@ -135,7 +135,10 @@ int single_pair(const StereoArgs& a) {
       files.push_back("cloud.ply");
     }
     if (plane.found) {
-      const auto grid = mapping::build_local_grid(cloud, plane.camera_T_ground);
+      mapping::LocalGrid grid;
+      vision::PointCloud grid_cloud;
+      mapping::build_local_grid(d.disparity, *s.geometry, {}, plane.camera_T_ground, {}, grid,
+                                grid_cloud);
       j["grid"] = {{"occupied", grid.grid.count(mapping::kOccupied)},
                    {"free", grid.grid.count(mapping::kFree)},
                    {"unknown", grid.grid.count(mapping::kUnknown)},

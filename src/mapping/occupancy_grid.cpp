@@ -41,6 +41,7 @@ void LocalGridOptions::validate() const {
   require(negative_obstacle_m > 0.0, "local grid: negative obstacle depth must be > 0");
   require(min_obstacle_points >= 1 && min_ground_points >= 1,
           "local grid: evidence thresholds must be >= 1");
+  if (column_check) columns.validate();
 }
 
 void build_local_grid(const vision::PointCloud& cloud, const Eigen::Isometry3d& camera_T_ground,
@@ -109,6 +110,22 @@ void build_local_grid(const vision::PointCloud& cloud, const Eigen::Isometry3d& 
         }
       }
   }
+}
+
+void build_local_grid(const cv::Mat& disparity, const vision::StereoGeometry& geometry,
+                      const vision::PointCloudOptions& cloud_options,
+                      const Eigen::Isometry3d& camera_T_ground, const LocalGridOptions& o,
+                      LocalGrid& out, vision::PointCloud& cloud) {
+  if (o.column_check) {
+    ObstacleColumnOptions co = o.columns;
+    co.min_height_m = o.obstacle_min_height_m;
+    co.max_height_m = o.obstacle_max_height_m;
+    vision::disparity_to_cloud(reject_column_outliers(disparity, geometry, camera_T_ground, co),
+                               geometry, cloud_options, cloud);
+  } else {
+    vision::disparity_to_cloud(disparity, geometry, cloud_options, cloud);
+  }
+  build_local_grid(cloud, camera_T_ground, o, out);
 }
 
 LocalGrid build_local_grid(const vision::PointCloud& cloud,

@@ -80,7 +80,8 @@ const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& 
   trajectory_covariances_.push_back(odometry_.pose_covariance());
   if (!s.plane_found) return s;
   timed(s.ms.local_grid_ms, [&] {
-    build_local_grid(cloud_, s.plane.camera_T_ground, options_.local_grid, local_);
+    build_local_grid(disparity_, options_.geometry, options_.cloud, s.plane.camera_T_ground,
+                     options_.local_grid, local_, grid_cloud_);
   });
   s.local_occupied = local_.grid.count(kOccupied);
   s.local_free = local_.grid.count(kFree);

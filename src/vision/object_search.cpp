@@ -42,6 +42,8 @@ void ObjectDetectionOptions::validate() const {
           "object detection: max row difference must be >= 0");
   require(std::isfinite(object_radius_m) && object_radius_m >= 0,
           "object detection: radius must be >= 0");
+  require(std::isfinite(min_area_ratio) && min_area_ratio >= 0 && min_area_ratio <= 1,
+          "object detection: min area ratio must be in [0, 1]");
 }
 
 ObjectModel learn_object(const cv::Mat& sample_bgr, const ObjectModelOptions& options) {
@@ -123,6 +125,11 @@ StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
   }
   if (std::abs(out.left.centroid.y() - out.right.centroid.y()) > options.max_row_difference_px) {
     out.reason = "rows differ";
+    return out;
+  }
+  if (std::min(out.left.area_px, out.right.area_px) <
+      options.min_area_ratio * std::max(out.left.area_px, out.right.area_px)) {
+    out.reason = "partly hidden in one view";
     return out;
   }
   // A blob cut by the image border has a shifted centroid, hence a wrong disparity: wait until

@@ -97,6 +97,15 @@ TEST(ObjectSearch, AbsentObjectAndOneEyedRedPatchAreRejected) {
   o = vision::locate_object(p.left, p.right, model, geometry);
   EXPECT_TRUE(o.found) << o.reason;
   EXPECT_NEAR(o.disparity_px, 10.0, 0.5);
+  // Half of it hidden in the right image (a nearer obstacle's edge): its centroids would give a
+  // disparity 7 px off, so no position is given.
+  Pair q = render(without, 0.0, 0.0, 0.0);
+  patch.copyTo(q.left(cv::Rect(305, 285, 30, 30)));
+  patch(cv::Rect(0, 0, 15, 30)).copyTo(q.right(cv::Rect(295, 285, 15, 30)));
+  o = vision::locate_object(q.left, q.right, model, geometry);
+  EXPECT_TRUE(o.left.found && o.right.found);
+  EXPECT_FALSE(o.found);
+  EXPECT_STREQ(o.reason, "partly hidden in one view");
 }
 
 TEST(ObjectSearch, BadInputIsAnError) {

@@ -161,7 +161,10 @@ GridEval evaluate_local_grid(double slope) {
   const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
   EXPECT_TRUE(plane.found);
   mapping::LocalGridOptions lo;
-  const mapping::LocalGrid grid = mapping::build_local_grid(cloud, plane.camera_T_ground, lo);
+  mapping::LocalGrid grid;
+  vision::PointCloud grid_cloud;
+  mapping::build_local_grid(d.disparity, p.geometry, {}, plane.camera_T_ground, lo, grid,
+                            grid_cloud);
 
   // Ground truth on the same cells: occupancy from the obstacle footprints, evaluated where the
   // true depth map sees something (cells seen through the true cloud).
@@ -197,34 +200,48 @@ GridEval evaluate_local_grid(double slope) {
     cv::imwrite(dir + "/true_disp.png", vision::colourise_disparity(vision::disparity_from_depth(p.depth, p.geometry), 64));
   }
   {
-    // Error sources: the same grid (same plane, thresholds) from the true disparity, i.e. without
-    // disparity noise, and from the dense disparity. Measured (flat / sloped): estimate 0.404 /
-    // 0.459, true disparity 0.815 / 0.874, dense 0.176 / 0.249: disparity noise costs the most
-    // (false occupied cells one cell in front of faces and radial streaks past obstacle sides);
-    // the dense fill adds many more (its occlusion fills land beside the obstacles).
+    // Error sources: the same grid (same plane, thresholds) without the column check, from the
+    // true disparity (no disparity noise) and from the dense disparity; false occupied cells
+    // split into those next to a true one (a face placed a cell off) and the others. Measured
+    // (flat / sloped) in docs/stereo-navigation.md "Maps".
     const auto tg = mapping::build_local_grid(true_cloud, plane.camera_T_ground, lo);
+    const auto ng = mapping::build_local_grid(cloud, plane.camera_T_ground, lo);
     vision::DisparityOptions od = o;
     od.dense = true;
     const auto dd = vision::compute_disparity(p.left, p.right, od);
-    const auto dg = mapping::build_local_grid(vision::disparity_to_cloud(dd.disparity, p.geometry),
-                                              plane.camera_T_ground, lo);
+    mapping::LocalGrid dg;
+    mapping::build_local_grid(dd.disparity, p.geometry, {}, plane.camera_T_ground, lo, dg,
+                              grid_cloud);
     auto conf = [&](const cv::Mat& est) {
-      int tp = 0, fp = 0, fn = 0;
+      int tp = 0, fp = 0, fp_next = 0, fn = 0;
       for (int r = 0; r < g.rows; ++r)
         for (int c = 0; c < g.cols; ++c) {
           if (!seen.at<std::uint8_t>(r, c)) continue;
           const bool a = est.at<std::uint8_t>(r, c) == mapping::kOccupied;
           const bool b = truth.at<std::uint8_t>(r, c) == mapping::kOccupied;
           tp += a && b;
-          fp += a && !b;
           fn += !a && b;
+          if (!a || b) continue;
+          ++fp;
+          bool next = false;
+          for (int dr = -1; dr <= 1; ++dr)
+            for (int dc = -1; dc <= 1; ++dc) {
+              const int rr = r + dr, cc = c + dc;
+              next |= rr >= 0 && cc >= 0 && rr < g.rows && cc < g.cols &&
+                      truth.at<std::uint8_t>(rr, cc) == mapping::kOccupied;
+            }
+          fp_next += next;
         }
-      return fmt::format("tp {} fp {} fn {} iou {:.3f}", tp, fp, fn,
-                         mapping::occupied_iou(est, truth, seen));
+      return fmt::format("tp {} fp {} ({} next to a true cell) fn {} iou {:.3f}", tp, fp,
+                         fp_next, fn, mapping::occupied_iou(est, truth, seen));
     };
-    std::printf("  occupied cells: estimate %s | true disparity %s | dense %s\n",
-                conf(grid.grid.cells).c_str(), conf(tg.grid.cells).c_str(),
-                conf(dg.grid.cells).c_str());
+    std::printf("  occupied cells: estimate %s | no column check %s | true disparity %s | "
+                "dense %s\n",
+                conf(grid.grid.cells).c_str(), conf(ng.grid.cells).c_str(),
+                conf(tg.grid.cells).c_str(), conf(dg.grid.cells).c_str());
+    // Control: the column check must beat the same grid without it.
+    EXPECT_GT(mapping::occupied_iou(grid.grid.cells, truth, seen),
+              mapping::occupied_iou(ng.grid.cells, truth, seen) + 0.03);
   }
   GridEval e;
   e.occ_iou = mapping::occupied_iou(grid.grid.cells, truth, seen);
@@ -246,7 +263,7 @@ GridEval evaluate_local_grid(double slope) {
 
 TEST(OutdoorScene, LocalGridMatchesGroundTruthOnFlatGround) {
   const GridEval e = evaluate_local_grid(0.0);
-  EXPECT_GT(e.occ_iou, 0.3);
+  EXPECT_GT(e.occ_iou, 0.44);  // measured 0.477 (0.404 without the column check)
   EXPECT_GT(e.free_iou, 0.4);
   EXPECT_LT(e.height_err, 0.03);
   EXPECT_LT(e.tilt_err, 0.02);
@@ -254,7 +271,7 @@ TEST(OutdoorScene, LocalGridMatchesGroundTruthOnFlatGround) {
 
 TEST(OutdoorScene, LocalGridMatchesGroundTruthOnSlopedGround) {
   const GridEval e = evaluate_local_grid(0.12);  // ~6.8 degrees
-  EXPECT_GT(e.occ_iou, 0.3);
+  EXPECT_GT(e.occ_iou, 0.47);  // measured 0.510 (0.459 without the column check)
   EXPECT_GT(e.free_iou, 0.4);
   EXPECT_LT(e.height_err, 0.03);
   EXPECT_LT(e.tilt_err, 0.02);

@@ -13,6 +13,7 @@
 
 #include "visnav/geometry/pose2.hpp"
 #include "visnav/mapping/ground_plane.hpp"
+#include "visnav/mapping/obstacle_columns.hpp"
 #include "visnav/vision/point_cloud.hpp"
 
 namespace visnav::mapping {
@@ -55,6 +56,10 @@ struct LocalGridOptions {
   /// isolated_max_points obstacle points is cleared (paper: "solitary points ... removed").
   bool remove_isolated = true;
   int isolated_max_points = 12;
+  /// Built from a disparity image: obstacle pixels that disagree with their image column are
+  /// removed first (mapping/obstacle_columns.hpp; its heights are taken from the ones above).
+  bool column_check = true;
+  ObstacleColumnOptions columns;
   void validate() const;
 };
 
@@ -73,6 +78,14 @@ void build_local_grid(const vision::PointCloud& cloud, const Eigen::Isometry3d& 
 LocalGrid build_local_grid(const vision::PointCloud& cloud,
                            const Eigen::Isometry3d& camera_T_ground,
                            const LocalGridOptions& options = {});
+
+/// The local grid of one disparity image (CV_32F): with options.column_check the obstacle pixels
+/// that disagree with their column are removed, then the cloud is projected as above. `cloud`
+/// receives the projected cloud (its buffer is reused across frames).
+void build_local_grid(const cv::Mat& disparity, const vision::StereoGeometry& geometry,
+                      const vision::PointCloudOptions& cloud_options,
+                      const Eigen::Isometry3d& camera_T_ground, const LocalGridOptions& options,
+                      LocalGrid& out, vision::PointCloud& cloud);
 
 /// Intersection over union of the occupied cells of `estimate` and `truth` counted over the
 /// cells where `mask` (CV_8U, nonzero = evaluate; empty = all) is set.

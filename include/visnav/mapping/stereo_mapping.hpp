@@ -100,6 +100,7 @@ class StereoMapper {
   cv::Mat disparity_;  // header on the matcher's buffer
   vision::PointCloud cloud_;
   LocalGrid local_;
+  vision::PointCloud grid_cloud_;  // the local grid's cloud (column-checked)
   LogOddsGrid map_;
   Rng rng_;
   std::optional<Eigen::Isometry3d> world_T_odometry_;  ///< odometry origin in the world

@@ -36,6 +36,9 @@ struct ObjectDetectionOptions {
   double back_projection_threshold = 64;  ///< of 255
   double min_area_px = 30;
   double max_row_difference_px = 4;  ///< left/right centroids of a rectified pair
+  /// Smaller / larger blob area of the pair below this: the object is partly hidden in one view
+  /// (a nearer obstacle's edge), and its centroids and match would give a wrong disparity.
+  double min_area_ratio = 0.85;
   double object_radius_m = 0.25;     ///< to place the centre behind the seen surface
   void validate() const;
 };

@@ -1,6 +1,7 @@
 #include "visnav/mapping/obstacle_columns.hpp"
 
 #include <algorithm>
+#include <opencv2/core.hpp>
 #include <cmath>
 #include <vector>
 
@@ -21,14 +22,18 @@ void ObstacleColumnOptions::validate() const {
           "obstacle columns: max range error must be > 0 m, got {}", max_range_error_m);
 }
 
-cv::Mat reject_column_outliers(const cv::Mat& disparity, const vision::StereoGeometry& g,
-                               const Eigen::Isometry3d& camera_T_ground,
-                               const ObstacleColumnOptions& o, ObstacleColumnStats* stats) {
+void reject_column_outliers(const cv::Mat& disparity, const vision::StereoGeometry& g,
+                            const Eigen::Isometry3d& camera_T_ground, const ObstacleColumnOptions& o,
+                            cv::Mat& out, ObstacleColumnStats* stats) {
   g.validate();
   o.validate();
   require(disparity.type() == CV_32F, "obstacle columns: disparity must be CV_32F");
   require(camera_T_ground.matrix().allFinite(), "obstacle columns: ground pose not finite");
-  cv::Mat out = disparity.clone();
+  // Columns are walked as rows of the transpose (contiguous memory). The buffers are kept per
+  // thread: on a VM, first-touch page faults of fresh 1 MB buffers cost more than the work.
+  thread_local cv::Mat columns, out_columns;
+  cv::transpose(disparity, columns);
+  columns.copyTo(out_columns);
   ObstacleColumnStats st;
   // Pixel (x, y) at disparity d is the camera point Z r, r = ((x - cu) / f, (y - cv) / f, 1),
   // Z = f b / d. In the ground frame its height is Z (R r).z + t.z and its horizontal range from
@@ -37,20 +42,20 @@ cv::Mat reject_column_outliers(const cv::Mat& disparity, const vision::StereoGeo
   const Eigen::Matrix3d R = ground_T_camera.linear();
   const double h0 = ground_T_camera.translation().z();
   const double fb = g.focal_px * g.baseline_m;
-  auto ray = [&](int x, int y) {
-    const double xn = (x - g.cu) / g.focal_px, yn = (y - g.cv) / g.focal_px;
-    return Eigen::Vector3d(R(0, 0) * xn + R(0, 1) * yn + R(0, 2),
-                           R(1, 0) * xn + R(1, 1) * yn + R(1, 2),
-                           R(2, 0) * xn + R(2, 1) * yn + R(2, 2));
+  // r(x, y) = R (xn, yn, 1) is affine in y: r(x, 0) + y R.col(1) / f, walked down each column.
+  const Eigen::Vector3d r_step = R.col(1) / g.focal_px;
+  auto ray_top = [&](int x) {
+    return Eigen::Vector3d(R * Eigen::Vector3d((x - g.cu) / g.focal_px, -g.cv / g.focal_px, 1.0));
   };
   auto valid = [](float d) { return d > 0.0f && std::isfinite(d); };
   std::vector<int> rows;
   std::vector<double> ranges, sorted;
-  auto close_run = [&](int x) {
+  float* out_col = nullptr;
+  auto close_run = [&]() {
     const int n = static_cast<int>(rows.size());
     if (n == 0) return;
     if (n < o.min_run_rows) {
-      for (int y : rows) out.at<float>(y, x) = 0.0f;
+      for (int y : rows) out_col[y] = 0.0f;
       st.removed_pixels += n;
     } else {
       sorted = ranges;
@@ -58,7 +63,7 @@ cv::Mat reject_column_outliers(const cv::Mat& disparity, const vision::StereoGeo
       std::nth_element(sorted.begin(), mid, sorted.end());
       for (int i = 0; i < n; ++i)
         if (std::abs(ranges[i] - *mid) > o.max_range_error_m) {
-          out.at<float>(rows[i], x) = 0.0f;
+          out_col[rows[i]] = 0.0f;
           ++st.removed_pixels;
         }
       ++st.runs;
@@ -67,29 +72,39 @@ cv::Mat reject_column_outliers(const cv::Mat& disparity, const vision::StereoGeo
     ranges.clear();
   };
   for (int x = 0; x < disparity.cols; ++x) {
+    const float* col = columns.ptr<float>(x);
+    out_col = out_columns.ptr<float>(x);
     int gap = 0;
-    for (int y = 0; y < disparity.rows; ++y) {
-      const float d = disparity.at<float>(y, x);
+    const Eigen::Vector3d top = ray_top(x);
+    double rx = top.x(), ry = top.y(), rz = top.z();
+    for (int y = 0; y < disparity.rows; ++y, rx += r_step.x(), ry += r_step.y(), rz += r_step.z()) {
+      const float d = col[y];
       if (!valid(d)) {  // no disparity: bridged up to max_gap_rows
-        if (++gap > o.max_gap_rows) close_run(x);
+        if (++gap > o.max_gap_rows) close_run();
         continue;
       }
       gap = 0;
-      const Eigen::Vector3d r = ray(x, y);
       const double Z = fb / d;
-      const double h = Z * r.z() + h0;
+      const double h = Z * rz + h0;
       if (h < o.min_height_m || h > o.max_height_m) {
-        close_run(x);
+        close_run();
         continue;
       }
-      if (!rows.empty() && std::abs(d - disparity.at<float>(rows.back(), x)) > o.max_step_px)
-        close_run(x);
+      if (!rows.empty() && std::abs(d - col[rows.back()]) > o.max_step_px) close_run();
       rows.push_back(y);
-      ranges.push_back(Z * std::hypot(r.x(), r.y()));
+      ranges.push_back(Z * std::sqrt(rx * rx + ry * ry));
     }
-    close_run(x);
+    close_run();
   }
   if (stats) *stats = st;
+  cv::transpose(out_columns, out);
+}
+
+cv::Mat reject_column_outliers(const cv::Mat& disparity, const vision::StereoGeometry& geometry,
+                               const Eigen::Isometry3d& camera_T_ground,
+                               const ObstacleColumnOptions& options, ObstacleColumnStats* stats) {
+  cv::Mat out;
+  reject_column_outliers(disparity, geometry, camera_T_ground, options, out, stats);
   return out;
 }
 

@@ -120,8 +120,8 @@ void build_local_grid(const cv::Mat& disparity, const vision::StereoGeometry& ge
     ObstacleColumnOptions co = o.columns;
     co.min_height_m = o.obstacle_min_height_m;
     co.max_height_m = o.obstacle_max_height_m;
-    vision::disparity_to_cloud(reject_column_outliers(disparity, geometry, camera_T_ground, co),
-                               geometry, cloud_options, cloud);
+    reject_column_outliers(disparity, geometry, camera_T_ground, co, out.checked_disparity);
+    vision::disparity_to_cloud(out.checked_disparity, geometry, cloud_options, cloud);
   } else {
     vision::disparity_to_cloud(disparity, geometry, cloud_options, cloud);
   }

@@ -31,7 +31,12 @@ struct ObstacleColumnStats {
 
 /// Returns a copy of `disparity` (CV_32F, 0 / NaN / negative = none) without the obstacle pixels
 /// (by their height above the plane given by camera_T_ground, mapping/ground_plane.hpp) that
-/// disagree with their column run. Ground pixels are unchanged.
+/// disagree with their column run. Ground pixels are unchanged. `out`'s buffer is reused
+/// across frames; the second form returns a new image.
+void reject_column_outliers(const cv::Mat& disparity, const vision::StereoGeometry& geometry,
+                            const Eigen::Isometry3d& camera_T_ground,
+                            const ObstacleColumnOptions& options, cv::Mat& out,
+                            ObstacleColumnStats* stats = nullptr);
 cv::Mat reject_column_outliers(const cv::Mat& disparity, const vision::StereoGeometry& geometry,
                                const Eigen::Isometry3d& camera_T_ground,
                                const ObstacleColumnOptions& options = {},

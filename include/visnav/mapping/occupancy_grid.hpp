@@ -69,6 +69,7 @@ struct LocalGrid {
   cv::Mat ground_points;    ///< CV_32S
   Eigen::Isometry3d camera_T_ground = Eigen::Isometry3d::Identity();
   int removed_isolated = 0;
+  cv::Mat checked_disparity;  ///< the disparity after the column check (built from a disparity)
 };
 
 /// Projects the cloud (camera frame) onto the ground plane given by camera_T_ground (see

@@ -1,14 +1,14 @@
 # Set-Point Control of a Mobile Robot with Real-Time Visual Servoing: the target seen on the
-# left (the robot curves left). As in the paper's laboratory the poster faces the robot's
-# approach: the plain law turns and drives at once, so the robot arrives from about 31 deg
-# (docs/ibvs-colour.md derives the drift); the poster is turned to face that approach. The
-# desired image is taken 0.7 m in front of it.
+# left. As in the paper's laboratory the poster faces the start line (yaw 180 deg) and the goal
+# faces the poster, 0.8 m in front of it; the start looks straight down the room, the target
+# 16.7 deg to its left. The plain law (controller.type=ibvs) curves to the target and stalls
+# beside the goal (Brockett); PBVS on the square's corners, then IBVS, reaches it.
 name: ibvs-colour-left
-description: IBVS set-point control, colour target on the left (paper section 4.2)
+description: "PBVS then IBVS, colour target on the left, poster facing the start line (paper section 4.2)"
 system: ibvs-colour
 run:
   dt: 0.05            # 20 Hz camera and control
-  max_time: 40
+  max_time: 60
   seed: 1
 world:
   floor_texture: grass
@@ -16,9 +16,9 @@ world:
   wall_texture: checker   # plain grey walls: a red brick wall would look like the target
   room_size_m: 9
   posters:
-    - {centre: [3.0, 0.9, 0.3], yaw_deg: 210.9, side_m: 0.2, border_m: 0.05}
+    - {centre: [3.0, 0.9, 0.3], yaw_deg: 180, side_m: 0.2, border_m: 0.05}   # facing the start line
   boxes:
-    - {centre: [3.0601, 0.9359, 0.25], size: [0.12, 0.4, 0.5], yaw_deg: 210.9, texture: solid}
+    - {centre: [3.07, 0.9, 0.25], size: [0.12, 0.4, 0.5], texture: solid}
 camera:
   width: 320
   height: 240
@@ -38,18 +38,24 @@ safety:
   max_v: 0.4
   max_omega: 1.0
   max_accel_v: 0.8
-  max_accel_omega: 2.0
+  max_accel_omega: 20.0   # the switched laws slide along the FOV border by changing omega at once
   watchdog_timeout_s: 0.3
 perception:
   hsv_ranges: [[0, 120, 60, 10, 255, 255], [170, 120, 60, 180, 255, 255]]
   min_area_px: 20
 controller:
-  type: ibvs
-  goal: {x: 2.3135, y: 0.4892, theta_deg: 30.9}
-  depth: measured     # the paper's on-board range finder
+  type: pbvs-ibvs     # PBVS on the square's corners to the set-point, then IBVS (type ibvs: IBVS alone)
+  goal: {x: 2.2, y: 0.9, theta_deg: 0}   # 0.8 m in front of the poster, facing it
+  depth: measured     # the paper's range finder: one beam along the optical axis, 5 mm noise
   range_noise_m: 0.005
   gain_at_zero: 1.2
   gain_at_infinity: 0.4
   slope_at_zero: 30
   convergence_px: 0.5
   convergence_frames: 5
+  pbvs:               # docs/pbvs-fov.md; the camera's half aperture is atan(160/300) = 28.1 deg
+    lambda: 1.0
+    half_fov_deg: 24    # Delta: the square's edges stay 20 px inside the image
+    threshold_deg: 18   # Delta_j
+    dead_zone_m: 0.05   # rho_D: the handover to IBVS is inside it (docs/ibvs-colour.md)
+    ekf: {pixel_sigma: 0.5}

@@ -1,11 +1,11 @@
 # Set-Point Control of a Mobile Robot with Real-Time Visual Servoing: the target seen on the
-# right (the robot curves right); the mirror image of ibvs-colour-left.
+# right; the mirror image of ibvs-colour-left (poster facing the start line, goal facing it).
 name: ibvs-colour-right
-description: IBVS set-point control, colour target on the right (paper section 4.4)
+description: "PBVS then IBVS, colour target on the right, poster facing the start line (paper section 4.4)"
 system: ibvs-colour
 run:
   dt: 0.05            # 20 Hz camera and control
-  max_time: 40
+  max_time: 60
   seed: 1
 world:
   floor_texture: grass
@@ -13,9 +13,9 @@ world:
   wall_texture: checker   # plain grey walls: a red brick wall would look like the target
   room_size_m: 9
   posters:
-    - {centre: [3.0, -0.9, 0.3], yaw_deg: 149.1, side_m: 0.2, border_m: 0.05}
+    - {centre: [3.0, -0.9, 0.3], yaw_deg: 180, side_m: 0.2, border_m: 0.05}   # facing the start line
   boxes:
-    - {centre: [3.0601, -0.9359, 0.25], size: [0.12, 0.4, 0.5], yaw_deg: 149.1, texture: solid}
+    - {centre: [3.07, -0.9, 0.25], size: [0.12, 0.4, 0.5], texture: solid}
 camera:
   width: 320
   height: 240
@@ -35,18 +35,24 @@ safety:
   max_v: 0.4
   max_omega: 1.0
   max_accel_v: 0.8
-  max_accel_omega: 2.0
+  max_accel_omega: 20.0   # the switched laws slide along the FOV border by changing omega at once
   watchdog_timeout_s: 0.3
 perception:
   hsv_ranges: [[0, 120, 60, 10, 255, 255], [170, 120, 60, 180, 255, 255]]
   min_area_px: 20
 controller:
-  type: ibvs
-  goal: {x: 2.3135, y: -0.4892, theta_deg: -30.9}
-  depth: measured     # the paper's on-board range finder
+  type: pbvs-ibvs     # PBVS on the square's corners to the set-point, then IBVS (type ibvs: IBVS alone)
+  goal: {x: 2.2, y: -0.9, theta_deg: 0}   # 0.8 m in front of the poster, facing it
+  depth: measured     # the paper's range finder: one beam along the optical axis, 5 mm noise
   range_noise_m: 0.005
   gain_at_zero: 1.2
   gain_at_infinity: 0.4
   slope_at_zero: 30
   convergence_px: 0.5
   convergence_frames: 5
+  pbvs:               # docs/pbvs-fov.md; the camera's half aperture is atan(160/300) = 28.1 deg
+    lambda: 1.0
+    half_fov_deg: 24    # Delta: the square's edges stay 20 px inside the image
+    threshold_deg: 18   # Delta_j
+    dead_zone_m: 0.05   # rho_D: the handover to IBVS is inside it (docs/ibvs-colour.md)
+    ekf: {pixel_sigma: 0.5}

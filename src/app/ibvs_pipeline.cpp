@@ -4,6 +4,8 @@
 
 #include "visnav/app/build_world.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/estimation/square_features.hpp"
+#include "visnav/sim/range_finder.hpp"
 
 namespace visnav::app {
 
@@ -44,9 +46,13 @@ void parse_controller(const ConfigNode& n, IbvsControllerConfig& c) {
   if (!n.defined()) return;
   n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
                 "range_noise_m", "interaction", "convergence_px", "convergence_frames",
-                "align_first_px", "stall_time_s", "target_side_m"});
-  n.choice("type", "ibvs", {"ibvs"});
+                "align_first_px", "stall_time_s", "target_side_m", "pbvs"});
+  c.pbvs_first = n.choice("type", "ibvs", {"ibvs", "pbvs-ibvs"}) == "pbvs-ibvs";
   c.goal = parse_pose(n.child("goal"), c.goal);
+  if (const ConfigNode p = n.child("pbvs"); p.defined()) {
+    p.check_keys(pbvs_option_keys());
+    parse_pbvs_options(p, c.pbvs, c.ekf);
+  }
   c.gain_at_zero = n.number("gain_at_zero", c.gain_at_zero, 0, 100);
   c.gain_at_infinity = n.number("gain_at_infinity", c.gain_at_infinity, 0, 100);
   c.slope_at_zero = n.number("slope_at_zero", c.slope_at_zero, 0, 1e6);
@@ -76,32 +82,42 @@ vision::ColourTargetOptions colour_options(const IbvsPerceptionConfig& p) {
   return o;
 }
 
-/// The paper's on-board range finder: adds the depth of each target corner to the observation.
+/// The distance the range finder reads: one beam along the optical axis (std::nullopt: no hit).
+std::optional<double> axis_range(const sim::World& world, const Eigen::Isometry3d& world_T_camera,
+                                 double t) {
+  return sim::cast_ray(world, world_T_camera.translation(), world_T_camera.linear().col(2), t);
+}
+
+/// The paper's on-board range finder: one distance along the optical axis, with noise, given
+/// to every corner as its depth (the report's robot had one such sensor; for a poster facing
+/// the camera it is the depth of the whole square, obliquely it is the depth at the axis).
 class RangeFinderPerception : public vision::Perception {
  public:
-  RangeFinderPerception(std::unique_ptr<vision::Perception> inner,
+  RangeFinderPerception(std::unique_ptr<vision::Perception> inner, const sim::World& world,
                         std::function<Eigen::Isometry3d()> world_T_camera,
-                        std::array<Eigen::Vector3d, 4> corners, double noise_m, Rng rng)
+                        std::function<double()> time, double noise_m, Rng rng)
       : inner_(std::move(inner)),
+        world_(world),
         world_T_camera_(std::move(world_T_camera)),
-        corners_(corners),
+        time_(std::move(time)),
         noise_m_(noise_m),
         rng_(rng) {}
 
   vision::Observation process(const camera::Frame& frame) override {
     vision::Observation obs = inner_->process(frame);
     if (!obs.valid) return obs;
-    const Eigen::Isometry3d camera_T_world = world_T_camera_().inverse();
     obs.depths.clear();
-    for (const auto& c : corners_)
-      obs.depths.push_back((camera_T_world * c).z() + rng_.normal(0.0, noise_m_));
+    // No echo: no depths, and the controller falls back to the desired ones.
+    if (const auto r = axis_range(world_, world_T_camera_(), time_()))
+      obs.depths.assign(obs.points.size(), *r + rng_.normal(0.0, noise_m_));
     return obs;
   }
 
  private:
   std::unique_ptr<vision::Perception> inner_;
+  const sim::World& world_;
   std::function<Eigen::Isometry3d()> world_T_camera_;
-  std::array<Eigen::Vector3d, 4> corners_;
+  std::function<double()> time_;
   double noise_m_;
   Rng rng_;
 };
@@ -110,8 +126,12 @@ class RangeFinderPerception : public vision::Perception {
 
 IbvsConfig parse_ibvs_config(const Scenario& s) {
   IbvsConfig c;
+  c.controller.pbvs.max_v = s.safety.max_v;
+  c.controller.pbvs.max_omega = s.safety.max_omega;
   parse_perception(s.perception_node, c.perception);
   parse_controller(s.controller_node, c.controller);
+  c.controller.pbvs.goal = c.controller.goal;
+  complete_pbvs_options(s, c.controller.pbvs, c.controller.ekf);
   return c;
 }
 
@@ -155,7 +175,14 @@ SystemParts make_ibvs_parts(const Scenario& s, const cv::Mat& goal_image, double
   co.max_v = s.safety.max_v;
   co.max_omega = s.safety.max_omega;
   parts.perception = std::make_unique<vision::ColourTargetPerception>(copt);
-  parts.controller = std::make_unique<control::IbvsController>(co);
+  if (k.pbvs_first) {
+    control::PbvsThenIbvsController::Options po;
+    po.pbvs = k.pbvs;
+    po.ibvs = co;
+    parts.controller = std::make_unique<control::PbvsThenIbvsController>(po);
+  }
+  else
+    parts.controller = std::make_unique<control::IbvsController>(co);
   return parts;
 }
 
@@ -172,6 +199,10 @@ SystemInfo ibvs_colour_system() {
     require(k.depth != Depth::measured,
             "scenario '{}': controller.depth 'measured' is the simulator's range finder; on real "
             "frames use apparent_size or desired",
+            s.name);
+    require(!k.pbvs_first,
+            "scenario '{}': controller.type 'pbvs-ibvs' localises with the simulator's odometry; "
+            "on real frames use type ibvs",
             s.name);
     return make_ibvs_parts(s, goal_image, k.target_side_m, std::nullopt);
   };
@@ -207,11 +238,22 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
   const bool measured = config_.controller.depth == control::IbvsController::Depth::measured;
   std::optional<std::vector<double>> desired_depths;
   if (measured) {
-    desired_depths.emplace();
-    const Eigen::Isometry3d goal_camera_T_world = world_T_goal_camera.inverse();
-    for (const auto& c : poster.corners) desired_depths->push_back((goal_camera_T_world * c).z());
+    const auto r = axis_range(world_, world_T_goal_camera, 0.0);
+    require(r.has_value(), "scenario '{}': the range finder sees nothing from the goal", s.name);
+    desired_depths.emplace(poster.corners.size(), *r);
   }
   parts_ = make_ibvs_parts(s, goal_image_, poster.side_m, desired_depths);
+  for (const auto& c : poster.corners) corners_ground_.push_back(c.head<2>());
+  if (config_.controller.pbvs_first) {
+    require(!poster.motion.moving(),
+            "scenario '{}': controller.type 'pbvs-ibvs' localises on a static poster", s.name);
+    switch_ = static_cast<const control::PbvsThenIbvsController*>(parts_.controller.get());
+    std::vector<std::optional<Eigen::Vector2d>> goal_pixels(parts_.desired_pixels.begin(),
+                                                            parts_.desired_pixels.end());
+    localisation_.emplace(config_.controller.ekf, config_.controller.goal,
+                          estimation::square_corner_heights(poster.centre.z(), poster.side_m),
+                          goal_pixels, s.name);
+  }
 
   auto true_camera = [this] { return platform_.true_world_T_camera(); };
   sim_camera_ = std::make_unique<sim::SimulatedCamera>(
@@ -219,23 +261,51 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
       rng_.split());
   if (measured) {
     parts_.perception = std::make_unique<RangeFinderPerception>(
-        std::move(parts_.perception), true_camera, poster.corners,
+        std::move(parts_.perception), world_, true_camera, [this] { return platform_.time(); },
         config_.controller.range_noise_m, rng_.split());
   }
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
 
 Loop IbvsPipeline::loop() {
-  return platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
-                        safety_.get());
+  Loop loop = platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
+                             safety_.get());
+  if (localisation_) {
+    loop.estimate = [this](const vision::Observation& o, const geometry::Pose2& odometry) {
+      return localisation_->estimate(estimation::square_corner_pixels(o), odometry,
+                                     platform_.robot().true_pose(), platform_.time());
+    };
+  }
+  return loop;
 }
 
 nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
   const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
                        final_feature < scenario_.run.success_feature_px;
-  return common_metrics(scenario_, run, log, platform_.robot().true_pose(),
-                        config_.controller.goal, final_feature, success);
+  nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(),
+                                    config_.controller.goal, final_feature, success);
+  const control::PbvsFovController::Options& pbvs = config_.controller.pbvs;
+  m["fov"] = fov_metrics(fov_summary(log, pbvs.robot_T_camera, corners_ground_, pbvs.half_fov_rad),
+                         pbvs, switch_ ? switch_->switches() : 0);
+  if (localisation_) {
+    m["ekf"] = localisation_->metrics();
+    m["phase"] = {{"controller", "pbvs-ibvs"},
+                  {"handed_over", switch_->handed_over()},
+                  {"retreats", switch_->retreats()},
+                  {"handover_time_s", switch_->handed_over()
+                                          ? nlohmann::json(switch_->handover_time())
+                                          : nlohmann::json(nullptr)}};
+  } else {
+    m["phase"] = {{"controller", "ibvs"}};
+  }
+  return m;
+}
+
+std::vector<std::pair<std::string, std::string>> IbvsPipeline::extra_plots(
+    const RunLog& log) const {
+  return pbvs_plots(log, config_.controller.pbvs, corners_ground_,
+                    localisation_ ? &*localisation_ : nullptr);
 }
 
 }  // namespace visnav::app

@@ -5,10 +5,8 @@
 #include <optional>
 
 #include "visnav/app/build_world.hpp"
+#include "visnav/app/goal_frame_localisation.hpp"
 #include "visnav/core/error.hpp"
-#include "visnav/estimation/known_height.hpp"
-#include "visnav/io/plots.hpp"
-#include "visnav/io/svg_plot.hpp"
 #include "visnav/sim/renderer.hpp"
 
 namespace visnav::app {
@@ -46,50 +44,15 @@ void parse_perception(const ConfigNode& n, PbvsConfig& c) {
       n.integer("min_features", c.min_features, 1, static_cast<int>(c.features.size()));
 }
 
-void parse_ekf(const ConfigNode& n, estimation::FeatureEkfOptions& e) {
-  if (!n.defined()) return;
-  n.check_keys({"pixel_sigma", "sigma_xy0_m", "sigma_theta0_deg", "sigma_feature0_m", "q_xy_m",
-                "q_theta_deg", "wheel_sigma_fraction", "gate_chi2", "update_iterations"});
-  e.pixel_sigma = n.number("pixel_sigma", e.pixel_sigma, 1e-3, 100);
-  e.sigma_xy0_m = n.number("sigma_xy0_m", e.sigma_xy0_m, 1e-4, 100);
-  e.sigma_theta0_rad =
-      deg2rad(n.number("sigma_theta0_deg", rad2deg(e.sigma_theta0_rad), 1e-3, 360));
-  e.sigma_feature0_m = n.number("sigma_feature0_m", e.sigma_feature0_m, 1e-4, 100);
-  e.q_xy_m = n.number("q_xy_m", e.q_xy_m, 0, 10);
-  e.q_theta_rad = deg2rad(n.number("q_theta_deg", rad2deg(e.q_theta_rad), 0, 90));
-  e.wheel_sigma_fraction = n.number("wheel_sigma_fraction", e.wheel_sigma_fraction, 0, 1);
-  e.gate_chi2 = n.number("gate_chi2", e.gate_chi2, 1e-3, 1e12);
-  e.update_iterations = n.integer("update_iterations", e.update_iterations, 1, 50);
-}
-
 void parse_controller(const ConfigNode& n, control::PbvsFovController::Options& o,
                       estimation::FeatureEkfOptions& e) {
   if (!n.defined()) return;
-  n.check_keys({"type", "goal", "lambda", "half_fov_deg", "threshold_deg", "dead_zone_m",
-                "heading_tolerance_deg", "max_v", "max_omega", "lookahead_s", "ekf"});
+  std::vector<std::string> keys{"type", "goal"};
+  keys.insert(keys.end(), pbvs_option_keys().begin(), pbvs_option_keys().end());
+  n.check_keys(keys);
   n.choice("type", "pbvs", {"pbvs"});
   o.goal = parse_pose(n.child("goal"), o.goal);
-  o.lambda = n.number("lambda", o.lambda, 1e-3, 100);
-  o.half_fov_rad = deg2rad(n.number("half_fov_deg", rad2deg(o.half_fov_rad), 1, 89));
-  o.switch_threshold_rad =
-      deg2rad(n.number("threshold_deg", rad2deg(o.switch_threshold_rad), 0.5, 89));
-  require(o.switch_threshold_rad < o.half_fov_rad,
-          "{}: controller.threshold_deg must be below half_fov_deg (Delta_j < Delta)", n.where());
-  o.dead_zone_m = n.number("dead_zone_m", o.dead_zone_m, 1e-3, 10);
-  o.heading_tolerance_rad =
-      deg2rad(n.number("heading_tolerance_deg", rad2deg(o.heading_tolerance_rad), 1e-3, 90));
-  o.max_v = n.number("max_v", o.max_v, 1e-3, 10);
-  o.max_omega = n.number("max_omega", o.max_omega, 1e-3, 20);
-  o.lookahead_s = n.number("lookahead_s", o.lookahead_s, o.short_horizon_s, 600);
-  parse_ekf(n.child("ekf"), e);
-}
-
-/// The camera's ground-plane pose in the robot frame: its position and the heading of its
-/// optical axis (for the horizontal bearing (1.8)).
-Pose2 ground_mount(const Eigen::Isometry3d& robot_T_camera) {
-  const Eigen::Vector3d axis = robot_T_camera.linear().col(2);
-  return {robot_T_camera.translation().x(), robot_T_camera.translation().y(),
-          std::atan2(axis.y(), axis.x())};
+  parse_pbvs_options(n, o, e);
 }
 
 vision::ColourTargetOptions feature_options(const PbvsConfig& c, const PbvsFeatureConfig& f) {
@@ -123,13 +86,7 @@ PbvsConfig parse_pbvs_config(const Scenario& s, bool switching) {
   c.controller.max_omega = s.safety.max_omega;
   parse_perception(s.perception_node, c);
   parse_controller(s.controller_node, c.controller, c.ekf);
-  c.controller.robot_T_camera = ground_mount(s.camera.mount.robot_T_camera());
-  c.ekf.camera = camera::PinholeCamera(s.camera.intrinsics, s.camera.distortion);
-  c.ekf.robot_T_camera = s.camera.mount.robot_T_camera();
-  c.ekf.axle_length_m = s.drive.axle_length;
-  c.ekf.wheel_sigma_fraction = std::max(c.ekf.wheel_sigma_fraction, s.odometry.wheel_speed_sigma);
-  c.controller.validate();
-  c.ekf.validate();
+  complete_pbvs_options(s, c.controller, c.ekf);
   return c;
 }
 
@@ -164,22 +121,15 @@ PbvsPipeline::PbvsPipeline(const Scenario& scenario)
   renderer.render(world_, platform_.world_T_camera(config_.controller.goal), goal_image_,
                   &goal_rng);
 
-  // The features' goal-frame positions: the goal image's pixels at the known heights (the
-  // paper's prior of about 20 cm around them), then the goal image as a measurement.
   const vision::ColourFeatures goal = perception_->detect(goal_image_);
-  std::vector<estimation::GroundFeature> initial;
+  std::vector<double> heights;
   for (std::size_t i = 0; i < n; ++i) {
     require(goal.pixels[i].has_value(), "scenario '{}': feature {} is not seen in the goal image "
             "({})", s.name, i, goal.status[i]);
-    const auto p = estimation::point_at_known_height(camera_, config_.ekf.robot_T_camera,
-                                                     *goal.pixels[i], config_.features[i].height_m);
-    require(p.has_value(), "scenario '{}': feature {} at the camera's height gives no depth",
-            s.name, i);
-    initial.push_back({p->head<2>(), config_.features[i].height_m});
     desired_.push_back(*goal.pixels[i]);
+    heights.push_back(config_.features[i].height_m);
   }
-  ekf_ = std::make_unique<estimation::FeatureEkf>(config_.ekf, Pose2{}, initial);
-  ekf_->update_from_goal(goal.pixels);
+  localisation_.emplace(config_.ekf, config_.controller.goal, heights, goal.pixels, s.name);
 
   controller_ = std::make_unique<control::PbvsFovController>(config_.controller);
   sim_camera_ = std::make_unique<sim::SimulatedCamera>(
@@ -198,211 +148,29 @@ Loop PbvsPipeline::loop() {
 
 estimation::Estimate PbvsPipeline::estimate(const vision::Observation& obs, const Pose2& odometry) {
   const auto* features = obs.payload_as<vision::ColourFeatures>();
-  const std::size_t n = config_.features.size();
-  if (!localised_) {
-    // Least squares (1.5) on the first frame with enough features starts the filter.
-    if (!obs.valid || !features) return {};
-    std::vector<Eigen::Vector2d> goal_points, seen;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!features->pixels[i]) continue;
-      const auto p = estimation::point_at_known_height(camera_, config_.ekf.robot_T_camera,
-                                                       *features->pixels[i],
-                                                       config_.features[i].height_m);
-      if (!p) continue;
-      goal_points.push_back(ekf_->feature(i).position);
-      seen.push_back(p->head<2>());
-    }
-    if (seen.size() < 2) return {};
-    ekf_->reset_pose(estimation::localise_least_squares(goal_points, seen).pose);
-    localised_ = true;
-  } else {
-    const Eigen::Vector2d arcs = estimation::wheel_arcs(last_odometry_, odometry,
-                                                        config_.ekf.axle_length_m);
-    ekf_->predict(arcs[0], arcs[1]);
-  }
-  last_odometry_ = odometry;
-  if (obs.valid && features) gated_ += ekf_->update(features->pixels).gated;
-
-  const Pose2& goal = config_.controller.goal;
-  EkfSample sample;
-  sample.t = platform_.time();
-  sample.estimate = ekf_->pose();
-  sample.covariance = ekf_->pose_covariance();
-  sample.truth = goal.inverse() * platform_.robot().true_pose();
-  sample.nees = estimation::pose_nees(sample.estimate, sample.covariance, sample.truth);
-  ekf_log_.push_back(sample);
-
-  estimation::Estimate e;
-  e.pose = goal * sample.estimate;
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  R.topLeftCorner<2, 2>() = goal.rotation();
-  e.covariance = R * sample.covariance * R.transpose();
-  e.valid = true;
-  for (std::size_t i = 0; i < n; ++i) e.landmarks.push_back(goal * ekf_->feature(i).position);
-  return e;
-}
-
-std::vector<double> PbvsPipeline::true_bearings(const RunLog& log, std::size_t feature) const {
-  std::vector<double> b;
-  b.reserve(log.size());
-  for (const Pose2& p : log.truth)
-    b.push_back(control::feature_bearing(p, config_.controller.robot_T_camera,
-                                         true_features_[feature]));
-  return b;
+  static const std::vector<std::optional<Eigen::Vector2d>> none;
+  return localisation_->estimate(obs.valid && features ? features->pixels : none, odometry,
+                                 platform_.robot().true_pose(), platform_.time());
 }
 
 nlohmann::json PbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
-  const double delta = config_.controller.half_fov_rad;
-  std::vector<double> worst(log.size(), 0.0);
-  for (std::size_t f = 0; f < true_features_.size(); ++f) {
-    const auto b = true_bearings(log, f);
-    for (std::size_t i = 0; i < b.size(); ++i) worst[i] = std::max(worst[i], std::abs(b[i]));
-  }
-  int violations = 0;
-  double max_bearing = 0.0;
-  for (double w : worst) {
-    violations += w > delta;
-    max_bearing = std::max(max_bearing, w);
-  }
-  double nees_sum = 0.0;
-  for (const auto& s : ekf_log_) nees_sum += s.nees;
+  const FovSummary fov = fov_summary(log, config_.controller.robot_T_camera, true_features_,
+                                     config_.controller.half_fov_rad);
   const Pose2 final_pose = platform_.robot().true_pose();
   const Pose2& goal = config_.controller.goal;
   const bool parked = geometry::position_distance(final_pose, goal) <=
                       config_.controller.dead_zone_m + 0.05;
-  const bool success = run.status == control::Status::converged && parked && violations == 0;
+  const bool success = run.status == control::Status::converged && parked && fov.violations == 0;
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
                                     last_finite(log.feature_error_px), success);
-  m["fov"] = {{"max_bearing_deg", rad2deg(max_bearing)},
-              {"violations", violations},
-              {"switches", controller_->switches()},
-              {"half_fov_deg", rad2deg(delta)},
-              {"threshold_deg", rad2deg(config_.controller.switch_threshold_rad)},
-              {"switching", config_.controller.switching}};
-  const EkfSample* last = ekf_log_.empty() ? nullptr : &ekf_log_.back();
-  m["ekf"] = {{"nees_mean", ekf_log_.empty() ? nlohmann::json(nullptr)
-                                             : nlohmann::json(nees_sum / ekf_log_.size())},
-              {"updates", ekf_log_.size()},
-              {"gated", gated_},
-              {"final_position_error_m",
-               last ? nlohmann::json(geometry::position_distance(last->estimate, last->truth))
-                    : nlohmann::json(nullptr)}};
+  m["fov"] = fov_metrics(fov, config_.controller, controller_->switches());
+  m["ekf"] = localisation_->metrics();
   return m;
 }
 
 std::vector<std::pair<std::string, std::string>> PbvsPipeline::extra_plots(
     const RunLog& log) const {
-  std::vector<std::pair<std::string, std::string>> plots;
-  const double delta = config_.controller.half_fov_rad;
-  const double delta_j = config_.controller.switch_threshold_rad;
-  const auto bands = io::phase_bands(log.t, log.phase);
-  {
-    io::SvgPlot::Options o;
-    o.title = "Path with the FOV cone (+-Delta) where the law switched";
-    o.x_label = "x [m]";
-    o.y_label = "y [m]";
-    o.equal_aspect = true;
-    o.auto_height = true;
-    io::SvgPlot plot(o);
-    std::vector<double> xs, ys;
-    for (const auto& p : log.truth) {
-      xs.push_back(p.x);
-      ys.push_back(p.y);
-    }
-    plot.add_line("true path", xs, ys, "#1f77b4");
-    std::vector<double> ex, ey;
-    for (const auto& s : ekf_log_) {
-      const Pose2 w = config_.controller.goal * s.estimate;
-      ex.push_back(w.x);
-      ey.push_back(w.y);
-    }
-    plot.add_line("EKF estimate", ex, ey, "#ff7f0e", true);
-    bool named = false;
-    // Sliding along the border switches every few steps: one cone per 0.3 m of path is enough.
-    std::optional<Pose2> last_cone;
-    for (std::size_t i = 1; i < log.size() && i < log.truth.size(); ++i) {
-      const bool law = log.phase[i].rfind("law", 0) == 0;
-      if (!law || log.phase[i] == log.phase[i - 1]) continue;
-      if (last_cone && geometry::position_distance(*last_cone, log.truth[i]) < 0.3) continue;
-      last_cone = log.truth[i];
-      const Pose2 cam = log.truth[i] * config_.controller.robot_T_camera;
-      for (const double side : {-delta, delta}) {
-        plot.add_line(named ? "" : "FOV cone at a switch",
-                      {cam.x, cam.x + 1.5 * std::cos(cam.theta + side)},
-                      {cam.y, cam.y + 1.5 * std::sin(cam.theta + side)}, "#7f7f7f", true);
-        named = true;
-      }
-    }
-    io::MarkerSeries features{"features", {}, {}, io::MarkerShape::kDiamond, "#d62728"};
-    for (const auto& f : true_features_) {
-      features.xs.push_back(f.x());
-      features.ys.push_back(f.y());
-    }
-    plot.add_markers(features);
-    if (!log.truth.empty())
-      plot.add_marker("start", log.truth.front().x, log.truth.front().y,
-                      io::MarkerShape::kCircle, "#2ca02c");
-    plot.add_marker("goal", config_.controller.goal.x, config_.controller.goal.y,
-                    io::MarkerShape::kStar, "#9467bd");
-    plots.emplace_back("pbvs_path", plot.to_svg());
-  }
-  {
-    std::vector<io::TimeSeries> series;
-    for (std::size_t f = 0; f < true_features_.size(); ++f) {
-      auto b = true_bearings(log, f);
-      for (double& v : b) v = rad2deg(v);
-      series.push_back({"feature " + std::to_string(f + 1), b, "", false});
-    }
-    auto constant = [&](double v) { return std::vector<double>(log.size(), rad2deg(v)); };
-    series.push_back({"+-Delta", constant(delta), "#d62728", true});
-    series.push_back({"", constant(-delta), "#d62728", true});
-    series.push_back({"+-Delta_j", constant(delta_j), "#ff7f0e", true});
-    series.push_back({"", constant(-delta_j), "#ff7f0e", true});
-    io::TimeSeriesOptions o;
-    o.title = "Bearing gamma of each feature (1.8), true";
-    o.y_label = "gamma [deg]";
-    o.robust_y.reset();
-    plots.emplace_back("fov_bearing", io::time_series_plot(log.t, series, bands, o).to_svg());
-  }
-  {
-    std::vector<double> t, ex, ey, eth, sx, sy, sth, msx, msy, msth;
-    for (const auto& s : ekf_log_) {
-      t.push_back(s.t);
-      ex.push_back(s.estimate.x - s.truth.x);
-      ey.push_back(s.estimate.y - s.truth.y);
-      eth.push_back(rad2deg(geometry::wrap_angle(s.estimate.theta - s.truth.theta)));
-      sx.push_back(3 * std::sqrt(s.covariance(0, 0)));
-      sy.push_back(3 * std::sqrt(s.covariance(1, 1)));
-      sth.push_back(rad2deg(3 * std::sqrt(s.covariance(2, 2))));
-      msx.push_back(-sx.back());
-      msy.push_back(-sy.back());
-      msth.push_back(-sth.back());
-    }
-    io::TimeSeriesOptions o;
-    o.title = "EKF position error (goal frame) with 3 sigma";
-    o.y_label = "error [m]";
-    o.robust_y.reset();
-    plots.emplace_back("ekf_position_error",
-                       io::time_series_plot(t,
-                                            {{"x error", ex, "#1f77b4", false},
-                                             {"+-3 sigma x", sx, "#1f77b4", true},
-                                             {"", msx, "#1f77b4", true},
-                                             {"y error", ey, "#2ca02c", false},
-                                             {"+-3 sigma y", sy, "#2ca02c", true},
-                                             {"", msy, "#2ca02c", true}},
-                                            {}, o)
-                           .to_svg());
-    o.title = "EKF heading error with 3 sigma";
-    o.y_label = "error [deg]";
-    plots.emplace_back("ekf_heading_error",
-                       io::time_series_plot(t,
-                                            {{"theta error", eth, "#9467bd", false},
-                                             {"+-3 sigma", sth, "#9467bd", true},
-                                             {"", msth, "#9467bd", true}},
-                                            {}, o)
-                           .to_svg());
-  }
-  return plots;
+  return pbvs_plots(log, config_.controller, true_features_, &*localisation_);
 }
 
 }  // namespace visnav::app

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
+#include "visnav/sim/range_finder.hpp"
 
 namespace visnav::sim {
 namespace {
@@ -182,6 +183,23 @@ TEST(World, RejectsBadInput) {
   EXPECT_THROW(w.add_landmark({std::nan(""), 0, 0}), Error);
   EXPECT_THROW(w.texture(7), Error);
   EXPECT_EQ(w.triangle_count(), 0);
+}
+
+TEST(RangeFinder, DistanceToTheFirstSurfaceAlongTheBeam) {
+  World w;
+  const Poster p = w.add_poster({2.0, 0.0, 0.3}, M_PI, 0.2, 0.05, {0, 0, 255});
+  w.add_plane({5.0, 0.0, 0.3}, {-1, 0, 0}, {0, 0, 1}, 4.0, 2.0,
+              w.add_texture(make_solid_texture({90, 90, 90})));
+  // Straight at the poster from 0.5 m: 1.5 m; beside it the wall at 5 m; behind, nothing.
+  EXPECT_NEAR(*cast_ray(w, {0.5, 0.0, 0.3}, {1, 0, 0}), 1.5, 1e-12);
+  EXPECT_NEAR(*cast_ray(w, {0.5, 0.02, 0.31}, {2, 0, 0}), 1.5, 1e-12);
+  EXPECT_NEAR(*cast_ray(w, {0.5, 0.8, 0.3}, {1, 0, 0}), 4.5, 1e-12);
+  EXPECT_FALSE(cast_ray(w, {0.5, 0.0, 0.3}, {-1, 0, 0}).has_value());
+  // Oblique: the beam's length, not its x component.
+  const double d = *cast_ray(w, {0.5, -0.05, 0.3}, {1.5, 0.1, 0.0});
+  EXPECT_NEAR(d, std::hypot(1.5, 0.1), 1e-9);
+  EXPECT_THROW(cast_ray(w, {0, 0, 0}, {0, 0, 0}), visnav::Error);
+  (void)p;
 }
 
 }  // namespace

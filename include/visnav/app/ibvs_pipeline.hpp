@@ -8,9 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "visnav/app/goal_frame_localisation.hpp"
 #include "visnav/app/pipeline.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/control/ibvs.hpp"
+#include "visnav/control/pbvs_ibvs.hpp"
 #include "visnav/sim/renderer.hpp"
 #include "visnav/sim/simulated_camera.hpp"
 #include "visnav/sim/simulated_robot.hpp"
@@ -29,10 +31,19 @@ struct IbvsPerceptionConfig {
 
 struct IbvsControllerConfig {
   geometry::Pose2 goal{2.2, 0.0, 0.0};  ///< pose at which the desired image is taken
+  /// `type: ibvs` (false): the paper's IBVS from the start. `type: pbvs-ibvs` (true): the
+  /// FOV-switched PBVS on the square's corners as features of known height, then the IBVS
+  /// (control/pbvs_ibvs.hpp). Simulation only: its EKF needs the loop's odometry.
+  bool pbvs_first = false;
+  /// `pbvs: {...}`: the PBVS phase (the keys of docs/pbvs-fov.md but goal and type); its goal is
+  /// `goal`. Also gives Delta and Delta_j for the fov metrics of either type.
+  control::PbvsFovController::Options pbvs;
+  estimation::FeatureEkfOptions ekf;
   double gain_at_zero = 1.2;
   double gain_at_infinity = 0.4;
   double slope_at_zero = 30.0;
-  /// measured (the simulator's range finder) | apparent_size | desired
+  /// measured (the simulator's range finder: one beam along the optical axis, its distance the
+  /// depth of every corner) | apparent_size | desired
   control::IbvsController::Depth depth = control::IbvsController::Depth::measured;
   double range_noise_m = 0.005;  ///< range finder noise (measured depth)
   control::IbvsController::Interaction interaction = control::IbvsController::Interaction::current;
@@ -79,6 +90,7 @@ class IbvsPipeline : public Pipeline {
   const sim::World& world() const override { return world_; }
   geometry::Pose2 goal_pose() const override { return config_.controller.goal; }
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
+  std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
 
  private:
   Scenario scenario_;
@@ -91,6 +103,10 @@ class IbvsPipeline : public Pipeline {
   cv::Mat goal_image_;
   SystemParts parts_;
   std::unique_ptr<robot::SafetyFilter> safety_;
+  /// type pbvs-ibvs: the corners' localisation and the phase switch (owned by parts_).
+  std::optional<GoalFrameLocalisation> localisation_;
+  const control::PbvsThenIbvsController* switch_ = nullptr;
+  std::vector<Eigen::Vector2d> corners_ground_;  ///< the square's corners on the floor (world)
 };
 
 }  // namespace visnav::app

@@ -7,7 +7,9 @@
 // (docs/pbvs-fov.md lists the keys).
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
+#include "visnav/app/goal_frame_localisation.hpp"
 #include "visnav/app/pipeline.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/control/pbvs_fov.hpp"
@@ -53,19 +55,9 @@ class PbvsPipeline : public Pipeline {
   std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
 
  private:
-  struct EkfSample {
-    double t = 0.0;
-    geometry::Pose2 estimate;  ///< goal frame
-    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-    geometry::Pose2 truth;     ///< goal frame
-    double nees = 0.0;
-  };
   /// The loop's estimate: least squares on the first frame, then EKF predict / update.
   estimation::Estimate estimate(const vision::Observation& observation,
                                 const geometry::Pose2& odometry);
-  /// Per log step: the worst true bearing of the features (rad).
-  std::vector<double> true_bearings(const RunLog& log, std::size_t feature) const;
-
   Scenario scenario_;
   PbvsConfig config_;
   sim::World world_;
@@ -79,11 +71,7 @@ class PbvsPipeline : public Pipeline {
   std::unique_ptr<vision::ColourFeaturesPerception> perception_;
   std::unique_ptr<control::PbvsFovController> controller_;
   std::unique_ptr<robot::SafetyFilter> safety_;
-  std::unique_ptr<estimation::FeatureEkf> ekf_;
-  bool localised_ = false;
-  geometry::Pose2 last_odometry_;
-  int gated_ = 0;
-  std::vector<EkfSample> ekf_log_;
+  std::optional<GoalFrameLocalisation> localisation_;
 };
 
 }  // namespace visnav::app

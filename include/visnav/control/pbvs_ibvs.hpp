@@ -1,0 +1,80 @@
+#pragma once
+// PBVS then IBVS (issue 11, "the colour target from anywhere"; docs/ibvs-colour.md): the
+// field-of-view-switched polar PBVS of "from PBVS Towards IBVS" (pbvs_fov.hpp), on the pose the
+// features of known height give, carries the robot from wherever the target is in view to the
+// set-point; the set-point IBVS of "Set-Point Control of a Mobile Robot with Real-Time Visual
+// Servoing" (ibvs.hpp) then closes the image error below a pixel.
+//
+// Handover: once the PBVS has converged — inside its dead zone rho_D and turned to the goal
+// heading within its tolerance for its convergence frames — in a frame in which every feature
+// is seen, the IBVS takes over for good (its align phase and stall clock start then). Near the
+// goal the IBVS's equilibria N^T e = 0 (Brockett) lie within the PBVS's residual, so it only
+// removes what the estimate left; from far off it would stall beside the goal.
+//
+// Retreat: the switched laws cannot close the last decimetres beside the goal inside the FOV
+// (docs/pbvs-fov.md: with the goal beside the robot u = cos(beta) vanishes for every law); they
+// then chatter without progress. When rho has not fallen by stuck_progress_m for stuck_s outside
+// the dead zone, the robot turns on the spot to the goal heading (the target, ahead of the goal,
+// stays in view: it is at the goal image's bearings plus the small lateral offset's) and backs
+// straight away along it by retreat_m (backing away shrinks every bearing), then a fresh PBVS
+// approaches again, now from far enough behind for its curve to fit in the FOV.
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "visnav/control/ibvs.hpp"
+#include "visnav/control/pbvs_fov.hpp"
+
+namespace visnav::control {
+
+enum class PbvsIbvsStage { pbvs, retreat_turn, retreat_back, ibvs };
+std::string_view to_string(PbvsIbvsStage stage);
+
+class PbvsThenIbvsController : public Controller {
+ public:
+  struct Options {
+    PbvsFovController::Options pbvs;
+    IbvsController::Options ibvs;
+    double stuck_s = 3.0;            ///< no progress this long outside rho_D: retreat
+    double stuck_progress_m = 0.02;  ///< progress = rho below its best by this much
+    double retreat_m = 1.0;          ///< back away until rho has grown by this much
+    double retreat_heading_rad = 0.035;  ///< turn to the goal heading within this first
+    int max_retreats = 3;
+    /// Throws visnav::Error naming a bad field.
+    void validate() const;
+  };
+
+  explicit PbvsThenIbvsController(const Options& options);
+
+  /// Phases: the PBVS's (law1..law5, dead_zone, lost), retreat_turn, retreat_back, then the
+  /// IBVS's (align, servo, converged, stalled, lost). Diagnostics: the running controller's, plus
+  /// feature_error_px (RMS against the desired points) before the handover, handed_over (0/1).
+  ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
+                     double t) override;
+
+  PbvsIbvsStage stage() const { return stage_; }
+  bool handed_over() const { return stage_ == PbvsIbvsStage::ibvs; }
+  /// Time of the handover (NaN before it).
+  double handover_time() const { return handover_t_; }
+  int retreats() const { return retreats_; }
+  /// Law switches of every PBVS approach so far.
+  int switches() const { return switches_before_ + pbvs_->switches(); }
+  const IbvsController& ibvs() const { return ibvs_; }
+
+ private:
+  ControlOutput retreat(const estimation::Estimate& estimate, const PolarState& polar,
+                        double goal_heading_error);
+
+  Options options_;
+  std::optional<PbvsFovController> pbvs_;
+  IbvsController ibvs_;
+  PbvsIbvsStage stage_ = PbvsIbvsStage::pbvs;
+  double handover_t_ = std::numeric_limits<double>::quiet_NaN();
+  double best_rho_ = std::numeric_limits<double>::infinity();
+  double best_t_ = 0.0;
+  double retreat_until_rho_ = 0.0;
+  int retreats_ = 0;
+  int switches_before_ = 0;
+};
+
+}  // namespace visnav::control

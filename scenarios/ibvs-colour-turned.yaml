@@ -1,0 +1,61 @@
+# Near and turned away: the robot starts 2 m from the poster and 0.5 m to its side, turned
+# 30 deg away so that the square sits near the edge of the image (its far edge at 18.7 deg, the
+# switching threshold). The plain law (controller.type=ibvs) loses it or stalls; the switched
+# PBVS keeps it in view, backs away once when the last decimetres beside the goal cannot be
+# closed inside the FOV, and hands over to IBVS at the set-point.
+name: ibvs-colour-turned
+description: "PBVS then IBVS from near the target, turned away to the edge of the field of view"
+system: ibvs-colour
+run:
+  dt: 0.05            # 20 Hz camera and control
+  max_time: 60
+  seed: 1
+world:
+  floor_texture: grass
+  walls: true
+  wall_texture: checker   # plain grey walls: a red brick wall would look like the target
+  room_size_m: 9
+  posters:
+    - {centre: [3.0, 0.0, 0.3], yaw_deg: 180, side_m: 0.2, border_m: 0.05}   # facing the start line
+  boxes:
+    - {centre: [3.07, 0.0, 0.25], size: [0.12, 0.4, 0.5], texture: solid}
+camera:
+  width: 320
+  height: 240
+  fx: 300
+  fy: 300
+  noise_sigma: 1.0
+  supersample: 2
+  mount: {position: [0.1, 0.0, 0.3], pitch_deg: 0}
+robot:                # the X80SV: 18 cm wheels
+  wheel_radius: 0.09
+  axle_length: 0.26
+  max_wheel_speed: 8.0
+  max_wheel_accel: 20.0
+  start: {x: 1.0, y: -0.5, theta_deg: 30}
+  odometry: {wheel_speed_sigma: 0.02}
+safety:
+  max_v: 0.4
+  max_omega: 1.0
+  max_accel_v: 0.8
+  max_accel_omega: 20.0   # the switched laws slide along the FOV border by changing omega at once
+  watchdog_timeout_s: 0.3
+perception:
+  hsv_ranges: [[0, 120, 60, 10, 255, 255], [170, 120, 60, 180, 255, 255]]
+  min_area_px: 20
+controller:
+  type: pbvs-ibvs     # PBVS on the square's corners to the set-point, then IBVS (type ibvs: IBVS alone)
+  goal: {x: 2.2, y: 0.0, theta_deg: 0}   # 0.8 m in front of the poster, facing it
+  depth: measured     # the paper's range finder: one beam along the optical axis, 5 mm noise
+  range_noise_m: 0.005
+  gain_at_zero: 1.2
+  gain_at_infinity: 0.4
+  slope_at_zero: 30
+  convergence_px: 0.5
+  convergence_frames: 5
+  pbvs:               # docs/pbvs-fov.md; the camera's half aperture is atan(160/300) = 28.1 deg
+    lambda: 1.0
+    half_fov_deg: 24    # Delta: the square's edges stay 20 px inside the image
+    threshold_deg: 18   # Delta_j
+    dead_zone_m: 0.05   # rho_D: the handover to IBVS is inside it (docs/ibvs-colour.md)
+    ekf: {pixel_sigma: 0.5}

@@ -1,0 +1,109 @@
+#include "visnav/control/pbvs_ibvs.hpp"
+
+#include <algorithm>
+
+#include "visnav/core/error.hpp"
+
+namespace visnav::control {
+
+std::string_view to_string(PbvsIbvsStage stage) {
+  switch (stage) {
+    case PbvsIbvsStage::pbvs: return "pbvs";
+    case PbvsIbvsStage::retreat_turn: return "retreat_turn";
+    case PbvsIbvsStage::retreat_back: return "retreat_back";
+    case PbvsIbvsStage::ibvs: return "ibvs";
+  }
+  return "unknown";
+}
+
+void PbvsThenIbvsController::Options::validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  require(positive(stuck_s) && positive(stuck_progress_m) && positive(retreat_m) &&
+              positive(retreat_heading_rad),
+          "pbvs-ibvs: stuck_s, stuck_progress_m, retreat_m and retreat_heading must be > 0");
+  require(max_retreats >= 0, "pbvs-ibvs: max_retreats must be >= 0");
+  pbvs.validate();
+  ibvs.validate();
+}
+
+PbvsThenIbvsController::PbvsThenIbvsController(const Options& options)
+    : options_(options), pbvs_(options.pbvs), ibvs_(options.ibvs) {
+  options_.validate();
+}
+
+ControlOutput PbvsThenIbvsController::retreat(const estimation::Estimate& estimate,
+                                              const PolarState& polar, double heading_error) {
+  ControlOutput out;
+  const PbvsFovController::Options& p = options_.pbvs;
+  const double omega =
+      std::clamp(-p.heading_gain * heading_error, -p.max_omega, p.max_omega);
+  if (stage_ == PbvsIbvsStage::retreat_turn &&
+      std::abs(heading_error) < options_.retreat_heading_rad)
+    stage_ = PbvsIbvsStage::retreat_back;
+  if (stage_ == PbvsIbvsStage::retreat_back && polar.rho >= retreat_until_rho_) {
+    // Far enough: a fresh approach (law 1, its own angles and dead zone).
+    switches_before_ += pbvs_->switches();
+    pbvs_.emplace(options_.pbvs);
+    stage_ = PbvsIbvsStage::pbvs;
+    best_rho_ = polar.rho;
+    return out;  // the PBVS runs from the next step
+  }
+  // Backing straight away along the goal heading (held by omega) keeps the target in view.
+  out.twist = {stage_ == PbvsIbvsStage::retreat_back ? -p.max_v : 0.0, omega};
+  out.phase = to_string(stage_);
+  out.diagnostics = {{"rho_m", polar.rho}, {"retreats", static_cast<double>(retreats_)}};
+  (void)estimate;
+  return out;
+}
+
+ControlOutput PbvsThenIbvsController::step(const vision::Observation& observation,
+                                           const estimation::Estimate& estimate, double t) {
+  const std::vector<Eigen::Vector2d>& desired = ibvs_.options().desired_pixels;
+  const bool all_seen = observation.valid && observation.points.size() == desired.size();
+  if (stage_ != PbvsIbvsStage::ibvs) {
+    if (!observation.valid || !estimate.valid) {
+      best_t_ = t;  // no stall clock while the target is lost
+      return pbvs_->step(observation, estimate, t);  // stops: phase and status "lost"
+    }
+    const geometry::Pose2 g = options_.pbvs.goal.inverse() * estimate.pose;
+    const PolarState polar = polar_from_pose(g);
+    ControlOutput out;
+    if (stage_ == PbvsIbvsStage::pbvs) {
+      if (polar.rho < best_rho_ - options_.stuck_progress_m || std::isinf(best_rho_)) {
+        best_rho_ = polar.rho;
+        best_t_ = t;
+      }
+      const bool stuck = polar.rho > options_.pbvs.dead_zone_m &&
+                         t - best_t_ > options_.stuck_s && retreats_ < options_.max_retreats;
+      if (stuck) {
+        ++retreats_;
+        stage_ = PbvsIbvsStage::retreat_turn;
+        retreat_until_rho_ = polar.rho + options_.retreat_m;
+      }
+    }
+    if (stage_ == PbvsIbvsStage::retreat_turn || stage_ == PbvsIbvsStage::retreat_back) {
+      out = retreat(estimate, polar, geometry::wrap_angle(g.theta));
+      if (stage_ != PbvsIbvsStage::pbvs) {
+        best_t_ = t;
+        return out;
+      }
+    }
+    out = pbvs_->step(observation, estimate, t);
+    if (out.status != Status::converged || !all_seen) {
+      if (out.status == Status::converged) out.status = Status::running;  // wait for the view
+      if (all_seen)
+        out.diagnostics.emplace_back("feature_error_px",
+                                     rms_pixel_error(observation.points, desired));
+      out.diagnostics.emplace_back("handed_over", 0.0);
+      return out;
+    }
+    stage_ = PbvsIbvsStage::ibvs;
+    handover_t_ = t;
+    ibvs_.reset();
+  }
+  ControlOutput out = ibvs_.step(observation, estimate, t);
+  out.diagnostics.emplace_back("handed_over", 1.0);
+  return out;
+}
+
+}  // namespace visnav::control

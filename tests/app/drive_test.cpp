@@ -61,8 +61,10 @@ class RecordingRobot : public robot::Robot {
 };
 
 app::Scenario scenario() {
+  // Real frames: IBVS alone (the PBVS phase localises with the simulator's odometry).
   return app::load_scenario("ibvs-colour-left",
-                            {"controller.depth=apparent_size", "safety.watchdog_timeout_s=0.3",
+                            {"controller.type=ibvs", "controller.depth=apparent_size",
+                             "safety.watchdog_timeout_s=0.3",
                              "run.lost_timeout_s=2", "run.max_time=3"});
 }
 

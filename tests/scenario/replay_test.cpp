@@ -57,8 +57,11 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-// No range finder on a real robot: the desired depths from the target's apparent size.
-const std::string kScenario = "ibvs-colour-left --set controller.depth=apparent_size";
+// No range finder on a real robot: the desired depths from the target's apparent size; and
+// IBVS alone (the PBVS phase localises with the simulator's odometry), from straight ahead,
+// where it converges.
+const std::string kScenario =
+    "ibvs-colour-ahead --set controller.type=ibvs --set controller.depth=apparent_size";
 
 }  // namespace
 

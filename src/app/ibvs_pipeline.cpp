@@ -180,9 +180,9 @@ SystemParts make_ibvs_parts(const Scenario& s, const cv::Mat& goal_image, double
     po.pbvs = k.pbvs;
     po.ibvs = co;
     parts.controller = std::make_unique<control::PbvsThenIbvsController>(po);
-  }
-  else
+  } else {
     parts.controller = std::make_unique<control::IbvsController>(co);
+  }
   return parts;
 }
 

@@ -19,8 +19,9 @@ std::string_view to_string(PbvsIbvsStage stage) {
 void PbvsThenIbvsController::Options::validate() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   require(positive(stuck_s) && positive(stuck_progress_m) && positive(retreat_m) &&
-              positive(retreat_heading_rad),
-          "pbvs-ibvs: stuck_s, stuck_progress_m, retreat_m and retreat_heading must be > 0");
+              positive(retreat_heading_rad) && positive(handover_lateral_m),
+          "pbvs-ibvs: stuck_s, stuck_progress_m, retreat_m, retreat_heading and "
+          "handover_lateral_m must be > 0");
   require(max_retreats >= 0, "pbvs-ibvs: max_retreats must be >= 0");
   pbvs.validate();
   ibvs.validate();
@@ -31,8 +32,13 @@ PbvsThenIbvsController::PbvsThenIbvsController(const Options& options)
   options_.validate();
 }
 
-ControlOutput PbvsThenIbvsController::retreat(const estimation::Estimate& estimate,
-                                              const PolarState& polar, double heading_error) {
+void PbvsThenIbvsController::begin_retreat(const PolarState& polar) {
+  ++retreats_;
+  stage_ = PbvsIbvsStage::retreat_turn;
+  retreat_until_rho_ = polar.rho + options_.retreat_m;
+}
+
+ControlOutput PbvsThenIbvsController::retreat(const PolarState& polar, double heading_error) {
   ControlOutput out;
   const PbvsFovController::Options& p = options_.pbvs;
   const double omega =
@@ -46,13 +52,12 @@ ControlOutput PbvsThenIbvsController::retreat(const estimation::Estimate& estima
     pbvs_.emplace(options_.pbvs);
     stage_ = PbvsIbvsStage::pbvs;
     best_rho_ = polar.rho;
-    return out;  // the PBVS runs from the next step
+    return out;  // the caller runs the fresh PBVS at once
   }
   // Backing straight away along the goal heading (held by omega) keeps the target in view.
   out.twist = {stage_ == PbvsIbvsStage::retreat_back ? -p.max_v : 0.0, omega};
   out.phase = to_string(stage_);
   out.diagnostics = {{"rho_m", polar.rho}, {"retreats", static_cast<double>(retreats_)}};
-  (void)estimate;
   return out;
 }
 
@@ -75,20 +80,23 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
       }
       const bool stuck = polar.rho > options_.pbvs.dead_zone_m &&
                          t - best_t_ > options_.stuck_s && retreats_ < options_.max_retreats;
-      if (stuck) {
-        ++retreats_;
-        stage_ = PbvsIbvsStage::retreat_turn;
-        retreat_until_rho_ = polar.rho + options_.retreat_m;
-      }
+      if (stuck) begin_retreat(polar);
     }
     if (stage_ == PbvsIbvsStage::retreat_turn || stage_ == PbvsIbvsStage::retreat_back) {
-      out = retreat(estimate, polar, geometry::wrap_angle(g.theta));
+      out = retreat(polar, geometry::wrap_angle(g.theta));
       if (stage_ != PbvsIbvsStage::pbvs) {
         best_t_ = t;
         return out;
       }
     }
     out = pbvs_->step(observation, estimate, t);
+    if (out.status == Status::converged && std::abs(g.y) > options_.handover_lateral_m &&
+        retreats_ < options_.max_retreats) {
+      // Parked beside the goal's line: the IBVS would stop there (see the header).
+      begin_retreat(polar);
+      best_t_ = t;
+      return retreat(polar, geometry::wrap_angle(g.theta));
+    }
     if (out.status != Status::converged || !all_seen) {
       if (out.status == Status::converged) out.status = Status::running;  // wait for the view
       if (all_seen)

@@ -6,15 +6,18 @@
 // Servoing" (ibvs.hpp) then closes the image error below a pixel.
 //
 // Handover: once the PBVS has converged — inside its dead zone rho_D and turned to the goal
-// heading within its tolerance for its convergence frames — in a frame in which every feature
-// is seen, the IBVS takes over for good (its align phase and stall clock start then). Near the
-// goal the IBVS's equilibria N^T e = 0 (Brockett) lie within the PBVS's residual, so it only
-// removes what the estimate left; from far off it would stall beside the goal.
+// heading within its tolerance for its convergence frames — with the robot within
+// handover_lateral_m of the goal's line, in a frame in which every feature is seen, the IBVS
+// takes over for good (its align phase and stall clock start then). The IBVS removes errors
+// along the line and in heading, not across it: its equilibria N^T e = 0 (Brockett) run
+// through the goal sideways, and a robot handed over 5 cm beside the goal turned 3 deg to face
+// the target and stopped there below 0.5 px. So a converged PBVS further off the line retreats
+// (below) and approaches again.
 //
 // Retreat: the switched laws cannot close the last decimetres beside the goal inside the FOV
 // (docs/pbvs-fov.md: with the goal beside the robot u = cos(beta) vanishes for every law); they
 // then chatter without progress. When rho has not fallen by stuck_progress_m for stuck_s outside
-// the dead zone, the robot turns on the spot to the goal heading (the target, ahead of the goal,
+// the dead zone (or the PBVS converged too far off the goal's line), the robot turns on the spot to the goal heading (the target, ahead of the goal,
 // stays in view: it is at the goal image's bearings plus the small lateral offset's) and backs
 // straight away along it by retreat_m (backing away shrinks every bearing), then a fresh PBVS
 // approaches again, now from far enough behind for its curve to fit in the FOV.
@@ -39,6 +42,7 @@ class PbvsThenIbvsController : public Controller {
     double stuck_progress_m = 0.02;  ///< progress = rho below its best by this much
     double retreat_m = 1.0;          ///< back away until rho has grown by this much
     double retreat_heading_rad = 0.035;  ///< turn to the goal heading within this first
+    double handover_lateral_m = 0.02;    ///< hand over only this close to the goal's line
     int max_retreats = 3;
     /// Throws visnav::Error naming a bad field.
     void validate() const;
@@ -62,8 +66,10 @@ class PbvsThenIbvsController : public Controller {
   const IbvsController& ibvs() const { return ibvs_; }
 
  private:
-  ControlOutput retreat(const estimation::Estimate& estimate, const PolarState& polar,
-                        double goal_heading_error);
+  void begin_retreat(const PolarState& polar);
+  /// The retreat's command at `polar` with the heading error to the goal's; back to the PBVS
+  /// stage (a fresh controller) once far enough.
+  ControlOutput retreat(const PolarState& polar, double goal_heading_error);
 
   Options options_;
   std::optional<PbvsFovController> pbvs_;

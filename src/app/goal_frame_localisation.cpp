@@ -78,7 +78,8 @@ estimation::Estimate GoalFrameLocalisation::estimate(
   R.topLeftCorner<2, 2>() = world_T_goal_.rotation();
   e.covariance = R * sample.covariance * R.transpose();
   e.valid = true;
-  for (std::size_t i = 0; i < n; ++i) e.landmarks.push_back(world_T_goal_ * ekf_->feature(i).position);
+  for (std::size_t i = 0; i < n; ++i)
+    e.landmarks.push_back(world_T_goal_ * ekf_->feature(i).position);
   return e;
 }
 
@@ -142,7 +143,8 @@ std::vector<double> true_bearings(const RunLog& log, const Pose2& robot_T_camera
                                   const Eigen::Vector2d& feature) {
   std::vector<double> b;
   b.reserve(log.truth.size());
-  for (const Pose2& p : log.truth) b.push_back(control::feature_bearing(p, robot_T_camera, feature));
+  for (const Pose2& p : log.truth)
+    b.push_back(control::feature_bearing(p, robot_T_camera, feature));
   return b;
 }
 
@@ -255,11 +257,9 @@ std::vector<std::pair<std::string, std::string>> pbvs_plots(
 }
 
 const std::vector<std::string>& pbvs_option_keys() {
-  static const std::vector<std::string> keys{"lambda",      "half_fov_deg",
-                                             "threshold_deg", "dead_zone_m",
-                                             "heading_tolerance_deg", "max_v",
-                                             "max_omega",   "lookahead_s",
-                                             "ekf"};
+  static const std::vector<std::string> keys{
+      "lambda", "half_fov_deg", "threshold_deg", "dead_zone_m", "heading_tolerance_deg",
+      "max_v",  "max_omega",    "lookahead_s",   "ekf"};
   return keys;
 }
 

@@ -8,10 +8,14 @@ namespace visnav::control {
 
 std::string_view to_string(PbvsIbvsStage stage) {
   switch (stage) {
-    case PbvsIbvsStage::pbvs: return "pbvs";
-    case PbvsIbvsStage::retreat_turn: return "retreat_turn";
-    case PbvsIbvsStage::retreat_back: return "retreat_back";
-    case PbvsIbvsStage::ibvs: return "ibvs";
+    case PbvsIbvsStage::pbvs:
+      return "pbvs";
+    case PbvsIbvsStage::retreat_turn:
+      return "retreat_turn";
+    case PbvsIbvsStage::retreat_back:
+      return "retreat_back";
+    case PbvsIbvsStage::ibvs:
+      return "ibvs";
   }
   return "unknown";
 }
@@ -41,8 +45,7 @@ void PbvsThenIbvsController::begin_retreat(const PolarState& polar) {
 ControlOutput PbvsThenIbvsController::retreat(const PolarState& polar, double heading_error) {
   ControlOutput out;
   const PbvsFovController::Options& p = options_.pbvs;
-  const double omega =
-      std::clamp(-p.heading_gain * heading_error, -p.max_omega, p.max_omega);
+  const double omega = std::clamp(-p.heading_gain * heading_error, -p.max_omega, p.max_omega);
   if (stage_ == PbvsIbvsStage::retreat_turn &&
       std::abs(heading_error) < options_.retreat_heading_rad)
     stage_ = PbvsIbvsStage::retreat_back;
@@ -67,7 +70,7 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
   const bool all_seen = observation.valid && observation.points.size() == desired.size();
   if (stage_ != PbvsIbvsStage::ibvs) {
     if (!observation.valid || !estimate.valid) {
-      best_t_ = t;  // no stall clock while the target is lost
+      best_t_ = t;                                   // no stall clock while the target is lost
       return pbvs_->step(observation, estimate, t);  // stops: phase and status "lost"
     }
     const geometry::Pose2 g = options_.pbvs.goal.inverse() * estimate.pose;
@@ -78,8 +81,8 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
         best_rho_ = polar.rho;
         best_t_ = t;
       }
-      const bool stuck = polar.rho > options_.pbvs.dead_zone_m &&
-                         t - best_t_ > options_.stuck_s && retreats_ < options_.max_retreats;
+      const bool stuck = polar.rho > options_.pbvs.dead_zone_m && t - best_t_ > options_.stuck_s &&
+                         retreats_ < options_.max_retreats;
       if (stuck) begin_retreat(polar);
     }
     if (stage_ == PbvsIbvsStage::retreat_turn || stage_ == PbvsIbvsStage::retreat_back) {

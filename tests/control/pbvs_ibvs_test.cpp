@@ -19,8 +19,8 @@ struct Square {
   // Level camera 0.1 m ahead of the wheel axis, 0.3 m up; the square 0.8 m ahead of it at the
   // goal (0, 0, 0), centre at the camera's height.
   Eigen::Isometry3d mount = geometry::make_isometry(geometry::body_R_optical(), {0.1, 0.0, 0.3});
-  std::vector<Eigen::Vector3d> corners{{0.9, 0.1, 0.4}, {0.9, -0.1, 0.4}, {0.9, -0.1, 0.2},
-                                       {0.9, 0.1, 0.2}};  // TL, TR, BR, BL
+  std::vector<Eigen::Vector3d> corners{
+      {0.9, 0.1, 0.4}, {0.9, -0.1, 0.4}, {0.9, -0.1, 0.2}, {0.9, 0.1, 0.2}};  // TL, TR, BR, BL
 };
 
 vision::Observation observe(const Square& sq, const Pose2& pose) {

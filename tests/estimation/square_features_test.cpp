@@ -42,8 +42,8 @@ TEST(SquareFeatures, ObservationGivesAllFourCornersOrNone) {
 // order; through the known heights they localise the robot exactly.
 TEST(SquareFeatures, LeastSquaresIsExactForLevelAndPitchedCameras) {
   const camera::PinholeCamera cam({300, 300, 159.5, 119.5, 320, 240});
-  const std::array<Eigen::Vector3d, 4> corners{Eigen::Vector3d(3.0, 0.1, 0.4), {3.0, -0.1, 0.4},
-                                               {3.0, -0.1, 0.2}, {3.0, 0.1, 0.2}};
+  const std::array<Eigen::Vector3d, 4> corners{
+      Eigen::Vector3d(3.0, 0.1, 0.4), {3.0, -0.1, 0.4}, {3.0, -0.1, 0.2}, {3.0, 0.1, 0.2}};
   const auto heights = square_corner_heights(0.3, 0.2);
   const Pose2 world_T_goal{2.2, 0.0, 0.0};
   for (const double pitch_deg : {0.0, 8.0}) {
@@ -52,8 +52,8 @@ TEST(SquareFeatures, LeastSquaresIsExactForLevelAndPitchedCameras) {
     mount.pitch = geometry::deg2rad(pitch_deg);
     const Eigen::Isometry3d robot_T_camera = mount.robot_T_camera();
     auto ground = [&](const Pose2& robot, std::size_t i) {
-      const Eigen::Vector3d c = (geometry::to_isometry(robot) * robot_T_camera).inverse() *
-                                corners[i];
+      const Eigen::Vector3d c =
+          (geometry::to_isometry(robot) * robot_T_camera).inverse() * corners[i];
       const Eigen::Vector2d px = cam.project(c);
       const auto p = point_at_known_height(cam, robot_T_camera, px, heights[i]);
       EXPECT_TRUE(p.has_value());

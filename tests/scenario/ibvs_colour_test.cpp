@@ -81,7 +81,8 @@ TEST(IbvsColour, ConvergesFromAGridOfStartsAroundTheTarget) {
         o.push_back("robot.start.x=" + std::to_string(x));
         o.push_back("robot.start.y=" + std::to_string(y));
         o.push_back("robot.start.theta_deg=" + std::to_string(facing + turn_deg));
-        SCOPED_TRACE(::testing::Message() << "start " << x << ", " << y << ", " << facing + turn_deg);
+        SCOPED_TRACE(::testing::Message()
+                     << "start " << x << ", " << y << ", " << facing + turn_deg);
         const auto m = run("ibvs-colour-lateral", o);
         expect_converged(m);
         ++runs;

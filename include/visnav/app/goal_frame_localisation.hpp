@@ -1,9 +1,9 @@
 #pragma once
-// What the PBVS systems share (docs/pbvs-fov.md): localisation in the goal frame from features of
-// known height — the goal image fixes the frame (the features' goal-frame positions at their
+// What the PBVS systems share (docs/pbvs-fov.md). Localisation in the goal frame from features
+// of known height: the goal image fixes the frame (the features' goal-frame positions at their
 // heights, the paper's 0.2 m prior, then the goal image as a measurement), least squares (1.5)
 // on the first frame with two features starts the FeatureEkf, which then predicts from the
-// odometry and updates from the pixels — and the run's field-of-view and EKF metrics and plots.
+// odometry and updates from the pixels. And the run's field-of-view and EKF metrics and plots.
 // Used by pbvs-fov / pbvs-single-law (four posters) and by ibvs-colour's PBVS phase (the colour
 // square's corners).
 #include <nlohmann/json.hpp>
@@ -14,8 +14,8 @@
 
 #include "visnav/app/run_log.hpp"
 #include "visnav/app/scenario.hpp"
-#include "visnav/core/config.hpp"
 #include "visnav/control/pbvs_fov.hpp"
+#include "visnav/core/config.hpp"
 #include "visnav/estimation/estimate.hpp"
 #include "visnav/estimation/feature_ekf.hpp"
 
@@ -41,7 +41,7 @@ class GoalFrameLocalisation {
     double t = 0.0;
     geometry::Pose2 estimate;  ///< goal frame
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-    geometry::Pose2 truth;     ///< goal frame
+    geometry::Pose2 truth;  ///< goal frame
     double nees = 0.0;
   };
   const std::vector<Sample>& log() const { return log_; }

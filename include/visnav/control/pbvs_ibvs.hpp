@@ -5,8 +5,8 @@
 // set-point; the set-point IBVS of "Set-Point Control of a Mobile Robot with Real-Time Visual
 // Servoing" (ibvs.hpp) then closes the image error below a pixel.
 //
-// Handover: once the PBVS has converged — inside its dead zone rho_D and turned to the goal
-// heading within its tolerance for its convergence frames — with the robot within
+// Handover: once the PBVS has converged (inside its dead zone rho_D and turned to the goal
+// heading within its tolerance for its convergence frames) with the robot within
 // handover_lateral_m of the goal's line, in a frame in which every feature is seen, the IBVS
 // takes over for good (its align phase and stall clock start then). The IBVS removes errors
 // along the line and in heading, not across it: its equilibria N^T e = 0 (Brockett) run
@@ -17,10 +17,10 @@
 // Retreat: the switched laws cannot close the last decimetres beside the goal inside the FOV
 // (docs/pbvs-fov.md: with the goal beside the robot u = cos(beta) vanishes for every law); they
 // then chatter without progress. When rho has not fallen by stuck_progress_m for stuck_s outside
-// the dead zone (or the PBVS converged too far off the goal's line), the robot turns on the spot to the goal heading (the target, ahead of the goal,
-// stays in view: it is at the goal image's bearings plus the small lateral offset's) and backs
-// straight away along it by retreat_m (backing away shrinks every bearing), then a fresh PBVS
-// approaches again, now from far enough behind for its curve to fit in the FOV.
+// the dead zone (or the PBVS converged too far off the goal's line), the robot turns on the spot
+// to the goal heading (the target, ahead of the goal, stays in view) and backs straight away
+// along it by retreat_m (backing away shrinks every bearing); then a fresh PBVS approaches
+// again, from far enough behind for its curve to fit in the FOV.
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -38,9 +38,9 @@ class PbvsThenIbvsController : public Controller {
   struct Options {
     PbvsFovController::Options pbvs;
     IbvsController::Options ibvs;
-    double stuck_s = 3.0;            ///< no progress this long outside rho_D: retreat
-    double stuck_progress_m = 0.02;  ///< progress = rho below its best by this much
-    double retreat_m = 1.0;          ///< back away until rho has grown by this much
+    double stuck_s = 3.0;                ///< no progress this long outside rho_D: retreat
+    double stuck_progress_m = 0.02;      ///< progress = rho below its best by this much
+    double retreat_m = 1.0;              ///< back away until rho has grown by this much
     double retreat_heading_rad = 0.035;  ///< turn to the goal heading within this first
     double handover_lateral_m = 0.02;    ///< hand over only this close to the goal's line
     int max_retreats = 3;

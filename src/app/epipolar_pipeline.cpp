@@ -4,6 +4,7 @@
 
 #include "visnav/app/build_world.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/core/stats.hpp"
 #include "visnav/geometry/se3.hpp"
 #include "visnav/io/plots.hpp"
 
@@ -46,6 +47,23 @@ std::vector<Eigen::Vector3d> sample_plane_points(const std::vector<PlaneConfig>&
   return pts;
 }
 
+/// Image mode: the control thread's CPU time in perception (a wait for the detection worker
+/// costs none), the tracks and the detections, from the perception's diagnostics.
+nlohmann::json perception_metrics(const RunLog& log) {
+  std::map<std::string, std::vector<double>> v;
+  for (const auto& d : log.diagnostics)
+    for (const char* k : {"perceive_cpu_ms", "tracks", "detected", "wait_ms", "matches"})
+      if (const auto it = d.find(k); it != d.end()) v[k].push_back(it->second);
+  double detections = 0, waited_ms = 0;
+  for (double x : v["detected"]) detections += x;
+  for (double x : v["wait_ms"]) waited_ms += x;
+  return {{"cpu_ms_median", median(v["perceive_cpu_ms"])},
+          {"cpu_ms_p99", percentile(v["perceive_cpu_ms"], 99)},
+          {"matches_median", median(v["matches"])},
+          {"detections", detections},
+          {"worker_wait_ms_total", waited_ms}};
+}
+
 }  // namespace
 
 EpipolarConfig parse_epipolar_config(const Scenario& s) {
@@ -75,8 +93,14 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
     c.measure.min_matches = p.integer("min_matches", c.measure.min_matches, 8, 100000);
     const ConfigNode tr = p.child("tracking");
     if (tr.defined()) {
-      tr.check_keys({"enabled", "redetect_every", "min_tracks", "fb_px"});
+      tr.check_keys({"enabled", "asynchronous", "latency_frames", "redetect_every", "min_tracks",
+                     "epipolar_filter", "max_tracks", "merge_budget", "fb_px"});
       c.tracking.enabled = tr.get<bool>("enabled", true);
+      c.tracking.asynchronous = tr.get<bool>("asynchronous", c.tracking.asynchronous);
+      c.tracking.latency_frames = tr.integer("latency_frames", c.tracking.latency_frames, 0, 1000);
+      c.tracking.epipolar_filter = tr.get<bool>("epipolar_filter", c.tracking.epipolar_filter);
+      c.tracking.max_tracks = tr.integer("max_tracks", c.tracking.max_tracks, 8, 100000);
+      c.tracking.merge_budget = tr.integer("merge_budget", c.tracking.merge_budget, 1, 100000);
       c.tracking.redetect_every = tr.integer("redetect_every", c.tracking.redetect_every, 1, 10000);
       c.tracking.min_tracks = tr.integer("min_tracks", c.tracking.min_tracks, 8, 100000);
       c.tracking.max_fb_error_px = tr.number("fb_px", c.tracking.max_fb_error_px, 0.01, 100);
@@ -267,6 +291,7 @@ nlohmann::json EpipolarPipeline::metrics(const RunResult& run, const RunLog& log
   for (std::size_t i = 0; i < log.size(); ++i)
     if (!log.phase[i].empty() && !phases.contains(log.phase[i])) phases[log.phase[i]] = log.t[i];
   m["epipolar"]["phase_start_s"] = phases;
+  if (config_.mode == "images") m["epipolar"]["perception"] = perception_metrics(log);
   return m;
 }
 

@@ -63,7 +63,14 @@ RunResult run_loop(Loop& loop, const RunOptions& options) {
       observation.valid = false;
       observation.status = "no frame";
     }
-    rec.stage_ms.emplace_back("perceive", clock.lap_ms());
+    {
+      // A worker's simulated latency is kept apart: the control thread's own cost is "perceive".
+      const double perceive_ms = clock.lap_ms();
+      const std::optional<double> wait_ms = loop.perception->last_wait_ms();
+      const double waited = frame && wait_ms ? *wait_ms : 0.0;
+      rec.stage_ms.emplace_back("perceive", perceive_ms - waited);
+      if (wait_ms) rec.stage_ms.emplace_back("perceive_wait", waited);
+    }
 
     const geometry::Pose2 odom = loop.robot->odometry();
     estimation::Estimate estimate{odom, {}, true};

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -110,8 +111,10 @@ ScaleRotation estimate_scale_rotation(const Eigen::Matrix3d& K,
 EpipolarObservation measure_epipolar(std::span<const Eigen::Vector2d> x_cur,
                                      std::span<const Eigen::Vector2d> x_ref,
                                      const EpipolarMeasureOptions& options,
-                                     std::span<const float> scores) {
+                                     std::span<const float> scores,
+                                     std::vector<std::uint8_t>* consistent) {
   EpipolarObservation e;
+  if (consistent) consistent->clear();
   e.matches = static_cast<int>(std::min(x_cur.size(), x_ref.size()));
   if (e.matches < options.min_matches) {
     e.status = "too few matches";
@@ -148,6 +151,8 @@ EpipolarObservation measure_epipolar(std::span<const Eigen::Vector2d> x_cur,
       a.push_back(x_cur[i]);
       b.push_back(x_ref[i]);
     }
+    if (consistent && (r.fundamental.ok || r.homography.ok))
+      consistent->push_back(in_f || in_h ? 1 : 0);
   }
   const ScaleRotation sr = estimate_scale_rotation(options.assumed.matrix(), a, b);
   e.scale_ok = sr.ok && static_cast<int>(a.size()) >= options.min_matches;
@@ -220,6 +225,10 @@ EpipolarImagePerception::EpipolarImagePerception(const cv::Mat& reference_image,
   const EpipolarTrackingOptions& t = options.tracking;
   require(t.redetect_every >= 1, "epipolar tracking: redetect_every must be >= 1, got {}",
           t.redetect_every);
+  require(t.latency_frames >= 0 && t.max_tracks >= 8 && t.merge_budget >= 1,
+          "epipolar tracking: latency_frames >= 0, max_tracks >= 8 and merge_budget >= 1 needed, "
+          "got {}, {}, {}",
+          t.latency_frames, t.max_tracks, t.merge_budget);
   require(
       t.window_px >= 3 && t.pyramid_levels >= 0 && t.max_fb_error_px > 0 && t.max_iterations >= 1,
       "epipolar tracking: window_px >= 3, pyramid_levels >= 0, max_fb_error_px > 0 and "
@@ -230,65 +239,201 @@ EpipolarImagePerception::EpipolarImagePerception(const cv::Mat& reference_image,
   ref_.descriptors = ref_.descriptors.clone();
 }
 
-void EpipolarImagePerception::reset_tracks() {
-  track_cur_.clear();
-  track_ref_.clear();
-  track_score_.clear();
-  prev_pyr_.clear();
-  frames_since_detect_ = 0;
+EpipolarImagePerception::~EpipolarImagePerception() {
+  // The worker uses members: it must finish before they go (its exception, if any, is dropped).
+  if (pending_.valid()) pending_.wait();
 }
 
-void EpipolarImagePerception::detect_and_match(const cv::Mat& image) {
+std::optional<double> EpipolarImagePerception::last_wait_ms() const {
+  if (!options_.tracking.enabled || !options_.tracking.asynchronous) return std::nullopt;
+  return wait_ms_;
+}
+
+void EpipolarImagePerception::wait_pending() {
+  if (!pending_.valid()) return;
+  const auto t0 = SteadyClock::now();
+  pending_.get();  // rethrows the worker's exception
+  wait_ms_ += ms_since(t0);
+}
+
+void EpipolarImagePerception::reset_tracks() {
+  if (pending_.valid()) pending_.wait();
+  pending_ = {};
+  tracks_.clear();
+  prev_pyr_.clear();
+  last_start_ = -1;
+}
+
+void EpipolarImagePerception::detect(const cv::Mat& image, std::vector<Track>& out,
+                                     double& features_ms, double& matching_ms) {
   auto t0 = SteadyClock::now();
   const Features& cur = extractor_.extract(image);
-  features_ms_ = ms_since(t0);
+  features_ms = ms_since(t0);
   t0 = SteadyClock::now();
   const std::vector<Match> matches =
       match_descriptors(cur.descriptors, ref_.descriptors, options_.matching, &match_work_);
-  matching_ms_ = ms_since(t0);
-  track_cur_.clear();
-  track_ref_.clear();
-  track_score_.clear();
-  for (const Match& m : matches) {
-    track_cur_.push_back(cur.keypoints[static_cast<std::size_t>(m.index1)].pt);
-    track_ref_.push_back(ref_.keypoints[static_cast<std::size_t>(m.index2)].pt);
-    track_score_.push_back(m.distance);
-  }
-  detected_ = true;
-  frames_since_detect_ = 0;
+  matching_ms = ms_since(t0);
+  out.clear();
+  for (const Match& m : matches)
+    out.push_back({cur.keypoints[static_cast<std::size_t>(m.index1)].pt,
+                   ref_.keypoints[static_cast<std::size_t>(m.index2)].pt, m.index2, m.distance});
 }
 
-void EpipolarImagePerception::track(const cv::Mat& gray) {
+void EpipolarImagePerception::run_worker() {
+  // Only job_, extractor_ and match_work_ are written here; process() touches them again only
+  // after pending_.get().
+  const EpipolarTrackingOptions& o = options_.tracking;
+  cv::buildOpticalFlowPyramid(job_.gray, job_.pyramid, cv::Size(o.window_px, o.window_px),
+                              o.pyramid_levels);
+  detect(job_.gray, job_.found, job_.features_ms, job_.matching_ms);
+  if (o.worker_hook) {
+    std::vector<cv::Point2f> cur, ref;
+    for (const Track& t : job_.found) {
+      cur.push_back(t.cur);
+      ref.push_back(t.ref);
+    }
+    o.worker_hook(cur, ref);
+    for (std::size_t i = 0; i < job_.found.size() && i < cur.size(); ++i) {
+      job_.found[i].cur = cur[i];
+      job_.found[i].ref = ref[i];
+    }
+  }
+  // Hand over at most `budget`: new reference points first (best match first), then the oldest
+  // tracks' re-anchors. Stable sorts: the order depends on the data only.
+  const std::int64_t kNew = std::numeric_limits<std::int64_t>::min();
+  auto key = [&](const Track& t) {
+    const std::int64_t born = job_.tracked_born[static_cast<std::size_t>(t.ref_index)];
+    return born < 0 ? kNew : born;
+  };
+  std::stable_sort(job_.found.begin(), job_.found.end(), [&](const Track& a, const Track& b) {
+    const std::int64_t ka = key(a), kb = key(b);
+    if (ka != kb) return ka < kb;
+    return ka == kNew && a.score < b.score;
+  });
+  if (static_cast<int>(job_.found.size()) > job_.budget)
+    job_.found.resize(static_cast<std::size_t>(job_.budget));
+  for (Track& t : job_.found) t.born = job_.merge_at - options_.tracking.latency_frames;
+}
+
+void EpipolarImagePerception::track(const std::vector<cv::Mat>& from, std::vector<Track>& tracks) {
   // Pyramidal Lucas-Kanade forward, then backward from the result; a track survives if it comes
   // back within max_fb_error_px of where it started (drops occlusions and drifting windows).
+  if (tracks.empty()) return;
   const EpipolarTrackingOptions& o = options_.tracking;
   const cv::Size win(o.window_px, o.window_px);
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, o.max_iterations,
                               0.01);
-  cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, track_cur_, next_pts_, status_, err_, win,
+  from_pts_.resize(tracks.size());
+  for (std::size_t i = 0; i < tracks.size(); ++i) from_pts_[i] = tracks[i].cur;
+  cv::calcOpticalFlowPyrLK(from, cur_pyr_, from_pts_, next_pts_, status_, err_, win,
                            o.pyramid_levels, crit);
-  back_pts_ = track_cur_;  // initial guess for the backward pass
-  cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, err_, win,
+  back_pts_ = from_pts_;  // initial guess for the backward pass
+  cv::calcOpticalFlowPyrLK(cur_pyr_, from, next_pts_, back_pts_, back_status_, err_, win,
                            o.pyramid_levels, crit, cv::OPTFLOW_USE_INITIAL_FLOW);
   const double max_fb2 = o.max_fb_error_px * o.max_fb_error_px;
-  const float w = static_cast<float>(gray.cols - 1), h = static_cast<float>(gray.rows - 1);
+  const float w = static_cast<float>(cur_pyr_[0].cols - 1);
+  const float h = static_cast<float>(cur_pyr_[0].rows - 1);
   std::size_t k = 0;
-  for (std::size_t i = 0; i < track_cur_.size(); ++i) {
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
     const cv::Point2f& p = next_pts_[i];
-    const cv::Point2f d = back_pts_[i] - track_cur_[i];
+    const cv::Point2f d = back_pts_[i] - from_pts_[i];
     if (!status_[i] || !back_status_[i] || d.dot(d) > max_fb2 || p.x < 0 || p.y < 0 || p.x > w ||
         p.y > h)
       continue;
-    track_cur_[k] = p;
-    track_ref_[k] = track_ref_[i];
-    track_score_[k] = track_score_[i];
+    tracks[k] = tracks[i];
+    tracks[k].cur = p;
     ++k;
   }
-  track_cur_.resize(k);
-  track_ref_.resize(k);
-  track_score_.resize(k);
-  detected_ = false;
-  ++frames_since_detect_;
+  tracks.resize(k);
+}
+
+void EpipolarImagePerception::merge(std::vector<Track>& found) {
+  // Replenish, do not replace: a fresh match re-anchors the track of its reference point (KLT
+  // drifts, a detection does not), the others are added unless they sit on a live track.
+  std::vector<int> by_ref(ref_.keypoints.size(), -1);
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
+    by_ref[static_cast<std::size_t>(tracks_[i].ref_index)] = static_cast<int>(i);
+  const std::size_t live = tracks_.size();
+  for (const Track& f : found) {
+    const int i = by_ref[static_cast<std::size_t>(f.ref_index)];
+    if (i >= 0) {
+      tracks_[static_cast<std::size_t>(i)] = f;
+      continue;
+    }
+    bool taken = false;
+    for (std::size_t j = 0; j < live && !taken; ++j) {
+      const cv::Point2f d = tracks_[j].cur - f.cur;
+      taken = d.dot(d) < 1.0f;
+    }
+    if (!taken) tracks_.push_back(f);
+  }
+  const std::size_t cap = static_cast<std::size_t>(std::max(1, options_.tracking.max_tracks));
+  if (tracks_.size() > cap) {
+    std::stable_sort(tracks_.begin(), tracks_.end(),
+                     [](const Track& a, const Track& b) { return a.born > b.born; });
+    tracks_.resize(cap);
+  }
+}
+
+void EpipolarImagePerception::drop_inconsistent(const std::vector<std::uint8_t>& consistent) {
+  if (!options_.tracking.epipolar_filter || consistent.size() != tracks_.size()) return;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
+    if (consistent[i]) tracks_[k++] = tracks_[i];
+  tracks_.resize(k);
+}
+
+void EpipolarImagePerception::process_synchronous(const cv::Mat& gray) {
+  const EpipolarTrackingOptions& o = options_.tracking;
+  const bool need_detect = prev_pyr_.empty() || frame_count_ - last_start_ >= o.redetect_every ||
+                           static_cast<int>(tracks_.size()) < o.min_tracks ||
+                           prev_pyr_[0].size() != cur_pyr_[0].size();
+  const auto t0 = SteadyClock::now();
+  if (!need_detect) track(prev_pyr_, tracks_);
+  // Too few survivors: detect now rather than run the geometry on a handful of tracks.
+  matching_ms_ = 0.0;
+  if (need_detect || static_cast<int>(tracks_.size()) < options_.measure.min_matches) {
+    detect(gray, tracks_, features_ms_, matching_ms_);
+    last_start_ = frame_count_;
+    detected_ = true;
+  }
+  features_ms_ = ms_since(t0) - matching_ms_;  // tracking (and detection) count as features
+}
+
+void EpipolarImagePerception::process_asynchronous(const cv::Mat& gray) {
+  const EpipolarTrackingOptions& o = options_.tracking;
+  if (!prev_pyr_.empty() && prev_pyr_[0].size() == cur_pyr_[0].size()) {
+    track(prev_pyr_, tracks_);
+  } else {
+    tracks_.clear();
+  }
+  features_ms_ = matching_ms_ = 0.0;
+  // Merge at the fixed frame (waiting if the worker is late), or when ready (latency 0).
+  if (pending_.valid() &&
+      (o.latency_frames > 0 ? frame_count_ >= job_.merge_at
+                            : pending_.wait_for(std::chrono::seconds(0)) ==
+                                  std::future_status::ready)) {
+    wait_pending();
+    if (job_.pyramid[0].size() == cur_pyr_[0].size()) {
+      track(job_.pyramid, job_.found);  // from the detection's frame to this one
+      merge(job_.found);
+    }
+    features_ms_ = job_.features_ms;
+    matching_ms_ = job_.matching_ms;
+    detected_ = true;
+  }
+  const bool start = !pending_.valid() &&
+                     (last_start_ < 0 || frame_count_ - last_start_ >= o.redetect_every ||
+                      static_cast<int>(tracks_.size()) < o.min_tracks);
+  if (start) {
+    gray.copyTo(job_.gray);
+    job_.merge_at = frame_count_ + o.latency_frames;
+    job_.tracked_born.assign(ref_.keypoints.size(), -1);
+    for (const Track& t : tracks_) job_.tracked_born[static_cast<std::size_t>(t.ref_index)] = t.born;
+    job_.budget = std::max(o.merge_budget, o.max_tracks - static_cast<int>(tracks_.size()));
+    last_start_ = frame_count_;
+    pending_ = std::async(std::launch::async, [this] { run_worker(); });
+  }
 }
 
 Observation EpipolarImagePerception::process(const camera::Frame& frame) {
@@ -296,10 +441,13 @@ Observation EpipolarImagePerception::process(const camera::Frame& frame) {
   obs.stamp = frame.stamp;
   obs.frame_index = frame.index;
   const EpipolarTrackingOptions& o = options_.tracking;
+  const double cpu0 = thread_cpu_ms();
+  detected_ = false;
+  wait_ms_ = 0.0;
   if (!o.enabled) {
-    detect_and_match(frame.image);
+    detect(frame.image, tracks_, features_ms_, matching_ms_);
+    detected_ = true;
   } else {
-    auto t0 = SteadyClock::now();
     if (frame.image.channels() == 1) {
       frame.image.copyTo(gray_);
     } else {
@@ -310,38 +458,40 @@ Observation EpipolarImagePerception::process(const camera::Frame& frame) {
     std::swap(prev_pyr_, cur_pyr_);
     cv::buildOpticalFlowPyramid(gray_, cur_pyr_, cv::Size(o.window_px, o.window_px),
                                 o.pyramid_levels);
-    const bool need_detect = prev_pyr_.empty() || frames_since_detect_ + 1 >= o.redetect_every ||
-                             static_cast<int>(track_cur_.size()) < o.min_tracks ||
-                             prev_pyr_[0].size() != cur_pyr_[0].size();
-    if (!need_detect) track(gray_);
-    // Too few survivors: detect now rather than run the geometry on a handful of tracks.
-    if (need_detect || static_cast<int>(track_cur_.size()) < options_.measure.min_matches) {
-      detect_and_match(gray_);
-      features_ms_ = ms_since(t0) - matching_ms_;  // grey, pyramid, (tracking,) detection
+    if (o.asynchronous) {
+      process_asynchronous(gray_);
     } else {
-      features_ms_ = ms_since(t0);  // grey, pyramid and tracking
-      matching_ms_ = 0.0;
+      process_synchronous(gray_);
     }
+    ++frame_count_;
   }
   auto t0 = SteadyClock::now();
-  x_cur_.resize(track_cur_.size());
-  x_ref_.resize(track_cur_.size());
-  for (std::size_t i = 0; i < track_cur_.size(); ++i) {
-    x_cur_[i] = {track_cur_[i].x, track_cur_[i].y};
-    x_ref_[i] = {track_ref_[i].x, track_ref_[i].y};
+  x_cur_.resize(tracks_.size());
+  x_ref_.resize(tracks_.size());
+  scores_.resize(tracks_.size());
+  for (std::size_t i = 0; i < tracks_.size(); ++i) {
+    x_cur_[i] = {tracks_[i].cur.x, tracks_[i].cur.y};
+    x_ref_[i] = {tracks_[i].ref.x, tracks_[i].ref.y};
+    scores_[i] = tracks_[i].score;
   }
-  scores_.assign(track_score_.begin(), track_score_.end());
-  const EpipolarObservation e = measure_epipolar(x_cur_, x_ref_, options_.measure, scores_);
+  EpipolarObservation e = measure_epipolar(x_cur_, x_ref_, options_.measure, scores_,
+                                           &consistent_);
+  if (o.enabled && o.asynchronous && tracks_.empty() && pending_.valid())
+    e.status = "waiting for the first detection";
   geometry_ms_ = ms_since(t0);
   to_observation(e, obs);
   obs.points = x_cur_;
+  if (o.enabled) drop_inconsistent(consistent_);
   obs.diagnostics.emplace_back("features_ms", features_ms_);
   obs.diagnostics.emplace_back("matching_ms", matching_ms_);
   obs.diagnostics.emplace_back("geometry_ms", geometry_ms_);
   if (o.enabled) {
     obs.diagnostics.emplace_back("detected", detected_ ? 1.0 : 0.0);
-    obs.diagnostics.emplace_back("tracks", static_cast<double>(track_cur_.size()));
+    obs.diagnostics.emplace_back("tracks", static_cast<double>(tracks_.size()));
+    obs.diagnostics.emplace_back("wait_ms", wait_ms_);
   }
+  // The control thread's CPU time (a wait for the worker costs none).
+  obs.diagnostics.emplace_back("perceive_cpu_ms", thread_cpu_ms() - cpu0);
   return obs;
 }
 

@@ -41,6 +41,10 @@ class Perception {
  public:
   virtual ~Perception() = default;
   virtual Observation process(const camera::Frame& frame) = 0;
+  /// A perception with a background worker whose results merge at a fixed frame (reproducible
+  /// runs) reports how long the last process() was blocked waiting for it, milliseconds; the
+  /// loop logs that as its own stage ("perceive_wait") apart from "perceive". Empty: no worker.
+  virtual std::optional<double> last_wait_ms() const { return std::nullopt; }
 };
 
 }  // namespace visnav::vision

@@ -15,6 +15,7 @@
 #include "visnav/app/build_world.hpp"
 #include "visnav/app/epipolar_pipeline.hpp"
 #include "visnav/control/epipolar.hpp"
+#include "visnav/core/stage_clock.hpp"
 #include "visnav/core/stats.hpp"
 #include "visnav/geometry/se3.hpp"
 
@@ -71,20 +72,29 @@ inline double cpu_ms() {
 }
 
 struct Times {
-  std::vector<double> wall_ms, cpu_ms, matches, inliers;
+  /// cpu_ms: the process (all threads); control_cpu_ms: the calling (control) thread only.
+  std::vector<double> wall_ms, cpu_ms, control_cpu_ms, matches, inliers;
   int detections = 0;
 };
 
+/// How the current points are found: detection + matching every frame, KLT tracking between
+/// synchronous re-detections every `redetect_every` frames, or KLT with the detection in a
+/// worker (the scenario's tracking settings, latency and all).
+enum class Mode { kEveryFrame, kTrackingSync, kTrackingWorker };
+
 /// Runs perception + controller over the sequence, one image-to-command step per frame.
-inline Times run_sequence(const Sequence& s, vision::FeatureType features, bool tracking,
+inline Times run_sequence(const Sequence& s, vision::FeatureType features, Mode mode,
                           int redetect_every = 10) {
   vision::EpipolarImagePerception::Options po;
   po.features = s.config.features;
   po.features.type = features;
   po.matching = s.config.matching;
   po.measure = s.config.measure;
-  po.tracking.enabled = tracking;
-  po.tracking.redetect_every = redetect_every;
+  po.tracking = s.config.tracking;
+  po.tracking.enabled = mode != Mode::kEveryFrame;
+  po.tracking.asynchronous = mode == Mode::kTrackingWorker;
+  if (mode == Mode::kTrackingSync) po.tracking.redetect_every = redetect_every;
+  const bool tracking = mode != Mode::kEveryFrame;
   vision::EpipolarImagePerception perception(s.goal, po);
   control::EpipolarController controller(s.config.controller);
   Times out;
@@ -96,10 +106,11 @@ inline Times run_sequence(const Sequence& s, vision::FeatureType features, bool 
     frame.stamp = t;
     frame.index = static_cast<std::int64_t>(i);
     const auto w0 = std::chrono::steady_clock::now();
-    const double c0 = cpu_ms();
+    const double c0 = cpu_ms(), k0 = thread_cpu_ms();
     const vision::Observation obs = perception.process(frame);
     const auto cmd = controller.step(obs, {{}, {}, true}, t);
-    const double c1 = cpu_ms();
+    const double c1 = cpu_ms(), k1 = thread_cpu_ms();
+    out.control_cpu_ms.push_back(k1 - k0);
     const auto w1 = std::chrono::steady_clock::now();
     (void)cmd;
     t += 0.1;

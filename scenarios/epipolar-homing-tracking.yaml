@@ -2,12 +2,13 @@
 # Paper (x lateral, z forward, phi) = (-2 m, -10 m, 5 deg) -> ours (x, y, theta) = (z, -x, -phi)
 # = (-10 m, 2 m, -5 deg); goal at the origin facing +x. The robot is shown one image taken at
 # the goal and homes on rendered images (SIFT, mutual matching, MAPSAC F, epipoles, GRIC).
-# The fast variant: SIFT is detected and matched to the goal image every 10th frame (or when
-# fewer than 40 tracks survive) and tracked between with pyramidal KLT (forward-backward check):
-# about 7 ms per frame instead of 50-100 ms. Less robust than detecting every frame (aliased
-# images at supersample 1 or 640x480 end 14-24 cm off), so epipolar-homing stays the default.
+# The synchronous variant of the tracking (kept for comparison): SIFT is detected and matched to
+# the goal image in the control thread every 10th frame (or when fewer than 40 tracks survive),
+# the new matches replacing the tracks, and tracked between with pyramidal KLT. About 7 ms per
+# frame median but a full detection (p99 ~150 ms) on the re-detection frames; it ended 14-24 cm
+# off at supersample 1 or 640x480. epipolar-homing (the default) runs the detection in a worker.
 name: epipolar-homing-tracking
-description: Teach-by-showing epipolar homing, image mode with KLT tracking between SIFT detections
+description: Teach-by-showing epipolar homing, image mode, KLT tracking between synchronous SIFT re-detections
 system: epipolar-homing
 run:
   dt: 0.1             # 10 Hz camera and control
@@ -55,7 +56,7 @@ perception:
   ratio: 0.9                 # mutual best plus a loose Lowe ratio
   sigma_px: 1.0
   min_matches: 12
-  tracking: {enabled: true, redetect_every: 10, min_tracks: 40, fb_px: 1.0}
+  tracking: {enabled: true, asynchronous: false, redetect_every: 10, min_tracks: 40, fb_px: 1.0}
 controller:
   type: epipolar
   goal: {x: 0.0, y: 0.0, theta_deg: 0}

@@ -2,6 +2,11 @@
 # Paper (x lateral, z forward, phi) = (-2 m, -10 m, 5 deg) -> ours (x, y, theta) = (z, -x, -phi)
 # = (-10 m, 2 m, -5 deg); goal at the origin facing +x. The robot is shown one image taken at
 # the goal and homes on rendered images (SIFT, mutual matching, MAPSAC F, epipoles, GRIC).
+# Perception off the control thread's critical path: KLT tracks every frame; SIFT detection and
+# matching against the goal image in a worker thread, started every 5th frame and merged 2
+# frames later (a fixed latency: runs are reproducible), replenishing the tracks; tracks
+# inconsistent with the F / H of the tracks are dropped. Detection every frame in the control
+# thread: --set perception.tracking.enabled=false.
 name: epipolar-homing
 description: Teach-by-showing homing by nonholonomic epipolar visual servoing (image mode)
 system: epipolar-homing
@@ -51,6 +56,8 @@ perception:
   ratio: 0.9                 # mutual best plus a loose Lowe ratio
   sigma_px: 1.0
   min_matches: 12
+  tracking: {enabled: true, asynchronous: true, latency_frames: 2, redetect_every: 5,
+             min_tracks: 40, max_tracks: 120, merge_budget: 40, epipolar_filter: true}
 controller:
   type: epipolar
   goal: {x: 0.0, y: 0.0, theta_deg: 0}

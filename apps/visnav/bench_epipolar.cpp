@@ -1,7 +1,9 @@
 // `visnav bench` section "epipolar": the per-frame image-to-command step of the epipolar homing
 // ("Nonholonomic epipolar visual servoing") over a rendered approach sequence, SIFT every frame,
-// SIFT + KLT tracking (re-detection every 10 frames) and ORB every frame. Medians per frame of
-// wall and process CPU time; quick mode: 320x240 only, 8 frames half way along the path.
+// SIFT + KLT tracking (synchronous re-detection every 10 frames), SIFT + KLT with the detection
+// in a worker (the default scenario's settings) and ORB every frame. Medians per frame of wall
+// and process CPU time, and the control thread's CPU time (median, p99: what the loop waits
+// for); quick mode: 320x240 only, 8 frames half way along the path.
 #include <nlohmann/json.hpp>
 
 #include "../../bench/epipolar_sequence.hpp"
@@ -17,18 +19,20 @@ nlohmann::json run_epipolar_bench(bool quick) {
   struct M {
     const char* name;
     const char* features;
-    bool tracking;
+    bench_epipolar::Mode mode;
   };
-  const M modes[] = {{"sift_every_frame", "sift", false},
-                     {"sift_klt", "sift", true},
-                     {"orb_every_frame", "orb", false}};
+  using bench_epipolar::Mode;
+  const M modes[] = {{"sift_every_frame", "sift", Mode::kEveryFrame},
+                     {"sift_klt", "sift", Mode::kTrackingSync},
+                     {"sift_klt_worker", "sift", Mode::kTrackingWorker},
+                     {"orb_every_frame", "orb", Mode::kEveryFrame}};
   for (int w : widths) {
     const std::string res = fmt::format("{}x{}", w, w * 3 / 4);
     const bench_epipolar::Sequence s = quick ? bench_epipolar::make_sequence(w, frames, {0.5})
                                              : bench_epipolar::make_sequence(w, frames);
     for (const M& m : modes) {
       const bench_epipolar::Times t =
-          bench_epipolar::run_sequence(s, vision::parse_feature_type(m.features), m.tracking, 10);
+          bench_epipolar::run_sequence(s, vision::parse_feature_type(m.features), m.mode, 10);
       const double cpu = bench_epipolar::median(t.cpu_ms);
       const double mean_cpu = bench_epipolar::mean(t.cpu_ms);
       out[res][m.name] = {{"frames", s.frames.size()},
@@ -36,6 +40,8 @@ nlohmann::json run_epipolar_bench(bool quick) {
                           {"median_wall_ms", bench_epipolar::median(t.wall_ms)},
                           {"median_cpu_ms", cpu},
                           {"mean_cpu_ms", mean_cpu},
+                          {"control_cpu_ms_median", bench_epipolar::median(t.control_cpu_ms)},
+                          {"control_cpu_ms_p99", percentile(t.control_cpu_ms, 99)},
                           {"cpu_hz_median", cpu > 0 ? 1000.0 / cpu : 0.0},
                           {"cpu_hz_mean", mean_cpu > 0 ? 1000.0 / mean_cpu : 0.0},
                           {"median_matches", bench_epipolar::median(t.matches)},

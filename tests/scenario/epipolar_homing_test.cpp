@@ -61,14 +61,24 @@ TEST(EpipolarHoming, PointModeSurvivesDroppedFrames) {
 }
 
 TEST(EpipolarHoming, ImageModePaperStart) {
-  // The scenario as shipped (supersample 2). With supersample 1 the aliased rendering biases the
-  // last-metre scale: the run converges but ends about 0.35 m / 3.5 deg off (not yet solved).
+  // The scenario as shipped (supersample 2; KLT tracks, detection in a worker thread).
   expect_at_goal(run("epipolar-homing"));
 }
 
 TEST(EpipolarHoming, ImageModeWithTrackingPaperStart) {
-  // SIFT re-detected every 10 frames, KLT between: the same accuracy at a fraction of the cost.
+  // Synchronous variant: SIFT re-detected in the loop every 10 frames, KLT between.
   expect_at_goal(run("epipolar-homing-tracking"));
+}
+
+TEST(EpipolarHoming, ImageModeWithTheDetectionWorkerIsReproducible) {
+  // The default image mode detects in a worker thread; its results merge at a fixed frame, so
+  // two runs are identical to the last bit whatever the threads' timing (6 s: 12 detections).
+  const auto a = run("epipolar-homing", {"run.max_time=6"});
+  const auto b = run("epipolar-homing", {"run.max_time=6"});
+  EXPECT_EQ(a["final"].dump(), b["final"].dump());
+  EXPECT_EQ(a["path_length_m"].get<double>(), b["path_length_m"].get<double>());
+  EXPECT_GT(a["path_length_m"].get<double>(), 0.3);  // it did drive
+  EXPECT_GE(a["epipolar"]["perception"]["detections"].get<double>(), 10.0);
 }
 
 TEST(EpipolarHoming, StartOnTheBaselineEndsDefined) {

@@ -132,14 +132,11 @@ TEST(EpipolarTracking, ResultsDoNotDependOnTheWorkersTiming) {
     for (std::size_t j = 0; j < fast[i].size(); ++j) EXPECT_EQ(fast[i][j], slow[i][j]);
   }
   EXPECT_GT(slow_waits[2], 50.0);  // the late worker was waited for at its merge frame
-  // Control: merging when ready (latency 0) never waits, so a slow worker changes the tracks.
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto [ready, ready_waits] = run(0, 400, 3);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  // Control: merging when ready (latency 0) never waits, so a slow worker changes the tracks
+  // (three frames take milliseconds, the worker sleeps 800 ms; the destructor waits for it).
+  const auto [ready, ready_waits] = run(0, 800, 3);
   for (const auto& tracks : ready) EXPECT_TRUE(tracks.empty());  // nothing merged yet
   for (double w : ready_waits) EXPECT_EQ(w, 0.0);
-  EXPECT_LT(ms, 400.0 + 300.0);  // the destructor waits for the worker, process() did not
   EXPECT_FALSE(fast[2].empty());
 }
 

@@ -60,6 +60,7 @@ void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics) {
   const geometry::Pose2 goal = pipeline_.goal_pose();
   namespace fs = std::filesystem;
   if (video_) video_->close();
+  pipeline_.write_files(folder_);
 
   {
     io::CsvWriter csv(folder_ + "/trajectory.csv",

@@ -13,6 +13,19 @@ const std::vector<std::pair<std::string, std::string>>& builtin_scenarios() {
   return builtin_scenario_texts();
 }
 
+std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list) {
+  require(list.is_sequence() && list.size() >= 2, "{}: 'waypoints' must be a list of at least two "
+          "[x, y]", list.where());
+  std::vector<Eigen::Vector2d> w;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const auto v = list.at(i).value<std::vector<double>>();
+    require(v.size() == 2 && std::isfinite(v[0]) && std::isfinite(v[1]),
+            "{}: waypoint {} must be [x, y] with finite numbers", list.where(), i);
+    w.emplace_back(v[0], v[1]);
+  }
+  return w;
+}
+
 geometry::Pose2 parse_pose(const ConfigNode& n, const geometry::Pose2& fallback) {
   if (!n.defined()) return fallback;
   n.check_keys({"x", "y", "theta_deg"});

@@ -42,19 +42,6 @@ void parse_perception(const ConfigNode& p, StereoMappingConfig& c) {
   m.seed = static_cast<std::uint64_t>(p.integer("seed", static_cast<int>(m.seed), 0));
 }
 
-std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list) {
-  require(list.is_sequence() && list.size() >= 2, "{}: 'waypoints' must be a list of at least two "
-          "[x, y]", list.where());
-  std::vector<Eigen::Vector2d> w;
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const auto v = list.at(i).value<std::vector<double>>();
-    require(v.size() == 2 && std::isfinite(v[0]) && std::isfinite(v[1]),
-            "{}: waypoint {} must be [x, y] with finite numbers", list.where(), i);
-    w.emplace_back(v[0], v[1]);
-  }
-  return w;
-}
-
 void parse_controller(const Scenario& s, StereoMappingConfig& c) {
   auto& f = c.follower;
   f.max_v = s.safety.max_v;

@@ -10,6 +10,7 @@
 #include "visnav/app/stereo_exploration_pipeline.hpp"
 #include "visnav/app/stereo_mapping_pipeline.hpp"
 #include "visnav/app/system.hpp"
+#include "visnav/app/visual_map_pipeline.hpp"
 #include "visnav/core/error.hpp"
 
 namespace visnav::app {
@@ -24,6 +25,7 @@ const std::vector<SystemInfo>& systems() {
       stereo_exploration_system(),
       pbvs_fov_system(),
       pbvs_single_law_system(),
+      visual_map_system(),
   };
   return all;
 }

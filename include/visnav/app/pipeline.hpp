@@ -35,6 +35,8 @@ class Pipeline {
   virtual std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog&) const {
     return {};
   }
+  /// System-specific files for the run folder (e.g. the visual map built by the run).
+  virtual void write_files(const std::string& /*folder*/) const {}
 };
 
 /// The simulated half every pipeline shares: the robot (true pose and odometry), the camera

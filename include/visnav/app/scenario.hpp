@@ -118,6 +118,8 @@ struct Scenario {
 /// A pose section {x, y, theta_deg} (strict keys); `fallback` where absent. For systems' parsers.
 geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback);
 
+/// A list of at least two [x, y] waypoints (finite). For systems' parsers.
+std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list);
 /// A camera mount section {position, pitch_deg, yaw_deg} (strict keys; absent angles are 0);
 /// `fallback` where the section is absent.
 robot::CameraMount parse_mount(const ConfigNode& node, const robot::CameraMount& fallback);

@@ -280,7 +280,7 @@ std::vector<std::pair<std::string, std::string>> VisualMapPipeline::extra_plots(
     const RunLog& log) const {
   const mapping::VisualMap& vm = map();
   io::SvgPlot::Options o;
-  o.title = "Hybrid visual map: nodes, edges, exploration and navigation paths";
+  o.title = "Visual map: nodes, edges and paths";
   o.x_label = "x [m]";
   o.y_label = "y [m]";
   o.equal_aspect = true;

@@ -40,6 +40,13 @@ std::string image_path(const std::string& map_path, std::size_t i) {
 
 // ---- reading ------------------------------------------------------------------------------
 
+/// OpenCV's own description of an error, on one line (its `msg` spans lines).
+std::string cv_reason(const cv::Exception& e) {
+  std::string r = e.err;
+  std::replace(r.begin(), r.end(), '\n', ' ');
+  return r;
+}
+
 double read_number(const cv::FileNode& n, const std::string& path, const std::string& key) {
   if (n.empty() || n.isNone() || !(n.isReal() || n.isInt()))
     fail("{}: field '{}' must be a number", path, key);
@@ -78,7 +85,7 @@ cv::Mat read_matrix(const cv::FileNode& n, const std::string& path, const std::s
   try {
     n >> m;
   } catch (const cv::Exception& e) {
-    fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, e.msg);
+    fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, cv_reason(e));
   } catch (const std::exception& e) {
     fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, e.what());
   }
@@ -122,7 +129,7 @@ void save_visual_map(const VisualMap& map, const std::string& path) {
     fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML |
                       cv::FileStorage::WRITE_BASE64);
   } catch (const cv::Exception& e) {
-    fail("{}: cannot write the visual map: {}", path, e.msg);
+    fail("{}: cannot write the visual map: {}", path, cv_reason(e));
   }
   require(fs.isOpened(), "{}: cannot write the visual map", path);
   const auto& k = map.intrinsics;
@@ -168,7 +175,7 @@ VisualMap load_visual_map(const std::string& path) {
     if (!fs.open(path, cv::FileStorage::READ))
       fail("{}: cannot be opened as a visual map (OpenCV FileStorage)", path);
   } catch (const cv::Exception& e) {
-    fail("{}: malformed visual map: {}", path, e.msg);
+    fail("{}: malformed visual map: {}", path, cv_reason(e));
   } catch (const std::exception& e) {
     fail("{}: malformed visual map: {}", path, e.what());
   }
@@ -233,7 +240,7 @@ VisualMap load_visual_map(const std::string& path) {
       map.edges.push_back(edge);
     }
   } catch (const cv::Exception& e) {
-    fail("{}: malformed visual map: {}", path, e.msg);
+    fail("{}: malformed visual map: {}", path, cv_reason(e));
   } catch (const Error& e) {
     throw;
   } catch (const std::exception& e) {

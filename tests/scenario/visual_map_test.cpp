@@ -44,28 +44,30 @@ TEST_F(VisualMapRun, ParksAtTheGoalNodeFromAKidnappedStartAndItsMapLoads) {
   EXPECT_NE(map["start_node"], map["goal_node"]);
 
   // The map file of the run: loaded, it has what the run reported.
-  const std::string file = file("map.yml");
-  const visnav::mapping::VisualMap vm = visnav::mapping::load_visual_map(file);
+  const std::string map_file = file("map.yml");
+  const visnav::mapping::VisualMap vm = visnav::mapping::load_visual_map(map_file);
   EXPECT_EQ(static_cast<int>(vm.nodes.size()), map["nodes"].get<int>());
   EXPECT_EQ(static_cast<int>(vm.edges.size()), map["edges"].get<int>());
 
   // Another camera: the map is refused, exit code 2, one line.
   expect_one_line_exit_2("run visual-map --quiet --set run.video=false --set perception.map=" +
-                             file + " --set camera.fx=300",
+                             map_file + " --set camera.fx=300",
                          "another camera");
   expect_one_line_exit_2("run visual-map --quiet --set run.video=false --set perception.map=" +
-                             file + " --set camera.width=640 --set camera.height=480",
+                             map_file + " --set camera.width=640 --set camera.height=480",
                          "another camera");
   // A corrupt map (cut in half) and a file that is no map.
-  std::ifstream in(file, std::ios::binary);
+  std::ifstream in(map_file, std::ios::binary);
   const std::string text{std::istreambuf_iterator<char>(in), {}};
-  std::ofstream(this->file("cut.yml")) << text.substr(0, text.size() / 2);
-  expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + this->file("cut.yml"),
+  std::ofstream(file("cut.yml")) << text.substr(0, text.size() / 2);
+  expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + file("cut.yml"),
                          "cut.yml");
-  std::ofstream(this->file("not.yml")) << "hello: [1, 2\n";
-  expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + this->file("not.yml"),
+  std::ofstream(file("not.yml")) << "hello: [1, 2\n";
+  expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + file("not.yml"),
                          "not.yml");
-  expect_one_line_exit_2("run visual-map --quiet --set controller.goal_node=500", "goal_node");
+  expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + map_file +
+                             " --set controller.goal_node=500",
+                         "goal_node");
 }
 
 TEST(VisualMapConfig, BadKeysAreErrors) {

@@ -49,16 +49,16 @@ vision::Observation VisualMapPerception::process(const camera::Frame& frame) {
     if (next.ok && next.inliers >= options_.advance_min_inliers) ++route_index_;
   }
   LocaliseResult fix = localise_in_node(map_, route_[route_index_], f, options_.localise);
-  // All nodes share the map frame: when the target does not localise the image (yet), the node
-  // just left may.
-  if (!fix.ok && route_index_ > 0)
-    fix = localise_in_node(map_, route_[route_index_ - 1], f, options_.localise);
   if (fix.ok && route_index_ + 1 < route_.size() &&
       geometry::position_distance(fix.pose, map_.nodes[route_[route_index_]].pose) <
           options_.reach_m) {
     ++route_index_;  // reached an intermediate node whose successor was not localised yet
     fix = localise_in_node(map_, route_[route_index_], f, options_.localise);
   }
+  // All nodes share the map frame: when the target does not localise the image (yet), the node
+  // just left may.
+  if (!fix.ok && route_index_ > 0)
+    fix = localise_in_node(map_, route_[route_index_ - 1], f, options_.localise);
   m.target = route_[route_index_];
   m.target_pose = map_.nodes[m.target].pose;
   m.target_is_goal = route_index_ + 1 == route_.size();

@@ -100,6 +100,7 @@ cv::Mat read_matrix(const cv::FileNode& n, const std::string& path, const std::s
 /// the size; other float descriptors are stored as they are.
 cv::Mat compact_descriptors(const cv::Mat& d) {
   if (d.empty()) return cv::Mat(0, 128, CV_8U);
+  if (!cv::checkRange(d)) return d;  // kept as it is (the reader refuses it)
   cv::Mat bytes, back;
   d.convertTo(bytes, CV_8U);
   bytes.convertTo(back, CV_32F);
@@ -213,6 +214,8 @@ VisualMap load_visual_map(const std::string& path) {
       const cv::Mat pt = read_matrix(n["points"], path, key + ".points", 3, CV_32F);
       read_matrix(n["descriptors"], path, key + ".descriptors", 128, -1)
           .convertTo(node.descriptors, CV_32F);
+      if (!cv::checkRange(node.descriptors))
+        fail("{}: '{}.descriptors' holds values that are not finite", path, key);
       if (px.rows != pt.rows || px.rows != node.descriptors.rows)
         fail("{}: '{}' has {} pixels, {} points and {} descriptors", path, key, px.rows, pt.rows,
              node.descriptors.rows);

@@ -125,6 +125,10 @@ TEST_F(VisualMapFile, CorruptFilesAreOneLineErrors) {
   huge.replace(at, 8, "rows: 2000000000");
   write("huge.yml", huge);
   EXPECT_NE(load_error("huge.yml"), "");
+  VisualMap nan_map = synthetic_map();
+  nan_map.nodes[1].descriptors.at<float>(3, 7) = std::nanf("");
+  save_visual_map(nan_map, file("nan.yml"));
+  EXPECT_NE(load_error("nan.yml").find("not finite"), std::string::npos);
   std::string edge = good;
   const auto e = edge.find("b: 2\n");
   ASSERT_NE(e, std::string::npos) << good.substr(good.size() - 200);

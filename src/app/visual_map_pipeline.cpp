@@ -41,8 +41,7 @@ void parse_perception(const ConfigNode& p, VisualMapConfig& c) {
   c.build.edge_min_inliers = p.integer("edge_min_inliers", c.build.edge_min_inliers, 8, 100000);
   c.build.min_baseline_m = p.number("min_baseline_m", c.build.min_baseline_m, 0.01, 100);
   auto& n = c.navigation;
-  n.retrieval_min_inliers =
-      p.integer("retrieval_min_inliers", n.retrieval_min_inliers, 8, 100000);
+  n.retrieval_min_inliers = p.integer("retrieval_min_inliers", n.retrieval_min_inliers, 8, 100000);
   n.localise.min_inliers = p.integer("localise_min_inliers", n.localise.min_inliers, 6, 100000);
   n.advance_min_inliers = p.integer("advance_min_inliers", n.advance_min_inliers, 6, 100000);
   n.localise.reprojection_px = p.number("reprojection_px", n.localise.reprojection_px, 0.1, 100);
@@ -118,8 +117,9 @@ VisualMapConfig parse_visual_map_config(const Scenario& s) {
 SystemInfo visual_map_system() {
   SystemInfo info;
   info.name = "visual-map";
-  info.description = "hybrid visual map: exploration, SIFT retrieval of a kidnapped start, "
-                     "node path and PBVS node to node (from PBVS Towards IBVS, 1.3.4)";
+  info.description =
+      "hybrid visual map: exploration, SIFT retrieval of a kidnapped start, "
+      "node path and PBVS node to node (from PBVS Towards IBVS, 1.3.4)";
   info.docs = "docs/visual-map.md";
   info.parse = [](const Scenario& s) { return std::any(parse_visual_map_config(s)); };
   info.simulate = [](const Scenario& s) { return std::make_unique<VisualMapPipeline>(s); };
@@ -152,10 +152,9 @@ VisualMapPipeline::VisualMapPipeline(const Scenario& scenario)
   const mapping::MapNode& goal = map.nodes[config_.navigation.goal_node];
   goal_world_ = goal.true_pose ? *goal.true_pose : to_world(goal.pose);
   goal_image_ = goal.image;
-  if (goal_image_.empty()) renderer.render(world_, platform_.world_T_camera(goal_world_),
-                                           goal_image_, nullptr);
-  perception_ = std::make_unique<mapping::VisualMapPerception>(std::move(map),
-                                                               config_.navigation);
+  if (goal_image_.empty())
+    renderer.render(world_, platform_.world_T_camera(goal_world_), goal_image_, nullptr);
+  perception_ = std::make_unique<mapping::VisualMapPerception>(std::move(map), config_.navigation);
   controller_ = std::make_unique<control::NodeServoController>(config_.law);
   sim_camera_ = std::make_unique<sim::SimulatedCamera>(
       world_, renderer, [this] { return platform_.true_world_T_camera(); },
@@ -167,8 +166,7 @@ mapping::VisualMap VisualMapPipeline::explore(sim::Renderer& renderer, Rng rng) 
   const Scenario& s = scenario_;
   sim::SimulatedRobot robot(s.drive, config_.explore_start, s.odometry, rng.split());
   control::WaypointFollower follower(config_.route, config_.follower);
-  mapping::VisualMapBuilder builder(s.camera.intrinsics, platform_.robot_T_camera(),
-                                    config_.build);
+  mapping::VisualMapBuilder builder(s.camera.intrinsics, platform_.robot_T_camera(), config_.build);
   Rng noise = rng.split();
   cv::Mat image;
   double t = 0.0;
@@ -189,8 +187,10 @@ mapping::VisualMap VisualMapPipeline::explore(sim::Renderer& renderer, Rng rng) 
   world_T_map_ = builder.odometry_T_map();
   world_known_ = true;
   mapping::VisualMap map = builder.finish();
-  require(map.nodes.size() >= 2, "scenario '{}': the exploration made {} map node(s); the route "
-          "is too short or the scene has too few features", s.name, map.nodes.size());
+  require(map.nodes.size() >= 2,
+          "scenario '{}': the exploration made {} map node(s); the route "
+          "is too short or the scene has too few features",
+          s.name, map.nodes.size());
   return map;
 }
 
@@ -200,8 +200,8 @@ Pose2 VisualMapPipeline::to_world(const Pose2& map_pose) const {
 }
 
 Loop VisualMapPipeline::loop() {
-  Loop loop = platform_.loop(sim_camera_.get(), perception_.get(), controller_.get(),
-                             safety_.get());
+  Loop loop =
+      platform_.loop(sim_camera_.get(), perception_.get(), controller_.get(), safety_.get());
   loop.estimate = [this](const vision::Observation& o, const Pose2& odometry) {
     return estimate(o, odometry);
   };

@@ -4,11 +4,16 @@ namespace visnav::control {
 
 std::string_view to_string(NodeServoPhase phase) {
   switch (phase) {
-    case NodeServoPhase::retrieval: return "retrieval";
-    case NodeServoPhase::servo: return "servo";
-    case NodeServoPhase::at_node: return "at-node";
-    case NodeServoPhase::converged: return "converged";
-    case NodeServoPhase::lost: return "lost";
+    case NodeServoPhase::retrieval:
+      return "retrieval";
+    case NodeServoPhase::servo:
+      return "servo";
+    case NodeServoPhase::at_node:
+      return "at-node";
+    case NodeServoPhase::converged:
+      return "converged";
+    case NodeServoPhase::lost:
+      return "lost";
   }
   return "unknown";
 }

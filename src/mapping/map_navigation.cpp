@@ -44,8 +44,8 @@ vision::Observation VisualMapPerception::process(const camera::Frame& frame) {
   m.recognised = true;
   // The approach to the current node ends once the next node's features localise the robot.
   if (route_index_ + 1 < route_.size()) {
-    const LocaliseResult next = localise_in_node(map_, route_[route_index_ + 1], f,
-                                                 options_.localise);
+    const LocaliseResult next =
+        localise_in_node(map_, route_[route_index_ + 1], f, options_.localise);
     if (next.ok && next.inliers >= options_.advance_min_inliers) ++route_index_;
   }
   LocaliseResult fix = localise_in_node(map_, route_[route_index_], f, options_.localise);

@@ -27,8 +27,7 @@ bool finite(const Eigen::Vector3d& p) { return p.allFinite(); }
 /// map_T_robot -> camera_T_map as a 3x4 projection K [R | t].
 Eigen::Matrix<double, 3, 4> projection(const Eigen::Matrix3d& K, const Pose2& pose,
                                        const Eigen::Isometry3d& robot_T_camera) {
-  const Eigen::Isometry3d camera_T_map =
-      (geometry::to_isometry(pose) * robot_T_camera).inverse();
+  const Eigen::Isometry3d camera_T_map = (geometry::to_isometry(pose) * robot_T_camera).inverse();
   return K * camera_T_map.matrix().topRows<3>();
 }
 
@@ -66,7 +65,8 @@ int read_int(const cv::FileNode& n, const std::string& path, const std::string& 
 // Scalars, not vectors: FileStorage's base64 mode would encode a vector, and poses should stay
 // readable in the file.
 void write_pose(cv::FileStorage& fs, const char* key, const Pose2& p) {
-  fs << key << "{" << "x" << p.x << "y" << p.y << "theta" << p.theta << "}";
+  fs << key << "{"
+     << "x" << p.x << "y" << p.y << "theta" << p.theta << "}";
 }
 
 Pose2 read_pose(const cv::FileNode& n, const std::string& path, const std::string& key) {
@@ -127,8 +127,8 @@ std::vector<int> VisualMap::neighbours(int i) const {
 void save_visual_map(const VisualMap& map, const std::string& path) {
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML |
-                      cv::FileStorage::WRITE_BASE64);
+    fs.open(path,
+            cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML | cv::FileStorage::WRITE_BASE64);
   } catch (const cv::Exception& e) {
     fail("{}: cannot write the visual map: {}", path, cv_reason(e));
   }
@@ -136,11 +136,14 @@ void save_visual_map(const VisualMap& map, const std::string& path) {
   const auto& k = map.intrinsics;
   fs << "visnav_visual_map" << kFormatVersion;
   fs << "image_width" << k.width << "image_height" << k.height;
-  fs << "camera" << "{" << "fx" << k.fx << "fy" << k.fy << "cx" << k.cx << "cy" << k.cy << "}";
+  fs << "camera"
+     << "{"
+     << "fx" << k.fx << "fy" << k.fy << "cx" << k.cx << "cy" << k.cy << "}";
   cv::Mat mount;
   cv::eigen2cv(Eigen::Matrix4d(map.robot_T_camera.matrix()), mount);
   fs << "robot_T_camera" << mount;
-  fs << "nodes" << "[";
+  fs << "nodes"
+     << "[";
   for (std::size_t i = 0; i < map.nodes.size(); ++i) {
     const MapNode& n = map.nodes[i];
     require(n.descriptors.rows == static_cast<int>(n.pixels.size()) &&
@@ -162,9 +165,11 @@ void save_visual_map(const VisualMap& map, const std::string& path) {
     if (!n.image.empty()) cv::imwrite(image_path(path, i), n.image);
   }
   fs << "]";
-  fs << "edges" << "[";
+  fs << "edges"
+     << "[";
   for (const auto& e : map.edges)
-    fs << "{" << "a" << e.a << "b" << e.b << "inliers" << e.inliers << "}";
+    fs << "{"
+       << "a" << e.a << "b" << e.b << "inliers" << e.inliers << "}";
   fs << "]";
   fs.release();
 }
@@ -209,7 +214,8 @@ VisualMap load_visual_map(const std::string& path) {
       if (!n.isMap()) fail("{}: field '{}' must be a map", path, key);
       MapNode node;
       node.pose = read_pose(n["pose"], path, key + ".pose");
-      if (!n["true_pose"].empty()) node.true_pose = read_pose(n["true_pose"], path, key + ".true_pose");
+      if (!n["true_pose"].empty())
+        node.true_pose = read_pose(n["true_pose"], path, key + ".true_pose");
       const cv::Mat px = read_matrix(n["pixels"], path, key + ".pixels", 2, CV_64F);
       const cv::Mat pt = read_matrix(n["points"], path, key + ".points", 3, CV_32F);
       read_matrix(n["descriptors"], path, key + ".descriptors", 128, -1)
@@ -252,8 +258,7 @@ VisualMap load_visual_map(const std::string& path) {
   return map;
 }
 
-void check_map_camera(const VisualMap& map, const camera::Intrinsics& k,
-                      const std::string& where) {
+void check_map_camera(const VisualMap& map, const camera::Intrinsics& k, const std::string& where) {
   const auto& m = map.intrinsics;
   const bool same = m.width == k.width && m.height == k.height && std::abs(m.fx - k.fx) < 1e-6 &&
                     std::abs(m.fy - k.fy) < 1e-6 && std::abs(m.cx - k.cx) < 1e-6 &&
@@ -318,8 +323,10 @@ RetrievalResult retrieve_node(const VisualMap& map, const vision::Features& curr
 
 std::vector<int> shortest_node_path(const VisualMap& map, int from, int to, double hop_cost_m) {
   const int n = static_cast<int>(map.nodes.size());
-  require(from >= 0 && from < n && to >= 0 && to < n, "visual map: node {} or {} is not one of "
-          "its {} nodes", from, to, n);
+  require(from >= 0 && from < n && to >= 0 && to < n,
+          "visual map: node {} or {} is not one of "
+          "its {} nodes",
+          from, to, n);
   std::vector<double> dist(n, std::numeric_limits<double>::infinity());
   std::vector<int> prev(n, -1);
   using Item = std::pair<double, int>;
@@ -332,8 +339,8 @@ std::vector<int> shortest_node_path(const VisualMap& map, int from, int to, doub
     if (d > dist[i]) continue;
     if (i == to) break;
     for (const int j : map.neighbours(i)) {
-      const double c = d + geometry::position_distance(map.nodes[i].pose, map.nodes[j].pose) +
-                       hop_cost_m;
+      const double c =
+          d + geometry::position_distance(map.nodes[i].pose, map.nodes[j].pose) + hop_cost_m;
       if (c < dist[j]) {
         dist[j] = c;
         prev[j] = i;
@@ -353,8 +360,8 @@ LocaliseResult localise_in_node(const VisualMap& map, int node, const vision::Fe
   LocaliseResult r;
   const MapNode& n = map.nodes.at(static_cast<std::size_t>(node));
   if (current.descriptors.empty() || n.descriptors.empty()) return r;
-  const auto matches = vision::match_descriptors(current.descriptors, n.descriptors,
-                                                 options.matching);
+  const auto matches =
+      vision::match_descriptors(current.descriptors, n.descriptors, options.matching);
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
   for (const auto& m : matches) {
@@ -438,8 +445,8 @@ bool VisualMapBuilder::add_frame(const cv::Mat& image, const Pose2& odometry,
   const MapNode& last = map_.nodes.back();
   const auto m = match_geometric(frame.pixels, frame.descriptors, last.pixels, last.descriptors,
                                  options_.match);
-  const double overlap = static_cast<double>(m.inliers.size()) /
-                         std::max<std::size_t>(1, last.pixels.size());
+  const double overlap =
+      static_cast<double>(m.inliers.size()) / std::max<std::size_t>(1, last.pixels.size());
   if (overlap < options_.overlap_threshold && previous_) {
     // Steps 2-5: the last frame that still overlapped becomes the next node.
     map_.nodes.push_back(std::move(*previous_));
@@ -468,7 +475,8 @@ void VisualMapBuilder::triangulate_edge(const MapEdge& e, const std::vector<visi
     A.row(1) = xa.y() * Pa.row(2) - Pa.row(1);
     A.row(2) = xb.x() * Pb.row(2) - Pb.row(0);
     A.row(3) = xb.y() * Pb.row(2) - Pb.row(1);
-    const Eigen::Vector4d h = Eigen::JacobiSVD<Eigen::Matrix4d>(A, Eigen::ComputeFullV).matrixV().col(3);
+    const Eigen::Vector4d h =
+        Eigen::JacobiSVD<Eigen::Matrix4d>(A, Eigen::ComputeFullV).matrixV().col(3);
     if (std::abs(h[3]) < 1e-12) continue;
     const Eigen::Vector3d X = h.head<3>() / h[3];
     bool good = true;
@@ -508,8 +516,8 @@ VisualMap VisualMapBuilder::finish() {
     for (int j = i + 1; j < n; ++j) {
       const MapNode& a = map_.nodes[i];
       const MapNode& b = map_.nodes[j];
-      const auto m = match_geometric(a.pixels, a.descriptors, b.pixels, b.descriptors,
-                                     options_.match);
+      const auto m =
+          match_geometric(a.pixels, a.descriptors, b.pixels, b.descriptors, options_.match);
       const int k = static_cast<int>(m.inliers.size());
       if (k < options_.edge_min_inliers) continue;
       const MapEdge e{i, j, k};

@@ -52,7 +52,9 @@ VisualMap synthetic_map() {
 class VisualMapFile : public test::TempDirTest {
  protected:
   VisualMapFile() : TempDirTest("visnav_visual_map_") {}
-  void write(const std::string& name, const std::string& text) { std::ofstream(file(name)) << text; }
+  void write(const std::string& name, const std::string& text) {
+    std::ofstream(file(name)) << text;
+  }
   std::string text_of(const std::string& name) {
     std::ifstream in(file(name));
     return {std::istreambuf_iterator<char>(in), {}};
@@ -179,8 +181,7 @@ TEST(VisualMapLocalise, PnpRecoversTheRobotPoseFromANodesPoints) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   MapNode node;
   std::vector<Eigen::Vector3d> pts;
-  for (int i = 0; i < 150; ++i)
-    pts.emplace_back(4.0 + 0.5 * u(gen), 2.0 * u(gen), 1.0 + u(gen));
+  for (int i = 0; i < 150; ++i) pts.emplace_back(4.0 + 0.5 * u(gen), 2.0 * u(gen), 1.0 + u(gen));
   const Pose2 truth{0.4, -0.3, 0.12};
   const Eigen::Isometry3d camera_T_map =
       (geometry::to_isometry(truth) * m.robot_T_camera).inverse();

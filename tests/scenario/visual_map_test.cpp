@@ -2,6 +2,8 @@
 // images: the exploration builds the map, the kidnapped robot recognises its node, follows the
 // node path and parks at the goal node. The map it wrote is then loaded by a second run; a
 // corrupt map or one from another camera is exit code 2 with one line.
+#include "visnav/mapping/visual_map.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -10,7 +12,6 @@
 #include "../support/temp_dir_test.hpp"
 #include "visnav/app/run_scenario.hpp"
 #include "visnav/core/error.hpp"
-#include "visnav/mapping/visual_map.hpp"
 
 using namespace visnav::app;
 
@@ -65,9 +66,9 @@ TEST_F(VisualMapRun, ParksAtTheGoalNodeFromAKidnappedStartAndItsMapLoads) {
   std::ofstream(file("not.yml")) << "hello: [1, 2\n";
   expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + file("not.yml"),
                          "not.yml");
-  expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + map_file +
-                             " --set controller.goal_node=500",
-                         "goal_node");
+  expect_one_line_exit_2(
+      "run visual-map --quiet --set perception.map=" + map_file + " --set controller.goal_node=500",
+      "goal_node");
 }
 
 TEST(VisualMapConfig, BadKeysAreErrors) {

@@ -50,10 +50,9 @@ TEST(VisualMapRetrieval, AKidnappedImageFindsItsNode) {
   fo.sift_contrast_threshold = 0.02;
   vision::FeatureExtractor extractor(fo);
   // Eight nodes: at two places facing each wall.
-  const std::vector<Pose2> poses{{-2.0, -2.0, 0.0},        {2.0, 2.0, 0.0},
-                                 {-2.0, -2.0, M_PI / 2},   {2.0, -1.0, M_PI / 2},
-                                 {2.0, 2.0, M_PI},         {-1.0, 1.0, M_PI},
-                                 {1.0, 1.0, -M_PI / 2},    {-2.5, 2.0, -M_PI / 2}};
+  const std::vector<Pose2> poses{
+      {-2.0, -2.0, 0.0}, {2.0, 2.0, 0.0},   {-2.0, -2.0, M_PI / 2}, {2.0, -1.0, M_PI / 2},
+      {2.0, 2.0, M_PI},  {-1.0, 1.0, M_PI}, {1.0, 1.0, -M_PI / 2},  {-2.5, 2.0, -M_PI / 2}};
   mapping::VisualMap map;
   map.intrinsics = K;
   map.robot_T_camera = robot_T_camera();
@@ -86,8 +85,8 @@ TEST(VisualMapRetrieval, AKidnappedImageFindsItsNode) {
       (same ? same_wall : other_walls) = std::max(same ? same_wall : other_walls, r.inliers[j]);
     }
     EXPECT_GT(r.inliers[i], same_wall + 20) << "node " << i;
-    EXPECT_LT(other_walls, r.inliers[i] / 2) << "node " << i << ": " << r.inliers[i] << " vs "
-                                             << other_walls;
+    EXPECT_LT(other_walls, r.inliers[i] / 2)
+        << "node " << i << ": " << r.inliers[i] << " vs " << other_walls;
   }
   // Control: a view of the bare floor and sky (no panel) recognises no node.
   const Pose2 nowhere{0.0, 0.0, 0.0};

@@ -23,8 +23,8 @@ struct MapNavigationOptions {
   /// The next node must localise the image with this many PnP inliers for the target to move
   /// on (more than a fix needs: a far node seen at a glance is not yet "tracked").
   int advance_min_inliers = 40;
-  double reach_m = 0.3;     ///< intermediate node reached within this, next not localised yet
-  double hop_cost_m = 0.5;  ///< see shortest_node_path
+  double reach_m = 0.3;       ///< intermediate node reached within this, next not localised yet
+  double hop_cost_m = 0.5;    ///< see shortest_node_path
   int max_coast_frames = 10;  ///< frames without a fix that still count as valid (odometry)
 };
 
@@ -34,7 +34,7 @@ struct MapNavigationObservation {
   bool localised = false;   ///< a PnP fix in this frame
   geometry::Pose2 pose;     ///< map_T_robot of the fix
   int inliers = 0;
-  int target = -1;          ///< node being approached
+  int target = -1;              ///< node being approached
   geometry::Pose2 target_pose;  ///< its map pose
   bool target_is_goal = false;
 };

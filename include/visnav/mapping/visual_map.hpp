@@ -41,7 +41,7 @@ struct MapEdge {
 };
 
 struct VisualMap {
-  camera::Intrinsics intrinsics;          ///< the camera the map was made with
+  camera::Intrinsics intrinsics;  ///< the camera the map was made with
   Eigen::Isometry3d robot_T_camera = Eigen::Isometry3d::Identity();
   std::vector<MapNode> nodes;
   std::vector<MapEdge> edges;
@@ -75,8 +75,8 @@ MapMatches match_geometric(const std::vector<Eigen::Vector2d>& pixels1, const cv
 
 /// Image retrieval: the current features against every node, best by geometric inliers.
 struct RetrievalResult {
-  int node = -1;                ///< best node, -1 when none reaches min_inliers
-  std::vector<int> inliers;     ///< per node
+  int node = -1;             ///< best node, -1 when none reaches min_inliers
+  std::vector<int> inliers;  ///< per node
 };
 RetrievalResult retrieve_node(const VisualMap& map, const vision::Features& current,
                               const MapMatchOptions& options, int min_inliers);
@@ -142,7 +142,7 @@ class VisualMapBuilder {
   vision::FeatureExtractor extractor_;
   VisualMap map_;
   geometry::Pose2 origin_;
-  std::optional<MapNode> previous_;  // the last frame, a node candidate
+  std::optional<MapNode> previous_;            // the last frame, a node candidate
   std::vector<std::vector<double>> parallax_;  // per node and feature: of its 3-D estimate
 };
 

@@ -61,6 +61,9 @@ json run_one(const std::string& scenario, const SweepStart& start,
     r["steps"] = m["steps"];
     r["sim_time_s"] = m["sim_time_s"];
     r["frame_ms_median"] = m["timing"]["frame_ms_median"];
+    // The field-of-view systems' own measure of success: features outside the semi-aperture.
+    if (m.contains("fov") && m["fov"].contains("violations"))
+      r["fov_violations"] = m["fov"]["violations"];
   } catch (const std::exception& e) {
     r["success"] = false;
     r["status"] = "error";
@@ -193,8 +196,13 @@ json summarize_sweep(const json& sweep, const std::vector<json>& runs) {
   int successes = 0;
   std::vector<double> pos, head, pos_ok, head_ok, frame_ms;
   std::map<std::string, int> reasons;
+  int fov_runs = 0, fov_violating = 0;
   for (const auto& r : runs) {
     const bool ok = r.value("success", false);
+    if (r.contains("fov_violations")) {
+      ++fov_runs;
+      fov_violating += r["fov_violations"].get<int>() > 0;
+    }
     successes += ok;
     pos.push_back(number(r, "position_error_m"));
     head.push_back(number(r, "heading_error_deg"));
@@ -208,6 +216,8 @@ json summarize_sweep(const json& sweep, const std::vector<json>& runs) {
   }
   const int n = static_cast<int>(runs.size());
   const auto ci = wilson_interval(successes, n);
+  json fov = nullptr;
+  if (fov_runs > 0) fov = {{"runs", fov_runs}, {"runs_with_violations", fov_violating}};
   return {{"sweep", sweep},
           {"runs", n},
           {"successes", successes},
@@ -216,6 +226,7 @@ json summarize_sweep(const json& sweep, const std::vector<json>& runs) {
           {"position_error_m", {{"all", quantiles(pos)}, {"successes", quantiles(pos_ok)}}},
           {"heading_error_deg", {{"all", quantiles(head)}, {"successes", quantiles(head_ok)}}},
           {"failure_reasons", reasons},
+          {"fov", fov},
           {"timing", {{"frame_ms_median", quantiles(frame_ms)}}}};
 }
 

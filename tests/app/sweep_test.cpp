@@ -154,3 +154,15 @@ TEST(Sweep, BadInput) {
   o.overrides = {"run.no_such_key=1"};
   EXPECT_THROW(run_sweep("epipolar-homing-points", o), Error);
 }
+
+TEST(SweepSummary, CountsRunsThatLeftTheFieldOfView) {
+  const std::vector<nlohmann::json> runs = {
+      {{"success", true}, {"fov_violations", 0}},
+      {{"success", true}, {"fov_violations", 3}},
+      {{"success", false}, {"reason", "timed out"}, {"fov_violations", 0}}};
+  const nlohmann::json s = summarize_sweep({}, runs);
+  EXPECT_EQ(s["fov"]["runs"], 3);
+  EXPECT_EQ(s["fov"]["runs_with_violations"], 1);
+  // Systems without a field-of-view measure report none.
+  EXPECT_TRUE(summarize_sweep({}, {{{"success", true}}})["fov"].is_null());
+}

@@ -1,5 +1,6 @@
 #include "visnav/vision/harris_laplace.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -124,12 +125,26 @@ std::vector<cv::KeyPoint> detect_harris_laplace(const cv::Mat& gray,
           if (hist[b] > hist[best]) best = b;
         cv::KeyPoint kp(static_cast<float>(fx), static_cast<float>(fy),
                         static_cast<float>(o.size_factor * L.sigma), 10.0f * best + 5.0f, v,
-                        0);  // octave 0: SIFT's compute() unpacks this field as its pyramid index
+                        0);
+        set_sift_octave(kp);
         out.push_back(kp);
       }
     }
   }
   return out;
+}
+
+void set_sift_octave(cv::KeyPoint& kp, int octave_layers) {
+  require(octave_layers >= 1 && kp.size > 0, "set_sift_octave: need octave_layers >= 1, size > 0");
+  // OpenCV's SIFT (4.x, calcDescriptors) unpacks octave = kp.octave & 255, layer = (>> 8) & 255,
+  // describes from gpyr[(octave - first) * (layers + 3) + layer], whose blur is
+  // 1.6 * 2^(octave + layer / layers) full-resolution pixels, with a window scaled by size / 2.
+  // Level k = octave * layers + layer; k < 0 would make SIFT upsample the whole image, so the
+  // finest scales share level 0 (they are at most 1.6 px).
+  constexpr double kSiftSigma = 1.6;
+  const double k = octave_layers * std::log2(0.5 * kp.size / kSiftSigma);
+  const int level = std::max(0, static_cast<int>(std::lround(k)));
+  kp.octave = (level / octave_layers) | ((level % octave_layers) << 8);
 }
 
 }  // namespace visnav::vision

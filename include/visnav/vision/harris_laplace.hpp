@@ -25,4 +25,10 @@ struct HarrisLaplaceOptions {
 std::vector<cv::KeyPoint> detect_harris_laplace(const cv::Mat& gray,
                                                 const HarrisLaplaceOptions& options = {});
 
+/// Sets `kp.octave` to the level of OpenCV's SIFT Gaussian pyramid (sigma 1.6, `octave_layers`
+/// per octave, no upsampled octave) whose blur is closest to the descriptor scale size / 2, in
+/// SIFT's packing (octave | layer << 8). SIFT's `compute` samples the descriptor from that level
+/// image, so each keypoint is described at its own scale, not from the finest image.
+void set_sift_octave(cv::KeyPoint& kp, int octave_layers = 3);
+
 }  // namespace visnav::vision

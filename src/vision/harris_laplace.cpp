@@ -124,8 +124,7 @@ std::vector<cv::KeyPoint> detect_harris_laplace(const cv::Mat& gray,
         for (int b = 1; b < 36; ++b)
           if (hist[b] > hist[best]) best = b;
         cv::KeyPoint kp(static_cast<float>(fx), static_cast<float>(fy),
-                        static_cast<float>(o.size_factor * L.sigma), 10.0f * best + 5.0f, v,
-                        0);
+                        static_cast<float>(o.size_factor * L.sigma), 10.0f * best + 5.0f, v, 0);
         set_sift_octave(kp);
         out.push_back(kp);
       }

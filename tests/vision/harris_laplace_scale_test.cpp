@@ -30,6 +30,7 @@ struct Scores {
   double repeatability = 0;  // re-detected within kPixelTol at a consistent scale / min(n1, n2)
   double median_ratio = 0;   // median size1 / size2 over position-only re-detections
   double matching = 0;       // correct mutual-nearest descriptor matches / min(n1, n2)
+  int correct = 0, correct_ratio = 0;  // correct matches without / with Lowe's ratio test 0.8
 };
 
 Scores score(const std::vector<cv::KeyPoint>& k1, const std::vector<cv::KeyPoint>& k2,
@@ -58,10 +59,17 @@ Scores score(const std::vector<cv::KeyPoint>& k1, const std::vector<cv::KeyPoint
     std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
     out.median_ratio = ratios[ratios.size() / 2];
   }
-  int correct = 0;
-  for (const Match& m : match_descriptors(d1, d2))
-    correct += cv::norm(rescaled(k1[m.index1].pt, s) - k2[m.index2].pt) <= kPixelTol;
-  out.matching = correct / denom;
+  auto count_correct = [&](const MatchOptions& mo) {
+    int correct = 0;
+    for (const Match& m : match_descriptors(d1, d2, mo))
+      correct += cv::norm(rescaled(k1[m.index1].pt, s) - k2[m.index2].pt) <= kPixelTol;
+    return correct;
+  };
+  out.correct = count_correct({});
+  MatchOptions ratio;
+  ratio.ratio = 0.8;
+  out.correct_ratio = count_correct(ratio);
+  out.matching = out.correct / denom;
   return out;
 }
 
@@ -85,15 +93,18 @@ TEST(HarrisLaplaceScale, SiftOctavePacking) {
 // Real images rescaled by 1/1.5 and 1/2 (cv::resize, INTER_AREA): Harris-Laplace scales must
 // follow the rescale, and describing each keypoint from the SIFT pyramid level of its scale
 // ("own scale") is compared with describing all from the finest image ("octave 0", the old
-// behaviour). Measured: the two give the same correct matches in total (SIFT's 4x4 cells,
-// each 3 sigma wide, already average the finest image's gradients), so what is asserted is no
-// regression, not a gain; the table is in docs/two-view.md.
+// behaviour). Measured: with mutual nearest neighbours the two give the same correct matches in
+// total (SIFT's 4x4 cells, each 3 sigma wide, already average the finest image's gradients);
+// with Lowe's ratio test own-scale gives a few % more. Table in docs/two-view.md.
 TEST(HarrisLaplaceScale, RescaledPairRepeatabilityAndMatching) {
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
-  std::printf("| image | scale | detector | keypoints (orig / rescaled) | repeatability | median "
-              "scale ratio | matching score, octave 0 | matching score, own scale |\n");
-  double total_before = 0, total_after = 0;
-  for (const char* name : {"box_in_scene.png", "box.png", "chessboard/left01.jpg"}) {
+  std::printf(
+      "| image | scale | detector | keypoints (orig / rescaled) | repeatability | median "
+      "scale ratio | matching score, octave 0 | matching score, own scale | correct with ratio "
+      "test "
+      "0.8, octave 0 / own scale |\n");
+  int total_before = 0, total_after = 0, ratio_before = 0, ratio_after = 0;
+  for (const char* name : {"box_in_scene.png", "box.png", "chessboard/left01.jpg", "aloeL.jpg"}) {
     const cv::Mat a = cv::imread(kData + name, cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(a.empty()) << name;
     for (double s : {1.5, 2.0}) {
@@ -115,32 +126,41 @@ TEST(HarrisLaplaceScale, RescaledPairRepeatabilityAndMatching) {
       EXPECT_GT(cv::norm(d1 - d1_before), 100.0) << name;
       const Scores after = score(h1, h2, d1, d2, s);
       const Scores before = score(f1, f2, d1_before, d2_before, s);
-      const double n = static_cast<double>(std::min(h1.size(), h2.size()));
-      total_after += after.matching * n;
-      total_before += before.matching * n;
+      total_after += after.correct;
+      total_before += before.correct;
+      ratio_after += after.correct_ratio;
+      ratio_before += before.correct_ratio;
 
+      std::printf(
+          "| %s | %.1f | Harris-Laplace | %zu / %zu | %.3f | %.2f | %.3f | %.3f | %d / %d |\n",
+          name, s, h1.size(), h2.size(), after.repeatability, after.median_ratio, before.matching,
+          after.matching, before.correct_ratio, after.correct_ratio);
+      EXPECT_NEAR(after.median_ratio, s, 0.2 * s) << name;  // scale selection follows the rescale
+      EXPECT_GT(after.repeatability, 0.4) << name;
+      // SIFT beside it (control), except on aloeL.jpg (1282x1110: 23000 SIFT keypoints, over a
+      // minute of this O(n^2) scoring and matching).
+      if (a.cols > 1000) continue;
       std::vector<cv::KeyPoint> s1, s2;
       cv::Mat e1, e2;
       sift->detectAndCompute(a, cv::noArray(), s1, e1);
       sift->detectAndCompute(b, cv::noArray(), s2, e2);
       const Scores ref = score(s1, s2, e1, e2, s);
 
-      std::printf("| %s | %.1f | Harris-Laplace | %zu / %zu | %.3f | %.2f | %.3f | %.3f |\n", name,
-                  s, h1.size(), h2.size(), after.repeatability, after.median_ratio,
-                  before.matching, after.matching);
-      std::printf("| %s | %.1f | SIFT | %zu / %zu | %.3f | %.2f | — | %.3f |\n", name, s,
-                  s1.size(), s2.size(), ref.repeatability, ref.median_ratio, ref.matching);
-
-      // Scale selection follows the rescale (and SIFT's does too: control).
-      EXPECT_NEAR(after.median_ratio, s, 0.2 * s) << name;
+      std::printf("| %s | %.1f | SIFT | %zu / %zu | %.3f | %.2f | — | %.3f | — / %d |\n", name, s,
+                  s1.size(), s2.size(), ref.repeatability, ref.median_ratio, ref.matching,
+                  ref.correct_ratio);
       EXPECT_NEAR(ref.median_ratio, s, 0.2 * s) << name;
-      EXPECT_GT(after.repeatability, 0.4) << name;
     }
   }
-  std::printf("correct Harris-Laplace matches in total: octave 0 %.0f, own scale %.0f\n",
-              total_before, total_after);
-  // No regression from describing at the keypoint's level: at most 5 % fewer correct matches.
+  std::printf(
+      "correct Harris-Laplace matches in total: octave 0 %d, own scale %d; with the "
+      "ratio test: %d, %d\n",
+      total_before, total_after, ratio_before, ratio_after);
+  // Mutual nearest neighbours: no regression (measured equal, 497 / 497); at most 5 % fewer.
   EXPECT_GE(total_after, 0.95 * total_before);
+  // With the ratio test the own-scale descriptors are more distinctive: measured 479 vs 455
+  // (+5 %, most of it aloeL.jpg at 2x); asserted: at least 2 % more correct matches.
+  EXPECT_GT(ratio_after, 1.02 * ratio_before);
 }
 
 }  // namespace

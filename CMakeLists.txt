@@ -84,6 +84,14 @@ add_custom_command(OUTPUT ${builtin_cpp}
           -P ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake
   DEPENDS ${scenario_files} ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake)
 target_sources(visnav_app PRIVATE ${builtin_cpp})
+# ... and of data/calibration/*.yaml, which built-in scenarios name (perception.calibration).
+file(GLOB calibration_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/calibration/*.yaml)
+set(builtin_calib_cpp ${PROJECT_BINARY_DIR}/generated/builtin_calibrations.cpp)
+add_custom_command(OUTPUT ${builtin_calib_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${builtin_calib_cpp} -DDIR=${PROJECT_SOURCE_DIR}/data/calibration
+          -DFUNC=builtin_calibration_texts -P ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake
+  DEPENDS ${calibration_files} ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake)
+target_sources(visnav_app PRIVATE ${builtin_calib_cpp})
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/visnav/*.cpp)
 add_executable(visnav ${cli_srcs})

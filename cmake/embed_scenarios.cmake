@@ -1,10 +1,14 @@
-# Writes OUT: a C++ source holding every DIR/*.yaml as a raw string (the built-in scenarios).
+# Writes OUT: a C++ source holding every DIR/*.yaml as a raw string, returned by FUNC (default
+# builtin_scenario_texts: the built-in scenarios; also the built-in calibrations of data/calibration).
+if(NOT FUNC)
+  set(FUNC builtin_scenario_texts)
+endif()
 file(GLOB files ${DIR}/*.yaml)
 list(SORT files)
-set(body "// Generated from scenarios/*.yaml by cmake/embed_scenarios.cmake. Do not edit.\n")
+set(body "// Generated from ${DIR}/*.yaml by cmake/embed_scenarios.cmake. Do not edit.\n")
 string(APPEND body "#include <string>\n#include <utility>\n#include <vector>\n")
 string(APPEND body "namespace visnav::app {\n")
-string(APPEND body "const std::vector<std::pair<std::string, std::string>>& builtin_scenario_texts() {\n")
+string(APPEND body "const std::vector<std::pair<std::string, std::string>>& ${FUNC}() {\n")
 string(APPEND body "  static const std::vector<std::pair<std::string, std::string>> texts{\n")
 foreach(f ${files})
   get_filename_component(name ${f} NAME_WLE)

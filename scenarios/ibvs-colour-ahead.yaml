@@ -22,6 +22,7 @@ camera:
   height: 240
   fx: 300
   fy: 300
+  distortion: [-0.2, 0.05, 0, 0, 0]   # a typical webcam's barrel distortion (k1, k2)
   noise_sigma: 1.0
   supersample: 2
   mount: {position: [0.1, 0.0, 0.3], pitch_deg: 0}
@@ -39,6 +40,9 @@ safety:
   max_accel_omega: 2.0
   watchdog_timeout_s: 0.3
 perception:
+  # Zhang calibration of this camera from rendered chessboards (scripts/make-colour-calibration):
+  # every frame is undistorted with it before segmenting, and the system uses its intrinsics.
+  calibration: ../data/calibration/colour-webcam.yaml
   hsv_ranges: [[0, 120, 60, 10, 255, 255], [170, 120, 60, 180, 255, 255]]
   min_area_px: 20
 controller:

@@ -19,6 +19,7 @@ struct CalibArgs {
   std::string out;
   bool json = false;
   bool fix_aspect = false;
+  bool fix_k3 = false;
 };
 
 std::string ros_path(const std::string& out) {
@@ -28,7 +29,10 @@ std::string ros_path(const std::string& out) {
 
 camera::CalibrationOptions options_of(const CalibArgs& a) {
   require(a.square > 0.0, "--square must be > 0 (metres), got {}", a.square);
-  return camera::calibration_options(camera::parse_board(a.board, a.square), a.fix_aspect);
+  camera::CalibrationOptions o =
+      camera::calibration_options(camera::parse_board(a.board, a.square), a.fix_aspect);
+  o.fix_k3 = a.fix_k3;
+  return o;
 }
 
 int calibrate_command(const CalibArgs& a) {
@@ -108,6 +112,7 @@ const bool registered_calibrate = register_command(30, [](CLI::App& app) -> Runn
   sub->add_option("--square", a->square, "Square size in metres")->required();
   sub->add_option("--out", a->out, "Write OpenCV YAML here (and <stem>_camera_info.yaml for ROS)");
   sub->add_flag("--fix-aspect-ratio", a->fix_aspect, "Keep fx = fy");
+  sub->add_flag("--fix-k3", a->fix_k3, "Keep k3 = 0 (a narrow lens: k2 and k3 trade off)");
   sub->add_flag("--json", a->json, "Print JSON");
   return [a] { return calibrate_command(*a); };
 });

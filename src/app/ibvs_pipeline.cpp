@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "visnav/app/build_world.hpp"
+#include "visnav/app/lens_correction.hpp"
 #include "visnav/core/error.hpp"
 
 namespace visnav::app {
@@ -12,9 +13,14 @@ namespace {
 using Depth = control::IbvsController::Depth;
 using Interaction = control::IbvsController::Interaction;
 
-void parse_perception(const ConfigNode& n, IbvsPerceptionConfig& p) {
+void parse_perception(const Scenario& s, const ConfigNode& n, IbvsPerceptionConfig& p) {
   if (!n.defined()) return;
-  n.check_keys({"hsv_ranges", "min_area_px", "subpixel"});
+  n.check_keys({"hsv_ranges", "min_area_px", "subpixel", "calibration"});
+  // An empty name means none (e.g. `--set perception.calibration=` to make the file itself).
+  if (const std::string file = n.get<std::string>("calibration", ""); !file.empty()) {
+    p.calibration = read_scenario_calibration(s, file);
+    LensCorrection(p.calibration, s.camera);  // checks the size now, before any run folder
+  }
   if (n.has("hsv_ranges")) {
     const ConfigNode list = n.child("hsv_ranges");
     require(list.is_sequence() && list.size() > 0,
@@ -110,7 +116,7 @@ class RangeFinderPerception : public vision::Perception {
 
 IbvsConfig parse_ibvs_config(const Scenario& s) {
   IbvsConfig c;
-  parse_perception(s.perception_node, c.perception);
+  parse_perception(s, s.perception_node, c.perception);
   parse_controller(s.controller_node, c.controller);
   return c;
 }
@@ -201,6 +207,9 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
   const Eigen::Isometry3d world_T_goal_camera = platform_.world_T_camera(config_.controller.goal);
   Rng goal_rng = rng_.split();
   renderer.render(world_, world_T_goal_camera, goal_image_, &goal_rng);
+  const LensCorrection lens(config_.perception.calibration, s.camera);
+  goal_image_ = lens.undistort(goal_image_);
+  model_camera_ = lens.system_camera(camera_);
 
   // With the range finder the desired depths are its (noise-free) reading at the goal; without
   // it the system knows only what it sees, as on a real robot: the apparent size.
@@ -211,12 +220,12 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
     const Eigen::Isometry3d goal_camera_T_world = world_T_goal_camera.inverse();
     for (const auto& c : poster.corners) desired_depths->push_back((goal_camera_T_world * c).z());
   }
-  parts_ = make_ibvs_parts(s, goal_image_, poster.side_m, desired_depths);
+  parts_ = make_ibvs_parts(lens.system_scenario(s), goal_image_, poster.side_m, desired_depths);
 
   auto true_camera = [this] { return platform_.true_world_T_camera(); };
-  sim_camera_ = std::make_unique<sim::SimulatedCamera>(
+  sim_camera_ = lens.wrap(std::make_unique<sim::SimulatedCamera>(
       world_, renderer, true_camera, [this] { return platform_.time(); }, s.camera.latency_frames,
-      rng_.split());
+      rng_.split()));
   if (measured) {
     parts_.perception = std::make_unique<RangeFinderPerception>(
         std::move(parts_.perception), true_camera, poster.corners,

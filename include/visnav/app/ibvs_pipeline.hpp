@@ -10,6 +10,7 @@
 
 #include "visnav/app/pipeline.hpp"
 #include "visnav/app/system.hpp"
+#include "visnav/camera/calibration_io.hpp"
 #include "visnav/control/ibvs.hpp"
 #include "visnav/sim/renderer.hpp"
 #include "visnav/sim/simulated_camera.hpp"
@@ -25,6 +26,10 @@ struct IbvsPerceptionConfig {
                                                 {170, 120, 70, 180, 255, 255}};
   int min_area_px = 30;
   bool subpixel = true;
+  /// `calibration: FILE` (a `visnav calibrate` file, read when the scenario is parsed): in
+  /// simulation every frame is undistorted with it and the system uses its intrinsics
+  /// (app/lens_correction.hpp); absent, the system uses the scenario's true camera.
+  std::optional<camera::CameraCalibration> calibration;
 };
 
 struct IbvsControllerConfig {
@@ -71,7 +76,7 @@ class IbvsPipeline : public Pipeline {
   IbvsPipeline& operator=(const IbvsPipeline&) = delete;
 
   Loop loop() override;
-  const camera::PinholeCamera& camera_model() const override { return camera_; }
+  const camera::PinholeCamera& camera_model() const override { return model_camera_; }
   const std::vector<Eigen::Vector2d>& desired_pixels() const override {
     return parts_.desired_pixels;
   }
@@ -84,10 +89,11 @@ class IbvsPipeline : public Pipeline {
   Scenario scenario_;
   IbvsConfig config_;
   sim::World world_;
-  camera::PinholeCamera camera_;
+  camera::PinholeCamera camera_;        ///< the true camera (the renderer's)
+  camera::PinholeCamera model_camera_;  ///< the system's: calibrated and undistorted, or camera_
   Rng rng_;
   SimulatedPlatform platform_;
-  std::unique_ptr<sim::SimulatedCamera> sim_camera_;
+  std::unique_ptr<camera::CameraSource> sim_camera_;  ///< behind the lens correction, if any
   cv::Mat goal_image_;
   SystemParts parts_;
   std::unique_ptr<robot::SafetyFilter> safety_;

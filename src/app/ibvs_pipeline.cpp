@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "visnav/app/build_world.hpp"
+#include "visnav/app/corridor_approach.hpp"
 #include "visnav/app/lens_correction.hpp"
 #include "visnav/core/error.hpp"
 
@@ -50,7 +51,7 @@ void parse_controller(const ConfigNode& n, IbvsControllerConfig& c) {
   if (!n.defined()) return;
   n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
                 "range_noise_m", "interaction", "convergence_px", "convergence_frames",
-                "align_first_px", "stall_time_s", "target_side_m"});
+                "align_first_px", "stall_time_s", "target_side_m", "approach"});
   n.choice("type", "ibvs", {"ibvs"});
   c.goal = parse_pose(n.child("goal"), c.goal);
   c.gain_at_zero = n.number("gain_at_zero", c.gain_at_zero, 0, 100);
@@ -70,6 +71,7 @@ void parse_controller(const ConfigNode& n, IbvsControllerConfig& c) {
   c.align_first_px = n.number("align_first_px", c.align_first_px, 0, 1e4);
   c.stall_time_s = n.number("stall_time_s", c.stall_time_s, 0, 1e4);
   c.target_side_m = n.number("target_side_m", c.target_side_m, 1e-3, 100);
+  c.approach = parse_approach(n.child("approach"));
 }
 
 vision::ColourTargetOptions colour_options(const IbvsPerceptionConfig& p) {
@@ -179,7 +181,10 @@ SystemInfo ibvs_colour_system() {
             "scenario '{}': controller.depth 'measured' is the simulator's range finder; on real "
             "frames use apparent_size or desired",
             s.name);
-    return make_ibvs_parts(s, goal_image, k.target_side_m, std::nullopt);
+    // Frames on which perception.calibration applies are undistorted already (a replay of a
+    // simulated run, or `visnav drive --calib`): the system's model is the calibrated pinhole.
+    const LensCorrection lens(system_config<IbvsConfig>(s).perception.calibration, s.camera);
+    return make_ibvs_parts(lens.system_scenario(s), goal_image, k.target_side_m, std::nullopt);
   };
   return info;
 }
@@ -231,8 +236,14 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
         std::move(parts_.perception), true_camera, poster.corners,
         config_.controller.range_noise_m, rng_.split());
   }
+  if (config_.controller.approach) {
+    approach_ = std::make_unique<CorridorApproach>(s, *config_.controller.approach);
+    approach_->wrap(parts_);
+  }
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
+
+IbvsPipeline::~IbvsPipeline() = default;
 
 Loop IbvsPipeline::loop() {
   return platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
@@ -243,8 +254,18 @@ nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) co
   const double final_feature = last_finite(log.feature_error_px);
   const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
                        final_feature < scenario_.run.success_feature_px;
-  return common_metrics(scenario_, run, log, platform_.robot().true_pose(),
-                        config_.controller.goal, final_feature, success);
+  bool approach_ok = true;
+  nlohmann::json approach = approach_ ? approach_->metrics(log, approach_ok) : nlohmann::json();
+  nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(),
+                                    config_.controller.goal, final_feature, success && approach_ok);
+  if (approach_) m["approach"] = std::move(approach);
+  return m;
+}
+
+std::vector<std::pair<std::string, std::string>> IbvsPipeline::extra_plots(
+    const RunLog& log) const {
+  if (!approach_) return {};
+  return approach_->plots(log, config_.controller.goal);
 }
 
 }  // namespace visnav::app

@@ -106,6 +106,8 @@ void SmoothingOptions::validate() const {
           "smoothing: sample step must be > 0, got {}", sample_step_m);
   require(max_refinements >= 0 && max_refinements <= 100000,
           "smoothing: max refinements out of range: {}", max_refinements);
+  require(std::isfinite(control_spacing_m) && control_spacing_m >= 0.0,
+          "smoothing: control point spacing must be >= 0, got {}", control_spacing_m);
 }
 
 SmoothPath smooth_path(const Costmap& map, const GridPath& path, const SmoothingOptions& options) {
@@ -123,7 +125,19 @@ SmoothPath smooth_path(const Costmap& map, const GridPath& path, const Smoothing
   }
   // Control points with the index of the raw vertex each one is (for refinement).
   std::vector<std::size_t> index;
-  {
+  if (options.control_spacing_m > 0.0) {
+    // Grid vertices every control_spacing_m of arc: the curve stays on the A* path's line.
+    double since = 0.0;
+    index.push_back(0);
+    for (std::size_t j = 1; j + 1 < raw.size(); ++j) {
+      since += (raw[j] - raw[j - 1]).norm();
+      if (since >= options.control_spacing_m - 1e-9) {
+        index.push_back(j);
+        since = 0.0;
+      }
+    }
+    index.push_back(raw.size() - 1);
+  } else {
     const std::vector<Eigen::Vector2d> kept = prune_path(map, path);
     std::size_t j = 0;
     for (const Eigen::Vector2d& k : kept) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "visnav/app/corridor_approach.hpp"
 #include "visnav/app/pipeline.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/camera/calibration_io.hpp"
@@ -49,6 +50,8 @@ struct IbvsControllerConfig {
   double stall_time_s = 3.0;  ///< give up when the error stops improving this long (0: never)
   /// Side of the coloured square (m) on a real target; in simulation the world's poster gives it.
   double target_side_m = 0.2;
+  /// `approach: {...}`: a planned approach on a map before the servo (app/corridor_approach.hpp).
+  std::optional<ApproachConfig> approach;
 };
 
 struct IbvsConfig {
@@ -72,6 +75,7 @@ SystemInfo ibvs_colour_system();
 class IbvsPipeline : public Pipeline {
  public:
   explicit IbvsPipeline(const Scenario& scenario);
+  ~IbvsPipeline() override;
   IbvsPipeline(const IbvsPipeline&) = delete;
   IbvsPipeline& operator=(const IbvsPipeline&) = delete;
 
@@ -84,6 +88,7 @@ class IbvsPipeline : public Pipeline {
   const sim::World& world() const override { return world_; }
   geometry::Pose2 goal_pose() const override { return config_.controller.goal; }
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
+  std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
 
  private:
   Scenario scenario_;
@@ -97,6 +102,7 @@ class IbvsPipeline : public Pipeline {
   cv::Mat goal_image_;
   SystemParts parts_;
   std::unique_ptr<robot::SafetyFilter> safety_;
+  std::unique_ptr<CorridorApproach> approach_;  ///< the planned approach, if any
 };
 
 }  // namespace visnav::app

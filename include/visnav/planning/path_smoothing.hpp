@@ -1,10 +1,12 @@
 #pragma once
 // From a grid path to a path a unicycle can follow ("Stereo-Based Visual Navigation ...",
 // section 4: the A* path smoothed by a B-spline, then tracked): line-of-sight pruning of the grid
-// path, a clamped cubic B-spline through the kept vertices as control points, checked against the
-// costmap sample by sample; where the curve enters a forbidden cell the grid path's own cells in
-// that stretch are added as control points (pulling the curve back onto the path) and the check
-// repeats. If that does not converge the pruned polyline, free by construction, is returned.
+// path (or vertices at a fixed spacing), a clamped cubic B-spline through the kept vertices as
+// control points, checked against the costmap sample by sample; where the curve enters a
+// forbidden cell the grid path's own cells in that stretch are added as control points (pulling
+// the curve back onto the path) and the check repeats. If that does not converge the polyline of
+// the control points is returned (free by construction when pruned; with a fixed spacing, free
+// unless the grid path turns sharply between two of them).
 // Then a time law: speed limited by v_max, the lateral acceleration on the curvature, and the
 // longitudinal acceleration at both ends.
 #include <Eigen/Core>
@@ -25,6 +27,10 @@ std::vector<Eigen::Vector2d> prune_path(const Costmap& map, const GridPath& path
 struct SmoothingOptions {
   double sample_step_m = 0.02;  ///< arc-length spacing of the output samples
   int max_refinements = 20;     ///< control-point insertions before falling back to the polyline
+  /// 0: control points are the line-of-sight pruned vertices (the shortest smooth path, which
+  /// cuts across the free space). > 0: grid path vertices every this many metres of arc, so the
+  /// curve follows the A* path itself, e.g. the middle line the inflation cost puts in a corridor.
+  double control_spacing_m = 0.0;
   void validate() const;
 };
 

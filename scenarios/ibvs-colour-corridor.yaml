@@ -65,9 +65,10 @@ controller:
   slope_at_zero: 30
   convergence_px: 0.5
   convergence_frames: 5
-  # The approach ends on the corridor's axis but turned by the path's last tangent and the
-  # tracking error (8 deg here): the plain law would drift sideways from that (Brockett, see
-  # ibvs-colour-lateral), so the servo turns to centre the target first.
+  # The approach ends near the corridor's axis, turned by the tracking error (0.6 deg, 2.4 cm to
+  # the side here); the plain law drifts sideways from a turned start (Brockett, see
+  # ibvs-colour-lateral), so the servo turns to centre the target first (1.0 cm at the goal
+  # against 1.9 cm without).
   align_first_px: 1
   approach:
     end: [5.0, 2.5]             # on the second leg's middle line, 2.9 m from the target
@@ -75,7 +76,7 @@ controller:
     clearance_m: 0.3            # robot radius 0.2 m + 0.1 m margin
     cost_decay: 3.0
     control_spacing_m: 0.5      # B-spline on the A* path (the middle line), not across the corridor
-    max_speed: 0.3
+    max_v: 0.3
     max_accel: 0.3
     max_lateral_accel: 0.3
     robot_radius_m: 0.2

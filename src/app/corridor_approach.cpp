@@ -60,7 +60,10 @@ class ApproachController : public control::Controller {
                      std::shared_ptr<CorridorApproach::State> state,
                      const planning::TimedPath& path, Eigen::Vector2d end,
                      const ApproachConfig& config)
-      : servo_(std::move(servo)), state_(std::move(state)), path_(path), end_(end),
+      : servo_(std::move(servo)),
+        state_(std::move(state)),
+        path_(path),
+        end_(end),
         config_(config) {}
 
   control::ControlOutput step(const vision::Observation& obs, const estimation::Estimate& est,
@@ -71,8 +74,7 @@ class ApproachController : public control::Controller {
     const double tau = t - t0_;
     const bool ended = tau >= path_.duration();
     const double to_end = (Eigen::Vector2d(est.pose.x, est.pose.y) - end_).norm();
-    if (ended && to_end <= config_.handover_tolerance_m &&
-        seen_frames_ >= config_.detect_frames) {
+    if (ended && to_end <= config_.handover_tolerance_m && seen_frames_ >= config_.detect_frames) {
       state_->handed_over = true;
       state_->handover_time = t;
       return servo_->step(obs, est, t);
@@ -92,7 +94,8 @@ class ApproachController : public control::Controller {
       out.phase = kApproachTurnPhase;
       return out;
     }
-    const control::BacksteppingCommand cmd = control::backstepping_command(est.pose, ref, config_.gains);
+    const control::BacksteppingCommand cmd =
+        control::backstepping_command(est.pose, ref, config_.gains);
     out.twist = cmd.twist;
     out.phase = kApproachPhase;
     out.diagnostics = {{"e_x", cmd.error.x()},
@@ -118,11 +121,11 @@ class ApproachController : public control::Controller {
 std::optional<ApproachConfig> parse_approach(const ConfigNode& n) {
   if (!n.defined()) return std::nullopt;
   n.check_keys({"end", "resolution_m", "clearance_m", "cost_decay", "clearance_weight",
-                "control_spacing_m", "max_speed", "max_accel", "max_lateral_accel", "zeta", "g", "robot_radius_m",
-                "handover_tolerance_m", "detect_frames", "handover_timeout_s"});
+                "control_spacing_m", "max_v", "max_accel", "max_lateral_accel", "zeta", "g",
+                "robot_radius_m", "handover_tolerance_m", "detect_frames", "handover_timeout_s"});
   ApproachConfig c;
-  if (!n.has("end")) fail("{}: missing required key 'end' ([x, y] where the servo takes over)",
-                          n.where());
+  if (!n.has("end"))
+    fail("{}: missing required key 'end' ([x, y] where the servo takes over)", n.where());
   const std::vector<double> end = n.numbers("end", {}, 2);
   c.end = {end[0], end[1]};
   c.resolution_m = n.number("resolution_m", c.resolution_m, 0.01, 1.0);
@@ -131,7 +134,7 @@ std::optional<ApproachConfig> parse_approach(const ConfigNode& n) {
   c.costmap.unknown_traversable = false;  // the map is the known layout: nothing is unknown
   c.clearance_weight = n.number("clearance_weight", c.clearance_weight, 0, 1000);
   c.control_spacing_m = n.number("control_spacing_m", c.control_spacing_m, 0, 100);
-  c.speed.max_speed = n.number("max_speed", c.speed.max_speed, 0.01, 5);
+  c.speed.max_speed = n.number("max_v", c.speed.max_speed, 0.01, 5);
   c.speed.max_accel = n.number("max_accel", c.speed.max_accel, 0.01, 10);
   c.speed.max_lateral_accel = n.number("max_lateral_accel", c.speed.max_lateral_accel, 0.01, 10);
   c.gains.zeta = n.number("zeta", c.gains.zeta, 0.01, 10);
@@ -178,7 +181,8 @@ mapping::Grid rasterise_world(const WorldConfig& w, double res) {
   for (int r = 0; r < g.geometry.rows; ++r)
     for (int c = 0; c < g.geometry.cols; ++c) {
       const Eigen::Vector2d p = g.geometry.cell_centre(r, c);
-      bool occupied = w.walls && (std::abs(p.x()) > h - 0.5 * res || std::abs(p.y()) > h - 0.5 * res);
+      bool occupied =
+          w.walls && (std::abs(p.x()) > h - 0.5 * res || std::abs(p.y()) > h - 0.5 * res);
       for (const BoxConfig& b : w.boxes) {
         if (occupied) break;
         const Eigen::Vector2d q = in_box_frame(b, p).cwiseAbs();
@@ -236,19 +240,18 @@ nlohmann::json CorridorApproach::metrics(const RunLog& log, bool& ok) const {
   }
   const bool collision = min_clearance < config_.robot_radius_m;
   ok = handed_over && !collision;
-  nlohmann::json m = {
-      {"planned_length_m", smooth_.length_m},
-      {"grid_path_length_m", grid_path_.length_m},
-      {"planned_duration_s", timed_->duration()},
-      {"planned_min_clearance_m", smooth_.min_clearance_m},
-      {"spline", smooth_.spline},
-      {"min_clearance_m", min_clearance},
-      {"min_clearance_approach_m", min_clearance_approach},
-      {"robot_radius_m", config_.robot_radius_m},
-      {"collision", collision},
-      {"handed_over", handed_over},
-      {"map_cells", {map_.geometry.cols, map_.geometry.rows}},
-      {"map_resolution_m", map_.geometry.resolution_m}};
+  nlohmann::json m = {{"planned_length_m", smooth_.length_m},
+                      {"grid_path_length_m", grid_path_.length_m},
+                      {"planned_duration_s", timed_->duration()},
+                      {"planned_min_clearance_m", smooth_.min_clearance_m},
+                      {"spline", smooth_.spline},
+                      {"min_clearance_m", min_clearance},
+                      {"min_clearance_approach_m", min_clearance_approach},
+                      {"robot_radius_m", config_.robot_radius_m},
+                      {"collision", collision},
+                      {"handed_over", handed_over},
+                      {"map_cells", {map_.geometry.cols, map_.geometry.rows}},
+                      {"map_resolution_m", map_.geometry.resolution_m}};
   if (handed_over && handover < log.size()) {
     m["approach_time_s"] = state_->handover_time;
     if (handover < log.truth.size()) {
@@ -305,11 +308,12 @@ std::vector<std::pair<std::string, std::string>> CorridorApproach::plots(
       {"approach end", config_.end.x(), config_.end.y(), io::MarkerShape::kTriangle, "#ff7f0e", ""},
       {"goal", goal.x, goal.y, io::MarkerShape::kPlus, "#9467bd", ""}};
   for (const PosterConfig& p : world_.posters)
-    markers.push_back({"target", p.centre.x(), p.centre.y(), io::MarkerShape::kSquare, "#e31a1c", ""});
+    markers.push_back(
+        {"target", p.centre.x(), p.centre.y(), io::MarkerShape::kSquare, "#e31a1c", ""});
   for (std::size_t i = 0; state_->handed_over && i < log.size() && i < log.truth.size(); ++i)
     if (log.t[i] >= state_->handover_time) {
-      markers.push_back({"handover", log.truth[i].x, log.truth[i].y, io::MarkerShape::kCircle,
-                         "#17becf", ""});
+      markers.push_back(
+          {"handover", log.truth[i].x, log.truth[i].y, io::MarkerShape::kCircle, "#17becf", ""});
       break;
     }
   io::TopViewOptions to;

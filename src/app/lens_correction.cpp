@@ -45,9 +45,9 @@ camera::CameraCalibration read_scenario_calibration(const Scenario& s, const std
           "knows the embedded ../data/calibration/*.yaml (give an absolute path)",
           s.name, path);
   // The one reader (OpenCV FileStorage, checked and fuzzed) reads files: hand it a private copy.
-  const fs::path tmp = fs::temp_directory_path() /
-                       fmt::format("visnav-{}-{}", static_cast<const void*>(text),
-                                   fs::path(path).filename().string());
+  const fs::path tmp =
+      fs::temp_directory_path() / fmt::format("visnav-{}-{}", static_cast<const void*>(text),
+                                              fs::path(path).filename().string());
   {
     std::ofstream out(tmp, std::ios::binary);
     out << *text;
@@ -98,12 +98,10 @@ std::unique_ptr<camera::CameraSource> LensCorrection::wrap(
   return std::make_unique<io::UndistortedSource>(std::move(source), *calibration_);
 }
 
-std::vector<cv::Mat> render_chessboard_views(const Scenario& s,
-                                             const ChessboardViewOptions& o) {
+std::vector<cv::Mat> render_chessboard_views(const Scenario& s, const ChessboardViewOptions& o) {
   require(o.cols >= 3 && o.rows >= 3 && o.cols <= 30 && o.rows <= 30,
           "chessboard: {}x{} inner corners, expected 3..30 each", o.cols, o.rows);
-  require(o.square_m > 0 && o.square_m < 1, "chessboard: square {} m, expected (0, 1)",
-          o.square_m);
+  require(o.square_m > 0 && o.square_m < 1, "chessboard: square {} m, expected (0, 1)", o.square_m);
   require(o.views >= 3 && o.views <= 1000, "chessboard: {} views, expected 3..1000", o.views);
   const camera::PinholeCamera cam(s.camera.intrinsics, s.camera.distortion);
   sim::Renderer renderer(cam, render_options(s.camera));
@@ -111,12 +109,13 @@ std::vector<cv::Mat> render_chessboard_views(const Scenario& s,
   Rng rng(o.seed);
   std::vector<cv::Mat> images;
   const double fx = s.camera.intrinsics.fx, fy = s.camera.intrinsics.fy;
-  const double half_u = 0.5 * s.camera.intrinsics.width / fx;   // tan of the half FOV
+  const double half_u = 0.5 * s.camera.intrinsics.width / fx;  // tan of the half FOV
   const double half_v = 0.5 * s.camera.intrinsics.height / fy;
   for (int i = 0; i < o.views; ++i) {
     // A deterministic spread: distance, a 3 x 3 pattern of shifts towards the image's corners
     // and edges, tilts alternating about both axes.
-    const double d = o.min_distance_m + (o.max_distance_m - o.min_distance_m) * ((i * 7) % 10) / 9.0;
+    const double d =
+        o.min_distance_m + (o.max_distance_m - o.min_distance_m) * ((i * 7) % 10) / 9.0;
     const int cell = i % 9;
     const double sx = (cell % 3 - 1), sy = (cell / 3 - 1);
     // Shift so that the board's outer corners reach about 90 % of the half field of view.
@@ -128,10 +127,9 @@ std::vector<cv::Mat> render_chessboard_views(const Scenario& s,
     // The board in the camera's optical frame (world = optical frame): squares of 32 texels and
     // a white border of one square, which findChessboardCorners needs.
     sim::World world;
-    const int t =
-        world.add_texture(sim::make_checkerboard_texture(o.cols + 1, o.rows + 1, 32, 32));
-    world.add_plane({cx, cy, d}, R * Eigen::Vector3d(0, 0, -1), R * Eigen::Vector3d(0, -1, 0), w,
-                    h, t);
+    const int t = world.add_texture(sim::make_checkerboard_texture(o.cols + 1, o.rows + 1, 32, 32));
+    world.add_plane({cx, cy, d}, R * Eigen::Vector3d(0, 0, -1), R * Eigen::Vector3d(0, -1, 0), w, h,
+                    t);
     cv::Mat img;
     renderer.render(world, Eigen::Isometry3d::Identity(), img, &rng);
     images.push_back(img);

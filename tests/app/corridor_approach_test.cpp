@@ -2,9 +2,10 @@
 // clearances, and a planned path that runs along the corridor's middle line (the report's
 // control line), kept there by the costmap's inflation cost (controls: without it A* runs along
 // the edge of the forbidden band; line-of-sight pruning before the B-spline cuts across).
+#include "visnav/app/corridor_approach.hpp"
+
 #include <gtest/gtest.h>
 
-#include "visnav/app/corridor_approach.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
 #include "visnav/app/scenario.hpp"
 #include "visnav/core/error.hpp"
@@ -43,10 +44,10 @@ TEST(CorridorApproach, RasterisedMapHasTheWalls) {
     EXPECT_TRUE(g.geometry.cell_of({x, y}, r, c));
     return g.cells.at<std::uint8_t>(r, c);
   };
-  EXPECT_EQ(state(2.0, 0.0), mapping::kFree);       // the first leg's middle
+  EXPECT_EQ(state(2.0, 0.0), mapping::kFree);        // the first leg's middle
   EXPECT_EQ(state(2.0, -0.65), mapping::kOccupied);  // its right wall
   EXPECT_EQ(state(2.0, 0.65), mapping::kOccupied);   // its left wall
-  EXPECT_EQ(state(5.0, 3.0), mapping::kFree);       // the second leg
+  EXPECT_EQ(state(5.0, 3.0), mapping::kFree);        // the second leg
   EXPECT_EQ(state(5.65, 3.0), mapping::kOccupied);
   EXPECT_EQ(state(7.99, 0.0), mapping::kOccupied);  // the room's wall
   EXPECT_NEAR(app::world_clearance(s.world, {2.0, 0.0}), 0.6, 1e-9);
@@ -86,5 +87,5 @@ TEST(CorridorApproach, BadApproachesAreErrors) {
   const app::Scenario s = corridor({"controller.approach.end=[4.35, 3.0]"});
   EXPECT_THROW(app::CorridorApproach(s, approach_of(s)), Error);
   EXPECT_THROW(corridor({"controller.approach.ends=[1, 1]"}), Error);
-  EXPECT_THROW(corridor({"controller.approach.max_speed=-1"}), Error);
+  EXPECT_THROW(corridor({"controller.approach.max_v=-1"}), Error);
 }

@@ -2,6 +2,8 @@
 // scripts/make-colour-calibration from rendered chessboards) is close to the simulator's true
 // camera; undistorting with it removes the corner bias that the distortion puts into the colour
 // target's corners (a pinhole model without distortion keeps it); bad files are errors.
+#include "visnav/app/lens_correction.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,7 +12,6 @@
 
 #include "visnav/app/build_world.hpp"
 #include "visnav/app/ibvs_pipeline.hpp"
-#include "visnav/app/lens_correction.hpp"
 #include "visnav/app/scenario.hpp"
 #include "visnav/camera/calibration.hpp"
 #include "visnav/core/error.hpp"
@@ -75,9 +76,10 @@ TEST(LensCorrection, CommittedCalibrationIsCloseToTheTrueCamera) {
   const camera::PinholeCamera truth(t, s.camera.distortion);
   const ModelDifference calibrated = model_difference(truth, {c.intrinsics, c.distortion});
   const ModelDifference pinhole = model_difference(truth, camera::PinholeCamera(t));
-  std::printf("calibrated model vs truth: RMS %.3f px, max %.3f px; distortion ignored: RMS %.2f "
-              "px, max %.2f px\n",
-              calibrated.rms_px, calibrated.max_px, pinhole.rms_px, pinhole.max_px);
+  std::printf(
+      "calibrated model vs truth: RMS %.3f px, max %.3f px; distortion ignored: RMS %.2f "
+      "px, max %.2f px\n",
+      calibrated.rms_px, calibrated.max_px, pinhole.rms_px, pinhole.max_px);
   // The largest differences are in the image's extreme corners, which no board reached.
   EXPECT_LT(calibrated.rms_px, 0.5);
   EXPECT_LT(calibrated.max_px, 1.2);
@@ -90,7 +92,8 @@ TEST(LensCorrection, RecalibratingRenderedBoardsRecoversTheCamera) {
   o.views = 20;
   const std::vector<cv::Mat> views = app::render_chessboard_views(load(), o);
   std::vector<cv::Mat> grey(views.size());
-  for (std::size_t i = 0; i < views.size(); ++i) cv::cvtColor(views[i], grey[i], cv::COLOR_BGR2GRAY);
+  for (std::size_t i = 0; i < views.size(); ++i)
+    cv::cvtColor(views[i], grey[i], cv::COLOR_BGR2GRAY);
   camera::CalibrationOptions co;
   co.board = camera::parse_board("6x4", 0.07);
   co.fix_k3 = true;
@@ -100,7 +103,7 @@ TEST(LensCorrection, RecalibratingRenderedBoardsRecoversTheCamera) {
   EXPECT_LT(r.rms_px, 0.15);
   const app::Scenario s = load();
   const ModelDifference d = model_difference({s.camera.intrinsics, s.camera.distortion},
-                                              {r.calibration.intrinsics, r.calibration.distortion});
+                                             {r.calibration.intrinsics, r.calibration.distortion});
   std::printf("20-view calibration vs truth: RMS %.3f px, max %.3f px\n", d.rms_px, d.max_px);
   EXPECT_LT(d.rms_px, 0.8);
   EXPECT_LT(d.max_px, 1.2);
@@ -122,9 +125,10 @@ TEST(LensCorrection, UndistortingRemovesTheCornerBias) {
   double worst_corrected = 0.0, mean_corrected = 0.0, mean_pinhole = 0.0;
   int n = 0;
   // Robot poses from which the poster at (3, 0.9) is seen left or right of the centre.
-  for (const geometry::Pose2 robot : {geometry::Pose2{0.0, 0.0, 0.0}, geometry::Pose2{0.0, 0.0, 0.5},
-                                      geometry::Pose2{1.0, 0.4, 0.05}, geometry::Pose2{1.0, 0.4, 0.6},
-                                      geometry::Pose2{0.5, 0.0, 0.2}}) {
+  for (const geometry::Pose2 robot :
+       {geometry::Pose2{0.0, 0.0, 0.0}, geometry::Pose2{0.0, 0.0, 0.5},
+        geometry::Pose2{1.0, 0.4, 0.05}, geometry::Pose2{1.0, 0.4, 0.6},
+        geometry::Pose2{0.5, 0.0, 0.2}}) {
     const Eigen::Isometry3d world_T_camera =
         geometry::to_isometry(robot) * s.camera.mount.robot_T_camera();
     cv::Mat raw;
@@ -147,9 +151,10 @@ TEST(LensCorrection, UndistortingRemovesTheCornerBias) {
   }
   mean_corrected /= n;
   mean_pinhole /= n;
-  std::printf("corner error (pixels at fx): undistorted mean %.3f, max %.3f; distortion ignored "
-              "mean %.2f\n",
-              mean_corrected, worst_corrected, mean_pinhole);
+  std::printf(
+      "corner error (pixels at fx): undistorted mean %.3f, max %.3f; distortion ignored "
+      "mean %.2f\n",
+      mean_corrected, worst_corrected, mean_pinhole);
   EXPECT_LT(mean_corrected, 0.4);
   EXPECT_LT(worst_corrected, 0.8);
   EXPECT_GT(mean_pinhole, 3.0 * mean_corrected);  // control: ignoring the lens biases them

@@ -33,16 +33,17 @@ struct SystemParts;
 
 /// `controller.approach` of an ibvs-colour scenario (strict keys, see parse_approach()).
 struct ApproachConfig {
-  Eigen::Vector2d end{0.0, 0.0};      ///< `end: [x, y]`: where the servo takes over
-  double resolution_m = 0.05;         ///< map cells
-  planning::CostmapOptions costmap;   ///< `clearance_m`, `cost_decay`
-  double clearance_weight = 1.0;      ///< A*'s weight of the inflation cost
+  Eigen::Vector2d end{0.0, 0.0};     ///< `end: [x, y]`: where the servo takes over
+  double resolution_m = 0.05;        ///< map cells
+  planning::CostmapOptions costmap;  ///< `clearance_m`, `cost_decay`
+  double clearance_weight = 1.0;     ///< A*'s weight of the inflation cost
   /// B-spline control points every this many metres of the A* path (which the inflation cost
   /// keeps on the corridor's middle line); 0: line-of-sight pruning, which cuts across.
   double control_spacing_m = 0.5;
-  planning::SpeedProfileOptions speed{0.3, 0.3, 0.3};  ///< `max_speed`, `max_accel`, `max_lateral_accel`
-  control::BacksteppingGains gains;   ///< `zeta`, `g`
-  double robot_radius_m = 0.2;        ///< a true clearance below this is a collision
+  planning::SpeedProfileOptions speed{0.3, 0.3,
+                                      0.3};  ///< `max_v`, `max_accel`, `max_lateral_accel`
+  control::BacksteppingGains gains;          ///< `zeta`, `g`
+  double robot_radius_m = 0.2;               ///< a true clearance below this is a collision
   double handover_tolerance_m = 0.15;
   int detect_frames = 3;
   /// After the reference has ended: give up (failed, approach_timeout) this much later.

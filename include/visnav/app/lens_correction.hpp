@@ -48,17 +48,17 @@ class LensCorrection {
 struct ChessboardViewOptions {
   // Few large squares: at 320x240 cornerSubPix's 23 x 23 px window (visnav calibrate's, as
   // OpenCV's sample) needs squares of about 25 px.
-  int cols = 6;             ///< inner corners per row
-  int rows = 4;             ///< inner corners per column
-  double square_m = 0.07;   ///< side of one square
+  int cols = 6;            ///< inner corners per row
+  int rows = 4;            ///< inner corners per column
+  double square_m = 0.07;  ///< side of one square
   double min_distance_m = 0.6, max_distance_m = 0.9;
   int views = 20;
-  std::uint64_t seed = 1;   ///< pixel noise
+  std::uint64_t seed = 1;  ///< pixel noise
 };
 
 /// Chessboard images rendered with the scenario's true camera (size, intrinsics, distortion,
-/// supersampling, noise): the board at min..max_distance_m, shifted to reach the image's corners and
-/// tilted by up to 30 deg, for `visnav calibrate --board COLSxROWS --square M`.
+/// supersampling, noise): the board at min..max_distance_m, shifted to reach the image's corners
+/// and tilted by up to 30 deg, for `visnav calibrate --board COLSxROWS --square M`.
 std::vector<cv::Mat> render_chessboard_views(const Scenario& scenario,
                                              const ChessboardViewOptions& options = {});
 

@@ -20,7 +20,7 @@ void parse_perception(const Scenario& s, const ConfigNode& n, IbvsPerceptionConf
   // An empty name means none (e.g. `--set perception.calibration=` to make the file itself).
   if (const std::string file = n.get<std::string>("calibration", ""); !file.empty()) {
     p.calibration = read_scenario_calibration(s, file);
-    LensCorrection(p.calibration, s.camera);  // checks the size now, before any run folder
+    LensCorrection(p.calibration, s.camera, file);  // checks the size now, before any run
   }
   if (n.has("hsv_ranges")) {
     const ConfigNode list = n.child("hsv_ranges");

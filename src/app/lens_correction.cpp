@@ -22,32 +22,40 @@ namespace fs = std::filesystem;
 
 bool is_builtin(const Scenario& s) { return s.source.empty() || s.source.front() == '<'; }
 
-/// The embedded copy of data/calibration/NAME.yaml that `path` (relative to scenarios/) names.
+/// The embedded copy of data/calibration/NAME.yaml that `path` names (any path ending in
+/// data/calibration/NAME.yaml), or nullptr.
 const std::string* embedded_calibration(const std::string& path) {
-  const fs::path repo = (fs::path("scenarios") / path).lexically_normal();
-  if (repo.parent_path() != fs::path("data") / "calibration" || repo.extension() != ".yaml")
+  const fs::path p = fs::path(path).lexically_normal();
+  if (p.extension() != ".yaml" || p.parent_path().filename() != "calibration" ||
+      p.parent_path().parent_path().filename() != "data")
     return nullptr;
   for (const auto& [name, text] : builtin_calibration_texts())
-    if (name == repo.stem().string()) return &text;
+    if (name == p.stem().string()) return &text;
   return nullptr;
 }
 
 }  // namespace
 
 camera::CameraCalibration read_scenario_calibration(const Scenario& s, const std::string& path) {
-  if (fs::path(path).is_absolute()) return camera::read_calibration(path);
-  if (!is_builtin(s))
-    return camera::read_calibration(
-        (fs::path(s.source).parent_path() / path).lexically_normal().string());
-  const std::string* text = embedded_calibration(path);
-  require(text != nullptr,
-          "scenario '{}': perception.calibration '{}' is relative, and a built-in scenario only "
-          "knows the embedded ../data/calibration/*.yaml (give an absolute path)",
-          s.name, path);
+  std::string file = path;
+  if (!fs::path(path).is_absolute() && !is_builtin(s))
+    file = (fs::path(s.source).parent_path() / path).lexically_normal().string();
+  std::error_code ec;
+  const bool on_disk = (fs::path(file).is_absolute() || !is_builtin(s)) && fs::exists(file, ec);
+  const std::string* text = on_disk ? nullptr : embedded_calibration(path);
+  // Not on disk: a built-in scenario, or a copy of one written elsewhere (a sweep's failed
+  // starts), naming the repository's data/calibration/ file, which is embedded.
+  if (!text) {
+    require(!is_builtin(s) || fs::path(path).is_absolute(),
+            "scenario '{}': perception.calibration '{}' is relative, and a built-in scenario only "
+            "knows the embedded ../data/calibration/*.yaml (give an absolute path)",
+            s.name, path);
+    return camera::read_calibration(file);
+  }
   // The one reader (OpenCV FileStorage, checked and fuzzed) reads files: hand it a private copy.
-  const fs::path tmp =
-      fs::temp_directory_path() / fmt::format("visnav-{}-{}", static_cast<const void*>(text),
-                                              fs::path(path).filename().string());
+  const fs::path tmp = fs::temp_directory_path() /
+                       fmt::format("visnav-{}-{}", static_cast<const void*>(text),
+                                   fs::path(path).filename().string());
   {
     std::ofstream out(tmp, std::ios::binary);
     out << *text;
@@ -58,21 +66,21 @@ camera::CameraCalibration read_scenario_calibration(const Scenario& s, const std
     fs::remove(tmp);
     return c;
   } catch (...) {
-    std::error_code ec;
     fs::remove(tmp, ec);
     throw;
   }
 }
 
 LensCorrection::LensCorrection(const std::optional<camera::CameraCalibration>& calibration,
-                               const CameraConfig& camera)
+                               const CameraConfig& camera, const std::string& source)
     : calibration_(calibration) {
   if (!calibration_) return;
   const camera::Intrinsics& k = calibration_->intrinsics;
   require(k.width == camera.intrinsics.width && k.height == camera.intrinsics.height,
-          "perception.calibration is for a {}x{} camera, the scenario's camera is {}x{} (a file "
+          "perception.calibration {}is for a {}x{} camera, the scenario's camera is {}x{} (a file "
           "from another camera?)",
-          k.width, k.height, camera.intrinsics.width, camera.intrinsics.height);
+          source.empty() ? "" : "'" + source + "' ", k.width, k.height, camera.intrinsics.width,
+          camera.intrinsics.height);
 }
 
 Scenario LensCorrection::system_scenario(const Scenario& scenario) const {

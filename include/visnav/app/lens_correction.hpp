@@ -17,8 +17,9 @@ namespace visnav::app {
 
 /// A file named in a scenario: absolute paths as they are, relative ones from the scenario
 /// file's folder. A built-in scenario (embedded, no folder) names its files from the repository's
-/// scenarios/ folder, e.g. `../data/calibration/colour-webcam.yaml`; those under data/calibration/
-/// are embedded in the binary too, so built-ins run from any directory.
+/// scenarios/ folder, e.g. `../data/calibration/colour-webcam.yaml`: any path ending in
+/// data/calibration/NAME.yaml that is not on disk is read from the copy embedded in the binary,
+/// so built-ins, and scenario files written from them elsewhere, run from any directory.
 camera::CameraCalibration read_scenario_calibration(const Scenario& scenario,
                                                     const std::string& path);
 
@@ -27,9 +28,10 @@ camera::CameraCalibration read_scenario_calibration(const Scenario& scenario,
 class LensCorrection {
  public:
   LensCorrection() = default;
-  /// visnav::Error if the calibration's image size differs from `camera`'s.
+  /// visnav::Error if the calibration's image size differs from `camera`'s (`source` names the
+  /// file in the message).
   LensCorrection(const std::optional<camera::CameraCalibration>& calibration,
-                 const CameraConfig& camera);
+                 const CameraConfig& camera, const std::string& source = "");
 
   bool active() const { return calibration_.has_value(); }
   /// The scenario as the system sees it: camera = the calibrated K without distortion.

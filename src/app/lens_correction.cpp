@@ -1,5 +1,8 @@
 #include "visnav/app/lens_correction.hpp"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 
@@ -50,11 +53,16 @@ camera::CameraCalibration read_scenario_calibration(const Scenario& s, const std
             "scenario '{}': perception.calibration '{}' is relative, and a built-in scenario only "
             "knows the embedded ../data/calibration/*.yaml (give an absolute path)",
             s.name, path);
+    // A device or a FIFO would never end (the scenario fuzzer may name /dev/zero).
+    require(!fs::exists(file, ec) || fs::is_regular_file(file, ec),
+            "{}: not a regular file, expected a calibration file", file);
     return camera::read_calibration(file);
   }
   // The one reader (OpenCV FileStorage, checked and fuzzed) reads files: hand it a private copy.
+  // Unique per process and call: sweeps parse scenarios on several threads at once.
+  static std::atomic<std::uint64_t> calls{0};
   const fs::path tmp = fs::temp_directory_path() /
-                       fmt::format("visnav-{}-{}", static_cast<const void*>(text),
+                       fmt::format("visnav-calibration-{}-{}-{}", ::getpid(), calls++,
                                    fs::path(path).filename().string());
   {
     std::ofstream out(tmp, std::ios::binary);

@@ -178,6 +178,7 @@ TEST(LensCorrection, BadFilesAreOneLineErrors) {
       write_file("visnav-lens-corrupt.yaml", "%YAML:1.0\n---\nimage_width: [\n");
   EXPECT_THROW(load({"perception.calibration=" + corrupt}), Error);
   EXPECT_THROW(load({"perception.calibration=/nonexistent/calib.yaml"}), Error);
+  EXPECT_THROW(load({"perception.calibration=/dev/zero"}), Error);  // never a hang
   // An empty name: no correction (the system uses the true camera).
   EXPECT_FALSE(app::system_config<app::IbvsConfig>(load({"perception.calibration="}))
                    .perception.calibration.has_value());

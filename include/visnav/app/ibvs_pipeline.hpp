@@ -9,10 +9,12 @@
 #include <optional>
 
 #include "visnav/app/corridor_approach.hpp"
+#include "visnav/app/goal_frame_localisation.hpp"
 #include "visnav/app/pipeline.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/camera/calibration_io.hpp"
 #include "visnav/control/ibvs.hpp"
+#include "visnav/control/pbvs_ibvs.hpp"
 #include "visnav/sim/renderer.hpp"
 #include "visnav/sim/simulated_camera.hpp"
 #include "visnav/sim/simulated_robot.hpp"
@@ -35,10 +37,19 @@ struct IbvsPerceptionConfig {
 
 struct IbvsControllerConfig {
   geometry::Pose2 goal{2.2, 0.0, 0.0};  ///< pose at which the desired image is taken
+  /// `type: ibvs` (false): the paper's IBVS from the start. `type: pbvs-ibvs` (true): the
+  /// FOV-switched PBVS on the square's corners as features of known height, then the IBVS
+  /// (control/pbvs_ibvs.hpp). Simulation only: its EKF needs the loop's odometry.
+  bool pbvs_first = false;
+  /// `pbvs: {...}`: the PBVS phase (the keys of docs/pbvs-fov.md but goal and type); its goal is
+  /// `goal`. Also gives Delta and Delta_j for the fov metrics of either type.
+  control::PbvsFovController::Options pbvs;
+  estimation::FeatureEkfOptions ekf;
   double gain_at_zero = 1.2;
   double gain_at_infinity = 0.4;
   double slope_at_zero = 30.0;
-  /// measured (the simulator's range finder) | apparent_size | desired
+  /// measured (the simulator's range finder: one beam along the optical axis, its distance the
+  /// depth of every corner) | apparent_size | desired
   control::IbvsController::Depth depth = control::IbvsController::Depth::measured;
   double range_noise_m = 0.005;  ///< range finder noise (measured depth)
   control::IbvsController::Interaction interaction = control::IbvsController::Interaction::current;
@@ -103,6 +114,10 @@ class IbvsPipeline : public Pipeline {
   SystemParts parts_;
   std::unique_ptr<robot::SafetyFilter> safety_;
   std::unique_ptr<CorridorApproach> approach_;  ///< the planned approach, if any
+  /// type pbvs-ibvs: the corners' localisation and the phase switch (owned by parts_).
+  std::optional<GoalFrameLocalisation> localisation_;
+  const control::PbvsThenIbvsController* switch_ = nullptr;
+  std::vector<Eigen::Vector2d> corners_ground_;  ///< the square's corners on the floor (world)
 };
 
 }  // namespace visnav::app

@@ -18,14 +18,15 @@ void FeatureEkfOptions::validate() const {
           "feature EKF: wheel noise must be >= 0");
   require(non_negative(q_xy_m) && non_negative(q_theta_rad), "feature EKF: Q must be >= 0");
   require(positive(pixel_sigma), "feature EKF: pixel_sigma {} must be > 0", pixel_sigma);
+  require(positive(sigma_v_offset0_px), "feature EKF: sigma_v_offset0_px {} must be > 0",
+          sigma_v_offset0_px);
   require(positive(gate_chi2), "feature EKF: gate_chi2 {} must be > 0", gate_chi2);
   require(update_iterations >= 1 && update_iterations <= 50,
           "feature EKF: update_iterations {} must be in 1..50", update_iterations);
 }
 
 geometry::Pose2 unicycle_motion(const geometry::Pose2& p, double right_m, double left_m,
-                                double axle_m, Eigen::Matrix3d* A,
-                                Eigen::Matrix<double, 3, 2>* B) {
+                                double axle_m, Eigen::Matrix3d* A, Eigen::Matrix<double, 3, 2>* B) {
   const double ds = 0.5 * (right_m + left_m);
   const double dth = (right_m - left_m) / axle_m;
   const double mid = p.theta + 0.5 * dth;
@@ -87,20 +88,30 @@ FeatureEkf::FeatureEkf(const FeatureEkfOptions& options, const geometry::Pose2& 
   options_.validate();
   require(!features.empty(), "feature EKF: no features");
   const auto n = static_cast<Eigen::Index>(features.size());
-  x_.resize(3 + 2 * n);
+  // The last state is the image's vertical offset (px): a calibrated principal point (or the
+  // mount's pitch) a fraction of a pixel off. With the features at known heights it is what the
+  // top and bottom corners move together by, observable; left out, a 0.17 px error of cy (a
+  // good Zhang calibration) read as depth from elevation pulled the pose 7 cm and 4.5 deg along
+  // the target's weak rotation (docs/ibvs-colour.md).
+  x_.resize(3 + 2 * n + 1);
   x_.head<3>() << pose.x, pose.y, pose.theta;
+  x_[3 + 2 * n] = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const GroundFeature& f = features[static_cast<std::size_t>(i)];
-    require(f.position.allFinite() && std::isfinite(f.height_m), "feature EKF: feature {} is not "
-            "finite", i);
+    require(f.position.allFinite() && std::isfinite(f.height_m),
+            "feature EKF: feature {} is not "
+            "finite",
+            i);
     x_.segment<2>(3 + 2 * i) = f.position;
     heights_.push_back(f.height_m);
   }
   P_ = Eigen::MatrixXd::Zero(x_.size(), x_.size());
   const double sxy = options_.sigma_xy0_m, sth = options_.sigma_theta0_rad;
   P_.topLeftCorner<3, 3>().diagonal() << sxy * sxy, sxy * sxy, sth * sth;
-  P_.bottomRightCorner(2 * n, 2 * n).diagonal().setConstant(options_.sigma_feature0_m *
-                                                            options_.sigma_feature0_m);
+  P_.block(3, 3, 2 * n, 2 * n)
+      .diagonal()
+      .setConstant(options_.sigma_feature0_m * options_.sigma_feature0_m);
+  P_(3 + 2 * n, 3 + 2 * n) = options_.sigma_v_offset0_px * options_.sigma_v_offset0_px;
 }
 
 GroundFeature FeatureEkf::feature(std::size_t i) const {
@@ -124,8 +135,8 @@ void FeatureEkf::predict(double right_m, double left_m) {
   require(std::isfinite(right_m) && std::isfinite(left_m), "feature EKF: wheel arcs not finite");
   Eigen::Matrix3d A;
   Eigen::Matrix<double, 3, 2> B;
-  const geometry::Pose2 next = unicycle_motion(pose(), right_m, left_m, options_.axle_length_m,
-                                               &A, &B);
+  const geometry::Pose2 next =
+      unicycle_motion(pose(), right_m, left_m, options_.axle_length_m, &A, &B);
   x_.head<3>() << next.x, next.y, geometry::wrap_angle(next.theta);
   // P- = A P A^T + sigma_gamma^2 B B^T + Q, with A the identity on the (static) features.
   const Eigen::Index m = x_.size() - 3;
@@ -222,13 +233,14 @@ bool FeatureEkf::linearise(const Eigen::VectorXd& x, std::size_t i, const Eigen:
   const auto e = static_cast<Eigen::Index>(3 + 2 * i);
   const GroundFeature f{x.segment<2>(e), heights_[i]};
   const geometry::Pose2 pose = at_goal_ ? geometry::Pose2{} : geometry::Pose2{x[0], x[1], x[2]};
-  const auto predicted =
-      feature_pixel(options_.camera, options_.robot_T_camera, pose, f, &Jp, &Jf);
+  const auto predicted = feature_pixel(options_.camera, options_.robot_T_camera, pose, f, &Jp, &Jf);
   if (!predicted) return false;
   H = Eigen::MatrixXd::Zero(2, x.size());
   if (!at_goal_) H.leftCols<3>() = Jp;
   H.block<2, 2>(0, e) = Jf;
-  innovation = pixel - *predicted;
+  const Eigen::Index v_offset = x.size() - 1;
+  H(1, v_offset) = 1.0;
+  innovation = pixel - *predicted - Eigen::Vector2d(0.0, x[v_offset]);
   return true;
 }
 

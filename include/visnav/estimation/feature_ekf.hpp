@@ -36,6 +36,8 @@ struct FeatureEkfOptions {
   double q_xy_m = 0.002;
   double q_theta_rad = 0.002;
   double pixel_sigma = 1.0;  ///< measurement noise of a feature's (u, v), px
+  /// Prior sigma of the common vertical image offset (the calibration's cy, the mount's pitch).
+  double sigma_v_offset0_px = 2.0;
   /// Mahalanobis gate on a feature's 2-dof innovation (13.82: chi-square 99.9 %).
   double gate_chi2 = 13.82;
   /// Gauss-Newton iterations of the update (1: the plain EKF; more: the iterated EKF).
@@ -51,8 +53,8 @@ struct GroundFeature {
 };
 
 struct EkfUpdate {
-  int used = 0;   ///< features that entered the update
-  int gated = 0;  ///< features rejected by the Mahalanobis gate
+  int used = 0;                      ///< features that entered the update
+  int gated = 0;                     ///< features rejected by the Mahalanobis gate
   std::vector<double> mahalanobis2;  ///< per feature (NaN when not measured or not predicted)
   std::vector<bool> accepted;
 };

@@ -19,7 +19,9 @@ namespace {
 
 using geometry::Pose2;
 
-camera::PinholeCamera test_camera() { return camera::PinholeCamera({250, 250, 159.5, 119.5, 320, 240}); }
+camera::PinholeCamera test_camera() {
+  return camera::PinholeCamera({250, 250, 159.5, 119.5, 320, 240});
+}
 
 Eigen::Isometry3d test_mount() {
   return geometry::make_isometry(geometry::body_R_optical(), {0.05, 0.0, 0.4});
@@ -166,8 +168,8 @@ std::vector<double> simulate_nees(const FeatureEkfOptions& o, double true_pixel_
   const auto truth_features = test_features();
   std::vector<GroundFeature> initial = truth_features;
   for (auto& f : initial)
-    f.position += Eigen::Vector2d(rng.normal(0, o.sigma_feature0_m),
-                                  rng.normal(0, o.sigma_feature0_m));
+    f.position +=
+        Eigen::Vector2d(rng.normal(0, o.sigma_feature0_m), rng.normal(0, o.sigma_feature0_m));
   FeatureEkf ekf(o, {}, initial);
   ekf.update_from_goal(observe({}, truth_features, true_pixel_sigma, rng));
   for (std::size_t i = 0; i < initial.size(); ++i) initial[i] = ekf.feature(i);
@@ -184,8 +186,8 @@ std::vector<double> simulate_nees(const FeatureEkfOptions& o, double true_pixel_
     truth.x += rng.normal(0, o.q_xy_m);
     truth.y += rng.normal(0, o.q_xy_m);
     truth.theta += rng.normal(0, o.q_theta_rad);
-    const double sg = o.wheel_sigma_fraction * std::max(std::abs(right), std::abs(left)) +
-                      o.wheel_sigma_floor_m;
+    const double sg =
+        o.wheel_sigma_fraction * std::max(std::abs(right), std::abs(left)) + o.wheel_sigma_floor_m;
     ekf.predict(right + rng.normal(0, sg), left + rng.normal(0, sg));
     ekf.update(observe(truth, truth_features, true_pixel_sigma, rng));
     nees.push_back(pose_nees(ekf.pose(), ekf.pose_covariance(), truth));
@@ -233,6 +235,49 @@ TEST(FeatureEkf, NeesStaysWithinTheChiSquareBounds) {
   EXPECT_GT(bad_mean, 6.0);
   std::cout << "mean NEES " << mean << ", " << fraction << " of steps within bounds; control "
             << bad_mean << ", " << bad << "\n";
+}
+
+// The run of simulate_nees without noise, every pixel's v shifted by `v_bias_px` (a calibrated
+// cy off by that much): the final position error, and the filter's estimate of the offset.
+double biased_run_error(const FeatureEkfOptions& o, double v_bias_px, double* offset) {
+  Rng rng(3);
+  const auto features = test_features();
+  auto seen = [&](const Pose2& pose) {
+    auto px = observe(pose, features, 0.0, rng);
+    for (auto& p : px)
+      if (p) p->y() += v_bias_px;
+    return px;
+  };
+  FeatureEkf ekf(o, {}, features);
+  ekf.update_from_goal(seen({}));
+  Pose2 truth{-2.5, 0.4, -0.05};
+  ekf.reset_pose(localise(seen(truth), features).pose);
+  for (int k = 0; k < 80; ++k) {
+    const double v = 0.2, w = 0.08 * std::sin(0.05 * k);
+    const double right = (v + w * o.axle_length_m / 2) * 0.1;
+    const double left = (v - w * o.axle_length_m / 2) * 0.1;
+    truth = unicycle_motion(truth, right, left, o.axle_length_m);
+    ekf.predict(right, left);
+    ekf.update(seen(truth));
+  }
+  *offset = ekf.state()[ekf.state().size() - 1];
+  return std::hypot(ekf.pose().x - truth.x, ekf.pose().y - truth.y);
+}
+
+TEST(FeatureEkf, EstimatesACommonVerticalOffset) {
+  double offset = 0;
+  const double error = biased_run_error(test_options(), 0.5, &offset);
+  EXPECT_NEAR(offset, 0.5, 0.1);
+  EXPECT_LT(error, 0.01);
+  // Control: the offset pinned at zero (the filter before it had the state) is pulled aside.
+  FeatureEkfOptions pinned = test_options();
+  pinned.sigma_v_offset0_px = 1e-6;
+  double pinned_offset = 0;
+  const double pinned_error = biased_run_error(pinned, 0.5, &pinned_offset);
+  EXPECT_NEAR(pinned_offset, 0.0, 1e-3);
+  EXPECT_GT(pinned_error, 3.0 * error);
+  std::cout << "v bias 0.5 px: offset " << offset << " px, error " << error << " m; pinned "
+            << pinned_error << " m\n";
 }
 
 TEST(FeatureEkf, GatesOneWrongMatch) {

@@ -35,8 +35,13 @@ void expect_converged(const nlohmann::json& m) {
 // Three-quarter resolution, no supersampling: the same aperture (fx = 0.94 width), a third of
 // the pixels of the scenarios (at half resolution the square 3.5 m away, 9 px wide, is no
 // longer a clean quadrilateral for the detector).
-const std::vector<std::string> kLowRes{"camera.width=240", "camera.height=180", "camera.fx=225",
-                                       "camera.fy=225", "camera.supersample=1"};
+// The lens is the true pinhole here: the repository's calibration is for the 320x240 camera (a
+// 240x180 one is rejected as another camera's), and the lens correction is exercised by the
+// paper cases at full resolution; this grid covers the starts.
+const std::vector<std::string> kLowRes{"camera.width=240",       "camera.height=180",
+                                       "camera.fx=225",          "camera.fy=225",
+                                       "camera.supersample=1",   "camera.distortion=[0,0,0,0,0]",
+                                       "perception.calibration="};
 
 }  // namespace
 

@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "visnav/app/build_world.hpp"
+#include "visnav/app/corridor_approach.hpp"
+#include "visnav/app/lens_correction.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/estimation/square_features.hpp"
 #include "visnav/sim/range_finder.hpp"
@@ -14,9 +16,14 @@ namespace {
 using Depth = control::IbvsController::Depth;
 using Interaction = control::IbvsController::Interaction;
 
-void parse_perception(const ConfigNode& n, IbvsPerceptionConfig& p) {
+void parse_perception(const Scenario& s, const ConfigNode& n, IbvsPerceptionConfig& p) {
   if (!n.defined()) return;
-  n.check_keys({"hsv_ranges", "min_area_px", "subpixel"});
+  n.check_keys({"hsv_ranges", "min_area_px", "subpixel", "calibration"});
+  // An empty name means none (e.g. `--set perception.calibration=` to make the file itself).
+  if (const std::string file = n.get<std::string>("calibration", ""); !file.empty()) {
+    p.calibration = read_scenario_calibration(s, file);
+    LensCorrection(p.calibration, s.camera, file);  // checks the size now, before any run
+  }
   if (n.has("hsv_ranges")) {
     const ConfigNode list = n.child("hsv_ranges");
     require(list.is_sequence() && list.size() > 0,
@@ -46,7 +53,7 @@ void parse_controller(const ConfigNode& n, IbvsControllerConfig& c) {
   if (!n.defined()) return;
   n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
                 "range_noise_m", "interaction", "convergence_px", "convergence_frames",
-                "align_first_px", "stall_time_s", "target_side_m", "pbvs"});
+                "align_first_px", "stall_time_s", "target_side_m", "pbvs", "approach"});
   c.pbvs_first = n.choice("type", "ibvs", {"ibvs", "pbvs-ibvs"}) == "pbvs-ibvs";
   c.goal = parse_pose(n.child("goal"), c.goal);
   if (const ConfigNode p = n.child("pbvs"); p.defined()) {
@@ -70,6 +77,7 @@ void parse_controller(const ConfigNode& n, IbvsControllerConfig& c) {
   c.align_first_px = n.number("align_first_px", c.align_first_px, 0, 1e4);
   c.stall_time_s = n.number("stall_time_s", c.stall_time_s, 0, 1e4);
   c.target_side_m = n.number("target_side_m", c.target_side_m, 1e-3, 100);
+  c.approach = parse_approach(n.child("approach"));
 }
 
 vision::ColourTargetOptions colour_options(const IbvsPerceptionConfig& p) {
@@ -128,10 +136,12 @@ IbvsConfig parse_ibvs_config(const Scenario& s) {
   IbvsConfig c;
   c.controller.pbvs.max_v = s.safety.max_v;
   c.controller.pbvs.max_omega = s.safety.max_omega;
-  parse_perception(s.perception_node, c.perception);
+  parse_perception(s, s.perception_node, c.perception);
   parse_controller(s.controller_node, c.controller);
   c.controller.pbvs.goal = c.controller.goal;
-  complete_pbvs_options(s, c.controller.pbvs, c.controller.ekf);
+  // The localisation sees undistorted frames through the calibrated model, when there is one.
+  complete_pbvs_options(LensCorrection(c.perception.calibration, s.camera).system_scenario(s),
+                        c.controller.pbvs, c.controller.ekf);
   return c;
 }
 
@@ -204,7 +214,10 @@ SystemInfo ibvs_colour_system() {
             "scenario '{}': controller.type 'pbvs-ibvs' localises with the simulator's odometry; "
             "on real frames use type ibvs",
             s.name);
-    return make_ibvs_parts(s, goal_image, k.target_side_m, std::nullopt);
+    // Frames on which perception.calibration applies are undistorted already (a replay of a
+    // simulated run, or `visnav drive --calib`): the system's model is the calibrated pinhole.
+    const LensCorrection lens(system_config<IbvsConfig>(s).perception.calibration, s.camera);
+    return make_ibvs_parts(lens.system_scenario(s), goal_image, k.target_side_m, std::nullopt);
   };
   return info;
 }
@@ -232,6 +245,9 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
   const Eigen::Isometry3d world_T_goal_camera = platform_.world_T_camera(config_.controller.goal);
   Rng goal_rng = rng_.split();
   renderer.render(world_, world_T_goal_camera, goal_image_, &goal_rng);
+  const LensCorrection lens(config_.perception.calibration, s.camera);
+  goal_image_ = lens.undistort(goal_image_);
+  model_camera_ = lens.system_camera(camera_);
 
   // With the range finder the desired depths are its (noise-free) reading at the goal; without
   // it the system knows only what it sees, as on a real robot: the apparent size.
@@ -242,7 +258,7 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
     require(r.has_value(), "scenario '{}': the range finder sees nothing from the goal", s.name);
     desired_depths.emplace(poster.corners.size(), *r);
   }
-  parts_ = make_ibvs_parts(s, goal_image_, poster.side_m, desired_depths);
+  parts_ = make_ibvs_parts(lens.system_scenario(s), goal_image_, poster.side_m, desired_depths);
   for (const auto& c : poster.corners) corners_ground_.push_back(c.head<2>());
   if (config_.controller.pbvs_first) {
     require(!poster.motion.moving(),
@@ -256,16 +272,22 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
   }
 
   auto true_camera = [this] { return platform_.true_world_T_camera(); };
-  sim_camera_ = std::make_unique<sim::SimulatedCamera>(
+  sim_camera_ = lens.wrap(std::make_unique<sim::SimulatedCamera>(
       world_, renderer, true_camera, [this] { return platform_.time(); }, s.camera.latency_frames,
-      rng_.split());
+      rng_.split()));
   if (measured) {
     parts_.perception = std::make_unique<RangeFinderPerception>(
         std::move(parts_.perception), world_, true_camera, [this] { return platform_.time(); },
         config_.controller.range_noise_m, rng_.split());
   }
+  if (config_.controller.approach) {
+    approach_ = std::make_unique<CorridorApproach>(s, *config_.controller.approach);
+    approach_->wrap(parts_);
+  }
   safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
 }
+
+IbvsPipeline::~IbvsPipeline() = default;
 
 Loop IbvsPipeline::loop() {
   Loop loop = platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
@@ -283,8 +305,11 @@ nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) co
   const double final_feature = last_finite(log.feature_error_px);
   const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
                        final_feature < scenario_.run.success_feature_px;
+  bool approach_ok = true;
+  nlohmann::json approach = approach_ ? approach_->metrics(log, approach_ok) : nlohmann::json();
   nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(),
-                                    config_.controller.goal, final_feature, success);
+                                    config_.controller.goal, final_feature, success && approach_ok);
+  if (approach_) m["approach"] = std::move(approach);
   const control::PbvsFovController::Options& pbvs = config_.controller.pbvs;
   m["fov"] = fov_metrics(fov_summary(log, pbvs.robot_T_camera, corners_ground_, pbvs.half_fov_rad),
                          pbvs, switch_ ? switch_->switches() : 0);
@@ -304,8 +329,13 @@ nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) co
 
 std::vector<std::pair<std::string, std::string>> IbvsPipeline::extra_plots(
     const RunLog& log) const {
-  return pbvs_plots(log, config_.controller.pbvs, corners_ground_,
-                    localisation_ ? &*localisation_ : nullptr);
+  auto plots = pbvs_plots(log, config_.controller.pbvs, corners_ground_,
+                          localisation_ ? &*localisation_ : nullptr);
+  if (approach_) {
+    auto more = approach_->plots(log, config_.controller.goal);
+    plots.insert(plots.end(), more.begin(), more.end());
+  }
+  return plots;
 }
 
 }  // namespace visnav::app

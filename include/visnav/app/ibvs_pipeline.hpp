@@ -8,9 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "visnav/app/corridor_approach.hpp"
 #include "visnav/app/goal_frame_localisation.hpp"
 #include "visnav/app/pipeline.hpp"
 #include "visnav/app/system.hpp"
+#include "visnav/camera/calibration_io.hpp"
 #include "visnav/control/ibvs.hpp"
 #include "visnav/control/pbvs_ibvs.hpp"
 #include "visnav/sim/renderer.hpp"
@@ -27,6 +29,10 @@ struct IbvsPerceptionConfig {
                                                 {170, 120, 70, 180, 255, 255}};
   int min_area_px = 30;
   bool subpixel = true;
+  /// `calibration: FILE` (a `visnav calibrate` file, read when the scenario is parsed): in
+  /// simulation every frame is undistorted with it and the system uses its intrinsics
+  /// (app/lens_correction.hpp); absent, the system uses the scenario's true camera.
+  std::optional<camera::CameraCalibration> calibration;
 };
 
 struct IbvsControllerConfig {
@@ -55,6 +61,8 @@ struct IbvsControllerConfig {
   double stall_time_s = 3.0;  ///< give up when the error stops improving this long (0: never)
   /// Side of the coloured square (m) on a real target; in simulation the world's poster gives it.
   double target_side_m = 0.2;
+  /// `approach: {...}`: a planned approach on a map before the servo (app/corridor_approach.hpp).
+  std::optional<ApproachConfig> approach;
 };
 
 struct IbvsConfig {
@@ -78,11 +86,12 @@ SystemInfo ibvs_colour_system();
 class IbvsPipeline : public Pipeline {
  public:
   explicit IbvsPipeline(const Scenario& scenario);
+  ~IbvsPipeline() override;
   IbvsPipeline(const IbvsPipeline&) = delete;
   IbvsPipeline& operator=(const IbvsPipeline&) = delete;
 
   Loop loop() override;
-  const camera::PinholeCamera& camera_model() const override { return camera_; }
+  const camera::PinholeCamera& camera_model() const override { return model_camera_; }
   const std::vector<Eigen::Vector2d>& desired_pixels() const override {
     return parts_.desired_pixels;
   }
@@ -96,13 +105,15 @@ class IbvsPipeline : public Pipeline {
   Scenario scenario_;
   IbvsConfig config_;
   sim::World world_;
-  camera::PinholeCamera camera_;
+  camera::PinholeCamera camera_;        ///< the true camera (the renderer's)
+  camera::PinholeCamera model_camera_;  ///< the system's: calibrated and undistorted, or camera_
   Rng rng_;
   SimulatedPlatform platform_;
-  std::unique_ptr<sim::SimulatedCamera> sim_camera_;
+  std::unique_ptr<camera::CameraSource> sim_camera_;  ///< behind the lens correction, if any
   cv::Mat goal_image_;
   SystemParts parts_;
   std::unique_ptr<robot::SafetyFilter> safety_;
+  std::unique_ptr<CorridorApproach> approach_;  ///< the planned approach, if any
   /// type pbvs-ibvs: the corners' localisation and the phase switch (owned by parts_).
   std::optional<GoalFrameLocalisation> localisation_;
   const control::PbvsThenIbvsController* switch_ = nullptr;

@@ -57,6 +57,6 @@ controller:
   pbvs:               # docs/pbvs-fov.md; the camera's half aperture is atan(160/300) = 28.1 deg
     lambda: 1.0
     half_fov_deg: 24    # Delta: the square's edges stay 20 px inside the image
-    threshold_deg: 18   # Delta_j
+    threshold_deg: 17.5 # Delta_j: at 18 the true bearing touches 24.02 deg on 2 frames (docs)
     dead_zone_m: 0.05   # rho_D: the handover to IBVS is inside it (docs/ibvs-colour.md)
     ekf: {pixel_sigma: 0.5}

@@ -1,44 +1,59 @@
 // `visnav bench [--json] [--quick]`: renderer frame rates, the loop's per-stage timings on the
-// default scenario, and every registered section (two-view, ...), all measured in this process.
+// default scenario, and every registered section (two-view, ...), all measured in this process,
+// then issue 15's goals with each measured value's ratio to its goal.
 #include <chrono>
 #include <iostream>
 
+#include "../../bench/render_room.hpp"
 #include "bench_section.hpp"
 #include "command.hpp"
 #include "visnav/app/build_world.hpp"
 #include "visnav/app/run_scenario.hpp"
+#include "visnav/core/stats.hpp"
 #include "visnav/geometry/se3.hpp"
 #include "visnav/sim/renderer.hpp"
 
 namespace visnav::cli {
 namespace {
 
-/// Median frames per second of the renderer on the default scenario's world.
+/// Median frames per second over `rounds` rounds of `frames` renders, camera pose per frame.
+template <class PoseOfFrame>
+double median_fps(sim::Renderer& renderer, const sim::World& world, PoseOfFrame pose,
+                  bool quick) {
+  cv::Mat img;
+  std::vector<double> fps;
+  const int rounds = quick ? 3 : 7, frames = quick ? 20 : 200;
+  for (int r = 0, k = 0; r < rounds; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < frames; ++i) renderer.render(world, pose(k++), img);
+    fps.push_back(frames / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                               .count());
+  }
+  return median(fps);
+}
+
+/// Renderer frame rates on the default scenario's world (fixed start view) and on the
+/// renderer benchmark's 206-triangle room (walking camera: issue 15's goal is >= 1000 fps at
+/// 320x240, bilinear).
 nlohmann::json renderer_section(bool quick) {
   const app::Scenario s = app::load_scenario("", {});
   const sim::World world = app::build_world(s.world);
+  const sim::World room = bench_render::make_room();
   nlohmann::json out;
   out["triangles"] = world.triangle_count();
+  out["room"]["triangles"] = room.triangle_count();
   for (const auto& [w, h, mip] : {std::tuple{320, 240, false}, std::tuple{320, 240, true},
                                   std::tuple{640, 480, false}, std::tuple{640, 480, true}}) {
-    const camera::Intrinsics K = s.camera.intrinsics.scaled(w, h);
     sim::RenderOptions ro;  // bilinear, no supersampling, no noise; trilinear mipmaps or not
     ro.mipmaps = mip;
-    sim::Renderer renderer(camera::PinholeCamera(K), ro);
-    cv::Mat img;
+    const std::string key = fmt::format("fps_{}x{}{}", w, h, mip ? "_mipmaps" : "_bilinear");
+    sim::Renderer renderer(camera::PinholeCamera(s.camera.intrinsics.scaled(w, h)), ro);
     const Eigen::Isometry3d world_T_camera =
         geometry::to_isometry(s.start) * s.camera.mount.robot_T_camera();
-    std::vector<double> fps;
-    const int rounds = quick ? 3 : 7, frames = quick ? 20 : 200;
-    for (int r = 0; r < rounds; ++r) {
-      const auto t0 = std::chrono::steady_clock::now();
-      for (int i = 0; i < frames; ++i) renderer.render(world, world_T_camera, img);
-      const double s_el =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      fps.push_back(frames / s_el);
-    }
-    std::sort(fps.begin(), fps.end());
-    out[fmt::format("fps_{}x{}{}", w, h, mip ? "_mipmaps" : "_bilinear")] = fps[fps.size() / 2];
+    out[key] = median_fps(renderer, world, [&](int) { return world_T_camera; }, quick);
+    sim::Renderer room_renderer(
+        camera::PinholeCamera(bench_render::room_intrinsics(w, h)), ro);
+    out["room"][key] = median_fps(room_renderer, room, bench_render::walk_pose, quick);
   }
   return out;
 }
@@ -63,7 +78,12 @@ int bench_command(bool json, bool quick) {
     out[section.name] = section.run(quick);
     if (!json) std::cout << "\r" << section.name << ": " << out[section.name].dump(2) << "\n";
   }
-  if (json) std::cout << out.dump(2) << "\n";
+  out["goals"] = bench_goals(out);
+  out["quick"] = quick;
+  if (json)
+    std::cout << out.dump(2) << "\n";
+  else
+    print_goals(out["goals"]);
   return 0;
 }
 

@@ -3,11 +3,13 @@
 // SIFT + KLT tracking (synchronous re-detection every 10 frames), SIFT + KLT with the detection
 // in a worker (the default scenario's settings) and ORB every frame. Medians per frame of wall
 // and process CPU time, and the control thread's CPU time (median, p99: what the loop waits
-// for); quick mode: 320x240 only, 8 frames half way along the path.
+// for); quick mode: 320x240 only, 8 frames half way along the path. Section
+// "epipolar_calibration": the homing runs with a wrong principal point and focal length.
 #include <nlohmann/json.hpp>
 
 #include "../../bench/epipolar_sequence.hpp"
 #include "bench_section.hpp"
+#include "visnav/app/run_scenario.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -51,7 +53,28 @@ nlohmann::json run_epipolar_bench(bool quick) {
   return out;
 }
 
-const bool registered = register_bench_section("epipolar", run_epipolar_bench);
+/// Homing with a wrong camera model (issue 15: "calibration errors that do not become position
+/// errors"): the built-in principal-point (+20 px) and focal scenarios, one run each.
+nlohmann::json run_calibration_bench(bool) {
+  nlohmann::json out;
+  for (const char* name : {"epipolar-homing-principal-point", "epipolar-homing-focal"}) {
+    const app::Scenario s = app::load_scenario(name, {"run.video=false"});
+    app::RunScenarioOptions o;
+    o.write_outputs = false;
+    const nlohmann::json m = app::run_scenario(s, o).metrics;
+    const nlohmann::json& f = m["final"];
+    out[name] = {{"status", m["status"]},
+                 {"success", m["success"]},
+                 {"position_error_m", f["position_error_m"]},
+                 {"forward_m", f["goal_frame"]["forward_m"]},
+                 {"left_m", f["goal_frame"]["left_m"]},
+                 {"heading_error_deg", f["heading_error_deg"]}};
+  }
+  return out;
+}
+
+const bool registered = register_bench_section("epipolar", run_epipolar_bench) &&
+                        register_bench_section("epipolar_calibration", run_calibration_bench);
 
 }  // namespace
 }  // namespace visnav::cli

@@ -24,4 +24,10 @@ inline bool register_bench_section(std::string name, std::function<nlohmann::jso
   return true;
 }
 
+/// Issue 15's goals from the sections' results: {id: {measure, value, goal, comparison, unit,
+/// ratio = value / goal, met}}; value, ratio and met are null where no section measured it.
+nlohmann::json bench_goals(const nlohmann::json& sections);
+/// The goals as a table on stdout.
+void print_goals(const nlohmann::json& goals);
+
 }  // namespace visnav::cli

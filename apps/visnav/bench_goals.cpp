@@ -1,0 +1,130 @@
+// `visnav bench`'s "goals" object: issue 15's goals table, each goal's measured value, its
+// target and their ratio, read from the other sections' results of the same run (so the ratios
+// share one machine state). A goal whose section did not measure it (quick mode) has value null.
+#include <algorithm>
+#include <fmt/format.h>
+#include <iostream>
+#include <optional>
+
+#include "bench_section.hpp"
+
+namespace visnav::cli {
+namespace {
+
+std::optional<double> number_at(const nlohmann::json& j, const std::string& pointer) {
+  const nlohmann::json::json_pointer p(pointer);
+  if (!j.contains(p) || !j.at(p).is_number()) return std::nullopt;
+  return j.at(p).get<double>();
+}
+
+/// One goal: `value` compared with `target` (kAtMost: value <= target). ratio = value / target.
+enum class Bound { kAtMost, kAtLeast };
+
+nlohmann::json goal(const std::string& measure, std::optional<double> value, double target,
+                    Bound bound, const std::string& unit) {
+  nlohmann::json g{{"measure", measure},
+                   {"goal", target},
+                   {"comparison", bound == Bound::kAtMost ? "<=" : ">="},
+                   {"unit", unit}};
+  if (!value) {
+    g["value"] = nullptr, g["ratio"] = nullptr, g["met"] = nullptr;
+    return g;
+  }
+  g["value"] = *value;
+  g["ratio"] = *value / target;
+  g["met"] = bound == Bound::kAtMost ? *value <= target : *value >= target;
+  return g;
+}
+
+std::optional<double> ratio_of(std::optional<double> a, std::optional<double> b) {
+  if (!a || !b || *b <= 0) return std::nullopt;
+  return *a / *b;
+}
+
+/// Rendered-pair suite: the worst of ours / allowed, allowed = max(1.1 MAGSAC, MAGSAC + 0.5 px)
+/// ("never worse by more than 10 % or 0.5 px"), over the pairs whose epipole is determined.
+std::optional<double> worst_pair_ratio(const nlohmann::json& sections, nlohmann::json& detail) {
+  const nlohmann::json::json_pointer p("/two_view_pairs/pairs");
+  if (!sections.contains(p) || !sections.at(p).is_array()) return std::nullopt;
+  std::optional<double> worst;
+  for (const nlohmann::json& pair : sections.at(p)) {
+    if (!pair.value("determined", false)) continue;
+    const auto ours = number_at(pair, "/epipole_error_px/ours");
+    const auto magsac = number_at(pair, "/epipole_error_px/usac_magsac");
+    if (!ours || !magsac) continue;
+    const double r = *ours / std::max(1.1 * *magsac, *magsac + 0.5);
+    detail[pair.value("name", "?")] = r;
+    worst = std::max(worst.value_or(r), r);
+  }
+  return worst;
+}
+
+}  // namespace
+
+nlohmann::json bench_goals(const nlohmann::json& s) {
+  using B = Bound;
+  nlohmann::json g;
+  const std::string worker = "/sift_klt_worker/";
+  const auto median320 = number_at(s, "/epipolar/320x240" + worker + "control_cpu_ms_median");
+  g["perception_320x240_median"] = goal("homing perception per frame, control thread CPU, 320x240",
+                                        median320, 5.0, B::kAtMost, "ms");
+  g["perception_320x240_p99"] = goal(
+      "its p99 / median", ratio_of(number_at(s, "/epipolar/320x240" + worker + "control_cpu_ms_p99"),
+                                   median320),
+      2.0, B::kAtMost, "x");
+  g["perception_640x480_median"] =
+      goal("same at 640x480",
+           number_at(s, "/epipolar/640x480" + worker + "control_cpu_ms_median"), 11.0, B::kAtMost,
+           "ms");
+  nlohmann::json per_pair = nlohmann::json::object();
+  g["rendered_pairs_epipole"] =
+      goal("rendered-pair suite: worst epipole error / max(1.1 MAGSAC, MAGSAC + 0.5 px)",
+           worst_pair_ratio(s, per_pair), 1.0, B::kAtMost, "x");
+  g["rendered_pairs_epipole"]["pairs"] = per_pair;
+  std::optional<double> h_chosen;  // 1 when the model selection chose H on the planar pair
+  if (const nlohmann::json::json_pointer m("/two_view_pairs/graf/model"); s.contains(m))
+    h_chosen = s.at(m) == "H" ? 1.0 : 0.0;
+  g["real_planar_model"] =
+      goal("real planar pair (graf 1-3): H chosen (1 = yes)", h_chosen, 1.0, B::kAtLeast, "");
+  g["real_planar_h_error"] =
+      goal("real planar pair: H transfer error to the truth / findHomography's",
+           ratio_of(number_at(s, "/two_view_pairs/graf/ours_h_error_px"),
+                    number_at(s, "/two_view_pairs/graf/opencv_h_error_px")),
+           1.0, B::kAtMost, "x");
+  for (const char* n : {"500", "2000"}) {
+    const std::string sec = fmt::format("/two_view/matches_{}/", n);
+    g[fmt::format("mapsac_time_{}", n)] =
+        goal(fmt::format("MAPSAC time / USAC_MAGSAC's, {} matches", n),
+             number_at(s, sec + "mapsac/time_ratio_vs_usac_magsac"), 0.33, B::kAtMost, "x");
+    g[fmt::format("mapsac_epipole_{}", n)] =
+        goal(fmt::format("MAPSAC epipole error / USAC_MAGSAC's, {} matches", n),
+             ratio_of(number_at(s, sec + "mapsac/epipole_error_px"),
+                      number_at(s, sec + "USAC_MAGSAC/epipole_error_px")),
+             1.0, B::kAtMost, "x");
+  }
+  g["principal_point_error"] =
+      goal("homing with the principal point 20 px off: final position error",
+           number_at(s, "/epipolar_calibration/epipolar-homing-principal-point/position_error_m"),
+           0.10, B::kAtMost, "m");
+  g["renderer_room_fps"] =
+      goal("renderer, 206-triangle room, 320x240 bilinear",
+           number_at(s, "/renderer/room/fps_320x240_bilinear"), 1000.0, B::kAtLeast, "fps");
+  return g;
+}
+
+void print_goals(const nlohmann::json& goals) {
+  std::cout << "goals (issue 15; ratio = value / goal):\n";
+  for (const auto& [id, g] : goals.items()) {
+    const std::string value =
+        g["value"].is_null() ? "not measured" : fmt::format("{:.4g}", g["value"].get<double>());
+    const std::string met =
+        g["met"].is_null() ? "-" : (g["met"].get<bool>() ? "met" : "NOT met");
+    std::cout << fmt::format("  {:<28} {:>12} {} {} {:<4} {:>8}  {}\n", id, value,
+                             g["comparison"].get<std::string>(), g["goal"].get<double>(),
+                             g["unit"].get<std::string>(),
+                             g["ratio"].is_null() ? "" : fmt::format("{:.3f}", g["ratio"].get<double>()),
+                             met);
+  }
+}
+
+}  // namespace visnav::cli

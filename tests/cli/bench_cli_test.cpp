@@ -1,0 +1,49 @@
+// `visnav bench --json --quick`: every section runs, and the goals object carries each of issue
+// 15's goals with a ratio that is its measured value over its goal (no timing is asserted).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_helpers.hpp"
+
+using visnav::test::run_cli;
+
+TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
+  const auto r = run_cli("bench --json --quick");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["quick"].get<bool>());
+  ASSERT_TRUE(j.contains("goals"));
+  const auto& goals = j["goals"];
+  for (const char* id :
+       {"perception_320x240_median", "perception_320x240_p99", "perception_640x480_median",
+        "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error", "mapsac_time_500",
+        "mapsac_time_2000", "mapsac_epipole_500", "mapsac_epipole_2000", "principal_point_error",
+        "renderer_room_fps"}) {
+    SCOPED_TRACE(id);
+    ASSERT_TRUE(goals.contains(id));
+    const auto& g = goals[id];
+    const double target = g["goal"].get<double>();
+    const std::string cmp = g["comparison"].get<std::string>();
+    ASSERT_TRUE(cmp == "<=" || cmp == ">=");
+    if (g["value"].is_null()) {
+      EXPECT_TRUE(g["ratio"].is_null() && g["met"].is_null());
+      continue;
+    }
+    const double v = g["value"].get<double>();
+    EXPECT_NEAR(g["ratio"].get<double>(), v / target, 1e-12);
+    EXPECT_EQ(g["met"].get<bool>(), cmp == "<=" ? v <= target : v >= target);
+  }
+  // Quick mode still measures these (640x480 and 2000 matches are full-mode only).
+  for (const char* id : {"perception_320x240_median", "perception_320x240_p99", "mapsac_time_500",
+                         "mapsac_epipole_500", "principal_point_error", "renderer_room_fps"})
+    EXPECT_FALSE(goals[id]["value"].is_null()) << id;
+  EXPECT_TRUE(goals["perception_640x480_median"]["value"].is_null());
+  // The values are the sections' own numbers, not copies made elsewhere.
+  EXPECT_EQ(goals["principal_point_error"]["value"],
+            j["epipolar_calibration"]["epipolar-homing-principal-point"]["position_error_m"]);
+  EXPECT_EQ(goals["renderer_room_fps"]["value"], j["renderer"]["room"]["fps_320x240_bilinear"]);
+  EXPECT_EQ(j["renderer"]["room"]["triangles"].get<int>(), 206);
+  EXPECT_EQ(goals["mapsac_time_500"]["value"],
+            j["two_view"]["matches_500"]["mapsac"]["time_ratio_vs_usac_magsac"]);
+}

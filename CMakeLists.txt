@@ -129,11 +129,13 @@ if(VISNAV_FUZZ)
     endif()
   endforeach()
   # Each harness links only the module it fuzzes, so the first can run before all are built.
-  foreach(pair scenario:app calibration:camera pfm:vision frames_csv:camera image:vision)
+  foreach(pair scenario:app calibration:camera pfm:vision frames_csv:camera image:vision
+               ros_map:mapping visual_map:mapping)
     string(REPLACE ":" ";" pair ${pair})
     list(GET pair 0 name)
     list(GET pair 1 module)
-    add_executable(fuzz_${name} ${PROJECT_SOURCE_DIR}/fuzz/fuzz_${name}.cpp)
+    add_executable(fuzz_${name} ${PROJECT_SOURCE_DIR}/fuzz/harness.cpp)
+    target_compile_definitions(fuzz_${name} PRIVATE VISNAV_FUZZ_TARGET=${name})
     target_compile_options(fuzz_${name} PRIVATE ${VISNAV_WARNINGS} -fsanitize=fuzzer
                                                 ${fuzz_sanitizers})
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${fuzz_sanitizers})

@@ -22,12 +22,13 @@ export ASAN_OPTIONS ?= detect_leaks=0:abort_on_error=1
 export UBSAN_OPTIONS ?= print_stacktrace=1:halt_on_error=1
 endif
 
-# `make fuzz`: the libFuzzer harnesses of fuzz/ (clang, ASan + UBSan) in build/fuzz, each run for
+# `make fuzz`: the libFuzzer harness fuzz/harness.cpp, one per target of fuzz/targets.hpp (clang,
+# ASan + UBSan), in build/fuzz, each run for
 # FUZZ_RUNS inputs from its seed corpus fuzz/corpus/<name>/ (new inputs go to build/fuzz/corpus,
 # crashes to build/fuzz/crashes).
 FUZZ_BUILD ?= build/fuzz
 FUZZ_RUNS ?= 20000
-FUZZERS = calibration pfm image frames_csv scenario
+FUZZERS = calibration pfm image frames_csv scenario ros_map visual_map
 
 .PHONY: all deps configure build demo test bench clean fuzz
 

@@ -20,6 +20,8 @@
 #include "visnav/core/error.hpp"
 #include "visnav/io/camera_sources.hpp"
 #include "visnav/io/csv.hpp"
+#include "visnav/mapping/map_file.hpp"
+#include "visnav/mapping/visual_map.hpp"
 #include "visnav/vision/stereo.hpp"
 #include "visnav/vision/two_view_report.hpp"
 
@@ -103,6 +105,25 @@ inline void frames_csv(const std::string& bytes) {
 inline void image(const std::string& bytes) {
   static const std::string path = temp_path("image.png");
   vision::read_colour_image(write_file(path, bytes));
+}
+
+/// The occupancy-map reader (`visnav plan --map`, ROS map_server YAML): the bytes are the YAML
+/// of a folder holding one small map image, map.pgm, that valid files can name.
+inline void ros_map(const std::string& bytes) {
+  static const std::string yaml = [] {
+    const std::string p = temp_path("map.yaml");
+    cv::Mat img(12, 16, CV_8U, cv::Scalar(254));
+    img(cv::Rect(4, 3, 5, 4)).setTo(0);
+    cv::imwrite((std::filesystem::path(p).parent_path() / "map.pgm").string(), img);
+    return p;
+  }();
+  mapping::read_ros_map(write_file(yaml, bytes));
+}
+
+/// The visual-map reader (`perception.map` of the visual-map system; OpenCV FileStorage).
+inline void visual_map(const std::string& bytes) {
+  static const std::string path = temp_path("visual-map.yaml");
+  mapping::load_visual_map(write_file(path, bytes));
 }
 
 }  // namespace visnav::fuzz

@@ -22,7 +22,8 @@ namespace fs = std::filesystem;
 const std::map<std::string, std::function<void(const std::string&)>>& targets() {
   static const std::map<std::string, std::function<void(const std::string&)>> t{
       {"scenario", scenario}, {"calibration", calibration}, {"pfm", pfm},
-      {"frames_csv", frames_csv}, {"image", image}};
+      {"frames_csv", frames_csv}, {"image", image}, {"ros_map", ros_map},
+      {"visual_map", visual_map}};
   return t;
 }
 

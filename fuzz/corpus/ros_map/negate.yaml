@@ -1,0 +1,6 @@
+image: map.pgm
+resolution: 0.1
+origin: [0.0, 0.0, 0.0]
+negate: 1
+occupied_thresh: 0.9
+free_thresh: 0.1

@@ -1,6 +1,6 @@
 #pragma once
 // OpenCV's graffiti pair (graf1 / graf3 of the Oxford affine-covariant dataset, Mikolajczyk et
-// al.: a planar wall seen with a ~40 deg change of viewpoint) with its published homography
+// al.: a planar wall seen with a large change of viewpoint) with its published homography
 // H1to3p (x3 ~ H13 x1). Runs our SIFT matching and estimate_two_view and, on the same matches,
 // cv::findHomography (USAC_MAGSAC); both homographies are scored against the published truth.
 // Used by tests/vision/graf_pair_test.cpp and `visnav bench` (section two_view_pairs).

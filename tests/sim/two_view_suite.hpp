@@ -1,0 +1,132 @@
+#pragma once
+// Rendered two-view pairs with exact truth (poses from the simulator): forward, sideways, far
+// with a 20 deg turn, strong rotation, few planes, near-planar and planar scenes. Each pair is
+// rendered, matched (SIFT, mutual, ratio 0.9) and evaluated: our estimate_two_view (MAPSAC F,
+// model selection) against OpenCV's USAC_MAGSAC on the same matches. No assertions here: used by
+// tests/sim/two_view_suite_test.cpp and `visnav bench` (section two_view_pairs). Needs the
+// renderer (sim module).
+#include <Eigen/Geometry>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <string>
+#include <vector>
+
+#include "../vision/matched_pair.hpp"
+#include "../vision/rendered_pair.hpp"
+#include "visnav/vision/two_view.hpp"
+
+namespace visnav::test {
+
+struct PairCase {
+  const char* name;
+  int scene;  // 0: general, 1: planar, 2: two planes, 3: plane + small panel
+  Eigen::Vector3d p1;
+  double yaw1_deg;
+  Eigen::Vector3d p2;
+  double yaw2_deg;
+  /// The model the data determine: 'F', 'H' or '?' (near-planar: F holds, but the panel's 4 px
+  /// of parallax on a few dozen points barely determine it). Only 'F' pairs have an epipole the
+  /// data determine.
+  char expect;
+};
+
+inline const std::vector<PairCase>& rendered_pair_cases() {
+  static const std::vector<PairCase> cases{
+      {"forward 1 m", 0, {0, 0, 1}, 0, {1.0, 0.0, 1}, 0, 'F'},
+      {"sideways 0.8 m (+0.4 m forward)", 0, {0, 0, 1}, 0, {0.4, 0.8, 1}, 5, 'F'},
+      {"far (11-15 m), 1 m, 20 deg turn", 0, {-8, 0, 1}, 0, {-7, 0.5, 1}, 20, 'F'},
+      {"strong rotation 40 deg, 0.5 m", 0, {0, 0, 1}, -20, {0.5, 0.2, 1}, 20, 'F'},
+      {"few planes (wall + one slanted)", 2, {0, 0, 1}, 0, {0.8, 0.3, 1}, 5, 'F'},
+      {"near-planar (wall + 1 m panel 0.4 m off)", 3, {0, 0, 1}, 0, {0.8, 0.4, 1}, 5, '?'},
+      {"planar wall, 0.8 m, 10 deg", 1, {0, 0, 1}, 0, {0.8, 0.5, 1}, 10, 'H'},
+  };
+  return cases;
+}
+
+// Textures are not repeated (a tiled texture gives consistent wrong matches one period apart,
+// which both estimators then take for the motion).
+inline sim::World rendered_pair_scene(int kind) {
+  sim::World w;
+  std::uint64_t seed = 21;
+  const auto tex = [&] { return w.add_texture(sim::make_feature_texture(seed++, 1024)); };
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ(), back = -Eigen::Vector3d::UnitX();
+  if (kind == 1) {  // one wall filling the view
+    w.add_plane({4.0, 0.0, 1.0}, back, up, 8.0, 6.0, tex());
+    return w;
+  }
+  w.add_plane({7.0, 0.0, 1.0}, back, up, 12.0, 8.0, tex());
+  if (kind == 0) {  // panels at different depths and slants (true 3-D structure)
+    w.add_plane({4.0, 1.2, 1.2}, Eigen::Vector3d(-1, -0.4, 0).normalized(), up, 1.8, 1.8, tex());
+    w.add_plane({3.2, -1.0, 0.8}, Eigen::Vector3d(-1, 0.5, 0).normalized(), up, 1.6, 1.6, tex());
+    w.add_plane({5.0, -0.2, 2.0}, Eigen::Vector3d(-1, 0, -0.3).normalized(), up, 2.0, 1.2, tex());
+    w.add_plane({3.0, 0.3, 0.2}, Eigen::Vector3d(-1, 0, 0.6).normalized(), up, 1.4, 1.0, tex());
+  } else if (kind == 2) {  // a second, slanted plane in front of the wall
+    w.add_plane({3.5, -0.8, 1.0}, Eigen::Vector3d(-1, 0.6, 0).normalized(), up, 2.5, 2.5, tex());
+  } else {  // a small panel 0.4 m in front of the wall
+    w.add_plane({6.6, 0.5, 1.3}, back, up, 1.0, 1.0, tex());
+  }
+  return w;
+}
+
+struct PairOutcome {
+  bool ok = false;
+  std::string status;  ///< estimate_two_view's status when it failed
+  double ours_px = NAN, magsac_px = NAN;  // epipole error in image 1 (+inf: at infinity)
+  int matches = 0, f_inliers = 0, parallax_points = 0;
+  /// By ModelSelection (GRIC on inliers = the default, GRIC on all, parallax); only [0] is
+  /// filled unless all selections are requested.
+  vision::TwoViewModel model[3]{};
+};
+
+/// Distance of F's image-1 epipole to the truth (pixels); +inf when F's epipole is at infinity.
+inline double epipole_error_in_image1(const Eigen::Matrix3d& F, const Eigen::Vector2d& truth) {
+  const vision::Epipoles e = vision::compute_epipoles(F);
+  if (!e.image1.pixel) return INFINITY;
+  return (*e.image1.pixel - truth).norm();
+}
+
+/// Renders the pair, matches it and evaluates both estimators. `all_selections` also runs the
+/// non-default model selections (model[1], model[2]).
+inline PairOutcome run_rendered_pair(const PairCase& c, bool all_selections = true) {
+  const auto cam = test_camera();
+  const sim::World w = rendered_pair_scene(c.scene);
+  const Eigen::Isometry3d T1 = camera_pose(c.p1, c.yaw1_deg * M_PI / 180);
+  const Eigen::Isometry3d T2 = camera_pose(c.p2, c.yaw2_deg * M_PI / 180);
+  sim::RenderOptions ro;
+  ro.supersample = 2;
+  sim::Renderer r(cam, ro);
+  cv::Mat img1, img2;
+  r.render(w, T1, img1);
+  r.render(w, T2, img2);
+  const MatchedPair mp = match_pair(img1, img2, 0.9);
+  PairOutcome o;
+  o.matches = static_cast<int>(mp.x1.size());
+  const Eigen::Vector2d truth = true_epipole(cam.intrinsics(), T1, T2);
+  vision::TwoViewOptions tv;
+  vision::TwoViewResult ours;
+  // The default selection (k = 0) last, so `ours` is its result.
+  for (int k = all_selections ? 2 : 0; k >= 0; --k) {
+    tv.selection = static_cast<vision::ModelSelection>(k);
+    ours = vision::estimate_two_view(mp.x1, mp.x2, tv, mp.scores);
+    if (!ours.ok) {
+      o.status = ours.status;
+      return o;
+    }
+    o.model[k] = ours.model;
+  }
+  o.ok = true;
+  o.ours_px = epipole_error_in_image1(ours.fundamental.model, truth);
+  o.f_inliers = ours.fundamental.num_inliers;
+  o.parallax_points = ours.parallax_points;
+  cv::Mat mask;
+  const cv::Mat F = cv::findFundamentalMat(mp.c1, mp.c2, cv::USAC_MAGSAC, 1.0, 0.999, 10000, mask);
+  if (F.rows == 3 && F.cols == 3) {
+    Eigen::Matrix3d Fe;
+    cv::cv2eigen(F, Fe);
+    o.magsac_px = epipole_error_in_image1(Fe, truth);
+  }
+  return o;
+}
+
+}  // namespace visnav::test

@@ -97,6 +97,9 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/visnav/*.cpp)
 add_executable(visnav ${cli_srcs})
 target_compile_options(visnav PRIVATE ${VISNAV_WARNINGS})
 target_link_libraries(visnav PRIVATE visnav::app CLI11::CLI11)
+# `visnav bench` reads the graf pair from data/ (VISNAV_DATA_DIR overrides at run time).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/apps/visnav/bench_two_view_pairs.cpp
+  PROPERTIES COMPILE_DEFINITIONS VISNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 include(cmake/install.cmake)
 

@@ -7,6 +7,7 @@
 // renderer (sim module).
 #include <Eigen/Geometry>
 #include <cmath>
+#include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <string>
@@ -69,6 +70,19 @@ inline sim::World rendered_pair_scene(int kind) {
   return w;
 }
 
+/// Each scene kind built once per run (building the textures takes longer than rendering).
+class RenderedPairScenes {
+ public:
+  const sim::World& get(int kind) {
+    auto it = worlds_.find(kind);
+    if (it == worlds_.end()) it = worlds_.emplace(kind, rendered_pair_scene(kind)).first;
+    return it->second;
+  }
+
+ private:
+  std::map<int, sim::World> worlds_;
+};
+
 struct PairOutcome {
   bool ok = false;
   std::string status;  ///< estimate_two_view's status when it failed
@@ -88,9 +102,10 @@ inline double epipole_error_in_image1(const Eigen::Matrix3d& F, const Eigen::Vec
 
 /// Renders the pair, matches it and evaluates both estimators. `all_selections` also runs the
 /// non-default model selections (model[1], model[2]).
-inline PairOutcome run_rendered_pair(const PairCase& c, bool all_selections = true) {
+inline PairOutcome run_rendered_pair(const PairCase& c, RenderedPairScenes& scenes,
+                                     bool all_selections = true) {
   const auto cam = test_camera();
-  const sim::World w = rendered_pair_scene(c.scene);
+  const sim::World& w = scenes.get(c.scene);
   const Eigen::Isometry3d T1 = camera_pose(c.p1, c.yaw1_deg * M_PI / 180);
   const Eigen::Isometry3d T2 = camera_pose(c.p2, c.yaw2_deg * M_PI / 180);
   sim::RenderOptions ro;

@@ -19,8 +19,9 @@ TEST(RenderedTwoViewSuite, EpipolesAgainstMagsacAndModelChoice) {
       "| pair | matches | ours MAPSAC | USAC_MAGSAC | parallax pts / F inliers | GRIC inliers | "
       "GRIC all | parallax | truth |\n|---|---|---|---|---|---|---|---|---|\n");
   int right[3] = {0, 0, 0};
+  test::RenderedPairScenes scenes;
   for (const auto& c : test::rendered_pair_cases()) {
-    const test::PairOutcome o = test::run_rendered_pair(c);
+    const test::PairOutcome o = test::run_rendered_pair(c, scenes);
     EXPECT_TRUE(o.ok) << c.name << ": " << o.status;
     for (int k = 0; k < 3; ++k) right[k] += *name(o.model[k]) == c.expect;
     std::printf("| %s | %d | %.2f px | %.2f px | %d / %d | %s | %s | %s | %c |\n", c.name,

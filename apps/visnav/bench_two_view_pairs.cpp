@@ -1,0 +1,64 @@
+// `visnav bench` section "two_view_pairs": the rendered-pair suite with exact truth
+// (tests/sim/two_view_suite.hpp: our estimate_two_view vs USAC_MAGSAC on the same matches) and
+// the real planar pair graf1/graf3 with its published homography (tests/vision/graf_pair.hpp:
+// model chosen, H error to the truth vs findHomography). Quick mode: the first two pairs only.
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+
+#include "../../tests/sim/two_view_suite.hpp"
+#include "../../tests/vision/graf_pair.hpp"
+#include "bench_section.hpp"
+
+namespace visnav::cli {
+namespace {
+
+const char* model_name(vision::TwoViewModel m) {
+  return m == vision::TwoViewModel::kHomography ? "H" : "F";
+}
+
+/// JSON number, or null when not finite (an epipole at infinity, an estimator that failed).
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
+
+/// The project's data/ directory: $VISNAV_DATA_DIR, else the source tree this was built from.
+std::string data_dir() {
+  if (const char* d = std::getenv("VISNAV_DATA_DIR"); d && *d) return d;
+  return std::string(VISNAV_SOURCE_DIR) + "/data";
+}
+
+nlohmann::json run_two_view_pairs_bench(bool quick) {
+  nlohmann::json pairs = nlohmann::json::array();
+  const auto& cases = test::rendered_pair_cases();
+  const std::size_t n = quick ? 2 : cases.size();
+  test::RenderedPairScenes scenes;
+  for (std::size_t i = 0; i < n; ++i) {
+    const test::PairCase& c = cases[i];
+    const test::PairOutcome o = test::run_rendered_pair(c, scenes, /*all_selections=*/false);
+    nlohmann::json p = {
+        {"name", c.name},
+        {"matches", o.matches},
+        {"truth_model", c.expect == '?' ? "F or H" : std::string(1, c.expect)},
+        {"ours_model", o.ok ? nlohmann::json(model_name(o.model[0])) : nullptr},
+        {"epipole_error_px",
+         {{"ours", finite_or_null(o.ours_px)}, {"usac_magsac", finite_or_null(o.magsac_px)}}},
+        {"determined", c.expect == 'F'}};
+    if (!o.ok) p["status"] = o.status;
+    pairs.push_back(std::move(p));
+  }
+  const test::GrafEvaluation g = test::evaluate_graf(data_dir());
+  nlohmann::json graf = {{"model", g.status == "ok" ? nlohmann::json(model_name(g.model[0]))
+                                                    : nullptr},
+                         {"ours_h_error_px", finite_or_null(g.ours_h_error_px)},
+                         {"opencv_h_error_px", finite_or_null(g.opencv_h_error_px)}};
+  if (g.status != "ok") graf["status"] = g.status;
+  return {{"pairs", pairs},
+          {"graf", graf},
+          {"setup",
+           "rendered 640x480 pairs with exact truth, SIFT 1500, mutual ratio 0.9; epipole error in "
+           "image 1, default model selection (GRIC on inliers); graf1/graf3: SIFT ratio 0.8, mean "
+           "transfer error to H1to3p over a 10 px grid of graf1"}};
+}
+
+const bool registered = register_bench_section("two_view_pairs", run_two_view_pairs_bench);
+
+}  // namespace
+}  // namespace visnav::cli

@@ -45,10 +45,10 @@ nlohmann::json run_two_view_pairs_bench(bool quick) {
     pairs.push_back(std::move(p));
   }
   const test::GrafEvaluation g = test::evaluate_graf(data_dir());
-  nlohmann::json graf = {{"model", g.status == "ok" ? nlohmann::json(model_name(g.model[0]))
-                                                    : nullptr},
-                         {"ours_h_error_px", finite_or_null(g.ours_h_error_px)},
-                         {"opencv_h_error_px", finite_or_null(g.opencv_h_error_px)}};
+  nlohmann::json graf = {
+      {"model", g.status == "ok" ? nlohmann::json(model_name(g.model[0])) : nullptr},
+      {"ours_h_error_px", finite_or_null(g.ours_h_error_px)},
+      {"opencv_h_error_px", finite_or_null(g.opencv_h_error_px)}};
   if (g.status != "ok") graf["status"] = g.status;
   return {{"pairs", pairs},
           {"graf", graf},

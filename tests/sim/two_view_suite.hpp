@@ -85,7 +85,7 @@ class RenderedPairScenes {
 
 struct PairOutcome {
   bool ok = false;
-  std::string status;  ///< estimate_two_view's status when it failed
+  std::string status;                     ///< estimate_two_view's status when it failed
   double ours_px = NAN, magsac_px = NAN;  // epipole error in image 1 (+inf: at infinity)
   int matches = 0, f_inliers = 0, parallax_points = 0;
   /// By ModelSelection (GRIC on inliers = the default, GRIC on all, parallax); only [0] is

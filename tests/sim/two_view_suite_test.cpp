@@ -2,12 +2,12 @@
 // pipeline (SIFT, mutual matching, MAPSAC F, GRIC) against OpenCV's USAC_MAGSAC on the same
 // matches; the table is printed (docs/two-view.md) and the model choice is asserted. Lives in
 // sim_tests because it needs the renderer.
+#include "two_view_suite.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
-
-#include "two_view_suite.hpp"
 
 namespace visnav::vision {
 namespace {
@@ -25,8 +25,8 @@ TEST(RenderedTwoViewSuite, EpipolesAgainstMagsacAndModelChoice) {
     EXPECT_TRUE(o.ok) << c.name << ": " << o.status;
     for (int k = 0; k < 3; ++k) right[k] += *name(o.model[k]) == c.expect;
     std::printf("| %s | %d | %.2f px | %.2f px | %d / %d | %s | %s | %s | %c |\n", c.name,
-                o.matches, o.ours_px, o.magsac_px, o.parallax_points, o.f_inliers,
-                name(o.model[0]), name(o.model[1]), name(o.model[2]), c.expect);
+                o.matches, o.ours_px, o.magsac_px, o.parallax_points, o.f_inliers, name(o.model[0]),
+                name(o.model[1]), name(o.model[2]), c.expect);
     EXPECT_GE(o.matches, 100) << c.name;
     if (c.expect != '?') {
       // The parallax criterion (ModelSelection::kParallax) is right on every decided pair.

@@ -80,8 +80,8 @@ inline GrafEvaluation evaluate_graf(const std::string& data_dir) {
     }
     g.model[k] = g.ours.model;
   }
-  g.ours_h_error_px = h_error_to_truth(g.ours.homography.model, g.truth, a.cols, a.rows, b.cols,
-                                       b.rows);
+  g.ours_h_error_px =
+      h_error_to_truth(g.ours.homography.model, g.truth, a.cols, a.rows, b.cols, b.rows);
   cv::Mat mask;
   const cv::Mat Hcv = cv::findHomography(mp.c1, mp.c2, cv::USAC_MAGSAC, 3.0, mask, 10000, 0.999);
   if (Hcv.rows == 3 && Hcv.cols == 3) {

@@ -1,12 +1,13 @@
 // The real planar pair with published truth (graf1 / graf3, H1to3p): which model each
 // ModelSelection chooses, and our homography's error to the truth against findHomography
-// (USAC_MAGSAC) on the same SIFT matches. Numbers in docs/two-view.md ("Homography refinement").
+// (USAC_MAGSAC) on the same SIFT matches. Numbers in docs/two-view.md ("A real planar pair
+// with published truth").
+#include "graf_pair.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdio>
-
-#include "graf_pair.hpp"
 
 namespace visnav::vision {
 namespace {
@@ -34,9 +35,10 @@ TEST(GrafPair, HomographyAgainstPublishedTruthAndFindHomography) {
       g.matches, name(g.model[0]), name(g.model[1]), name(g.model[2]), r.fundamental.num_inliers,
       r.homography.num_inliers, g.opencv_inliers, r.gric_f, r.gric_h, r.gric_f_all, r.gric_h_all,
       r.gric_sigma_px, r.parallax_points);
-  std::printf("mean transfer error to H1to3p over the graf1 grid: ours %.3f px, findHomography "
-              "USAC_MAGSAC %.3f px\n",
-              g.ours_h_error_px, g.opencv_h_error_px);
+  std::printf(
+      "mean transfer error to H1to3p over the graf1 grid: ours %.3f px, findHomography "
+      "USAC_MAGSAC %.3f px\n",
+      g.ours_h_error_px, g.opencv_h_error_px);
 
   // Why F wins (docs/two-view.md): the matches' residuals to the true plane are anisotropic,
   // and a plane leaves F's epipole free to lay the epipolar lines along the larger error.
@@ -64,10 +66,11 @@ TEST(GrafPair, HomographyAgainstPublishedTruthAndFindHomography) {
   };
   // Noise sigma implied by each model's residual medians (chi2(1) 0.455, chi2(2) 1.386).
   const double sigma_f = std::sqrt(median(ef) / 0.455), sigma_t = std::sqrt(median(et) / 1.386);
-  std::printf("%zu F inliers on the true plane: sigma implied by F %.3f px, by the true H %.3f "
-              "px; share of the residual to the truth along F's epipolar lines %.3f (0.5 if "
-              "isotropic)\n",
-              ef.size(), sigma_f, sigma_t, along / total);
+  std::printf(
+      "%zu F inliers on the true plane: sigma implied by F %.3f px, by the true H %.3f "
+      "px; share of the residual to the truth along F's epipolar lines %.3f (0.5 if "
+      "isotropic)\n",
+      ef.size(), sigma_f, sigma_t, along / total);
 
   EXPECT_GE(g.matches, 200);
   // Both homographies are within 2 px of the published truth, ours within 0.05 px of OpenCV's

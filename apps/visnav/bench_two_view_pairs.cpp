@@ -1,7 +1,9 @@
 // `visnav bench` section "two_view_pairs": the rendered-pair suite with exact truth
 // (tests/sim/two_view_suite.hpp: our estimate_two_view vs USAC_MAGSAC on the same matches) and
 // the real planar pair graf1/graf3 with its published homography (tests/vision/graf_pair.hpp:
-// model chosen, H error to the truth vs findHomography). Quick mode: the first two pairs only.
+// model chosen, H error to the truth vs findHomography). Quick mode: the sideways and far pairs
+// only (the suite's worst against MAGSAC as measured in docs/two-view.md, so that a quick run's
+// worst ratio is not a flattering one), and the graf pair.
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
@@ -28,9 +30,9 @@ std::string data_dir() {
 nlohmann::json run_two_view_pairs_bench(bool quick) {
   nlohmann::json pairs = nlohmann::json::array();
   const auto& cases = test::rendered_pair_cases();
-  const std::size_t n = quick ? 2 : cases.size();
+  const std::size_t first = quick ? 1 : 0, last = quick ? 3 : cases.size();
   test::RenderedPairScenes scenes;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < last; ++i) {
     const test::PairCase& c = cases[i];
     const test::PairOutcome o = test::run_rendered_pair(c, scenes, /*all_selections=*/false);
     nlohmann::json p = {

@@ -210,12 +210,7 @@ SystemInfo epipolar_homing_system() {
 }
 
 EpipolarPipeline::EpipolarPipeline(const Scenario& s)
-    : scenario_(s),
-      config_(system_config<EpipolarConfig>(s)),
-      world_(build_world(s.world)),
-      camera_(s.camera.intrinsics, s.camera.distortion),
-      rng_(static_cast<std::uint64_t>(s.run.seed)),
-      platform_(s, rng_.split()) {
+    : SimulatedPipeline(s), config_(system_config<EpipolarConfig>(s)) {
   sim::RenderOptions ro = render_options(s.camera);
   sim::Renderer renderer(camera_, ro);
   const Eigen::Isometry3d goal_camera = platform_.world_T_camera(config_.goal);

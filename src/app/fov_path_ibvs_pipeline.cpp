@@ -133,12 +133,7 @@ SystemInfo fov_path_ibvs_system() {
 }
 
 FovPathIbvsPipeline::FovPathIbvsPipeline(const Scenario& scenario)
-    : scenario_(scenario),
-      config_(system_config<FovPathIbvsConfig>(scenario_)),
-      world_(build_world(scenario_.world)),
-      camera_(scenario_.camera.intrinsics, scenario_.camera.distortion),
-      rng_(static_cast<std::uint64_t>(scenario_.run.seed)),
-      platform_(scenario_, rng_.split()) {
+    : SimulatedPipeline(scenario), config_(system_config<FovPathIbvsConfig>(scenario_)) {
   const Scenario& s = scenario_;
   require(!world_.posters().empty(), "scenario '{}': the world has no colour poster (the feature)",
           s.name);

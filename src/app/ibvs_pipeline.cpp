@@ -230,12 +230,8 @@ Scenario with_default_poster(Scenario s) {
 }  // namespace
 
 IbvsPipeline::IbvsPipeline(const Scenario& scenario)
-    : scenario_(with_default_poster(scenario)),
-      config_(system_config<IbvsConfig>(scenario_)),
-      world_(build_world(scenario_.world)),
-      camera_(scenario_.camera.intrinsics, scenario_.camera.distortion),
-      rng_(static_cast<std::uint64_t>(scenario_.run.seed)),
-      platform_(scenario_, rng_.split()) {
+    : SimulatedPipeline(with_default_poster(scenario)),
+      config_(system_config<IbvsConfig>(scenario_)) {
   const Scenario& s = scenario_;
   require(!world_.posters().empty(), "scenario '{}': the world has no colour poster", s.name);
   const sim::Poster poster = world_.posters().front();

@@ -403,12 +403,7 @@ SystemInfo learned_servo_system() {
 }
 
 LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
-    : scenario_(scenario),
-      config_(system_config<LearnedServoConfig>(scenario_)),
-      world_(build_world(scenario_.world)),
-      camera_(scenario_.camera.intrinsics, scenario_.camera.distortion),
-      rng_(static_cast<std::uint64_t>(scenario_.run.seed)),
-      platform_(scenario_, rng_.split()) {
+    : SimulatedPipeline(scenario), config_(system_config<LearnedServoConfig>(scenario_)) {
   const Scenario& s = scenario_;
   const std::vector<sim::Poster> posters = two_posters(s, world_);
   sim::RenderOptions ro = render_options(s.camera);

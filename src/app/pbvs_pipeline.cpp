@@ -94,12 +94,7 @@ SystemInfo pbvs_fov_system() { return pbvs_system(true); }
 SystemInfo pbvs_single_law_system() { return pbvs_system(false); }
 
 PbvsPipeline::PbvsPipeline(const Scenario& scenario)
-    : scenario_(scenario),
-      config_(system_config<PbvsConfig>(scenario_)),
-      world_(build_world(scenario_.world)),
-      camera_(scenario_.camera.intrinsics, scenario_.camera.distortion),
-      rng_(static_cast<std::uint64_t>(scenario_.run.seed)),
-      platform_(scenario_, rng_.split()) {
+    : SimulatedPipeline(scenario), config_(system_config<PbvsConfig>(scenario_)) {
   const Scenario& s = scenario_;
   const std::size_t n = config_.features.size();
   require(world_.posters().size() == n, "scenario '{}': {} features but {} posters in the world",

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "visnav/app/build_world.hpp"
 #include "visnav/app/system.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/geometry/se3.hpp"
@@ -19,6 +20,13 @@ SimulatedPlatform::SimulatedPlatform(const Scenario& s, Rng rng)
       robot_faults_(s.robot_faults),
       // Its own stream, from the seed: faults do not change the other random draws of a run.
       fault_rng_(static_cast<std::uint64_t>(s.run.seed) ^ 0xFA017FA017ull) {}
+
+SimulatedPipeline::SimulatedPipeline(Scenario scenario)
+    : scenario_(std::move(scenario)),
+      world_(build_world(scenario_.world)),
+      camera_(scenario_.camera.intrinsics, scenario_.camera.distortion),
+      rng_(static_cast<std::uint64_t>(scenario_.run.seed)),
+      platform_(scenario_, rng_.split()) {}
 
 Eigen::Isometry3d SimulatedPlatform::world_T_camera(const geometry::Pose2& robot_pose) const {
   return geometry::to_isometry(robot_pose) * robot_T_camera_;

@@ -127,12 +127,7 @@ SystemInfo visual_map_system() {
 }
 
 VisualMapPipeline::VisualMapPipeline(const Scenario& scenario)
-    : scenario_(scenario),
-      config_(system_config<VisualMapConfig>(scenario_)),
-      world_(build_world(scenario_.world)),
-      camera_(scenario_.camera.intrinsics, scenario_.camera.distortion),
-      rng_(static_cast<std::uint64_t>(scenario_.run.seed)),
-      platform_(scenario_, rng_.split()) {
+    : SimulatedPipeline(scenario), config_(system_config<VisualMapConfig>(scenario_)) {
   const Scenario& s = scenario_;
   sim::Renderer renderer(camera_, render_options(s.camera));
   Rng explore_rng = rng_.split();

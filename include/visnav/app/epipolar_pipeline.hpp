@@ -45,19 +45,16 @@ SystemParts make_epipolar_image_parts(const Scenario& scenario, const cv::Mat& g
 /// The registry entry of system `epipolar-homing`.
 SystemInfo epipolar_homing_system();
 
-class EpipolarPipeline : public Pipeline {
+class EpipolarPipeline : public SimulatedPipeline {
  public:
   explicit EpipolarPipeline(const Scenario& scenario);
   EpipolarPipeline(const EpipolarPipeline&) = delete;
   EpipolarPipeline& operator=(const EpipolarPipeline&) = delete;
 
   Loop loop() override;
-  const camera::PinholeCamera& camera_model() const override { return camera_; }
   const std::vector<Eigen::Vector2d>& desired_pixels() const override {
     return parts_.desired_pixels;
   }
-  const cv::Mat& goal_image() const override { return goal_image_; }
-  const sim::World& world() const override { return world_; }
   geometry::Pose2 goal_pose() const override { return config_.goal; }
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
   /// Epipoles against time with their desired trajectories (the paper's Fig. 6 and 7), feature
@@ -67,16 +64,9 @@ class EpipolarPipeline : public Pipeline {
   const EpipolarConfig& config() const { return config_; }
 
  private:
-  Scenario scenario_;
   EpipolarConfig config_;
-  sim::World world_;
-  camera::PinholeCamera camera_;
-  Rng rng_;
-  SimulatedPlatform platform_;
   std::unique_ptr<camera::CameraSource> camera_source_;
   SystemParts parts_;
-  std::unique_ptr<robot::SafetyFilter> safety_;
-  cv::Mat goal_image_;
 };
 
 }  // namespace visnav::app

@@ -48,19 +48,16 @@ FovPathIbvsConfig parse_fov_path_ibvs_config(const Scenario& scenario);
 /// The registry entry of system `fov-path-ibvs`.
 SystemInfo fov_path_ibvs_system();
 
-class FovPathIbvsPipeline : public Pipeline {
+class FovPathIbvsPipeline : public SimulatedPipeline {
  public:
   explicit FovPathIbvsPipeline(const Scenario& scenario);
   FovPathIbvsPipeline(const FovPathIbvsPipeline&) = delete;
   FovPathIbvsPipeline& operator=(const FovPathIbvsPipeline&) = delete;
 
   Loop loop() override;
-  const camera::PinholeCamera& camera_model() const override { return camera_; }
   const std::vector<Eigen::Vector2d>& desired_pixels() const override {
     return parts_.desired_pixels;
   }
-  const cv::Mat& goal_image() const override { return goal_image_; }
-  const sim::World& world() const override { return world_; }
   geometry::Pose2 goal_pose() const override { return config_.controller.goal; }
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
   std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
@@ -69,17 +66,10 @@ class FovPathIbvsPipeline : public Pipeline {
   /// The planned path in the world frame (drawn from the true start pose: plots only).
   std::vector<Eigen::Vector3d> planned_world_path() const;
 
-  Scenario scenario_;
   FovPathIbvsConfig config_;
-  sim::World world_;
-  camera::PinholeCamera camera_;
-  Rng rng_;
-  SimulatedPlatform platform_;
   std::unique_ptr<sim::SimulatedCamera> sim_camera_;
-  cv::Mat goal_image_;
   SystemParts parts_;
   const control::FovIbvsController* controller_ = nullptr;
-  std::unique_ptr<robot::SafetyFilter> safety_;
   Eigen::Vector3d feature_world_{0, 0, 0};  ///< the poster's centre (metrics only)
 };
 

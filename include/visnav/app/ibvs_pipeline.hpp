@@ -83,7 +83,7 @@ SystemParts make_ibvs_parts(const Scenario& scenario, const cv::Mat& goal_image,
 /// The registry entry of system `ibvs-colour`.
 SystemInfo ibvs_colour_system();
 
-class IbvsPipeline : public Pipeline {
+class IbvsPipeline : public SimulatedPipeline {
  public:
   explicit IbvsPipeline(const Scenario& scenario);
   ~IbvsPipeline() override;
@@ -95,24 +95,15 @@ class IbvsPipeline : public Pipeline {
   const std::vector<Eigen::Vector2d>& desired_pixels() const override {
     return parts_.desired_pixels;
   }
-  const cv::Mat& goal_image() const override { return goal_image_; }
-  const sim::World& world() const override { return world_; }
   geometry::Pose2 goal_pose() const override { return config_.controller.goal; }
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
   std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
 
  private:
-  Scenario scenario_;
   IbvsConfig config_;
-  sim::World world_;
-  camera::PinholeCamera camera_;        ///< the true camera (the renderer's)
   camera::PinholeCamera model_camera_;  ///< the system's: calibrated and undistorted, or camera_
-  Rng rng_;
-  SimulatedPlatform platform_;
   std::unique_ptr<camera::CameraSource> sim_camera_;  ///< behind the lens correction, if any
-  cv::Mat goal_image_;
   SystemParts parts_;
-  std::unique_ptr<robot::SafetyFilter> safety_;
   std::unique_ptr<CorridorApproach> approach_;  ///< the planned approach, if any
   /// type pbvs-ibvs: the corners' localisation and the phase switch (owned by parts_).
   std::optional<GoalFrameLocalisation> localisation_;

@@ -94,19 +94,16 @@ LearnedTraining train_learned_servo(const Scenario& scenario, const LearnedTrain
 /// The registry entry of system `learned-servo`.
 SystemInfo learned_servo_system();
 
-class LearnedServoPipeline : public Pipeline {
+class LearnedServoPipeline : public SimulatedPipeline {
  public:
   explicit LearnedServoPipeline(const Scenario& scenario);
   LearnedServoPipeline(const LearnedServoPipeline&) = delete;
   LearnedServoPipeline& operator=(const LearnedServoPipeline&) = delete;
 
   Loop loop() override;
-  const camera::PinholeCamera& camera_model() const override { return camera_; }
   const std::vector<Eigen::Vector2d>& desired_pixels() const override {
     return parts_.desired_pixels;
   }
-  const cv::Mat& goal_image() const override { return goal_image_; }
-  const sim::World& world() const override { return world_; }
   /// The goal relative to the target: where a moving target has taken it by now.
   geometry::Pose2 goal_pose() const override;
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
@@ -114,17 +111,10 @@ class LearnedServoPipeline : public Pipeline {
  private:
   void make_learned();  // loads or trains the model, builds the learned controller
 
-  Scenario scenario_;
   LearnedServoConfig config_;
-  sim::World world_;
-  camera::PinholeCamera camera_;
-  Rng rng_;
-  SimulatedPlatform platform_;
   std::unique_ptr<sim::SimulatedCamera> sim_camera_;
-  cv::Mat goal_image_;
   SystemParts parts_;
   std::string model_path_;
-  std::unique_ptr<robot::SafetyFilter> safety_;
 };
 
 }  // namespace visnav::app

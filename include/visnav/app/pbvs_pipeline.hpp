@@ -39,17 +39,14 @@ PbvsConfig parse_pbvs_config(const Scenario& scenario, bool switching);
 SystemInfo pbvs_fov_system();
 SystemInfo pbvs_single_law_system();
 
-class PbvsPipeline : public Pipeline {
+class PbvsPipeline : public SimulatedPipeline {
  public:
   explicit PbvsPipeline(const Scenario& scenario);
   PbvsPipeline(const PbvsPipeline&) = delete;
   PbvsPipeline& operator=(const PbvsPipeline&) = delete;
 
   Loop loop() override;
-  const camera::PinholeCamera& camera_model() const override { return camera_; }
   const std::vector<Eigen::Vector2d>& desired_pixels() const override { return desired_; }
-  const cv::Mat& goal_image() const override { return goal_image_; }
-  const sim::World& world() const override { return world_; }
   geometry::Pose2 goal_pose() const override { return config_.controller.goal; }
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
   std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
@@ -58,19 +55,12 @@ class PbvsPipeline : public Pipeline {
   /// The loop's estimate: least squares on the first frame, then EKF predict / update.
   estimation::Estimate estimate(const vision::Observation& observation,
                                 const geometry::Pose2& odometry);
-  Scenario scenario_;
   PbvsConfig config_;
-  sim::World world_;
-  camera::PinholeCamera camera_;
-  Rng rng_;
-  SimulatedPlatform platform_;
   std::unique_ptr<sim::SimulatedCamera> sim_camera_;
-  cv::Mat goal_image_;
   std::vector<Eigen::Vector2d> desired_;
   std::vector<Eigen::Vector2d> true_features_;  ///< world, the posters' centres
   std::unique_ptr<vision::ColourFeaturesPerception> perception_;
   std::unique_ptr<control::PbvsFovController> controller_;
-  std::unique_ptr<robot::SafetyFilter> safety_;
   std::optional<GoalFrameLocalisation> localisation_;
 };
 

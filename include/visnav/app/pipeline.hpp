@@ -70,6 +70,30 @@ class SimulatedPlatform {
   double time_ = 0.0;
 };
 
+/// What the simulated pipelines of one camera in a built world share: the scenario as the
+/// system runs it, its world, the true camera, the run's random stream, the platform (robot,
+/// faults, clock), the goal image and the safety filter; and the accessors over them. A system
+/// builds its perception and controller in its own constructor.
+class SimulatedPipeline : public Pipeline {
+ public:
+  const camera::PinholeCamera& camera_model() const override { return camera_; }
+  const cv::Mat& goal_image() const override { return goal_image_; }
+  const sim::World& world() const override { return world_; }
+
+ protected:
+  /// Builds the world of `scenario` and the platform; `rng_` is seeded by run.seed and has
+  /// given the platform its first split.
+  explicit SimulatedPipeline(Scenario scenario);
+
+  Scenario scenario_;
+  sim::World world_;
+  camera::PinholeCamera camera_;  ///< the true camera (the renderer's)
+  Rng rng_;
+  SimulatedPlatform platform_;
+  cv::Mat goal_image_;
+  std::unique_ptr<robot::SafetyFilter> safety_;
+};
+
 /// The simulated pipeline of `scenario.system` (from the system registry).
 std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario);
 

@@ -37,17 +37,14 @@ struct VisualMapConfig {
 VisualMapConfig parse_visual_map_config(const Scenario& scenario);
 SystemInfo visual_map_system();
 
-class VisualMapPipeline : public Pipeline {
+class VisualMapPipeline : public SimulatedPipeline {
  public:
   explicit VisualMapPipeline(const Scenario& scenario);
   VisualMapPipeline(const VisualMapPipeline&) = delete;
   VisualMapPipeline& operator=(const VisualMapPipeline&) = delete;
 
   Loop loop() override;
-  const camera::PinholeCamera& camera_model() const override { return camera_; }
   const std::vector<Eigen::Vector2d>& desired_pixels() const override { return desired_; }
-  const cv::Mat& goal_image() const override { return goal_image_; }
-  const sim::World& world() const override { return world_; }
   /// The goal node's true pose (world frame).
   geometry::Pose2 goal_pose() const override { return goal_world_; }
   nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
@@ -66,23 +63,16 @@ class VisualMapPipeline : public Pipeline {
   /// A map pose in the world (simulation: where the exploration started).
   geometry::Pose2 to_world(const geometry::Pose2& map_pose) const;
 
-  Scenario scenario_;
   VisualMapConfig config_;
-  sim::World world_;
-  camera::PinholeCamera camera_;
-  Rng rng_;
-  SimulatedPlatform platform_;
   geometry::Pose2 world_T_map_;
   bool world_known_ = false;  ///< world_T_map_ known (explored here, or true poses in the file)
   std::vector<geometry::Pose2> explore_path_;  ///< true poses of the exploration (world)
   double explore_time_ = 0.0;
   geometry::Pose2 goal_world_;
-  cv::Mat goal_image_;
   std::vector<Eigen::Vector2d> desired_;
   std::unique_ptr<sim::SimulatedCamera> sim_camera_;
   std::unique_ptr<mapping::VisualMapPerception> perception_;
   std::unique_ptr<control::NodeServoController> controller_;
-  std::unique_ptr<robot::SafetyFilter> safety_;
   // Localisation: map_T_odom from the last fix, the pose propagated by odometry in between.
   bool fixed_ = false;
   geometry::Pose2 map_T_odom_;

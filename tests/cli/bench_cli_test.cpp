@@ -36,7 +36,8 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
   }
   // Quick mode still measures these (640x480 and 2000 matches are full-mode only).
   for (const char* id : {"perception_320x240_median", "perception_320x240_p99", "mapsac_time_500",
-                         "mapsac_epipole_500", "principal_point_error", "renderer_room_fps"})
+                         "mapsac_epipole_500", "principal_point_error", "renderer_room_fps",
+                         "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error"})
     EXPECT_FALSE(goals[id]["value"].is_null()) << id;
   EXPECT_TRUE(goals["perception_640x480_median"]["value"].is_null());
   // The values are the sections' own numbers, not copies made elsewhere.

@@ -66,3 +66,5 @@ controller:
   rotation_switch_px: 0.5
   convergence_px: 0.5
   convergence_frames: 3
+  success_position_m: 0.05   # success: converged below run.success_feature_px, the true pose within
+  success_heading_deg: 3.0   # these of the goal (one pixel cannot see an error of Omega), feature in view

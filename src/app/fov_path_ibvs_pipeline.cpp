@@ -36,7 +36,8 @@ void parse_controller(const ConfigNode& n, FovPathControllerConfig& c) {
   if (!n.defined()) return;
   n.check_keys({"type", "goal", "feature_height_m", "plan_half_fov_deg", "gain_rotation",
                 "gain_image", "max_image_speed_px", "switch_px", "rotation_switch_px",
-                "convergence_px", "convergence_frames", "omega_timeout_s"});
+                "convergence_px", "convergence_frames", "omega_timeout_s", "success_position_m",
+                "success_heading_deg"});
   n.choice("type", "fov-ibvs", {"fov-ibvs"});
   c.goal = parse_pose(n.child("goal"), c.goal);
   c.feature_height_m = n.number("feature_height_m", c.feature_height_m, -100, 100);
@@ -53,6 +54,8 @@ void parse_controller(const ConfigNode& n, FovPathControllerConfig& c) {
   c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 100);
   c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
   c.omega_timeout_s = n.number("omega_timeout_s", c.omega_timeout_s, 0, 1e4);
+  c.success_position_m = n.number("success_position_m", c.success_position_m, 0, 100);
+  c.success_heading_deg = n.number("success_heading_deg", c.success_heading_deg, 0, 180);
 }
 
 // Half the horizontal view of the camera: the feature's bearing limit.
@@ -173,15 +176,6 @@ std::vector<Eigen::Vector3d> FovPathIbvsPipeline::planned_world_path() const {
 }
 
 nlohmann::json FovPathIbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
-  const double final_feature = last_finite(log.feature_error_px);
-  const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
-                       final_feature < scenario_.run.success_feature_px;
-  nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(),
-                                    config_.controller.goal, final_feature, success);
-  const control::FovIbvsPlan& plan = controller_->plan();
-  m["word"] = plan.ok ? nlohmann::json(plan.path.word) : nlohmann::json(nullptr);
-  m["region"] = plan.ok ? nlohmann::json(plan.path.region) : nlohmann::json(nullptr);
-  m["planned_length_m"] = plan.ok ? nlohmann::json(plan.path.length_m) : nlohmann::json(nullptr);
   // The true bearing of the feature in every frame, against the camera's half view.
   const double half = camera_half_fov(scenario_.camera.intrinsics);
   double max_bearing = 0.0;
@@ -194,6 +188,23 @@ nlohmann::json FovPathIbvsPipeline::metrics(const RunResult& run, const RunLog& 
     if (b > half) ++violations;
     if (!log.valid[i]) ++lost;
   }
+  const double final_feature = last_finite(log.feature_error_px);
+  const geometry::Pose2 final_pose = platform_.robot().true_pose();
+  const geometry::Pose2& goal = config_.controller.goal;
+  // Converged in the image, at the goal pose, and the feature never outside the camera's view.
+  const bool success =
+      run.status == control::Status::converged && std::isfinite(final_feature) &&
+      final_feature < scenario_.run.success_feature_px &&
+      geometry::position_distance(final_pose, goal) <= config_.controller.success_position_m &&
+      geometry::heading_distance(final_pose, goal) / kDeg <=
+          config_.controller.success_heading_deg &&
+      violations == 0;
+  nlohmann::json m =
+      common_metrics(scenario_, run, log, final_pose, goal, final_feature, success);
+  const control::FovIbvsPlan& plan = controller_->plan();
+  m["word"] = plan.ok ? nlohmann::json(plan.path.word) : nlohmann::json(nullptr);
+  m["region"] = plan.ok ? nlohmann::json(plan.path.region) : nlohmann::json(nullptr);
+  m["planned_length_m"] = plan.ok ? nlohmann::json(plan.path.length_m) : nlohmann::json(nullptr);
   m["fov"] = {{"camera_half_fov_deg", half / kDeg},
               {"plan_half_fov_deg", config_.controller.plan_half_fov_deg},
               {"max_bearing_deg", max_bearing / kDeg},

@@ -61,6 +61,21 @@ INSTANTIATE_TEST_SUITE_P(Chapter, FovPathExperiment,
                          ::testing::Values(Experiment{"fov-path-region-i", "SL", "I"},
                                            Experiment{"fov-path-region-iii", "SL-T1_P", "III"}));
 
+// One feature's pixel fixes two of the pose's three coordinates: a start from which Omega (from F)
+// comes out 4.3 deg off converges below 1 px 7.9 cm from the goal. Not a success (the control, a
+// success, is the experiments above).
+TEST(FovPathIbvs, ConvergedInTheImageButOffTheGoalIsNoSuccess) {
+  // Start 32 of the docs' sweep, exactly (rounded, Omega's error changes and so does the word).
+  const auto m = run("fov-path-region-iii",
+                     {"robot.start.x=0.47383298480834768", "robot.start.y=0.56007498860151428",
+                      "robot.start.theta_deg=7.8434893214124486", "run.seed=33"});
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 2.0);
+  EXPECT_EQ(m["fov"]["violations"].get<int>(), 0);
+  EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.05);
+  EXPECT_FALSE(m["success"].get<bool>());
+}
+
 TEST(FovPathIbvs, FeatureNeverSeenStopsTheRobot) {
   // Control: facing away from the poster the feature is never seen; nothing is planned.
   const auto m = run("fov-path-region-i", {"robot.start.theta_deg=180", "run.max_time=3"});

@@ -133,6 +133,12 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
                        std::int64_t V2) {
         const float qf = static_cast<float>(qq);
         if (!(qf > zrow[xx])) return;
+        zrow[xx] = qf;
+        std::uint8_t* px = crow + 3 * xx;
+        if constexpr (kFilter == kBilinear) {
+          detail::fetch_bilinear_bgr<kRepeat>(L, U, V, px);
+          return;
+        }
         int out[3];
         if constexpr (kLinearFilter) {
           detail::fetch_bilinear<kRepeat>(L, U, V, out);
@@ -146,8 +152,6 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
         } else {
           detail::fetch_nearest<kRepeat>(L, U, V, out);
         }
-        zrow[xx] = qf;
-        std::uint8_t* px = crow + 3 * xx;
         px[0] = static_cast<std::uint8_t>((out[0] + 128) >> 8);
         px[1] = static_cast<std::uint8_t>((out[1] + 128) >> 8);
         px[2] = static_cast<std::uint8_t>((out[2] + 128) >> 8);

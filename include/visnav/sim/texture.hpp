@@ -7,9 +7,14 @@
 // texel, so texel (i, j) has its centre at ((i + 0.5) / W, (j + 0.5) / H).
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace visnav::sim {
 
@@ -108,23 +113,82 @@ inline void texel_pair(std::int64_t X, int n, int mask, int& i0, int& i1) {
   }
 }
 
-/// Bilinear sample at fixed-point texel coordinates (U, V); out = BGR * 256.
+/// The four texels around fixed-point texel coordinates (U, V) and the 8-bit weights fx, fy.
+struct BilinearTaps {
+  const std::uint8_t *p00, *p10, *p01, *p11;
+  int fx, fy;
+};
+
 template <bool kRepeat>
-inline void fetch_bilinear(const LevelView& L, std::int64_t U, std::int64_t V, int out[3]) {
+inline BilinearTaps bilinear_taps(const LevelView& L, std::int64_t U, std::int64_t V) {
   int x0, x1, y0, y1;
   texel_pair<kRepeat>(U, L.w, L.wmask, x0, x1);
   texel_pair<kRepeat>(V, L.h, L.hmask, y0, y1);
-  const int fx = static_cast<int>((U >> 8) & 255), fy = static_cast<int>((V >> 8) & 255);
   const std::uint8_t* r0 = L.data + static_cast<std::size_t>(y0) * L.step;
   const std::uint8_t* r1 = L.data + static_cast<std::size_t>(y1) * L.step;
-  const std::uint8_t* p00 = r0 + 3 * x0;
-  const std::uint8_t* p10 = r0 + 3 * x1;
-  const std::uint8_t* p01 = r1 + 3 * x0;
-  const std::uint8_t* p11 = r1 + 3 * x1;
+  return {r0 + 3 * x0, r0 + 3 * x1, r1 + 3 * x0, r1 + 3 * x1, static_cast<int>((U >> 8) & 255),
+          static_cast<int>((V >> 8) & 255)};
+}
+
+/// Bilinear sample at fixed-point texel coordinates (U, V); out = BGR * 256.
+template <bool kRepeat>
+inline void fetch_bilinear(const LevelView& L, std::int64_t U, std::int64_t V, int out[3]) {
+  const BilinearTaps t = bilinear_taps<kRepeat>(L, U, V);
+  const int w00 = (256 - t.fx) * (256 - t.fy), w10 = t.fx * (256 - t.fy),
+            w01 = (256 - t.fx) * t.fy, w11 = t.fx * t.fy;
+  for (int c = 0; c < 3; ++c)
+    out[c] = (t.p00[c] * w00 + t.p10[c] * w10 + t.p01[c] * w01 + t.p11[c] * w11 + 128) >> 8;
+}
+
+/// fetch_bilinear rounded to bytes exactly as ((out + 128) >> 8) per channel, written to px[0..2].
+/// With S the 16-bit-weighted sum (out = (S + 128) >> 8), that is (S + 32896) >> 16 (nested
+/// floor divisions); S = (256 - fy) A + fy B with the row interpolations A, B < 65536, which
+/// SSE2 computes for all channels at once in 16-bit lanes (A, B exact modulo 2^16), then
+/// pmaddwd on A - 32768, B - 32768 (signed 16-bit) for S - 2^23. Bit-identical to the scalar
+/// form (the renderer's identity test checks that on every option set).
+template <bool kRepeat>
+inline void fetch_bilinear_bgr(const LevelView& L, std::int64_t U, std::int64_t V,
+                               std::uint8_t* px) {
+  const auto [p00, p10, p01, p11, fx, fy] = bilinear_taps<kRepeat>(L, U, V);
+#if defined(__SSE2__)
+  // Each texel as the two overlapping words (c0 c1), (c1 c2): no read beyond its 3 bytes; in
+  // 16-bit lanes that is (c0, c1, c1, c2), lanes 0, 1 and 3 being the channels.
+  auto word = [](const std::uint8_t* p) {
+    std::uint16_t w;
+    std::memcpy(&w, p, 2);
+    return static_cast<int>(w);
+  };
+  __m128i left = _mm_cvtsi32_si128(word(p00));
+  left = _mm_insert_epi16(left, word(p00 + 1), 1);
+  left = _mm_insert_epi16(left, word(p01), 2);
+  left = _mm_insert_epi16(left, word(p01 + 1), 3);
+  __m128i right = _mm_cvtsi32_si128(word(p10));
+  right = _mm_insert_epi16(right, word(p10 + 1), 1);
+  right = _mm_insert_epi16(right, word(p11), 2);
+  right = _mm_insert_epi16(right, word(p11 + 1), 3);
+  const __m128i zero = _mm_setzero_si128();
+  left = _mm_unpacklo_epi8(left, zero);    // p00 lanes 0-3, p01 lanes 4-7
+  right = _mm_unpacklo_epi8(right, zero);  // p10, p11
+  // A (lanes 0-3), B (lanes 4-7) = 256 left + fx (right - left), exact modulo 2^16.
+  const __m128i ab = _mm_add_epi16(_mm_slli_epi16(left, 8),
+                                   _mm_mullo_epi16(_mm_sub_epi16(right, left),
+                                                   _mm_set1_epi16(static_cast<short>(fx))));
+  __m128i inter = _mm_unpacklo_epi16(ab, _mm_unpackhi_epi64(ab, ab));  // A0 B0 A1 B1 ...
+  inter = _mm_xor_si128(inter, _mm_set1_epi16(static_cast<short>(0x8000)));
+  __m128i sum = _mm_madd_epi16(inter, _mm_set1_epi32((fy << 16) | (256 - fy)));
+  sum = _mm_srli_epi32(_mm_add_epi32(sum, _mm_set1_epi32((1 << 23) + 32896)), 16);
+  sum = _mm_packs_epi32(sum, sum);
+  const std::uint32_t v = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(sum, sum)));
+  px[0] = static_cast<std::uint8_t>(v);
+  px[1] = static_cast<std::uint8_t>(v >> 8);
+  px[2] = static_cast<std::uint8_t>(v >> 24);
+#else
   const int w00 = (256 - fx) * (256 - fy), w10 = fx * (256 - fy), w01 = (256 - fx) * fy,
             w11 = fx * fy;
   for (int c = 0; c < 3; ++c)
-    out[c] = (p00[c] * w00 + p10[c] * w10 + p01[c] * w01 + p11[c] * w11 + 128) >> 8;
+    px[c] = static_cast<std::uint8_t>(
+        (p00[c] * w00 + p10[c] * w10 + p01[c] * w01 + p11[c] * w11 + 32896) >> 16);
+#endif
 }
 
 /// Nearest-texel sample at fixed-point texel coordinates; out = BGR * 256.

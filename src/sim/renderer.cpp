@@ -40,7 +40,8 @@ inline float fast_log2(float x) {
   return e + m * (1.0f + 0.3466f * (1.0f - m));
 }
 
-template <bool kRepeat, int kFilter>
+// kPow2: a tiled texture whose levels are all powers of two (no wrap test per texel).
+template <bool kRepeat, bool kPow2, int kFilter>
 void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
                      const TriangleTexture& tex, cv::Mat& colour, cv::Mat& inv_z) {
   const double area2 = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
@@ -127,8 +128,10 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
           }
         }
       }
-      const detail::LevelView& L = tex.levels[level];
-      const detail::LevelView& L2 = tex.levels[std::min(level + 1, tex.level_count - 1)];
+      // Copies, not references: the pixel stores (uint8_t) may alias anything, so fields read
+      // through a reference would be reloaded for every pixel.
+      const detail::LevelView L = tex.levels[level];
+      const detail::LevelView L2 = tex.levels[std::min(level + 1, tex.level_count - 1)];
       auto shade = [&](int xx, double qq, std::int64_t U, std::int64_t V, std::int64_t U2,
                        std::int64_t V2) {
         const float qf = static_cast<float>(qq);
@@ -136,21 +139,21 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
         zrow[xx] = qf;
         std::uint8_t* px = crow + 3 * xx;
         if constexpr (kFilter == kBilinear) {
-          detail::fetch_bilinear_bgr<kRepeat>(L, U, V, px);
+          detail::fetch_bilinear_bgr<kRepeat, kPow2>(L, U, V, px);
           return;
         }
         int out[3];
         if constexpr (kLinearFilter) {
-          detail::fetch_bilinear<kRepeat>(L, U, V, out);
+          detail::fetch_bilinear<kRepeat, kPow2>(L, U, V, out);
           if constexpr (kFilter == kTrilinear) {
             if (frac > 0) {
               int o2[3];
-              detail::fetch_bilinear<kRepeat>(L2, U2, V2, o2);
+              detail::fetch_bilinear<kRepeat, kPow2>(L2, U2, V2, o2);
               for (int k = 0; k < 3; ++k) out[k] = (out[k] * (256 - frac) + o2[k] * frac) >> 8;
             }
           }
         } else {
-          detail::fetch_nearest<kRepeat>(L, U, V, out);
+          detail::fetch_nearest<kRepeat, kPow2>(L, U, V, out);
         }
         px[0] = static_cast<std::uint8_t>((out[0] + 128) >> 8);
         px[1] = static_cast<std::uint8_t>((out[1] + 128) >> 8);
@@ -201,12 +204,15 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
 using RasterFn = void (*)(const ScreenVertex&, const ScreenVertex&, const ScreenVertex&,
                           const TriangleTexture&, cv::Mat&, cv::Mat&);
 
-RasterFn pick_raster(bool repeat, int filter) {
-  static constexpr RasterFn kTable[2][4] = {{raster_triangle<false, 0>, raster_triangle<false, 1>,
-                                             raster_triangle<false, 2>, raster_triangle<false, 3>},
-                                            {raster_triangle<true, 0>, raster_triangle<true, 1>,
-                                             raster_triangle<true, 2>, raster_triangle<true, 3>}};
-  return kTable[repeat ? 1 : 0][filter];
+RasterFn pick_raster(bool repeat, bool pow2, int filter) {
+  static constexpr RasterFn kTable[3][4] = {
+      {raster_triangle<false, false, 0>, raster_triangle<false, false, 1>,
+       raster_triangle<false, false, 2>, raster_triangle<false, false, 3>},
+      {raster_triangle<true, false, 0>, raster_triangle<true, false, 1>,
+       raster_triangle<true, false, 2>, raster_triangle<true, false, 3>},
+      {raster_triangle<true, true, 0>, raster_triangle<true, true, 1>,
+       raster_triangle<true, true, 2>, raster_triangle<true, true, 3>}};
+  return kTable[repeat ? (pow2 ? 2 : 1) : 0][filter];
 }
 
 /// Clips a polygon against z >= near (Sutherland-Hodgman); returns the vertex count (<= 4).
@@ -371,7 +377,10 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
       for (int l = 0; l < tex.level_count; ++l) tex.levels[l] = detail::level_view(T, l);
       tex.w0 = T.width();
       tex.h0 = T.height();
-      fn = pick_raster(T.wrap == Wrap::kRepeat, filter);
+      bool pow2 = true;
+      for (int l = 0; l < tex.level_count; ++l)
+        pow2 = pow2 && tex.levels[l].wmask >= 0 && tex.levels[l].hmask >= 0;
+      fn = pick_raster(T.wrap == Wrap::kRepeat, pow2, filter);
     }
     ClipVertex in[3], clipped[4];
     for (int k = 0; k < 3; ++k) {

@@ -95,12 +95,13 @@ inline std::int64_t to_fixed(double u, int n) {
   return static_cast<std::int64_t>(u * (n * 65536.0)) - 32768;
 }
 
-/// Texel indices i0, i0 + 1 (wrapped or clamped) of a fixed-point coordinate.
-template <bool kRepeat>
+/// Texel indices i0, i0 + 1 (wrapped or clamped) of a fixed-point coordinate. kPow2 (with
+/// kRepeat): the caller knows that n is a power of two (mask = n - 1), so there is no test.
+template <bool kRepeat, bool kPow2 = false>
 inline void texel_pair(std::int64_t X, int n, int mask, int& i0, int& i1) {
   const std::int64_t xi = X >> 16;
   if constexpr (kRepeat) {
-    if (mask >= 0) {
+    if (kPow2 || mask >= 0) {
       i0 = static_cast<int>(xi & mask);
       i1 = static_cast<int>((xi + 1) & mask);
     } else {
@@ -119,11 +120,11 @@ struct BilinearTaps {
   int fx, fy;
 };
 
-template <bool kRepeat>
+template <bool kRepeat, bool kPow2 = false>
 inline BilinearTaps bilinear_taps(const LevelView& L, std::int64_t U, std::int64_t V) {
   int x0, x1, y0, y1;
-  texel_pair<kRepeat>(U, L.w, L.wmask, x0, x1);
-  texel_pair<kRepeat>(V, L.h, L.hmask, y0, y1);
+  texel_pair<kRepeat, kPow2>(U, L.w, L.wmask, x0, x1);
+  texel_pair<kRepeat, kPow2>(V, L.h, L.hmask, y0, y1);
   const std::uint8_t* r0 = L.data + static_cast<std::size_t>(y0) * L.step;
   const std::uint8_t* r1 = L.data + static_cast<std::size_t>(y1) * L.step;
   return {r0 + 3 * x0, r0 + 3 * x1, r1 + 3 * x0, r1 + 3 * x1, static_cast<int>((U >> 8) & 255),
@@ -131,9 +132,9 @@ inline BilinearTaps bilinear_taps(const LevelView& L, std::int64_t U, std::int64
 }
 
 /// Bilinear sample at fixed-point texel coordinates (U, V); out = BGR * 256.
-template <bool kRepeat>
+template <bool kRepeat, bool kPow2 = false>
 inline void fetch_bilinear(const LevelView& L, std::int64_t U, std::int64_t V, int out[3]) {
-  const BilinearTaps t = bilinear_taps<kRepeat>(L, U, V);
+  const BilinearTaps t = bilinear_taps<kRepeat, kPow2>(L, U, V);
   const int w00 = (256 - t.fx) * (256 - t.fy), w10 = t.fx * (256 - t.fy),
             w01 = (256 - t.fx) * t.fy, w11 = t.fx * t.fy;
   for (int c = 0; c < 3; ++c)
@@ -146,10 +147,10 @@ inline void fetch_bilinear(const LevelView& L, std::int64_t U, std::int64_t V, i
 /// SSE2 computes for all channels at once in 16-bit lanes (A, B exact modulo 2^16), then
 /// pmaddwd on A - 32768, B - 32768 (signed 16-bit) for S - 2^23. Bit-identical to the scalar
 /// form (the renderer's identity test checks that on every option set).
-template <bool kRepeat>
+template <bool kRepeat, bool kPow2 = false>
 inline void fetch_bilinear_bgr(const LevelView& L, std::int64_t U, std::int64_t V,
                                std::uint8_t* px) {
-  const auto [p00, p10, p01, p11, fx, fy] = bilinear_taps<kRepeat>(L, U, V);
+  const auto [p00, p10, p01, p11, fx, fy] = bilinear_taps<kRepeat, kPow2>(L, U, V);
 #if defined(__SSE2__)
   // Each texel as the two overlapping words (c0 c1), (c1 c2): no read beyond its 3 bytes; in
   // 16-bit lanes that is (c0, c1, c1, c2), lanes 0, 1 and 3 being the channels.
@@ -192,11 +193,11 @@ inline void fetch_bilinear_bgr(const LevelView& L, std::int64_t U, std::int64_t 
 }
 
 /// Nearest-texel sample at fixed-point texel coordinates; out = BGR * 256.
-template <bool kRepeat>
+template <bool kRepeat, bool kPow2 = false>
 inline void fetch_nearest(const LevelView& L, std::int64_t U, std::int64_t V, int out[3]) {
   int x0, x1, y0, y1;
-  texel_pair<kRepeat>(U + 32768, L.w, L.wmask, x0, x1);
-  texel_pair<kRepeat>(V + 32768, L.h, L.hmask, y0, y1);
+  texel_pair<kRepeat, kPow2>(U + 32768, L.w, L.wmask, x0, x1);
+  texel_pair<kRepeat, kPow2>(V + 32768, L.h, L.hmask, y0, y1);
   const std::uint8_t* p = L.data + static_cast<std::size_t>(y0) * L.step + 3 * x0;
   for (int c = 0; c < 3; ++c) out[c] = p[c] << 8;
 }

@@ -132,10 +132,9 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
       // through a reference would be reloaded for every pixel.
       const detail::LevelView L = tex.levels[level];
       const detail::LevelView L2 = tex.levels[std::min(level + 1, tex.level_count - 1)];
-      auto shade = [&](int xx, double qq, std::int64_t U, std::int64_t V, std::int64_t U2,
+      // Shades a pixel that passed the depth test (qf: its 1/z).
+      auto shade = [&](int xx, float qf, std::int64_t U, std::int64_t V, std::int64_t U2,
                        std::int64_t V2) {
-        const float qf = static_cast<float>(qq);
-        if (!(qf > zrow[xx])) return;
         zrow[xx] = qf;
         std::uint8_t* px = crow + 3 * xx;
         if constexpr (kFilter == kBilinear) {
@@ -183,12 +182,17 @@ void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenV
           dU2 = n > 1 ? (detail::to_fixed(ub, L2.w) - U2) / (n - 1) : 0;
           dV2 = n > 1 ? (detail::to_fixed(vb, L2.h) - V2) / (n - 1) : 0;
         }
-        for (int k = 0; k < n; ++k, q += qx, U += dU, V += dV, U2 += dU2, V2 += dV2)
-          shade(x + k, q, U, V, U2, V2);
+        for (int k = 0; k < n; ++k, q += qx, U += dU, V += dV, U2 += dU2, V2 += dV2) {
+          const float qf = static_cast<float>(q);
+          if (qf > zrow[x + k]) shade(x + k, qf, U, V, U2, V2);
+        }
       } else {
+        // Depth test first: an occluded pixel needs no division.
         for (int k = 0; k < n; ++k, q += qx, s += sx, t += tx) {
+          const float qf = static_cast<float>(q);
+          if (!(qf > zrow[x + k])) continue;
           const double iq = 1.0 / q, u = s * iq, v = t * iq;
-          shade(x + k, q, detail::to_fixed(u, L.w), detail::to_fixed(v, L.h),
+          shade(x + k, qf, detail::to_fixed(u, L.w), detail::to_fixed(v, L.h),
                 two ? detail::to_fixed(u, L2.w) : 0, two ? detail::to_fixed(v, L2.h) : 0);
         }
         s -= sx * n;

@@ -141,6 +141,26 @@ inline void fetch_bilinear(const LevelView& L, std::int64_t U, std::int64_t V, i
     out[c] = (t.p00[c] * w00 + t.p10[c] * w10 + t.p01[c] * w01 + t.p11[c] * w11 + 128) >> 8;
 }
 
+#if defined(__SSE2__)
+/// Per 8-bit weight f: f in eight 16-bit lanes, and (256 - f, f) in four pairs (for pmaddwd).
+struct alignas(16) BilinearWeightTable {
+  std::int16_t fx[256][8];
+  std::int16_t fy[256][8];
+};
+
+constexpr BilinearWeightTable make_bilinear_weight_table() {
+  BilinearWeightTable t{};
+  for (int f = 0; f < 256; ++f)
+    for (int i = 0; i < 8; ++i) {
+      t.fx[f][i] = static_cast<std::int16_t>(f);
+      t.fy[f][i] = static_cast<std::int16_t>(i % 2 ? f : 256 - f);
+    }
+  return t;
+}
+
+inline constexpr BilinearWeightTable kBilinearWeights = make_bilinear_weight_table();
+#endif
+
 /// fetch_bilinear rounded to bytes exactly as ((out + 128) >> 8) per channel, written to px[0..2].
 /// With S the 16-bit-weighted sum (out = (S + 128) >> 8), that is (S + 32896) >> 16 (nested
 /// floor divisions); S = (256 - fy) A + fy B with the row interpolations A, B < 65536, which
@@ -173,10 +193,12 @@ inline void fetch_bilinear_bgr(const LevelView& L, std::int64_t U, std::int64_t 
   // A (lanes 0-3), B (lanes 4-7) = 256 left + fx (right - left), exact modulo 2^16.
   const __m128i ab = _mm_add_epi16(_mm_slli_epi16(left, 8),
                                    _mm_mullo_epi16(_mm_sub_epi16(right, left),
-                                                   _mm_set1_epi16(static_cast<short>(fx))));
+                                                   _mm_load_si128(reinterpret_cast<const __m128i*>(
+                                                       kBilinearWeights.fx[fx]))));
   __m128i inter = _mm_unpacklo_epi16(ab, _mm_unpackhi_epi64(ab, ab));  // A0 B0 A1 B1 ...
   inter = _mm_xor_si128(inter, _mm_set1_epi16(static_cast<short>(0x8000)));
-  __m128i sum = _mm_madd_epi16(inter, _mm_set1_epi32((fy << 16) | (256 - fy)));
+  __m128i sum =
+      _mm_madd_epi16(inter, _mm_load_si128(reinterpret_cast<const __m128i*>(kBilinearWeights.fy[fy])));
   sum = _mm_srli_epi32(_mm_add_epi32(sum, _mm_set1_epi32((1 << 23) + 32896)), 16);
   sum = _mm_packs_epi32(sum, sum);
   const std::uint32_t v = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(sum, sum)));

@@ -9,6 +9,7 @@
 #include "command.hpp"
 #include "visnav/app/build_world.hpp"
 #include "visnav/app/run_scenario.hpp"
+#include "visnav/core/stage_clock.hpp"
 #include "visnav/core/stats.hpp"
 #include "visnav/geometry/se3.hpp"
 #include "visnav/sim/renderer.hpp"
@@ -16,20 +17,26 @@
 namespace visnav::cli {
 namespace {
 
-/// Median frames per second over `rounds` rounds of `frames` renders, camera pose per frame.
+/// Median frames per second over `rounds` rounds of `frames` renders (camera pose per frame), by
+/// the wall clock and by the thread's CPU time (the renderer is single-threaded; on a shared
+/// machine the CPU rate is the one that measures the code).
+struct Fps {
+  double wall = 0.0, cpu = 0.0;
+};
 template <class PoseOfFrame>
-double median_fps(sim::Renderer& renderer, const sim::World& world, PoseOfFrame pose,
-                  bool quick) {
+Fps median_fps(sim::Renderer& renderer, const sim::World& world, PoseOfFrame pose, bool quick) {
   cv::Mat img;
-  std::vector<double> fps;
+  std::vector<double> wall, cpu;
   const int rounds = quick ? 3 : 7, frames = quick ? 20 : 200;
   for (int r = 0, k = 0; r < rounds; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_ms();
     for (int i = 0; i < frames; ++i) renderer.render(world, pose(k++), img);
-    fps.push_back(frames / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-                               .count());
+    cpu.push_back(1000.0 * frames / std::max(thread_cpu_ms() - c0, 1e-6));
+    wall.push_back(frames / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                                .count());
   }
-  return median(fps);
+  return {median(wall), median(cpu)};
 }
 
 /// Renderer frame rates on the default scenario's world (fixed start view) and on the
@@ -50,10 +57,14 @@ nlohmann::json renderer_section(bool quick) {
     sim::Renderer renderer(camera::PinholeCamera(s.camera.intrinsics.scaled(w, h)), ro);
     const Eigen::Isometry3d world_T_camera =
         geometry::to_isometry(s.start) * s.camera.mount.robot_T_camera();
-    out[key] = median_fps(renderer, world, [&](int) { return world_T_camera; }, quick);
+    const Fps fixed = median_fps(renderer, world, [&](int) { return world_T_camera; }, quick);
+    out[key] = fixed.wall;
+    out["cpu_" + key] = fixed.cpu;
     sim::Renderer room_renderer(
         camera::PinholeCamera(bench_render::room_intrinsics(w, h)), ro);
-    out["room"][key] = median_fps(room_renderer, room, bench_render::walk_pose, quick);
+    const Fps walk = median_fps(room_renderer, room, bench_render::walk_pose, quick);
+    out["room"][key] = walk.wall;
+    out["room"]["cpu_" + key] = walk.cpu;
   }
   return out;
 }

@@ -107,8 +107,8 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
            number_at(s, "/epipolar_calibration/epipolar-homing-principal-point/position_error_m"),
            0.10, B::kAtMost, "m");
   g["renderer_room_fps"] =
-      goal("renderer, 206-triangle room, 320x240 bilinear",
-           number_at(s, "/renderer/room/fps_320x240_bilinear"), 1000.0, B::kAtLeast, "fps");
+      goal("renderer, 206-triangle room, 320x240 bilinear (frames per CPU second)",
+           number_at(s, "/renderer/room/cpu_fps_320x240_bilinear"), 1000.0, B::kAtLeast, "fps");
   return g;
 }
 

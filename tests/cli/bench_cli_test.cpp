@@ -43,7 +43,7 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
   // The values are the sections' own numbers, not copies made elsewhere.
   EXPECT_EQ(goals["principal_point_error"]["value"],
             j["epipolar_calibration"]["epipolar-homing-principal-point"]["position_error_m"]);
-  EXPECT_EQ(goals["renderer_room_fps"]["value"], j["renderer"]["room"]["fps_320x240_bilinear"]);
+  EXPECT_EQ(goals["renderer_room_fps"]["value"], j["renderer"]["room"]["cpu_fps_320x240_bilinear"]);
   EXPECT_EQ(j["renderer"]["room"]["triangles"].get<int>(), 206);
   EXPECT_EQ(goals["mapsac_time_500"]["value"],
             j["two_view"]["matches_500"]["mapsac"]["time_ratio_vs_usac_magsac"]);

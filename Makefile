@@ -14,7 +14,10 @@ ifneq ($(SANITIZE),)
 BUILD := build/sanitize-$(subst $(comma),-,$(SANITIZE))
 SAN_FLAGS = -fsanitize=$(SANITIZE) -fno-sanitize-recover=all -fno-omit-frame-pointer
 # `override`: flags given on the command line (CMAKE_FLAGS=...) are kept and these are added.
-override CMAKE_FLAGS += -DVISNAV_BUILD_PYTHON=OFF -DVISNAV_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" \
+# The image-mode homing tests take ~25 s in Release and up to ~10 min under ASan on a loaded
+# machine, hence the longer per-test timeout.
+override CMAKE_FLAGS += -DVISNAV_BUILD_PYTHON=OFF -DVISNAV_BUILD_BENCH=OFF -DVISNAV_TEST_TIMEOUT=2400 \
+	"-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" \
 	"-DCMAKE_EXE_LINKER_FLAGS=$(SAN_FLAGS)" "-DCMAKE_SHARED_LINKER_FLAGS=$(SAN_FLAGS)"
 # The install test builds an uninstrumented consumer against the instrumented libraries.
 CTEST_FLAGS = -LE install

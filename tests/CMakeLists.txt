@@ -1,6 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Per-test timeout (s). Sanitizer builds run 5-15x slower, so `make test SANITIZE=...` raises it.
+set(VISNAV_TEST_TIMEOUT 600 CACHE STRING "ctest timeout of each test, in seconds")
+
 # One test executable per folder of tests/ (core, geometry, ..., scenario, cli).
 function(visnav_tests dir lib)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
@@ -16,7 +19,7 @@ function(visnav_tests dir lib)
     add_dependencies(${dir}_tests visnav)  # these run the CLI
   endif()
   gtest_discover_tests(${dir}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT 600
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT ${VISNAV_TEST_TIMEOUT}
     # Trained models (learned-servo) go to the build tree, not the user's ~/.cache.
     ENVIRONMENT "VISNAV_CACHE_DIR=${PROJECT_BINARY_DIR}/test-cache")
 endfunction()

@@ -54,7 +54,7 @@ perception:
   contrast_threshold: 0.02   # more (smaller) features: the far start sees the scene at half size
   max_features: 1500
   grid: [8, 6, 40]
-  ratio: 0.9                 # mutual best plus a loose Lowe ratio
+  ratio: 0.8                 # mutual best plus Lowe's ratio (0.9 passed grass-tile repeats)
   sigma_px: 1.0
   min_matches: 12
   tracking: {enabled: true, asynchronous: true, latency_frames: 2, redetect_every: 5,

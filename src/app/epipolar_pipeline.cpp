@@ -94,11 +94,14 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
     const ConfigNode tr = p.child("tracking");
     if (tr.defined()) {
       tr.check_keys({"enabled", "asynchronous", "latency_frames", "redetect_every", "min_tracks",
-                     "epipolar_filter", "max_tracks", "merge_budget", "fb_px"});
+                     "epipolar_filter", "filter_strikes", "max_tracks", "merge_budget",
+                     "fb_px"});
       c.tracking.enabled = tr.get<bool>("enabled", true);
       c.tracking.asynchronous = tr.get<bool>("asynchronous", c.tracking.asynchronous);
       c.tracking.latency_frames = tr.integer("latency_frames", c.tracking.latency_frames, 0, 1000);
       c.tracking.epipolar_filter = tr.get<bool>("epipolar_filter", c.tracking.epipolar_filter);
+      c.tracking.filter_strikes =
+          tr.integer("filter_strikes", c.tracking.filter_strikes, 1, 1000);
       c.tracking.max_tracks = tr.integer("max_tracks", c.tracking.max_tracks, 8, 100000);
       c.tracking.merge_budget = tr.integer("merge_budget", c.tracking.merge_budget, 1, 100000);
       c.tracking.redetect_every = tr.integer("redetect_every", c.tracking.redetect_every, 1, 10000);

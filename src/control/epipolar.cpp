@@ -164,9 +164,16 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       out.status = Status::converged;
     }
   };
+  if (e.scale_ok) push(hist_scale_, e.scale, o.median_window);
+  const double scale_median = hist_scale_.empty() ? 0.0 : median(hist_scale_);
   if (phase_ == EpipolarPhase::init) {
     dropped_ = 0;
-    if (e.scale_ok && e.scale > o.last_metre_scale && (e.prefers_h || !epi_ok)) {
+    // Started at the goal (no baseline: H preferred or no epipoles): straight to the last metre,
+    // on the running median of the scale (one detection's scale from a few matches read 1.16
+    // at 6 m, and a stationary robot tracks the same points for a few frames).
+    const bool near_goal = scale_median > o.last_metre_scale;
+    const bool scale_settled = static_cast<int>(hist_scale_.size()) >= o.median_window;
+    if (scale_settled && near_goal && (e.prefers_h || !epi_ok)) {
       enter(EpipolarPhase::last_metre, t);
       hold_theta_ = estimate.pose.theta;
     } else if (epi_ok && !e.prefers_h && hist_c_.size() >= 1) {
@@ -175,15 +182,26 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       e_t0_ = et;
       align_start_ = t;
       enter(EpipolarPhase::align, t);
-    } else if (h_count_ >= o.jump_count || rejected_ >= 2 * o.jump_count) {
+    } else if ((h_count_ >= o.jump_count || rejected_ >= 2 * o.jump_count) &&
+               (scale_settled || !near_goal)) {
       out.phase = to_string(EpipolarPhase::degenerate);
       out.status = Status::failed;
       out.diagnostics.emplace_back("prefers_h", e.prefers_h ? 1 : 0);
       return out;
     }
   }
-  if (rejected_ >= o.jump_count && phase_ == EpipolarPhase::align) {
-    // Rejections in a row while turning: the epipole moved for real; restart the median.
+  if (phase_ == EpipolarPhase::approach &&
+      ((scale_median > o.switch_min_scale &&
+        (rejected_ >= o.jump_count || h_count_ >= o.jump_count)) ||
+       scale_median > o.last_metre_scale)) {
+    enter(EpipolarPhase::last_metre, t);
+    hold_theta_ = estimate.pose.theta;
+  }
+
+  if (rejected_ >= o.jump_count &&
+      (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach)) {
+    // Rejections in a row, far from the goal: the epipole moved for real (turning), or an
+    // outlier run captured the median and every true value since is rejected; restart it.
     hist_c_.clear();
     hist_t_.clear();
     if (epi_ok) {
@@ -194,16 +212,6 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
     }
     rejected_ = 0;
   }
-  if (e.scale_ok) push(hist_scale_, e.scale, o.median_window);
-  const double scale_median = hist_scale_.empty() ? 0.0 : median(hist_scale_);
-  if (phase_ == EpipolarPhase::approach &&
-      ((scale_median > o.switch_min_scale &&
-        (rejected_ >= o.jump_count || h_count_ >= o.jump_count)) ||
-       scale_median > o.last_metre_scale)) {
-    enter(EpipolarPhase::last_metre, t);
-    hold_theta_ = estimate.pose.theta;
-  }
-
   if (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach) {
     const double tau = t - align_start_;
     double rate = 0.0;

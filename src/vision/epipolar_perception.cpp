@@ -225,6 +225,8 @@ EpipolarImagePerception::EpipolarImagePerception(const cv::Mat& reference_image,
   const EpipolarTrackingOptions& t = options.tracking;
   require(t.redetect_every >= 1, "epipolar tracking: redetect_every must be >= 1, got {}",
           t.redetect_every);
+  require(t.filter_strikes >= 1, "epipolar tracking: filter_strikes must be >= 1, got {}",
+          t.filter_strikes);
   require(t.latency_frames >= 0 && t.max_tracks >= 8 && t.merge_budget >= 1,
           "epipolar tracking: latency_frames >= 0, max_tracks >= 8 and merge_budget >= 1 needed, "
           "got {}, {}, {}",
@@ -378,8 +380,11 @@ void EpipolarImagePerception::merge(std::vector<Track>& found) {
 void EpipolarImagePerception::drop_inconsistent(const std::vector<std::uint8_t>& consistent) {
   if (!options_.tracking.epipolar_filter || consistent.size() != tracks_.size()) return;
   std::size_t k = 0;
-  for (std::size_t i = 0; i < tracks_.size(); ++i)
-    if (consistent[i]) tracks_[k++] = tracks_[i];
+  for (std::size_t i = 0; i < tracks_.size(); ++i) {
+    Track& t = tracks_[i];
+    t.strikes = consistent[i] ? 0 : t.strikes + 1;
+    if (t.strikes < options_.tracking.filter_strikes) tracks_[k++] = t;
+  }
   tracks_.resize(k);
 }
 

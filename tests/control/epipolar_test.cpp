@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "visnav/core/error.hpp"
@@ -162,8 +163,9 @@ TEST(EpipolarController, OffsetCompensationAddsTheTwoShortMoves) {
   }
   EXPECT_EQ(status, control::Status::converged);
   // The offset is compensated in the first pass only; the second pass starts and ends at rho ~ 0.
-  const std::vector<std::string> expected{"last-metre",  "offset-forward", "rotate",
-                                          "offset-back", "last-metre",     "rotate", "done"};
+  // "init" lasts until the scale's running median (median_window frames) says "near the goal".
+  const std::vector<std::string> expected{"init",        "last-metre", "offset-forward", "rotate",
+                                          "offset-back", "last-metre", "rotate",         "done"};
   EXPECT_EQ(phases, expected);
 }
 
@@ -199,6 +201,64 @@ TEST(EpipolarController, SecondPassRemovesTheScaleBiasOfTheDerotation) {
   EXPECT_LT(std::abs(two.x), 0.02) << two.x;
   EXPECT_LT(std::abs(exact.x), 0.02) << exact.x;
   EXPECT_LT(std::abs(two.theta), 0.5 * M_PI / 180) << two.theta;
+}
+
+namespace {
+// Kinematic homing from (-10, 2, -5 deg) with ideal epipoles, except from t = 14 s (the approach)
+// a wrong F's epipoles: (e_c, e_t) off by (-8, -20) px for 3 frames, then by (-16, -40) px for 3.
+// Each step is within jump_px of the running median, so the run captures it and the true
+// epipoles are then 40 px away from it. Returns the final pose.
+geometry::Pose2 homing_with_outlier_run(control::Status* status) {
+  EpipolarController::Options o;
+  EpipolarController c(o);
+  geometry::Pose2 p{-10, 2, -5 * M_PI / 180};
+  *status = control::Status::running;
+  for (double t = 0; t < 120 && *status == control::Status::running; t += 0.1) {
+    vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
+    const int k = static_cast<int>(std::lround((t - 14.0) / 0.1));
+    if (k >= 0 && k < 6) {
+      auto* e = obs.payload_as<vision::EpipolarObservation>();
+      const double step = k < 3 ? 1.0 : 2.0;
+      vision::EpipolarObservation wrong = *e;
+      wrong.e_c_u -= 8.0 * step;
+      wrong.e_t_u -= 20.0 * step;
+      vision::to_observation(wrong, obs);
+    }
+    const auto out = c.step(obs, {p, {}, true}, t);
+    if (k == 0) {
+      EXPECT_EQ(out.phase, "approach");
+    }
+    *status = out.status;
+    p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
+  }
+  return p;
+}
+}  // namespace
+
+TEST(EpipolarController, AnOutlierRunCannotFreezeTheApproachEpipole) {
+  // Found in the image-mode sweep (start 14): the true epipoles were rejected for 13 s and the
+  // robot drove on the frozen median, ending 1.2 m off. Rejections in a row restart the median.
+  control::Status status;
+  const geometry::Pose2 p = homing_with_outlier_run(&status);
+  EXPECT_EQ(status, control::Status::converged);
+  EXPECT_LT(std::hypot(p.x, p.y), 0.05) << p.x << " " << p.y;
+}
+
+TEST(EpipolarController, OneFramesScaleNearOneFarAwayIsNotTheLastMetre) {
+  // Found in the sweep (start 23): the first detection's scale read 1.16 at 6 m with H preferred,
+  // and the robot drove the "last metre" 6 m along its start heading, ending 3.3 m off. Now the
+  // shortcut needs the scale's running median; this planar far scene is degenerate.
+  EpipolarController::Options o;
+  EpipolarController c(o);
+  control::ControlOutput out;
+  std::vector<std::string> phases;
+  for (int i = 0; i < 20 && out.status == control::Status::running; ++i) {
+    out = c.step(last_metre_obs(i < 2 ? 1.16 : 0.5, 0.0), {}, 0.1 * i);
+    phases.emplace_back(out.phase);
+  }
+  EXPECT_EQ(out.status, control::Status::failed);
+  EXPECT_EQ(out.phase, "degenerate");
+  EXPECT_EQ(std::count(phases.begin(), phases.end(), "last-metre"), 0);
 }
 
 TEST(EpipolarController, TooFewMatchesStopsAsLost) {

@@ -143,9 +143,10 @@ TEST(EpipolarTracking, ResultsDoNotDependOnTheWorkersTiming) {
 TEST(EpipolarTracking, TracksInconsistentWithTheGeometryAreRemoved) {
   // Every 5th match of the detection gets a wrong reference point (as a wrong SIFT match does).
   const cv::Mat ref = texture();
-  auto run = [&](bool filter) {
+  auto run = [&](bool filter, int strikes = 2, int last_frame = 2) {
     auto o = async_options(1, 100);
     o.tracking.epipolar_filter = filter;
+    o.tracking.filter_strikes = strikes;
     o.tracking.worker_hook = [](auto& cur, auto& r) {
       (void)cur;
       Rng rng(5);
@@ -155,15 +156,22 @@ TEST(EpipolarTracking, TracksInconsistentWithTheGeometryAreRemoved) {
     };
     EpipolarImagePerception p(ref, o);
     p.process(frame(ref, 0));
-    p.process(frame(ref, 1));  // merge; the filter acts after this frame's estimate
-    p.process(frame(ref, 2));
-    return std::pair(p.track_count(), off_motion(p, 2, 3.0f));
+    // Frame 1 merges; the filter counts a strike after each frame's estimate, and a track goes
+    // at its `strikes`-th inconsistent frame in a row.
+    for (int i = 1; i <= last_frame; ++i) p.process(frame(ref, i));
+    return std::pair(p.track_count(), off_motion(p, last_frame, 3.0f));
   };
   const auto [with_tracks, with_off] = run(true);
   const auto [without_tracks, without_off] = run(false);
   EXPECT_GE(without_off, 8);  // control: the corrupted tracks stay without the filter
   EXPECT_LE(with_off, without_off / 5) << with_off << " of " << without_off;  // >= 80 % removed
   EXPECT_GT(with_tracks, 0.7 * without_tracks);  // and not much else
+  // Two strikes (the default): one inconsistent frame is survived, which keeps one wrong F from
+  // dropping the correct tracks; one strike drops them at once.
+  const int off_after_one = run(false, 2, 1).second;
+  EXPECT_GE(off_after_one, 8);
+  EXPECT_EQ(run(true, 2, 1).second, off_after_one);
+  EXPECT_LE(run(true, 1, 1).second, without_off / 5);
 }
 
 TEST(EpipolarTracking, ConsistencyMaskFollowsTheTrueInliers) {

@@ -133,8 +133,10 @@ class EpipolarPointPerception : public Perception {
 ///   it (in simulation the loop runs faster than real time; with a real camera at 10 Hz a 2-frame
 ///   latency leaves 200 ms for a 60 ms detection). `latency_frames = 0` merges a detection at the
 ///   first frame it is ready instead: never waits, but runs are not reproducible.
-/// In both ways, `epipolar_filter` removes after each frame the tracks that are inliers of
-/// neither the F nor the H estimated from the tracks (drifted or wrongly matched tracks).
+/// In both ways, `epipolar_filter` removes the tracks that are inliers of neither the F nor the
+/// H estimated from the tracks (drifted or wrongly matched tracks) in `filter_strikes` frames in
+/// a row: one wrong F would otherwise drop the correct tracks and carry itself into the next
+/// frames.
 struct EpipolarTrackingOptions {
   bool enabled = false;          ///< false: detect and match every frame in process()
   bool asynchronous = true;      ///< detection in a worker thread (see above)
@@ -142,6 +144,7 @@ struct EpipolarTrackingOptions {
   int redetect_every = 10;       ///< frames between detection starts (>= 1)
   int min_tracks = 60;           ///< detect as soon as possible when fewer tracks survive
   bool epipolar_filter = true;   ///< drop tracks inconsistent with both F and H
+  int filter_strikes = 2;        ///< ... in this many frames in a row (>= 1)
   /// Asynchronous: at most this many tracks (the oldest go first: a younger track has drifted
   /// less); KLT's cost grows with them (~25 us per track per frame at 320x240).
   int max_tracks = 120;
@@ -192,6 +195,7 @@ class EpipolarImagePerception : public Perception {
     int ref_index = -1;  ///< reference keypoint
     float score = 0.0f;  ///< descriptor distance of the match that started it
     std::int64_t born = 0;  ///< frame (process() call) its point was detected in
+    int strikes = 0;        ///< frames in a row inconsistent with both F and H
   };
   const std::vector<Track>& tracks() const { return tracks_; }
   /// Forgets the tracks and any detection in flight: the next frame detects (e.g. after a jump in

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <regex>
 
@@ -66,9 +68,26 @@ int sweep_command(const SweepArgs& a) {
                    total);
       std::fflush(stdout);
     };
+  // A long sweep shows its runs as they finish (completion order) in runs.partial.jsonl; the
+  // sorted runs.jsonl replaces it at the end.
+  // Opened at the first finished run (a sweep that fails to start leaves no folder); no throw
+  // from a worker thread: if it cannot be written, write_sweep reports the folder at the end.
+  const std::string partial = a.out + "/runs.partial.jsonl";
+  std::ofstream partial_out;
+  o.on_run = [&](const nlohmann::json& run) {
+    if (!partial_out.is_open()) {
+      std::error_code dir_ec;
+      std::filesystem::create_directories(a.out, dir_ec);
+      partial_out.open(partial);
+    }
+    partial_out << run.dump() << std::endl;
+  };
   const app::SweepResult r = app::run_sweep(a.scenario, o);
   if (tty) std::cout << "\r" << std::string(60, ' ') << "\r";
   app::write_sweep(a.out, r);
+  partial_out.close();
+  std::error_code ec;
+  std::filesystem::remove(partial, ec);
   if (a.json)
     std::cout << r.summary.dump(2) << "\n";
   else

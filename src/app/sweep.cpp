@@ -175,6 +175,7 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
       result.runs[i] = run_one(scenario, mine[i], o.overrides);
       std::lock_guard lock(progress_mutex);
       ++done;
+      if (o.on_run) o.on_run(result.runs[i]);
       if (o.progress) o.progress(done, static_cast<int>(mine.size()));
     }
   };

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "../support/temp_dir_test.hpp"
@@ -82,8 +83,14 @@ TEST_F(SweepTest, ThreadsAndShardsChangeNothing) {
   const SweepResult serial = run_sweep("epipolar-homing-points", one);
   SweepOptions two = one;
   two.jobs = 2;
+  std::vector<nlohmann::json> reported;  // on_run: each record once, as it finishes
+  two.on_run = [&](const nlohmann::json& r) { reported.push_back(r); };
   const SweepResult threaded = run_sweep("epipolar-homing-points", two);
   ASSERT_EQ(serial.runs.size(), 4u);
+  ASSERT_EQ(reported.size(), 4u);
+  std::sort(reported.begin(), reported.end(),
+            [](const auto& a, const auto& b) { return a["index"] < b["index"]; });
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(reported[i], threaded.runs[i]);
   EXPECT_EQ(serial.summary["successes"], 4) << serial.summary.dump(2);
   std::vector<std::string> dirs;
   for (int k = 1; k <= 3; ++k) {

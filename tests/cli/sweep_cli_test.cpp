@@ -39,6 +39,9 @@ TEST(SweepCli, GnuParallelShardsMergeIntoTheUnshardedSweep) {
   fs::create_directories(d);
   const auto whole = run_cli(fmt::format("{} --jobs 2 --out {}", kSweep, (d / "whole").string()));
   ASSERT_EQ(whole.code, 0) << whole.err;
+  // The runs as they finished (runs.partial.jsonl) are replaced by the sorted runs.jsonl.
+  EXPECT_FALSE(fs::exists(d / "whole" / "runs.partial.jsonl"));
+  EXPECT_TRUE(fs::exists(d / "whole" / "runs.jsonl"));
   const std::string cmd =
       fmt::format("parallel --will-cite --jobs 2 {} {} --jobs 1 --shard {{}}/4 --out {} ::: 1 2 3 4 "
                   "> /dev/null",

@@ -35,6 +35,8 @@ struct SweepOptions {
   int jobs = 0;  ///< runs in parallel (threads); 0 = the machine's hardware threads
   /// Called after each run (runs done, runs in this shard), from the worker threads (serialised).
   std::function<void(int, int)> progress;
+  /// Called with each run's record as it finishes (completion order), serialised like progress.
+  std::function<void(const nlohmann::json&)> on_run;
 };
 
 /// One start of a sweep: its index among all starts, pose and run seed.

@@ -133,7 +133,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
                   "jump_count", "last_metre_scale", "switch_min_scale", "scene_depth_m", "k_s", "min_v",
                   "scale_tolerance", "scale_passes", "k_r", "rotation_tolerance_deg", "converge_frames",
                   "compensate_offset", "max_dropped_frames", "max_time_in_phase",
-                  "success_position_m", "success_heading_deg"});
+                  "max_seek_deg", "success_position_m", "success_heading_deg"});
     n.choice("type", "epipolar", {"epipolar"});
     c.goal = parse_pose(n.child("goal"), c.goal);
     k.distance_m = n.number("distance_m", k.distance_m, 0.01, 1e4);
@@ -158,6 +158,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
     k.rotation_tolerance =
         deg2rad(n.number("rotation_tolerance_deg", rad2deg(k.rotation_tolerance), 1e-3, 45));
     k.converge_frames = n.integer("converge_frames", k.converge_frames, 1, 1000);
+    k.max_seek_deg = n.number("max_seek_deg", k.max_seek_deg, 0, 180);
     k.compensate_offset = n.get<bool>("compensate_offset", k.compensate_offset);
     k.max_dropped_frames = n.integer("max_dropped_frames", k.max_dropped_frames, 0, 1000);
     k.max_time_in_phase = n.number("max_time_in_phase", k.max_time_in_phase, 0.1, 1e5);

@@ -62,6 +62,8 @@ EpipolarController::EpipolarController(const Options& o) : options_(o) {
           o.scale_passes);
   require(o.camera_offset_m >= 0, "epipolar controller: camera_offset_m must be >= 0, got {}",
           o.camera_offset_m);
+  require(o.max_seek_deg >= 0 && o.max_seek_deg <= 180,
+          "epipolar controller: max_seek_deg must be in [0, 180], got {}", o.max_seek_deg);
 }
 
 Eigen::Vector2d EpipolarController::desired_at(double t) const {
@@ -72,6 +74,7 @@ Eigen::Vector2d EpipolarController::desired_at(double t) const {
 std::string_view to_string(EpipolarPhase phase) {
   switch (phase) {
     case EpipolarPhase::init: return "init";
+    case EpipolarPhase::seek: return "seek";
     case EpipolarPhase::align: return "align";
     case EpipolarPhase::approach: return "approach";
     case EpipolarPhase::last_metre: return "last-metre";
@@ -141,7 +144,8 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
     push(hist_c_, ec, o.median_window);
     push(hist_t_, et, o.median_window);
     rejected_ = 0;
-  } else if (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach || phase_ == EpipolarPhase::init) {
+  } else if (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach ||
+             phase_ == EpipolarPhase::init || phase_ == EpipolarPhase::seek) {
     ++rejected_;
   }
   h_count_ = e.prefers_h ? h_count_ + 1 : 0;
@@ -166,6 +170,23 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
   };
   if (e.scale_ok) push(hist_scale_, e.scale, o.median_window);
   const double scale_median = hist_scale_.empty() ? 0.0 : median(hist_scale_);
+  const auto degenerate = [&] {
+    out.phase = to_string(EpipolarPhase::degenerate);
+    out.status = Status::failed;
+    out.diagnostics.emplace_back("prefers_h", e.prefers_h ? 1 : 0);
+    return out;
+  };
+  if (phase_ == EpipolarPhase::seek) {
+    // F preferred again: start as from init. Turned the whole way, or facing the epipole and
+    // still H: nothing more to gain.
+    if (epi_ok && !e.prefers_h) {
+      enter(EpipolarPhase::init, t);
+    } else if (std::abs(geometry::wrap_angle(estimate.pose.theta - seek_theta0_)) >
+                   o.max_seek_deg * M_PI / 180.0 ||
+               std::abs(e_c_f_) < o.align_tolerance_px) {
+      return degenerate();
+    }
+  }
   if (phase_ == EpipolarPhase::init) {
     dropped_ = 0;
     // Started at the goal (no baseline: H preferred or no epipoles): straight to the last metre,
@@ -184,10 +205,15 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       enter(EpipolarPhase::align, t);
     } else if ((h_count_ >= o.jump_count || rejected_ >= 2 * o.jump_count) &&
                (scale_settled || !near_goal)) {
-      out.phase = to_string(EpipolarPhase::degenerate);
-      out.status = Status::failed;
-      out.diagnostics.emplace_back("prefers_h", e.prefers_h ? 1 : 0);
-      return out;
+      // Far away and H preferred: the view may hold one plane of the goal's scene. F's epipole
+      // still points at the goal camera; turning towards it brings more of the scene in.
+      if (h_count_ >= o.jump_count && o.max_seek_deg > 0 && epi_ok &&
+          std::abs(e_c_f_) >= o.align_tolerance_px && passes_ == 0 && !started_) {
+        enter(EpipolarPhase::seek, t);
+        seek_theta0_ = estimate.pose.theta;
+      } else {
+        return degenerate();
+      }
     }
   }
   if (phase_ == EpipolarPhase::approach &&
@@ -199,7 +225,8 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
   }
 
   if (rejected_ >= o.jump_count &&
-      (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach)) {
+      (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach ||
+       phase_ == EpipolarPhase::seek)) {
     // Rejections in a row, far from the goal: the epipole moved for real (turning), or an
     // outlier run captured the median and every true value since is rejected; restart it.
     hist_c_.clear();
@@ -232,6 +259,9 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       const double nu_c = -o.k_c * e_c_f_;
       cmd = {v, (nu_c - E(0, 0) * v) / E(0, 1)};
     }
+  } else if (phase_ == EpipolarPhase::seek) {
+    // The first row of E at v = 0: d(e_c)/dt = (f^2 + e_c^2) / f * w.
+    cmd = {0.0, -o.k_c * e_c_f_ * o.f_px / (o.f_px * o.f_px + e_c_f_ * e_c_f_)};
   } else if (phase_ == EpipolarPhase::last_metre) {
     if (!e.scale_ok) return hold_or_stop("scale", t);
     const double gap = 1.0 - e.scale;  // > 0: behind the reference position

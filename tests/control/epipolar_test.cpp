@@ -278,6 +278,7 @@ TEST(EpipolarController, TooFewMatchesStopsAsLost) {
 
 TEST(EpipolarController, PersistentHomographyFarAwayIsDegenerate) {
   EpipolarController::Options o;
+  o.max_seek_deg = 0;  // no start-up turn (the next tests)
   EpipolarController c(o);
   vision::EpipolarObservation e;
   e.valid = e.epipoles_ok = e.scale_ok = true;
@@ -291,6 +292,67 @@ TEST(EpipolarController, PersistentHomographyFarAwayIsDegenerate) {
     out = c.step(obs, {}, 0.1 * i);
   EXPECT_EQ(out.status, control::Status::failed);
   EXPECT_EQ(out.phase, "degenerate");
+}
+
+namespace {
+// Homing from a start whose view holds the goal's scene only partly: GRIC prefers H while the
+// goal camera centre lies outside the image (|e_c| > half the width), as from the sweep's
+// degenerate starts. Returns the final status and pose, and the phases seen.
+control::Status homing_with_h_outside_view(double max_seek_deg, geometry::Pose2& p,
+                                           std::vector<std::string>& phases) {
+  EpipolarController::Options o;
+  o.max_seek_deg = max_seek_deg;
+  EpipolarController c(o);
+  control::Status status = control::Status::running;
+  for (double t = 0; t < 150 && status == control::Status::running; t += 0.1) {
+    vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
+    auto e = *obs.payload_as<vision::EpipolarObservation>();
+    if (std::hypot(p.x, p.y) > 1.0) e.prefers_h = std::abs(e.e_c_u - 159.5) > 160.0;
+    vision::to_observation(e, obs);
+    const auto out = c.step(obs, {p, {}, true}, t);
+    status = out.status;
+    if (phases.empty() || phases.back() != out.phase) phases.emplace_back(out.phase);
+    p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
+  }
+  return status;
+}
+}  // namespace
+
+TEST(EpipolarController, SeekTurnsTowardsTheEpipoleUntilFIsPreferred) {
+  // Goal 46 deg right of the camera's axis (e_c ~ 310 px): without the seek the start is
+  // degenerate; with it the robot turns right on the spot, F is preferred, and it homes.
+  geometry::Pose2 p{-8, 3, 25 * M_PI / 180};
+  std::vector<std::string> phases;
+  EXPECT_EQ(homing_with_h_outside_view(0, p, phases), control::Status::failed);
+  EXPECT_EQ(phases.back(), "degenerate");
+  p = {-8, 3, 25 * M_PI / 180};
+  phases.clear();
+  EXPECT_EQ(homing_with_h_outside_view(45, p, phases), control::Status::converged);
+  ASSERT_GE(phases.size(), 3u);
+  EXPECT_EQ(phases[1], "seek");
+  EXPECT_EQ(phases[2], "align");
+  EXPECT_LT(std::hypot(p.x, p.y), 0.05) << p.x << " " << p.y;
+}
+
+TEST(EpipolarController, SeekGivesUpAfterItsLargestTurn) {
+  // H whatever the view (a planar scene): the seek turns by max_seek_deg, then degenerate.
+  EpipolarController::Options o;
+  EpipolarController c(o);
+  geometry::Pose2 p{-8, 3, 25 * M_PI / 180};
+  const double theta0 = p.theta;
+  control::ControlOutput out;
+  for (double t = 0; t < 60 && out.status == control::Status::running; t += 0.1) {
+    vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
+    auto e = *obs.payload_as<vision::EpipolarObservation>();
+    e.prefers_h = true;
+    vision::to_observation(e, obs);
+    out = c.step(obs, {p, {}, true}, t);
+    EXPECT_EQ(out.twist.v, 0.0);
+    p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
+  }
+  EXPECT_EQ(out.status, control::Status::failed);
+  EXPECT_EQ(out.phase, "degenerate");
+  EXPECT_NEAR(std::abs(p.theta - theta0), 45 * M_PI / 180, 3 * M_PI / 180);
 }
 
 TEST(EpipolarController, RejectsBadOptions) {

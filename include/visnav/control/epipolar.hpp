@@ -34,10 +34,13 @@ Eigen::Matrix2d decoupling_matrix(double e_c, double e_t, double f, double d);
 /// and writes its time derivative.
 double desired_epipole(double t, double e0, double x0, double T_e, double* rate = nullptr);
 
-/// Phases of the homing (see the header comment); `degenerate`: failed at the start (the scene
-/// looks planar or the epipoles never settle).
+/// Phases of the homing (see the header comment); `seek`: at the start, far from the goal with
+/// GRIC preferring H, turn on the spot towards the current epipole (the goal's scene) until F is
+/// preferred; `degenerate`: failed at the start (the scene looks planar, the epipoles never
+/// settle, or the seek found no F).
 enum class EpipolarPhase {
   init,
+  seek,
   align,
   approach,
   last_metre,
@@ -47,7 +50,7 @@ enum class EpipolarPhase {
   done,
   degenerate
 };
-/// "init", "align", "approach", "last-metre", "offset-forward", "rotate", "offset-back", "done",
+/// "init", "seek", "align", "approach", "last-metre", "offset-forward", "rotate", "offset-back", "done",
 /// "degenerate": the names in logs, plots and metrics.
 std::string_view to_string(EpipolarPhase phase);
 
@@ -98,6 +101,9 @@ class EpipolarController : public Controller {
     int max_dropped_frames = 5;  ///< invalid observations survived by holding the last command
     int min_matches = 12;
     double max_time_in_phase = 60.0;  ///< failed if a phase lasts longer
+    /// Seek: the largest turn (deg) towards the epipole while H is preferred; 0: no seek, such a
+    /// start is degenerate at once.
+    double max_seek_deg = 45.0;
   };
 
   explicit EpipolarController(const Options& options);
@@ -126,6 +132,7 @@ class EpipolarController : public Controller {
   geometry::Twist2 last_cmd_;
   double hold_theta_ = 0.0;
   geometry::Pose2 offset_start_;
+  double seek_theta0_ = 0.0;
   double e_c_f_ = 0.0, e_t_f_ = 0.0;  // filtered epipoles
 };
 

@@ -134,11 +134,7 @@ std::optional<ApproachConfig> parse_approach(const ConfigNode& n) {
   c.costmap.unknown_traversable = false;  // the map is the known layout: nothing is unknown
   c.clearance_weight = n.number("clearance_weight", c.clearance_weight, 0, 1000);
   c.control_spacing_m = n.number("control_spacing_m", c.control_spacing_m, 0, 100);
-  c.speed.max_speed = n.number("max_v", c.speed.max_speed, 0.01, 5);
-  c.speed.max_accel = n.number("max_accel", c.speed.max_accel, 0.01, 10);
-  c.speed.max_lateral_accel = n.number("max_lateral_accel", c.speed.max_lateral_accel, 0.01, 10);
-  c.gains.zeta = n.number("zeta", c.gains.zeta, 0.01, 10);
-  c.gains.g = n.number("g", c.gains.g, 0.01, 1000);
+  parse_path_tracking(n, c.speed, c.gains);
   c.robot_radius_m = n.number("robot_radius_m", c.robot_radius_m, 0, 5);
   c.handover_tolerance_m = n.number("handover_tolerance_m", c.handover_tolerance_m, 0.001, 10);
   c.detect_frames = n.integer("detect_frames", c.detect_frames, 1, 1000);

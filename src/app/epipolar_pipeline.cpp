@@ -130,10 +130,11 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
   if (n.defined()) {
     n.check_keys({"type", "goal", "distance_m", "k_c", "k_t", "T_e", "singular_px",
                   "align_tolerance_px", "max_align_v", "approach_v", "jump_px", "median_window",
-                  "jump_count", "last_metre_scale", "switch_min_scale", "scene_depth_m", "k_s", "min_v",
-                  "scale_tolerance", "scale_passes", "k_r", "rotation_tolerance_deg", "converge_frames",
-                  "compensate_offset", "max_dropped_frames", "max_time_in_phase",
-                  "max_seek_deg", "success_position_m", "success_heading_deg"});
+                  "jump_count", "last_metre_scale", "switch_min_scale", "max_scale_mad",
+                  "scene_depth_m", "k_s", "min_v", "scale_tolerance", "scale_passes", "k_r",
+                  "rotation_tolerance_deg", "converge_frames", "compensate_offset",
+                  "max_dropped_frames", "max_time_in_phase", "max_seek_deg",
+                  "success_position_m", "success_heading_deg"});
     n.choice("type", "epipolar", {"epipolar"});
     c.goal = parse_pose(n.child("goal"), c.goal);
     k.distance_m = n.number("distance_m", k.distance_m, 0.01, 1e4);
@@ -149,6 +150,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
     k.jump_count = n.integer("jump_count", k.jump_count, 1, 100);
     k.last_metre_scale = n.number("last_metre_scale", k.last_metre_scale, 0, 1);
     k.switch_min_scale = n.number("switch_min_scale", k.switch_min_scale, 0, 1);
+    k.max_scale_mad = n.number("max_scale_mad", k.max_scale_mad, 0, 10);
     k.scene_depth_m = n.number("scene_depth_m", k.scene_depth_m, 0.1, 1e4);
     k.k_s = n.number("k_s", k.k_s, 1e-3, 100);
     k.min_v = n.number("min_v", k.min_v, 0, 10);

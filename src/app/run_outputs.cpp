@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "visnav/io/csv.hpp"
 #include "visnav/io/json_io.hpp"
@@ -73,6 +74,25 @@ void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics) {
                                        log.desired[i].v, log.desired[i].omega, log.commanded[i].v,
                                        log.commanded[i].omega, log.wheels[i].left,
                                        log.wheels[i].right, log.phase[i]});
+    }
+  }
+  {
+    // What the perception and the controller measured at each step (epipoles, scale, tracks,
+    // timings...): one column per diagnostic name any step logged, empty where a step did not.
+    std::set<std::string> names;
+    for (const auto& d : log.diagnostics)
+      for (const auto& [name, value] : d) names.insert(name);
+    std::vector<std::string> header{"t"};
+    header.insert(header.end(), names.begin(), names.end());
+    io::CsvWriter csv(folder_ + "/diagnostics.csv", header);
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      std::vector<io::CsvCell> row{log.t[i]};
+      for (const auto& name : names) {
+        const auto it = log.diagnostics[i].find(name);
+        row.emplace_back(it == log.diagnostics[i].end() ? io::CsvCell(std::string())
+                                                        : io::CsvCell(it->second));
+      }
+      csv.row(row);
     }
   }
   const std::size_t n_points = desired_.size();

@@ -33,6 +33,15 @@ geometry::Pose2 parse_pose(const ConfigNode& n, const geometry::Pose2& fallback)
           geometry::deg2rad(n.number("theta_deg", geometry::rad2deg(fallback.theta), -360, 360))};
 }
 
+void parse_path_tracking(const ConfigNode& n, planning::SpeedProfileOptions& speed,
+                         control::BacksteppingGains& gains) {
+  speed.max_speed = n.number("max_v", speed.max_speed, 0.01, 10);
+  speed.max_accel = n.number("max_accel", speed.max_accel, 0.01, 100);
+  speed.max_lateral_accel = n.number("max_lateral_accel", speed.max_lateral_accel, 0.01, 100);
+  gains.zeta = n.number("zeta", gains.zeta, 0.01, 10);
+  gains.g = n.number("g", gains.g, 0.01, 1000);
+}
+
 namespace {
 
 using geometry::deg2rad;

@@ -32,11 +32,7 @@ void parse_controller(const ConfigNode& n, StereoExplorationConfig& c) {
   e.costmap.cost_decay_per_m = n.number("cost_decay", e.costmap.cost_decay_per_m, 0, 100);
   e.replan_period_s = n.number("replan_period_s", e.replan_period_s, 0.1, 1000);
   e.start_turn_s = n.number("start_turn_s", e.start_turn_s, 0, 1000);
-  e.speed.max_speed = n.number("max_v", e.speed.max_speed, 0.01, 10);
-  e.speed.max_accel = n.number("max_accel", e.speed.max_accel, 0.01, 100);
-  e.speed.max_lateral_accel = n.number("max_lateral_accel", e.speed.max_lateral_accel, 0.01, 100);
-  e.gains.zeta = n.number("zeta", e.gains.zeta, 0.01, 10);
-  e.gains.g = n.number("g", e.gains.g, 0.01, 1000);
+  parse_path_tracking(n, e.speed, e.gains);
   e.frontiers.min_cells = n.integer("min_frontier_cells", e.frontiers.min_cells, 1, 100000);
   e.frontiers.gain_weight = n.number("gain_weight", e.frontiers.gain_weight, 0, 1000);
   e.frontiers.progress_timeout_s =

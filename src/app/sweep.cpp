@@ -240,7 +240,9 @@ void write_sweep(const std::string& dir, const SweepResult& result) {
     for (const auto& r : result.runs) out << r.dump() << "\n";
     require(static_cast<bool>(out), "{}/runs.jsonl: cannot be written", dir);
   }
-  // Every failed start as a scenario file that reproduces it.
+  // Every failed start as a scenario file that reproduces it (none left from an earlier sweep
+  // into the same folder).
+  fs::remove_all(dir + "/failures", ec);
   const std::string scenario = result.sweep.value("scenario", std::string());
   const std::string stem = fs::path(scenario).stem().string();
   for (const auto& r : result.runs) {

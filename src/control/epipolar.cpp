@@ -168,7 +168,7 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       out.status = Status::converged;
     }
   };
-  if (e.scale_ok) push(hist_scale_, e.scale, o.median_window);
+  if (e.scale_ok && e.scale_mad <= o.max_scale_mad) push(hist_scale_, e.scale, o.median_window);
   const double scale_median = hist_scale_.empty() ? 0.0 : median(hist_scale_);
   const auto degenerate = [&] {
     out.phase = to_string(EpipolarPhase::degenerate);
@@ -180,7 +180,12 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
     // F preferred again: start as from init. Turned the whole way, or facing the epipole and
     // still H: nothing more to gain.
     if (epi_ok && !e.prefers_h) {
+      // Align from epipoles measured with F preferred, not the turn's.
       enter(EpipolarPhase::init, t);
+      hist_c_.assign(1, ec);
+      hist_t_.assign(1, et);
+      e_c_f_ = ec;
+      e_t_f_ = et;
     } else if (std::abs(geometry::wrap_angle(estimate.pose.theta - seek_theta0_)) >
                    o.max_seek_deg * M_PI / 180.0 ||
                std::abs(e_c_f_) < o.align_tolerance_px) {
@@ -197,10 +202,14 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
     if (scale_settled && near_goal && (e.prefers_h || !epi_ok)) {
       enter(EpipolarPhase::last_metre, t);
       hold_theta_ = estimate.pose.theta;
-    } else if (epi_ok && !e.prefers_h && hist_c_.size() >= 1) {
+    } else if (epi_ok && !e.prefers_h &&
+               static_cast<int>(hist_c_.size()) >= std::min(3, o.median_window)) {
+      // From the median of three epipoles: eq. (7)'s trajectory starts at e_c(0), and one
+      // detection's F put it at 928 px for a true -156 (sweep start 12): the feedforward then
+      // turned at the rate limit past the goal until the scene left the view.
       started_ = true;
-      e_c0_ = ec;
-      e_t0_ = et;
+      e_c0_ = e_c_f_;
+      e_t0_ = e_t_f_;
       align_start_ = t;
       enter(EpipolarPhase::align, t);
     } else if ((h_count_ >= o.jump_count || rejected_ >= 2 * o.jump_count) &&

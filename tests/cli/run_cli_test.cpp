@@ -1,5 +1,7 @@
 // `visnav run` from the outside: exit codes, one-line errors, the run folder.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <unistd.h>
 
 #include <filesystem>
@@ -91,10 +93,15 @@ TEST(RunCli, RunFolderAndJson) {
   EXPECT_TRUE(m["success"].get<bool>());
   EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 1.0);
   EXPECT_TRUE(m["timing"]["stages"].contains("perceive"));
-  for (const char* f : {"metrics.json", "trajectory.csv", "features.csv", "path.svg",
-                        "image_trajectories.svg", "feature_error.svg", "velocities.svg",
-                        "report.html"})
+  for (const char* f : {"metrics.json", "trajectory.csv", "features.csv", "diagnostics.csv",
+                        "path.svg", "image_trajectories.svg", "feature_error.svg",
+                        "velocities.svg", "report.html"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  // The steps' diagnostics: a time column and at least one named value, a row per step.
+  const std::string diag = visnav::test::slurp((out / "diagnostics.csv").string());
+  EXPECT_EQ(diag.rfind("t,", 0), 0u) << diag.substr(0, 200);
+  EXPECT_EQ(std::count(diag.begin(), diag.end(), '\n'),
+            m["steps"].get<long>() + 1);  // header + one row per step
   bool video = false;
   for (const auto& e : std::filesystem::directory_iterator(out))
     video |= e.path().stem() == "camera" && std::filesystem::file_size(e.path()) > 1000;

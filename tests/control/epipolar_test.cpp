@@ -261,6 +261,28 @@ TEST(EpipolarController, OneFramesScaleNearOneFarAwayIsNotTheLastMetre) {
   EXPECT_EQ(std::count(phases.begin(), phases.end(), "last-metre"), 0);
 }
 
+TEST(EpipolarController, WidelySpreadScalesAreNotTrustedForTheLastMetre) {
+  // Start 179 of the sweep: 7.7 m from the goal, scales of 1.0-1.3 from 25-30 matches for a
+  // second, their per-pair ratios spread by 0.18-0.30. Controlled: the same scales with a
+  // spread of 0.01 (as at the goal) do start the last metre.
+  auto first_phases = [](double mad) {
+    EpipolarController::Options o;
+    o.max_seek_deg = 0;
+    EpipolarController c(o);
+    control::ControlOutput out;
+    for (int i = 0; i < 8 && out.status == control::Status::running; ++i) {
+      vision::Observation obs = last_metre_obs(1.0 + 0.05 * (i % 3), 0.0);
+      auto e = *obs.payload_as<vision::EpipolarObservation>();
+      e.scale_mad = mad;
+      vision::to_observation(e, obs);
+      out = c.step(obs, {}, 0.1 * i);
+    }
+    return out.phase;
+  };
+  EXPECT_EQ(first_phases(0.25), "degenerate");
+  EXPECT_EQ(first_phases(0.01), "last-metre");
+}
+
 TEST(EpipolarController, TooFewMatchesStopsAsLost) {
   EpipolarController::Options o;
   EpipolarController c(o);
@@ -328,9 +350,10 @@ TEST(EpipolarController, SeekTurnsTowardsTheEpipoleUntilFIsPreferred) {
   p = {-8, 3, 25 * M_PI / 180};
   phases.clear();
   EXPECT_EQ(homing_with_h_outside_view(45, p, phases), control::Status::converged);
-  ASSERT_GE(phases.size(), 3u);
+  ASSERT_GE(phases.size(), 4u);
   EXPECT_EQ(phases[1], "seek");
-  EXPECT_EQ(phases[2], "align");
+  EXPECT_EQ(phases[2], "init");  // three epipoles with F preferred, then the alignment
+  EXPECT_EQ(phases[3], "align");
   EXPECT_LT(std::hypot(p.x, p.y), 0.05) << p.x << " " << p.y;
 }
 

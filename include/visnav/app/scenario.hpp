@@ -8,8 +8,10 @@
 #include <vector>
 
 #include "visnav/camera/pinhole.hpp"
+#include "visnav/control/backstepping.hpp"
 #include "visnav/core/config.hpp"
 #include "visnav/geometry/pose2.hpp"
+#include "visnav/planning/path_smoothing.hpp"
 #include "visnav/robot/camera_mount.hpp"
 #include "visnav/robot/diff_drive.hpp"
 #include "visnav/robot/odometry.hpp"
@@ -117,6 +119,12 @@ struct Scenario {
 
 /// A pose section {x, y, theta_deg} (strict keys); `fallback` where absent. For systems' parsers.
 geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback);
+
+/// The speed profile and backstepping gains of a planned-path follower from the keys max_v,
+/// max_accel, max_lateral_accel, zeta and g of `node` (the caller checks its keys; an absent key
+/// keeps the value). For systems' parsers.
+void parse_path_tracking(const ConfigNode& node, planning::SpeedProfileOptions& speed,
+                         control::BacksteppingGains& gains);
 
 /// A list of at least two [x, y] waypoints (finite). For systems' parsers.
 std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list);

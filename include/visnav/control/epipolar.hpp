@@ -81,6 +81,10 @@ class EpipolarController : public Controller {
     /// on the running median of the scale (over `median_window` frames), and ill-conditioned
     /// epipoles (rejections, GRIC preferring H) end it only once that median exceeds this.
     double switch_min_scale = 0.6;
+    /// A scale whose per-pair ratios spread more than this (robust sigma, scale_mad) is not
+    /// trusted for these switches: from a few matches far away it read 1.0-1.3 with 0.13-0.30
+    /// (sweep start 179), where the approach's scales spread by at most 0.034.
+    double max_scale_mad = 0.1;
     double scene_depth_m = 8.0;  ///< assumed mean scene depth: converts (1 - scale) to metres
     double k_s = 0.6;            ///< last-metre gain (1/s) on the distance from the scale
     double min_v = 0.02;         ///< last-metre speed floor until the scale is reached

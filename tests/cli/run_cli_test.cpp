@@ -1,9 +1,8 @@
 // `visnav run` from the outside: exit codes, one-line errors, the run folder.
 #include <gtest/gtest.h>
-
-#include <algorithm>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 

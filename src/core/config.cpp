@@ -119,10 +119,22 @@ ConfigNode ConfigNode::at(std::size_t i) const {
   return ConfigNode(node_[i], file_, fmt::format("{}[{}]", path_, i));
 }
 
+std::string ConfigNode::key_name(const YAML::Node& key) const {
+  // A key that is a list or a map ({[a]: 1}) has no name; as<std::string>() would throw
+  // YAML::TypedBadConversion (found by fuzz_scenario).
+  if (!key.IsScalar()) {
+    const auto mark = key.Mark();
+    fail("{}: '{}' has a key that is not a plain name",
+         mark.line >= 0 ? fmt::format("{}:{}", file_, mark.line + 1) : file_,
+         path_.empty() ? "<root>" : path_);
+  }
+  return key.Scalar();
+}
+
 std::vector<std::string> ConfigNode::keys() const {
   std::vector<std::string> out;
   if (!node_.IsMap()) return out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(key_name(kv.first));
   return out;
 }
 
@@ -135,7 +147,7 @@ void ConfigNode::check_keys(const std::vector<std::string>& allowed) const {
   if (!node_.IsMap())
     fail("{}: '{}' must be a map of keys", where(), path_.empty() ? "<root>" : path_);
   for (const auto& kv : node_) {
-    const auto key = kv.first.as<std::string>();
+    const std::string key = key_name(kv.first);
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
     const auto mark = kv.first.Mark();
     const std::string at = mark.line >= 0 ? fmt::format("{}:{}", file_, mark.line + 1) : file_;

@@ -88,6 +88,8 @@ class ConfigNode {
   }
 
  private:
+  /// The name of a map key; visnav::Error if it is not a scalar.
+  std::string key_name(const YAML::Node& key) const;
   std::string qualified(const std::string& key) const {
     return path_.empty() ? key : path_ + "." + key;
   }

@@ -1,0 +1,50 @@
+# The built-in default of `visnav run` and `make de
+# Paper (x lalar visual servoing (image mode)
+system: epipolar-homing
+run:
+  dt: 0.1             # 10 Hz camera and control
+  max_time: 90
+  seed: 1
+  settle_steps: 5
+world:
+  floor_size_m: 60
+  floor_texture: grass
+  floor_tile_m: 2
+  walls: false
+  planes:             # several textured planes at 4-16 m behind the goal (one would be planar)
+    - {centre: [4.0, -1.3, 1.0], yaw_deg: 180,!size: [2.4, 2.0], texture: random, tile_m: 2.4}
+    - {centre: [6.5, 1.9, 1.2], yaw_deg: 200, size: [3.0, 2.4], texture: random, tile_m: 3.0}
+    - {centre: [9.0, -3.2, 1.5], yaw_deg: 165, size: [4.0, 3.0], texture: random, tile_m: 4.0}
+    -     - {centre: [16.0, -0.5, 2.5], yaw_deg: 179, size: [12.0, 5.0], texture: random, tile_m: 6.0}
+camera:
+  width: 320
+  height: 240
+  fx: 300
+  fy: 300
+  noise_sigma: 1.0
+  supersample: 2
+  mount: {position: [0.0, 0.0, 0.5], pitch_deg: 0}   # on the rotation axis, as in the paper
+robot:
+  wheel_radius: 0.1
+  axle_length: 0.4
+  max_wheel_speed: 8.0
+  max_wheel_accel: 10.0
+  start: {x: -10.0, y: 2.0, theta_deg: -5}
+  odometry: {wheel_speed_sigma: 0.01}
+safety:
+  lax_v: 0.4
+  max_omega: 0.6
+  max_accel_v: 0.5
+  max_accel_omega: 1.5
+  watchdog_timeout_s:  # mutual best plus a loose Lowe ratio
+  sigma_px: 1.0
+  min_matches: 12
+controller:
+  type: epipolar
+  goal: {x: 0.0, y: 0.0, theta_deg: 0}
+  distance_m: 10
+  k_c: 0.6
+  k_t: 0.5
+  T_e: 8
+  approach_v: 0.3
+  scene_depth_m: 8

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "opencv_matrix.hpp"
+#include "visnav/camera/file_storage.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/core/stats.hpp"
 
@@ -356,17 +357,7 @@ int read_int(const cv::FileStorage& fs, const std::string& path, const char* key
 }
 
 cv::FileStorage open_read(const std::string& path) {
-  std::error_code ec;
-  require(std::filesystem::is_regular_file(path, ec), "{}: no such calibration file", path);
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const std::exception&) {  // cv::Exception, or std::length_error from the parser
-    fail("{}: not an OpenCV FileStorage (YAML/XML) file", path);
-  }
-  require(fs.isOpened(), "{}: not an OpenCV FileStorage (YAML/XML) file", path);
-  detail::check_opencv_root(fs, path);
-  return fs;
+  return open_file_storage(path, "a stereo calibration");
 }
 
 }  // namespace

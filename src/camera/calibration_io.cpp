@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "opencv_matrix.hpp"
+#include "visnav/camera/file_storage.hpp"
 #include "visnav/core/config.hpp"
 #include "visnav/core/error.hpp"
 
@@ -78,10 +79,6 @@ CameraCalibration assemble(const std::string& path, const std::vector<double>& K
 
 }  // namespace
 
-void detail::check_opencv_root(const cv::FileStorage& fs, const std::string& path) {
-  if (!fs.root().isMap()) fail("{}: the top level must be a map of fields", path);
-}
-
 void detail::check_opencv_matrix_node(const cv::FileNode& n, const std::string& path,
                                       const char* key) {
   if (!n.isMap()) fail("{}: field '{}' must be an opencv-matrix (rows, cols, dt, data)", path, key);
@@ -123,16 +120,7 @@ cv::Mat read_cv_matrix(const cv::FileStorage& fs, const std::string& path, const
 }
 
 CameraCalibration read_opencv(const std::string& path) {
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ))
-      fail("{}: cannot be opened as an OpenCV FileStorage file", path);
-  } catch (const cv::Exception& e) {
-    fail("{}: malformed OpenCV FileStorage file: {}", path, e.msg);
-  } catch (const std::exception& e) {  // OpenCV's parser throws std::length_error on some input
-    fail("{}: malformed OpenCV FileStorage file: {}", path, e.what());
-  }
-  detail::check_opencv_root(fs, path);
+  const cv::FileStorage fs = open_file_storage(path, "an OpenCV calibration");
   const int width = read_cv_int(fs, path, "image_width");
   const int height = read_cv_int(fs, path, "image_height");
   const cv::Mat K = read_cv_matrix(fs, path, "camera_matrix");

@@ -7,9 +7,6 @@
 
 namespace visnav::camera::detail {
 
-/// visnav::Error naming `path` unless the file's top level is a map (fs[key] asserts otherwise).
-void check_opencv_root(const cv::FileStorage& fs, const std::string& path);
-
 /// visnav::Error naming `path` and `key` unless `node` is a map with integer rows and cols in
 /// 1..64 and a data list.
 void check_opencv_matrix_node(const cv::FileNode& node, const std::string& path, const char* key);

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <queue>
 
+#include "visnav/camera/file_storage.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/geometry/se3.hpp"
 
@@ -38,13 +39,6 @@ std::string image_path(const std::string& map_path, std::size_t i) {
 }
 
 // ---- reading ------------------------------------------------------------------------------
-
-/// OpenCV's own description of an error, on one line (its `msg` spans lines).
-std::string cv_reason(const cv::Exception& e) {
-  std::string r = e.err;
-  std::replace(r.begin(), r.end(), '\n', ' ');
-  return r;
-}
 
 double read_number(const cv::FileNode& n, const std::string& path, const std::string& key) {
   if (n.empty() || n.isNone() || !(n.isReal() || n.isInt()))
@@ -85,7 +79,7 @@ cv::Mat read_matrix(const cv::FileNode& n, const std::string& path, const std::s
   try {
     n >> m;
   } catch (const cv::Exception& e) {
-    fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, cv_reason(e));
+    fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, camera::opencv_reason(e));
   } catch (const std::exception& e) {
     fail("{}: field '{}' is not a valid opencv-matrix: {}", path, key, e.what());
   }
@@ -130,7 +124,7 @@ void save_visual_map(const VisualMap& map, const std::string& path) {
     fs.open(path,
             cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML | cv::FileStorage::WRITE_BASE64);
   } catch (const cv::Exception& e) {
-    fail("{}: cannot write the visual map: {}", path, cv_reason(e));
+    fail("{}: cannot write the visual map: {}", path, camera::opencv_reason(e));
   }
   require(fs.isOpened(), "{}: cannot write the visual map", path);
   const auto& k = map.intrinsics;
@@ -175,17 +169,7 @@ void save_visual_map(const VisualMap& map, const std::string& path) {
 }
 
 VisualMap load_visual_map(const std::string& path) {
-  require(std::filesystem::is_regular_file(path), "{}: no such visual map file", path);
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ))
-      fail("{}: cannot be opened as a visual map (OpenCV FileStorage)", path);
-  } catch (const cv::Exception& e) {
-    fail("{}: malformed visual map: {}", path, cv_reason(e));
-  } catch (const std::exception& e) {
-    fail("{}: malformed visual map: {}", path, e.what());
-  }
-  if (!fs.root().isMap()) fail("{}: not a visual map (the top level must be a map)", path);
+  const cv::FileStorage fs = camera::open_file_storage(path, "a visual map");
   if (fs["visnav_visual_map"].empty())
     fail("{}: not a visual map (no 'visnav_visual_map' version field)", path);
   read_int(fs["visnav_visual_map"], path, "visnav_visual_map", kFormatVersion, kFormatVersion);
@@ -249,7 +233,7 @@ VisualMap load_visual_map(const std::string& path) {
       map.edges.push_back(edge);
     }
   } catch (const cv::Exception& e) {
-    fail("{}: malformed visual map: {}", path, cv_reason(e));
+    fail("{}: malformed visual map: {}", path, camera::opencv_reason(e));
   } catch (const Error& e) {
     throw;
   } catch (const std::exception& e) {

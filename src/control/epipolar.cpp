@@ -95,6 +95,18 @@ void EpipolarController::enter(EpipolarPhase phase, double t) {
   h_count_ = 0;
 }
 
+void EpipolarController::restart_epipole_history(double ec, double et, bool valid) {
+  hist_c_.clear();
+  hist_t_.clear();
+  if (valid) {
+    push(hist_c_, ec, options_.median_window);
+    push(hist_t_, et, options_.median_window);
+    e_c_f_ = ec;
+    e_t_f_ = et;
+  }
+  rejected_ = 0;
+}
+
 ControlOutput EpipolarController::hold_or_stop(const std::string& why, double) {
   ControlOutput out;
   out.phase = to_string(phase_);
@@ -182,10 +194,7 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
     if (epi_ok && !e.prefers_h) {
       // Align from epipoles measured with F preferred, not the turn's.
       enter(EpipolarPhase::init, t);
-      hist_c_.assign(1, ec);
-      hist_t_.assign(1, et);
-      e_c_f_ = ec;
-      e_t_f_ = et;
+      restart_epipole_history(ec, et, true);
     } else if (std::abs(geometry::wrap_angle(estimate.pose.theta - seek_theta0_)) >
                    o.max_seek_deg * M_PI / 180.0 ||
                std::abs(e_c_f_) < o.align_tolerance_px) {
@@ -217,7 +226,7 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       // Far away and H preferred: the view may hold one plane of the goal's scene. F's epipole
       // still points at the goal camera; turning towards it brings more of the scene in.
       if (h_count_ >= o.jump_count && o.max_seek_deg > 0 && epi_ok &&
-          std::abs(e_c_f_) >= o.align_tolerance_px && passes_ == 0 && !started_) {
+          std::abs(e_c_f_) >= o.align_tolerance_px) {
         enter(EpipolarPhase::seek, t);
         seek_theta0_ = estimate.pose.theta;
       } else {
@@ -238,15 +247,7 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
        phase_ == EpipolarPhase::seek)) {
     // Rejections in a row, far from the goal: the epipole moved for real (turning), or an
     // outlier run captured the median and every true value since is rejected; restart it.
-    hist_c_.clear();
-    hist_t_.clear();
-    if (epi_ok) {
-      push(hist_c_, ec, o.median_window);
-      push(hist_t_, et, o.median_window);
-      e_c_f_ = ec;
-      e_t_f_ = et;
-    }
-    rejected_ = 0;
+    restart_epipole_history(ec, et, epi_ok);
   }
   if (phase_ == EpipolarPhase::align || phase_ == EpipolarPhase::approach) {
     const double tau = t - align_start_;

@@ -123,6 +123,8 @@ class EpipolarController : public Controller {
  private:
   ControlOutput hold_or_stop(const std::string& why, double t);
   void enter(EpipolarPhase phase, double t);
+  /// Restarts the epipoles' running medians from (ec, et), or empty if `valid` is false.
+  void restart_epipole_history(double ec, double et, bool valid);
 
   Options options_;
   EpipolarPhase phase_ = EpipolarPhase::init;

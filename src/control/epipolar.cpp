@@ -195,7 +195,8 @@ ControlOutput EpipolarController::step(const vision::Observation& observation,
       // Align from epipoles measured with F preferred, not the turn's.
       enter(EpipolarPhase::init, t);
       restart_epipole_history(ec, et, true);
-    } else if (std::abs(geometry::wrap_angle(estimate.pose.theta - seek_theta0_)) >
+      seek_turned_ += std::abs(geometry::wrap_angle(estimate.pose.theta - seek_theta0_));
+    } else if (seek_turned_ + std::abs(geometry::wrap_angle(estimate.pose.theta - seek_theta0_)) >
                    o.max_seek_deg * M_PI / 180.0 ||
                std::abs(e_c_f_) < o.align_tolerance_px) {
       return degenerate();

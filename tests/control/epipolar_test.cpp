@@ -378,6 +378,36 @@ TEST(EpipolarController, SeekGivesUpAfterItsLargestTurn) {
   EXPECT_NEAR(std::abs(p.theta - theta0), 45 * M_PI / 180, 3 * M_PI / 180);
 }
 
+TEST(EpipolarController, SeekBudgetCountsEveryTurnOfTheStart) {
+  // A planar scene in which GRIC prefers F for one frame in six: each such frame ends a seek,
+  // the next H frames start another. The turns add up to max_seek_deg (45), not 45 each: the
+  // goal lies 80 deg right, and facing it would take 80 deg.
+  EpipolarController::Options o;
+  EpipolarController c(o);
+  geometry::Pose2 p{-8, 3, 60 * M_PI / 180};
+  const double theta0 = p.theta;
+  control::ControlOutput out;
+  int seeks = 0;
+  std::string last_phase;
+  double largest_turn = 0;
+  for (int i = 0; i < 600 && out.status == control::Status::running; ++i) {
+    vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
+    auto e = *obs.payload_as<vision::EpipolarObservation>();
+    e.prefers_h = i % 6 != 5;
+    vision::to_observation(e, obs);
+    out = c.step(obs, {p, {}, true}, 0.1 * i);
+    if (out.phase == "seek" && last_phase != "seek") ++seeks;
+    last_phase = out.phase;
+    EXPECT_EQ(out.twist.v, 0.0) << "step " << i << " phase " << out.phase;
+    p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
+    largest_turn = std::max(largest_turn, std::abs(p.theta - theta0));
+  }
+  EXPECT_GE(seeks, 2);  // the flicker did end a seek
+  EXPECT_EQ(out.status, control::Status::failed);
+  EXPECT_EQ(out.phase, "degenerate");
+  EXPECT_NEAR(largest_turn, 45 * M_PI / 180, 3 * M_PI / 180);
+}
+
 TEST(EpipolarController, RejectsBadOptions) {
   EpipolarController::Options o;
   o.f_px = 0;

@@ -139,6 +139,7 @@ class EpipolarController : public Controller {
   double hold_theta_ = 0.0;
   geometry::Pose2 offset_start_;
   double seek_theta0_ = 0.0;
+  double seek_turned_ = 0.0;  // rad turned by the seeks before this one: max_seek_deg is for all
   double e_c_f_ = 0.0, e_t_f_ = 0.0;  // filtered epipoles
 };
 

@@ -25,6 +25,11 @@ std::string opencv_reason(const cv::Exception& e) {
 }
 
 void check_file_storage_layout(const std::string& text, const std::string& path) {
+  // OpenCV reads line by line into C strings: after a NUL byte its YAML parser lost its place
+  // and looped (fuzz_calibration: "%YAML:1.0\0\nimage_width: 1\n   - a\n,\n").
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    fail("{}: line {}: a NUL byte; not a text file", path,
+         1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n'));
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos || text[first] == '<' || text[first] == '{') return;
   std::istringstream in(text);

@@ -12,6 +12,8 @@
 namespace visnav::camera {
 namespace {
 
+using namespace std::string_literals;
+
 std::string layout_error(const std::string& text) {
   try {
     check_file_storage_layout(text, "f.yml");
@@ -37,6 +39,11 @@ TEST(FileStorageLayout, RefusesTheLayoutsOnWhichOpenCvHangs) {
             std::string::npos);
   EXPECT_NE(layout_error("%YAML:1.0\n  ---p: 0\ns:\n-\n").find("line 2: content after"),
             std::string::npos);
+  // A NUL byte (fuzz_calibration's find, minimised by hand).
+  EXPECT_EQ(layout_error("%YAML:1.0\0\nimage_width: 1\n   - a\n,\n"s),
+            "f.yml: line 1: a NUL byte; not a text file");
+  EXPECT_EQ(layout_error("<?xml?>\n<a>\0</a>\n"s),
+            "f.yml: line 2: a NUL byte; not a text file");
 }
 
 TEST(FileStorageLayout, AcceptsWhatOpenCvWritesAndCommonHandWrittenFiles) {

@@ -14,11 +14,12 @@ namespace visnav::camera {
 /// "%YAML:1.0\n--- p: 0\ns:\n  - 1\n" (found by fuzz_visual_map), so those are refused.
 cv::FileStorage open_file_storage(const std::string& path, const std::string& what);
 
-/// visnav::Error naming `path` and the line unless every YAML document in `text` starts its top
-/// level in column 1 of a line of its own: no content after a "---" or "..." marker, and the
-/// first line of content not indented. OpenCV writes files this way; the check is what keeps its
-/// parser from looping on an indented top level followed by a less indented line. XML and JSON
-/// files (first character '<' or '{') are not checked.
+/// visnav::Error naming `path` and the line if `text` holds a NUL byte, or unless every YAML
+/// document in it starts its top level in column 1 of a line of its own: no content after a
+/// "---" or "..." marker, and the first line of content not indented. OpenCV writes files this
+/// way; the check is what keeps its parser from looping (fuzz_visual_map and fuzz_calibration
+/// found both kinds). The layout of XML and JSON files (first character '<' or '{') is not
+/// checked.
 void check_file_storage_layout(const std::string& text, const std::string& path);
 
 /// OpenCV's own description of an error, on one line (its `msg` spans lines and repeats the

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include "visnav/core/error.hpp"
@@ -14,13 +15,18 @@ namespace {
 
 using namespace std::string_literals;
 
-std::string layout_error(const std::string& text) {
+// The visnav::Error message of `f()`, or "" if it returns.
+std::string error_of(const std::function<void()>& f) {
   try {
-    check_file_storage_layout(text, "f.yml");
+    f();
   } catch (const Error& e) {
     return e.what();
   }
   return "";
+}
+
+std::string layout_error(const std::string& text) {
+  return error_of([&] { check_file_storage_layout(text, "f.yml"); });
 }
 
 // Each of these made OpenCV 4.6's YAML parser loop forever (checked by hand with a bare
@@ -75,12 +81,7 @@ class FileStorageOpen : public ::testing::Test {
     return p;
   }
   std::string open_error(const std::string& path) {
-    try {
-      open_file_storage(path, "a test file");
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
+    return error_of([&] { open_file_storage(path, "a test file"); });
   }
   std::filesystem::path dir_;
 };

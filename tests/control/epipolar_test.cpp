@@ -317,6 +317,15 @@ TEST(EpipolarController, PersistentHomographyFarAwayIsDegenerate) {
 }
 
 namespace {
+// `obs` with GRIC's choice replaced (a scene more or less planar than the ideal one).
+vision::Observation with_prefers_h(const vision::Observation& obs, bool prefers_h) {
+  auto e = *obs.payload_as<vision::EpipolarObservation>();
+  e.prefers_h = prefers_h;
+  vision::Observation out;
+  vision::to_observation(e, out);
+  return out;
+}
+
 // Homing from a start whose view holds the goal's scene only partly: GRIC prefers H while the
 // goal camera centre lies outside the image (|e_c| > half the width), as from the sweep's
 // degenerate starts. Returns the final status and pose, and the phases seen.
@@ -328,9 +337,8 @@ control::Status homing_with_h_outside_view(double max_seek_deg, geometry::Pose2&
   control::Status status = control::Status::running;
   for (double t = 0; t < 150 && status == control::Status::running; t += 0.1) {
     vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
-    auto e = *obs.payload_as<vision::EpipolarObservation>();
-    if (std::hypot(p.x, p.y) > 1.0) e.prefers_h = std::abs(e.e_c_u - 159.5) > 160.0;
-    vision::to_observation(e, obs);
+    const auto& e = *obs.payload_as<vision::EpipolarObservation>();
+    if (std::hypot(p.x, p.y) > 1.0) obs = with_prefers_h(obs, std::abs(e.e_c_u - 159.5) > 160.0);
     const auto out = c.step(obs, {p, {}, true}, t);
     status = out.status;
     if (phases.empty() || phases.back() != out.phase) phases.emplace_back(out.phase);
@@ -365,10 +373,7 @@ TEST(EpipolarController, SeekGivesUpAfterItsLargestTurn) {
   const double theta0 = p.theta;
   control::ControlOutput out;
   for (double t = 0; t < 60 && out.status == control::Status::running; t += 0.1) {
-    vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
-    auto e = *obs.payload_as<vision::EpipolarObservation>();
-    e.prefers_h = true;
-    vision::to_observation(e, obs);
+    const auto obs = with_prefers_h(ideal_obs(p, 300, 159.5, 8.0, 0.5), true);
     out = c.step(obs, {p, {}, true}, t);
     EXPECT_EQ(out.twist.v, 0.0);
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
@@ -391,10 +396,7 @@ TEST(EpipolarController, SeekBudgetCountsEveryTurnOfTheStart) {
   std::string last_phase;
   double largest_turn = 0;
   for (int i = 0; i < 600 && out.status == control::Status::running; ++i) {
-    vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
-    auto e = *obs.payload_as<vision::EpipolarObservation>();
-    e.prefers_h = i % 6 != 5;
-    vision::to_observation(e, obs);
+    const auto obs = with_prefers_h(ideal_obs(p, 300, 159.5, 8.0, 0.5), i % 6 != 5);
     out = c.step(obs, {p, {}, true}, 0.1 * i);
     if (out.phase == "seek" && last_phase != "seek") ++seeks;
     last_phase = out.phase;

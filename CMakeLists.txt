@@ -32,45 +32,64 @@ if(VISNAV_WERROR)
   list(APPEND VISNAV_WARNINGS -Werror)
 endif()
 
-# One static library per module (DESIGN.md layering): a module links only the modules above it,
-# so the layering is enforced by the linker and a broken module does not block the others.
+# One static library per module (DESIGN.md layering). Each module links exactly the modules (and
+# external libraries) its sources and public headers include, so the CMake graph below is the
+# include graph; tests/runtime/module_graph_test.cpp checks that the two agree.
 # visnav_<m> is exported as visnav::<m>; the alias lets in-tree code use the installed name.
+# EXTRA: further source folders compiled into the module (the runtime's systems/).
 set(VISNAV_MODULES)
 function(visnav_module name)
-  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(M "" "" "DEPS;EXTRA" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  foreach(dir ${M_EXTRA})
+    file(GLOB_RECURSE extra CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cpp)
+    list(FILTER extra EXCLUDE REGEX "_test\\.cpp$")
+    list(APPEND srcs ${extra})
+  endforeach()
   set(includes $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  if(srcs)
-    add_library(visnav_${name} STATIC ${srcs})
-    target_include_directories(visnav_${name} PUBLIC ${includes})
-    target_compile_options(visnav_${name} PRIVATE ${VISNAV_WARNINGS})
-    target_link_libraries(visnav_${name} PUBLIC ${M_DEPS})
-  else()  # header-only so far
-    add_library(visnav_${name} INTERFACE)
-    target_include_directories(visnav_${name} INTERFACE ${includes})
-    target_link_libraries(visnav_${name} INTERFACE ${M_DEPS})
-  endif()
+  add_library(visnav_${name} STATIC ${srcs})
+  target_include_directories(visnav_${name} PUBLIC ${includes})
+  target_compile_options(visnav_${name} PRIVATE ${VISNAV_WARNINGS})
+  # C++20 is part of the interface: a consumer of the installed targets gets it from them.
+  target_compile_features(visnav_${name} PUBLIC cxx_std_20)
+  target_link_libraries(visnav_${name} PUBLIC ${M_DEPS})
   set_target_properties(visnav_${name} PROPERTIES EXPORT_NAME ${name})
   add_library(visnav::${name} ALIAS visnav_${name})
   set(VISNAV_MODULES ${VISNAV_MODULES} visnav_${name} PARENT_SCOPE)
 endfunction()
 
-visnav_module(core DEPS Eigen3::Eigen fmt::fmt yaml-cpp nlohmann_json::nlohmann_json)
-visnav_module(geometry DEPS visnav::core)
-visnav_module(camera DEPS visnav::geometry ${OpenCV_LIBS})
-visnav_module(robot DEPS visnav::camera)
-visnav_module(vision DEPS visnav::robot)
-visnav_module(estimation DEPS visnav::vision)
-visnav_module(mapping DEPS visnav::estimation)
-visnav_module(planning DEPS visnav::mapping)
-visnav_module(control DEPS visnav::planning)
-visnav_module(learning DEPS visnav::control)
-visnav_module(sim DEPS visnav::learning)
-visnav_module(io DEPS visnav::sim)
-visnav_module(app DEPS visnav::io)
+set(E Eigen3::Eigen)
+set(J nlohmann_json::nlohmann_json)
+visnav_module(core DEPS fmt::fmt yaml-cpp)
+visnav_module(geometry DEPS ${E})
+visnav_module(camera DEPS visnav::core ${E} ${OpenCV_LIBS} ${J} yaml-cpp)
+visnav_module(robot DEPS visnav::core visnav::geometry ${E})
+visnav_module(vision DEPS visnav::camera visnav::core visnav::geometry ${E} fmt::fmt ${J}
+                          ${OpenCV_LIBS})
+visnav_module(estimation DEPS visnav::camera visnav::core visnav::geometry visnav::vision ${E} ${J})
+visnav_module(mapping DEPS visnav::camera visnav::core visnav::geometry visnav::vision ${E}
+                           ${OpenCV_LIBS})
+visnav_module(planning DEPS visnav::core visnav::geometry visnav::mapping ${E} ${OpenCV_LIBS})
+visnav_module(control DEPS visnav::camera visnav::core visnav::estimation visnav::geometry
+                           visnav::mapping visnav::planning visnav::vision ${E} ${OpenCV_LIBS})
+visnav_module(learning DEPS visnav::camera visnav::control visnav::core visnav::geometry
+                            visnav::robot visnav::vision ${E} fmt::fmt ${J} ${OpenCV_LIBS})
+visnav_module(sim DEPS visnav::camera visnav::core visnav::geometry visnav::mapping visnav::robot
+                       visnav::vision ${E} ${OpenCV_LIBS})
+visnav_module(io DEPS visnav::camera visnav::core visnav::geometry visnav::robot fmt::fmt ${J}
+                      ${OpenCV_LIBS})
+# The runtime (scenario, registry, loop, sweep, run outputs, drive, world assembly) and the
+# systems it runs (systems/<name>/, one folder each) are one link unit: the registry's one list
+# (systems/systems.cpp) names the systems, and the systems are built on the runtime's base
+# classes. The systems' headers are internal (found from the source tree, not installed).
+visnav_module(runtime EXTRA systems
+  DEPS visnav::camera visnav::control visnav::core visnav::estimation visnav::geometry visnav::io
+       visnav::learning visnav::mapping visnav::planning visnav::robot visnav::sim visnav::vision
+       ${E} fmt::fmt ${J} ${OpenCV_LIBS} yaml-cpp)
+target_include_directories(visnav_runtime PRIVATE ${PROJECT_SOURCE_DIR})
 
-# visnav::visnav: everything (the modules form a chain, but consumers should not need to know).
+# visnav::visnav: every module, for consumers that want the whole library.
 add_library(visnav_all INTERFACE)
 target_link_libraries(visnav_all INTERFACE ${VISNAV_MODULES})
 set_target_properties(visnav_all PROPERTIES EXPORT_NAME visnav)
@@ -83,7 +102,7 @@ add_custom_command(OUTPUT ${builtin_cpp}
   COMMAND ${CMAKE_COMMAND} -DOUT=${builtin_cpp} -DDIR=${PROJECT_SOURCE_DIR}/scenarios
           -P ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake
   DEPENDS ${scenario_files} ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake)
-target_sources(visnav_app PRIVATE ${builtin_cpp})
+target_sources(visnav_runtime PRIVATE ${builtin_cpp})
 # ... and of data/calibration/*.yaml, which built-in scenarios name (perception.calibration).
 file(GLOB calibration_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/calibration/*.yaml)
 set(builtin_calib_cpp ${PROJECT_BINARY_DIR}/generated/builtin_calibrations.cpp)
@@ -91,12 +110,14 @@ add_custom_command(OUTPUT ${builtin_calib_cpp}
   COMMAND ${CMAKE_COMMAND} -DOUT=${builtin_calib_cpp} -DDIR=${PROJECT_SOURCE_DIR}/data/calibration
           -DFUNC=builtin_calibration_texts -P ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake
   DEPENDS ${calibration_files} ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake)
-target_sources(visnav_app PRIVATE ${builtin_calib_cpp})
+target_sources(visnav_runtime PRIVATE ${builtin_calib_cpp})
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/visnav/*.cpp)
 add_executable(visnav ${cli_srcs})
 target_compile_options(visnav PRIVATE ${VISNAV_WARNINGS})
-target_link_libraries(visnav PRIVATE visnav::app CLI11::CLI11)
+target_link_libraries(visnav PRIVATE visnav::runtime CLI11::CLI11)
+# The CLI's train and render-chessboards commands use two systems' own functions.
+target_include_directories(visnav PRIVATE ${PROJECT_SOURCE_DIR})
 # `visnav bench` reads the graf pair from data/ (VISNAV_DATA_DIR overrides at run time).
 set_source_files_properties(${PROJECT_SOURCE_DIR}/apps/visnav/bench_two_view_pairs.cpp
   PROPERTIES COMPILE_DEFINITIONS VISNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -132,7 +153,7 @@ if(VISNAV_FUZZ)
     endif()
   endforeach()
   # Each harness links only the module it fuzzes, so the first can run before all are built.
-  foreach(pair scenario:app calibration:camera pfm:vision frames_csv:camera image:vision
+  foreach(pair scenario:runtime calibration:camera pfm:vision frames_csv:camera image:vision
                ros_map:mapping visual_map:mapping)
     string(REPLACE ":" ";" pair ${pair})
     list(GET pair 0 name)

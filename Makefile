@@ -1,5 +1,5 @@
 # visnav: two commands. `make demo` installs what is missing, builds (Release) and runs the
-# default scenario; `make test` builds and runs every test.
+# default scenario; `make test` builds and runs every test; `make unit` the unit tests only.
 BUILD ?= build/release
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
@@ -33,7 +33,7 @@ FUZZ_BUILD ?= build/fuzz
 FUZZ_RUNS ?= 20000
 FUZZERS = calibration pfm image frames_csv scenario ros_map visual_map
 
-.PHONY: all deps configure build demo test bench clean fuzz
+.PHONY: all deps configure build demo test unit bench clean fuzz
 
 all: build
 
@@ -54,6 +54,11 @@ demo: configure
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) $(CTEST_FLAGS)
+
+# `make unit`: the unit tests only (ctest label `unit`), for the edit-compile-test loop; the
+# closed-loop (`scenario`) and `integration` tests run in `make test`.
+unit: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L unit $(CTEST_FLAGS)
 
 bench: build
 	@$(VISNAV) bench

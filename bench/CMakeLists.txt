@@ -4,5 +4,6 @@ foreach(src ${bench_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${VISNAV_WARNINGS})
-  target_link_libraries(${name} PRIVATE visnav_app benchmark::benchmark benchmark::benchmark_main)
+  target_link_libraries(${name} PRIVATE visnav::runtime benchmark::benchmark benchmark::benchmark_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # systems/ headers
 endforeach()

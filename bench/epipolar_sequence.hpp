@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "visnav/app/build_world.hpp"
-#include "visnav/app/epipolar_pipeline.hpp"
+#include "systems/epipolar_homing/epipolar_homing.hpp"
 #include "visnav/control/epipolar.hpp"
 #include "visnav/core/stage_clock.hpp"
 #include "visnav/core/stats.hpp"
 #include "visnav/geometry/se3.hpp"
+#include "visnav/runtime/build_world.hpp"
 
 namespace visnav::bench_epipolar {
 
@@ -25,7 +25,7 @@ struct Sequence {
   cv::Mat goal;
   std::vector<cv::Mat> frames;
   std::vector<bool> segment_start;  ///< tracks are reset here (a jump along the path)
-  app::EpipolarConfig config;
+  systems::EpipolarConfig config;
 };
 
 /// `segments`: where each segment starts, as fractions of the path.
@@ -35,10 +35,10 @@ inline Sequence make_sequence(int width, int frames_per_segment,
                               fmt::format("camera.height={}", width * 3 / 4),
                               fmt::format("camera.fx={}", 300.0 * width / 320),
                               fmt::format("camera.fy={}", 300.0 * width / 320)};
-  const app::Scenario s = app::load_scenario("epipolar-homing", ov);  // the built-in copy
+  const runtime::Scenario s = runtime::load_scenario("epipolar-homing", ov);  // the built-in copy
   Sequence out;
-  out.config = app::parse_epipolar_config(s);
-  const sim::World w = app::build_world(s.world);
+  out.config = systems::parse_epipolar_config(s);
+  const sim::World w = runtime::build_world(s.world);
   sim::RenderOptions ro;
   ro.supersample = 1;
   ro.noise_sigma = s.camera.noise_sigma;

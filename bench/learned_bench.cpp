@@ -4,26 +4,27 @@
 // same 8 points.
 #include <benchmark/benchmark.h>
 
-#include "visnav/app/learned_servo_pipeline.hpp"
-#include "visnav/app/scenario.hpp"
+#include "systems/learned_servo/learned_servo.hpp"
 #include "visnav/control/ibvs.hpp"
 #include "visnav/control/learned_controller.hpp"
 #include "visnav/learning/goal_regressor.hpp"
+#include "visnav/runtime/scenario.hpp"
 
 namespace {
 
 using namespace visnav;
 
-const app::Scenario& scenario() {
-  static const app::Scenario s = app::load_scenario("learned-servo", {});
+const runtime::Scenario& scenario() {
+  static const runtime::Scenario s = runtime::load_scenario("learned-servo", {});
   return s;
 }
 
 const learning::ServoData& data10k() {
   static const learning::ServoData d = [] {
-    learning::ServoDataOptions o = app::system_config<app::LearnedServoConfig>(scenario()).data;
+    learning::ServoDataOptions o =
+        runtime::system_config<systems::LearnedServoConfig>(scenario()).data;
     o.samples = 10000;
-    return learning::generate_servo_data(app::learned_servo_geometry(scenario()), o);
+    return learning::generate_servo_data(systems::learned_servo_geometry(scenario()), o);
   }();
   return d;
 }
@@ -46,10 +47,11 @@ BENCHMARK(BM_TrainPer10kSamples200Epochs)->Unit(benchmark::kSecond)->Iterations(
 
 void BM_GenerateData10k(benchmark::State& state) {
   for (auto _ : state) {
-    learning::ServoDataOptions o = app::system_config<app::LearnedServoConfig>(scenario()).data;
+    learning::ServoDataOptions o =
+        runtime::system_config<systems::LearnedServoConfig>(scenario()).data;
     o.samples = 10000;
     benchmark::DoNotOptimize(
-        learning::generate_servo_data(app::learned_servo_geometry(scenario()), o));
+        learning::generate_servo_data(systems::learned_servo_geometry(scenario()), o));
   }
 }
 BENCHMARK(BM_GenerateData10k)->Unit(benchmark::kMillisecond);
@@ -58,7 +60,7 @@ struct StepFixture {
   std::vector<Eigen::Vector2d> goal_px, current_px;
   vision::Observation obs;
   StepFixture() {
-    const learning::ServoGeometry g = app::learned_servo_geometry(scenario());
+    const learning::ServoGeometry g = systems::learned_servo_geometry(scenario());
     goal_px = *learning::project_servo_points(g, g.goal, 0);
     current_px = *learning::project_servo_points(g, g.goal * geometry::Pose2{-0.6, 0.1, 0.1}, 0);
     obs.valid = true;

@@ -1,6 +1,6 @@
 #pragma once
 // What each libFuzzer harness (fuzz_<name>.cpp) feeds its bytes to, shared with the regression
-// test (tests/app/fuzz_regression_test.cpp) that replays the inputs kept in fuzz/regressions/.
+// test (tests/runtime/fuzz_regression_test.cpp) that replays the inputs kept in fuzz/regressions/.
 // Bad input may only end in visnav::Error: any other exception escapes to libFuzzer and counts
 // as a crash, as do the sanitizers' reports. The readers that take a path get the bytes written
 // to a per-process temporary file.
@@ -13,7 +13,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "visnav/app/scenario.hpp"
 #include "visnav/camera/calibration.hpp"
 #include "visnav/camera/calibration_io.hpp"
 #include "visnav/core/config.hpp"
@@ -22,6 +21,7 @@
 #include "visnav/io/csv.hpp"
 #include "visnav/mapping/map_file.hpp"
 #include "visnav/mapping/visual_map.hpp"
+#include "visnav/runtime/scenario.hpp"
 #include "visnav/vision/stereo.hpp"
 #include "visnav/vision/two_view_report.hpp"
 
@@ -44,7 +44,7 @@ inline const std::string& write_file(const std::string& path, const std::string&
 
 /// The scenario loader: what `visnav run FILE` does with the file's text.
 inline void scenario(const std::string& bytes) {
-  app::parse_scenario(ConfigNode::load_string(bytes, "fuzz.yaml"));
+  runtime::parse_scenario(ConfigNode::load_string(bytes, "fuzz.yaml"));
 }
 
 /// The calibration readers: OpenCV FileStorage YAML / XML or ROS camera_info (detected from the

@@ -18,3 +18,12 @@ target_link_libraries(visnav_python PRIVATE visnav::visnav)
 # For tests/CMakeLists.txt.
 set(VISNAV_PYTHON ${Python3_EXECUTABLE} PARENT_SCOPE)
 set(VISNAV_PYTHON_DIR ${PROJECT_BINARY_DIR}/python PARENT_SCOPE)
+
+# `cmake --install` puts the module beside the library, in the prefix's site-packages
+# (lib/python3.X/dist-packages: on Debian's sys.path for the /usr/local prefix; elsewhere
+# PYTHONPATH=<prefix>/lib/python3.X/dist-packages).
+set(VISNAV_PYTHON_INSTALL_DIR
+  "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+  CACHE STRING "Where cmake --install puts the visnav Python module (relative to the prefix)")
+install(TARGETS visnav_python LIBRARY DESTINATION ${VISNAV_PYTHON_INSTALL_DIR})
+set(VISNAV_PYTHON_INSTALL_DIR ${VISNAV_PYTHON_INSTALL_DIR} PARENT_SCOPE)

@@ -10,11 +10,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "convert.hpp"
-#include "visnav/app/run_scenario.hpp"
-#include "visnav/app/scenario.hpp"
 #include "visnav/camera/calibration.hpp"
 #include "visnav/camera/calibration_report.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/runtime/run_scenario.hpp"
+#include "visnav/runtime/scenario.hpp"
 #include "visnav/vision/stereo.hpp"
 #include "visnav/vision/two_view_report.hpp"
 
@@ -32,12 +32,12 @@ cv::Mat read_grey_image(const std::string& path) { return camera::load_grey_imag
 
 py::dict run(const std::string& scenario, const py::dict& overrides, const py::object& out,
              bool write_outputs, const std::string& runs_base) {
-  const app::Scenario s = app::load_scenario(scenario, to_overrides(overrides));
-  app::RunScenarioOptions o;
+  const runtime::Scenario s = runtime::load_scenario(scenario, to_overrides(overrides));
+  runtime::RunScenarioOptions o;
   if (!out.is_none()) o.out_dir = out.cast<std::string>();
   o.runs_base = runs_base;
   o.write_outputs = write_outputs;
-  const app::RunScenarioResult r = without_gil([&] { return app::run_scenario(s, o); });
+  const runtime::RunScenarioResult r = without_gil([&] { return runtime::run_scenario(s, o); });
   py::dict d;
   d["metrics"] = to_python(r.metrics);
   d["success"] = r.success;
@@ -188,14 +188,14 @@ PYBIND11_MODULE(visnav, m) {
         "Runs a scenario (file or built-in name, '' = default) in simulation, as `visnav run`.\n"
         "overrides: {'robot.start.x': -1, ...} (as --set). Returns {'metrics': metrics.json as a "
         "dict, 'success', 'run_folder', 'report'} (folder and report None without outputs).");
-  m.def("two_view", &two_view, "img1"_a, "img2"_a, "features"_a = "sift",
-        "estimator"_a = "mapsac", "max_features"_a = 2000,
+  m.def("two_view", &two_view, "img1"_a, "img2"_a, "features"_a = "sift", "estimator"_a = "mapsac",
+        "max_features"_a = 2000,
         "Two-view geometry of two images (paths or uint8 HxW / HxWx3 BGR arrays), as "
         "`visnav epipolar --json`, plus F and H as 3x3 arrays, inlier masks (inlier_mask: of the "
         "selected model), match_indices (N x 2) and matched pixels x1, x2 (N x 2).\n"
         "features: sift | harris-laplace | orb; estimator: mapsac | msac | ransac | opencv.");
-  m.def("calibrate", &calibrate, "images"_a, "board"_a = py::make_tuple(9, 6),
-        "square"_a = 0.025, "fix_aspect_ratio"_a = false, "names"_a = py::none(),
+  m.def("calibrate", &calibrate, "images"_a, "board"_a = py::make_tuple(9, 6), "square"_a = 0.025,
+        "fix_aspect_ratio"_a = false, "names"_a = py::none(),
         "Chessboard calibration of one camera from images (paths or uint8 arrays), as "
         "`visnav calibrate --json`, plus K (3x3), distortion (k1 k2 p1 p2 k3) and "
         "per_view_errors (RMS px, -1 where the board was not found).\n"

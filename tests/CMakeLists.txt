@@ -4,32 +4,61 @@ include(GoogleTest)
 # Per-test timeout (s). Sanitizer builds run 5-15x slower, so `make test SANITIZE=...` raises it.
 set(VISNAV_TEST_TIMEOUT 600 CACHE STRING "ctest timeout of each test, in seconds")
 
-# One test executable per folder of tests/ (core, geometry, ..., scenario, cli).
-function(visnav_tests dir lib)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
-  if(NOT srcs)
+# One test executable per folder: tests/<module>/ (unit tests of a module), systems/<name>/ (a
+# system's own tests: `*_scenario_test.cpp` are its closed-loop runs, the rest unit tests of its
+# glue), tests/scenario/ (closed loops across systems), tests/cli/ (the command line).
+# Labels: `unit` (make unit: the edit-compile-test loop), `scenario` (closed-loop runs on rendered
+# images), `integration` (the CLI, the install, Python); `make test` runs all three.
+function(visnav_tests name label)
+  cmake_parse_arguments(T "" "" "SOURCES;LINK" ${ARGN})
+  if(NOT T_SOURCES)
     return()
   endif()
-  add_executable(${dir}_tests ${srcs})
-  target_compile_options(${dir}_tests PRIVATE ${VISNAV_WARNINGS})
-  target_link_libraries(${dir}_tests PRIVATE ${lib} GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${dir}_tests PRIVATE
+  add_executable(${name} ${T_SOURCES})
+  target_compile_options(${name} PRIVATE ${VISNAV_WARNINGS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # systems/, tests/support
+  target_link_libraries(${name} PRIVATE ${T_LINK} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
     VISNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VISNAV_CLI="$<TARGET_FILE:visnav>")
-  if(dir STREQUAL "cli" OR dir STREQUAL "scenario")
-    add_dependencies(${dir}_tests visnav)  # these run the CLI
+  if(NOT label STREQUAL "unit")
+    add_dependencies(${name} visnav)  # these run the CLI
   endif()
-  gtest_discover_tests(${dir}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROPERTIES TIMEOUT ${VISNAV_TEST_TIMEOUT}
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    PROPERTIES TIMEOUT ${VISNAV_TEST_TIMEOUT} LABELS ${label}
     # Trained models (learned-servo) go to the build tree, not the user's ~/.cache.
     ENVIRONMENT "VISNAV_CACHE_DIR=${PROJECT_BINARY_DIR}/test-cache")
 endfunction()
 
-foreach(m core geometry camera robot vision estimation mapping planning control learning sim io app)
-  visnav_tests(${m} visnav_${m})
+# A module's tests link the module, plus what the tests themselves use beyond it: the renderer for
+# the vision tests' rendered pairs, the camera mount for the estimation and control tests.
+set(test_links_camera visnav::geometry)
+set(test_links_vision visnav::sim)
+set(test_links_estimation visnav::robot)
+set(test_links_control visnav::robot)
+foreach(m core geometry camera robot vision estimation mapping planning control learning sim io
+          runtime)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/*_test.cpp)
+  visnav_tests(${m}_tests unit SOURCES ${srcs} LINK visnav::${m} ${test_links_${m}})
 endforeach()
-visnav_tests(scenario visnav_app)
-visnav_tests(cli visnav_app)
-visnav_tests(data visnav_app)
+file(GLOB system_dirs LIST_DIRECTORIES true ${PROJECT_SOURCE_DIR}/systems/*)
+foreach(dir ${system_dirs})
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(system ${dir} NAME)
+  file(GLOB tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  file(GLOB scenario_tests CONFIGURE_DEPENDS ${dir}/*_scenario_test.cpp)
+  if(scenario_tests)
+    list(REMOVE_ITEM tests ${scenario_tests})
+  endif()
+  visnav_tests(system_${system}_tests unit SOURCES ${tests} LINK visnav::runtime)
+  visnav_tests(system_${system}_scenario_tests scenario SOURCES ${scenario_tests} LINK visnav::runtime)
+endforeach()
+file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*_test.cpp)
+visnav_tests(scenario_tests scenario SOURCES ${srcs} LINK visnav::runtime)
+file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
+visnav_tests(cli_tests integration SOURCES ${srcs} LINK visnav::runtime)
 
 # Installs the build into a temporary prefix and builds a consumer with find_package(visnav).
 add_subdirectory(install)
@@ -40,7 +69,7 @@ if(TARGET visnav_python)
     add_test(NAME python.${case}
       COMMAND ${VISNAV_PYTHON} -m unittest -v test_visnav.${case}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)
-    set_tests_properties(python.${case} PROPERTIES LABELS python TIMEOUT 300
+    set_tests_properties(python.${case} PROPERTIES LABELS integration TIMEOUT 300
       ENVIRONMENT "PYTHONPATH=${VISNAV_PYTHON_DIR};VISNAV_CLI=$<TARGET_FILE:visnav>;VISNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()

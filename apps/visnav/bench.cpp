@@ -7,11 +7,11 @@
 #include "../../bench/render_room.hpp"
 #include "bench_section.hpp"
 #include "command.hpp"
-#include "visnav/app/build_world.hpp"
-#include "visnav/app/run_scenario.hpp"
 #include "visnav/core/stage_clock.hpp"
 #include "visnav/core/stats.hpp"
 #include "visnav/geometry/se3.hpp"
+#include "visnav/runtime/build_world.hpp"
+#include "visnav/runtime/run_scenario.hpp"
 #include "visnav/sim/renderer.hpp"
 
 namespace visnav::cli {
@@ -33,8 +33,8 @@ Fps median_fps(sim::Renderer& renderer, const sim::World& world, PoseOfFrame pos
     const double c0 = thread_cpu_ms();
     for (int i = 0; i < frames; ++i) renderer.render(world, pose(k++), img);
     cpu.push_back(1000.0 * frames / std::max(thread_cpu_ms() - c0, 1e-6));
-    wall.push_back(frames / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-                                .count());
+    wall.push_back(frames /
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   return {median(wall), median(cpu)};
 }
@@ -43,8 +43,8 @@ Fps median_fps(sim::Renderer& renderer, const sim::World& world, PoseOfFrame pos
 /// renderer benchmark's 206-triangle room (walking camera: issue 15's goal is >= 1000 fps at
 /// 320x240, bilinear).
 nlohmann::json renderer_section(bool quick) {
-  const app::Scenario s = app::load_scenario("", {});
-  const sim::World world = app::build_world(s.world);
+  const runtime::Scenario s = runtime::load_scenario("", {});
+  const sim::World world = runtime::build_world(s.world);
   const sim::World room = bench_render::make_room();
   nlohmann::json out;
   out["triangles"] = world.triangle_count();
@@ -57,11 +57,11 @@ nlohmann::json renderer_section(bool quick) {
     sim::Renderer renderer(camera::PinholeCamera(s.camera.intrinsics.scaled(w, h)), ro);
     const Eigen::Isometry3d world_T_camera =
         geometry::to_isometry(s.start) * s.camera.mount.robot_T_camera();
-    const Fps fixed = median_fps(renderer, world, [&](int) { return world_T_camera; }, quick);
+    const Fps fixed = median_fps(
+        renderer, world, [&](int) { return world_T_camera; }, quick);
     out[key] = fixed.wall;
     out["cpu_" + key] = fixed.cpu;
-    sim::Renderer room_renderer(
-        camera::PinholeCamera(bench_render::room_intrinsics(w, h)), ro);
+    sim::Renderer room_renderer(camera::PinholeCamera(bench_render::room_intrinsics(w, h)), ro);
     const Fps walk = median_fps(room_renderer, room, bench_render::walk_pose, quick);
     out["room"][key] = walk.wall;
     out["room"]["cpu_" + key] = walk.cpu;
@@ -72,10 +72,10 @@ nlohmann::json renderer_section(bool quick) {
 nlohmann::json loop_section(bool quick) {
   std::vector<std::string> overrides{"run.video=false"};
   if (quick) overrides.push_back("run.max_time=2");
-  const app::Scenario s = app::load_scenario("", overrides);
-  app::RunScenarioOptions o;
+  const runtime::Scenario s = runtime::load_scenario("", overrides);
+  runtime::RunScenarioOptions o;
   o.write_outputs = false;
-  const auto r = app::run_scenario(s, o);
+  const auto r = runtime::run_scenario(s, o);
   return {{"scenario", s.name}, {"steps", r.metrics["steps"]}, {"timing", r.metrics["timing"]}};
 }
 

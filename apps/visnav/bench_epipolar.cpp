@@ -9,7 +9,7 @@
 
 #include "../../bench/epipolar_sequence.hpp"
 #include "bench_section.hpp"
-#include "visnav/app/run_scenario.hpp"
+#include "visnav/runtime/run_scenario.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -58,10 +58,10 @@ nlohmann::json run_epipolar_bench(bool quick) {
 nlohmann::json run_calibration_bench(bool) {
   nlohmann::json out;
   for (const char* name : {"epipolar-homing-principal-point", "epipolar-homing-focal"}) {
-    const app::Scenario s = app::load_scenario(name, {"run.video=false"});
-    app::RunScenarioOptions o;
+    const runtime::Scenario s = runtime::load_scenario(name, {"run.video=false"});
+    runtime::RunScenarioOptions o;
     o.write_outputs = false;
-    const nlohmann::json m = app::run_scenario(s, o).metrics;
+    const nlohmann::json m = runtime::run_scenario(s, o).metrics;
     const nlohmann::json& f = m["final"];
     out[name] = {{"status", m["status"]},
                  {"success", m["success"]},

@@ -1,12 +1,13 @@
 // `visnav drive SCENARIO --camera SOURCE [--robot ADAPTER] [--calib FILE] [--goal-image FILE]
 //  [--set key=value ...] [--json]`: a system's perception, controller and safety filter on real
 // frames (a V4L2 device, a video file or an image folder), commanding a robot adapter.
+#include "visnav/runtime/drive.hpp"
+
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "command.hpp"
-#include "visnav/app/drive.hpp"
 #include "visnav/camera/calibration_io.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/io/camera_sources.hpp"
@@ -27,13 +28,14 @@ struct DriveArgs {
 /// system's camera model is the calibrated K without distortion.
 std::vector<std::string> calibration_overrides(const camera::CameraCalibration& c) {
   const auto& K = c.intrinsics;
-  return {fmt::format("camera.width={}", K.width),   fmt::format("camera.height={}", K.height),
-          fmt::format("camera.fx={:.17g}", K.fx),    fmt::format("camera.fy={:.17g}", K.fy),
-          fmt::format("camera.cx={:.17g}", K.cx),    fmt::format("camera.cy={:.17g}", K.cy),
+  return {fmt::format("camera.width={}", K.width), fmt::format("camera.height={}", K.height),
+          fmt::format("camera.fx={:.17g}", K.fx),  fmt::format("camera.fy={:.17g}", K.fy),
+          fmt::format("camera.cx={:.17g}", K.cx),  fmt::format("camera.cy={:.17g}", K.cy),
           "camera.distortion=[0, 0, 0, 0, 0]"};
 }
 
-cv::Mat read_goal_image(const std::string& path, const std::optional<camera::CameraCalibration>& c) {
+cv::Mat read_goal_image(const std::string& path,
+                        const std::optional<camera::CameraCalibration>& c) {
   if (path.empty()) return {};
   cv::Mat image = vision::read_colour_image(path);
   if (c) {  // taken with the same camera: undistorted like every frame
@@ -53,7 +55,7 @@ int drive_command(const DriveArgs& a) {
     overrides = calibration_overrides(*calib);
   }
   overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
-  const app::Scenario scenario = app::load_scenario(a.scenario, overrides);
+  const runtime::Scenario scenario = runtime::load_scenario(a.scenario, overrides);
   stop_runs_on_signals();
   const cv::Mat goal = read_goal_image(a.goal_image, calib);
 
@@ -64,11 +66,11 @@ int drive_command(const DriveArgs& a) {
   if (calib) source = std::make_unique<io::UndistortedSource>(std::move(source), *calib);
   const std::unique_ptr<robot::Robot> robot = io::open_robot_adapter(a.robot, scenario.drive);
 
-  app::DriveOptions options;
+  runtime::DriveOptions options;
   options.wall_clock = live;
   options.stop_at_end_of_source = !live;
   options.status = [](const std::string& line) { std::cerr << "visnav drive: " << line << "\n"; };
-  const app::DriveResult r = app::drive(scenario, *source, *robot, goal, options);
+  const runtime::DriveResult r = runtime::drive(scenario, *source, *robot, goal, options);
   // The commands may own stdout (jsonl): the summary goes to stderr unless --json asks for it.
   if (a.json) {
     std::cerr << r.summary.dump(2) << "\n";

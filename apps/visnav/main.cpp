@@ -1,18 +1,17 @@
 // visnav command-line tool: thin; parses arguments, calls the app layer, sets the exit code.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <csignal>
 #include <exception>
 #include <iostream>
 
-#include <csignal>
-
 #include "command.hpp"
-#include "visnav/app/runner.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/runtime/runner.hpp"
 
 namespace visnav::cli {
 namespace {
-extern "C" void on_stop_signal(int) { app::request_interrupt(); }
+extern "C" void on_stop_signal(int) { runtime::request_interrupt(); }
 }  // namespace
 
 void stop_runs_on_signals() {
@@ -22,8 +21,7 @@ void stop_runs_on_signals() {
 }  // namespace visnav::cli
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "visnav: vision-based navigation and visual servoing for differential-drive robots"};
+  CLI::App app{"visnav: vision-based navigation and visual servoing for differential-drive robots"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "visnav 0.1.0");
 

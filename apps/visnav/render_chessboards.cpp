@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "command.hpp"
-#include "visnav/app/lens_correction.hpp"
+#include "systems/ibvs_colour/lens_correction.hpp"
 #include "visnav/camera/calibration.hpp"
 #include "visnav/core/error.hpp"
 
@@ -23,16 +23,16 @@ struct RenderBoardArgs {
 };
 
 int run(const RenderBoardArgs& a) {
-  const app::Scenario s = app::load_scenario(a.scenario, a.overrides);
+  const runtime::Scenario s = runtime::load_scenario(a.scenario, a.overrides);
   const camera::BoardSpec board = camera::parse_board(a.board, a.square);
   board.validate();
-  app::ChessboardViewOptions o;
+  systems::ChessboardViewOptions o;
   o.cols = board.cols;
   o.rows = board.rows;
   o.square_m = board.square_m;
   o.views = a.views;
   o.seed = a.seed;
-  const std::vector<cv::Mat> images = app::render_chessboard_views(s, o);
+  const std::vector<cv::Mat> images = systems::render_chessboard_views(s, o);
   std::filesystem::create_directories(a.out);
   for (std::size_t i = 0; i < images.size(); ++i) {
     const std::string path = fmt::format("{}/board{:02d}.png", a.out, i + 1);

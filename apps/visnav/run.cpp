@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "visnav/app/run_scenario.hpp"
+#include "visnav/runtime/run_scenario.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -22,22 +22,22 @@ struct RunArgs {
 int run_command(const RunArgs& a) {
   std::vector<std::string> overrides = a.sets;
   if (a.seed >= 0) overrides.push_back("run.seed=" + std::to_string(a.seed));
-  const app::Scenario scenario = app::load_scenario(a.scenario, overrides);
+  const runtime::Scenario scenario = runtime::load_scenario(a.scenario, overrides);
   stop_runs_on_signals();
 
-  app::RunScenarioOptions options;
+  runtime::RunScenarioOptions options;
   options.out_dir = a.out;
   const bool tty = isatty(STDOUT_FILENO) && !a.quiet && !a.json;
   if (tty) {
     options.progress = [](double fraction, const std::string& status) {
-      std::fprintf(stdout, "\r  [%-30s] %3.0f%%  %-40s", std::string(int(fraction * 30), '#').c_str(),
-                   fraction * 100.0, status.c_str());
+      std::fprintf(stdout, "\r  [%-30s] %3.0f%%  %-40s",
+                   std::string(int(fraction * 30), '#').c_str(), fraction * 100.0, status.c_str());
       std::fflush(stdout);
     };
   }
   if (!a.quiet && !a.json)
     std::cout << "visnav run: " << scenario.name << " (" << scenario.source << ")\n";
-  const app::RunScenarioResult r = app::run_scenario(scenario, options);
+  const runtime::RunScenarioResult r = runtime::run_scenario(scenario, options);
   if (tty) std::cout << "\r" << std::string(80, ' ') << "\r";
 
   const auto& m = r.metrics;
@@ -68,7 +68,8 @@ const bool registered = register_command(10, [](CLI::App& app) -> Runner {
   sub->add_option("scenario", args->scenario,
                   "Scenario YAML file or built-in name (ibvs-colour-left, ...)");
   sub->add_option("--out", args->out, "Run folder (default runs/<scenario>-<time>/)");
-  sub->add_option("--seed", args->seed, "Random seed (overrides run.seed)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--seed", args->seed, "Random seed (overrides run.seed)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--set", args->sets, "Override a scenario value: key.path=value (repeatable)");
   sub->add_flag("--json", args->json, "Print metrics.json on stdout");
   sub->add_flag("--quiet", args->quiet, "No progress or summary");

@@ -1,6 +1,8 @@
 // `visnav sweep SCENARIO --starts N [--domain x0:x1,y0:y1,th0:th1] [--grid NX,NY,NTH] [--seed S]
 //  [--set k=v ...] [--shard I/K] [--jobs J] --out DIR [--json]` and
 // `visnav sweep merge DIR... --out DIR [--json]`.
+#include "visnav/runtime/sweep.hpp"
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -10,7 +12,6 @@
 #include <regex>
 
 #include "command.hpp"
-#include "visnav/app/sweep.hpp"
 #include "visnav/core/error.hpp"
 
 namespace visnav::cli {
@@ -26,14 +27,15 @@ struct SweepArgs {
 
 void print_summary(const nlohmann::json& s, const std::string& out) {
   const auto ci = s["wilson95"];
-  std::cout << fmt::format("  {} of {} starts succeeded: {:.1f} % (95 % Wilson interval {:.1f}-{:.1f} %)\n",
-                           s["successes"].get<int>(), s["runs"].get<int>(),
-                           100.0 * s["success_rate"].get<double>(), 100.0 * ci[0].get<double>(),
-                           100.0 * ci[1].get<double>());
+  std::cout << fmt::format(
+      "  {} of {} starts succeeded: {:.1f} % (95 % Wilson interval {:.1f}-{:.1f} %)\n",
+      s["successes"].get<int>(), s["runs"].get<int>(), 100.0 * s["success_rate"].get<double>(),
+      100.0 * ci[0].get<double>(), 100.0 * ci[1].get<double>());
   const auto& p = s["position_error_m"]["successes"];
   if (p.is_object())
-    std::cout << fmt::format("  final position error of the successes: median {:.3f} m, p90 {:.3f} m\n",
-                             p["median"].get<double>(), p["p90"].get<double>());
+    std::cout << fmt::format(
+        "  final position error of the successes: median {:.3f} m, p90 {:.3f} m\n",
+        p["median"].get<double>(), p["p90"].get<double>());
   for (const auto& [reason, count] : s["failure_reasons"].items())
     std::cout << fmt::format("  {} x {}\n", count.get<int>(), reason);
   std::cout << "  wrote " << out << "/ (runs.jsonl, summary.json, sweep.svg"
@@ -42,12 +44,12 @@ void print_summary(const nlohmann::json& s, const std::string& out) {
 
 int sweep_command(const SweepArgs& a) {
   require(!a.out.empty(), "sweep: --out DIR is required");
-  app::SweepOptions o;
+  runtime::SweepOptions o;
   o.starts = a.starts;
   o.seed = a.seed;
   o.overrides = a.sets;
   o.jobs = a.jobs;
-  if (!a.domain.empty()) o.domain = app::parse_sweep_domain(a.domain);
+  if (!a.domain.empty()) o.domain = runtime::parse_sweep_domain(a.domain);
   if (!a.grid.empty()) {
     int nx = 0, ny = 0, nt = 0;
     char tail = 0;
@@ -82,9 +84,9 @@ int sweep_command(const SweepArgs& a) {
     }
     partial_out << run.dump() << std::endl;
   };
-  const app::SweepResult r = app::run_sweep(a.scenario, o);
+  const runtime::SweepResult r = runtime::run_sweep(a.scenario, o);
   if (tty) std::cout << "\r" << std::string(60, ' ') << "\r";
-  app::write_sweep(a.out, r);
+  runtime::write_sweep(a.out, r);
   partial_out.close();
   std::error_code ec;
   std::filesystem::remove(partial, ec);
@@ -98,8 +100,8 @@ int sweep_command(const SweepArgs& a) {
 int merge_command(const SweepArgs& a) {
   require(!a.out.empty(), "sweep merge: --out DIR is required");
   bool complete = false;
-  const app::SweepResult r = app::merge_sweeps(a.merge_dirs, &complete);
-  app::write_sweep(a.out, r);
+  const runtime::SweepResult r = runtime::merge_sweeps(a.merge_dirs, &complete);
+  runtime::write_sweep(a.out, r);
   if (a.json) {
     std::cout << r.summary.dump(2) << "\n";
   } else {

@@ -4,18 +4,18 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
-#include "visnav/app/scenario.hpp"
-#include "visnav/app/system.hpp"
+#include "visnav/runtime/scenario.hpp"
+#include "visnav/runtime/system.hpp"
 
 namespace visnav::cli {
 namespace {
 
 int list_systems(bool json) {
   nlohmann::json out = nlohmann::json::array();
-  for (const auto& s : app::systems()) {
+  for (const auto& s : runtime::systems()) {
     int scenarios = 0;
-    for (const auto& [name, text] : app::builtin_scenarios())
-      if (app::load_scenario(name, {}).system == s.name) ++scenarios;
+    for (const auto& [name, text] : runtime::builtin_scenarios())
+      if (runtime::load_scenario(name, {}).system == s.name) ++scenarios;
     out.push_back({{"name", s.name},
                    {"description", s.description},
                    {"docs", s.docs},
@@ -36,8 +36,8 @@ int list_systems(bool json) {
 
 int list_scenarios(bool json) {
   nlohmann::json out = nlohmann::json::array();
-  for (const auto& [name, text] : app::builtin_scenarios()) {
-    const app::Scenario s = app::load_scenario(name, {});
+  for (const auto& [name, text] : runtime::builtin_scenarios()) {
+    const runtime::Scenario s = runtime::load_scenario(name, {});
     out.push_back({{"name", name}, {"system", s.system}, {"description", s.description}});
   }
   if (json) {

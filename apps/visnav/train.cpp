@@ -9,9 +9,9 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "visnav/app/learned_servo_pipeline.hpp"
-#include "visnav/app/scenario.hpp"
+#include "systems/learned_servo/learned_servo.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/runtime/scenario.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -41,12 +41,12 @@ int train_command(const TrainArgs& a) {
   if (a.seed >= 0) overrides.push_back(fmt::format("controller.training.seed={}", a.seed));
   if (!a.hidden.empty())
     overrides.push_back(fmt::format("controller.training.hidden=[{}]", a.hidden));
-  const app::Scenario scenario = app::load_scenario(a.scenario, overrides);
+  const runtime::Scenario scenario = runtime::load_scenario(a.scenario, overrides);
   require(scenario.system == "learned-servo",
           "scenario '{}' runs system '{}'; visnav train needs a learned-servo scenario",
           scenario.name, scenario.system);
-  const std::string out = a.out.empty() ? app::default_learned_model_path(scenario) : a.out;
-  app::LearnedTrainOptions o;
+  const std::string out = a.out.empty() ? systems::default_learned_model_path(scenario) : a.out;
+  systems::LearnedTrainOptions o;
   const bool tty = isatty(STDERR_FILENO) && !a.json;
   if (tty) {
     o.data_progress = [](int done, int total) {
@@ -57,7 +57,7 @@ int train_command(const TrainArgs& a) {
           fmt::format("epoch {} mse {:.2e} / val {:.2e}", epoch, tr, val));
     };
   }
-  const app::LearnedTraining t = app::train_learned_servo(scenario, o);
+  const systems::LearnedTraining t = systems::train_learned_servo(scenario, o);
   if (tty) std::fprintf(stderr, "\r%s\r", std::string(90, ' ').c_str());
   std::error_code ec;
   const auto parent = std::filesystem::path(out).parent_path();
@@ -66,7 +66,7 @@ int train_command(const TrainArgs& a) {
 
   nlohmann::json j = t.to_json();
   j["model"] = out;
-  if (!a.report.empty()) j["report"] = app::write_training_report(t, a.report);
+  if (!a.report.empty()) j["report"] = systems::write_training_report(t, a.report);
   j["scenario"] = scenario.name;
   if (a.json) {
     std::cout << j.dump(2) << "\n";

@@ -39,4 +39,29 @@ std::optional<double> cast_ray(const World& world, const Eigen::Vector3d& origin
   return best;
 }
 
+std::optional<double> axis_range(const World& world, const Eigen::Isometry3d& world_T_camera,
+                                 double t_s) {
+  return cast_ray(world, world_T_camera.translation(), world_T_camera.linear().col(2), t_s);
+}
+
+RangeFinderPerception::RangeFinderPerception(std::unique_ptr<vision::Perception> inner,
+                                             const World& world,
+                                             std::function<Eigen::Isometry3d()> world_T_camera,
+                                             std::function<double()> time, double noise_m, Rng rng)
+    : inner_(std::move(inner)),
+      world_(world),
+      world_T_camera_(std::move(world_T_camera)),
+      time_(std::move(time)),
+      noise_m_(noise_m),
+      rng_(rng) {}
+
+vision::Observation RangeFinderPerception::process(const camera::Frame& frame) {
+  vision::Observation obs = inner_->process(frame);
+  if (!obs.valid) return obs;
+  obs.depths.clear();
+  if (const auto r = axis_range(world_, world_T_camera_(), time_()))
+    obs.depths.assign(obs.points.size(), *r + rng_.normal(0.0, noise_m_));
+  return obs;
+}
+
 }  // namespace visnav::sim

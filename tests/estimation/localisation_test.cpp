@@ -10,6 +10,7 @@
 #include "visnav/core/error.hpp"
 #include "visnav/core/rng.hpp"
 #include "visnav/estimation/feature_ekf.hpp"
+#include "visnav/estimation/goal_frame_localisation.hpp"
 #include "visnav/estimation/known_height.hpp"
 #include "visnav/geometry/numeric_diff.hpp"
 #include "visnav/geometry/se3.hpp"
@@ -315,6 +316,46 @@ TEST(FeatureEkf, RejectsBadInput) {
   FeatureEkf ekf(test_options(), {}, test_features());
   EXPECT_THROW(ekf.update({std::nullopt}), Error);
   EXPECT_THROW(ekf.predict(NAN, 0.0), Error);
+}
+
+TEST(GoalFrameLocalisation, LocalisesInTheGoalFrameAndReportsInTheWorld) {
+  const auto features = test_features();
+  std::vector<double> heights;
+  for (const auto& f : features) heights.push_back(f.height_m);
+  Rng rng(5);
+  const Pose2 world_T_goal{1.0, 2.0, 0.3};
+  GoalFrameLocalisation loc(test_options(), world_T_goal, heights, observe({}, features, 0.0, rng),
+                            "test");
+  // No frame yet with two features: invalid, nothing logged.
+  EXPECT_FALSE(loc.estimate({}, {}, {}, 0.0).valid);
+  EXPECT_FALSE(loc.localised());
+  // Noise-free pixels from 2.5 m behind the goal: least squares on them is exact.
+  const Pose2 truth_goal{-2.5, 0.3, -0.05};
+  const Pose2 truth_world = world_T_goal * truth_goal;
+  const Estimate e = loc.estimate(observe(truth_goal, features, 0.0, rng), {}, truth_world, 0.1);
+  ASSERT_TRUE(e.valid);
+  EXPECT_TRUE(loc.localised());
+  EXPECT_NEAR(e.pose.x, truth_world.x, 1e-3);
+  EXPECT_NEAR(e.pose.y, truth_world.y, 1e-3);
+  EXPECT_NEAR(geometry::wrap_angle(e.pose.theta - truth_world.theta), 0.0, 1e-3);
+  ASSERT_EQ(e.landmarks.size(), features.size());
+  const Eigen::Vector2d first = world_T_goal * features[0].position;
+  EXPECT_NEAR((e.landmarks[0] - first).norm(), 0.0, 0.05);
+  ASSERT_EQ(loc.log().size(), 1u);
+  EXPECT_NEAR(loc.log()[0].truth.x, truth_goal.x, 1e-12);  // logged in the goal frame
+  EXPECT_EQ(loc.metrics()["updates"], 1);
+}
+
+TEST(GoalFrameLocalisation, RejectsAGoalImageThatMissesAFeature) {
+  const auto features = test_features();
+  std::vector<double> heights;
+  for (const auto& f : features) heights.push_back(f.height_m);
+  Rng rng(5);
+  auto goal = observe({}, features, 0.0, rng);
+  goal[1].reset();
+  EXPECT_THROW(GoalFrameLocalisation(test_options(), {}, heights, goal, "test"), Error);
+  goal.pop_back();
+  EXPECT_THROW(GoalFrameLocalisation(test_options(), {}, heights, goal, "test"), Error);
 }
 
 }  // namespace

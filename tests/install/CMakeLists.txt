@@ -10,6 +10,8 @@ add_test(NAME install.consumer
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
     -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -DPYTHON_EXECUTABLE=${VISNAV_PYTHON}
+    -DPYTHON_INSTALL_DIR=${VISNAV_PYTHON_INSTALL_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
-set_tests_properties(install.consumer PROPERTIES LABELS install TIMEOUT 300
+set_tests_properties(install.consumer PROPERTIES LABELS "integration;install" TIMEOUT 300
   RESOURCE_LOCK install_prefix)

@@ -12,7 +12,7 @@ function(step name)
 endfunction()
 
 step("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
-foreach(f include/visnav/app/scenario.hpp lib/libvisnav_core.a lib/libvisnav_app.a bin/visnav
+foreach(f include/visnav/runtime/scenario.hpp lib/libvisnav_core.a lib/libvisnav_runtime.a bin/visnav
           lib/cmake/visnav/visnavConfig.cmake lib/cmake/visnav/visnavConfigVersion.cmake
           lib/cmake/visnav/visnavTargets.cmake)
   if(NOT EXISTS ${prefix}/${f})
@@ -30,11 +30,20 @@ step("consumer configure" ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${consumer_buil
 step("consumer build" ${CMAKE_COMMAND} --build ${consumer_build})
 step("consumer run" ${consumer_build}/visnav_consumer ${DATA_DIR}/box.png
      ${DATA_DIR}/box_in_scene.png)
-message(STATUS "consumer output:\n${step_output}")
+set(consumer_output "${step_output}")
+# The Python module, installed beside the library, imports from the prefix's site-packages.
+if(PYTHON_EXECUTABLE AND PYTHON_INSTALL_DIR)
+  step("python module installed" ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${PYTHON_INSTALL_DIR}
+       ${PYTHON_EXECUTABLE} -c "import visnav; print('python visnav', visnav.__version__, visnav.__file__)")
+  if(NOT step_output MATCHES "python visnav [0-9.]+ ${prefix}/")
+    message(FATAL_ERROR "install test: visnav imported from elsewhere than ${prefix}:\n${step_output}")
+  endif()
+endif()
+message(STATUS "consumer output:\n${consumer_output}")
 # The box pair: two faces of a box, so F (as `visnav epipolar` finds) with most matches inliers.
 foreach(expected "scenario epipolar-homing-points system epipolar-homing\n"
                  "two-view model F inliers [0-9][0-9]+ of [0-9][0-9][0-9]+\n")
-  if(NOT step_output MATCHES "${expected}")
-    message(FATAL_ERROR "install test: consumer output lacks '${expected}':\n${step_output}")
+  if(NOT consumer_output MATCHES "${expected}")
+    message(FATAL_ERROR "install test: consumer output lacks '${expected}':\n${consumer_output}")
   endif()
 endforeach()

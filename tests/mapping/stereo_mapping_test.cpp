@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "visnav/core/error.hpp"
+#include "visnav/mapping/stereo_perception.hpp"
 
 namespace visnav::mapping {
 namespace {
@@ -122,6 +123,28 @@ TEST(StereoMapper, BlankImagesNeverStartTheWorld) {
   EXPECT_TRUE(m.trajectory().empty());
   EXPECT_EQ(m.map().updates(), 0);
   EXPECT_EQ(m.odometry_failures(), 2);
+}
+
+TEST(StereoMappingPerception, NeedsAPairAndIsValidOnlyOnceTheWorldStarts) {
+  StereoMapper m{StereoMappingOptions{}};
+  StereoMappingPerception p(m);
+  camera::Frame f;
+  f.image = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+  f.stamp = 0.5;
+  f.index = 7;
+  vision::Observation o = p.process(f);  // mono frame: no right image
+  EXPECT_FALSE(o.valid);
+  EXPECT_NE(o.status.find("no right image"), std::string::npos) << o.status;
+  EXPECT_EQ(m.trajectory().size(), 0u);
+  f.right = f.image;
+  o = p.process(f);  // blank pair: the mapper runs, finds no ground
+  EXPECT_FALSE(o.valid);
+  EXPECT_EQ(o.status, "no ground plane yet");
+  EXPECT_EQ(o.stamp, 0.5);
+  EXPECT_EQ(o.frame_index, 7);
+  ASSERT_NE(o.payload_as<StereoMappingStep>(), nullptr);
+  EXPECT_EQ(o.payload_as<StereoMappingStep>()->frame, 0);
+  EXPECT_EQ(o.diagnostics.size(), stereo_mapping_diagnostics(m.last()).size());
 }
 
 }  // namespace

@@ -2,13 +2,13 @@
 // control period after the watchdog expires, and no run ends with a moving robot.
 #include <gtest/gtest.h>
 
-#include "visnav/app/pipeline.hpp"
-#include "visnav/app/run_log.hpp"
-#include "visnav/app/scenario.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/runtime/pipeline.hpp"
+#include "visnav/runtime/run_log.hpp"
+#include "visnav/runtime/scenario.hpp"
 
 using namespace visnav;
-using namespace visnav::app;
+using namespace visnav::runtime;
 
 namespace {
 
@@ -83,9 +83,9 @@ TEST(Faults, FrameDropBurstsAndLostCommandsKeepTheSafetyPromises) {
 TEST(Faults, StaleFramesStopTheRobot) {
   // Latency spikes of 10 frames (0.5 s old) and noise bursts: the watchdog sees old stamps.
   const Scenario s = load_scenario(
-      "ibvs-colour-left", {"run.video=false", "faults.latency_spike_probability=0.05",
-                           "faults.latency_spike_frames=10", "faults.noise_burst_probability=0.1",
-                           "faults.blur_probability=0.1"});
+      "ibvs-colour-left",
+      {"run.video=false", "faults.latency_spike_probability=0.05", "faults.latency_spike_frames=10",
+       "faults.noise_burst_probability=0.1", "faults.blur_probability=0.1"});
   RunResult r;
   expect_promises(s, run_steps(s, &r));
 }

@@ -40,7 +40,7 @@ Eigen::Isometry3d camera_pose(const Eigen::Vector3d& pos, double yaw, double pit
       geometry::rot_z(yaw) * geometry::rot_y(pitch) * geometry::body_R_optical(), pos);
 }
 
-/// The world of scenarios/default.yaml as app::build_world makes it (texture seeds from 7).
+/// The world of scenarios/default.yaml as runtime::build_world makes it (texture seeds from 7).
 World default_scenario_world() {
   World w;
   w.add_floor({60, 60}, w.add_texture(make_grass_texture(7)), 2.0);

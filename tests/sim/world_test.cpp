@@ -164,7 +164,7 @@ TEST(World, RejectsBadMotion) {
   m.stop_s = 3.0;
   m.velocity = {std::nan(""), 0.0};
   EXPECT_THROW(w.add_poster({0, 0, 1}, 0, 0.2, 0.05, {0, 0, 255}, m), Error);
-  EXPECT_EQ(w.triangle_count(), 0);  // checked before anything is added
+  EXPECT_EQ(w.triangle_count(), 0);                // checked before anything is added
   EXPECT_THROW(w.set_motion(0, Motion{}), Error);  // no such mesh
 }
 
@@ -200,6 +200,78 @@ TEST(RangeFinder, DistanceToTheFirstSurfaceAlongTheBeam) {
   EXPECT_NEAR(d, std::hypot(1.5, 0.1), 1e-9);
   EXPECT_THROW(cast_ray(w, {0, 0, 0}, {0, 0, 0}), visnav::Error);
   (void)p;
+}
+
+/// A perception that finds four points in every frame whose image is not empty.
+class FourPoints : public vision::Perception {
+ public:
+  vision::Observation process(const camera::Frame& frame) override {
+    vision::Observation o;
+    o.stamp = frame.stamp;
+    o.valid = !frame.image.empty();
+    if (o.valid) o.points.assign(4, Eigen::Vector2d(1, 2));
+    return o;
+  }
+};
+
+/// A camera at `origin` whose optical axis points along world `axis_x_sign` * x.
+Eigen::Isometry3d camera_facing_x(const Eigen::Vector3d& origin, double axis_x_sign) {
+  Eigen::Matrix3d r;
+  r.col(2) = Eigen::Vector3d(axis_x_sign, 0, 0);   // optical z: forward
+  r.col(0) = Eigen::Vector3d(0, -axis_x_sign, 0);  // optical x: right
+  r.col(1) = Eigen::Vector3d(0, 0, -1);            // optical y: down
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = r;
+  t.translation() = origin;
+  return t;
+}
+
+TEST(RangeFinderPerception, GivesEveryPointTheAxisRange) {
+  World w;
+  w.add_plane({2.0, 0.0, 0.3}, {-1, 0, 0}, {0, 0, 1}, 4.0, 2.0,
+              w.add_texture(make_solid_texture({90, 90, 90})));
+  Eigen::Isometry3d pose = camera_facing_x({0.5, 0.0, 0.3}, 1.0);
+  RangeFinderPerception p(
+      std::make_unique<FourPoints>(), w, [&] { return pose; }, [] { return 0.0; }, /*noise_m=*/0.0,
+      Rng(1));
+  camera::Frame f;
+  f.image = cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 0));
+  vision::Observation o = p.process(f);
+  ASSERT_TRUE(o.valid);
+  ASSERT_EQ(o.depths.size(), 4u);
+  for (double d : o.depths) EXPECT_NEAR(d, 1.5, 1e-12);
+  EXPECT_NEAR(*axis_range(w, pose, 0.0), 1.5, 1e-12);
+  // Facing away: no echo, so no depths (the controller falls back to the desired ones).
+  pose = camera_facing_x({0.5, 0.0, 0.3}, -1.0);
+  o = p.process(f);
+  EXPECT_TRUE(o.valid);
+  EXPECT_TRUE(o.depths.empty());
+  // An invalid observation passes through untouched.
+  o = p.process(camera::Frame{});
+  EXPECT_FALSE(o.valid);
+  EXPECT_TRUE(o.depths.empty());
+}
+
+TEST(RangeFinderPerception, NoiseIsSeededAndSharedByThePoints) {
+  World w;
+  w.add_plane({2.0, 0.0, 0.3}, {-1, 0, 0}, {0, 0, 1}, 4.0, 2.0,
+              w.add_texture(make_solid_texture({90, 90, 90})));
+  const Eigen::Isometry3d pose = camera_facing_x({0.5, 0.0, 0.3}, 1.0);
+  auto reading = [&](std::uint64_t seed) {
+    RangeFinderPerception p(
+        std::make_unique<FourPoints>(), w, [&] { return pose; }, [] { return 0.0; }, 0.01,
+        Rng(seed));
+    camera::Frame f;
+    f.image = cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 0));
+    return p.process(f).depths;
+  };
+  const auto a = reading(3), b = reading(3), c = reading(4);
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a[0], c[0]);
+  EXPECT_NE(a[0], 1.5);
+  for (double d : a) EXPECT_EQ(d, a[0]);  // one beam: one reading for every corner
+  EXPECT_NEAR(a[0], 1.5, 0.05);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "visnav/control/backstepping.hpp"
 #include "visnav/control/controller.hpp"
 #include "visnav/mapping/stereo_mapping.hpp"
+#include "visnav/mapping/stereo_perception.hpp"
 #include "visnav/planning/frontiers.hpp"
 #include "visnav/planning/path_smoothing.hpp"
 #include "visnav/vision/object_search.hpp"
@@ -24,10 +25,7 @@
 namespace visnav::control {
 
 /// What perception gives the exploration controller per frame.
-struct ExplorationStep {
-  mapping::StereoMappingStep mapping;
-  vision::StereoObject object;  ///< in the left optical frame of this frame
-};
+using mapping::ExplorationStep;  // (mapping/stereo_perception.hpp)
 
 enum class ExplorationPhase {
   kStarting,
@@ -54,7 +52,7 @@ struct ExplorationOptions {
   double replan_period_s = 3.0;  ///< the map grows: replan this often along a path
   double start_turn_s = 0.0;     ///< turn on the spot this long first (look around); 0: no
   double start_turn_omega = 0.4;
-  int found_frames = 2;          ///< consecutive stereo detections that end the search
+  int found_frames = 2;  ///< consecutive stereo detections that end the search
   /// A detection farther than this is not trusted for the position (the disparity of a far ball
   /// is a few pixels): the robot first drives to approach_standoff_m before the object.
   double max_found_range_m = 5.0;
@@ -80,7 +78,9 @@ class ExplorationController : public Controller {
   /// The robot's base poses in the map frame (from the visual odometry), one per valid frame.
   const std::vector<geometry::Pose2>& poses() const { return poses_; }
   /// Every planned (smoothed) path, with the time it was planned.
-  const std::vector<std::pair<double, std::vector<geometry::Pose2>>>& plans() const { return plans_; }
+  const std::vector<std::pair<double, std::vector<geometry::Pose2>>>& plans() const {
+    return plans_;
+  }
   /// Frontier goals in the order chosen; blacklisted ones.
   const std::vector<Eigen::Vector2d>& goals() const { return goals_; }
   const std::vector<Eigen::Vector2d>& blacklist() const { return explorer_.blacklist(); }
@@ -104,7 +104,7 @@ class ExplorationController : public Controller {
   std::optional<planning::TimedPath> path_;
   double path_start_ = 0.0, last_plan_ = -1e9, start_time_ = -1.0;
   int detections_ = 0;
-  double looked_rad_ = 0.0, look_theta_ = 0.0;  ///< turned so far while looking around
+  double looked_rad_ = 0.0, look_theta_ = 0.0;           ///< turned so far while looking around
   ExplorationPhase give_up_ = ExplorationPhase::kStuck;  ///< the verdict if the turn finds nothing
   std::optional<Eigen::Vector3d> object_;
   std::optional<Eigen::Vector2d> approach_goal_;

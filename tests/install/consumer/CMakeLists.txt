@@ -1,8 +1,7 @@
 # A project using the installed visnav package (tests/install/install_test.cmake builds it).
 cmake_minimum_required(VERSION 3.22)
 project(visnav_consumer LANGUAGES CXX)
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# No C++ standard set here: the installed targets carry cxx_std_20 to their consumers.
 
 find_package(visnav 0.1 CONFIG REQUIRED)
 # The package must come from the temporary prefix, not from a build tree or another install.

@@ -1,0 +1,66 @@
+#pragma once
+// The system registry. Every system (IBVS colour, epipolar homing, stereo mapping, ...) is
+// described once by a SystemInfo: its name, a one-line description, its docs page, the strict
+// parser of its scenario sections, its simulated pipeline and, for systems that can drive a real
+// robot, the factory of its perception and controller on real frames. `systems()` in
+// src/app/systems.cpp is the one list; nothing else names systems.
+//
+// The list is explicit rather than built by static self-registration because the modules are
+// static libraries: an object file whose only job is to register itself is dropped by the linker
+// when nothing references it (in the CLI, the Python module and an installed consumer alike).
+#include <any>
+#include <functional>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "visnav/control/controller.hpp"
+#include "visnav/runtime/scenario.hpp"
+#include "visnav/vision/observation.hpp"
+
+namespace visnav::runtime {
+
+class Pipeline;
+
+/// Perception and controller of one system, ready for the loop.
+struct SystemParts {
+  std::unique_ptr<vision::Perception> perception;
+  std::unique_ptr<control::Controller> controller;
+  /// Desired image points, drawn on the camera view (may be empty).
+  std::vector<Eigen::Vector2d> desired_pixels;
+};
+
+struct SystemInfo {
+  std::string name;         ///< the value of `system:` in a scenario
+  std::string description;  ///< one line, for `visnav systems`
+  std::string docs;         ///< its method note, e.g. "docs/ibvs-colour.md"
+  /// Parses the system's own scenario sections (`perception`, `controller`) strictly, after the
+  /// common ones; the result is kept in Scenario::config. Throws visnav::Error on bad input.
+  std::function<std::any(const Scenario&)> parse;
+  /// The simulated pipeline (world, simulated devices, the system's parts).
+  std::function<std::unique_ptr<Pipeline>(const Scenario&)> simulate;
+  /// Perception and controller on real frames (`visnav drive`), from the scenario (whose camera
+  /// section holds the calibration of the undistorted frames) and the goal image taken by the
+  /// user (may be empty for systems without one). A system's simulated pipeline builds its parts
+  /// with the same code, so simulation and hardware run the same perception and control.
+  /// Empty for a simulation-only system.
+  std::function<SystemParts(const Scenario&, const cv::Mat& goal_image)> drive;
+};
+
+/// Every registered system, in the order `visnav systems` lists them.
+const std::vector<SystemInfo>& systems();
+/// The system called `name`; visnav::Error listing the known ones otherwise (`where` prefixes it).
+const SystemInfo& find_system(const std::string& name, const std::string& where = "");
+
+/// The parsed config of a scenario's system (Scenario::config), as the system's own type.
+template <class Config>
+const Config& system_config(const Scenario& scenario) {
+  const Config* c = std::any_cast<Config>(&scenario.config);
+  if (!c)
+    throw std::logic_error("scenario '" + scenario.name + "' holds no config of system '" +
+                           scenario.system + "'");
+  return *c;
+}
+
+}  // namespace visnav::runtime

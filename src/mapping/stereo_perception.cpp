@@ -1,0 +1,60 @@
+#include "visnav/mapping/stereo_perception.hpp"
+
+namespace visnav::mapping {
+
+std::vector<std::pair<std::string, double>> stereo_mapping_diagnostics(const StereoMappingStep& s) {
+  return {{"disparity_density", s.disparity_density},
+          {"vo_inliers", static_cast<double>(s.odometry.inliers)},
+          {"vo_ok", s.odometry.ok ? 1.0 : 0.0},
+          {"plane_found", s.plane_found ? 1.0 : 0.0},
+          {"camera_height_m", s.plane.camera_height_m},
+          {"local_occupied", static_cast<double>(s.local_occupied)},
+          {"odometry_ms", s.ms.odometry_ms},
+          {"disparity_ms", s.ms.disparity_ms},
+          {"cloud_ms", s.ms.cloud_ms},
+          {"ground_ms", s.ms.ground_ms},
+          {"local_grid_ms", s.ms.local_grid_ms},
+          {"fusion_ms", s.ms.fusion_ms}};
+}
+
+vision::Observation StereoMappingPerception::process(const camera::Frame& frame) {
+  vision::Observation o;
+  o.stamp = frame.stamp;
+  o.frame_index = frame.index;
+  if (frame.right.empty()) {
+    o.status = "no right image (stereo-mapping needs a stereo source)";
+    return o;
+  }
+  const StereoMappingStep& s = mapper_.step(frame.image, frame.right);
+  o.valid = s.ok;
+  o.status = !s.ok ? "no ground plane yet" : !s.odometry.ok ? "odometry lost" : "ok";
+  o.payload = s;
+  o.diagnostics = stereo_mapping_diagnostics(s);
+  return o;
+}
+
+vision::Observation StereoExplorationPerception::process(const camera::Frame& frame) {
+  vision::Observation o;
+  o.stamp = frame.stamp;
+  o.frame_index = frame.index;
+  if (frame.right.empty()) {
+    o.status = "no right image (stereo-exploration needs a stereo source)";
+    return o;
+  }
+  ExplorationStep step;
+  step.mapping = mapper_.step(frame.image, frame.right);
+  step.object = vision::locate_object(frame.image, frame.right, model_, mapper_.options().geometry,
+                                      detection_);
+  // Kept for the report (the run ends on the frame that finds the ball); drawn only there.
+  frame.image.copyTo(left_);
+  object_ = step.object;
+  mapper_.disparity().copyTo(disparity_);
+  o.valid = step.mapping.ok;
+  o.status = !step.mapping.ok ? "no ground plane yet" : step.object.found ? "object seen" : "ok";
+  o.diagnostics = stereo_mapping_diagnostics(step.mapping);
+  o.diagnostics.emplace_back("object_seen", step.object.found ? 1.0 : 0.0);
+  o.payload = std::move(step);
+  return o;
+}
+
+}  // namespace visnav::mapping

@@ -1,0 +1,113 @@
+#pragma once
+// The colour-target IBVS system of "Set-Point Control of a Mobile Robot with Real-Time Visual
+// Servoing": colour-target perception (plus, in simulation, the paper's range finder), the IBVS
+// controller and the safety filter; its simulated pipeline adds the world, robot and camera.
+// Scenario sections `perception` and `controller` are parsed strictly here (keys below).
+#include <array>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "systems/ibvs_colour/corridor_approach.hpp"
+#include "systems/pbvs_fov/pbvs_parts.hpp"
+#include "systems/runtime_names.hpp"
+#include "visnav/camera/calibration_io.hpp"
+#include "visnav/control/ibvs.hpp"
+#include "visnav/control/pbvs_ibvs.hpp"
+#include "visnav/sim/renderer.hpp"
+#include "visnav/sim/simulated_camera.hpp"
+#include "visnav/sim/simulated_robot.hpp"
+#include "visnav/sim/world.hpp"
+#include "visnav/vision/colour_target.hpp"
+
+namespace visnav::systems {
+
+struct IbvsPerceptionConfig {
+  /// HSV ranges (OpenCV scale: H 0..180), each [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi].
+  std::vector<std::array<double, 6>> hsv_ranges{{0, 120, 70, 10, 255, 255},
+                                                {170, 120, 70, 180, 255, 255}};
+  int min_area_px = 30;
+  bool subpixel = true;
+  /// `calibration: FILE` (a `visnav calibrate` file, read when the scenario is parsed): in
+  /// simulation every frame is undistorted with it and the system uses its intrinsics
+  /// (app/lens_correction.hpp); absent, the system uses the scenario's true camera.
+  std::optional<camera::CameraCalibration> calibration;
+};
+
+struct IbvsControllerConfig {
+  geometry::Pose2 goal{2.2, 0.0, 0.0};  ///< pose at which the desired image is taken
+  /// `type: ibvs` (false): the paper's IBVS from the start. `type: pbvs-ibvs` (true): the
+  /// FOV-switched PBVS on the square's corners as features of known height, then the IBVS
+  /// (control/pbvs_ibvs.hpp). Simulation only: its EKF needs the loop's odometry.
+  bool pbvs_first = false;
+  /// `pbvs: {...}`: the PBVS phase (the keys of docs/pbvs-fov.md but goal and type); its goal is
+  /// `goal`. Also gives Delta and Delta_j for the fov metrics of either type.
+  control::PbvsFovController::Options pbvs;
+  estimation::FeatureEkfOptions ekf;
+  double gain_at_zero = 1.2;
+  double gain_at_infinity = 0.4;
+  double slope_at_zero = 30.0;
+  /// measured (the simulator's range finder: one beam along the optical axis, its distance the
+  /// depth of every corner) | apparent_size | desired
+  control::IbvsController::Depth depth = control::IbvsController::Depth::measured;
+  double range_noise_m = 0.005;  ///< range finder noise (measured depth)
+  control::IbvsController::Interaction interaction = control::IbvsController::Interaction::current;
+  double convergence_px = 0.5;
+  int convergence_frames = 5;
+  /// > 0: turn on the spot until the target's RMS error in u is below this, then servo (not in
+  /// the paper; removes the sideways drift of the plain law from large heading offsets).
+  double align_first_px = 0.0;
+  double stall_time_s = 3.0;  ///< give up when the error stops improving this long (0: never)
+  /// Side of the coloured square (m) on a real target; in simulation the world's poster gives it.
+  double target_side_m = 0.2;
+  /// `approach: {...}`: a planned approach on a map before the servo (app/corridor_approach.hpp).
+  std::optional<ApproachConfig> approach;
+};
+
+struct IbvsConfig {
+  IbvsPerceptionConfig perception;
+  IbvsControllerConfig controller;
+};
+
+/// Parses the `perception` and `controller` sections of an ibvs-colour scenario.
+IbvsConfig parse_ibvs_config(const Scenario& scenario);
+
+/// Perception and controller from the goal image: the desired points are the target's corners
+/// found in it. `desired_depths` (one per corner): the range finder's reading at the goal; without
+/// it they come from the square's apparent size in the goal image (`target_side_m`).
+SystemParts make_ibvs_parts(const Scenario& scenario, const cv::Mat& goal_image,
+                            double target_side_m,
+                            const std::optional<std::vector<double>>& desired_depths);
+
+/// The registry entry of system `ibvs-colour`.
+SystemInfo ibvs_colour_system();
+
+class IbvsPipeline : public SimulatedPipeline {
+ public:
+  explicit IbvsPipeline(const Scenario& scenario);
+  ~IbvsPipeline() override;
+  IbvsPipeline(const IbvsPipeline&) = delete;
+  IbvsPipeline& operator=(const IbvsPipeline&) = delete;
+
+  Loop loop() override;
+  const camera::PinholeCamera& camera_model() const override { return model_camera_; }
+  const std::vector<Eigen::Vector2d>& desired_pixels() const override {
+    return parts_.desired_pixels;
+  }
+  geometry::Pose2 goal_pose() const override { return config_.controller.goal; }
+  nlohmann::json metrics(const RunResult& run, const RunLog& log) const override;
+  std::vector<std::pair<std::string, std::string>> extra_plots(const RunLog& log) const override;
+
+ private:
+  IbvsConfig config_;
+  camera::PinholeCamera model_camera_;  ///< the system's: calibrated and undistorted, or camera_
+  std::unique_ptr<camera::CameraSource> sim_camera_;  ///< behind the lens correction, if any
+  SystemParts parts_;
+  std::unique_ptr<CorridorApproach> approach_;  ///< the planned approach, if any
+  /// type pbvs-ibvs: the corners' localisation and the phase switch (owned by parts_).
+  std::optional<GoalFrameLocalisation> localisation_;
+  const control::PbvsThenIbvsController* switch_ = nullptr;
+  std::vector<Eigen::Vector2d> corners_ground_;  ///< the square's corners on the floor (world)
+};
+
+}  // namespace visnav::systems

@@ -1,0 +1,370 @@
+#include "systems/learned_servo/learned_servo.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "visnav/control/ibvs.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/core/stage_clock.hpp"
+#include "visnav/io/svg_plot.hpp"
+#include "visnav/learning/goal_regressor.hpp"
+#include "visnav/learning/model_cache.hpp"
+#include "visnav/learning/servo_perception.hpp"
+#include "visnav/robot/diff_drive.hpp"
+#include "visnav/runtime/build_world.hpp"
+#include "visnav/vision/colour_target.hpp"
+
+namespace visnav::systems {
+
+namespace fs = std::filesystem;
+using Type = LearnedServoConfig::Type;
+
+namespace {
+
+void parse_training(const ConfigNode& n, LearnedServoConfig& c) {
+  if (!n.defined()) return;
+  n.check_keys({"samples", "seed", "hidden", "method", "max_epochs", "behind_min_m", "behind_max_m",
+                "lateral_m", "heading_deg", "pixel_noise"});
+  auto& d = c.data;
+  d.samples = n.integer("samples", d.samples, 10, 10000000);
+  d.seed = static_cast<std::uint64_t>(n.integer("seed", static_cast<int>(d.seed), 0));
+  const auto h = n.numbers("hidden", {double(c.mlp.hidden[0]), double(c.mlp.hidden[1])}, 2);
+  for (int k = 0; k < 2; ++k) {
+    require(h[k] >= 1 && h[k] <= 4096 && h[k] == std::floor(h[k]),
+            "{}: hidden layer sizes must be integers in [1, 4096]", n.where("hidden"));
+    c.mlp.hidden[k] = static_cast<int>(h[k]);
+  }
+  c.mlp.method = learning::parse_train_method(n.choice("method", "rprop", {"rprop", "backprop"}));
+  c.mlp.max_epochs = n.integer("max_epochs", c.mlp.max_epochs, 10, 1000000);
+  d.behind_min_m = n.number("behind_min_m", d.behind_min_m, -100, 100);
+  d.behind_max_m = n.number("behind_max_m", d.behind_max_m, -100, 100);
+  d.lateral_m = n.number("lateral_m", d.lateral_m, 0, 100);
+  d.heading_deg = n.number("heading_deg", d.heading_deg, 0, 90);
+  d.pixel_noise = n.number("pixel_noise", d.pixel_noise, 0, 100);
+  d.validate();
+}
+
+std::string resolve_model(const Scenario& s, const std::string& model) {
+  if (model.empty() || fs::path(model).is_absolute() || s.source.empty() || s.source.front() == '<')
+    return model;
+  return (fs::path(s.source).parent_path() / model).lexically_normal().string();
+}
+
+// FNV-1a over a description of everything that shapes the default model.
+std::string model_key(const Scenario& s) {
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
+  const learning::ServoGeometry g = learned_servo_geometry(s);
+  std::string text = fmt::format(
+      "v1 K {} {} {} {} {} {} T {} goal {} {} {} data {} {} {} {} {} {} {} {} mlp {} {} {} {}",
+      s.camera.intrinsics.fx, s.camera.intrinsics.fy, s.camera.intrinsics.cx,
+      s.camera.intrinsics.cy, s.camera.intrinsics.width, s.camera.intrinsics.height,
+      fmt::join(g.robot_T_camera.matrix().reshaped(), ","), c.goal.x, c.goal.y, c.goal.theta,
+      c.data.behind_min_m, c.data.behind_max_m, c.data.lateral_m, c.data.heading_deg,
+      c.data.pixel_noise, c.data.margin_px, c.data.samples, c.data.seed, c.mlp.hidden[0],
+      c.mlp.hidden[1], to_string(c.mlp.method), c.mlp.max_epochs);
+  for (const auto& p : g.points) text += fmt::format(" {} {} {}", p.x(), p.y(), p.z());
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ull;
+  return fmt::format("{:016x}", h);
+}
+
+std::vector<sim::Poster> two_posters(const Scenario& s, const sim::World& world) {
+  require(world.posters().size() >= 2,
+          "scenario '{}': the learned servo needs two posters (red, then blue) in world.posters",
+          s.name);
+  const sim::Motion& a = world.posters()[0].motion;
+  const sim::Motion& b = world.posters()[1].motion;
+  // The goal is defined relative to the target (as the goal image is): a target whose squares
+  // moved apart would no longer be the one the network was trained on.
+  require(a.velocity == b.velocity && a.amplitude == b.amplitude && a.period_s == b.period_s &&
+              a.start_s == b.start_s && a.stop_s == b.stop_s,
+          "scenario '{}': the two posters of the target must have the same 'motion'", s.name);
+  return {world.posters()[0], world.posters()[1]};
+}
+
+/// The goal moved with the target: the target only translates, so the goal relative to it is the
+/// goal at t = 0 shifted by the target's displacement.
+geometry::Pose2 moved_goal(const geometry::Pose2& goal, const sim::Poster& target, double t) {
+  const Eigen::Vector3d d = target.motion.offset(t);
+  return {goal.x + d.x(), goal.y + d.y(), goal.theta};
+}
+
+}  // namespace
+
+LearnedServoConfig parse_learned_servo_config(const Scenario& s) {
+  LearnedServoConfig c;
+  c.assumed = s.camera.intrinsics;
+  c.assumed_mount = s.camera.mount;
+  if (const ConfigNode p = s.perception_node; p.defined()) {
+    p.check_keys({"min_area_px", "assumed"});
+    c.min_area_px = p.integer("min_area_px", c.min_area_px, 1, 1 << 24);
+    const ConfigNode a = p.child("assumed");
+    if (a.defined()) {
+      a.check_keys({"fx", "fy", "cx", "cy", "mount"});
+      c.assumed_mount = parse_mount(a.child("mount"), c.assumed_mount);
+      c.assumed.fx = a.number("fx", c.assumed.fx, 1, 1e5);
+      c.assumed.fy = a.number("fy", c.assumed.fy, 1, 1e5);
+      c.assumed.cx = a.number("cx", c.assumed.cx, -1e5, 1e5);
+      c.assumed.cy = a.number("cy", c.assumed.cy, -1e5, 1e5);
+    }
+  }
+  c.learned.max_v = s.safety.max_v;
+  c.learned.max_omega = s.safety.max_omega;
+  if (const ConfigNode n = s.controller_node; n.defined()) {
+    n.check_keys({"type", "goal", "model", "align_first", "align_tol_deg", "align_gain", "k_v",
+                  "k_heading", "lookahead", "max_heading_deg", "position_tol_m", "heading_tol_deg",
+                  "convergence_frames", "ibvs_gain", "ibvs_convergence_px", "ibvs_stall_time_s",
+                  "training"});
+    c.type =
+        n.choice("type", "learned", {"learned", "ibvs"}) == "ibvs" ? Type::ibvs : Type::learned;
+    c.goal = parse_pose(n.child("goal"), c.goal);
+    c.model = resolve_model(s, n.get<std::string>("model", ""));
+    auto& l = c.learned;
+    l.align_first = n.get<bool>("align_first", l.align_first);
+    l.align_tol_deg = n.number("align_tol_deg", l.align_tol_deg, 0.01, 90);
+    l.align_gain = n.number("align_gain", l.align_gain, 1e-3, 100);
+    l.gains.k_v = n.number("k_v", l.gains.k_v, 1e-3, 100);
+    l.gains.k_heading = n.number("k_heading", l.gains.k_heading, 1e-3, 100);
+    l.gains.lookahead = n.number("lookahead", l.gains.lookahead, 1e-3, 100);
+    l.gains.max_heading_deg = n.number("max_heading_deg", l.gains.max_heading_deg, 0.1, 90);
+    l.position_tol_m = n.number("position_tol_m", l.position_tol_m, 1e-4, 10);
+    l.heading_tol_deg = n.number("heading_tol_deg", l.heading_tol_deg, 1e-3, 90);
+    l.convergence_frames = n.integer("convergence_frames", l.convergence_frames, 1, 10000);
+    l.gains.validate();
+    c.ibvs_gain = n.number("ibvs_gain", c.ibvs_gain, 1e-3, 100);
+    c.ibvs_convergence_px = n.number("ibvs_convergence_px", c.ibvs_convergence_px, 1e-3, 1000);
+    c.ibvs_stall_time_s = n.number("ibvs_stall_time_s", c.ibvs_stall_time_s, 0, 1e4);
+    parse_training(n.child("training"), c);
+  }
+  c.mlp.seed = c.data.seed;
+  return c;
+}
+
+learning::ServoGeometry learned_servo_geometry(const Scenario& s) {
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
+  const sim::World world = build_world(s.world);
+  learning::ServoGeometry g;
+  g.camera = camera::PinholeCamera(s.camera.intrinsics, s.camera.distortion);
+  g.robot_T_camera = s.camera.mount.robot_T_camera();
+  g.goal = c.goal;
+  for (const auto& p : two_posters(s, world))
+    g.points.insert(g.points.end(), p.corners.begin(), p.corners.end());
+  return g;
+}
+
+std::string default_learned_model_path(const Scenario& s) {
+  return (learning::model_cache_dir() / fmt::format("learned-servo-{}.yml", model_key(s))).string();
+}
+
+LearnedTraining train_learned_servo(const Scenario& s, const LearnedTrainOptions& o) {
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
+  learning::ServoTrainingOptions t;
+  t.data = c.data;
+  t.mlp = c.mlp;
+  if (o.samples > 0) t.data.samples = o.samples;
+  if (o.seed >= 0) t.data.seed = t.mlp.seed = static_cast<std::uint64_t>(o.seed);
+  t.gains = c.learned.gains;
+  t.drive = s.drive;
+  t.data_progress = o.data_progress;
+  t.train_progress = o.train_progress;
+  return learning::train_servo_model(learned_servo_geometry(s), t);
+}
+
+std::vector<std::string> write_training_report(const LearnedTraining& t, const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  require(fs::is_directory(dir), "cannot create the training report folder '{}'", dir);
+  const auto& r = t.result;
+
+  io::SvgPlot::Options lo;
+  lo.title = fmt::format("training: error (23), best epoch {}", r.best_epoch);
+  lo.x_label = "epoch";
+  lo.y_label = "log10 error (23)";
+  lo.width = 720;
+  io::SvgPlot loss(lo);
+  std::vector<double> epochs, train, val;
+  for (const auto& p : r.curve) {
+    epochs.push_back(p.epoch);
+    train.push_back(p.train_mse > 0 ? std::log10(p.train_mse) : std::nan(""));
+    val.push_back(p.validation_mse > 0 ? std::log10(p.validation_mse) : std::nan(""));
+  }
+  loss.add_line("training", epochs, train, "#1f77b4");
+  loss.add_line("validation", epochs, val, "#d62728");
+  if (r.validation_mse > 0)
+    loss.add_marker("kept weights", r.best_epoch, std::log10(r.validation_mse),
+                    io::MarkerShape::kDiamond, "#2ca02c");
+
+  io::SvgPlot::Options so;
+  so.title = fmt::format("wheel speeds: RMS difference {:.3f} rad/s", t.wheel_rms);
+  so.x_label = "wheel speed from the true pose difference [rad/s]";
+  so.y_label = "from the network's estimate [rad/s]";
+  so.equal_aspect = true;
+  so.auto_height = true;
+  so.width = 560;
+  io::SvgPlot scatter(so);
+  io::MarkerSeries left{"left wheel", {}, {}, io::MarkerShape::kCircle, "#1f77b4", 2.0, true};
+  io::MarkerSeries right{"right wheel", {}, {}, io::MarkerShape::kCircle, "#ff7f0e", 2.0, true};
+  double lo_w = 0, hi_w = 0;
+  for (std::size_t i = 0; i < t.wheels_true.size(); ++i) {
+    left.xs.push_back(t.wheels_true[i].left);
+    left.ys.push_back(t.wheels_learned[i].left);
+    right.xs.push_back(t.wheels_true[i].right);
+    right.ys.push_back(t.wheels_learned[i].right);
+    for (double w : {t.wheels_true[i].left, t.wheels_true[i].right}) {
+      lo_w = std::min(lo_w, w);
+      hi_w = std::max(hi_w, w);
+    }
+  }
+  scatter.add_line({"equal", {lo_w, hi_w}, {lo_w, hi_w}, "#555555", true, 1.0, true});
+  scatter.add_markers(left);
+  scatter.add_markers(right);
+
+  const std::string loss_path = (fs::path(dir) / "training-loss.svg").string();
+  const std::string scatter_path = (fs::path(dir) / "command-scatter.svg").string();
+  loss.save(loss_path);
+  scatter.save(scatter_path);
+  return {loss_path, scatter_path};
+}
+
+namespace {
+
+/// The model of a scenario: its file, or the cached default (trained now if missing).
+learning::Mlp obtain_model(const Scenario& s, std::string& path) {
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
+  if (!c.model.empty()) {
+    path = c.model;
+    return learning::Mlp::load(path, learning::kServoInputs, learning::kServoOutputs);
+  }
+  path = default_learned_model_path(s);
+  if (fs::exists(path))
+    return learning::Mlp::load(path, learning::kServoInputs, learning::kServoOutputs);
+  LearnedTraining t = train_learned_servo(s, {});
+  learning::store_model(t.mlp, path);
+  return std::move(t.mlp);
+}
+
+}  // namespace
+
+SystemInfo learned_servo_system() {
+  SystemInfo info;
+  info.name = "learned-servo";
+  info.description =
+      "ANN_MLP visual servo on 8 points after epipolar rotation removal (Neural "
+      "Network Vision-Based Visual Servoing ... KSU-IMR)";
+  info.docs = "docs/learned-servoing.md";
+  info.parse = [](const Scenario& s) { return std::any(parse_learned_servo_config(s)); };
+  info.simulate = [](const Scenario& s) { return std::make_unique<LearnedServoPipeline>(s); };
+  return info;
+}
+
+LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
+    : SimulatedPipeline(scenario), config_(system_config<LearnedServoConfig>(scenario_)) {
+  const Scenario& s = scenario_;
+  const std::vector<sim::Poster> posters = two_posters(s, world_);
+  sim::RenderOptions ro = render_options(s.camera);
+  sim::Renderer renderer(camera_, ro);
+  Rng goal_rng = rng_.split();
+  renderer.render(world_, platform_.world_T_camera(config_.goal), goal_image_, &goal_rng);
+
+  auto perception = std::make_unique<learning::LearnedServoPerception>(
+      config_.min_area_px, config_.assumed, posters[0].side_m);
+  std::string status;
+  const auto goal_px = perception->detect(goal_image_, status);
+  require(goal_px.has_value(), "scenario '{}': the goal image does not show both squares ({})",
+          s.name, status);
+  // The network was trained on the posters' corners in this order: the detector must agree.
+  const auto projected = learning::project_servo_points(learned_servo_geometry(s), config_.goal, 0);
+  require(projected && control::rms_pixel_error(*projected, *goal_px) < 3.0,
+          "scenario '{}': the detected goal corners do not match the posters' corners", s.name);
+  perception->set_goal(*goal_px);
+  parts_.desired_pixels = *goal_px;
+
+  if (config_.type == Type::learned) {
+    // A named or cached model is loaded (and checked) now; a missing default model is trained
+    // when the run starts (loop()), so assembling a pipeline stays cheap.
+    if (!config_.model.empty() || fs::exists(default_learned_model_path(s))) make_learned();
+  } else {
+    control::IbvsController::Options io;
+    io.camera = camera::PinholeCamera(config_.assumed);
+    io.robot_T_camera = config_.assumed_mount.robot_T_camera();
+    io.desired_pixels = *goal_px;
+    io.desired_depths = learning::square_depths(config_.assumed, *goal_px, posters[0].side_m);
+    io.depth = control::IbvsController::Depth::measured;  // the perception's apparent size
+    io.gain = control::AdaptiveGain::constant(config_.ibvs_gain);
+    io.convergence_px = config_.ibvs_convergence_px;
+    io.convergence_frames = config_.learned.convergence_frames;
+    io.stall_time_s = config_.ibvs_stall_time_s;
+    io.max_v = s.safety.max_v;
+    io.max_omega = s.safety.max_omega;
+    parts_.controller = std::make_unique<control::IbvsController>(io);
+  }
+  parts_.perception = std::move(perception);
+
+  auto true_camera = [this] { return platform_.true_world_T_camera(); };
+  sim_camera_ = std::make_unique<sim::SimulatedCamera>(
+      world_, renderer, true_camera, [this] { return platform_.time(); }, s.camera.latency_frames,
+      rng_.split());
+  safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
+}
+
+void LearnedServoPipeline::make_learned() {
+  control::LearnedController::Options lo = config_.learned;
+  lo.regressor = std::make_shared<learning::MlpGoalRegressor>(obtain_model(scenario_, model_path_));
+  lo.desired_pixels = parts_.desired_pixels;
+  parts_.controller = std::make_unique<control::LearnedController>(lo);
+}
+
+Loop LearnedServoPipeline::loop() {
+  if (!parts_.controller) make_learned();
+  return platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
+                        safety_.get());
+}
+
+geometry::Pose2 LearnedServoPipeline::goal_pose() const {
+  return moved_goal(config_.goal, world_.posters()[0], platform_.time());
+}
+
+nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog& log) const {
+  const double final_feature = last_finite(log.feature_error_px);
+  const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
+                       final_feature < scenario_.run.success_feature_px;
+  // Final errors are relative to the target: against the goal where the target has taken it.
+  nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(), goal_pose(),
+                                    final_feature, success);
+  m["learned_servo"] = {{"controller", config_.type == Type::learned ? "learned" : "ibvs"},
+                        {"model", model_path_},
+                        {"assumed_fx", config_.assumed.fx},
+                        {"assumed_cx", config_.assumed.cx},
+                        {"assumed_mount_y", config_.assumed_mount.position.y()},
+                        {"assumed_mount_yaw_deg", geometry::rad2deg(config_.assumed_mount.yaw)}};
+  if (const sim::Poster& target = world_.posters()[0]; target.motion.moving()) {
+    // Tracking: the robot's position error relative to the moving target, while it moves (after
+    // the approach: the last half of the motion) and when it stops.
+    const sim::Motion& mo = target.motion;
+    const double stop = std::min(mo.stop_s, run.time);
+    const double from = 0.5 * (mo.start_s + stop);
+    double sum = 0, worst = 0, at_stop = std::nan("");
+    int n = 0;
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const double e =
+          geometry::position_distance(log.truth[i], moved_goal(config_.goal, target, log.t[i]));
+      if (log.t[i] <= stop) at_stop = e;
+      if (log.t[i] < from || log.t[i] > stop) continue;
+      sum += e * e;
+      worst = std::max(worst, e);
+      ++n;
+    }
+    const Eigen::Vector3d d = mo.offset(run.time);
+    m["learned_servo"]["target"] = {
+        {"moving", true},
+        {"displacement_m", {d.x(), d.y()}},
+        {"tracking_rms_m", n ? nlohmann::json(std::sqrt(sum / n)) : nlohmann::json(nullptr)},
+        {"tracking_max_m", n ? nlohmann::json(worst) : nlohmann::json(nullptr)},
+        {"error_at_stop_m",
+         std::isfinite(at_stop) ? nlohmann::json(at_stop) : nlohmann::json(nullptr)}};
+  }
+  return m;
+}
+
+}  // namespace visnav::systems

@@ -1,0 +1,173 @@
+#include "systems/pbvs_fov/pbvs_fov.hpp"
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "systems/pbvs_fov/pbvs_parts.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/runtime/build_world.hpp"
+#include "visnav/sim/renderer.hpp"
+
+namespace visnav::systems {
+
+namespace {
+
+using geometry::deg2rad;
+using geometry::Pose2;
+using geometry::rad2deg;
+
+void parse_perception(const ConfigNode& n, PbvsConfig& c) {
+  require(n.defined(), "{}: a pbvs scenario needs a 'perception' section listing its features",
+          n.where());
+  n.check_keys({"features", "min_area_px", "min_features"});
+  const ConfigNode list = n.child("features");
+  require(list.is_sequence() && list.size() >= 2,
+          "{}: 'perception.features' must list at least 2 features {{hsv, height_m}}",
+          list.where());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const ConfigNode f = list.at(i);
+    f.check_keys({"hsv", "height_m"});
+    PbvsFeatureConfig fc;
+    const auto hsv = f.numbers("hsv", {fc.hsv.begin(), fc.hsv.end()}, 6);
+    for (std::size_t k = 0; k < 6; ++k) {
+      const double hi = (k % 3 == 0) ? 180 : 255;
+      require(hsv[k] >= 0 && hsv[k] <= hi, "{}: HSV value {} out of range [0, {}]", f.where(),
+              hsv[k], hi);
+      fc.hsv[k] = hsv[k];
+    }
+    fc.height_m = f.number("height_m", fc.height_m, 0.0, 10.0);
+    c.features.push_back(fc);
+  }
+  c.min_area_px = n.integer("min_area_px", c.min_area_px, 1, 1 << 24);
+  c.min_features =
+      n.integer("min_features", c.min_features, 1, static_cast<int>(c.features.size()));
+}
+
+void parse_controller(const ConfigNode& n, control::PbvsFovController::Options& o,
+                      estimation::FeatureEkfOptions& e) {
+  if (!n.defined()) return;
+  std::vector<std::string> keys{"type", "goal"};
+  keys.insert(keys.end(), pbvs_option_keys().begin(), pbvs_option_keys().end());
+  n.check_keys(keys);
+  n.choice("type", "pbvs", {"pbvs"});
+  o.goal = parse_pose(n.child("goal"), o.goal);
+  parse_pbvs_options(n, o, e);
+}
+
+vision::ColourTargetOptions feature_options(const PbvsConfig& c, const PbvsFeatureConfig& f) {
+  vision::ColourTargetOptions o;
+  o.ranges = {{cv::Scalar(f.hsv[0], f.hsv[1], f.hsv[2]), cv::Scalar(f.hsv[3], f.hsv[4], f.hsv[5])}};
+  o.min_area_px = c.min_area_px;
+  // A poster 4-5 m away is a blob of about ten pixels: its outline is far from a clean 4-gon.
+  o.quad_area_tolerance = 0.3;
+  return o;
+}
+
+}  // namespace
+
+PbvsConfig parse_pbvs_config(const Scenario& s, bool switching) {
+  PbvsConfig c;
+  c.controller.switching = switching;
+  c.controller.max_v = s.safety.max_v;
+  c.controller.max_omega = s.safety.max_omega;
+  parse_perception(s.perception_node, c);
+  parse_controller(s.controller_node, c.controller, c.ekf);
+  complete_pbvs_options(s, c.controller, c.ekf);
+  return c;
+}
+
+SystemInfo pbvs_system(bool switching) {
+  SystemInfo info;
+  info.name = switching ? "pbvs-fov" : "pbvs-single-law";
+  info.description = switching ? "PBVS with EKF localisation and five switched Lyapunov laws "
+                                 "keeping the features in view (from PBVS Towards IBVS, 1.3)"
+                               : "PBVS with EKF localisation and the Lyapunov law (1.7) alone, "
+                                 "no field-of-view switching (from PBVS Towards IBVS, 1.3)";
+  info.docs = "docs/pbvs-fov.md";
+  info.parse = [switching](const Scenario& s) { return std::any(parse_pbvs_config(s, switching)); };
+  info.simulate = [](const Scenario& s) { return std::make_unique<PbvsPipeline>(s); };
+  return info;
+}
+
+SystemInfo pbvs_fov_system() { return pbvs_system(true); }
+
+PbvsPipeline::PbvsPipeline(const Scenario& scenario)
+    : SimulatedPipeline(scenario), config_(system_config<PbvsConfig>(scenario_)) {
+  const Scenario& s = scenario_;
+  const std::size_t n = config_.features.size();
+  require(world_.posters().size() == n, "scenario '{}': {} features but {} posters in the world",
+          s.name, n, world_.posters().size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const sim::Poster& p = world_.posters()[i];
+    require(std::abs(p.centre.z() - config_.features[i].height_m) < 0.01,
+            "scenario '{}': feature {} has height_m {} but its poster's centre is at {} m", s.name,
+            i, config_.features[i].height_m, p.centre.z());
+    true_features_.push_back(p.centre.head<2>());
+  }
+  std::vector<vision::ColourTargetOptions> options;
+  for (const auto& f : config_.features) options.push_back(feature_options(config_, f));
+  perception_ = std::make_unique<vision::ColourFeaturesPerception>(options, config_.min_features);
+
+  sim::RenderOptions ro = render_options(s.camera);
+  sim::Renderer renderer(camera_, ro);
+  Rng goal_rng = rng_.split();
+  renderer.render(world_, platform_.world_T_camera(config_.controller.goal), goal_image_,
+                  &goal_rng);
+
+  const vision::ColourFeatures goal = perception_->detect(goal_image_);
+  std::vector<double> heights;
+  for (std::size_t i = 0; i < n; ++i) {
+    require(goal.pixels[i].has_value(),
+            "scenario '{}': feature {} is not seen in the goal image "
+            "({})",
+            s.name, i, goal.status[i]);
+    desired_.push_back(*goal.pixels[i]);
+    heights.push_back(config_.features[i].height_m);
+  }
+  localisation_.emplace(config_.ekf, config_.controller.goal, heights, goal.pixels, s.name);
+
+  controller_ = std::make_unique<control::PbvsFovController>(config_.controller);
+  sim_camera_ = std::make_unique<sim::SimulatedCamera>(
+      world_, renderer, [this] { return platform_.true_world_T_camera(); },
+      [this] { return platform_.time(); }, s.camera.latency_frames, rng_.split());
+  safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
+}
+
+Loop PbvsPipeline::loop() {
+  Loop loop =
+      platform_.loop(sim_camera_.get(), perception_.get(), controller_.get(), safety_.get());
+  loop.estimate = [this](const vision::Observation& o, const Pose2& odometry) {
+    return estimate(o, odometry);
+  };
+  return loop;
+}
+
+estimation::Estimate PbvsPipeline::estimate(const vision::Observation& obs, const Pose2& odometry) {
+  const auto* features = obs.payload_as<vision::ColourFeatures>();
+  static const std::vector<std::optional<Eigen::Vector2d>> none;
+  return localisation_->estimate(obs.valid && features ? features->pixels : none, odometry,
+                                 platform_.robot().true_pose(), platform_.time());
+}
+
+nlohmann::json PbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
+  const FovSummary fov = fov_summary(log, config_.controller.robot_T_camera, true_features_,
+                                     config_.controller.half_fov_rad);
+  const Pose2 final_pose = platform_.robot().true_pose();
+  const Pose2& goal = config_.controller.goal;
+  const bool parked =
+      geometry::position_distance(final_pose, goal) <= config_.controller.dead_zone_m + 0.05;
+  const bool success = run.status == control::Status::converged && parked && fov.violations == 0;
+  nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
+                                    last_finite(log.feature_error_px), success);
+  m["fov"] = fov_metrics(fov, config_.controller, controller_->switches());
+  m["ekf"] = localisation_->metrics();
+  return m;
+}
+
+std::vector<std::pair<std::string, std::string>> PbvsPipeline::extra_plots(
+    const RunLog& log) const {
+  return pbvs_plots(log, config_.controller, true_features_, &*localisation_);
+}
+
+}  // namespace visnav::systems

@@ -1,0 +1,55 @@
+// Closed loops of the PBVS system ("from PBVS Towards IBVS", section 1.3) on rendered images:
+// the posters found in every frame, the EKF's pose fed to the controller. pbvs-fov parks with
+// every feature inside the semi-aperture; pbvs-single-law, from the same start, lets features
+// out (the control case and the paper's reason for switching); bad keys are exit code 2.
+#include <gtest/gtest.h>
+
+#include "tests/cli/cli_helpers.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/runtime/run_scenario.hpp"
+
+using namespace visnav::runtime;
+
+namespace {
+
+nlohmann::json run(const std::string& name, std::vector<std::string> overrides = {}) {
+  overrides.insert(overrides.begin(), "run.video=false");
+  RunScenarioOptions o;
+  o.write_outputs = false;
+  return run_scenario(load_scenario(name, overrides), o).metrics;
+}
+
+TEST(PbvsFov, ParksWithEveryFeatureInView) {
+  const nlohmann::json m = run("pbvs-fov");
+  EXPECT_TRUE(m["success"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["status"], "converged");
+  EXPECT_EQ(m["fov"]["violations"].get<int>(), 0);
+  EXPECT_LT(m["fov"]["max_bearing_deg"].get<double>(), 30.0);
+  EXPECT_GE(m["fov"]["switches"].get<int>(), 1);
+  EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.3);  // the dead zone, 0.25 m
+  EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 3.0);
+  EXPECT_LT(m["ekf"]["final_position_error_m"].get<double>(), 0.1);
+  EXPECT_LT(m["ekf"]["nees_mean"].get<double>(), 30.0);
+}
+
+TEST(PbvsFov, TheSingleLawLetsFeaturesOut) {
+  const nlohmann::json m = run("pbvs-single-law");
+  EXPECT_GT(m["fov"]["violations"].get<int>(), 0) << m.dump(2);
+  EXPECT_GT(m["fov"]["max_bearing_deg"].get<double>(), 30.0);
+  EXPECT_EQ(m["fov"]["switches"].get<int>(), 0);
+  EXPECT_FALSE(m["success"].get<bool>());
+}
+
+TEST(PbvsFov, BadConfigurationIsExitCode2) {
+  for (const std::string bad :
+       {"--set controller.threshold_deg=40", "--set controller.lamda=2",
+        "--set perception.features.0.height_m=0.5", "--set controller.ekf.pixel_sigma=-1"}) {
+    const visnav::test::CliResult r = visnav::test::run_cli("run pbvs-fov --quiet " + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find('\n'), std::string::npos);
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  }
+  EXPECT_THROW(load_scenario("pbvs-fov", {"perception.colour=1"}), visnav::Error);
+}
+
+}  // namespace

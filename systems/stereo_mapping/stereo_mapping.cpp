@@ -1,0 +1,320 @@
+#include "systems/stereo_mapping/stereo_mapping.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "visnav/core/error.hpp"
+#include "visnav/core/stats.hpp"
+#include "visnav/geometry/se3.hpp"
+#include "visnav/io/plots.hpp"
+#include "visnav/mapping/stereo_perception.hpp"
+#include "visnav/runtime/build_world.hpp"
+#include "visnav/runtime/run_log.hpp"
+#include "visnav/sim/outdoor_truth.hpp"
+
+namespace visnav::systems {
+
+namespace {
+
+void parse_perception(const ConfigNode& p, StereoMappingConfig& c) {
+  if (!p.defined()) return;
+  p.check_keys({"baseline_m", "max_disparity", "block_size", "min_texture", "max_depth_m", "cell_m",
+                "features_per_bucket", "fast_threshold", "seed"});
+  auto& m = c.mapping;
+  c.baseline_m = p.number("baseline_m", c.baseline_m, 0.01, 10);
+  m.disparity.max_disparity = p.integer("max_disparity", m.disparity.max_disparity, 16, 512);
+  m.disparity.block_size = p.integer("block_size", m.disparity.block_size, 1, 31);
+  m.disparity.min_texture = p.number("min_texture", m.disparity.min_texture, 0, 255);
+  m.cloud.max_depth_m = p.number("max_depth_m", m.cloud.max_depth_m, 1, 1000);
+  const double cell = p.number("cell_m", m.local_grid.geometry.resolution_m, 0.02, 2);
+  // The local grid keeps its extent (10 m ahead, 5 m each side) and the global map its extent
+  // (80 m x 60 m) at the new cell size.
+  auto rescale = [cell](mapping::GridGeometry& g) {
+    const double w = g.cols * g.resolution_m, h = g.rows * g.resolution_m;
+    g.resolution_m = cell;
+    g.cols = static_cast<int>(std::round(w / cell));
+    g.rows = static_cast<int>(std::round(h / cell));
+  };
+  rescale(m.local_grid.geometry);
+  rescale(m.fusion.geometry);
+  m.odometry.features_per_bucket =
+      p.integer("features_per_bucket", m.odometry.features_per_bucket, 1, 1000);
+  m.odometry.fast_threshold = p.integer("fast_threshold", m.odometry.fast_threshold, 1, 255);
+  m.seed = static_cast<std::uint64_t>(p.integer("seed", static_cast<int>(m.seed), 0));
+}
+
+void parse_controller(const Scenario& s, StereoMappingConfig& c) {
+  auto& f = c.follower;
+  f.max_v = s.safety.max_v;
+  f.max_omega = s.safety.max_omega;
+  const ConfigNode& n = s.controller_node;
+  if (n.defined()) {
+    n.check_keys({"type", "route", "length_m", "spacing_m", "waypoints", "lookahead_m", "max_v",
+                  "max_omega", "approach_gain", "turn_in_place_deg", "goal_tolerance_m"});
+    n.choice("type", "waypoints", {"waypoints"});
+    c.route = n.choice("route", c.route, {"corridor", "waypoints"});
+    require(c.route == "waypoints" || !n.has("waypoints"),
+            "{}: 'waypoints' needs 'route: waypoints'", n.where("waypoints"));
+    c.length_m = n.number("length_m", c.length_m, 1, 1e4);
+    c.spacing_m = n.number("spacing_m", c.spacing_m, 0.05, 100);
+    if (c.route == "waypoints") {
+      require(n.has("waypoints"), "{}: 'route: waypoints' needs a 'waypoints' list", n.where());
+      c.waypoints = parse_waypoints(n.child("waypoints"));
+    }
+    f.lookahead_m = n.number("lookahead_m", f.lookahead_m, 0.05, 100);
+    f.max_v = n.number("max_v", f.max_v, 0.01, 10);
+    f.max_omega = n.number("max_omega", f.max_omega, 0.01, 20);
+    f.approach_gain = n.number("approach_gain", f.approach_gain, 0.01, 100);
+    f.turn_in_place_rad = geometry::deg2rad(
+        n.number("turn_in_place_deg", geometry::rad2deg(f.turn_in_place_rad), 1, 180));
+    f.goal_tolerance_m = n.number("goal_tolerance_m", f.goal_tolerance_m, 0.01, 100);
+  }
+  if (c.route == "corridor") {
+    // From the start along the corridor's centre line, x increasing.
+    sim::OutdoorScene corridor;  // corridor_y needs only the options, not the meshes
+    corridor.options = s.world.outdoor;
+    c.waypoints.clear();
+    const int n_points = static_cast<int>(std::ceil(c.length_m / c.spacing_m));
+    for (int i = 0; i <= n_points; ++i) {
+      const double x = s.start.x + std::min(c.length_m, i * c.spacing_m);
+      c.waypoints.emplace_back(x, corridor.corridor_y(x));
+    }
+  }
+  f.validate();
+}
+
+}  // namespace
+
+StereoMappingConfig parse_stereo_mapping_config(const Scenario& s) {
+  StereoMappingConfig c = parse_stereo_perception_config(s);
+  parse_controller(s, c);
+  return c;
+}
+
+StereoMappingConfig parse_stereo_perception_config(const Scenario& s) {
+  require(s.world.type == "outdoor", "{}: system {} needs 'world.type: outdoor'", s.source,
+          s.system);
+  StereoMappingConfig c;
+  parse_perception(s.perception_node, c);
+  const camera::Intrinsics& K = s.camera.intrinsics;
+  require(K.fx == K.fy, "{}: stereo-mapping needs square pixels (fx = fy), got {} and {}", s.source,
+          K.fx, K.fy);
+  c.mapping.geometry = {K.fx, c.baseline_m, K.cx, K.cy};
+  c.mapping.odometry.max_disparity = c.mapping.disparity.max_disparity;
+  c.mapping.validate();
+  return c;
+}
+
+SystemInfo stereo_mapping_system() {
+  SystemInfo info;
+  info.name = "stereo-mapping";
+  info.description =
+      "stereo visual odometry, ground plane, local grids and the global map "
+      "(Stereo-Based Visual Navigation ... Unknown Environments, section 3)";
+  info.docs = "docs/stereo-navigation.md";
+  info.parse = [](const Scenario& s) { return std::any(parse_stereo_mapping_config(s)); };
+  info.simulate = [](const Scenario& s) { return std::make_unique<StereoMappingPipeline>(s); };
+  return info;
+}
+
+StereoMappingPipeline::StereoMappingPipeline(const Scenario& s)
+    : StereoMappingPipeline(s, system_config<StereoMappingConfig>(s)) {}
+
+StereoMappingPipeline::StereoMappingPipeline(const Scenario& s, StereoMappingConfig config)
+    : scenario_(s),
+      config_(std::move(config)),
+      scene_(sim::make_outdoor_scene(s.world.outdoor)),
+      camera_(s.camera.intrinsics, s.camera.distortion),
+      rng_(static_cast<std::uint64_t>(s.run.seed)),
+      platform_(s, rng_.split()) {
+  require(s.camera.distortion.is_zero(),
+          "{}: stereo-mapping renders a rectified pair: camera.distortion must be zero", s.source);
+  sim::RenderOptions ro = render_options(s.camera);
+  auto true_left = [this] {
+    true_cameras_.push_back(world_T_camera(platform_.robot().true_pose()));
+    return true_cameras_.back();
+  };
+  camera_source_ = std::make_unique<sim::SimulatedStereoCamera>(
+      scene_.world, sim::Renderer(camera_, ro), true_left, [this] { return platform_.time(); },
+      config_.baseline_m, false, rng_.split());
+  mapper_ = std::make_unique<mapping::StereoMapper>(config_.mapping);
+  perception_ = std::make_unique<mapping::StereoMappingPerception>(*mapper_);
+  if (!config_.waypoints.empty()) {
+    controller_ = std::make_unique<control::WaypointFollower>(config_.waypoints, config_.follower);
+  }
+  safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
+}
+
+Eigen::Isometry3d StereoMappingPipeline::world_T_camera(const geometry::Pose2& robot) const {
+  // camera_pose_on_ground with zero height and pitch is world_T_base * body_R_optical.
+  const Eigen::Isometry3d world_T_base =
+      sim::camera_pose_on_ground(scene_, robot.x, robot.y, robot.theta, 0.0, 0.0) *
+      Eigen::Isometry3d(geometry::body_R_optical().transpose());
+  return world_T_base * platform_.robot_T_camera();
+}
+
+geometry::Pose2 StereoMappingPipeline::goal_pose() const {
+  const auto& w = config_.waypoints;
+  if (w.size() < 2) return scenario_.start;
+  const Eigen::Vector2d d = w.back() - w[w.size() - 2];
+  return {w.back().x(), w.back().y(), std::atan2(d.y(), d.x())};
+}
+
+Loop StereoMappingPipeline::loop() {
+  return platform_.loop(camera_source_.get(), perception_.get(), controller_.get(), safety_.get());
+}
+
+bool StereoMappingPipeline::truth(std::vector<Eigen::Isometry3d>& true_cameras,
+                                  Eigen::Isometry3d& world_T_map) const {
+  const auto& frames = mapper_->trajectory_frames();
+  if (frames.empty()) return false;
+  true_cameras.clear();
+  for (const auto k : frames) true_cameras.push_back(true_cameras_.at(static_cast<std::size_t>(k)));
+  world_T_map = true_cameras.front() * mapper_->trajectory().front().inverse();
+  return true;
+}
+
+nlohmann::json StereoMappingPipeline::metrics(const RunResult& run, const RunLog& log) const {
+  const geometry::Pose2 final_pose = platform_.robot().true_pose();
+  const geometry::Pose2 goal = goal_pose();
+  const bool success = run.status == control::Status::converged;
+  nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
+                                    std::numeric_limits<double>::quiet_NaN(), success);
+  nlohmann::json st;
+  st["resolution"] = fmt::format("{}x{}", camera_.intrinsics().width, camera_.intrinsics().height);
+  st["frames"] = true_cameras_.size();
+  st["mapped_frames"] = mapper_->trajectory().size();
+  st["vo_failures"] = mapper_->odometry_failures();
+  st["map_updates"] = mapper_->map().updates();
+  // Wheel odometry's final error, for comparison with the visual odometry's.
+  const double length = path_length(log);
+  if (!log.truth.empty()) {
+    const double e = geometry::position_distance(log.odometry.back(), log.truth.back());
+    st["wheel_odometry"] = {{"final_error_m", e},
+                            {"drift_percent", length > 0 ? 100.0 * e / length : 0.0}};
+  }
+  std::vector<Eigen::Isometry3d> true_cameras;
+  Eigen::Isometry3d world_T_map;
+  if (truth(true_cameras, world_T_map)) {
+    const mapping::DriftResult d = mapping::evaluate_drift(mapper_->trajectory(), true_cameras);
+    st["drift"] = {{"path_length_m", d.path_length_m},
+                   {"final_error_m", d.final_error_m},
+                   {"drift_percent", d.drift_percent},
+                   {"max_error_m", d.max_error_m},
+                   {"heading_error_deg", d.final_heading_error_deg},
+                   {"rotation_error_deg", d.final_rotation_error_deg}};
+    int nees_frames = 0;
+    const double nees = mapping::trajectory_nees_mean(
+        mapper_->trajectory(), mapper_->trajectory_covariances(), true_cameras, &nees_frames);
+    // 3 for a consistent covariance (frames of one run are correlated: no chi2 interval here;
+    // the sim tests check it over independent runs).
+    st["vo"] = {{"nees_mean", nees}, {"nees_frames", nees_frames}, {"nees_expected", 3.0}};
+    const mapping::Grid map = mapper_->classified_map();
+    const mapping::Grid truth_grid = sim::outdoor_truth_grid(scene_, map.geometry, world_T_map,
+                                                             true_cameras, camera_.intrinsics());
+    const mapping::MapQuality q = mapping::compare_maps(map, truth_grid);
+    st["map"] = {{"occupied_iou", q.occupied_iou},
+                 {"free_iou", q.free_iou},
+                 {"unknown_iou", q.unknown_iou},
+                 {"occupied_precision", q.occupied_precision},
+                 {"occupied_recall", q.occupied_recall},
+                 {"occupied_cells", map.count(mapping::kOccupied)},
+                 {"free_cells", map.count(mapping::kFree)},
+                 {"resolution_m", map.geometry.resolution_m}};
+  }
+  // Per-stage medians over the steps (from the perception's log copy).
+  nlohmann::json stages = nlohmann::json::object();
+  for (const char* name :
+       {"odometry_ms", "disparity_ms", "cloud_ms", "ground_ms", "local_grid_ms", "fusion_ms"}) {
+    std::vector<double> v;
+    for (const auto& d : log.diagnostics) {
+      const auto it = d.find(name);
+      if (it != d.end()) v.push_back(it->second);
+    }
+    stages[name] = median(v);
+  }
+  st["stage_ms_median"] = stages;
+  m["stereo"] = st;
+  return m;
+}
+
+std::vector<std::pair<std::string, std::string>> StereoMappingPipeline::extra_plots(
+    const RunLog& log) const {
+  std::vector<std::pair<std::string, std::string>> plots;
+  std::vector<Eigen::Isometry3d> true_cameras;
+  Eigen::Isometry3d world_T_map;
+  if (!truth(true_cameras, world_T_map)) return plots;
+  // Paths of the robot base: truth and wheel odometry from the log; visual odometry as the
+  // camera poses in the world, moved back to the base by the mount.
+  const Eigen::Isometry3d camera_T_robot = platform_.robot_T_camera().inverse();
+  io::NamedPath truth_path{"true", {}, {}, "#2ca02c", false};
+  io::NamedPath odo_path{"wheel odometry", {}, {}, "#ff7f0e", true};
+  io::NamedPath vo_path{"visual odometry", {}, {}, "#1f77b4", false};
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    truth_path.xs.push_back(log.truth[i].x);
+    truth_path.ys.push_back(log.truth[i].y);
+    odo_path.xs.push_back(log.odometry[i].x);
+    odo_path.ys.push_back(log.odometry[i].y);
+  }
+  for (const auto& T : mapper_->trajectory()) {
+    const Eigen::Vector3d p = (world_T_map * T * camera_T_robot).translation();
+    vo_path.xs.push_back(p.x());
+    vo_path.ys.push_back(p.y());
+  }
+  io::TopViewOptions to;
+  to.title = "Global map (occupied cells) with the true, visual and wheel odometry paths";
+  to.width = 900;
+  io::SvgPlot map_plot = io::top_view_plot({truth_path, odo_path, vo_path}, {}, to);
+  // Occupied cells of the global map in the world, as small squares (scaled to about one cell).
+  const mapping::Grid map = mapper_->classified_map();
+  io::MarkerSeries occupied{"occupied (map)", {},  {},  io::MarkerShape::kSquare,
+                            "#222222",        1.0, true};
+  io::MarkerSeries truth_cells{"obstacle (truth)", {},  {},  io::MarkerShape::kSquare,
+                               "#f4a3a3",          1.0, true};
+  double x_lo = 1e9, x_hi = -1e9;
+  for (double x : truth_path.xs) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+  const mapping::Grid truth_grid = sim::outdoor_truth_grid(scene_, map.geometry, world_T_map,
+                                                           true_cameras, camera_.intrinsics());
+  for (int r = 0; r < map.cells.rows; ++r)
+    for (int c = 0; c < map.cells.cols; ++c) {
+      const bool est = map.cells.at<std::uint8_t>(r, c) == mapping::kOccupied;
+      const bool tru = truth_grid.cells.at<std::uint8_t>(r, c) == mapping::kOccupied;
+      if (!est && !tru) continue;
+      const Eigen::Vector2d cc = map.geometry.cell_centre(r, c);
+      const Eigen::Vector3d w = world_T_map * Eigen::Vector3d(cc.x(), cc.y(), 0.0);
+      auto& series = est ? occupied : truth_cells;
+      series.xs.push_back(w.x());
+      series.ys.push_back(w.y());
+      if (tru && est) {  // both: also the truth underneath
+        truth_cells.xs.push_back(w.x());
+        truth_cells.ys.push_back(w.y());
+      }
+    }
+  const double span = std::max(10.0, x_hi - x_lo + 20.0);  // the seen map reaches ~10 m ahead
+  const double px_per_cell = 0.8 * to.width / span * map.geometry.resolution_m;
+  occupied.size = truth_cells.size = std::max(0.6, 0.5 * px_per_cell);
+  map_plot.add_markers(truth_cells);
+  map_plot.add_markers(occupied);
+  plots.emplace_back("stereo_map", map_plot.to_svg());
+
+  // Drift against distance: the visual odometry (camera poses) and wheel odometry (base poses).
+  const mapping::DriftResult d = mapping::evaluate_drift(mapper_->trajectory(), true_cameras);
+  io::SvgPlot::Options po;
+  po.title = "Odometry drift against distance travelled";
+  po.x_label = "distance [m]";
+  po.y_label = "position error [m]";
+  io::SvgPlot drift(po);
+  drift.add_line("visual odometry", d.distance_m, d.error_m, "#1f77b4");
+  std::vector<double> dist, err;
+  double s = 0.0;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    if (i > 0) s += geometry::position_distance(log.truth[i], log.truth[i - 1]);
+    dist.push_back(s);
+    err.push_back(geometry::position_distance(log.odometry[i], log.truth[i]));
+  }
+  drift.add_line("wheel odometry", dist, err, "#ff7f0e", true);
+  plots.emplace_back("drift", drift.to_svg());
+  return plots;
+}
+
+}  // namespace visnav::systems

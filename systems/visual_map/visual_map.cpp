@@ -1,0 +1,304 @@
+#include "systems/visual_map/visual_map.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "visnav/core/error.hpp"
+#include "visnav/io/svg_plot.hpp"
+#include "visnav/runtime/build_world.hpp"
+#include "visnav/sim/renderer.hpp"
+#include "visnav/sim/simulated_robot.hpp"
+
+namespace visnav::systems {
+
+namespace {
+
+using geometry::deg2rad;
+using geometry::Pose2;
+using geometry::rad2deg;
+
+void parse_perception(const ConfigNode& p, VisualMapConfig& c) {
+  if (!p.defined()) return;
+  p.check_keys({"map", "max_features", "contrast_threshold", "grid", "ratio", "overlap_threshold",
+                "edge_min_inliers", "min_baseline_m", "retrieval_min_inliers",
+                "localise_min_inliers", "advance_min_inliers", "reprojection_px"});
+  c.map_file = p.get<std::string>("map", c.map_file);
+  auto& f = c.build.features;
+  f.type = vision::FeatureType::kSift;
+  f.max_features = p.integer("max_features", f.max_features, 50, 100000);
+  f.sift_contrast_threshold = p.number("contrast_threshold", f.sift_contrast_threshold, 0, 1);
+  const auto grid = p.numbers("grid", {0, 0, 0}, 3);
+  for (double g : grid)
+    require(g >= 0 && g <= 1000 && g == std::floor(g), "{}: grid values must be integers 0..1000",
+            p.where("grid"));
+  f.grid_cols = static_cast<int>(grid[0]);
+  f.grid_rows = static_cast<int>(grid[1]);
+  f.max_per_cell = static_cast<int>(grid[2]);
+  const double ratio = p.number("ratio", c.build.match.matching.ratio, 0, 1);
+  c.build.match.matching.ratio = ratio;
+  c.build.overlap_threshold = p.number("overlap_threshold", c.build.overlap_threshold, 0.01, 0.99);
+  c.build.edge_min_inliers = p.integer("edge_min_inliers", c.build.edge_min_inliers, 8, 100000);
+  c.build.min_baseline_m = p.number("min_baseline_m", c.build.min_baseline_m, 0.01, 100);
+  auto& n = c.navigation;
+  n.retrieval_min_inliers = p.integer("retrieval_min_inliers", n.retrieval_min_inliers, 8, 100000);
+  n.localise.min_inliers = p.integer("localise_min_inliers", n.localise.min_inliers, 6, 100000);
+  n.advance_min_inliers = p.integer("advance_min_inliers", n.advance_min_inliers, 6, 100000);
+  n.localise.reprojection_px = p.number("reprojection_px", n.localise.reprojection_px, 0.1, 100);
+  n.localise.matching.ratio = ratio;
+}
+
+void parse_explore(const ConfigNode& e, VisualMapConfig& c) {
+  if (!e.defined()) return;
+  e.check_keys({"start", "waypoints", "dt", "max_time", "lookahead_m", "max_v"});
+  c.explore_start = parse_pose(e.child("start"), c.explore_start);
+  if (e.has("waypoints")) c.route = parse_waypoints(e.child("waypoints"));
+  c.explore_dt = e.number("dt", c.explore_dt, 0.01, 10);
+  c.explore_max_time = e.number("max_time", c.explore_max_time, 1, 1e5);
+  c.follower.lookahead_m = e.number("lookahead_m", c.follower.lookahead_m, 0.05, 100);
+  c.follower.max_v = e.number("max_v", c.follower.max_v, 0.01, 10);
+}
+
+void parse_controller(const ConfigNode& n, VisualMapConfig& c) {
+  if (!n.defined()) return;
+  n.check_keys({"type", "goal_node", "explore", "lambda", "dead_zone_m", "heading_tolerance_deg",
+                "max_v", "max_omega", "reach_m", "fix_gain", "success_position_m",
+                "success_heading_deg"});
+  n.choice("type", "visual-map", {"visual-map"});
+  c.navigation.goal_node = n.integer("goal_node", c.navigation.goal_node, 0, 100000);
+  parse_explore(n.child("explore"), c);
+  auto& l = c.law;
+  l.lambda = n.number("lambda", l.lambda, 1e-3, 100);
+  l.dead_zone_m = n.number("dead_zone_m", l.dead_zone_m, 1e-3, 10);
+  l.heading_tolerance_rad =
+      deg2rad(n.number("heading_tolerance_deg", rad2deg(l.heading_tolerance_rad), 1e-3, 90));
+  l.max_v = n.number("max_v", l.max_v, 1e-3, 10);
+  l.max_omega = n.number("max_omega", l.max_omega, 1e-3, 20);
+  c.navigation.reach_m = n.number("reach_m", c.navigation.reach_m, 0.01, 100);
+  c.fix_gain = n.number("fix_gain", c.fix_gain, 0.01, 1);
+  c.success_position_m = n.number("success_position_m", c.success_position_m, 0, 100);
+  c.success_heading_deg = n.number("success_heading_deg", c.success_heading_deg, 0, 180);
+}
+
+std::vector<double> xs_of(const std::vector<Pose2>& poses) {
+  std::vector<double> v;
+  for (const auto& p : poses) v.push_back(p.x);
+  return v;
+}
+std::vector<double> ys_of(const std::vector<Pose2>& poses) {
+  std::vector<double> v;
+  for (const auto& p : poses) v.push_back(p.y);
+  return v;
+}
+
+}  // namespace
+
+VisualMapConfig parse_visual_map_config(const Scenario& s) {
+  VisualMapConfig c;
+  c.build.features.max_features = 800;
+  c.law.max_v = s.safety.max_v;
+  c.law.max_omega = s.safety.max_omega;
+  c.follower.max_v = std::min(0.3, s.safety.max_v);
+  c.follower.max_omega = s.safety.max_omega;
+  parse_perception(s.perception_node, c);
+  parse_controller(s.controller_node, c);
+  c.navigation.features = c.build.features;
+  c.navigation.retrieval = c.build.match;
+  c.law.switching = true;
+  c.law.validate();
+  c.follower.validate();
+  require(!c.map_file.empty() || c.route.size() >= 2,
+          "scenario '{}': a visual-map scenario needs a map (perception.map) or an exploration "
+          "route (controller.explore.waypoints)",
+          s.name);
+  return c;
+}
+
+SystemInfo visual_map_system() {
+  SystemInfo info;
+  info.name = "visual-map";
+  info.description =
+      "hybrid visual map: exploration, SIFT retrieval of a kidnapped start, "
+      "node path and PBVS node to node (from PBVS Towards IBVS, 1.3.4)";
+  info.docs = "docs/visual-map.md";
+  info.parse = [](const Scenario& s) { return std::any(parse_visual_map_config(s)); };
+  info.simulate = [](const Scenario& s) { return std::make_unique<VisualMapPipeline>(s); };
+  return info;
+}
+
+VisualMapPipeline::VisualMapPipeline(const Scenario& scenario)
+    : SimulatedPipeline(scenario), config_(system_config<VisualMapConfig>(scenario_)) {
+  const Scenario& s = scenario_;
+  sim::Renderer renderer(camera_, render_options(s.camera));
+  Rng explore_rng = rng_.split();
+  mapping::VisualMap map;
+  if (config_.map_file.empty()) {
+    map = explore(renderer, std::move(explore_rng));
+  } else {
+    map = mapping::load_visual_map(config_.map_file);
+    mapping::check_map_camera(map, s.camera.intrinsics, config_.map_file);
+    const auto& first = map.nodes.front();
+    world_known_ = first.true_pose.has_value();
+    if (world_known_) world_T_map_ = *first.true_pose * first.pose.inverse();
+  }
+  require(config_.navigation.goal_node < static_cast<int>(map.nodes.size()),
+          "scenario '{}': controller.goal_node {} but the map has {} nodes (0..{})", s.name,
+          config_.navigation.goal_node, map.nodes.size(), map.nodes.size() - 1);
+  const mapping::MapNode& goal = map.nodes[config_.navigation.goal_node];
+  goal_world_ = goal.true_pose ? *goal.true_pose : to_world(goal.pose);
+  goal_image_ = goal.image;
+  if (goal_image_.empty())
+    renderer.render(world_, platform_.world_T_camera(goal_world_), goal_image_, nullptr);
+  perception_ = std::make_unique<mapping::VisualMapPerception>(std::move(map), config_.navigation);
+  controller_ = std::make_unique<control::NodeServoController>(config_.law);
+  sim_camera_ = std::make_unique<sim::SimulatedCamera>(
+      world_, renderer, [this] { return platform_.true_world_T_camera(); },
+      [this] { return platform_.time(); }, s.camera.latency_frames, rng_.split());
+  safety_ = std::make_unique<robot::SafetyFilter>(s.safety);
+}
+
+mapping::VisualMap VisualMapPipeline::explore(sim::Renderer& renderer, Rng rng) {
+  const Scenario& s = scenario_;
+  sim::SimulatedRobot robot(s.drive, config_.explore_start, s.odometry, rng.split());
+  control::WaypointFollower follower(config_.route, config_.follower);
+  mapping::VisualMapBuilder builder(s.camera.intrinsics, platform_.robot_T_camera(), config_.build);
+  Rng noise = rng.split();
+  cv::Mat image;
+  double t = 0.0;
+  for (; t <= config_.explore_max_time; t += config_.explore_dt) {
+    const Pose2 truth = robot.true_pose();
+    renderer.render(world_, platform_.world_T_camera(truth), image, &noise);
+    builder.add_frame(image, robot.odometry(), truth);
+    explore_path_.push_back(truth);
+    const estimation::Estimate e{robot.odometry(), Eigen::Matrix3d::Zero(), true};
+    const control::ControlOutput out = follower.step(vision::Observation{}, e, t);
+    if (out.status == control::Status::converged) break;
+    robot.command(out.twist);
+    robot.step(config_.explore_dt);
+  }
+  explore_time_ = t;
+  // The odometry frame is the world's (the robot's odometry starts at its true start), so the
+  // map frame sits at the first frame's odometry pose.
+  world_T_map_ = builder.odometry_T_map();
+  world_known_ = true;
+  mapping::VisualMap map = builder.finish();
+  require(map.nodes.size() >= 2,
+          "scenario '{}': the exploration made {} map node(s); the route "
+          "is too short or the scene has too few features",
+          s.name, map.nodes.size());
+  return map;
+}
+
+Pose2 VisualMapPipeline::to_world(const Pose2& map_pose) const {
+  if (!world_known_) return map_pose;
+  return world_T_map_ * map_pose;
+}
+
+Loop VisualMapPipeline::loop() {
+  Loop loop =
+      platform_.loop(sim_camera_.get(), perception_.get(), controller_.get(), safety_.get());
+  loop.estimate = [this](const vision::Observation& o, const Pose2& odometry) {
+    return estimate(o, odometry);
+  };
+  return loop;
+}
+
+estimation::Estimate VisualMapPipeline::estimate(const vision::Observation& obs,
+                                                 const Pose2& odometry) {
+  const auto* m = obs.payload_as<mapping::MapNavigationObservation>();
+  if (m && m->target >= 0 && (target_log_.empty() || target_log_.back().second != m->target))
+    target_log_.emplace_back(platform_.time(), m->target);
+  return fixes_.update(odometry, m && m->localised ? std::optional<Pose2>(m->pose) : std::nullopt);
+}
+
+nlohmann::json VisualMapPipeline::metrics(const RunResult& run, const RunLog& log) const {
+  const Pose2 final_pose = platform_.robot().true_pose();
+  const double pos = geometry::position_distance(final_pose, goal_world_);
+  const double head = rad2deg(geometry::heading_distance(final_pose, goal_world_));
+  const bool success = run.status == control::Status::converged &&
+                       pos <= config_.success_position_m && head <= config_.success_heading_deg;
+  nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal_world_,
+                                    std::numeric_limits<double>::quiet_NaN(), success);
+  const mapping::VisualMap& vm = map();
+  int points = 0;
+  for (const auto& n : vm.nodes) points += n.triangulated();
+  const auto visited = perception_->visited();
+  // The node the kidnapped start is truly nearest to (for judging the retrieval).
+  int nearest = -1;
+  double best = std::numeric_limits<double>::infinity();
+  if (!log.truth.empty()) {
+    for (std::size_t i = 0; i < vm.nodes.size(); ++i) {
+      const Pose2 w = vm.nodes[i].true_pose ? *vm.nodes[i].true_pose : to_world(vm.nodes[i].pose);
+      const double d = geometry::position_distance(w, log.truth.front()) +
+                       0.5 * geometry::heading_distance(w, log.truth.front());
+      if (d < best) {
+        best = d;
+        nearest = static_cast<int>(i);
+      }
+    }
+  }
+  m["map"] = {{"nodes", vm.nodes.size()},
+              {"edges", vm.edges.size()},
+              {"triangulated_points", points},
+              {"built", config_.map_file.empty()},
+              {"explore_time_s", explore_time_},
+              {"goal_node", config_.navigation.goal_node},
+              {"start_node", perception_->start_node()},
+              {"nearest_node_to_start", nearest},
+              {"route", perception_->route()},
+              {"visited", visited},
+              {"nodes_visited", visited.size()},
+              {"retrieval_inliers", perception_->retrieval_inliers()},
+              {"fixes", fixes_.fixes()}};
+  return m;
+}
+
+std::vector<std::pair<std::string, std::string>> VisualMapPipeline::extra_plots(
+    const RunLog& log) const {
+  const mapping::VisualMap& vm = map();
+  io::SvgPlot::Options o;
+  o.title = "Visual map: nodes, edges and paths";
+  o.x_label = "x [m]";
+  o.y_label = "y [m]";
+  o.equal_aspect = true;
+  o.auto_height = true;
+  io::SvgPlot plot(o);
+  std::vector<Pose2> nodes;
+  for (const auto& n : vm.nodes) nodes.push_back(n.true_pose ? *n.true_pose : to_world(n.pose));
+  bool named = false;
+  for (const auto& e : vm.edges) {
+    plot.add_line(named ? "" : "edges (shared features)", {nodes[e.a].x, nodes[e.b].x},
+                  {nodes[e.a].y, nodes[e.b].y}, "#bbbbbb", true);
+    named = true;
+  }
+  if (!explore_path_.empty())
+    plot.add_line("exploration (true)", xs_of(explore_path_), ys_of(explore_path_), "#2ca02c");
+  plot.add_line("navigation (true)", xs_of(log.truth), ys_of(log.truth), "#1f77b4");
+  io::MarkerSeries markers{"nodes", xs_of(nodes), ys_of(nodes), io::MarkerShape::kCircle,
+                           "#7f7f7f"};
+  plot.add_markers(markers);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    plot.add_annotation({nodes[i].x, nodes[i].y, std::to_string(i)});
+    const double a = nodes[i].theta;
+    plot.add_line("", {nodes[i].x, nodes[i].x + 0.3 * std::cos(a)},
+                  {nodes[i].y, nodes[i].y + 0.3 * std::sin(a)}, "#7f7f7f");
+  }
+  const auto visited = perception_->visited();
+  io::MarkerSeries route{"nodes visited", {}, {}, io::MarkerShape::kDiamond, "#ff7f0e"};
+  for (const int i : visited) {
+    route.xs.push_back(nodes[i].x);
+    route.ys.push_back(nodes[i].y);
+  }
+  plot.add_markers(route);
+  if (!log.truth.empty())
+    plot.add_marker("kidnapped start", log.truth.front().x, log.truth.front().y,
+                    io::MarkerShape::kSquare, "#2ca02c");
+  plot.add_marker("goal node", goal_world_.x, goal_world_.y, io::MarkerShape::kStar, "#d62728");
+  return {{"visual_map", plot.to_svg()}};
+}
+
+void VisualMapPipeline::write_files(const std::string& folder) const {
+  mapping::save_visual_map(map(), (std::filesystem::path(folder) / "map.yml").string());
+}
+
+}  // namespace visnav::systems

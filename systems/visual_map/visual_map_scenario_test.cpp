@@ -1,0 +1,82 @@
+// The hybrid visual map closed loop ("from PBVS Towards IBVS", section 1.3.4) on rendered
+// images: the exploration builds the map, the kidnapped robot recognises its node, follows the
+// node path and parks at the goal node. The map it wrote is then loaded by a second run; a
+// corrupt map or one from another camera is exit code 2 with one line.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "tests/cli/cli_helpers.hpp"
+#include "tests/support/temp_dir_test.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/mapping/visual_map.hpp"
+#include "visnav/runtime/run_scenario.hpp"
+
+using namespace visnav::runtime;
+
+namespace {
+
+class VisualMapRun : public visnav::test::TempDirTest {
+ protected:
+  VisualMapRun() : TempDirTest("visnav_visual_map_run_", false) {}
+};
+
+void expect_one_line_exit_2(const std::string& args, const std::string& expected) {
+  const visnav::test::CliResult r = visnav::test::run_cli(args);
+  EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
+}
+
+TEST_F(VisualMapRun, ParksAtTheGoalNodeFromAKidnappedStartAndItsMapLoads) {
+  RunScenarioOptions o;
+  o.out_dir = dir_.string();
+  const nlohmann::json m =
+      run_scenario(load_scenario("visual-map", {"run.video=false"}), o).metrics;
+  EXPECT_TRUE(m["success"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["status"], "converged");
+  EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.15);
+  EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 5.0);
+  const nlohmann::json& map = m["map"];
+  EXPECT_GE(map["nodes"].get<int>(), 8);
+  EXPECT_GE(map["nodes_visited"].get<int>(), 3) << "the goal is several nodes away";
+  EXPECT_EQ(map["visited"].back(), map["goal_node"]);
+  EXPECT_NE(map["start_node"], map["goal_node"]);
+
+  // The map file of the run: loaded, it has what the run reported.
+  const std::string map_file = file("map.yml");
+  const visnav::mapping::VisualMap vm = visnav::mapping::load_visual_map(map_file);
+  EXPECT_EQ(static_cast<int>(vm.nodes.size()), map["nodes"].get<int>());
+  EXPECT_EQ(static_cast<int>(vm.edges.size()), map["edges"].get<int>());
+
+  // Another camera: the map is refused, exit code 2, one line.
+  expect_one_line_exit_2("run visual-map --quiet --set run.video=false --set perception.map=" +
+                             map_file + " --set camera.fx=300",
+                         "another camera");
+  expect_one_line_exit_2("run visual-map --quiet --set run.video=false --set perception.map=" +
+                             map_file + " --set camera.width=640 --set camera.height=480",
+                         "another camera");
+  // A corrupt map (cut in half) and a file that is no map.
+  std::ifstream in(map_file, std::ios::binary);
+  const std::string text{std::istreambuf_iterator<char>(in), {}};
+  std::ofstream(file("cut.yml")) << text.substr(0, text.size() / 2);
+  expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + file("cut.yml"),
+                         "cut.yml");
+  std::ofstream(file("not.yml")) << "hello: [1, 2\n";
+  expect_one_line_exit_2("run visual-map --quiet --set perception.map=" + file("not.yml"),
+                         "not.yml");
+  expect_one_line_exit_2(
+      "run visual-map --quiet --set perception.map=" + map_file + " --set controller.goal_node=500",
+      "goal_node");
+}
+
+TEST(VisualMapConfig, BadKeysAreErrors) {
+  EXPECT_THROW(load_scenario("visual-map", {"perception.overlap=0.3"}), visnav::Error);
+  EXPECT_THROW(load_scenario("visual-map", {"controller.explore.speed=1"}), visnav::Error);
+  EXPECT_THROW(load_scenario("visual-map", {"perception.overlap_threshold=2"}), visnav::Error);
+  EXPECT_THROW(load_scenario("visual-map", {"controller.explore.waypoints=[[0, 0]]"}),
+               visnav::Error);
+  EXPECT_NO_THROW(load_scenario("visual-map", {}));
+}
+
+}  // namespace

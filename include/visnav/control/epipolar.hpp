@@ -126,6 +126,23 @@ class EpipolarController : public Controller {
   /// Restarts the epipoles' running medians from (ec, et), or empty if `valid` is false.
   void restart_epipole_history(double ec, double et, bool valid);
 
+  // step()'s parts: the epipoles' outlier filter, the phase changes (false: degenerate), one
+  // command per phase and the output.
+  struct Frame;
+  bool filter_epipoles(const Frame& f);
+  bool leave_seek(const Frame& f);
+  bool leave_init(const Frame& f);
+  void leave_approach(const Frame& f);
+  geometry::Twist2 servo_command(Frame& f);  // align and approach
+  geometry::Twist2 seek_command() const;
+  geometry::Twist2 last_metre_command(const Frame& f);
+  geometry::Twist2 offset_command(const Frame& f);
+  geometry::Twist2 rotate_command(const Frame& f);
+  /// End of a pass: another last metre at the heading just reached (see Options::scale_passes),
+  /// or done.
+  void finish_pass(const Frame& f);
+  ControlOutput command_output(const Frame& f, geometry::Twist2 cmd, bool rejected_now);
+
   Options options_;
   EpipolarPhase phase_ = EpipolarPhase::init;
   double phase_start_ = 0.0;

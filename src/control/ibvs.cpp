@@ -131,52 +131,143 @@ void IbvsController::reset() {
   best_time_ = std::numeric_limits<double>::quiet_NaN();
 }
 
+namespace {
+
+ControlOutput lost_output() {
+  ControlOutput out;
+  out.phase = to_string(IbvsPhase::lost);
+  out.status = Status::lost;
+  out.diagnostics = {{"feature_error_px", std::nan("")}, {"v_cmd", 0.0}, {"omega_cmd", 0.0}};
+  return out;
+}
+
+// Error e = s - s* (3.1) in normalised coordinates (3.2), and its size in pixels.
+struct FeatureError {
+  std::vector<Eigen::Vector2d> s;  // the current points, normalised
+  Eigen::VectorXd e;
+  double max_px = 0.0, centroid_du = 0.0, rms_px = 0.0;
+};
+
+FeatureError feature_error(const IbvsController::Options& o,
+                           const std::vector<Eigen::Vector2d>& desired_normalized,
+                           const std::vector<Eigen::Vector2d>& points) {
+  const std::size_t n = desired_normalized.size();
+  FeatureError fe{std::vector<Eigen::Vector2d>(n), Eigen::VectorXd(2 * n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    fe.s[i] = o.camera.pixel_to_normalized(points[i]);
+    fe.e.segment<2>(2 * static_cast<Eigen::Index>(i)) = fe.s[i] - desired_normalized[i];
+    fe.max_px = std::max(fe.max_px, (points[i] - o.desired_pixels[i]).norm());
+    fe.centroid_du += (points[i].x() - o.desired_pixels[i].x()) / static_cast<double>(n);
+  }
+  fe.rms_px = rms_pixel_error(points, o.desired_pixels);
+  return fe;
+}
+
+// Depth of each point for L (3.3); *fallback = 1 when measured depths were wanted but unusable.
+std::vector<double> point_depths(const IbvsController::Options& o, const vision::Observation& obs,
+                                 const std::vector<Eigen::Vector2d>& s,
+                                 const std::vector<double>& desired_depths, double* fallback) {
+  std::vector<double> Z;
+  switch (o.depth) {
+    case IbvsController::Depth::measured:
+      Z = obs.depths;
+      if (Z.size() != s.size() ||
+          !std::all_of(Z.begin(), Z.end(), [](double z) { return std::isfinite(z) && z > 0.0; })) {
+        Z = desired_depths;  // no usable range this frame: the constant desired depths
+        *fallback = 1.0;
+      }
+      break;
+    case IbvsController::Depth::apparent_size:
+      Z = depths_from_apparent_size(s, o.target_side_m);
+      break;
+    case IbvsController::Depth::desired:
+      Z = desired_depths;
+      break;
+  }
+  return Z;
+}
+
+// Rotation only: omega = -lambda n_w^+ e with n_w the omega column of N.
+geometry::Twist2 align_command(const Eigen::MatrixXd& N, const Eigen::VectorXd& e, double lambda) {
+  geometry::Twist2 cmd;
+  const Eigen::VectorXd nw = N.col(1);
+  const double nn = nw.squaredNorm();
+  cmd.omega = nn > 1e-12 ? -lambda * nw.dot(e) / nn : 0.0;
+  return cmd;
+}
+
+// (v, omega) = -lambda N^+ e, N^+ = (N^T N)^-1 N^T (3.5)-(3.6); SVD for a rank-deficient N.
+geometry::Twist2 servo_command(const Eigen::MatrixXd& N, const Eigen::VectorXd& e, double lambda) {
+  const Eigen::Vector2d u =
+      -lambda * N.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(e);
+  geometry::Twist2 cmd;
+  cmd.v = u.x();
+  cmd.omega = u.y();
+  return cmd;
+}
+
+// Scales (v, omega) uniformly into the limits, keeping the command's direction.
+void limit_speeds(const IbvsController::Options& o, geometry::Twist2& cmd) {
+  double scale = 1.0;
+  if (o.max_v > 0.0 && std::abs(cmd.v) > o.max_v) {
+    scale = std::min(scale, o.max_v / std::abs(cmd.v));
+  }
+  if (o.max_omega > 0.0 && std::abs(cmd.omega) > o.max_omega) {
+    scale = std::min(scale, o.max_omega / std::abs(cmd.omega));
+  }
+  cmd.v *= scale;
+  cmd.omega *= scale;
+}
+
+}  // namespace
+
 ControlOutput IbvsController::step(const vision::Observation& obs,
                                    const estimation::Estimate& /*estimate*/, double t) {
-  ControlOutput out;
   const std::size_t n = desired_normalized_.size();
   if (!obs.valid || obs.points.size() != n) {
     reset();
-    out.phase = to_string(IbvsPhase::lost);
-    out.status = Status::lost;
-    out.diagnostics = {{"feature_error_px", std::nan("")}, {"v_cmd", 0.0}, {"omega_cmd", 0.0}};
-    return out;
+    return lost_output();
   }
-
-  // Error e = s - s* (3.1) in normalised coordinates (3.2).
-  std::vector<Eigen::Vector2d> s(n);
-  Eigen::VectorXd e(2 * n);
-  double max_px = 0.0, centroid_du = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    s[i] = options_.camera.pixel_to_normalized(obs.points[i]);
-    e.segment<2>(2 * static_cast<Eigen::Index>(i)) = s[i] - desired_normalized_[i];
-    max_px = std::max(max_px, (obs.points[i] - options_.desired_pixels[i]).norm());
-    centroid_du += (obs.points[i].x() - options_.desired_pixels[i].x()) / static_cast<double>(n);
-  }
-  const double rms_px = rms_pixel_error(obs.points, options_.desired_pixels);
-
-  // Depth of each point for L (3.3).
-  std::vector<double> Z;
+  const FeatureError fe = feature_error(options_, desired_normalized_, obs.points);
   double fallback = 0.0;
-  switch (options_.depth) {
-    case Depth::measured:
-      Z = obs.depths;
-      if (Z.size() != n ||
-          !std::all_of(Z.begin(), Z.end(), [](double z) { return std::isfinite(z) && z > 0.0; })) {
-        Z = desired_depths_;  // no usable range this frame: the constant desired depths
-        fallback = 1.0;
-      }
-      break;
-    case Depth::apparent_size:
-      Z = depths_from_apparent_size(s, options_.target_side_m);
-      break;
-    case Depth::desired:
-      Z = desired_depths_;
-      break;
-  }
+  const std::vector<double> Z = point_depths(options_, obs, fe.s, desired_depths_, &fallback);
   double mean_z = 0.0;
   for (double z : Z) mean_z += z / static_cast<double>(n);
+  update_interaction(fe.s, Z);
 
+  const double lambda = options_.gain(fe.e.norm());
+  frames_below_ = fe.rms_px < options_.convergence_px ? frames_below_ + 1 : 0;
+  const bool stalled = update_stall_clock(fe.rms_px, t);
+
+  ControlOutput out;
+  geometry::Twist2 cmd;
+  if (frames_below_ >= options_.convergence_frames) {
+    out.phase = to_string(IbvsPhase::converged);
+    out.status = Status::converged;
+  } else if (stalled) {
+    out.phase = to_string(IbvsPhase::stalled);
+    out.status = Status::failed;
+  } else {
+    if (aligning_ && std::abs(fe.centroid_du) < options_.align_first_px) aligning_ = false;
+    cmd = aligning_ ? align_command(last_N_, fe.e, lambda) : servo_command(last_N_, fe.e, lambda);
+    out.phase = to_string(aligning_ ? IbvsPhase::align : IbvsPhase::servo);
+    limit_speeds(options_, cmd);
+    out.status = Status::running;
+  }
+  out.twist = cmd;
+  out.diagnostics = {{"feature_error_px", fe.rms_px},
+                     {"feature_error_max_px", fe.max_px},
+                     {"error_norm", fe.e.norm()},
+                     {"gain", lambda},
+                     {"depth_m", mean_z},
+                     {"depth_fallback", fallback},
+                     {"v_cmd", cmd.v},
+                     {"omega_cmd", cmd.omega}};
+  return out;
+}
+
+void IbvsController::update_interaction(const std::vector<Eigen::Vector2d>& s,
+                                        const std::vector<double>& Z) {
   switch (options_.interaction) {
     case Interaction::current:
       last_N_ = reduced_interaction_matrix(s, Z, options_.robot_T_camera);
@@ -188,62 +279,16 @@ ControlOutput IbvsController::step(const vision::Observation& obs,
       last_N_ = 0.5 * (reduced_interaction_matrix(s, Z, options_.robot_T_camera) + desired_N_);
       break;
   }
+}
 
-  const double lambda = options_.gain(e.norm());
-  frames_below_ = rms_px < options_.convergence_px ? frames_below_ + 1 : 0;
-
+bool IbvsController::update_stall_clock(double rms_px, double t) {
   // The stall clock runs only while servoing: turning on the spot barely changes the RMS error.
   if (aligning_ || std::isnan(best_time_) ||
       rms_px < best_error_px_ * (1.0 - options_.stall_improvement)) {
     best_error_px_ = rms_px;
     best_time_ = t;
   }
-  const bool stalled = options_.stall_time_s > 0.0 && t - best_time_ > options_.stall_time_s;
-
-  geometry::Twist2 cmd;
-  if (frames_below_ >= options_.convergence_frames) {
-    out.phase = to_string(IbvsPhase::converged);
-    out.status = Status::converged;
-  } else if (stalled) {
-    out.phase = to_string(IbvsPhase::stalled);
-    out.status = Status::failed;
-  } else {
-    if (aligning_ && std::abs(centroid_du) < options_.align_first_px) aligning_ = false;
-    if (aligning_) {
-      // Rotation only: omega = -lambda n_w^+ e with n_w the omega column of N.
-      const Eigen::VectorXd nw = last_N_.col(1);
-      const double nn = nw.squaredNorm();
-      cmd.omega = nn > 1e-12 ? -lambda * nw.dot(e) / nn : 0.0;
-      out.phase = to_string(IbvsPhase::align);
-    } else {
-      // (v, omega) = -lambda N^+ e, N^+ = (N^T N)^-1 N^T (3.5)-(3.6); SVD for a rank-deficient N.
-      const Eigen::Vector2d u =
-          -lambda * last_N_.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(e);
-      cmd.v = u.x();
-      cmd.omega = u.y();
-      out.phase = to_string(IbvsPhase::servo);
-    }
-    double scale = 1.0;
-    if (options_.max_v > 0.0 && std::abs(cmd.v) > options_.max_v) {
-      scale = std::min(scale, options_.max_v / std::abs(cmd.v));
-    }
-    if (options_.max_omega > 0.0 && std::abs(cmd.omega) > options_.max_omega) {
-      scale = std::min(scale, options_.max_omega / std::abs(cmd.omega));
-    }
-    cmd.v *= scale;
-    cmd.omega *= scale;
-    out.status = Status::running;
-  }
-  out.twist = cmd;
-  out.diagnostics = {{"feature_error_px", rms_px},
-                     {"feature_error_max_px", max_px},
-                     {"error_norm", e.norm()},
-                     {"gain", lambda},
-                     {"depth_m", mean_z},
-                     {"depth_fallback", fallback},
-                     {"v_cmd", cmd.v},
-                     {"omega_cmd", cmd.omega}};
-  return out;
+  return options_.stall_time_s > 0.0 && t - best_time_ > options_.stall_time_s;
 }
 
 }  // namespace visnav::control

@@ -119,6 +119,11 @@ class IbvsController : public Controller {
   const Eigen::MatrixXd& last_interaction() const { return last_N_; }
 
  private:
+  /// last_N_ from the current points s at depths Z, per Options::interaction.
+  void update_interaction(const std::vector<Eigen::Vector2d>& s, const std::vector<double>& Z);
+  /// Restarts the stall clock on an improvement; true once the RMS error has stalled.
+  bool update_stall_clock(double rms_px, double t);
+
   Options options_;
   std::vector<Eigen::Vector2d> desired_normalized_;
   std::vector<double> desired_depths_;

@@ -280,157 +280,193 @@ SvgPlot& SvgPlot::add_band(PhaseBand band) {
   return *this;
 }
 
-std::string SvgPlot::to_svg() const {
-  const Options& o = options_;
+namespace {
 
-  // ---- colours: explicit ones win, the rest take palette colours in order.
+// Explicit colours win, the rest take palette colours in order.
+struct SeriesColours {
+  std::vector<std::string> lines, markers, bands;
+};
+
+SeriesColours series_colours(const std::vector<LineSeries>& lines,
+                             const std::vector<MarkerSeries>& markers,
+                             const std::vector<PhaseBand>& bands) {
+  SeriesColours c;
   std::size_t next_colour = 0;
-  auto pick = [&](const std::string& c) {
-    if (!c.empty()) return c;
+  auto pick = [&](const std::string& colour) {
+    if (!colour.empty()) return colour;
     return plot_palette()[next_colour++ % plot_palette().size()];
   };
-  std::vector<std::string> line_colours, marker_colours;
-  for (const auto& l : lines_) line_colours.push_back(pick(l.color));
-  for (const auto& m : markers_) marker_colours.push_back(pick(m.color));
+  for (const auto& l : lines) c.lines.push_back(pick(l.color));
+  for (const auto& m : markers) c.markers.push_back(pick(m.color));
+  // Bands with one label share one colour.
   std::map<std::string, std::string> band_colour_by_label;
-  std::vector<std::string> band_colours;
-  for (const auto& b : bands_) {
+  for (const auto& b : bands) {
     if (!b.color.empty()) {
-      band_colours.push_back(b.color);
+      c.bands.push_back(b.color);
       band_colour_by_label.emplace(b.label, b.color);
       continue;
     }
     auto it = band_colour_by_label.find(b.label);
     if (it == band_colour_by_label.end()) {
-      const std::string c = band_palette()[band_colour_by_label.size() % band_palette().size()];
-      it = band_colour_by_label.emplace(b.label, c).first;
+      const std::string colour =
+          band_palette()[band_colour_by_label.size() % band_palette().size()];
+      it = band_colour_by_label.emplace(b.label, colour).first;
     }
-    band_colours.push_back(it->second);
+    c.bands.push_back(it->second);
   }
+  return c;
+}
 
-  // ---- data ranges (only finite samples count).
+// The axes' ranges, and the robust y window (if kept) beyond which line samples are clipped.
+struct DataRanges {
   Range xr, yr;
-  bool any_x = false, any_y = false;
   bool has_data = false;
-  for (const auto& l : lines_) {
+  std::optional<Range> keep;
+  std::size_t n_clipped = 0;
+
+  bool clipped(const LineSeries& l, double y) const {
+    return keep && !l.reference && (y < keep->lo || y > keep->hi);
+  }
+};
+
+// A robust y window, kept only when it leaves some sample outside.
+std::optional<Range> robust_y_window(const RobustRange& robust,
+                                     const std::vector<LineSeries>& lines,
+                                     const std::vector<MarkerSeries>& markers) {
+  std::vector<double> ys;
+  for (const auto& l : lines) {
+    if (l.reference) continue;
     const std::size_t n = std::min(l.xs.size(), l.ys.size());
     for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(l.xs[i]) || !std::isfinite(l.ys[i])) continue;
-      extend(xr, any_x, l.xs[i]);
-      extend(yr, any_y, l.ys[i]);
-      has_data = true;
+      if (std::isfinite(l.xs[i]) && std::isfinite(l.ys[i])) ys.push_back(l.ys[i]);
     }
   }
-  for (const auto& m : markers_) {
-    const std::size_t n = std::min(m.xs.size(), m.ys.size());
+  if (ys.empty()) return std::nullopt;
+  const auto [lo, hi] = robust_window(ys, robust);
+  Range w{lo, hi};
+  bool any_w = true;
+  auto cover = [&](const std::vector<double>& xs, const std::vector<double>& vs) {
+    const std::size_t n = std::min(xs.size(), vs.size());
     for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(m.xs[i]) || !std::isfinite(m.ys[i])) continue;
-      extend(xr, any_x, m.xs[i]);
-      extend(yr, any_y, m.ys[i]);
-      has_data = true;
+      if (std::isfinite(xs[i])) extend(w, any_w, vs[i]);
     }
+  };
+  for (const auto& l : lines) {
+    if (l.reference) cover(l.xs, l.ys);
   }
-  for (const auto& b : bands_) {
+  for (const auto& m : markers) cover(m.xs, m.ys);
+  if (std::any_of(ys.begin(), ys.end(), [&](double y) { return y < w.lo || y > w.hi; })) return w;
+  return std::nullopt;
+}
+
+// Ranges over the finite samples (and the bands' x), padded, or the fixed ones of the options.
+DataRanges data_ranges(const SvgPlot::Options& o, const std::vector<LineSeries>& lines,
+                       const std::vector<MarkerSeries>& markers,
+                       const std::vector<PhaseBand>& bands) {
+  DataRanges r;
+  Range xr, yr;
+  bool any_x = false, any_y = false;
+  auto cover = [&](const std::vector<double>& xs, const std::vector<double>& ys) {
+    const std::size_t n = std::min(xs.size(), ys.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(xs[i]) || !std::isfinite(ys[i])) continue;
+      extend(xr, any_x, xs[i]);
+      extend(yr, any_y, ys[i]);
+      r.has_data = true;
+    }
+  };
+  for (const auto& l : lines) cover(l.xs, l.ys);
+  for (const auto& m : markers) cover(m.xs, m.ys);
+  for (const auto& b : bands) {
     extend(xr, any_x, b.x0);
     extend(xr, any_x, b.x1);
   }
-  // A robust y window, kept only when it leaves some sample outside.
-  std::optional<Range> keep;
-  if (o.robust_y && !o.y_range) {
-    std::vector<double> ys;
-    for (const auto& l : lines_) {
-      if (l.reference) continue;
-      const std::size_t n = std::min(l.xs.size(), l.ys.size());
-      for (std::size_t i = 0; i < n; ++i) {
-        if (std::isfinite(l.xs[i]) && std::isfinite(l.ys[i])) ys.push_back(l.ys[i]);
-      }
-    }
-    if (!ys.empty()) {
-      const auto [lo, hi] = robust_window(ys, *o.robust_y);
-      Range w{lo, hi};
-      bool any_w = true;
-      auto cover = [&](const std::vector<double>& xs, const std::vector<double>& vs) {
-        const std::size_t n = std::min(xs.size(), vs.size());
-        for (std::size_t i = 0; i < n; ++i) {
-          if (std::isfinite(xs[i])) extend(w, any_w, vs[i]);
-        }
-      };
-      for (const auto& l : lines_) {
-        if (l.reference) cover(l.xs, l.ys);
-      }
-      for (const auto& m : markers_) cover(m.xs, m.ys);
-      if (std::any_of(ys.begin(), ys.end(), [&](double y) { return y < w.lo || y > w.hi; })) {
-        keep = w;
-      }
-    }
-  }
-  auto clipped = [&](const LineSeries& l, double y) {
-    return keep && !l.reference && (y < keep->lo || y > keep->hi);
-  };
-  std::size_t n_clipped = 0;
-  for (const auto& l : lines_) {
+  if (o.robust_y && !o.y_range) r.keep = robust_y_window(*o.robust_y, lines, markers);
+  for (const auto& l : lines) {
     const std::size_t n = std::min(l.xs.size(), l.ys.size());
     for (std::size_t i = 0; i < n; ++i) {
-      if (std::isfinite(l.xs[i]) && std::isfinite(l.ys[i]) && clipped(l, l.ys[i])) ++n_clipped;
+      if (std::isfinite(l.xs[i]) && std::isfinite(l.ys[i]) && r.clipped(l, l.ys[i])) {
+        ++r.n_clipped;
+      }
     }
   }
-  const bool x_is_bands_only = !has_data && any_x;
-  xr = o.x_range ? fixed_range(*o.x_range)
-                 : finish_range(xr, any_x, x_is_bands_only ? 0 : o.padding);
-  yr = o.y_range ? fixed_range(*o.y_range)
-       : keep    ? finish_range(*keep, true, o.padding)
-                 : finish_range(yr, any_y, o.padding);
+  const bool x_is_bands_only = !r.has_data && any_x;
+  r.xr = o.x_range ? fixed_range(*o.x_range)
+                   : finish_range(xr, any_x, x_is_bands_only ? 0 : o.padding);
+  r.yr = o.y_range ? fixed_range(*o.y_range)
+         : r.keep  ? finish_range(*r.keep, true, o.padding)
+                   : finish_range(yr, any_y, o.padding);
+  return r;
+}
 
-  // ---- legend entries.
+std::vector<LegendEntry> legend_entries(const std::vector<LineSeries>& lines,
+                                        const std::vector<MarkerSeries>& markers,
+                                        const std::vector<PhaseBand>& bands,
+                                        const SeriesColours& colours, std::size_t n_clipped,
+                                        const std::string& clipped_note) {
   std::vector<LegendEntry> legend;
-  for (std::size_t i = 0; i < lines_.size(); ++i) {
-    if (lines_[i].name.empty()) continue;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (lines[i].name.empty()) continue;
     legend.push_back(
-        {LegendEntry::kLine, lines_[i].name, line_colours[i], lines_[i].dashed, lines_[i].width});
+        {LegendEntry::kLine, lines[i].name, colours.lines[i], lines[i].dashed, lines[i].width});
   }
-  for (std::size_t i = 0; i < markers_.size(); ++i) {
-    if (markers_[i].name.empty()) continue;
-    LegendEntry e{LegendEntry::kMarker, markers_[i].name, marker_colours[i]};
-    e.shape = markers_[i].shape;
-    e.filled = markers_[i].filled;
+  for (std::size_t i = 0; i < markers.size(); ++i) {
+    if (markers[i].name.empty()) continue;
+    LegendEntry e{LegendEntry::kMarker, markers[i].name, colours.markers[i]};
+    e.shape = markers[i].shape;
+    e.filled = markers[i].filled;
     legend.push_back(e);
   }
-  const std::string clipped_note =
-      fmt::format("{} outlier{} clipped", n_clipped, n_clipped == 1 ? "" : "s");
   if (n_clipped > 0) {
     LegendEntry e{LegendEntry::kMarker, clipped_note, "#666666"};
     e.shape = MarkerShape::kTriangle;
     legend.push_back(e);
   }
-  {
-    std::vector<std::string> seen;
-    for (std::size_t i = 0; i < bands_.size(); ++i) {
-      if (bands_[i].label.empty()) continue;
-      if (std::find(seen.begin(), seen.end(), bands_[i].label) != seen.end()) continue;
-      seen.push_back(bands_[i].label);
-      legend.push_back({LegendEntry::kBand, bands_[i].label, band_colours[i]});
-    }
+  std::vector<std::string> seen;
+  for (std::size_t i = 0; i < bands.size(); ++i) {
+    if (bands[i].label.empty()) continue;
+    if (std::find(seen.begin(), seen.end(), bands[i].label) != seen.end()) continue;
+    seen.push_back(bands[i].label);
+    legend.push_back({LegendEntry::kBand, bands[i].label, colours.bands[i]});
   }
-  const bool show_legend = o.legend && !legend.empty();
-  double legend_w = 0.0;
-  if (show_legend) {
-    for (const auto& e : legend) legend_w = std::max(legend_w, text_width(e.name, kLegendSize));
-    legend_w = std::min(legend_w, 220.0) + 46.0;
-  }
+  return legend;
+}
 
-  // ---- layout. The left margin depends on the y tick labels.
-  auto y_label_width = [&](const Range& r) {
-    const auto ticks = nice_ticks(r.lo, r.hi);
-    const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1.0;
-    double w = 0.0;
-    for (double t : ticks) w = std::max(w, text_width(tick_label(t, step), kTickSize));
-    return w;
-  };
+double legend_width(const std::vector<LegendEntry>& legend) {
+  double w = 0.0;
+  for (const auto& e : legend) w = std::max(w, text_width(e.name, kLegendSize));
+  return std::min(w, 220.0) + 46.0;
+}
+
+double y_label_width(const Range& r) {
+  const auto ticks = nice_ticks(r.lo, r.hi);
+  const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1.0;
+  double w = 0.0;
+  for (double t : ticks) w = std::max(w, text_width(tick_label(t, step), kTickSize));
+  return w;
+}
+
+// The canvas and plot area (pixels) and the data-to-pixel maps.
+struct Layout {
+  Range xr, yr;
+  double width = 0.0, height = 0.0;
+  double left = 0.0, top = 0.0, right = 0.0, bottom = 0.0, plot_w = 0.0, plot_h = 0.0;
+  bool invert_y = false;
+
+  double sx(double x) const { return left + (x - xr.lo) / xr.span() * plot_w; }
+  double sy(double y) const {
+    const double f = (y - yr.lo) / yr.span();
+    return invert_y ? top + f * plot_h : bottom - f * plot_h;
+  }
+};
+
+// The left margin depends on the y tick labels, the right one on the legend (0: none).
+Layout layout(const SvgPlot::Options& o, Range xr, Range yr, double legend_w) {
   const double width = std::max(200, o.width);
   const double margin_top = o.title.empty() ? 18.0 : 42.0;
   const double margin_bottom = o.x_label.empty() ? 34.0 : 54.0;
   const double margin_left = 18.0 + y_label_width(yr) + (o.y_label.empty() ? 0.0 : 22.0);
-  const double margin_right = show_legend ? legend_w + 24.0 : 22.0;
+  const double margin_right = legend_w > 0.0 ? legend_w + 24.0 : 22.0;
   const double plot_w = std::max(60.0, width - margin_left - margin_right);
   double plot_h = std::max(60.0, o.height - margin_top - margin_bottom);
   if (o.equal_aspect && o.auto_height) {
@@ -445,212 +481,276 @@ std::string SvgPlot::to_svg() const {
     yr = {yc - yh, yc + yh};
   }
   const double height = margin_top + plot_h + margin_bottom;
-  const double left = margin_left, top = margin_top, right = left + plot_w, bottom = top + plot_h;
-  auto sx = [&](double x) { return left + (x - xr.lo) / xr.span() * plot_w; };
-  auto sy = [&](double y) {
-    const double f = (y - yr.lo) / yr.span();
-    return o.invert_y ? top + f * plot_h : bottom - f * plot_h;
-  };
+  const double left = margin_left, top = margin_top;
+  return {xr,           yr,     width,  height,    left, top, left + plot_w,
+          top + plot_h, plot_w, plot_h, o.invert_y};
+}
 
-  std::string svg;
-  svg.reserve(16384);
+// Ids are shared by every SVG inlined in one HTML page; naming the clip by its rectangle makes
+// equal ids mean equal rectangles, and keeps the output deterministic.
+std::string clip_id_of(const Layout& lay) {
+  std::string id =
+      fmt::format("clip-{}-{}-{}-{}", px(lay.left), px(lay.top), px(lay.plot_w), px(lay.plot_h));
+  std::replace(id.begin(), id.end(), '.', '_');
+  return id;
+}
+
+// The <svg> element's start, the clip path, the background, the title and the plot area.
+void append_canvas(std::string& svg, const SvgPlot::Options& o, const Layout& lay,
+                   const std::string& clip_id) {
   svg += fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} {}\" "
       "font-family=\"{}\">\n",
-      px(width), px(height), px(width), px(height), kFont);
-  // Ids are shared by every SVG inlined in one HTML page; naming the clip by its rectangle makes
-  // equal ids mean equal rectangles, and keeps the output deterministic.
-  std::string clip_id = fmt::format("clip-{}-{}-{}-{}", px(left), px(top), px(plot_w), px(plot_h));
-  std::replace(clip_id.begin(), clip_id.end(), '.', '_');
+      px(lay.width), px(lay.height), px(lay.width), px(lay.height), kFont);
   svg += fmt::format(
       "<defs><clipPath id=\"{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>"
       "</defs>\n",
-      clip_id, px(left), px(top), px(plot_w), px(plot_h));
+      clip_id, px(lay.left), px(lay.top), px(lay.plot_w), px(lay.plot_h));
   svg += fmt::format("<rect x=\"0\" y=\"0\" width=\"{}\" height=\"{}\" fill=\"#ffffff\"/>\n",
-                     px(width), px(height));
+                     px(lay.width), px(lay.height));
   if (!o.title.empty()) {
     svg += fmt::format(
         "<text x=\"{}\" y=\"26\" text-anchor=\"middle\" font-size=\"{}\" font-weight=\"bold\" "
         "fill=\"#222222\">{}</text>\n",
-        px(left + plot_w / 2), px(kTitleSize), xml_escape(o.title));
+        px(lay.left + lay.plot_w / 2), px(kTitleSize), xml_escape(o.title));
   }
   svg += fmt::format(
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#fcfcfd\" stroke=\"none\"/>\n",
-      px(left), px(top), px(plot_w), px(plot_h));
+      px(lay.left), px(lay.top), px(lay.plot_w), px(lay.plot_h));
+}
 
-  // ---- bands (below the grid and data).
+// Phase bands, below the grid and the data.
+void append_bands(std::string& svg, const std::vector<PhaseBand>& bands,
+                  const std::vector<std::string>& band_colours, const Layout& lay,
+                  const std::string& clip_id) {
   svg += fmt::format("<g clip-path=\"url(#{})\">\n", clip_id);
-  for (std::size_t i = 0; i < bands_.size(); ++i) {
-    const auto& b = bands_[i];
+  for (std::size_t i = 0; i < bands.size(); ++i) {
+    const auto& b = bands[i];
     if (!std::isfinite(b.x0) || !std::isfinite(b.x1)) continue;
-    const double x0 = sx(std::min(b.x0, b.x1)), x1 = sx(std::max(b.x0, b.x1));
+    const double x0 = lay.sx(std::min(b.x0, b.x1)), x1 = lay.sx(std::max(b.x0, b.x1));
     svg += fmt::format(
         "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\" fill-opacity=\"0.13\"/>\n",
-        px(x0), px(top), px(std::max(0.0, x1 - x0)), px(plot_h), xml_escape(band_colours[i]));
+        px(x0), px(lay.top), px(std::max(0.0, x1 - x0)), px(lay.plot_h),
+        xml_escape(band_colours[i]));
     if (!b.label.empty() && text_width(b.label, 11.0) + 6.0 < x1 - x0) {
       svg += fmt::format(
           "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"{}\" text-anchor=\"middle\">{}</text>\n",
-          px(0.5 * (x0 + x1)), px(top + 13), xml_escape(band_colours[i]), xml_escape(b.label));
+          px(0.5 * (x0 + x1)), px(lay.top + 13), xml_escape(band_colours[i]), xml_escape(b.label));
     }
   }
   svg += "</g>\n";
+}
 
-  // ---- grid and ticks.
+// The grid and the zero line; returns the ticks and their labels, drawn over the data later.
+std::string append_grid(std::string& svg, const SvgPlot::Options& o, const Layout& lay) {
   // About one tick per 75 px across and 50 px up: dense enough to read values, never cluttered.
-  const auto xticks = nice_ticks(xr.lo, xr.hi, std::clamp(static_cast<int>(plot_w / 75), 4, 10));
-  const auto yticks = nice_ticks(yr.lo, yr.hi, std::clamp(static_cast<int>(plot_h / 50), 4, 10));
+  const auto xticks =
+      nice_ticks(lay.xr.lo, lay.xr.hi, std::clamp(static_cast<int>(lay.plot_w / 75), 4, 10));
+  const auto yticks =
+      nice_ticks(lay.yr.lo, lay.yr.hi, std::clamp(static_cast<int>(lay.plot_h / 50), 4, 10));
   const double xstep = xticks.size() > 1 ? xticks[1] - xticks[0] : 1.0;
   const double ystep = yticks.size() > 1 ? yticks[1] - yticks[0] : 1.0;
   std::string grid, labels;
   for (double t : xticks) {
-    const double x = sx(t);
+    const double x = lay.sx(t);
     if (o.grid) {
-      grid += fmt::format("M{} {}V{}", px(x), px(top), px(bottom));
+      grid += fmt::format("M{} {}V{}", px(x), px(lay.top), px(lay.bottom));
     }
     labels += fmt::format(
         "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"#555555\"/>"
         "<text x=\"{0}\" y=\"{3}\" text-anchor=\"middle\">{4}</text>\n",
-        px(x), px(bottom), px(bottom + 5), px(bottom + 19), xml_escape(tick_label(t, xstep)));
+        px(x), px(lay.bottom), px(lay.bottom + 5), px(lay.bottom + 19),
+        xml_escape(tick_label(t, xstep)));
   }
   for (double t : yticks) {
-    const double y = sy(t);
+    const double y = lay.sy(t);
     if (o.grid) {
-      grid += fmt::format("M{} {}H{}", px(left), px(y), px(right));
+      grid += fmt::format("M{} {}H{}", px(lay.left), px(y), px(lay.right));
     }
     labels += fmt::format(
         "<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"#555555\"/>"
         "<text x=\"{3}\" y=\"{4}\" text-anchor=\"end\">{5}</text>\n",
-        px(left - 5), px(left), px(y), px(left - 8), px(y + 4), xml_escape(tick_label(t, ystep)));
+        px(lay.left - 5), px(lay.left), px(y), px(lay.left - 8), px(y + 4),
+        xml_escape(tick_label(t, ystep)));
   }
   if (!grid.empty()) {
     svg +=
         fmt::format("<path d=\"{}\" stroke=\"#e3e5e8\" stroke-width=\"1\" fill=\"none\"/>\n", grid);
   }
   // Zero lines help reading signed errors and velocities.
-  if (yr.lo < 0 && yr.hi > 0) {
-    svg += fmt::format("<path d=\"M{} {}H{}\" stroke=\"#b8bcc2\" stroke-width=\"1\"/>\n", px(left),
-                       px(sy(0)), px(right));
+  if (lay.yr.lo < 0 && lay.yr.hi > 0) {
+    svg += fmt::format("<path d=\"M{} {}H{}\" stroke=\"#b8bcc2\" stroke-width=\"1\"/>\n",
+                       px(lay.left), px(lay.sy(0)), px(lay.right));
   }
+  return labels;
+}
 
-  // ---- data.
+// Lines (with gaps at non-finite and clipped samples) and markers.
+void append_series(std::string& svg, const std::vector<LineSeries>& lines,
+                   const std::vector<MarkerSeries>& markers, const SeriesColours& colours,
+                   const DataRanges& ranges, const Layout& lay, const std::string& clip_id) {
   svg += fmt::format(
       "<g clip-path=\"url(#{})\" stroke-linejoin=\"round\" stroke-linecap=\"round\">\n", clip_id);
-  for (std::size_t i = 0; i < lines_.size(); ++i) {
-    const auto& l = lines_[i];
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& l = lines[i];
     const std::size_t n = std::min(l.xs.size(), l.ys.size());
     std::string d;
     bool pen_down = false;
     for (std::size_t k = 0; k < n; ++k) {
-      if (!std::isfinite(l.xs[k]) || !std::isfinite(l.ys[k]) || clipped(l, l.ys[k])) {
-        pen_down = false;  // a gap; outliers are marked on the edge below
+      if (!std::isfinite(l.xs[k]) || !std::isfinite(l.ys[k]) || ranges.clipped(l, l.ys[k])) {
+        pen_down = false;  // a gap; outliers are marked on the edge (append_clipped_outliers)
         continue;
       }
-      d += fmt::format("{}{} {}", pen_down ? "L" : "M", px(sx(l.xs[k])), px(sy(l.ys[k])));
+      d += fmt::format("{}{} {}", pen_down ? "L" : "M", px(lay.sx(l.xs[k])), px(lay.sy(l.ys[k])));
       pen_down = true;
     }
     if (d.empty()) continue;
     svg += fmt::format("<path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\"{}/>\n", d,
-                       xml_escape(line_colours[i]), px(l.width), dash_attr(l.dashed, l.width));
+                       xml_escape(colours.lines[i]), px(l.width), dash_attr(l.dashed, l.width));
   }
-  for (std::size_t i = 0; i < markers_.size(); ++i) {
-    const auto& m = markers_[i];
+  for (std::size_t i = 0; i < markers.size(); ++i) {
+    const auto& m = markers[i];
     const std::size_t n = std::min(m.xs.size(), m.ys.size());
     for (std::size_t k = 0; k < n; ++k) {
       if (!std::isfinite(m.xs[k]) || !std::isfinite(m.ys[k])) continue;
-      svg += marker_svg(m.shape, sx(m.xs[k]), sy(m.ys[k]), m.size, marker_colours[i], m.filled);
+      svg += marker_svg(m.shape, lay.sx(m.xs[k]), lay.sy(m.ys[k]), m.size, colours.markers[i],
+                        m.filled);
       svg += '\n';
     }
   }
   svg += "</g>\n";
-  if (n_clipped > 0) {
-    svg += "<g class=\"clipped-outliers\">\n";
-    for (std::size_t i = 0; i < lines_.size(); ++i) {
-      const auto& l = lines_[i];
-      const std::size_t n = std::min(l.xs.size(), l.ys.size());
-      for (std::size_t k = 0; k < n; ++k) {
-        if (!std::isfinite(l.xs[k]) || !std::isfinite(l.ys[k]) || !clipped(l, l.ys[k])) continue;
-        const double x = sx(l.xs[k]);
-        if (x < left - 0.5 || x > right + 0.5) continue;  // outside a fixed x range
-        const bool up = sy(l.ys[k]) < top;                // beyond the upper edge on screen
-        svg += edge_triangle_svg(x, up ? top : bottom, up, line_colours[i]);
-        svg += '\n';
+}
+
+// A triangle on the plot's edge for each clipped sample; the note in the corner without a legend.
+void append_clipped_outliers(std::string& svg, const std::vector<LineSeries>& lines,
+                             const std::vector<std::string>& line_colours, const DataRanges& ranges,
+                             const Layout& lay, bool show_legend, const std::string& clipped_note) {
+  svg += "<g class=\"clipped-outliers\">\n";
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& l = lines[i];
+    const std::size_t n = std::min(l.xs.size(), l.ys.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!std::isfinite(l.xs[k]) || !std::isfinite(l.ys[k]) || !ranges.clipped(l, l.ys[k])) {
+        continue;
       }
-    }
-    svg += "</g>\n";
-    if (!show_legend) {
-      svg += fmt::format(
-          "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#555555\" text-anchor=\"end\">{}"
-          "</text>\n",
-          px(right - 6), px(top + 22), xml_escape(clipped_note));
+      const double x = lay.sx(l.xs[k]);
+      if (x < lay.left - 0.5 || x > lay.right + 0.5) continue;  // outside a fixed x range
+      const bool up = lay.sy(l.ys[k]) < lay.top;                // beyond the upper edge on screen
+      svg += edge_triangle_svg(x, up ? lay.top : lay.bottom, up, line_colours[i]);
+      svg += '\n';
     }
   }
-  for (const auto& a : annotations_) {
+  svg += "</g>\n";
+  if (!show_legend) {
+    svg += fmt::format(
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#555555\" text-anchor=\"end\">{}"
+        "</text>\n",
+        px(lay.right - 6), px(lay.top + 22), xml_escape(clipped_note));
+  }
+}
+
+void append_annotations(std::string& svg, const std::vector<Annotation>& annotations,
+                        const Layout& lay) {
+  for (const auto& a : annotations) {
     if (!std::isfinite(a.x) || !std::isfinite(a.y) || a.text.empty()) continue;
     const std::string anchor =
         (a.anchor == "middle" || a.anchor == "end") ? a.anchor : std::string("start");
     svg += fmt::format(
         "<text x=\"{}\" y=\"{}\" font-size=\"12\" fill=\"{}\" text-anchor=\"{}\" "
         "paint-order=\"stroke\" stroke=\"#ffffff\" stroke-width=\"3\">{}</text>\n",
-        px(sx(a.x) + a.dx), px(sy(a.y) + a.dy), xml_escape(a.color), anchor, xml_escape(a.text));
+        px(lay.sx(a.x) + a.dx), px(lay.sy(a.y) + a.dy), xml_escape(a.color), anchor,
+        xml_escape(a.text));
   }
-  if (!has_data) {
-    svg += fmt::format(
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"14\" fill=\"#999999\">"
-        "no data</text>\n",
-        px(left + plot_w / 2), px(top + plot_h / 2));
-  }
+}
 
-  // ---- axes frame, tick labels, axis labels.
+// The axes' frame, the tick labels (from append_grid) and the axis labels.
+void append_axes(std::string& svg, const SvgPlot::Options& o, const Layout& lay,
+                 const std::string& tick_labels) {
   svg += fmt::format(
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#555555\"/>\n",
-      px(left), px(top), px(plot_w), px(plot_h));
-  svg += fmt::format("<g font-size=\"{}\" fill=\"#333333\">\n{}</g>\n", px(kTickSize), labels);
+      px(lay.left), px(lay.top), px(lay.plot_w), px(lay.plot_h));
+  svg += fmt::format("<g font-size=\"{}\" fill=\"#333333\">\n{}</g>\n", px(kTickSize), tick_labels);
   if (!o.x_label.empty()) {
     svg += fmt::format(
         "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"{}\" fill=\"#222222\">{}"
         "</text>\n",
-        px(left + plot_w / 2), px(bottom + 44), px(kLabelSize), xml_escape(o.x_label));
+        px(lay.left + lay.plot_w / 2), px(lay.bottom + 44), px(kLabelSize), xml_escape(o.x_label));
   }
   if (!o.y_label.empty()) {
-    const double x = 18.0, y = top + plot_h / 2;
+    const double x = 18.0, y = lay.top + lay.plot_h / 2;
     svg += fmt::format(
         "<text x=\"{0}\" y=\"{1}\" transform=\"rotate(-90 {0} {1})\" text-anchor=\"middle\" "
         "font-size=\"{2}\" fill=\"#222222\">{3}</text>\n",
         px(x), px(y), px(kLabelSize), xml_escape(o.y_label));
   }
+}
 
-  // ---- legend.
-  if (show_legend) {
-    const double lx = right + 16.0;
-    double ly = top + 4.0;
-    svg += fmt::format("<g font-size=\"{}\" fill=\"#333333\">\n", px(kLegendSize));
-    for (const auto& e : legend) {
-      const double cy = ly + kLegendRow / 2;
-      switch (e.kind) {
-        case LegendEntry::kLine:
-          svg += fmt::format(
-              "<path d=\"M{} {}H{}\" stroke=\"{}\" stroke-width=\"{}\" fill=\"none\"{}/>", px(lx),
-              px(cy), px(lx + 26), xml_escape(e.color), px(std::min(e.width, 4.0)),
-              dash_attr(e.dashed, std::min(e.width, 4.0)));
-          break;
-        case LegendEntry::kMarker:
-          svg += marker_svg(e.shape, lx + 13, cy, 5.5, e.color, e.filled);
-          break;
-        case LegendEntry::kBand:
-          svg += fmt::format(
-              "<rect x=\"{}\" y=\"{}\" width=\"26\" height=\"12\" fill=\"{}\" fill-opacity=\"0.3\" "
-              "stroke=\"{}\" stroke-opacity=\"0.5\"/>",
-              px(lx), px(cy - 6), xml_escape(e.color), xml_escape(e.color));
-          break;
-      }
-      std::string name = e.name;
-      if (name.size() > 36) name = name.substr(0, 35) + "\u2026";
-      svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>\n", px(lx + 34), px(cy + 4),
-                         xml_escape(name));
-      ly += kLegendRow;
+// The legend, right of the plot: one row per entry.
+void append_legend(std::string& svg, const std::vector<LegendEntry>& legend, const Layout& lay) {
+  const double lx = lay.right + 16.0;
+  double ly = lay.top + 4.0;
+  svg += fmt::format("<g font-size=\"{}\" fill=\"#333333\">\n", px(kLegendSize));
+  for (const auto& e : legend) {
+    const double cy = ly + kLegendRow / 2;
+    switch (e.kind) {
+      case LegendEntry::kLine:
+        svg +=
+            fmt::format("<path d=\"M{} {}H{}\" stroke=\"{}\" stroke-width=\"{}\" fill=\"none\"{}/>",
+                        px(lx), px(cy), px(lx + 26), xml_escape(e.color),
+                        px(std::min(e.width, 4.0)), dash_attr(e.dashed, std::min(e.width, 4.0)));
+        break;
+      case LegendEntry::kMarker:
+        svg += marker_svg(e.shape, lx + 13, cy, 5.5, e.color, e.filled);
+        break;
+      case LegendEntry::kBand:
+        svg += fmt::format(
+            "<rect x=\"{}\" y=\"{}\" width=\"26\" height=\"12\" fill=\"{}\" fill-opacity=\"0.3\" "
+            "stroke=\"{}\" stroke-opacity=\"0.5\"/>",
+            px(lx), px(cy - 6), xml_escape(e.color), xml_escape(e.color));
+        break;
     }
-    svg += "</g>\n";
+    std::string name = e.name;
+    if (name.size() > 36) name = name.substr(0, 35) + "\u2026";
+    svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>\n", px(lx + 34), px(cy + 4),
+                       xml_escape(name));
+    ly += kLegendRow;
   }
+  svg += "</g>\n";
+}
+
+}  // namespace
+
+std::string SvgPlot::to_svg() const {
+  const Options& o = options_;
+  const SeriesColours colours = series_colours(lines_, markers_, bands_);
+  const DataRanges ranges = data_ranges(o, lines_, markers_, bands_);
+  const std::size_t n_clipped = ranges.n_clipped;
+  const std::string clipped_note =
+      fmt::format("{} outlier{} clipped", n_clipped, n_clipped == 1 ? "" : "s");
+  const std::vector<LegendEntry> legend =
+      legend_entries(lines_, markers_, bands_, colours, n_clipped, clipped_note);
+  const bool show_legend = o.legend && !legend.empty();
+  const Layout lay = layout(o, ranges.xr, ranges.yr, show_legend ? legend_width(legend) : 0.0);
+  const std::string clip_id = clip_id_of(lay);
+
+  std::string svg;
+  svg.reserve(16384);
+  append_canvas(svg, o, lay, clip_id);
+  append_bands(svg, bands_, colours.bands, lay, clip_id);
+  const std::string tick_labels = append_grid(svg, o, lay);
+  append_series(svg, lines_, markers_, colours, ranges, lay, clip_id);
+  if (n_clipped > 0) {
+    append_clipped_outliers(svg, lines_, colours.lines, ranges, lay, show_legend, clipped_note);
+  }
+  append_annotations(svg, annotations_, lay);
+  if (!ranges.has_data) {
+    svg += fmt::format(
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"14\" fill=\"#999999\">"
+        "no data</text>\n",
+        px(lay.left + lay.plot_w / 2), px(lay.top + lay.plot_h / 2));
+  }
+  append_axes(svg, o, lay, tick_labels);
+  if (show_legend) append_legend(svg, legend, lay);
   svg += "</svg>\n";
   return svg;
 }

@@ -224,53 +224,56 @@ int required_iterations(double inlier_ratio, int sample, double confidence, int 
   return std::max(1, static_cast<int>(std::ceil(k)));
 }
 
+// One robust estimation: the scorer, its buffers and the best model so far, shared by the steps
+// of run() (sampling, local optimisation, refinement, the final inlier set).
 template <class Problem>
-RobustResult run(Problem& P, const RobustOptions& opt, std::span<const float> scores) {
-  RobustResult res;
-  const std::size_t n = P.x1.size();
-  constexpr int m = Problem::kSample;
-  res.status = check_correspondences(P.x1, P.x2, m);
-  res.inlier_mask.assign(n, 0);
-  if (!res.status.empty()) return res;
-  require(opt.confidence > 0 && opt.confidence < 1, "robust: confidence must be in (0, 1), got {}",
-          opt.confidence);
-  require(opt.sigma_px > 0 || opt.threshold_px > 0, "robust: sigma_px or threshold_px must be > 0");
+struct RobustSearch {
+  static constexpr int m = Problem::kSample;
+  static constexpr std::size_t kBlock = 64;
+  using Eval = typename Problem::Eval;
 
-  const double thr =
-      opt.threshold_px > 0 ? opt.threshold_px : std::sqrt(Problem::kChi2) * opt.sigma_px;
-  const double sigma = opt.threshold_px > 0 ? opt.threshold_px / std::sqrt(Problem::kChi2)
-                                            : opt.sigma_px;
-  Scorer sc{opt.method, thr * thr, sigma * sigma, 0.5 * Problem::kChi2, thr * thr};
-  double v = opt.outlier_range_px;
-  if (v <= 0) {
-    Eigen::Vector2d lo = P.x2[0], hi = P.x2[0];
-    for (const auto& p : P.x2) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    v = std::max((hi - lo).norm(), 10.0 * thr);
-  }
+  Problem& P;
+  const RobustOptions& opt;
+  const std::size_t n;
+  Scorer sc{};
+  double v = 0.0;  // outlier range per dimension (px)
   double gamma = 0.5;
-  auto update_map_bound = [&] {
+  std::array<double, kBlock> eblk;
+  std::vector<Eigen::Vector2d> in1, in2;
+  std::vector<double> e2buf;
+  Eigen::Matrix3d best = Eigen::Matrix3d::Zero();
+  double best_cost = std::numeric_limits<double>::infinity();
+  int best_inliers = 0;
+  bool have = false;
+
+  RobustSearch(Problem& problem, const RobustOptions& options)
+      : P(problem), opt(options), n(problem.x1.size()), e2buf(n) {
+    const double thr =
+        opt.threshold_px > 0 ? opt.threshold_px : std::sqrt(Problem::kChi2) * opt.sigma_px;
+    const double sigma =
+        opt.threshold_px > 0 ? opt.threshold_px / std::sqrt(Problem::kChi2) : opt.sigma_px;
+    sc = {opt.method, thr * thr, sigma * sigma, 0.5 * Problem::kChi2, thr * thr};
+    v = opt.outlier_range_px;
+    if (v <= 0) {
+      Eigen::Vector2d lo = P.x2[0], hi = P.x2[0];
+      for (const auto& p : P.x2) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      v = std::max((hi - lo).norm(), 10.0 * thr);
+    }
+    if (opt.method == RobustMethod::kMapsac) update_map_bound();
+    P.prepare();
+    in1.reserve(n), in2.reserve(n);
+  }
+
+  void update_map_bound() {
     sc.map_bound = map_bound(gamma, v, sc.sigma2, Problem::kCodim, Problem::kChi2);
     sc.mask_t2 = 2.0 * sc.sigma2 * sc.map_bound;
-  };
-  if (opt.method == RobustMethod::kMapsac) update_map_bound();
-
-  // Sampling order: by score (PROSAC-like, growing pool) or uniform.
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  const bool prosac = opt.prosac && scores.size() == n;
-  if (prosac)
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return scores[a] < scores[b]; });
-  const int grow_iterations = std::max(1, opt.max_iterations / 20);
-  Rng rng(opt.seed);
+  }
 
   // Score a model in blocks (batched error kernel, then the loss) with early bail-out after
   // each block once the partial cost exceeds `bound`, the cost of the best model so far: the
   // cost only grows, so such a model can never win (the deterministic core of the bail-out
   // tests of "Randomized RANSAC with T(d,d) test" / "Optimal randomized RANSAC").
-  P.prepare();
-  constexpr std::size_t kBlock = 64;
-  std::array<double, kBlock> eblk;
-  auto score = [&](const typename Problem::Eval& ev, double bound, int* inliers) {
+  double score(const Eval& ev, double bound, int* inliers) {
     double cost = 0;
     int count = 0;
     for (std::size_t b = 0; b < n; b += kBlock) {
@@ -300,31 +303,27 @@ RobustResult run(Problem& P, const RobustOptions& opt, std::span<const float> sc
     }
     *inliers = count;
     return cost;
-  };
-  std::vector<Eigen::Vector2d> in1, in2;
-  in1.reserve(n), in2.reserve(n);
-  auto gather_inliers = [&](const Eigen::Matrix3d& M, double t2) {
-    const typename Problem::Eval ev(M);
+  }
+
+  void gather_inliers(const Eigen::Matrix3d& M, double t2) {
+    const Eval ev(M);
     in1.clear(), in2.clear();
     for (std::size_t i = 0; i < n; ++i)
       if (P.error_sq(ev, i) < t2) in1.push_back(P.x1[i]), in2.push_back(P.x2[i]);
-  };
-  std::vector<double> e2buf(n);
-  auto refresh_gamma = [&](const Eigen::Matrix3d& M) {
+  }
+
+  void refresh_gamma(const Eigen::Matrix3d& M) {
     if (opt.method != RobustMethod::kMapsac) return;
-    const typename Problem::Eval ev(M);
+    const Eval ev(M);
     for (std::size_t i = 0; i < n; ++i) e2buf[i] = P.error_sq(ev, i);
     gamma = em_gamma(e2buf, gamma, v, sc.sigma2, Problem::kCodim);
     update_map_bound();
-  };
+  }
 
-  Eigen::Matrix3d best = Eigen::Matrix3d::Zero();
-  double best_cost = std::numeric_limits<double>::infinity();
-  int best_inliers = 0;
-  bool have = false;
-  auto consider = [&](const Eigen::Matrix3d& M) {
+  // True if M is the new best.
+  bool consider(const Eigen::Matrix3d& M) {
     if (!M.allFinite()) return false;
-    const typename Problem::Eval ev(M);
+    const Eval ev(M);
     int count = 0;
     const double c = score(ev, best_cost, &count);
     if (c < best_cost) {
@@ -332,64 +331,81 @@ RobustResult run(Problem& P, const RobustOptions& opt, std::span<const float> sc
       return true;
     }
     return false;
-  };
-  auto rescore_best = [&] {
-    const typename Problem::Eval ev(best);
+  }
+
+  void rescore_best() {
+    const Eval ev(best);
     best_cost = score(ev, std::numeric_limits<double>::infinity(), &best_inliers);
-  };
+  }
+
   // LO-RANSAC: least squares on the inliers of a new best, repeated while it improves.
-  auto local_optimise = [&] {
+  void local_optimise() {
     for (int it = 0; it < 4; ++it) {
       gather_inliers(best, sc.mask_t2);
       if (static_cast<int>(in1.size()) <= m) return;
       const auto M = P.fit(in1, in2);
       if (!M || !consider(*M)) return;
     }
-  };
+  }
 
-  Models models;
-  std::array<int, m> idx{};
-  int needed = opt.max_iterations;
-  int it = 0;
-  for (; it < std::min(needed, opt.max_iterations) || it < opt.min_iterations; ++it) {
-    if (it >= opt.max_iterations) break;
-    int pool = static_cast<int>(n);
-    if (prosac) {
-      const int start = std::min<int>(static_cast<int>(n), std::max(m + 3, static_cast<int>(n) / 5));
-      pool = std::min<int>(static_cast<int>(n),
-                           start + static_cast<int>((n - start) * static_cast<std::size_t>(it) /
-                                                    grow_iterations));
-    }
-    for (int k = 0; k < m; ++k) {
-      int c;
-      do {
-        c = order[rng.index(pool)];
-      } while (std::find(idx.begin(), idx.begin() + k, c) != idx.begin() + k);
-      idx[k] = c;
-    }
-    if (P.degenerate_sample(idx.data())) continue;
-    const int ns = P.minimal(idx.data(), models);
-    bool improved = false;
-    for (int s = 0; s < ns; ++s) improved |= consider(models[s]);
-    if (improved) {
-      if (opt.method == RobustMethod::kMapsac) {
-        refresh_gamma(best);
-        rescore_best();
+  // Minimal samples until the confidence is reached (within the iteration limits); returns the
+  // iterations run.
+  int sample(std::span<const float> scores, int& local_optimisations) {
+    // Sampling order: by score (PROSAC-like, growing pool) or uniform.
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    const bool prosac = opt.prosac && scores.size() == n;
+    if (prosac)
+      std::stable_sort(order.begin(), order.end(),
+                       [&](int a, int b) { return scores[a] < scores[b]; });
+    const int grow_iterations = std::max(1, opt.max_iterations / 20);
+    Rng rng(opt.seed);
+    Models models;
+    std::array<int, m> idx{};
+    int needed = opt.max_iterations;
+    int it = 0;
+    for (; it < std::min(needed, opt.max_iterations) || it < opt.min_iterations; ++it) {
+      if (it >= opt.max_iterations) break;
+      int pool = static_cast<int>(n);
+      if (prosac) {
+        const int start =
+            std::min<int>(static_cast<int>(n), std::max(m + 3, static_cast<int>(n) / 5));
+        pool = std::min<int>(
+            static_cast<int>(n),
+            start + static_cast<int>((n - start) * static_cast<std::size_t>(it) / grow_iterations));
       }
-      if (opt.local_optimisation && res.local_optimisations < 10) {
-        ++res.local_optimisations;
-        local_optimise();
+      for (int k = 0; k < m; ++k) {
+        int c;
+        do {
+          c = order[rng.index(pool)];
+        } while (std::find(idx.begin(), idx.begin() + k, c) != idx.begin() + k);
+        idx[k] = c;
       }
-      needed = required_iterations(static_cast<double>(best_inliers) / n, m, opt.confidence,
-                                   opt.max_iterations);
+      if (P.degenerate_sample(idx.data())) continue;
+      const int ns = P.minimal(idx.data(), models);
+      bool improved = false;
+      for (int s = 0; s < ns; ++s) improved |= consider(models[s]);
+      if (improved) needed = after_new_best(local_optimisations);
     }
+    return it;
   }
-  res.iterations = it;
-  if (!have) {
-    res.status = "failed: no model consistent with the data";
-    return res;
+
+  // A new best from a sample: MAPSAC's mixing weight, local optimisation; returns the iterations
+  // now needed.
+  int after_new_best(int& local_optimisations) {
+    if (opt.method == RobustMethod::kMapsac) {
+      refresh_gamma(best);
+      rescore_best();
+    }
+    if (opt.local_optimisation && local_optimisations < 10) {
+      ++local_optimisations;
+      local_optimise();
+    }
+    return required_iterations(static_cast<double>(best_inliers) / n, m, opt.confidence,
+                               opt.max_iterations);
   }
-  if (opt.refine) {
+
+  void refine() {
     std::size_t previous_band = 0;
     for (int pass = 0; pass < 3; ++pass) {
       // Least squares only on the chi2 95 % band: outliers that happen to fall near their
@@ -400,7 +416,7 @@ RobustResult run(Problem& P, const RobustOptions& opt, std::span<const float> sc
       previous_band = in1.size();
       const Eigen::Matrix3d M = P.refine(best, in1, in2);
       if (!M.allFinite()) break;
-      const typename Problem::Eval ev(M);
+      const Eval ev(M);
       int count = 0;
       const double c = score(ev, std::numeric_limits<double>::infinity(), &count);
       // The refinement minimises another cost (robust Sampson on the band), so it may raise the
@@ -414,22 +430,46 @@ RobustResult run(Problem& P, const RobustOptions& opt, std::span<const float> sc
     refresh_gamma(best);
     if (opt.method == RobustMethod::kMapsac) rescore_best();
   }
-  best /= best.norm();
-  const typename Problem::Eval ev(best);
-  double sum = 0;
-  res.num_inliers = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double e2 = P.error_sq(ev, i);
-    if (e2 < sc.mask_t2) res.inlier_mask[i] = 1, ++res.num_inliers, sum += e2;
+
+  // The normalised best model, its inliers and their statistics.
+  void finish(RobustResult& res) {
+    best /= best.norm();
+    const Eval ev(best);
+    double sum = 0;
+    res.num_inliers = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double e2 = P.error_sq(ev, i);
+      if (e2 < sc.mask_t2) res.inlier_mask[i] = 1, ++res.num_inliers, sum += e2;
+    }
+    res.model = best;
+    res.cost = best_cost;
+    res.threshold_px = std::sqrt(sc.mask_t2);
+    res.inlier_ratio =
+        opt.method == RobustMethod::kMapsac ? gamma : static_cast<double>(res.num_inliers) / n;
+    res.inlier_rms_px = res.num_inliers ? std::sqrt(sum / res.num_inliers) : 0.0;
+    res.ok = res.num_inliers >= m;
+    res.status = res.ok ? "ok" : "too few inliers";
   }
-  res.model = best;
-  res.cost = best_cost;
-  res.threshold_px = std::sqrt(sc.mask_t2);
-  res.inlier_ratio = opt.method == RobustMethod::kMapsac ? gamma
-                                                         : static_cast<double>(res.num_inliers) / n;
-  res.inlier_rms_px = res.num_inliers ? std::sqrt(sum / res.num_inliers) : 0.0;
-  res.ok = res.num_inliers >= m;
-  res.status = res.ok ? "ok" : "too few inliers";
+};
+
+template <class Problem>
+RobustResult run(Problem& P, const RobustOptions& opt, std::span<const float> scores) {
+  RobustResult res;
+  res.status = check_correspondences(P.x1, P.x2, Problem::kSample);
+  res.inlier_mask.assign(P.x1.size(), 0);
+  if (!res.status.empty()) return res;
+  require(opt.confidence > 0 && opt.confidence < 1, "robust: confidence must be in (0, 1), got {}",
+          opt.confidence);
+  require(opt.sigma_px > 0 || opt.threshold_px > 0, "robust: sigma_px or threshold_px must be > 0");
+
+  RobustSearch<Problem> search(P, opt);
+  res.iterations = search.sample(scores, res.local_optimisations);
+  if (!search.have) {
+    res.status = "failed: no model consistent with the data";
+    return res;
+  }
+  if (opt.refine) search.refine();
+  search.finish(res);
   return res;
 }
 

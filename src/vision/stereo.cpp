@@ -177,15 +177,22 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
 }
 
 void StereoMatcher::densify() {
+  const int w = result_.disparity.cols, h = result_.disparity.rows;
+  label_.create(h, w, CV_8U);
+  right_disp_.create(h, w, CV_32F);
+  result_.confidence.create(h, w, CV_32F);
+  check_left_right();
+  sweep_candidates();
+  fill_holes();
+  smooth_and_score();
+}
+
+void StereoMatcher::check_left_right() {
   cv::Mat& disp = result_.disparity;
   cv::Mat& conf = result_.confidence;
   const int w = disp.cols, h = disp.rows;
   const float tol = static_cast<float>(options_.lr_tolerance_px);
-  const float tex_full = static_cast<float>(4.0 * options_.min_texture);
   const std::int16_t right_invalid = static_cast<std::int16_t>(-16 * num_disparities(options_));
-  label_.create(h, w, CV_8U);
-  right_disp_.create(h, w, CV_32F);
-  conf.create(h, w, CV_32F);
   std::vector<std::uint8_t> hit(static_cast<std::size_t>(w));
   // 1. Left-right check. A left pixel that fails it is occluded when no right pixel maps back
   //    onto it (its scene point is hidden in the right view), otherwise a mismatch.
@@ -224,6 +231,11 @@ void StereoMatcher::densify() {
       d[x] = kInf;
     }
   }
+}
+
+void StereoMatcher::sweep_candidates() {
+  const cv::Mat& disp = result_.disparity;
+  const int w = disp.cols, h = disp.rows;
   // 2. Nearest consistent textured disparity along each of 8 directions, within fill_radius: one
   //    sweep per direction (the neighbour in that direction is always swept first).
   candidates_.resize(8);
@@ -256,6 +268,12 @@ void StereoMatcher::densify() {
       }
     }
   }
+}
+
+void StereoMatcher::fill_holes() {
+  cv::Mat& disp = result_.disparity;
+  cv::Mat& conf = result_.confidence;
+  const int w = disp.cols, h = disp.rows;
   // 3. Fill: occlusions from the background (second-lowest candidate: the lowest may be noise),
   //    mismatches from the neighbourhood (median). Confidence falls with the candidates' spread.
   float vals[8];
@@ -294,6 +312,13 @@ void StereoMatcher::densify() {
       ++result_.filled;
     }
   }
+}
+
+void StereoMatcher::smooth_and_score() {
+  cv::Mat& disp = result_.disparity;
+  cv::Mat& conf = result_.confidence;
+  const int w = disp.cols, h = disp.rows;
+  const float tex_full = static_cast<float>(4.0 * options_.min_texture);
   // 4. 3x3 median (values only where there are some; untextured pixels stay holes), then the
   //    confidence of consistent pixels: LR agreement x smoothness x texture, mapped to 0.5..1.
   cv::medianBlur(disp, filtered_, 3);

@@ -83,7 +83,13 @@ class StereoMatcher {
 
  private:
   cv::Ptr<cv::Algorithm> left_, right_, wls_;
+  // Dense mode: fills the holes of the left-right check and scores every disparity, in four
+  // steps (see stereo.cpp).
   void densify();
+  void check_left_right();
+  void sweep_candidates();
+  void fill_holes();
+  void smooth_and_score();
   DisparityOptions options_;
   cv::Mat grey_l_, grey_r_, raw_, raw_right_, filtered_, sobel_, texture_, right_disp_, label_;
   std::vector<cv::Mat> candidates_;  // dense: nearest valid disparity per fill direction

@@ -291,6 +291,13 @@ void StereoVisualOdometry::extract(const cv::Mat& left, const cv::Mat& right, Fr
   }
 }
 
+// The previous frame's points matched in the current pair.
+struct StereoVisualOdometry::Matches {
+  std::vector<Eigen::Vector3d> pts;  // previous left frame
+  std::vector<cv::Point3f> pts_cv;   // the same, for OpenCV
+  std::vector<cv::Point2f> ol, orr;  // current left and right pixels
+};
+
 const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, const cv::Mat& right) {
   require(!left.empty() && !right.empty(), "visual odometry: empty image");
   require(left.size() == right.size(), "visual odometry: left is {}x{} but right is {}x{}",
@@ -304,7 +311,18 @@ const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, con
     has_prev_ = true;
     return step_;
   }
+  const Matches m = match_previous();
+  step_.matches = static_cast<int>(m.pts.size());
+  Eigen::Isometry3d curr_T_prev = last_motion_.inverse();  // constant-velocity prediction
+  step_.seeded = false;
+  step_.condition = 0.0;
+  const bool ok = step_.matches >= options_.min_inliers && estimate_motion(m, curr_T_prev);
+  accumulate(ok, curr_T_prev);
+  std::swap(prev_, curr_);
+  return step_;
+}
 
+StereoVisualOdometry::Matches StereoVisualOdometry::match_previous() const {
   // Circular matching: previous left <-> current left mutual best within the flow radius, and
   // the right partners of both must match too (previous right <-> current right).
   const double r2 = options_.max_flow_px * options_.max_flow_px;
@@ -330,120 +348,118 @@ const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, con
     }
     if (bj >= 0 && bd <= options_.max_descriptor_distance) best_c[static_cast<std::size_t>(i)] = bj;
   }
-  std::vector<Eigen::Vector3d> pts;
-  std::vector<cv::Point3f> pts_cv;
-  std::vector<cv::Point2f> ol, orr;
+  Matches m;
   for (int i = 0; i < np; ++i) {
     const int j = best_c[static_cast<std::size_t>(i)];
     if (j < 0 || best_p[static_cast<std::size_t>(j)] != i) continue;
     if (hamming(prev_.desc_right, i, curr_.desc_right, j) > options_.max_descriptor_distance)
       continue;
     const Eigen::Vector3d& p = prev_.points[static_cast<std::size_t>(i)];
-    pts.push_back(p);
-    pts_cv.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                        static_cast<float>(p.z()));
-    ol.push_back(curr_.left[static_cast<std::size_t>(j)]);
-    orr.push_back(curr_.right[static_cast<std::size_t>(j)]);
+    m.pts.push_back(p);
+    m.pts_cv.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                          static_cast<float>(p.z()));
+    m.ol.push_back(curr_.left[static_cast<std::size_t>(j)]);
+    m.orr.push_back(curr_.right[static_cast<std::size_t>(j)]);
   }
-  step_.matches = static_cast<int>(pts.size());
+  return m;
+}
 
+void StereoVisualOdometry::stereo_inliers(const Matches& m, const Eigen::Isometry3d& T,
+                                          std::vector<int>& out, double gate) const {
   const StereoGeometry& g = options_.geometry;
-  bool ok = false;
-  Eigen::Isometry3d curr_T_prev = last_motion_.inverse();  // constant-velocity prediction
-  step_.seeded = false;
-  step_.condition = 0.0;
-  // Matches whose stereo reprojection error under T is within gate x the RANSAC threshold.
-  auto stereo_inliers = [&](const Eigen::Isometry3d& T, std::vector<int>& out, double gate = 1.0) {
-    const double thr2 = std::pow(gate * options_.ransac_threshold_px, 2);
-    out.clear();
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      const Eigen::Vector3d p = T * pts[k];
-      if (p.z() < 1e-3) continue;
-      const double ul = g.focal_px * p.x() / p.z() + g.cu - ol[k].x;
-      const double vl = g.focal_px * p.y() / p.z() + g.cv - ol[k].y;
-      const double ur = g.focal_px * (p.x() - g.baseline_m) / p.z() + g.cu - orr[k].x;
-      if (ul * ul + vl * vl <= thr2 && ur * ur <= thr2) out.push_back(static_cast<int>(k));
-    }
-  };
-  if (step_.matches >= options_.min_inliers) {
-    Eigen::Isometry3d T = curr_T_prev;
-    std::vector<int> inl;
-    bool have_pose = false;
-    // The seed: when the prediction already explains most matches, Gauss-Newton starts from it
-    // (RANSAC's minimal AP3P solver cannot take a guess: solvePnPRansac's useExtrinsicGuess only
-    // reaches its SOLVEPNP_ITERATIVE refinement). The prediction is a few pixels off on a bend,
-    // hence the wider gate; rounds 1-2 below re-select at the RANSAC threshold.
-    if (options_.seed_inlier_fraction > 0.0) {
-      constexpr double kSeedGate = 3.0;
-      stereo_inliers(curr_T_prev, inl, kSeedGate);
-      const double need = std::max<double>(options_.min_inliers,
-                                           options_.seed_inlier_fraction * step_.matches);
-      have_pose = step_.seeded = static_cast<double>(inl.size()) >= need;
-    }
-    if (!have_pose) {
-      const cv::Mat K =
-          (cv::Mat_<double>(3, 3) << g.focal_px, 0, g.cu, 0, g.focal_px, g.cv, 0, 0, 1);
-      cv::Mat rvec, tvec, R;
-      cv::setRNGSeed(static_cast<int>(frames_));  // deterministic runs
-      const bool found = cv::solvePnPRansac(pts_cv, ol, K, cv::noArray(), rvec, tvec, false,
-                                            options_.ransac_iterations,
-                                            static_cast<float>(options_.ransac_threshold_px),
-                                            0.999, inl, cv::SOLVEPNP_AP3P);
-      if (found && static_cast<int>(inl.size()) >= options_.min_inliers) {
-        cv::Rodrigues(rvec, R);
-        Eigen::Matrix3d Re;
-        Eigen::Vector3d te;
-        cv::cv2eigen(R, Re);
-        cv::cv2eigen(tvec, te);
-        T = geometry::make_isometry(Re, te);
-        have_pose = true;
-      }
-    }
-    if (have_pose) {
-      // Gauss-Newton on both images, re-selecting inliers on the stereo reprojection error.
-      std::vector<Eigen::Vector3d> ip;
-      std::vector<cv::Point2f> il, ir;
-      Matrix6d info = Matrix6d::Zero();
-      // Round 0 refines on the seed's or RANSAC's (left-image) inliers; later rounds re-select
-      // on the stereo error of the refined pose (left-only PnP is too coarse to judge the right
-      // image).
-      for (int round = 0; round < 3; ++round) {
-        if (round > 0) stereo_inliers(T, inl);
-        ip.clear();
-        il.clear();
-        ir.clear();
-        for (int k : inl) {
-          ip.push_back(pts[static_cast<std::size_t>(k)]);
-          il.push_back(ol[static_cast<std::size_t>(k)]);
-          ir.push_back(orr[static_cast<std::size_t>(k)]);
-        }
-        if (static_cast<int>(ip.size()) < options_.min_inliers) break;
-        step_.rms_px = refine_stereo_pose(ip, il, ir, g, options_.gauss_newton_iterations, T, &info);
-      }
-      const int n = static_cast<int>(ip.size());
-      if (n >= options_.min_inliers) {
-        // Rank / condition check before inverting: a degenerate point layout (all far, all on
-        // a line) leaves directions unobserved, and their "variance" would be noise.
-        const double s2 = options_.pixel_sigma_px * options_.pixel_sigma_px;
-        double chi2 = 0.0;
-        info = weighted_information(ip, il, ir, g, T, s2, &chi2);
-        const Eigen::SelfAdjointEigenSolver<Matrix6d> es(info);
-        const double lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(5);
-        step_.condition = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
-        if (lmin > 0.0 && step_.condition <= options_.max_condition) {
-          ok = true;
-          curr_T_prev = T;
-          step_.inliers = n;
-          // Variance factor: residuals larger than the assumed noise widen the covariance.
-          const double factor =
-              options_.residual_sigma ? std::max(1.0, chi2 / (3.0 * n - 6.0)) : 1.0;
-          step_.covariance = factor * es.eigenvectors() *
-                             es.eigenvalues().cwiseInverse().asDiagonal() *
-                             es.eigenvectors().transpose();
-        }
-      }
-    }
+  const double thr2 = std::pow(gate * options_.ransac_threshold_px, 2);
+  out.clear();
+  for (std::size_t k = 0; k < m.pts.size(); ++k) {
+    const Eigen::Vector3d p = T * m.pts[k];
+    if (p.z() < 1e-3) continue;
+    const double ul = g.focal_px * p.x() / p.z() + g.cu - m.ol[k].x;
+    const double vl = g.focal_px * p.y() / p.z() + g.cv - m.ol[k].y;
+    const double ur = g.focal_px * (p.x() - g.baseline_m) / p.z() + g.cu - m.orr[k].x;
+    if (ul * ul + vl * vl <= thr2 && ur * ur <= thr2) out.push_back(static_cast<int>(k));
   }
+}
+
+bool StereoVisualOdometry::estimate_motion(const Matches& m, Eigen::Isometry3d& curr_T_prev) {
+  Eigen::Isometry3d T = curr_T_prev;
+  std::vector<int> inl;
+  return initial_pose(m, T, inl) && refine_motion(m, T, inl, curr_T_prev);
+}
+
+bool StereoVisualOdometry::initial_pose(const Matches& m, Eigen::Isometry3d& T,
+                                        std::vector<int>& inl) {
+  const StereoGeometry& g = options_.geometry;
+  // The seed: when the prediction already explains most matches, Gauss-Newton starts from it
+  // (RANSAC's minimal AP3P solver cannot take a guess: solvePnPRansac's useExtrinsicGuess only
+  // reaches its SOLVEPNP_ITERATIVE refinement). The prediction is a few pixels off on a bend,
+  // hence the wider gate; rounds 1-2 of refine_motion re-select at the RANSAC threshold.
+  if (options_.seed_inlier_fraction > 0.0) {
+    constexpr double kSeedGate = 3.0;
+    stereo_inliers(m, T, inl, kSeedGate);
+    const double need =
+        std::max<double>(options_.min_inliers, options_.seed_inlier_fraction * step_.matches);
+    step_.seeded = static_cast<double>(inl.size()) >= need;
+    if (step_.seeded) return true;
+  }
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << g.focal_px, 0, g.cu, 0, g.focal_px, g.cv, 0, 0, 1);
+  cv::Mat rvec, tvec, R;
+  cv::setRNGSeed(static_cast<int>(frames_));  // deterministic runs
+  const bool found = cv::solvePnPRansac(
+      m.pts_cv, m.ol, K, cv::noArray(), rvec, tvec, false, options_.ransac_iterations,
+      static_cast<float>(options_.ransac_threshold_px), 0.999, inl, cv::SOLVEPNP_AP3P);
+  if (!found || static_cast<int>(inl.size()) < options_.min_inliers) return false;
+  cv::Rodrigues(rvec, R);
+  Eigen::Matrix3d Re;
+  Eigen::Vector3d te;
+  cv::cv2eigen(R, Re);
+  cv::cv2eigen(tvec, te);
+  T = geometry::make_isometry(Re, te);
+  return true;
+}
+
+bool StereoVisualOdometry::refine_motion(const Matches& m, Eigen::Isometry3d& T,
+                                         std::vector<int>& inl, Eigen::Isometry3d& curr_T_prev) {
+  const StereoGeometry& g = options_.geometry;
+  // Gauss-Newton on both images, re-selecting inliers on the stereo reprojection error.
+  std::vector<Eigen::Vector3d> ip;
+  std::vector<cv::Point2f> il, ir;
+  Matrix6d info = Matrix6d::Zero();
+  // Round 0 refines on the seed's or RANSAC's (left-image) inliers; later rounds re-select
+  // on the stereo error of the refined pose (left-only PnP is too coarse to judge the right
+  // image).
+  for (int round = 0; round < 3; ++round) {
+    if (round > 0) stereo_inliers(m, T, inl);
+    ip.clear();
+    il.clear();
+    ir.clear();
+    for (int k : inl) {
+      ip.push_back(m.pts[static_cast<std::size_t>(k)]);
+      il.push_back(m.ol[static_cast<std::size_t>(k)]);
+      ir.push_back(m.orr[static_cast<std::size_t>(k)]);
+    }
+    if (static_cast<int>(ip.size()) < options_.min_inliers) break;
+    step_.rms_px = refine_stereo_pose(ip, il, ir, g, options_.gauss_newton_iterations, T, &info);
+  }
+  const int n = static_cast<int>(ip.size());
+  if (n < options_.min_inliers) return false;
+  // Rank / condition check before inverting: a degenerate point layout (all far, all on
+  // a line) leaves directions unobserved, and their "variance" would be noise.
+  const double s2 = options_.pixel_sigma_px * options_.pixel_sigma_px;
+  double chi2 = 0.0;
+  info = weighted_information(ip, il, ir, g, T, s2, &chi2);
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> es(info);
+  const double lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(5);
+  step_.condition = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+  if (!(lmin > 0.0 && step_.condition <= options_.max_condition)) return false;
+  curr_T_prev = T;
+  step_.inliers = n;
+  // Variance factor: residuals larger than the assumed noise widen the covariance.
+  const double factor = options_.residual_sigma ? std::max(1.0, chi2 / (3.0 * n - 6.0)) : 1.0;
+  step_.covariance = factor * es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() *
+                     es.eigenvectors().transpose();
+  return true;
+}
+
+void StereoVisualOdometry::accumulate(bool ok, const Eigen::Isometry3d& curr_T_prev) {
   step_.ok = ok;
   step_.prev_T_curr = curr_T_prev.inverse();
   if (!ok) step_.covariance = Matrix6d::Identity() * 1e-2;  // prediction only: uncertain
@@ -452,8 +468,6 @@ const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, con
   pose_cov_ = Ad * pose_cov_ * Ad.transpose() + step_.covariance;
   pose_ = pose_ * step_.prev_T_curr;
   if (ok) last_motion_ = step_.prev_T_curr;
-  std::swap(prev_, curr_);
-  return step_;
 }
 
 }  // namespace visnav::vision

@@ -91,6 +91,21 @@ class StereoVisualOdometry {
   };
   void extract(const cv::Mat& left, const cv::Mat& right, FrameFeatures& out);
   void detect(const cv::Mat& grey, std::vector<cv::KeyPoint>& kps);
+  // process()'s steps.
+  struct Matches;  // the previous frame's points matched in the current pair
+  Matches match_previous() const;
+  /// Matches whose stereo reprojection error under T is within gate x the RANSAC threshold.
+  void stereo_inliers(const Matches& m, const Eigen::Isometry3d& T, std::vector<int>& out,
+                      double gate = 1.0) const;
+  /// curr_T_prev from the matches, if one is found and well conditioned.
+  bool estimate_motion(const Matches& m, Eigen::Isometry3d& curr_T_prev);
+  /// The seed (T, the prediction, if it explains enough matches) or RANSAC's pose, and inliers.
+  bool initial_pose(const Matches& m, Eigen::Isometry3d& T, std::vector<int>& inl);
+  /// Gauss-Newton from T on the inliers, the condition check and the covariance.
+  bool refine_motion(const Matches& m, Eigen::Isometry3d& T, std::vector<int>& inl,
+                     Eigen::Isometry3d& curr_T_prev);
+  /// The step's motion (the prediction if not ok) into the pose and its covariance.
+  void accumulate(bool ok, const Eigen::Isometry3d& curr_T_prev);
 
   VisualOdometryOptions options_;
   cv::Ptr<cv::FastFeatureDetector> fast_;

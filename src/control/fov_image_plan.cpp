@@ -136,10 +136,14 @@ std::vector<FovImageArcKind> fov_word_image_arcs(const std::string& word) {
   return arcs;
 }
 
-FovImagePlanResult solve_fov_image_plan(const std::string& word, const Eigen::Vector2d& start_px,
-                                        const Eigen::Vector2d& desired_px, double omega,
-                                        const FovImagePlanOptions& o,
-                                        const std::vector<Eigen::Vector2d>& reconstruction) {
+namespace {
+
+Eigen::Vector2d normalised(const FovImageModel& m, const Eigen::Vector2d& p) {
+  return Eigen::Vector2d(p.x() / m.fx, p.y() / m.fy);
+}
+
+void require_plan_input(const Eigen::Vector2d& start_px, const Eigen::Vector2d& desired_px,
+                        double omega, const FovImagePlanOptions& o) {
   const FovImageModel& m = o.model;
   require(std::isfinite(m.fx) && std::isfinite(m.fy) && m.fx > 0 && m.fy > 0,
           "image plan: focal lengths must be finite and > 0");
@@ -149,99 +153,123 @@ FovImagePlanResult solve_fov_image_plan(const std::string& word, const Eigen::Ve
           "image plan: non-finite start, desired image or Omega");
   require(start_px.y() != 0.0 && desired_px.y() != 0.0,
           "image plan: the feature is level with the camera (Y = 0): its range is not seen");
+}
+
+// Unknowns the equations leave free are pinned to the reconstruction's switching points (their
+// y on spiral ends); returns how many.
+int pin_free_unknowns(Chain& c, const std::string& word, const FovImageModel& m,
+                      const std::vector<Eigen::Vector2d>& reconstruction) {
+  const int n_arcs = static_cast<int>(c.arcs.size());
+  const int free = 2 * (n_arcs - 1) - equation_count(c.arcs);
+  if (free <= 0) return 0;
+  require(static_cast<int>(reconstruction.size()) == n_arcs - 1,
+          "image plan: word '{}' leaves {} unknown(s) free; a reconstruction of its {} switching "
+          "points is needed",
+          word, free, n_arcs - 1);
+  for (int k = 0; k < n_arcs - 1 && static_cast<int>(c.pins.size()) < free; ++k)
+    if (is_spiral(c.arcs[k])) c.pins.push_back({2 * k + 1, reconstruction[k].y() / m.fy});
+  const int pinned = static_cast<int>(c.pins.size());
+  require(pinned == free, "image plan: word '{}': cannot pin {} free unknowns", word, free);
+  return pinned;
+}
+
+// Levenberg-Marquardt with a forward-difference Jacobian (a handful of unknowns); returns the
+// cost and adds its iterations to `iterations`.
+double solve_chain(const Chain& c, const FovImagePlanOptions& o, Eigen::VectorXd& z,
+                   int& iterations) {
+  const int n_unknown = static_cast<int>(z.size());
+  Eigen::VectorXd r = c.residual(z);
+  double cost = r.squaredNorm();
+  double lambda = 1e-3;
+  int it = 0;
+  for (; it < o.max_iterations && cost > o.tolerance; ++it) {
+    Eigen::MatrixXd J(r.size(), n_unknown);
+    for (int j = 0; j < n_unknown; ++j) {
+      Eigen::VectorXd zh = z;
+      const double h = 1e-8 * std::max(1.0, std::abs(z[j]));
+      zh[j] += h;
+      J.col(j) = (c.residual(zh) - r) / h;
+    }
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
+    bool improved = false;
+    while (lambda < 1e12) {
+      Eigen::MatrixXd A = JtJ;
+      A.diagonal() += lambda * (JtJ.diagonal().array() + 1e-12).matrix();
+      const Eigen::VectorXd z_new = z + A.ldlt().solve(-g);
+      const Eigen::VectorXd r_new = c.residual(z_new);
+      const double cost_new = r_new.squaredNorm();
+      if (std::isfinite(cost_new) && cost_new < cost) {
+        improved = cost - cost_new >= 1e-16 * cost;
+        z = z_new;
+        r = r_new;
+        cost = cost_new;
+        lambda = std::max(lambda / 3.0, 1e-12);
+        break;
+      }
+      lambda *= 4.0;
+    }
+    if (!improved) break;
+  }
+  iterations += it;
+  return cost;
+}
+
+// The chapter keeps a solution only if the feature stays in the view: every point within
+// the plan's edge (the equations also have roots outside it).
+bool in_view(const Chain& c, const Eigen::VectorXd& z) {
+  for (int k = 0; k < static_cast<int>(z.size()); k += 2)
+    if (std::abs(z[k]) > c.edge + 1e-6) return false;
+  return true;
+}
+
+// From the image alone: points spread from start to desired, spiral ends on their edge.
+Eigen::VectorXd image_guess(const Chain& c, double half_fov_rad) {
+  const int n_arcs = static_cast<int>(c.arcs.size());
+  Eigen::VectorXd z(2 * (n_arcs - 1));
+  for (int k = 1; k < n_arcs; ++k) {
+    const double s = static_cast<double>(k) / n_arcs;
+    Eigen::Vector2d p = (1 - s) * c.start + s * c.desired;
+    if (is_spiral(c.arcs[k - 1])) p.x() = spiral_edge_x(c.arcs[k - 1], half_fov_rad);
+    if (is_spiral(c.arcs[k])) p.x() = spiral_edge_x(c.arcs[k], half_fov_rad);
+    z.segment<2>(2 * (k - 1)) = p;
+  }
+  for (const auto& [i, v] : c.pins) z[i] = v;
+  return z;
+}
+
+}  // namespace
+
+FovImagePlanResult solve_fov_image_plan(const std::string& word, const Eigen::Vector2d& start_px,
+                                        const Eigen::Vector2d& desired_px, double omega,
+                                        const FovImagePlanOptions& o,
+                                        const std::vector<Eigen::Vector2d>& reconstruction) {
+  const FovImageModel& m = o.model;
+  require_plan_input(start_px, desired_px, omega, o);
   Chain c;
   c.arcs = fov_word_image_arcs(word);
-  auto normalise = [&](const Eigen::Vector2d& p) { return Eigen::Vector2d(p.x() / m.fx, p.y() / m.fy); };
-  c.start = normalise(start_px);
-  c.desired = normalise(desired_px);
+  c.start = normalised(m, start_px);
+  c.desired = normalised(m, desired_px);
   c.omega = omega;
   c.edge = std::tan(o.half_fov_rad);
   c.line_scale = std::abs(c.start.y());
   const int n_arcs = static_cast<int>(c.arcs.size());
-  const int n_unknown = 2 * (n_arcs - 1);
 
   FovImagePlanResult result;
-  const int free = n_unknown - equation_count(c.arcs);
-  if (free > 0) {
-    require(static_cast<int>(reconstruction.size()) == n_arcs - 1,
-            "image plan: word '{}' leaves {} unknown(s) free; a reconstruction of its {} switching "
-            "points is needed",
-            word, free, n_arcs - 1);
-    for (int k = 0; k < n_arcs - 1 && static_cast<int>(c.pins.size()) < free; ++k)
-      if (is_spiral(c.arcs[k])) c.pins.push_back({2 * k + 1, reconstruction[k].y() / m.fy});
-    result.pinned = static_cast<int>(c.pins.size());
-    require(result.pinned == free, "image plan: word '{}': cannot pin {} free unknowns", word, free);
-  }
-
-  // Levenberg-Marquardt with a forward-difference Jacobian (a handful of unknowns).
-  auto solve = [&](Eigen::VectorXd& z, int& iterations) {
-    Eigen::VectorXd r = c.residual(z);
-    double cost = r.squaredNorm();
-    double lambda = 1e-3;
-    int it = 0;
-    for (; it < o.max_iterations && cost > o.tolerance; ++it) {
-      Eigen::MatrixXd J(r.size(), n_unknown);
-      for (int j = 0; j < n_unknown; ++j) {
-        Eigen::VectorXd zh = z;
-        const double h = 1e-8 * std::max(1.0, std::abs(z[j]));
-        zh[j] += h;
-        J.col(j) = (c.residual(zh) - r) / h;
-      }
-      const Eigen::MatrixXd JtJ = J.transpose() * J;
-      const Eigen::VectorXd g = J.transpose() * r;
-      bool improved = false;
-      while (lambda < 1e12) {
-        Eigen::MatrixXd A = JtJ;
-        A.diagonal() += lambda * (JtJ.diagonal().array() + 1e-12).matrix();
-        const Eigen::VectorXd z_new = z + A.ldlt().solve(-g);
-        const Eigen::VectorXd r_new = c.residual(z_new);
-        const double cost_new = r_new.squaredNorm();
-        if (std::isfinite(cost_new) && cost_new < cost) {
-          improved = cost - cost_new >= 1e-16 * cost;
-          z = z_new;
-          r = r_new;
-          cost = cost_new;
-          lambda = std::max(lambda / 3.0, 1e-12);
-          break;
-        }
-        lambda *= 4.0;
-      }
-      if (!improved) break;
-    }
-    iterations += it;
-    return cost;
-  };
-  // The chapter keeps a solution only if the feature stays in the view: every point within
-  // the plan's edge (the equations also have roots outside it).
-  auto in_view = [&](const Eigen::VectorXd& z) {
-    for (int k = 0; k < n_unknown; k += 2)
-      if (std::abs(z[k]) > c.edge + 1e-6) return false;
-    return true;
-  };
-
-  // First from the image alone: points spread from start to desired, spiral ends on their edge.
-  Eigen::VectorXd z(n_unknown);
-  for (int k = 1; k < n_arcs; ++k) {
-    const double s = static_cast<double>(k) / n_arcs;
-    Eigen::Vector2d p = (1 - s) * c.start + s * c.desired;
-    if (is_spiral(c.arcs[k - 1])) p.x() = spiral_edge_x(c.arcs[k - 1], o.half_fov_rad);
-    if (is_spiral(c.arcs[k])) p.x() = spiral_edge_x(c.arcs[k], o.half_fov_rad);
-    z.segment<2>(2 * (k - 1)) = p;
-  }
-  for (const auto& [i, v] : c.pins) z[i] = v;
-  double cost = solve(z, result.iterations);
+  result.pinned = pin_free_unknowns(c, word, m, reconstruction);
+  Eigen::VectorXd z = image_guess(c, o.half_fov_rad);
+  double cost = solve_chain(c, o, z, result.iterations);
   const double accept = std::max(o.tolerance, 1e-14);
-  if ((cost > accept || !in_view(z)) &&
-      static_cast<int>(reconstruction.size()) == n_arcs - 1) {
+  if ((cost > accept || !in_view(c, z)) && static_cast<int>(reconstruction.size()) == n_arcs - 1) {
     // Another root, or none: start from the (scaled) reconstruction, as the chapter does to
     // disambiguate.
     for (int k = 1; k < n_arcs; ++k)
-      z.segment<2>(2 * (k - 1)) = normalise(reconstruction[static_cast<std::size_t>(k - 1)]);
-    cost = solve(z, result.iterations);
+      z.segment<2>(2 * (k - 1)) = normalised(m, reconstruction[static_cast<std::size_t>(k - 1)]);
+    cost = solve_chain(c, o, z, result.iterations);
     result.from_reconstruction = true;
   }
   result.residual = std::sqrt(cost);
-  result.converged = cost <= accept && in_view(z);
+  result.converged = cost <= accept && in_view(c, z);
   for (int k = 0; k < n_arcs; ++k) {
     const Eigen::Vector2d s = c.point(z, k), e = c.point(z, k + 1);
     result.arcs.push_back({c.arcs[k], {s.x() * m.fx, s.y() * m.fy}, {e.x() * m.fx, e.y() * m.fy}});

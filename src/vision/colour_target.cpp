@@ -37,6 +37,114 @@ HalfPlane half_plane(const Vec2& p0, const Vec2& p1, const Vec2& inside) {
   return h;
 }
 
+// The edge a-b parametrised by the walking coordinate s (y for steep, x for flat); q is the
+// other one, and `out` the sign of q away from the inside.
+struct EdgeStrips {
+  const cv::Mat& img;
+  bool steep;
+  double sa, qa, ds, dq;
+  int out;
+  int kmax;  // profile offsets -kmax..kmax (references at +-2 or beyond)
+
+  Vec2 xy(double s, double q) const { return steep ? Vec2(q, s) : Vec2(s, q); }
+  Eigen::Vector3d pixel(int s, int q) const {
+    return steep ? bgr_at(img, q, s) : bgr_at(img, s, q);
+  }
+  double q_line(double s) const { return qa + (s - sa) * dq / ds; }
+};
+
+// Strips whose window part inside the edge stays `margin` clear of the neighbouring edges
+// (checked at the vertices of that part: the edge line and the inner window end, on both
+// sides of the strip); the part outside the edge is outside the convex target anyway.
+std::vector<std::pair<int, int>> clear_strips(const EdgeStrips& e, double sb,
+                                              const HalfPlane& before, const HalfPlane& after,
+                                              double margin) {
+  const int smax = e.steep ? e.img.rows : e.img.cols, qmax = e.steep ? e.img.cols : e.img.rows;
+  std::vector<std::pair<int, int>> strips;  // (s, qc)
+  const double s_lo = std::min(e.sa, sb), s_hi = std::max(e.sa, sb);
+  for (int s = static_cast<int>(std::ceil(s_lo)); s <= static_cast<int>(std::floor(s_hi)); ++s) {
+    if (s < 0 || s >= smax) continue;
+    const int qc = static_cast<int>(std::lround(e.q_line(s)));
+    if (qc - e.kmax < 0 || qc + e.kmax >= qmax) continue;
+    const double q_end = qc - e.out * (e.kmax + 0.5);
+    bool clear = true;
+    for (const double sv : {s - 0.5, s + 0.5}) {
+      for (const Vec2& p : {e.xy(sv, e.q_line(sv)), e.xy(sv, q_end)}) {
+        clear = clear && before.distance(p) >= margin && after.distance(p) >= margin;
+      }
+    }
+    if (clear) strips.emplace_back(s, qc);
+  }
+  return strips;
+}
+
+// Colour profile across the edge: profile[kmax + k] at k px outwards of qc.
+std::vector<Eigen::Vector3d> colour_profile(const EdgeStrips& e,
+                                            const std::vector<std::pair<int, int>>& strips) {
+  std::vector<Eigen::Vector3d> profile(2 * e.kmax + 1);
+  std::array<std::vector<double>, 3> ch;
+  for (int k = -e.kmax; k <= e.kmax; ++k) {
+    for (auto& c : ch) c.clear();
+    for (const auto& [s, qc] : strips) {
+      const Eigen::Vector3d c = e.pixel(s, qc + e.out * k);
+      for (int i = 0; i < 3; ++i) ch[i].push_back(c[i]);
+    }
+    profile[e.kmax + k] = {median_in_place(ch[0]), median_in_place(ch[1]), median_in_place(ch[2])};
+  }
+  return profile;
+}
+
+// A step between neighbouring profile pixels is part of this edge's transition (its blur tail)
+// or flat if it does not turn back and stays on the fg-bg axis, to within `flat`; anything else
+// is another boundary (e.g. the frame's outer edge) and ends the window. `flat` is 4 sigma of
+// the difference of two profile medians, sigma from the spread (MAD) of the pixels at +-2 px.
+// Returns the window's extents (e_in, e_out), each at most w.
+std::pair<int, int> flat_window(const EdgeStrips& e, const std::vector<std::pair<int, int>>& strips,
+                                const std::vector<Eigen::Vector3d>& profile, double contrast,
+                                int w) {
+  auto at = [&](int k) -> const Eigen::Vector3d& { return profile[e.kmax + k]; };
+  const Eigen::Vector3d axis = (at(2) - at(-2)) / contrast;  // fg -> bg
+  std::vector<double> dev;
+  dev.reserve(6 * strips.size());
+  for (const auto& [s, qc] : strips) {
+    for (const int k : {-2, 2}) {
+      const Eigen::Vector3d r = e.pixel(s, qc + e.out * k) - at(k);
+      for (int i = 0; i < 3; ++i) dev.push_back(std::abs(r[i]));
+    }
+  }
+  const double pixel_sigma = 1.4826 * median_in_place(dev);
+  const double median_sigma = 1.2533 * pixel_sigma / std::sqrt(double(strips.size()));
+  const double flat = std::max(2.0, 4.0 * std::sqrt(2.0) * median_sigma);
+  auto continues = [&](const Eigen::Vector3d& step, double sign) {
+    const double along = sign * step.dot(axis);
+    return along > -flat && (step - step.dot(axis) * axis).norm() < flat;
+  };
+  int e_out = 2, e_in = 2;
+  while (e_out < w && continues(at(e_out + 1) - at(e_out), 1.0)) ++e_out;
+  while (e_in < w && continues(at(-e_in - 1) - at(-e_in), -1.0)) ++e_in;
+  return {e_in, e_out};
+}
+
+// Least squares q = m s + c through the (s, q_edge) points, as a line in (x, y).
+std::optional<Line> fit_edge_line(const std::vector<Vec2>& pts, bool steep) {
+  double ms = 0, mq = 0;
+  for (const auto& p : pts) {
+    ms += p.x();
+    mq += p.y();
+  }
+  ms /= pts.size();
+  mq /= pts.size();
+  double sss = 0, ssq = 0;
+  for (const auto& p : pts) {
+    sss += (p.x() - ms) * (p.x() - ms);
+    ssq += (p.x() - ms) * (p.y() - mq);
+  }
+  if (sss <= 0) return std::nullopt;
+  const double m = ssq / sss, c = mq - m * ms;
+  // q - m s - c = 0 in (x, y).
+  return steep ? Line(1.0, -m, -c) : Line(-m, 1.0, -c);
+}
+
 // Area-based sub-pixel line of the edge a-b of the quadrilateral whose inside contains `inside`;
 // `before` / `after` are the neighbouring edges (at a / at b), `margin` how far every window must
 // stay inside them.
@@ -55,76 +163,21 @@ std::optional<Line> refine_edge(const cv::Mat& img, const Vec2& a, const Vec2& b
   const double len = d.norm();
   if (len < 4.0) return std::nullopt;
   const bool steep = std::abs(d.y()) >= std::abs(d.x());  // walk rows, else columns
-  // Parametrise by the walking coordinate s (y for steep, x for flat); q is the other one.
   const double sa = steep ? a.y() : a.x(), sb = steep ? b.y() : b.x();
   const double qa = steep ? a.x() : a.y(), qb = steep ? b.x() : b.y();
   const double ds = sb - sa, dq = qb - qa;
   const double q_in = steep ? inside.x() : inside.y(), s_in = steep ? inside.y() : inside.x();
   // Inside lies towards smaller q (out = +1) or larger q (out = -1).
   const int out = q_in < qa + (s_in - sa) * dq / ds ? 1 : -1;
-  const int smax = steep ? img.rows : img.cols, qmax = steep ? img.cols : img.rows;
-  const int kmax = std::max(w, 2);  // profile offsets -kmax..kmax (references at +-2 or beyond)
-  auto xy = [&](double s, double q) { return steep ? Vec2(q, s) : Vec2(s, q); };
-  auto pixel = [&](int s, int q) { return steep ? bgr_at(img, q, s) : bgr_at(img, s, q); };
-  auto q_line = [&](double s) { return qa + (s - sa) * dq / ds; };
+  const EdgeStrips e{img, steep, sa, qa, ds, dq, out, std::max(w, 2)};
 
-  // Strips whose window part inside the edge stays `margin` clear of the neighbouring edges
-  // (checked at the vertices of that part: the edge line and the inner window end, on both
-  // sides of the strip); the part outside the edge is outside the convex target anyway.
-  std::vector<std::pair<int, int>> strips;  // (s, qc)
-  const double s_lo = std::min(sa, sb), s_hi = std::max(sa, sb);
-  for (int s = static_cast<int>(std::ceil(s_lo)); s <= static_cast<int>(std::floor(s_hi)); ++s) {
-    if (s < 0 || s >= smax) continue;
-    const int qc = static_cast<int>(std::lround(q_line(s)));
-    if (qc - kmax < 0 || qc + kmax >= qmax) continue;
-    const double q_end = qc - out * (kmax + 0.5);
-    bool clear = true;
-    for (const double sv : {s - 0.5, s + 0.5}) {
-      for (const Vec2& p : {xy(sv, q_line(sv)), xy(sv, q_end)}) {
-        clear = clear && before.distance(p) >= margin && after.distance(p) >= margin;
-      }
-    }
-    if (clear) strips.emplace_back(s, qc);
-  }
+  const std::vector<std::pair<int, int>> strips = clear_strips(e, sb, before, after, margin);
   if (strips.size() < 4) return std::nullopt;
-
-  // Colour profile across the edge: profile[kmax + k] at k px outwards of qc.
-  std::vector<Eigen::Vector3d> profile(2 * kmax + 1);
-  std::array<std::vector<double>, 3> ch;
-  for (int k = -kmax; k <= kmax; ++k) {
-    for (auto& c : ch) c.clear();
-    for (const auto& [s, qc] : strips) {
-      const Eigen::Vector3d c = pixel(s, qc + out * k);
-      for (int i = 0; i < 3; ++i) ch[i].push_back(c[i]);
-    }
-    profile[kmax + k] = {median_in_place(ch[0]), median_in_place(ch[1]), median_in_place(ch[2])};
-  }
-  auto at = [&](int k) -> const Eigen::Vector3d& { return profile[kmax + k]; };
+  const std::vector<Eigen::Vector3d> profile = colour_profile(e, strips);
+  auto at = [&](int k) -> const Eigen::Vector3d& { return profile[e.kmax + k]; };
   const double contrast = (at(-2) - at(2)).norm();
   if (contrast < 20.0) return std::nullopt;  // no contrast to measure
-  // A step between neighbouring profile pixels is part of this edge's transition (its blur tail)
-  // or flat if it does not turn back and stays on the fg-bg axis, to within `flat`; anything else
-  // is another boundary (e.g. the frame's outer edge) and ends the window. `flat` is 4 sigma of
-  // the difference of two profile medians, sigma from the spread (MAD) of the pixels at +-2 px.
-  const Eigen::Vector3d axis = (at(2) - at(-2)) / contrast;  // fg -> bg
-  std::vector<double> dev;
-  dev.reserve(6 * strips.size());
-  for (const auto& [s, qc] : strips) {
-    for (const int k : {-2, 2}) {
-      const Eigen::Vector3d r = pixel(s, qc + out * k) - at(k);
-      for (int i = 0; i < 3; ++i) dev.push_back(std::abs(r[i]));
-    }
-  }
-  const double pixel_sigma = 1.4826 * median_in_place(dev);
-  const double median_sigma = 1.2533 * pixel_sigma / std::sqrt(double(strips.size()));
-  const double flat = std::max(2.0, 4.0 * std::sqrt(2.0) * median_sigma);
-  auto continues = [&](const Eigen::Vector3d& step, double sign) {
-    const double along = sign * step.dot(axis);
-    return along > -flat && (step - step.dot(axis) * axis).norm() < flat;
-  };
-  int e_out = 2, e_in = 2;
-  while (e_out < w && continues(at(e_out + 1) - at(e_out), 1.0)) ++e_out;
-  while (e_in < w && continues(at(-e_in - 1) - at(-e_in), -1.0)) ++e_in;
+  const auto [e_in, e_out] = flat_window(e, strips, profile, contrast, w);
   const Eigen::Vector3d fg = at(-e_in), bg = at(e_out);
   const Eigen::Vector3d span = fg - bg;
   if (span.norm() < 20.0) return std::nullopt;
@@ -134,27 +187,11 @@ std::optional<Line> refine_edge(const cv::Mat& img, const Vec2& a, const Vec2& b
   pts.reserve(strips.size());
   for (const auto& [s, qc] : strips) {
     double sum = 0.0;  // inside length of the window, in px
-    for (int k = -e_in; k <= e_out; ++k) sum += (pixel(s, qc + out * k) - bg).dot(g);
+    for (int k = -e_in; k <= e_out; ++k) sum += (e.pixel(s, qc + out * k) - bg).dot(g);
     // The window spans [qc - e_in - 0.5, qc + e_out + 0.5] in outward units.
     pts.emplace_back(s, qc + out * ((-e_in - 0.5) + sum));
   }
-  // Least squares q = m s + c.
-  double ms = 0, mq = 0;
-  for (const auto& p : pts) {
-    ms += p.x();
-    mq += p.y();
-  }
-  ms /= pts.size();
-  mq /= pts.size();
-  double sss = 0, ssq = 0;
-  for (const auto& p : pts) {
-    sss += (p.x() - ms) * (p.x() - ms);
-    ssq += (p.x() - ms) * (p.y() - mq);
-  }
-  if (sss <= 0) return std::nullopt;
-  const double m = ssq / sss, c = mq - m * ms;
-  // q - m s - c = 0 in (x, y).
-  return steep ? Line(1.0, -m, -c) : Line(-m, 1.0, -c);
+  return fit_edge_line(pts, steep);
 }
 
 std::optional<Vec2> intersect(const Line& l1, const Line& l2) {

@@ -110,20 +110,12 @@ void SmoothingOptions::validate() const {
           "smoothing: control point spacing must be >= 0, got {}", control_spacing_m);
 }
 
-SmoothPath smooth_path(const Costmap& map, const GridPath& path, const SmoothingOptions& options) {
-  options.validate();
-  require(path.status == PlanStatus::kFound && !path.points.empty(),
-          "smoothing: the grid path is empty (status {})", to_string(path.status));
-  SmoothPath out;
+namespace {
+
+// Control points as indices of the raw vertices they are (for refinement).
+std::vector<std::size_t> control_indices(const Costmap& map, const GridPath& path,
+                                         const SmoothingOptions& options) {
   const std::vector<Eigen::Vector2d>& raw = path.points;
-  if (raw.size() == 1) {
-    out.samples = {{raw[0].x(), raw[0].y(), 0.0}};
-    out.curvature = {0.0};
-    out.control_points = raw;
-    out.min_clearance_m = min_clearance(map, out.samples);
-    return out;
-  }
-  // Control points with the index of the raw vertex each one is (for refinement).
   std::vector<std::size_t> index;
   if (options.control_spacing_m > 0.0) {
     // Grid vertices every control_spacing_m of arc: the curve stays on the A* path's line.
@@ -145,70 +137,115 @@ SmoothPath smooth_path(const Costmap& map, const GridPath& path, const Smoothing
       index.push_back(j);
     }
   }
+  return index;
+}
+
+// The control points; fewer than 4: with the midpoints of the longest legs (same curve family).
+std::vector<Eigen::Vector2d> control_points(const std::vector<Eigen::Vector2d>& raw,
+                                            const std::vector<std::size_t>& index) {
+  std::vector<Eigen::Vector2d> ctrl;
+  for (std::size_t i : index) ctrl.push_back(raw[i]);
+  while (ctrl.size() < 4) {
+    std::size_t longest = 0;
+    for (std::size_t i = 1; i + 1 < ctrl.size(); ++i) {
+      if ((ctrl[i + 1] - ctrl[i]).norm() > (ctrl[longest + 1] - ctrl[longest]).norm()) longest = i;
+    }
+    ctrl.insert(ctrl.begin() + longest + 1, 0.5 * (ctrl[longest] + ctrl[longest + 1]));
+  }
+  return ctrl;
+}
+
+// Samples the B-spline densely into `dense` up to its first point in collision; returns that
+// point's span (*bad_point the point), -1 if the whole curve is free.
+int sample_spline(const Costmap& map, const std::vector<Eigen::Vector2d>& ctrl, double dense_step,
+                  std::vector<Eigen::Vector2d>& dense, Eigen::Vector2d* bad_point) {
+  const int spans = static_cast<int>(ctrl.size()) - 3;
+  for (int sp = 0; sp < spans; ++sp) {
+    const double polygon = (ctrl[sp + 1] - ctrl[sp]).norm() + (ctrl[sp + 2] - ctrl[sp + 1]).norm() +
+                           (ctrl[sp + 3] - ctrl[sp + 2]).norm();
+    const int m = std::max(8, static_cast<int>(std::ceil(polygon / dense_step)));
+    for (int k = (sp == 0 ? 0 : 1); k <= m; ++k) {
+      const Eigen::Vector2d q = bspline_point(ctrl, sp + static_cast<double>(k) / m);
+      if (!point_is_free(map, q)) {
+        *bad_point = q;
+        return sp;
+      }
+      dense.push_back(q);
+    }
+  }
+  return -1;
+}
+
+// Pulls the curve back: the raw vertex nearest to the collision among those between the failing
+// span's control points (all of them if midpoints were added); raw.size() if none is left.
+std::size_t vertex_to_add(const std::vector<Eigen::Vector2d>& raw,
+                          const std::vector<std::size_t>& index, std::size_t n_ctrl, int bad_span,
+                          const Eigen::Vector2d& bad_point) {
+  std::size_t first = 0, last = raw.size() - 1;
+  if (n_ctrl == index.size()) {
+    first = index[bad_span];
+    last = index[std::min<std::size_t>(bad_span + 3, index.size() - 1)];
+  }
+  std::size_t best = raw.size();
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t j = first; j <= last; ++j) {
+    if (std::binary_search(index.begin(), index.end(), j)) continue;
+    const double d = (raw[j] - bad_point).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = j;
+    }
+  }
+  return best;
+}
+
+// The pruned polyline through the control vertices (free by line of sight), resampled.
+void polyline_fallback(const std::vector<Eigen::Vector2d>& raw,
+                       const std::vector<std::size_t>& index, double dense_step,
+                       const SmoothingOptions& options, SmoothPath& out) {
+  out.spline = false;
+  out.control_points.clear();
+  for (std::size_t i : index) out.control_points.push_back(raw[i]);
+  std::vector<Eigen::Vector2d> poly;
+  for (std::size_t i = 0; i + 1 < out.control_points.size(); ++i) {
+    const Eigen::Vector2d &a = out.control_points[i], &b = out.control_points[i + 1];
+    const int m = std::max(1, static_cast<int>(std::ceil((b - a).norm() / dense_step)));
+    for (int k = (i == 0 ? 0 : 1); k <= m; ++k) poly.push_back(a + (b - a) * (double(k) / m));
+  }
+  resample(poly, options.sample_step_m, out);
+}
+
+}  // namespace
+
+SmoothPath smooth_path(const Costmap& map, const GridPath& path, const SmoothingOptions& options) {
+  options.validate();
+  require(path.status == PlanStatus::kFound && !path.points.empty(),
+          "smoothing: the grid path is empty (status {})", to_string(path.status));
+  SmoothPath out;
+  const std::vector<Eigen::Vector2d>& raw = path.points;
+  if (raw.size() == 1) {
+    out.samples = {{raw[0].x(), raw[0].y(), 0.0}};
+    out.curvature = {0.0};
+    out.control_points = raw;
+    out.min_clearance_m = min_clearance(map, out.samples);
+    return out;
+  }
+  std::vector<std::size_t> index = control_indices(map, path, options);
   const double dense_step = 0.25 * options.sample_step_m;
   for (int round = 0;; ++round) {
-    std::vector<Eigen::Vector2d> ctrl;
-    for (std::size_t i : index) ctrl.push_back(raw[i]);
-    // Fewer than 4 control points: add the midpoints of the longest legs (same curve family).
-    while (ctrl.size() < 4) {
-      std::size_t longest = 0;
-      for (std::size_t i = 1; i + 1 < ctrl.size(); ++i) {
-        if ((ctrl[i + 1] - ctrl[i]).norm() > (ctrl[longest + 1] - ctrl[longest]).norm()) longest = i;
-      }
-      ctrl.insert(ctrl.begin() + longest + 1, 0.5 * (ctrl[longest] + ctrl[longest + 1]));
-    }
-    const int spans = static_cast<int>(ctrl.size()) - 3;
+    const std::vector<Eigen::Vector2d> ctrl = control_points(raw, index);
     std::vector<Eigen::Vector2d> dense;
-    int bad_span = -1;
     Eigen::Vector2d bad_point;
-    for (int sp = 0; sp < spans && bad_span < 0; ++sp) {
-      const double polygon = (ctrl[sp + 1] - ctrl[sp]).norm() + (ctrl[sp + 2] - ctrl[sp + 1]).norm() +
-                             (ctrl[sp + 3] - ctrl[sp + 2]).norm();
-      const int m = std::max(8, static_cast<int>(std::ceil(polygon / dense_step)));
-      for (int k = (sp == 0 ? 0 : 1); k <= m; ++k) {
-        const Eigen::Vector2d q = bspline_point(ctrl, sp + static_cast<double>(k) / m);
-        if (!point_is_free(map, q)) {
-          bad_span = sp;
-          bad_point = q;
-          break;
-        }
-        dense.push_back(q);
-      }
-    }
+    const int bad_span = sample_spline(map, ctrl, dense_step, dense, &bad_point);
     if (bad_span < 0) {
       out.control_points = ctrl;
       resample(dense, options.sample_step_m, out);
       break;
     }
-    // Pull the curve back: add the raw vertex nearest to the collision among those between the
-    // failing span's control points (all of them if midpoints were added above).
-    std::size_t first = 0, last = raw.size() - 1;
-    if (ctrl.size() == index.size()) {
-      first = index[bad_span];
-      last = index[std::min<std::size_t>(bad_span + 3, index.size() - 1)];
-    }
-    std::size_t best = raw.size();
-    double best_d = std::numeric_limits<double>::infinity();
-    for (std::size_t j = first; j <= last; ++j) {
-      if (std::binary_search(index.begin(), index.end(), j)) continue;
-      const double d = (raw[j] - bad_point).squaredNorm();
-      if (d < best_d) {
-        best_d = d;
-        best = j;
-      }
-    }
+    const std::size_t best = vertex_to_add(raw, index, ctrl.size(), bad_span, bad_point);
     if (best == raw.size() || round >= options.max_refinements) {
-      // Nothing left to add, or too many rounds: the pruned polyline (free by line of sight).
-      out.spline = false;
-      out.control_points.clear();
-      for (std::size_t i : index) out.control_points.push_back(raw[i]);
-      std::vector<Eigen::Vector2d> poly;
-      for (std::size_t i = 0; i + 1 < out.control_points.size(); ++i) {
-        const Eigen::Vector2d &a = out.control_points[i], &b = out.control_points[i + 1];
-        const int m = std::max(1, static_cast<int>(std::ceil((b - a).norm() / dense_step)));
-        for (int k = (i == 0 ? 0 : 1); k <= m; ++k) poly.push_back(a + (b - a) * (double(k) / m));
-      }
-      resample(poly, options.sample_step_m, out);
+      // Nothing left to add, or too many rounds.
+      polyline_fallback(raw, index, dense_step, options, out);
       break;
     }
     index.insert(std::upper_bound(index.begin(), index.end(), best), best);

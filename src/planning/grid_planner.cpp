@@ -94,6 +94,17 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
     out.status = PlanStatus::kGoalBlocked;
     return out;
   }
+  if (!search(map, sr, sc, gr, gc, out.expanded)) {
+    out.status = PlanStatus::kNoPath;
+    return out;
+  }
+  out.status = PlanStatus::kFound;
+  trace_path(map, gr * geo.cols + gc, out);
+  return out;
+}
+
+bool GridPlanner::search(const Costmap& map, int sr, int sc, int gr, int gc, int& expanded) {
+  const mapping::GridGeometry& geo = map.geometry;
   const int cols = geo.cols, rows = geo.rows;
   const std::size_t n = static_cast<std::size_t>(rows) * cols;
   if (nodes_.size() != n || search_ >= 0x7ffffffeu) {
@@ -127,18 +138,14 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
   static constexpr int kDr[8] = {-1, 1, 0, 0, -1, -1, 1, 1};
   static constexpr int kDc[8] = {0, 0, -1, 1, -1, 1, -1, 1};
   const double kLength[2] = {res, std::numbers::sqrt2 * res};
-  bool found = false;
   while (!open.empty()) {
     const std::int32_t u = open.top().index;
     open.pop();
     Node& node = nodes_[u];
     if (node.state == closed) continue;
     node.state = closed;
-    ++out.expanded;
-    if (u == goal_index) {
-      found = true;
-      break;
-    }
+    ++expanded;
+    if (u == goal_index) return true;
     const int r = u / cols, c = u % cols;
     for (int k = 0; k < 8; ++k) {
       const int nr = r + kDr[k], nc = c + kDc[k];
@@ -157,11 +164,12 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
       open.push({g + h, static_cast<float>(h), ni});
     }
   }
-  if (!found) {
-    out.status = PlanStatus::kNoPath;
-    return out;
-  }
-  out.status = PlanStatus::kFound;
+  return false;
+}
+
+void GridPlanner::trace_path(const Costmap& map, std::int32_t goal_index, GridPath& out) const {
+  const mapping::GridGeometry& geo = map.geometry;
+  const int cols = geo.cols;
   for (std::int32_t i = goal_index; i >= 0; i = nodes_[i].parent) {
     out.cells.push_back({i / cols, i % cols});
   }
@@ -175,7 +183,6 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
     if (k > 0) out.length_m += (out.points[k] - out.points[k - 1]).norm();
   }
   out.cost = nodes_[goal_index].g;
-  return out;
 }
 
 }  // namespace visnav::planning

@@ -77,6 +77,11 @@ class GridPlanner {
     std::uint32_t state;  ///< 2 search_: seen this search; 2 search_ + 1: closed
   };
   std::vector<Node> nodes_;
+
+  /// A* from cell (sr, sc) to (gr, gc); true if the goal was reached (the path in nodes_).
+  bool search(const Costmap& map, int sr, int sc, int gr, int gc, int& expanded);
+  /// The path found by search() back from the goal: cells, points, clearance, length, cost.
+  void trace_path(const Costmap& map, std::int32_t goal_index, GridPath& out) const;
   std::uint32_t search_ = 0;
 };
 

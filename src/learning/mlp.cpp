@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -138,31 +139,12 @@ Eigen::MatrixXd Mlp::raw_predict(const Eigen::MatrixXd& Xs) const {
   return f.cast<double>();
 }
 
-TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
-                       const MlpOptions& options, const TrainProgress& progress) {
-  options.validate();
-  require(X.rows() >= 10, "mlp: need at least 10 samples, got {}", X.rows());
-  require(X.rows() == Y.rows(), "mlp: {} input rows but {} label rows", X.rows(), Y.rows());
-  require(X.cols() >= 1 && Y.cols() >= 1, "mlp: empty inputs or labels");
-  require(X.allFinite() && Y.allFinite(), "mlp: the training data holds NaN or infinity");
-  const auto t0 = SteadyClock::now();
+Eigen::MatrixXd Mlp::scale_out(const Eigen::MatrixXd& Y) const {
+  return ((Y.rowwise() - out_mid_.transpose()).array().rowwise() / out_half_.transpose().array()) *
+         kOutputRange;
+}
 
-  // Validation split: a seeded shuffle, the first fraction held out.
-  std::vector<int> idx(static_cast<std::size_t>(X.rows()));
-  std::iota(idx.begin(), idx.end(), 0);
-  Rng rng(options.seed);
-  for (std::size_t i = idx.size() - 1; i > 0; --i) std::swap(idx[i], idx[rng.index(i + 1)]);
-  const int n_val = std::max(1, static_cast<int>(std::lround(options.validation_fraction *
-                                                             static_cast<double>(X.rows()))));
-  require(n_val < X.rows(), "mlp: the validation split leaves no training samples");
-  const std::vector<int> val_idx(idx.begin(), idx.begin() + n_val);
-  const std::vector<int> train_idx(idx.begin() + n_val, idx.end());
-  const Eigen::MatrixXd Xt = rows_of(X, train_idx), Yt = rows_of(Y, train_idx);
-  const Eigen::MatrixXd Xv = rows_of(X, val_idx), Yv = rows_of(Y, val_idx);
-
-  // Scaling from the training split only.
-  inputs_ = static_cast<int>(X.cols());
-  outputs_ = static_cast<int>(Y.cols());
+void Mlp::fit_scaling(const Eigen::MatrixXd& Xt, const Eigen::MatrixXd& Yt) {
   in_mean_ = Xt.colwise().mean().transpose();
   in_std_ = ((Xt.rowwise() - in_mean_.transpose()).array().square().colwise().sum() /
              static_cast<double>(Xt.rows()))
@@ -176,33 +158,51 @@ TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
   out_half_ = (hi - lo) / 2;
   for (Eigen::Index i = 0; i < out_half_.size(); ++i)
     if (!(out_half_[i] > 1e-12)) out_half_[i] = 1.0;
-  const Eigen::MatrixXd Xts = scale_in(Xt), Xvs = scale_in(Xv);
-  auto scale_out = [&](const Eigen::MatrixXd& Ym) -> Eigen::MatrixXd {
-    return ((Ym.rowwise() - out_mid_.transpose()).array().rowwise() /
-            out_half_.transpose().array()) *
-           kOutputRange;
-  };
-  const Eigen::MatrixXd Yts = scale_out(Yt), Yvs = scale_out(Yv);
+}
 
-  layers_ = {inputs_, options.hidden[0], options.hidden[1], outputs_};
-  const int check = std::min(options.epochs_per_check, options.max_epochs);
+namespace {
+
+// Training (t) and validation (v) inputs and labels.
+struct Split {
+  Eigen::MatrixXd Xt, Yt, Xv, Yv;
+};
+
+// Validation split: a seeded shuffle, the first fraction held out.
+Split validation_split(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
+                       const MlpOptions& options) {
+  std::vector<int> idx(static_cast<std::size_t>(X.rows()));
+  std::iota(idx.begin(), idx.end(), 0);
+  Rng rng(options.seed);
+  for (std::size_t i = idx.size() - 1; i > 0; --i) std::swap(idx[i], idx[rng.index(i + 1)]);
+  const int n_val = std::max(1, static_cast<int>(std::lround(options.validation_fraction *
+                                                             static_cast<double>(X.rows()))));
+  require(n_val < X.rows(), "mlp: the validation split leaves no training samples");
+  const std::vector<int> val_idx(idx.begin(), idx.begin() + n_val);
+  const std::vector<int> train_idx(idx.begin() + n_val, idx.end());
+  return {rows_of(X, train_idx), rows_of(Y, train_idx), rows_of(X, val_idx), rows_of(Y, val_idx)};
+}
+
+// `check` epochs per train() call.
+cv::Ptr<cv::ml::ANN_MLP> make_model(const std::vector<int>& layers, const MlpOptions& options,
+                                    int check) {
   auto model = cv::ml::ANN_MLP::create();
-  model->setLayerSizes(cv::Mat(layers_).reshape(1, 1));
+  model->setLayerSizes(cv::Mat(layers).reshape(1, 1));
   model->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 0, 0);
   if (options.method == TrainMethod::rprop)
     model->setTrainMethod(cv::ml::ANN_MLP::RPROP, options.rprop_dw0, FLT_EPSILON);
   else
     model->setTrainMethod(cv::ml::ANN_MLP::BACKPROP, options.learning_rate, options.momentum);
   model->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, check, 0.0));
-  impl_->model = model;
-  const auto data =
-      cv::ml::TrainData::create(to_float_mat(Xts), cv::ml::ROW_SAMPLE, to_float_mat(Yts));
+  return model;
+}
 
-  // OpenCV draws the initial weights and the backprop sample order from theRNG().
-  cv::theRNG().state = options.seed;
-  TrainResult result;
-  result.train_samples = static_cast<int>(Xt.rows());
-  result.validation_samples = n_val;
+// Trains `check` epochs at a time (on the scaled split s) until the validation error has not
+// improved for options.patience_checks checks; the curve, the best epoch and its errors go to
+// `result`. Returns the best model, serialised.
+std::string train_until_stalled(
+    const cv::Ptr<cv::ml::ANN_MLP>& model, const cv::Ptr<cv::ml::TrainData>& data, int check,
+    const Split& s, const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& raw_predict,
+    const MlpOptions& options, const TrainProgress& progress, TrainResult& result) {
   double best = std::numeric_limits<double>::infinity();
   std::string best_model;
   int since_best = 0;
@@ -212,8 +212,8 @@ TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
     model->train(data, flags);
     CurvePoint p;
     p.epoch = epoch;
-    p.train_mse = mse(raw_predict(Xts), Yts);
-    p.validation_mse = mse(raw_predict(Xvs), Yvs);
+    p.train_mse = mse(raw_predict(s.Xt), s.Yt);
+    p.validation_mse = mse(raw_predict(s.Xv), s.Yv);
     require(std::isfinite(p.train_mse), "mlp: training diverged at epoch {}", epoch);
     result.curve.push_back(p);
     if (progress) progress(epoch, options.max_epochs, p.train_mse, p.validation_mse);
@@ -227,9 +227,45 @@ TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
       break;
     }
   }
-  impl_->model = from_string_model(best_model);
   result.validation_mse = best;
-  const Eigen::MatrixXd err = predict_rows(Xv) - Yv;
+  return best_model;
+}
+
+}  // namespace
+
+TrainResult Mlp::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
+                       const MlpOptions& options, const TrainProgress& progress) {
+  options.validate();
+  require(X.rows() >= 10, "mlp: need at least 10 samples, got {}", X.rows());
+  require(X.rows() == Y.rows(), "mlp: {} input rows but {} label rows", X.rows(), Y.rows());
+  require(X.cols() >= 1 && Y.cols() >= 1, "mlp: empty inputs or labels");
+  require(X.allFinite() && Y.allFinite(), "mlp: the training data holds NaN or infinity");
+  const auto t0 = SteadyClock::now();
+
+  const Split raw = validation_split(X, Y, options);
+  // Scaling from the training split only.
+  inputs_ = static_cast<int>(X.cols());
+  outputs_ = static_cast<int>(Y.cols());
+  fit_scaling(raw.Xt, raw.Yt);
+  const Split scaled{scale_in(raw.Xt), scale_out(raw.Yt), scale_in(raw.Xv), scale_out(raw.Yv)};
+
+  layers_ = {inputs_, options.hidden[0], options.hidden[1], outputs_};
+  const int check = std::min(options.epochs_per_check, options.max_epochs);
+  const cv::Ptr<cv::ml::ANN_MLP> model = make_model(layers_, options, check);
+  impl_->model = model;
+  const auto data = cv::ml::TrainData::create(to_float_mat(scaled.Xt), cv::ml::ROW_SAMPLE,
+                                              to_float_mat(scaled.Yt));
+
+  // OpenCV draws the initial weights and the backprop sample order from theRNG().
+  cv::theRNG().state = options.seed;
+  TrainResult result;
+  result.train_samples = static_cast<int>(raw.Xt.rows());
+  result.validation_samples = static_cast<int>(raw.Xv.rows());
+  const std::string best_model = train_until_stalled(
+      model, data, check, scaled, [this](const Eigen::MatrixXd& Xs) { return raw_predict(Xs); },
+      options, progress, result);
+  impl_->model = from_string_model(best_model);
+  const Eigen::MatrixXd err = predict_rows(raw.Xv) - raw.Yv;
   for (Eigen::Index c = 0; c < err.cols(); ++c)
     result.validation_rms.push_back(std::sqrt(err.col(c).squaredNorm() / double(err.rows())));
   result.seconds = std::chrono::duration<double>(SteadyClock::now() - t0).count();

@@ -98,7 +98,10 @@ class Mlp {
 
  private:
   Eigen::MatrixXd scale_in(const Eigen::MatrixXd& X) const;
+  Eigen::MatrixXd scale_out(const Eigen::MatrixXd& Y) const;
   Eigen::MatrixXd unscale_out(const Eigen::MatrixXd& Ys) const;
+  /// The scalings above from the training split (inputs Xt, labels Yt).
+  void fit_scaling(const Eigen::MatrixXd& Xt, const Eigen::MatrixXd& Yt);
   Eigen::MatrixXd raw_predict(const Eigen::MatrixXd& Xs) const;  // scaled in -> scaled out
 
   struct Impl;

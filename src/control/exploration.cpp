@@ -125,65 +125,44 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
   return true;
 }
 
+namespace {
+
+ControlOutput phase_output(ExplorationPhase phase, Status status) {
+  ControlOutput out;
+  out.phase = to_string(phase);
+  out.status = status;
+  return out;
+}
+
+}  // namespace
+
 ControlOutput ExplorationController::step(const vision::Observation& observation,
                                           const estimation::Estimate& /*estimate*/, double t) {
-  ControlOutput out;
   switch (phase_) {
     case ExplorationPhase::kFound:
-      out.phase = to_string(phase_);
-      out.status = Status::converged;
-      return out;
+      return phase_output(phase_, Status::converged);
     case ExplorationPhase::kExplored:
     case ExplorationPhase::kStuck:
-      out.phase = to_string(phase_);
-      out.status = Status::failed;
-      return out;
+      return phase_output(phase_, Status::failed);
     default:
       break;
   }
   const ExplorationStep* step = observation.payload_as<ExplorationStep>();
   if (!observation.valid || step == nullptr || !step->mapping.ok) {
-    out.phase = to_string(phase_);  // no map frame yet, or a frame without the pair: wait
-    return out;
+    // No map frame yet, or a frame without the pair: wait.
+    return phase_output(phase_, Status::running);
   }
   const Pose2 pose = mapping::planar_pose(step->mapping.world_T_camera * camera_T_robot_);
   poses_.push_back(pose);
   bool approach_now = false;
-  if (step->object.found) {
-    const Eigen::Vector3d in_map = step->mapping.world_T_camera * step->object.position_camera;
-    const Eigen::Vector2d to_object = in_map.head<2>() - Eigen::Vector2d(pose.x, pose.y);
-    if (to_object.norm() > options_.max_found_range_m) {
-      // Too far to trust the disparity: go nearer (once per sighting), keep exploring otherwise.
-      detections_ = 0;
-      if (!approach_goal_) {
-        approach_goal_ = in_map.head<2>() - options_.approach_standoff_m * to_object.normalized();
-        approach_now = true;
-      }
-    } else if (++detections_ >= options_.found_frames) {
-      object_ = step->mapping.world_T_camera * step->object.position_camera;
-      phase_ = ExplorationPhase::kFound;
-      out.phase = to_string(phase_);
-      out.status = Status::converged;
-      return out;
-    }
-  } else {
-    detections_ = 0;
-  }
+  if (sight_object(*step, pose, approach_now)) return phase_output(phase_, Status::converged);
   if (start_time_ < 0) start_time_ = t;
   if (t - start_time_ < options_.start_turn_s) {
+    ControlOutput out = phase_output(phase_, Status::running);
     out.twist = {0.0, options_.start_turn_omega};
-    out.phase = to_string(phase_);
     return out;
   }
-  if (approach_goal_ && path_ && !approach_now && t - path_start_ > path_->duration()) {
-    approach_goal_.reset();  // arrived (and still not near enough to see it): explore on
-  }
-  bool need = approach_now || !path_ || t - last_plan_ >= options_.replan_period_s ||
-              t - path_start_ > path_->duration();
-  if (!need) {
-    const planning::ReferenceState ref = path_->at(t - path_start_);
-    need = geometry::position_distance(ref.pose, pose) > options_.max_tracking_error_m;
-  }
+  const bool need = needs_plan(t, pose, approach_now);
   if (phase_ == ExplorationPhase::kLookingAround) return look_around(t, pose);
   if (need) {
     phase_ = ExplorationPhase::kPlanning;
@@ -195,11 +174,49 @@ ControlOutput ExplorationController::step(const vision::Observation& observation
       look_theta_ = pose.theta;
       return look_around(t, pose);
     }
-    if (!path_) {
-      out.phase = to_string(phase_);
-      return out;
-    }
+    if (!path_) return phase_output(phase_, Status::running);
   }
+  return follow_path(t, pose);
+}
+
+bool ExplorationController::sight_object(const ExplorationStep& step, const Pose2& pose,
+                                         bool& approach_now) {
+  if (!step.object.found) {
+    detections_ = 0;
+    return false;
+  }
+  const Eigen::Vector3d in_map = step.mapping.world_T_camera * step.object.position_camera;
+  const Eigen::Vector2d to_object = in_map.head<2>() - Eigen::Vector2d(pose.x, pose.y);
+  if (to_object.norm() > options_.max_found_range_m) {
+    // Too far to trust the disparity: go nearer (once per sighting), keep exploring otherwise.
+    detections_ = 0;
+    if (!approach_goal_) {
+      approach_goal_ = in_map.head<2>() - options_.approach_standoff_m * to_object.normalized();
+      approach_now = true;
+    }
+  } else if (++detections_ >= options_.found_frames) {
+    object_ = step.mapping.world_T_camera * step.object.position_camera;
+    phase_ = ExplorationPhase::kFound;
+    return true;
+  }
+  return false;
+}
+
+bool ExplorationController::needs_plan(double t, const Pose2& pose, bool approach_now) {
+  if (approach_goal_ && path_ && !approach_now && t - path_start_ > path_->duration()) {
+    approach_goal_.reset();  // arrived (and still not near enough to see it): explore on
+  }
+  bool need = approach_now || !path_ || t - last_plan_ >= options_.replan_period_s ||
+              t - path_start_ > path_->duration();
+  if (!need) {
+    const planning::ReferenceState ref = path_->at(t - path_start_);
+    need = geometry::position_distance(ref.pose, pose) > options_.max_tracking_error_m;
+  }
+  return need;
+}
+
+ControlOutput ExplorationController::follow_path(double t, const Pose2& pose) {
+  ControlOutput out;
   phase_ = approach_goal_ ? ExplorationPhase::kApproaching : ExplorationPhase::kTracking;
   planning::ReferenceState ref = path_->at(t - path_start_);
   // Facing away from the path (a goal behind): turn on the spot first, holding the reference.

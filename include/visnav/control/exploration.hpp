@@ -93,6 +93,13 @@ class ExplorationController : public Controller {
  private:
   bool replan(double t, const geometry::Pose2& pose);
   ControlOutput look_around(double t, const geometry::Pose2& pose);
+  /// Counts the frames the object is seen near enough (true: found), or sets the approach goal
+  /// (approach_now) when it is seen too far.
+  bool sight_object(const ExplorationStep& step, const geometry::Pose2& pose, bool& approach_now);
+  /// Whether to replan: a new approach, no or an old path, or too far off its reference.
+  bool needs_plan(double t, const geometry::Pose2& pose, bool approach_now);
+  /// Tracks the path (or turns towards it first).
+  ControlOutput follow_path(double t, const geometry::Pose2& pose);
 
   MapSource map_;
   Eigen::Isometry3d camera_T_robot_;

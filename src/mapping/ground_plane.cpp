@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "visnav/core/error.hpp"
@@ -33,24 +34,35 @@ Eigen::Isometry3d ground_frame(const Eigen::Vector3d& normal, double d) {
   return T;
 }
 
-GroundPlaneResult fit_ground_plane(const vision::PointCloud& cloud,
-                                   const GroundPlaneOptions& o, Rng& rng) {
-  o.validate();
-  GroundPlaneResult r;
-  // Deterministic subsample of the near points.
+namespace {
+
+// n.p + d = 0, n pointing up.
+struct Plane {
+  Eigen::Vector3d n;
+  double d;
+};
+
+// Deterministic subsample of the near points; none if fewer than min_inliers are near.
+std::optional<std::vector<Eigen::Vector3d>> near_points(const vision::PointCloud& cloud,
+                                                        const GroundPlaneOptions& o) {
   std::vector<Eigen::Vector3d> pts;
   std::size_t near = 0;
   for (const auto& p : cloud.points)
     if (p.z() <= o.max_depth_m) ++near;
-  if (near < static_cast<std::size_t>(o.min_inliers)) return r;
+  if (near < static_cast<std::size_t>(o.min_inliers)) return std::nullopt;
   const std::size_t step = std::max<std::size_t>(1, near / static_cast<std::size_t>(o.max_samples));
   std::size_t k = 0;
   for (const auto& p : cloud.points)
     if (p.z() <= o.max_depth_m && (k++ % step) == 0) pts.push_back(p.cast<double>());
-  const Eigen::Vector3d up = o.up_hint.normalized();
+  return pts;
+}
+
+// RANSAC over planes through three points, tilted at most max_tilt_rad from `up` and below the
+// camera; returns the best inlier count (-1: none) and the plane in *best_plane.
+int ransac_plane(const std::vector<Eigen::Vector3d>& pts, const GroundPlaneOptions& o,
+                 const Eigen::Vector3d& up, Rng& rng, Plane* best_plane) {
   const double cos_tilt = std::cos(o.max_tilt_rad);
   const double thr = o.inlier_threshold_m;
-
   int best = -1;
   Eigen::Vector3d best_n = up;
   double best_d = 0.0;
@@ -79,11 +91,15 @@ GroundPlaneResult fit_ground_plane(const vision::PointCloud& cloud,
       best_d = d;
     }
   }
-  if (best < o.min_inliers) return r;
+  *best_plane = {best_n, best_d};
+  return best;
+}
 
-  // Least-squares refit (twice, re-selecting inliers).
-  Eigen::Vector3d n = best_n;
-  double d = best_d;
+// Least-squares refit (twice, re-selecting inliers).
+Plane refit_plane(const std::vector<Eigen::Vector3d>& pts, Plane plane, const Eigen::Vector3d& up,
+                  double thr) {
+  Eigen::Vector3d n = plane.n;
+  double d = plane.d;
   for (int refit = 0; refit < 2; ++refit) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     int count = 0;
@@ -103,6 +119,25 @@ GroundPlaneResult fit_ground_plane(const vision::PointCloud& cloud,
     n = nn;
     d = -n.dot(mean);
   }
+  return {n, d};
+}
+
+}  // namespace
+
+GroundPlaneResult fit_ground_plane(const vision::PointCloud& cloud, const GroundPlaneOptions& o,
+                                   Rng& rng) {
+  o.validate();
+  GroundPlaneResult r;
+  const std::optional<std::vector<Eigen::Vector3d>> near = near_points(cloud, o);
+  if (!near) return r;
+  const std::vector<Eigen::Vector3d>& pts = *near;
+  const Eigen::Vector3d up = o.up_hint.normalized();
+  const double thr = o.inlier_threshold_m;
+  Plane plane;
+  if (ransac_plane(pts, o, up, rng, &plane) < o.min_inliers) return r;
+  plane = refit_plane(pts, plane, up, thr);
+  const Eigen::Vector3d& n = plane.n;
+  const double d = plane.d;
   int count = 0;
   double ss = 0.0;
   for (const auto& p : pts) {
@@ -116,7 +151,7 @@ GroundPlaneResult fit_ground_plane(const vision::PointCloud& cloud,
   r.normal = n;
   r.d = d;
   r.inliers = count;
-  r.inlier_fraction = static_cast<double>(count) / static_cast<double>(n_pts);
+  r.inlier_fraction = static_cast<double>(count) / static_cast<double>(pts.size());
   r.rms_m = count > 0 ? std::sqrt(ss / count) : 0.0;
   r.camera_height_m = d;
   r.camera_T_ground = ground_frame(n, d);

@@ -106,20 +106,15 @@ double OutdoorScene::corridor_y(double x) const {
   return options.corridor_amplitude_m * std::sin(2 * M_PI * x / options.corridor_period_m);
 }
 
-OutdoorScene make_outdoor_scene(const OutdoorSceneOptions& o) {
-  require((o.max_xy - o.min_xy).minCoeff() > 0.0, "outdoor scene: empty ground extent");
-  require(o.ground_cell_m > 0.0 && o.texture_tile_m > 0.0 && o.random_obstacles >= 0,
-          "outdoor scene: ground cell, texture tile must be > 0 and obstacle count >= 0");
-  OutdoorScene scene;
-  scene.options = o;
-  World& w = scene.world;
-  Rng rng(o.seed);
-  const int grass = w.add_texture(make_ground_texture(o.seed * 31 + 1, 1024));
-  const int bricks = w.add_texture(make_brick_texture(o.seed * 31 + 2, 256));
-  const int features = w.add_texture(make_feature_texture(o.seed * 31 + 3, 256));
-  const int ball_tex = w.add_texture(make_ball_texture(o.seed * 31 + 4));
+namespace {
 
-  // Ground: a heightfield mesh.
+struct SceneTextures {
+  int grass, bricks, features, ball;
+};
+
+// Ground: a heightfield mesh.
+void add_ground(OutdoorScene& scene, int grass) {
+  const OutdoorSceneOptions& o = scene.options;
   const int nx = static_cast<int>(std::ceil((o.max_xy.x() - o.min_xy.x()) / o.ground_cell_m));
   const int ny = static_cast<int>(std::ceil((o.max_xy.y() - o.min_xy.y()) / o.ground_cell_m));
   std::vector<Triangle> ground;
@@ -137,8 +132,12 @@ OutdoorScene make_outdoor_scene(const OutdoorSceneOptions& o) {
       ground.push_back({{a, b, c}, {tuv(a), tuv(b), tuv(c)}, grass, 0});
       ground.push_back({{a, c, d}, {tuv(a), tuv(c), tuv(d)}, grass, 0});
     }
-  w.add_triangles(ground);
+  scene.world.add_triangles(ground);
+}
 
+// The given obstacles and the random ones, placed off the corridor and apart from the others.
+std::vector<OutdoorObstacle> place_obstacles(const OutdoorScene& scene, Rng& rng) {
+  const OutdoorSceneOptions& o = scene.options;
   std::vector<OutdoorObstacle> all = o.obstacles;
   for (int k = 0, tries = 0; k < o.random_obstacles && tries < 100 * (o.random_obstacles + 1);
        ++tries) {
@@ -162,35 +161,62 @@ OutdoorScene make_outdoor_scene(const OutdoorSceneOptions& o) {
     all.push_back(ob);
     ++k;
   }
-  for (auto& ob : all) {
-    const double z0 = scene.ground_height(ob.centre.x(), ob.centre.y());
-    // Sink the base below the lowest ground point of the footprint so nothing floats on a slope.
-    const double r = ob.kind == OutdoorObstacle::Kind::kBox ? 0.5 * ob.size.norm() : ob.radius;
-    const double sink = std::abs(o.slope) * r + 2.0 * o.roughness_m + 0.02;
-    if (ob.kind == OutdoorObstacle::Kind::kBox) {
-      const double h = ob.height + sink;
-      w.add_box(Eigen::Vector3d(ob.centre.x(), ob.centre.y(), z0 + ob.height - 0.5 * h),
-                Eigen::Vector3d(ob.size.x(), ob.size.y(), h), ob.yaw,
-                rng.uniform() < 0.5 ? bricks : features, 0.5);
-    } else if (ob.kind == OutdoorObstacle::Kind::kCylinder) {
-      w.add_cylinder(Eigen::Vector3d(ob.centre.x(), ob.centre.y(), z0 - sink), ob.radius,
-                     ob.height + sink, 24, features);
-    } else {
-      add_sphere(w, Eigen::Vector3d(ob.centre.x(), ob.centre.y(), z0 + ob.radius), ob.radius,
-                 ball_tex);
-    }
+  return all;
+}
+
+void add_obstacle(OutdoorScene& scene, const OutdoorObstacle& ob, const SceneTextures& tex,
+                  Rng& rng) {
+  const OutdoorSceneOptions& o = scene.options;
+  World& w = scene.world;
+  const double z0 = scene.ground_height(ob.centre.x(), ob.centre.y());
+  // Sink the base below the lowest ground point of the footprint so nothing floats on a slope.
+  const double r = ob.kind == OutdoorObstacle::Kind::kBox ? 0.5 * ob.size.norm() : ob.radius;
+  const double sink = std::abs(o.slope) * r + 2.0 * o.roughness_m + 0.02;
+  if (ob.kind == OutdoorObstacle::Kind::kBox) {
+    const double h = ob.height + sink;
+    w.add_box(Eigen::Vector3d(ob.centre.x(), ob.centre.y(), z0 + ob.height - 0.5 * h),
+              Eigen::Vector3d(ob.size.x(), ob.size.y(), h), ob.yaw,
+              rng.uniform() < 0.5 ? tex.bricks : tex.features, 0.5);
+  } else if (ob.kind == OutdoorObstacle::Kind::kCylinder) {
+    w.add_cylinder(Eigen::Vector3d(ob.centre.x(), ob.centre.y(), z0 - sink), ob.radius,
+                   ob.height + sink, 24, tex.features);
+  } else {
+    add_sphere(w, Eigen::Vector3d(ob.centre.x(), ob.centre.y(), z0 + ob.radius), ob.radius,
+               tex.ball);
   }
-  if (o.ball) {
-    OutdoorObstacle ball;
-    ball.kind = OutdoorObstacle::Kind::kBall;
-    ball.centre = o.ball_xy;
-    ball.radius = 0.25;
-    ball.height = 0.5;
-    const double z0 = scene.ground_height(ball.centre.x(), ball.centre.y());
-    add_sphere(w, Eigen::Vector3d(ball.centre.x(), ball.centre.y(), z0 + ball.radius), ball.radius,
-               ball_tex);
-    all.push_back(ball);
-  }
+}
+
+OutdoorObstacle add_ball(OutdoorScene& scene, int ball_tex) {
+  OutdoorObstacle ball;
+  ball.kind = OutdoorObstacle::Kind::kBall;
+  ball.centre = scene.options.ball_xy;
+  ball.radius = 0.25;
+  ball.height = 0.5;
+  const double z0 = scene.ground_height(ball.centre.x(), ball.centre.y());
+  add_sphere(scene.world, Eigen::Vector3d(ball.centre.x(), ball.centre.y(), z0 + ball.radius),
+             ball.radius, ball_tex);
+  return ball;
+}
+
+}  // namespace
+
+OutdoorScene make_outdoor_scene(const OutdoorSceneOptions& o) {
+  require((o.max_xy - o.min_xy).minCoeff() > 0.0, "outdoor scene: empty ground extent");
+  require(o.ground_cell_m > 0.0 && o.texture_tile_m > 0.0 && o.random_obstacles >= 0,
+          "outdoor scene: ground cell, texture tile must be > 0 and obstacle count >= 0");
+  OutdoorScene scene;
+  scene.options = o;
+  World& w = scene.world;
+  Rng rng(o.seed);
+  SceneTextures tex;
+  tex.grass = w.add_texture(make_ground_texture(o.seed * 31 + 1, 1024));
+  tex.bricks = w.add_texture(make_brick_texture(o.seed * 31 + 2, 256));
+  tex.features = w.add_texture(make_feature_texture(o.seed * 31 + 3, 256));
+  tex.ball = w.add_texture(make_ball_texture(o.seed * 31 + 4));
+  add_ground(scene, tex.grass);
+  std::vector<OutdoorObstacle> all = place_obstacles(scene, rng);
+  for (auto& ob : all) add_obstacle(scene, ob, tex, rng);
+  if (o.ball) all.push_back(add_ball(scene, tex.ball));
   scene.obstacles = std::move(all);
   return scene;
 }

@@ -224,6 +224,73 @@ SvdParam make_param(const Eigen::Matrix3d& Fn) {
   return p;
 }
 
+// F in pixels from the normalised-coordinates matrix Fn.
+struct ToPixels {
+  Eigen::Matrix3d T1, T2;
+  Eigen::Matrix3d operator()(const Eigen::Matrix3d& Fn) const { return T2.transpose() * Fn * T1; }
+};
+
+// Tukey's biweight when c > 0 (IRLS): rho(r) = c^2/6 (1 - (1 - (r/c)^2)^3), weight
+// (1 - (r/c)^2)^2, zero beyond c; plain least squares otherwise.
+struct Biweight {
+  double tc;
+  double rho(double r) const {
+    if (tc <= 0) return r * r;
+    const double u = r / tc;
+    if (std::abs(u) >= 1) return tc * tc / 3.0;
+    const double v = 1 - u * u;
+    return tc * tc / 3.0 * (1 - v * v * v);  // scaled by 2 so that rho ~ r^2 near 0
+  }
+  double weight(double r) const {
+    if (tc <= 0) return 1.0;
+    const double u = r / tc;
+    if (std::abs(u) >= 1) return 0.0;
+    return (1 - u * u) * (1 - u * u);
+  }
+};
+
+double sampson_cost(const Eigen::Matrix3d& Fp, std::span<const Eigen::Vector2d> x1,
+                    std::span<const Eigen::Vector2d> x2, const Biweight& loss) {
+  double c = 0;
+  for (std::size_t i = 0; i < x1.size(); ++i)
+    c += loss.rho(sampson_residual(Fp, x1[i].homogeneous(), x2[i].homogeneous(), nullptr));
+  return c;
+}
+
+// dF_pixels / d params (9x7) by central differences: cheap (7 tiny SVD-free compositions).
+Eigen::Matrix<double, 9, 7> pixel_jacobian(const SvdParam& param, const ToPixels& to_pixels) {
+  Eigen::Matrix<double, 9, 7> dF;
+  for (int k = 0; k < 7; ++k) {
+    Eigen::Matrix<double, 7, 1> d = Eigen::Matrix<double, 7, 1>::Zero();
+    const double h = 1e-6;
+    d(k) = h;
+    const Eigen::Matrix3d Fpl = to_pixels(param.compose(d));
+    d(k) = -h;
+    const Eigen::Matrix3d Fmi = to_pixels(param.compose(d));
+    const Eigen::Matrix3d diff = (Fpl - Fmi) / (2 * h);
+    for (int r = 0; r < 9; ++r) dF(r, k) = diff(r / 3, r % 3);
+  }
+  return dF;
+}
+
+// The weighted normal equations J^T W J, J^T W r of the Sampson residuals at Fp.
+void sampson_normal_equations(const Eigen::Matrix3d& Fp, const Eigen::Matrix<double, 9, 7>& dF,
+                              std::span<const Eigen::Vector2d> x1,
+                              std::span<const Eigen::Vector2d> x2, const Biweight& loss,
+                              Eigen::Matrix<double, 7, 7>& JtJ, Eigen::Matrix<double, 7, 1>& Jtr) {
+  JtJ = Eigen::Matrix<double, 7, 7>::Zero();
+  Jtr = Eigen::Matrix<double, 7, 1>::Zero();
+  Eigen::Matrix<double, 1, 9> g;
+  for (std::size_t i = 0; i < x1.size(); ++i) {
+    const double r = sampson_residual(Fp, x1[i].homogeneous(), x2[i].homogeneous(), &g);
+    const double w = loss.weight(r);
+    if (w == 0) continue;
+    const Eigen::Matrix<double, 1, 7> J = g * dF;
+    JtJ.noalias() += w * J.transpose() * J;
+    Jtr.noalias() += (w * r) * J.transpose();
+  }
+}
+
 }  // namespace
 
 Eigen::Matrix3d refine_fundamental_sampson(const Eigen::Matrix3d& F,
@@ -235,60 +302,20 @@ Eigen::Matrix3d refine_fundamental_sampson(const Eigen::Matrix3d& F,
   // Parametrise the normalised-coordinates matrix (well scaled); residuals in pixels.
   const Eigen::Matrix3d T1 = normalising_transform(x1), T2 = normalising_transform(x2);
   const Eigen::Matrix3d T1i = T1.inverse(), T2i = T2.inverse();
-  auto to_pixels = [&](const Eigen::Matrix3d& Fn) { return T2.transpose() * Fn * T1; };
+  const ToPixels to_pixels{T1, T2};
   Eigen::Matrix3d Fn = T2i.transpose() * F * T1i;
   Fn /= Fn.norm();
   SvdParam param = make_param(Fn);
+  const Biweight loss{options.tukey_c_px};
 
-  // Tukey's biweight when requested (IRLS): rho(r) = c^2/6 (1 - (1 - (r/c)^2)^3), weight
-  // (1 - (r/c)^2)^2, zero beyond c; plain least squares otherwise.
-  const double tc = options.tukey_c_px;
-  auto rho = [&](double r) {
-    if (tc <= 0) return r * r;
-    const double u = r / tc;
-    if (std::abs(u) >= 1) return tc * tc / 3.0;
-    const double v = 1 - u * u;
-    return tc * tc / 3.0 * (1 - v * v * v);  // scaled by 2 so that rho ~ r^2 near 0
-  };
-  auto weight = [&](double r) {
-    if (tc <= 0) return 1.0;
-    const double u = r / tc;
-    if (std::abs(u) >= 1) return 0.0;
-    return (1 - u * u) * (1 - u * u);
-  };
-  auto cost_of = [&](const Eigen::Matrix3d& Fp) {
-    double c = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      c += rho(sampson_residual(Fp, x1[i].homogeneous(), x2[i].homogeneous(), nullptr));
-    return c;
-  };
   Eigen::Matrix3d Fp = to_pixels(param.compose(Eigen::Matrix<double, 7, 1>::Zero()));
-  double cost = cost_of(Fp);
+  double cost = sampson_cost(Fp, x1, x2, loss);
   double lambda = 1e-3;
   for (int it = 0; it < options.max_iterations; ++it) {
-    // dF_pixels / d params (9x7) by central differences: cheap (7 tiny SVD-free compositions).
-    Eigen::Matrix<double, 9, 7> dF;
-    for (int k = 0; k < 7; ++k) {
-      Eigen::Matrix<double, 7, 1> d = Eigen::Matrix<double, 7, 1>::Zero();
-      const double h = 1e-6;
-      d(k) = h;
-      const Eigen::Matrix3d Fpl = to_pixels(param.compose(d));
-      d(k) = -h;
-      const Eigen::Matrix3d Fmi = to_pixels(param.compose(d));
-      const Eigen::Matrix3d diff = (Fpl - Fmi) / (2 * h);
-      for (int r = 0; r < 9; ++r) dF(r, k) = diff(r / 3, r % 3);
-    }
-    Eigen::Matrix<double, 7, 7> JtJ = Eigen::Matrix<double, 7, 7>::Zero();
-    Eigen::Matrix<double, 7, 1> Jtr = Eigen::Matrix<double, 7, 1>::Zero();
-    Eigen::Matrix<double, 1, 9> g;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double r = sampson_residual(Fp, x1[i].homogeneous(), x2[i].homogeneous(), &g);
-      const double w = weight(r);
-      if (w == 0) continue;
-      const Eigen::Matrix<double, 1, 7> J = g * dF;
-      JtJ.noalias() += w * J.transpose() * J;
-      Jtr.noalias() += (w * r) * J.transpose();
-    }
+    const Eigen::Matrix<double, 9, 7> dF = pixel_jacobian(param, to_pixels);
+    Eigen::Matrix<double, 7, 7> JtJ;
+    Eigen::Matrix<double, 7, 1> Jtr;
+    sampson_normal_equations(Fp, dF, x1, x2, loss, JtJ, Jtr);
     bool improved = false;
     for (int attempt = 0; attempt < 6; ++attempt) {
       Eigen::Matrix<double, 7, 7> A = JtJ;
@@ -298,12 +325,12 @@ Eigen::Matrix3d refine_fundamental_sampson(const Eigen::Matrix3d& F,
       if (!delta.allFinite()) break;
       const Eigen::Matrix3d Fn_new = param.compose(delta);
       const Eigen::Matrix3d Fp_new = to_pixels(Fn_new);
-      const double c_new = cost_of(Fp_new);
+      const double c_new = sampson_cost(Fp_new, x1, x2, loss);
       if (c_new < cost) {
         const double rel = (cost - c_new) / std::max(cost, 1e-300);
         param = make_param(Fn_new / Fn_new.norm());
         Fp = to_pixels(param.compose(Eigen::Matrix<double, 7, 1>::Zero()));
-        cost = cost_of(Fp);
+        cost = sampson_cost(Fp, x1, x2, loss);
         lambda = std::max(lambda * 0.3, 1e-9);
         improved = rel > options.min_relative_decrease;
         break;

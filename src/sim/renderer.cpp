@@ -41,6 +41,7 @@ inline float fast_log2(float x) {
 }
 
 // kPow2: a tiled texture whose levels are all powers of two (no wrap test per texel).
+// Hot loop: kept whole so the per-span state (q, s, t, the fixed-point uv) stays in one body.
 template <bool kRepeat, bool kPow2, int kFilter>
 void raster_triangle(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c,
                      const TriangleTexture& tex, cv::Mat& colour, cv::Mat& inv_z) {
@@ -236,6 +237,18 @@ int clip_near(const ClipVertex* in, int n, double near, ClipVertex* out) {
   return m;
 }
 
+// The texture's level views into `tex` and the rasteriser for its wrap, sizes and `filter`.
+RasterFn bind_texture(const Texture& T, bool mipmaps, int filter, TriangleTexture& tex) {
+  tex.level_count = mipmaps ? std::min(16, T.level_count()) : 1;
+  for (int l = 0; l < tex.level_count; ++l) tex.levels[l] = detail::level_view(T, l);
+  tex.w0 = T.width();
+  tex.h0 = T.height();
+  bool pow2 = true;
+  for (int l = 0; l < tex.level_count; ++l)
+    pow2 = pow2 && tex.levels[l].wmask >= 0 && tex.levels[l].hmask >= 0;
+  return pick_raster(T.wrap == Wrap::kRepeat, pow2, filter);
+}
+
 }  // namespace
 
 Renderer::Renderer(const camera::PinholeCamera& camera, RenderOptions options)
@@ -322,7 +335,12 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
   const cv::Vec3b bg = options_.background;
   colour.setTo(cv::Scalar(bg[0], bg[1], bg[2]));
   inv_z_.setTo(cv::Scalar(inv_far_));
+  cull_triangles(world, world_T_camera, time_s);
+  draw_triangles(world, colour);
+}
 
+void Renderer::cull_triangles(const World& world, const Eigen::Isometry3d& world_T_camera,
+                              double time_s) {
   const Eigen::Isometry3d camera_T_world = world_T_camera.inverse();
   const Eigen::Matrix3d R = camera_T_world.linear();
   const Eigen::Vector3d tr = camera_T_world.translation();
@@ -367,7 +385,12 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
   }
   // Front to back: occluded pixels fail the depth test before any texture fetch.
   std::sort(order_.begin(), order_.end());
+}
 
+void Renderer::draw_triangles(const World& world, cv::Mat& colour) {
+  const auto& tris = world.triangles();
+  const double near = options_.near_m;
+  const camera::Intrinsics& K = raster_K_;
   const int filter = (options_.bilinear ? 1 : 0) + (options_.mipmaps ? 2 : 0);
   TriangleTexture tex;
   int tex_id = -1;
@@ -376,15 +399,7 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
     const Triangle& tri = tris[i];
     if (tri.texture != tex_id) {
       tex_id = tri.texture;
-      const Texture& T = world.texture(tex_id);
-      tex.level_count = options_.mipmaps ? std::min(16, T.level_count()) : 1;
-      for (int l = 0; l < tex.level_count; ++l) tex.levels[l] = detail::level_view(T, l);
-      tex.w0 = T.width();
-      tex.h0 = T.height();
-      bool pow2 = true;
-      for (int l = 0; l < tex.level_count; ++l)
-        pow2 = pow2 && tex.levels[l].wmask >= 0 && tex.levels[l].hmask >= 0;
-      fn = pick_raster(T.wrap == Wrap::kRepeat, pow2, filter);
+      fn = bind_texture(world.texture(tex_id), options_.mipmaps, filter, tex);
     }
     ClipVertex in[3], clipped[4];
     for (int k = 0; k < 3; ++k) {

@@ -53,6 +53,11 @@ class Renderer {
  private:
   void rasterise(const World& world, const Eigen::Isometry3d& world_T_camera, double time_s,
                  cv::Mat& colour);
+  /// Triangles into camera coordinates (cam_pts_); those not wholly outside the frustum into
+  /// order_, front to back.
+  void cull_triangles(const World& world, const Eigen::Isometry3d& world_T_camera, double time_s);
+  /// Clips order_'s triangles at the near plane and rasterises them into colour and inv_z_.
+  void draw_triangles(const World& world, cv::Mat& colour);
 
   camera::PinholeCamera camera_;
   RenderOptions options_;

@@ -94,7 +94,7 @@ void BM_IbvsControllerStep(benchmark::State& state) {
   o.robot_T_camera = scenario().camera.mount.robot_T_camera();
   o.desired_pixels = f.goal_px;
   o.desired_depths.assign(8, 1.0);
-  o.depth = control::IbvsController::Depth::measured;
+  o.depth = control::IbvsController::Depth::kMeasured;
   o.stall_time_s = 0;
   control::IbvsController c(o);
   double t = 0;

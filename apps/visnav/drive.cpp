@@ -79,7 +79,7 @@ int drive_command(const DriveArgs& a) {
                              r.summary["status"].get<std::string>(), r.run.steps, r.frames,
                              r.watchdog_trips, r.run.reason);
   }
-  return r.run.status == control::Status::converged ? 0 : 1;
+  return r.run.status == control::Status::kConverged ? 0 : 1;
 }
 
 const bool registered = register_command(15, [](CLI::App& app) -> Runner {

@@ -1,26 +1,27 @@
 // `visnav stereo LEFT RIGHT [--calib FILE | --focal F --baseline B] [--max-disparity N]
 //  [--out DIR] [--json]`, `visnav stereo --sequence DIR ...` (odometry + mapping over a folder of
 // pairs) and `visnav stereo --render-sequence DIR [--frames N]` (writes a rendered sequence).
+#include "visnav/vision/stereo.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <optional>
 
 #include "command.hpp"
 #include "visnav/camera/calibration.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/core/stage_clock.hpp"
 #include "visnav/mapping/ground_plane.hpp"
 #include "visnav/mapping/occupancy_grid.hpp"
 #include "visnav/mapping/stereo_mapping.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
 #include "visnav/vision/point_cloud.hpp"
-#include "visnav/vision/stereo.hpp"
-#include "visnav/core/stage_clock.hpp"
 #include "visnav/vision/two_view_report.hpp"
 
 namespace visnav::cli {
@@ -63,21 +64,65 @@ Setup make_setup(const StereoArgs& a, cv::Size size) {
       const camera::CameraCalibration c = camera::read_calibration(a.calib);
       require(a.baseline > 0.0, "{}: a single-camera calibration needs --baseline B (metres)",
               a.calib);
-      s.geometry = vision::StereoGeometry{c.intrinsics.fx, a.baseline, c.intrinsics.cx,
-                                          c.intrinsics.cy};
+      s.geometry =
+          vision::StereoGeometry{c.intrinsics.fx, a.baseline, c.intrinsics.cx, c.intrinsics.cy};
     }
   } else if (a.focal != 0.0 || a.baseline != 0.0) {
     require(a.focal > 0.0 && a.baseline > 0.0, "--focal and --baseline must both be > 0");
-    s.geometry = vision::StereoGeometry{a.focal, a.baseline,
-                                        a.cx >= 0 ? a.cx : 0.5 * (size.width - 1),
-                                        a.cy >= 0 ? a.cy : 0.5 * (size.height - 1)};
+    s.geometry =
+        vision::StereoGeometry{a.focal, a.baseline, a.cx >= 0 ? a.cx : 0.5 * (size.width - 1),
+                               a.cy >= 0 ? a.cy : 0.5 * (size.height - 1)};
   }
   if (s.geometry) s.geometry->validate();
   return s;
 }
 
+/// The pair rectified with the setup's rectification, if it has one.
+void rectify_in_place(const Setup& s, cv::Mat& left, cv::Mat& right) {
+  if (!s.rect) return;
+  cv::Mat l2, r2;
+  camera::rectify_pair(*s.rect, left, right, l2, r2);
+  left = l2;
+  right = r2;
+}
+
+/// With the rig's geometry: the point cloud, the ground plane and the local grid of a disparity
+/// map, into `j` (and their files into `a.out`).
+void add_geometry_results(const StereoArgs& a, const Setup& s, const vision::DisparityResult& d,
+                          const cv::Mat& left, nlohmann::json& j, std::vector<std::string>& files) {
+  const vision::PointCloud cloud = vision::disparity_to_cloud(d.disparity, *s.geometry, {}, left);
+  Rng rng(1);
+  const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
+  j["points"] = cloud.size();
+  j["focal_px"] = s.geometry->focal_px;
+  j["baseline_m"] = s.geometry->baseline_m;
+  j["ground"] = {{"found", plane.found},
+                 {"normal", {plane.normal.x(), plane.normal.y(), plane.normal.z()}},
+                 {"camera_height_m", plane.camera_height_m},
+                 {"inlier_fraction", plane.inlier_fraction}};
+  if (!a.out.empty()) {
+    vision::write_ply(a.out + "/cloud.ply", cloud);
+    files.push_back("cloud.ply");
+  }
+  if (plane.found) {
+    mapping::LocalGrid grid;
+    vision::PointCloud grid_cloud;
+    mapping::build_local_grid(d.disparity, *s.geometry, {}, plane.camera_T_ground, {}, grid,
+                              grid_cloud);
+    j["grid"] = {{"occupied", grid.grid.count(mapping::kOccupied)},
+                 {"free", grid.grid.count(mapping::kFree)},
+                 {"unknown", grid.grid.count(mapping::kUnknown)},
+                 {"resolution_m", grid.grid.geometry.resolution_m}};
+    if (!a.out.empty()) {
+      cv::imwrite(a.out + "/grid.png", mapping::grid_picture(grid.grid));
+      files.push_back("grid.png");
+    }
+  }
+}
+
 int single_pair(const StereoArgs& a) {
-  require(!a.left.empty() && !a.right.empty(), "stereo: give LEFT and RIGHT images (or --sequence)");
+  require(!a.left.empty() && !a.right.empty(),
+          "stereo: give LEFT and RIGHT images (or --sequence)");
   cv::Mat left = read_image(a.left), right = read_image(a.right);
   require(left.size() == right.size(), "stereo: {} is {}x{} but {} is {}x{}", a.left, left.cols,
           left.rows, a.right, right.cols, right.rows);
@@ -87,12 +132,7 @@ int single_pair(const StereoArgs& a) {
     require(hi > lo, "stereo: {} is uniform (every pixel {}): nothing to match", *path, lo);
   }
   const Setup s = make_setup(a, left.size());
-  if (s.rect) {
-    cv::Mat l2, r2;
-    camera::rectify_pair(*s.rect, left, right, l2, r2);
-    left = l2;
-    right = r2;
-  }
+  rectify_in_place(s, left, right);
   vision::DisparityOptions o;
   o.max_disparity = a.max_disparity;
   o.wls_filter = a.wls;
@@ -116,39 +156,11 @@ int single_pair(const StereoArgs& a) {
     require(!ec, "{}: cannot create directory", a.out);
     vision::write_pfm(a.out + "/disparity.pfm", d.disparity);
     vision::write_pfm(a.out + "/confidence.pfm", d.confidence);
-    cv::imwrite(a.out + "/disparity.png", vision::colourise_disparity(d.disparity, a.max_disparity));
+    cv::imwrite(a.out + "/disparity.png",
+                vision::colourise_disparity(d.disparity, a.max_disparity));
     files = {"disparity.pfm", "confidence.pfm", "disparity.png"};
   }
-  if (s.geometry) {
-    const vision::PointCloud cloud = vision::disparity_to_cloud(d.disparity, *s.geometry, {}, left);
-    Rng rng(1);
-    const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
-    j["points"] = cloud.size();
-    j["focal_px"] = s.geometry->focal_px;
-    j["baseline_m"] = s.geometry->baseline_m;
-    j["ground"] = {{"found", plane.found},
-                   {"normal", {plane.normal.x(), plane.normal.y(), plane.normal.z()}},
-                   {"camera_height_m", plane.camera_height_m},
-                   {"inlier_fraction", plane.inlier_fraction}};
-    if (!a.out.empty()) {
-      vision::write_ply(a.out + "/cloud.ply", cloud);
-      files.push_back("cloud.ply");
-    }
-    if (plane.found) {
-      mapping::LocalGrid grid;
-      vision::PointCloud grid_cloud;
-      mapping::build_local_grid(d.disparity, *s.geometry, {}, plane.camera_T_ground, {}, grid,
-                                grid_cloud);
-      j["grid"] = {{"occupied", grid.grid.count(mapping::kOccupied)},
-                   {"free", grid.grid.count(mapping::kFree)},
-                   {"unknown", grid.grid.count(mapping::kUnknown)},
-                   {"resolution_m", grid.grid.geometry.resolution_m}};
-      if (!a.out.empty()) {
-        cv::imwrite(a.out + "/grid.png", mapping::grid_picture(grid.grid));
-        files.push_back("grid.png");
-      }
-    }
-  }
+  if (s.geometry) add_geometry_results(a, s, d, left, j, files);
   j["files"] = files;
   if (a.json) {
     std::cout << j.dump(2) << "\n";
@@ -183,8 +195,8 @@ std::vector<Eigen::Isometry3d> read_true_poses(const std::string& path) {
   if (!gt || !std::getline(gt, line)) return truth;
   while (std::getline(gt, line)) {
     double v[8];
-    require(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2],
-                        &v[3], &v[4], &v[5], &v[6], &v[7]) == 8,
+    require(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3],
+                        &v[4], &v[5], &v[6], &v[7]) == 8,
             "{}: line {} is not frame,x,y,z,qw,qx,qy,qz", path, truth.size() + 2);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = Eigen::Quaterniond(v[4], v[5], v[6], v[7]).normalized().toRotationMatrix();
@@ -192,6 +204,27 @@ std::vector<Eigen::Isometry3d> read_true_poses(const std::string& path) {
     truth.push_back(T);
   }
   return truth;
+}
+
+/// The mapped sequence's trajectory.csv, global_map.png and metrics.json (`j`) in `out`.
+void write_sequence_outputs(const std::string& out, const mapping::StereoMapper& mapper,
+                            const mapping::Grid& map, nlohmann::json& j) {
+  const auto& traj = mapper.trajectory();
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  require(!ec, "{}: cannot create directory", out);
+  std::ofstream t(out + "/trajectory.csv");
+  t << "frame,x,y,z,yaw\n";
+  for (std::size_t k = 0; k < traj.size(); ++k) {
+    // Heading of the optical axis (z) on the world ground plane.
+    const Eigen::Vector3d z = traj[k].rotation().col(2);
+    t << fmt::format("{},{:.4f},{:.4f},{:.4f},{:.5f}\n", mapper.trajectory_frames()[k],
+                     traj[k].translation().x(), traj[k].translation().y(),
+                     traj[k].translation().z(), std::atan2(z.y(), z.x()));
+  }
+  cv::imwrite(out + "/global_map.png", mapping::grid_picture(map, 1));
+  std::ofstream(out + "/metrics.json") << j.dump(2) << "\n";
+  j["files"] = {"trajectory.csv", "global_map.png", "metrics.json"};
 }
 
 int sequence(const StereoArgs& a) {
@@ -221,12 +254,7 @@ int sequence(const StereoArgs& a) {
     right = read_image(rights[k]);
     require(left.size() == first.size() && right.size() == first.size(),
             "{}: frame {} differs in size from the first", a.sequence, k);
-    if (s.rect) {
-      cv::Mat l2, r2;
-      camera::rectify_pair(*s.rect, left, right, l2, r2);
-      left = l2;
-      right = r2;
-    }
+    rectify_in_place(s, left, right);
     const mapping::StereoMappingStep& st = mapper.step(left, right);
     require(k > 0 || st.ok, "{}: no ground plane in the first frame", a.sequence);
     total += st.ms;
@@ -261,29 +289,15 @@ int sequence(const StereoArgs& a) {
                   {"drift_percent", d.drift_percent},
                   {"heading_error_deg", d.final_heading_error_deg}};
   }
-  if (!a.out.empty()) {
-    fs::create_directories(a.out, ec);
-    require(!ec, "{}: cannot create directory", a.out);
-    std::ofstream t(a.out + "/trajectory.csv");
-    t << "frame,x,y,z,yaw\n";
-    for (std::size_t k = 0; k < traj.size(); ++k) {
-      // Heading of the optical axis (z) on the world ground plane.
-      const Eigen::Vector3d z = traj[k].rotation().col(2);
-      t << fmt::format("{},{:.4f},{:.4f},{:.4f},{:.5f}\n", mapper.trajectory_frames()[k],
-                       traj[k].translation().x(), traj[k].translation().y(),
-                       traj[k].translation().z(), std::atan2(z.y(), z.x()));
-    }
-    cv::imwrite(a.out + "/global_map.png", mapping::grid_picture(map, 1));
-    std::ofstream(a.out + "/metrics.json") << j.dump(2) << "\n";
-    j["files"] = {"trajectory.csv", "global_map.png", "metrics.json"};
-  }
+  if (!a.out.empty()) write_sequence_outputs(a.out, mapper, map, j);
   if (a.json) {
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << fmt::format("{} frames, path {:.2f} m, {} failed VO steps, VO {:.1f} ms/frame, "
-                             "mapping {:.1f} ms/frame\n",
-                             lefts.size(), length, mapper.odometry_failures(),
-                             j["vo_ms_mean"].get<double>(), j["mapping_ms_mean"].get<double>());
+    std::cout << fmt::format(
+        "{} frames, path {:.2f} m, {} failed VO steps, VO {:.1f} ms/frame, "
+        "mapping {:.1f} ms/frame\n",
+        lefts.size(), length, mapper.odometry_failures(), j["vo_ms_mean"].get<double>(),
+        j["mapping_ms_mean"].get<double>());
     if (j.contains("truth"))
       std::cout << fmt::format("  drift vs truth: {:.3f} m over {:.2f} m ({:.2f} %)\n",
                                j["truth"]["final_error_m"].get<double>(),
@@ -313,11 +327,13 @@ int render_sequence(const StereoArgs& a) {
 
 const bool registered = register_command(32, [](CLI::App& app) -> Runner {
   auto a = std::make_shared<StereoArgs>();
-  auto* sub = app.add_subcommand("stereo", "Disparity, point cloud, local grid; odometry and "
-                                           "mapping over a sequence");
+  auto* sub = app.add_subcommand("stereo",
+                                 "Disparity, point cloud, local grid; odometry and "
+                                 "mapping over a sequence");
   sub->add_option("left", a->left, "Left image");
   sub->add_option("right", a->right, "Right image");
-  sub->add_option("--calib", a->calib, "Stereo calibration (calibrate-stereo --out) or camera file");
+  sub->add_option("--calib", a->calib,
+                  "Stereo calibration (calibrate-stereo --out) or camera file");
   sub->add_option("--focal", a->focal, "Rectified focal length (pixels)");
   sub->add_option("--baseline", a->baseline, "Baseline (metres)");
   sub->add_option("--cx", a->cx, "Principal point x (default: image centre)");

@@ -33,7 +33,7 @@ cv::Mat dist_coeffs(const Distortion& D) {
 CameraCalibration from_cv(const cv::Mat& K, const cv::Mat& d, cv::Size size) {
   CameraCalibration c;
   c.intrinsics = Intrinsics{K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2),
-                            K.at<double>(1, 2), size.width, size.height};
+                            K.at<double>(1, 2), size.width,         size.height};
   const cv::Mat dd = d.reshape(1, 1);
   for (int i = 0; i < std::min(5, dd.cols); ++i)
     c.distortion.k[static_cast<std::size_t>(i)] = dd.at<double>(0, i);
@@ -73,10 +73,11 @@ std::vector<cv::Point3f> BoardSpec::object_points() const {
 }
 
 void BoardSpec::validate() const {
-  require(cols >= 2 && rows >= 2, "board: needs at least 2x2 inner corners, got {}x{}", cols,
-          rows);
-  require(cols != rows, "board: {}x{} is square; use a board with different numbers of corners "
-          "along its sides so that its orientation is unambiguous", cols, rows);
+  require(cols >= 2 && rows >= 2, "board: needs at least 2x2 inner corners, got {}x{}", cols, rows);
+  require(cols != rows,
+          "board: {}x{} is square; use a board with different numbers of corners "
+          "along its sides so that its orientation is unambiguous",
+          cols, rows);
   require(std::isfinite(square_m) && square_m > 0.0, "board: square size must be > 0, got {}",
           square_m);
 }
@@ -107,9 +108,9 @@ bool detect_chessboard(const cv::Mat& image, const BoardSpec& board,
   else
     grey = image;
   corners.clear();
-  const bool found = cv::findChessboardCorners(
-      grey, cv::Size(board.cols, board.rows), corners,
-      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+  const bool found =
+      cv::findChessboardCorners(grey, cv::Size(board.cols, board.rows), corners,
+                                cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
   if (!found) {
     corners.clear();
     return false;
@@ -212,8 +213,8 @@ StereoCalibrationResult calibrate_stereo(const std::vector<cv::Mat>& left,
           left.size(), right.size());
   const cv::Size size = common_size(left, names);
   const cv::Size rsize = common_size(right, names);
-  require(size == rsize, "calibrate-stereo: left images are {}x{}, right images {}x{}",
-          size.width, size.height, rsize.width, rsize.height);
+  require(size == rsize, "calibrate-stereo: left images are {}x{}, right images {}x{}", size.width,
+          size.height, rsize.width, rsize.height);
   StereoCalibrationResult out;
   out.left = calibrate_camera(left, names, options);
   out.right = calibrate_camera(right, names, options);
@@ -227,8 +228,10 @@ StereoCalibrationResult calibrate_stereo(const std::vector<cv::Mat>& left,
     pl.push_back(out.left.corners[i]);
     pr.push_back(out.right.corners[i]);
   }
-  require(obj.size() >= 2, "calibrate-stereo: the board was found in both images of only {} "
-          "pairs, need at least 2", obj.size());
+  require(obj.size() >= 2,
+          "calibrate-stereo: the board was found in both images of only {} "
+          "pairs, need at least 2",
+          obj.size());
   out.pairs_used = static_cast<int>(obj.size());
   cv::Mat K1 = camera_matrix(out.left.calibration.intrinsics);
   cv::Mat D1 = dist_coeffs(out.left.calibration.distortion);
@@ -266,20 +269,22 @@ StereoRectification rectify_stereo(const StereoCalibration& rig, double alpha) {
   cv::initUndistortRectifyMap(camera_matrix(KR), dist_coeffs(rig.right.distortion), s.R2, s.P2,
                               s.size, CV_16SC2, s.map2x, s.map2y);
   s.rectified = Intrinsics{s.P1.at<double>(0, 0), s.P1.at<double>(1, 1), s.P1.at<double>(0, 2),
-                           s.P1.at<double>(1, 2), s.size.width, s.size.height};
+                           s.P1.at<double>(1, 2), s.size.width,          s.size.height};
   // P2(0, 3) = -f * b for a horizontal rig.
   s.baseline_m = std::abs(s.P2.at<double>(0, 3) / s.P2.at<double>(0, 0));
   if (std::abs(s.P2.at<double>(1, 3)) > std::abs(s.P2.at<double>(0, 3)))
-    fail("stereo rig: the baseline is mostly vertical (T = [{}, {}, {}]); only horizontal rigs "
-         "are supported", rig.T.x(), rig.T.y(), rig.T.z());
+    fail(
+        "stereo rig: the baseline is mostly vertical (T = [{}, {}, {}]); only horizontal rigs "
+        "are supported",
+        rig.T.x(), rig.T.y(), rig.T.z());
   return s;
 }
 
 void rectify_pair(const StereoRectification& rect, const cv::Mat& left, const cv::Mat& right,
                   cv::Mat& left_out, cv::Mat& right_out) {
   require(left.size() == rect.size && right.size() == rect.size,
-          "rectify: images are {}x{} and {}x{}, the calibration is for {}x{}", left.cols,
-          left.rows, right.cols, right.rows, rect.size.width, rect.size.height);
+          "rectify: images are {}x{} and {}x{}, the calibration is for {}x{}", left.cols, left.rows,
+          right.cols, right.rows, rect.size.width, rect.size.height);
   cv::remap(left, left_out, rect.map1x, rect.map1y, cv::INTER_LINEAR);
   cv::remap(right, right_out, rect.map2x, rect.map2y, cv::INTER_LINEAR);
 }
@@ -307,17 +312,7 @@ namespace {
 
 cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& path, const char* key, int rows,
                     int cols) {
-  const cv::FileNode n = fs[key];
-  if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
-  detail::check_opencv_matrix_node(n, path, key);
-  cv::Mat m;
-  try {
-    n >> m;
-  } catch (const std::exception&) {
-    fail("{}: field '{}' is not a matrix", path, key);
-  }
-  require(!m.empty(), "{}: field '{}' is not a matrix", path, key);
-  m.convertTo(m, CV_64F);
+  cv::Mat m = detail::read_opencv_matrix(fs, path, key);
   if (cols == 0) {  // distortion: 1xN or Nx1 with N one of OpenCV's 4, 5, 8, 12, 14
     require(m.rows == 1 || m.cols == 1, "{}: field '{}' is {}x{}, expected a vector", path, key,
             m.rows, m.cols);
@@ -351,8 +346,10 @@ int read_int(const cv::FileStorage& fs, const std::string& path, const char* key
   if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
   require(n.isInt() || n.isReal(), "{}: field '{}' is not a number", path, key);
   const double v = n.real();  // range-checked before the cast (NaN or 1e30 would be undefined)
-  require(v >= 1.0 && v <= 1e6 && v == std::floor(v), "{}: field '{}' must be an integer in "
-          "1..1000000, got {}", path, key, v);
+  require(v >= 1.0 && v <= 1e6 && v == std::floor(v),
+          "{}: field '{}' must be an integer in "
+          "1..1000000, got {}",
+          path, key, v);
   return static_cast<int>(v);
 }
 

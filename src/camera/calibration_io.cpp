@@ -99,7 +99,10 @@ int read_cv_int(const cv::FileStorage& fs, const std::string& path, const char* 
   return static_cast<int>(n);
 }
 
-cv::Mat read_cv_matrix(const cv::FileStorage& fs, const std::string& path, const char* key) {
+}  // namespace
+
+cv::Mat detail::read_opencv_matrix(const cv::FileStorage& fs, const std::string& path,
+                                   const char* key) {
   const cv::FileNode n = fs[key];
   if (n.empty() || n.isNone()) fail("{}: missing required field '{}'", path, key);
   detail::check_opencv_matrix_node(n, path, key);
@@ -119,14 +122,16 @@ cv::Mat read_cv_matrix(const cv::FileStorage& fs, const std::string& path, const
   return out;
 }
 
+namespace {
+
 CameraCalibration read_opencv(const std::string& path) {
   const cv::FileStorage fs = open_file_storage(path, "an OpenCV calibration");
   const int width = read_cv_int(fs, path, "image_width");
   const int height = read_cv_int(fs, path, "image_height");
-  const cv::Mat K = read_cv_matrix(fs, path, "camera_matrix");
+  const cv::Mat K = detail::read_opencv_matrix(fs, path, "camera_matrix");
   if (K.rows != 3 || K.cols != 3)
     fail("{}: field 'camera_matrix' is {}x{}, expected 3x3", path, K.rows, K.cols);
-  const cv::Mat D = read_cv_matrix(fs, path, "distortion_coefficients");
+  const cv::Mat D = detail::read_opencv_matrix(fs, path, "distortion_coefficients");
   if (D.rows != 1 && D.cols != 1)
     fail("{}: field 'distortion_coefficients' is {}x{}, expected a vector", path, D.rows, D.cols);
   std::string name;

@@ -11,4 +11,8 @@ namespace visnav::camera::detail {
 /// 1..64 and a data list.
 void check_opencv_matrix_node(const cv::FileNode& node, const std::string& path, const char* key);
 
+/// The opencv-matrix `key` of `fs` as one-channel CV_64F, after check_opencv_matrix_node;
+/// visnav::Error naming `path` and `key` if it is missing or not a valid matrix.
+cv::Mat read_opencv_matrix(const cv::FileStorage& fs, const std::string& path, const char* key);
+
 }  // namespace visnav::camera::detail

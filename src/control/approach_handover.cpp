@@ -49,7 +49,7 @@ ControlOutput ApproachController::step(const vision::Observation& obs,
   ControlOutput out;
   if (ended && tau > path_.duration() + options_.timeout_s) {
     out.phase = kApproachTimeoutPhase;
-    out.status = Status::failed;
+    out.status = Status::kFailed;
     return out;
   }
   const planning::ReferenceState ref = path_.at(tau);

@@ -40,7 +40,8 @@ void ExplorationOptions::validate() const {
   gains.validate();
   require(area_min.allFinite() && area_max.allFinite() && (area_max - area_min).minCoeff() > 1.0,
           "exploration: the search area must be at least 1 m each way");
-  require(std::isfinite(replan_period_s) && replan_period_s > 0, "exploration: replan period must be > 0");
+  require(std::isfinite(replan_period_s) && replan_period_s > 0,
+          "exploration: replan period must be > 0");
   require(std::isfinite(start_turn_s) && start_turn_s >= 0, "exploration: start turn must be >= 0");
   require(std::isfinite(start_turn_omega), "exploration: start turn rate must be finite");
   require(found_frames >= 1, "exploration: found_frames must be >= 1");
@@ -54,8 +55,7 @@ void ExplorationOptions::validate() const {
           "exploration: max tracking error must be > 0");
 }
 
-ExplorationController::ExplorationController(MapSource map,
-                                             const Eigen::Isometry3d& robot_T_camera,
+ExplorationController::ExplorationController(MapSource map, const Eigen::Isometry3d& robot_T_camera,
                                              ExplorationOptions options)
     : map_(std::move(map)),
       camera_T_robot_(robot_T_camera.inverse()),
@@ -70,10 +70,18 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
   const mapping::GridGeometry& g = grid_.geometry;
   // The fence: outside the search area is a wall.
   cv::Mat inside(grid_.cells.size(), CV_8U, cv::Scalar(0));
-  const int c0 = std::clamp(static_cast<int>(std::floor((options_.area_min.x() - g.origin.x()) / g.resolution_m)), 0, g.cols);
-  const int c1 = std::clamp(static_cast<int>(std::ceil((options_.area_max.x() - g.origin.x()) / g.resolution_m)), 0, g.cols);
-  const int r0 = std::clamp(static_cast<int>(std::floor((options_.area_min.y() - g.origin.y()) / g.resolution_m)), 0, g.rows);
-  const int r1 = std::clamp(static_cast<int>(std::ceil((options_.area_max.y() - g.origin.y()) / g.resolution_m)), 0, g.rows);
+  const int c0 = std::clamp(
+      static_cast<int>(std::floor((options_.area_min.x() - g.origin.x()) / g.resolution_m)), 0,
+      g.cols);
+  const int c1 = std::clamp(
+      static_cast<int>(std::ceil((options_.area_max.x() - g.origin.x()) / g.resolution_m)), 0,
+      g.cols);
+  const int r0 = std::clamp(
+      static_cast<int>(std::floor((options_.area_min.y() - g.origin.y()) / g.resolution_m)), 0,
+      g.rows);
+  const int r1 = std::clamp(
+      static_cast<int>(std::ceil((options_.area_max.y() - g.origin.y()) / g.resolution_m)), 0,
+      g.rows);
   inside(cv::Rect(c0, r0, c1 - c0, r1 - r0)).setTo(1);
   grid_.cells.setTo(mapping::kOccupied, inside == 0);
   // The robot stands where it is: its footprint is free whatever the noise says.
@@ -91,7 +99,8 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
     costmap_.cost.setTo(252, (disc != 0) & (grid_.cells != mapping::kOccupied));
   }
   if (approach_goal_) {
-    const planning::GridPath path = approach_planner_.plan(costmap_, {pose.x, pose.y}, *approach_goal_);
+    const planning::GridPath path =
+        approach_planner_.plan(costmap_, {pose.x, pose.y}, *approach_goal_);
     last_plan_ = t;
     if (path.status == planning::PlanStatus::kFound && path.points.size() >= 2) {
       const planning::SmoothPath smooth = planning::smooth_path(costmap_, path, options_.smoothing);
@@ -107,14 +116,15 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
   last_plan_ = t;
   if (choice.status != planning::FrontierStatus::kChosen) {
     give_up_ = choice.status == planning::FrontierStatus::kExplored ? ExplorationPhase::kExplored
-                                                                   : ExplorationPhase::kStuck;
+                                                                    : ExplorationPhase::kStuck;
     path_.reset();
     return false;
   }
   if (goals_.empty() || (goals_.back() - choice.frontier.goal).norm() > 1e-9) {
     goals_.push_back(choice.frontier.goal);
   }
-  const planning::SmoothPath smooth = planning::smooth_path(costmap_, choice.path, options_.smoothing);
+  const planning::SmoothPath smooth =
+      planning::smooth_path(costmap_, choice.path, options_.smoothing);
   if (smooth.samples.size() < 2) {
     path_.reset();
     return true;  // the goal is under the robot: the explorer drops it next time
@@ -125,65 +135,44 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
   return true;
 }
 
+namespace {
+
+ControlOutput phase_output(ExplorationPhase phase, Status status) {
+  ControlOutput out;
+  out.phase = to_string(phase);
+  out.status = status;
+  return out;
+}
+
+}  // namespace
+
 ControlOutput ExplorationController::step(const vision::Observation& observation,
                                           const estimation::Estimate& /*estimate*/, double t) {
-  ControlOutput out;
   switch (phase_) {
     case ExplorationPhase::kFound:
-      out.phase = to_string(phase_);
-      out.status = Status::converged;
-      return out;
+      return phase_output(phase_, Status::kConverged);
     case ExplorationPhase::kExplored:
     case ExplorationPhase::kStuck:
-      out.phase = to_string(phase_);
-      out.status = Status::failed;
-      return out;
+      return phase_output(phase_, Status::kFailed);
     default:
       break;
   }
   const ExplorationStep* step = observation.payload_as<ExplorationStep>();
   if (!observation.valid || step == nullptr || !step->mapping.ok) {
-    out.phase = to_string(phase_);  // no map frame yet, or a frame without the pair: wait
-    return out;
+    // No map frame yet, or a frame without the pair: wait.
+    return phase_output(phase_, Status::kRunning);
   }
   const Pose2 pose = mapping::planar_pose(step->mapping.world_T_camera * camera_T_robot_);
   poses_.push_back(pose);
   bool approach_now = false;
-  if (step->object.found) {
-    const Eigen::Vector3d in_map = step->mapping.world_T_camera * step->object.position_camera;
-    const Eigen::Vector2d to_object = in_map.head<2>() - Eigen::Vector2d(pose.x, pose.y);
-    if (to_object.norm() > options_.max_found_range_m) {
-      // Too far to trust the disparity: go nearer (once per sighting), keep exploring otherwise.
-      detections_ = 0;
-      if (!approach_goal_) {
-        approach_goal_ = in_map.head<2>() - options_.approach_standoff_m * to_object.normalized();
-        approach_now = true;
-      }
-    } else if (++detections_ >= options_.found_frames) {
-      object_ = step->mapping.world_T_camera * step->object.position_camera;
-      phase_ = ExplorationPhase::kFound;
-      out.phase = to_string(phase_);
-      out.status = Status::converged;
-      return out;
-    }
-  } else {
-    detections_ = 0;
-  }
+  if (sight_object(*step, pose, approach_now)) return phase_output(phase_, Status::kConverged);
   if (start_time_ < 0) start_time_ = t;
   if (t - start_time_ < options_.start_turn_s) {
+    ControlOutput out = phase_output(phase_, Status::kRunning);
     out.twist = {0.0, options_.start_turn_omega};
-    out.phase = to_string(phase_);
     return out;
   }
-  if (approach_goal_ && path_ && !approach_now && t - path_start_ > path_->duration()) {
-    approach_goal_.reset();  // arrived (and still not near enough to see it): explore on
-  }
-  bool need = approach_now || !path_ || t - last_plan_ >= options_.replan_period_s ||
-              t - path_start_ > path_->duration();
-  if (!need) {
-    const planning::ReferenceState ref = path_->at(t - path_start_);
-    need = geometry::position_distance(ref.pose, pose) > options_.max_tracking_error_m;
-  }
+  const bool need = needs_plan(t, pose, approach_now);
   if (phase_ == ExplorationPhase::kLookingAround) return look_around(t, pose);
   if (need) {
     phase_ = ExplorationPhase::kPlanning;
@@ -195,11 +184,49 @@ ControlOutput ExplorationController::step(const vision::Observation& observation
       look_theta_ = pose.theta;
       return look_around(t, pose);
     }
-    if (!path_) {
-      out.phase = to_string(phase_);
-      return out;
-    }
+    if (!path_) return phase_output(phase_, Status::kRunning);
   }
+  return follow_path(t, pose);
+}
+
+bool ExplorationController::sight_object(const ExplorationStep& step, const Pose2& pose,
+                                         bool& approach_now) {
+  if (!step.object.found) {
+    detections_ = 0;
+    return false;
+  }
+  const Eigen::Vector3d in_map = step.mapping.world_T_camera * step.object.position_camera;
+  const Eigen::Vector2d to_object = in_map.head<2>() - Eigen::Vector2d(pose.x, pose.y);
+  if (to_object.norm() > options_.max_found_range_m) {
+    // Too far to trust the disparity: go nearer (once per sighting), keep exploring otherwise.
+    detections_ = 0;
+    if (!approach_goal_) {
+      approach_goal_ = in_map.head<2>() - options_.approach_standoff_m * to_object.normalized();
+      approach_now = true;
+    }
+  } else if (++detections_ >= options_.found_frames) {
+    object_ = step.mapping.world_T_camera * step.object.position_camera;
+    phase_ = ExplorationPhase::kFound;
+    return true;
+  }
+  return false;
+}
+
+bool ExplorationController::needs_plan(double t, const Pose2& pose, bool approach_now) {
+  if (approach_goal_ && path_ && !approach_now && t - path_start_ > path_->duration()) {
+    approach_goal_.reset();  // arrived (and still not near enough to see it): explore on
+  }
+  bool need = approach_now || !path_ || t - last_plan_ >= options_.replan_period_s ||
+              t - path_start_ > path_->duration();
+  if (!need) {
+    const planning::ReferenceState ref = path_->at(t - path_start_);
+    need = geometry::position_distance(ref.pose, pose) > options_.max_tracking_error_m;
+  }
+  return need;
+}
+
+ControlOutput ExplorationController::follow_path(double t, const Pose2& pose) {
+  ControlOutput out;
   phase_ = approach_goal_ ? ExplorationPhase::kApproaching : ExplorationPhase::kTracking;
   planning::ReferenceState ref = path_->at(t - path_start_);
   // Facing away from the path (a goal behind): turn on the spot first, holding the reference.
@@ -210,7 +237,9 @@ ControlOutput ExplorationController::step(const vision::Observation& observation
   } else {
     const BacksteppingCommand cmd = backstepping_command(pose, ref, options_.gains);
     out.twist = cmd.twist;
-    out.diagnostics = {{"e_x", cmd.error.x()}, {"e_y", cmd.error.y()}, {"e_theta", cmd.error.z()},
+    out.diagnostics = {{"e_x", cmd.error.x()},
+                       {"e_y", cmd.error.y()},
+                       {"e_theta", cmd.error.z()},
                        {"v_ref", ref.v}};
   }
   out.phase = to_string(phase_);
@@ -229,7 +258,7 @@ ControlOutput ExplorationController::look_around(double t, const Pose2& pose) {
   if (looked_rad_ >= 2.0 * M_PI) {
     phase_ = give_up_;
     out.phase = to_string(phase_);
-    out.status = Status::failed;
+    out.status = Status::kFailed;
     return out;
   }
   out.twist = {0.0, options_.start_turn_omega};

@@ -11,13 +11,20 @@ namespace visnav::control {
 
 const char* to_string(FovIbvsPhase p) {
   switch (p) {
-    case FovIbvsPhase::kPlanning: return "planning";
-    case FovIbvsPhase::kRotation: return "rotation";
-    case FovIbvsPhase::kTranslation: return "translation";
-    case FovIbvsPhase::kSpiral: return "spiral";
-    case FovIbvsPhase::kDone: return "done";
-    case FovIbvsPhase::kNoOmega: return "failed: no Omega from F";
-    case FovIbvsPhase::kNoPlan: return "failed: no image plan";
+    case FovIbvsPhase::kPlanning:
+      return "planning";
+    case FovIbvsPhase::kRotation:
+      return "rotation";
+    case FovIbvsPhase::kTranslation:
+      return "translation";
+    case FovIbvsPhase::kSpiral:
+      return "spiral";
+    case FovIbvsPhase::kDone:
+      return "done";
+    case FovIbvsPhase::kNoOmega:
+      return "failed: no Omega from F";
+    case FovIbvsPhase::kNoPlan:
+      return "failed: no image plan";
   }
   return "unknown";
 }
@@ -97,9 +104,12 @@ FovIbvsPlan FovIbvsController::make_plan(const Eigen::Vector2d& feature, double 
 
 FovIbvsPhase FovIbvsController::arc_phase() const {
   switch (plan_.image.arcs[arc_].kind) {
-    case FovImageArcKind::kRotation: return FovIbvsPhase::kRotation;
-    case FovImageArcKind::kStraight: return FovIbvsPhase::kTranslation;
-    default: return FovIbvsPhase::kSpiral;
+    case FovImageArcKind::kRotation:
+      return FovIbvsPhase::kRotation;
+    case FovImageArcKind::kStraight:
+      return FovIbvsPhase::kTranslation;
+    default:
+      return FovIbvsPhase::kSpiral;
   }
 }
 
@@ -113,19 +123,19 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
     out.status = status;
     return out;
   };
-  if (phase_ == FovIbvsPhase::kDone) return finish(phase_, Status::converged);
+  if (phase_ == FovIbvsPhase::kDone) return finish(phase_, Status::kConverged);
   if (phase_ == FovIbvsPhase::kNoOmega || phase_ == FovIbvsPhase::kNoPlan)
-    return finish(phase_, Status::failed);
+    return finish(phase_, Status::kFailed);
   // Zero twist while the feature is not seen; the loop ends the run after run.lost_timeout_s.
-  if (!obs.valid || !f) return finish(phase_, Status::lost);
+  if (!obs.valid || !f) return finish(phase_, Status::kLost);
   const Eigen::Vector2d p = f->pixel - options_.principal_point;
 
   if (phase_ == FovIbvsPhase::kPlanning) {
     if (first_seen_ < 0) first_seen_ = t;
     if (!f->omega) {
-      if (t - first_seen_ > options_.omega_timeout_s) return finish(FovIbvsPhase::kNoOmega,
-                                                                     Status::failed);
-      return finish(phase_, Status::running);
+      if (t - first_seen_ > options_.omega_timeout_s)
+        return finish(FovIbvsPhase::kNoOmega, Status::kFailed);
+      return finish(phase_, Status::kRunning);
     }
     // Impossible geometry (the feature seen below the horizon, a start at the goal, no feasible
     // path) ends the run as failed, not as bad input: it comes from the images.
@@ -134,7 +144,7 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
     } catch (const Error&) {
       plan_.ok = false;
     }
-    if (!plan_.ok) return finish(FovIbvsPhase::kNoPlan, Status::failed);
+    if (!plan_.ok) return finish(FovIbvsPhase::kNoPlan, Status::kFailed);
     arc_ = 0;
     phase_ = arc_phase();
   }
@@ -160,27 +170,27 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
   double lyapunov;
   if (arc.kind == FovImageArcKind::kRotation) {
     // The last rotation ends on the measured desired X, not the plan's.
-    const double xt = arc_ == last ? options_.desired_pixel.x() - options_.principal_point.x()
-                                   : arc.to.x();
+    const double xt =
+        arc_ == last ? options_.desired_pixel.x() - options_.principal_point.x() : arc.to.x();
     u = fov_rotation_law(p.x(), xt, options_.gains, options_.model);
     lyapunov = 0.5 * (p.x() - xt) * (p.x() - xt);
     if (arc_ == last) {
       settled_ = std::abs(p.x() - xt) < options_.convergence_px ? settled_ + 1 : 0;
-      if (settled_ >= options_.convergence_frames) return finish(FovIbvsPhase::kDone,
-                                                                 Status::converged);
+      if (settled_ >= options_.convergence_frames)
+        return finish(FovIbvsPhase::kDone, Status::kConverged);
     }
   } else {
     u = fov_image_law(p, arc.to, options_.gains, options_.model);
     lyapunov = 0.5 * (p - arc.to).squaredNorm();
   }
   out.twist = scale_into_limits(u, options_.max_v, options_.max_omega);
-  out.diagnostics = {{"arc", static_cast<double>(arc_)},
-                     {"feature_error_px",
-                      (p - (options_.desired_pixel - options_.principal_point)).norm()},
-                     {"lyapunov", lyapunov},
-                     {"target_u", arc.to.x() + options_.principal_point.x()},
-                     {"target_v", arc.to.y() + options_.principal_point.y()}};
-  return finish(phase_, Status::running);
+  out.diagnostics = {
+      {"arc", static_cast<double>(arc_)},
+      {"feature_error_px", (p - (options_.desired_pixel - options_.principal_point)).norm()},
+      {"lyapunov", lyapunov},
+      {"target_u", arc.to.x() + options_.principal_point.x()},
+      {"target_v", arc.to.y() + options_.principal_point.y()}};
+  return finish(phase_, Status::kRunning);
 }
 
 }  // namespace visnav::control

@@ -38,15 +38,15 @@ geometry::Twist2 posture_law(const geometry::Pose2& d, const PostureGains& g) {
 
 std::string_view to_string(LearnedPhase phase) {
   switch (phase) {
-    case LearnedPhase::align:
+    case LearnedPhase::kAlign:
       return "align";
-    case LearnedPhase::servo:
+    case LearnedPhase::kServo:
       return "servo";
-    case LearnedPhase::turn:
+    case LearnedPhase::kTurn:
       return "turn";
-    case LearnedPhase::converged:
+    case LearnedPhase::kConverged:
       return "converged";
-    case LearnedPhase::lost:
+    case LearnedPhase::kLost:
       return "lost";
   }
   return "unknown";
@@ -71,7 +71,7 @@ void LearnedController::Options::validate() const {
 
 LearnedController::LearnedController(Options options) : options_(std::move(options)) {
   options_.validate();
-  phase_ = options_.align_first ? LearnedPhase::align : LearnedPhase::servo;
+  phase_ = options_.align_first ? LearnedPhase::kAlign : LearnedPhase::kServo;
 }
 
 ControlOutput LearnedController::step(const vision::Observation& obs,
@@ -80,8 +80,8 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
   const auto* m = obs.payload_as<LearnedServoObservation>();
   if (!obs.valid || !m || m->pixels.size() != options_.desired_pixels.size()) {
     frames_below_ = 0;
-    out.phase = to_string(LearnedPhase::lost);
-    out.status = Status::lost;
+    out.phase = to_string(LearnedPhase::kLost);
+    out.status = Status::kLost;
     out.diagnostics = {{"feature_error_px", std::nan("")}, {"v_cmd", 0.0}, {"omega_cmd", 0.0}};
     return out;
   }
@@ -89,14 +89,14 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
   const geometry::Pose2 d = options_.regressor->goal_in_robot(m->pixels);
 
   geometry::Twist2 cmd;
-  if (phase_ == LearnedPhase::align) {
+  if (phase_ == LearnedPhase::kAlign) {
     // Rotation first: turn on the spot until the epipolar rotation to the goal view is removed.
     if (m->rotation_ok && std::abs(m->rotation) > geometry::deg2rad(options_.align_tol_deg))
       cmd.omega = -options_.align_gain * m->rotation;
     else
-      phase_ = LearnedPhase::servo;
+      phase_ = LearnedPhase::kServo;
   }
-  if (phase_ != LearnedPhase::align) {
+  if (phase_ != LearnedPhase::kAlign) {
     // Near the goal only the heading is corrected; the hysteresis (2x) keeps the network's
     // residual error from switching the robot between driving and turning.
     const double rho = std::hypot(d.x, d.y);
@@ -104,10 +104,10 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
     if (rho > 2.0 * options_.position_tol_m) near_ = false;
     const bool inside = near_ && std::abs(d.theta) < geometry::deg2rad(options_.heading_tol_deg);
     frames_below_ = inside ? frames_below_ + 1 : 0;
-    phase_ = frames_below_ >= options_.convergence_frames ? LearnedPhase::converged
-             : near_                                      ? LearnedPhase::turn
-                                                          : LearnedPhase::servo;
-    if (phase_ == LearnedPhase::servo) {
+    phase_ = frames_below_ >= options_.convergence_frames ? LearnedPhase::kConverged
+             : near_                                      ? LearnedPhase::kTurn
+                                                          : LearnedPhase::kServo;
+    if (phase_ == LearnedPhase::kServo) {
       // Too close to the goal to remove the lateral error within the heading limit: back up
       // along the line (steering so that reversing reduces the offset), then approach again.
       const geometry::Pose2 r = d.inverse();
@@ -123,7 +123,7 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
         cmd = posture_law(d, options_.gains);
       }
     }
-    if (phase_ == LearnedPhase::turn) cmd.omega = options_.gains.k_heading * d.theta;
+    if (phase_ == LearnedPhase::kTurn) cmd.omega = options_.gains.k_heading * d.theta;
   }
   double scale = 1.0;
   if (options_.max_v > 0 && std::abs(cmd.v) > options_.max_v)
@@ -135,7 +135,7 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
 
   out.twist = cmd;
   out.phase = to_string(phase_);
-  out.status = phase_ == LearnedPhase::converged ? Status::converged : Status::running;
+  out.status = phase_ == LearnedPhase::kConverged ? Status::kConverged : Status::kRunning;
   out.diagnostics = {{"feature_error_px", rms_px},
                      {"pred_dx", d.x},
                      {"pred_dy", d.y},

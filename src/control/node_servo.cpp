@@ -4,15 +4,15 @@ namespace visnav::control {
 
 std::string_view to_string(NodeServoPhase phase) {
   switch (phase) {
-    case NodeServoPhase::retrieval:
+    case NodeServoPhase::kRetrieval:
       return "retrieval";
-    case NodeServoPhase::servo:
+    case NodeServoPhase::kServo:
       return "servo";
-    case NodeServoPhase::at_node:
+    case NodeServoPhase::kAtNode:
       return "at-node";
-    case NodeServoPhase::converged:
+    case NodeServoPhase::kConverged:
       return "converged";
-    case NodeServoPhase::lost:
+    case NodeServoPhase::kLost:
       return "lost";
   }
   return "unknown";
@@ -28,12 +28,12 @@ ControlOutput NodeServoController::step(const vision::Observation& observation,
   const auto* m = observation.payload_as<mapping::MapNavigationObservation>();
   if (!m || !m->recognised) {
     // Not yet recognised: stand still while retrieval looks (a real robot might turn to look).
-    out.phase = to_string(NodeServoPhase::retrieval);
+    out.phase = to_string(NodeServoPhase::kRetrieval);
     return out;
   }
   if (!observation.valid || !estimate.valid) {
-    out.phase = to_string(NodeServoPhase::lost);
-    out.status = Status::lost;
+    out.phase = to_string(NodeServoPhase::kLost);
+    out.status = Status::kLost;
     return out;
   }
   if (m->target != target_) {
@@ -47,11 +47,11 @@ ControlOutput NodeServoController::step(const vision::Observation& observation,
   // (docs/visual-map.md), so the law runs as law 1 with its dead zone.
   out = servo_->control(estimate.pose, {}, t);
   out.diagnostics.emplace_back("node_target", m->target);
-  if (out.status == Status::converged) {
-    out.phase = to_string(m->target_is_goal ? NodeServoPhase::converged : NodeServoPhase::at_node);
-    if (!m->target_is_goal) out.status = Status::running;
+  if (out.status == Status::kConverged) {
+    out.phase = to_string(m->target_is_goal ? NodeServoPhase::kConverged : NodeServoPhase::kAtNode);
+    if (!m->target_is_goal) out.status = Status::kRunning;
   } else {
-    out.phase = to_string(NodeServoPhase::servo);
+    out.phase = to_string(NodeServoPhase::kServo);
   }
   return out;
 }

@@ -24,39 +24,59 @@ Eigen::Vector3d polar_rates(const PolarState& s, double u, double omega) {
 
 std::string_view to_string(PbvsLaw law) {
   switch (law) {
-    case PbvsLaw::single: return "single";
-    case PbvsLaw::law1: return "law1";
-    case PbvsLaw::law2: return "law2";
-    case PbvsLaw::law3: return "law3";
-    case PbvsLaw::law4: return "law4";
-    case PbvsLaw::law5: return "law5";
+    case PbvsLaw::kSingle:
+      return "single";
+    case PbvsLaw::kLaw1:
+      return "law1";
+    case PbvsLaw::kLaw2:
+      return "law2";
+    case PbvsLaw::kLaw3:
+      return "law3";
+    case PbvsLaw::kLaw4:
+      return "law4";
+    case PbvsLaw::kLaw5:
+      return "law5";
   }
   return "unknown";
 }
 
 std::string_view to_string(PbvsPhase phase) {
   switch (phase) {
-    case PbvsPhase::single: return "single";
-    case PbvsPhase::law1: return "law1";
-    case PbvsPhase::law2: return "law2";
-    case PbvsPhase::law3: return "law3";
-    case PbvsPhase::law4: return "law4";
-    case PbvsPhase::law5: return "law5";
-    case PbvsPhase::dead_zone: return "dead_zone";
-    case PbvsPhase::converged: return "converged";
-    case PbvsPhase::lost: return "lost";
+    case PbvsPhase::kSingle:
+      return "single";
+    case PbvsPhase::kLaw1:
+      return "law1";
+    case PbvsPhase::kLaw2:
+      return "law2";
+    case PbvsPhase::kLaw3:
+      return "law3";
+    case PbvsPhase::kLaw4:
+      return "law4";
+    case PbvsPhase::kLaw5:
+      return "law5";
+    case PbvsPhase::kDeadZone:
+      return "dead_zone";
+    case PbvsPhase::kConverged:
+      return "converged";
+    case PbvsPhase::kLost:
+      return "lost";
   }
   return "unknown";
 }
 
 std::array<int, 2> law_shifts(PbvsLaw law) {
   switch (law) {
-    case PbvsLaw::single:
-    case PbvsLaw::law1: return {0, 0};
-    case PbvsLaw::law2: return {-1, -1};
-    case PbvsLaw::law3: return {1, -1};
-    case PbvsLaw::law4: return {-1, 1};
-    case PbvsLaw::law5: return {1, 1};
+    case PbvsLaw::kSingle:
+    case PbvsLaw::kLaw1:
+      return {0, 0};
+    case PbvsLaw::kLaw2:
+      return {-1, -1};
+    case PbvsLaw::kLaw3:
+      return {1, -1};
+    case PbvsLaw::kLaw4:
+      return {-1, 1};
+    case PbvsLaw::kLaw5:
+      return {1, 1};
   }
   return {0, 0};
 }
@@ -67,14 +87,20 @@ double sinc(double x) { return std::abs(x) < 1e-6 ? 1.0 - x * x / 6.0 : std::sin
 
 PbvsPhase phase_of(PbvsLaw law) {
   switch (law) {
-    case PbvsLaw::single: return PbvsPhase::single;
-    case PbvsLaw::law1: return PbvsPhase::law1;
-    case PbvsLaw::law2: return PbvsPhase::law2;
-    case PbvsLaw::law3: return PbvsPhase::law3;
-    case PbvsLaw::law4: return PbvsPhase::law4;
-    case PbvsLaw::law5: return PbvsPhase::law5;
+    case PbvsLaw::kSingle:
+      return PbvsPhase::kSingle;
+    case PbvsLaw::kLaw1:
+      return PbvsPhase::kLaw1;
+    case PbvsLaw::kLaw2:
+      return PbvsPhase::kLaw2;
+    case PbvsLaw::kLaw3:
+      return PbvsPhase::kLaw3;
+    case PbvsLaw::kLaw4:
+      return PbvsPhase::kLaw4;
+    case PbvsLaw::kLaw5:
+      return PbvsPhase::kLaw5;
   }
-  return PbvsPhase::lost;
+  return PbvsPhase::kLost;
 }
 
 }  // namespace
@@ -83,7 +109,7 @@ LawOutput lyapunov_law(PbvsLaw law, double rho, double phi, double beta, double 
   LawOutput o;
   o.u = std::cos(beta);
   const double cc = std::cos(beta) * std::cos(beta);
-  if (law == PbvsLaw::single) {
+  if (law == PbvsLaw::kSingle) {
     // (1.7): sin(beta) / beta is written as sinc so that beta = 0 is regular.
     o.omega = beta + std::cos(beta) * sinc(beta) * (phi + lambda * beta) / lambda;
     o.V = 0.5 * (rho * rho + phi * phi + lambda * beta * beta);
@@ -126,7 +152,7 @@ void PbvsFovController::Options::validate() const {
 }
 
 PbvsFovController::PbvsFovController(const Options& options)
-    : options_(options), law_(options.switching ? PbvsLaw::law1 : PbvsLaw::single) {
+    : options_(options), law_(options.switching ? PbvsLaw::kLaw1 : PbvsLaw::kSingle) {
   options_.validate();
 }
 
@@ -178,8 +204,9 @@ PbvsRollout PbvsFovController::rollout(PbvsLaw law, const Pose2& start,
   return r;
 }
 
-std::optional<PbvsLaw> PbvsFovController::choose_law(
-    const Pose2& g, const std::vector<Eigen::Vector2d>& features, bool at_border) const {
+std::optional<PbvsLaw> PbvsFovController::choose_law(const Pose2& g,
+                                                     const std::vector<Eigen::Vector2d>& features,
+                                                     bool at_border) const {
   // 1. A law whose whole path to the goal keeps every feature inside Delta_j: the current one
   //    if it does, else the first that does (law 1 first: the plain approach).
   const PbvsRollout current = rollout(law_, g, features, options_.lookahead_s);
@@ -217,8 +244,8 @@ ControlOutput PbvsFovController::step(const vision::Observation& observation,
                                       const estimation::Estimate& estimate, double t) {
   if (!observation.valid || !estimate.valid) {
     ControlOutput out;
-    out.phase = to_string(PbvsPhase::lost);
-    out.status = Status::lost;
+    out.phase = to_string(PbvsPhase::kLost);
+    out.status = Status::kLost;
     return out;
   }
   return control(estimate.pose, estimate.landmarks, t);
@@ -246,14 +273,14 @@ ControlOutput PbvsFovController::control(const Pose2& pose,
   LawOutput law_out;
   if (in_dead_zone_) {
     const double e = wrap_angle(g.theta);
-    out.twist = {0.0, std::clamp(-options_.heading_gain * e, -options_.max_omega,
-                                 options_.max_omega)};
-    out.phase = to_string(PbvsPhase::dead_zone);
+    out.twist = {0.0,
+                 std::clamp(-options_.heading_gain * e, -options_.max_omega, options_.max_omega)};
+    out.phase = to_string(PbvsPhase::kDeadZone);
     converged_frames_ = std::abs(e) < options_.heading_tolerance_rad ? converged_frames_ + 1 : 0;
     if (converged_frames_ >= options_.convergence_frames) {
       out.twist = {};
-      out.phase = to_string(PbvsPhase::converged);
-      out.status = Status::converged;
+      out.phase = to_string(PbvsPhase::kConverged);
+      out.status = Status::kConverged;
     }
   } else {
     converged_frames_ = 0;

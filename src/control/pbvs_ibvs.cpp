@@ -6,15 +6,15 @@
 
 namespace visnav::control {
 
-std::string_view to_string(PbvsIbvsStage stage) {
+std::string_view to_string(PbvsIbvsPhase stage) {
   switch (stage) {
-    case PbvsIbvsStage::pbvs:
+    case PbvsIbvsPhase::kPbvs:
       return "pbvs";
-    case PbvsIbvsStage::retreat_turn:
+    case PbvsIbvsPhase::kRetreatTurn:
       return "retreat_turn";
-    case PbvsIbvsStage::retreat_back:
+    case PbvsIbvsPhase::kRetreatBack:
       return "retreat_back";
-    case PbvsIbvsStage::ibvs:
+    case PbvsIbvsPhase::kIbvs:
       return "ibvs";
   }
   return "unknown";
@@ -38,7 +38,7 @@ PbvsThenIbvsController::PbvsThenIbvsController(const Options& options)
 
 void PbvsThenIbvsController::begin_retreat(const PolarState& polar) {
   ++retreats_;
-  stage_ = PbvsIbvsStage::retreat_turn;
+  stage_ = PbvsIbvsPhase::kRetreatTurn;
   retreat_until_rho_ = polar.rho + options_.retreat_m;
 }
 
@@ -46,19 +46,19 @@ ControlOutput PbvsThenIbvsController::retreat(const PolarState& polar, double he
   ControlOutput out;
   const PbvsFovController::Options& p = options_.pbvs;
   const double omega = std::clamp(-p.heading_gain * heading_error, -p.max_omega, p.max_omega);
-  if (stage_ == PbvsIbvsStage::retreat_turn &&
+  if (stage_ == PbvsIbvsPhase::kRetreatTurn &&
       std::abs(heading_error) < options_.retreat_heading_rad)
-    stage_ = PbvsIbvsStage::retreat_back;
-  if (stage_ == PbvsIbvsStage::retreat_back && polar.rho >= retreat_until_rho_) {
+    stage_ = PbvsIbvsPhase::kRetreatBack;
+  if (stage_ == PbvsIbvsPhase::kRetreatBack && polar.rho >= retreat_until_rho_) {
     // Far enough: a fresh approach (law 1, its own angles and dead zone).
     switches_before_ += pbvs_->switches();
     pbvs_.emplace(options_.pbvs);
-    stage_ = PbvsIbvsStage::pbvs;
+    stage_ = PbvsIbvsPhase::kPbvs;
     best_rho_ = polar.rho;
     return out;  // the caller runs the fresh PBVS at once
   }
   // Backing straight away along the goal heading (held by omega) keeps the target in view.
-  out.twist = {stage_ == PbvsIbvsStage::retreat_back ? -p.max_v : 0.0, omega};
+  out.twist = {stage_ == PbvsIbvsPhase::kRetreatBack ? -p.max_v : 0.0, omega};
   out.phase = to_string(stage_);
   out.diagnostics = {{"rho_m", polar.rho}, {"retreats", static_cast<double>(retreats_)}};
   return out;
@@ -68,7 +68,7 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
                                            const estimation::Estimate& estimate, double t) {
   const std::vector<Eigen::Vector2d>& desired = ibvs_.options().desired_pixels;
   const bool all_seen = observation.valid && observation.points.size() == desired.size();
-  if (stage_ != PbvsIbvsStage::ibvs) {
+  if (stage_ != PbvsIbvsPhase::kIbvs) {
     if (!observation.valid || !estimate.valid) {
       best_t_ = t;                                   // no stall clock while the target is lost
       return pbvs_->step(observation, estimate, t);  // stops: phase and status "lost"
@@ -76,7 +76,7 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
     const geometry::Pose2 g = options_.pbvs.goal.inverse() * estimate.pose;
     const PolarState polar = polar_from_pose(g);
     ControlOutput out;
-    if (stage_ == PbvsIbvsStage::pbvs) {
+    if (stage_ == PbvsIbvsPhase::kPbvs) {
       if (polar.rho < best_rho_ - options_.stuck_progress_m || std::isinf(best_rho_)) {
         best_rho_ = polar.rho;
         best_t_ = t;
@@ -85,30 +85,30 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
                          retreats_ < options_.max_retreats;
       if (stuck) begin_retreat(polar);
     }
-    if (stage_ == PbvsIbvsStage::retreat_turn || stage_ == PbvsIbvsStage::retreat_back) {
+    if (stage_ == PbvsIbvsPhase::kRetreatTurn || stage_ == PbvsIbvsPhase::kRetreatBack) {
       out = retreat(polar, geometry::wrap_angle(g.theta));
-      if (stage_ != PbvsIbvsStage::pbvs) {
+      if (stage_ != PbvsIbvsPhase::kPbvs) {
         best_t_ = t;
         return out;
       }
     }
     out = pbvs_->step(observation, estimate, t);
-    if (out.status == Status::converged && std::abs(g.y) > options_.handover_lateral_m &&
+    if (out.status == Status::kConverged && std::abs(g.y) > options_.handover_lateral_m &&
         retreats_ < options_.max_retreats) {
       // Parked beside the goal's line: the IBVS would stop there (see the header).
       begin_retreat(polar);
       best_t_ = t;
       return retreat(polar, geometry::wrap_angle(g.theta));
     }
-    if (out.status != Status::converged || !all_seen) {
-      if (out.status == Status::converged) out.status = Status::running;  // wait for the view
+    if (out.status != Status::kConverged || !all_seen) {
+      if (out.status == Status::kConverged) out.status = Status::kRunning;  // wait for the view
       if (all_seen)
         out.diagnostics.emplace_back("feature_error_px",
                                      rms_pixel_error(observation.points, desired));
       out.diagnostics.emplace_back("handed_over", 0.0);
       return out;
     }
-    stage_ = PbvsIbvsStage::ibvs;
+    stage_ = PbvsIbvsPhase::kIbvs;
     handover_t_ = t;
     ibvs_.reset();
   }

@@ -9,8 +9,10 @@
 namespace visnav::control {
 
 void WaypointFollower::Options::validate() const {
-  require(std::isfinite(lookahead_m) && lookahead_m > 0.0, "waypoint follower: lookahead_m {} "
-          "must be > 0", lookahead_m);
+  require(std::isfinite(lookahead_m) && lookahead_m > 0.0,
+          "waypoint follower: lookahead_m {} "
+          "must be > 0",
+          lookahead_m);
   require(max_v > 0.0 && max_omega > 0.0 && approach_gain > 0.0,
           "waypoint follower: max_v, max_omega and approach_gain must be > 0");
   require(turn_in_place_rad > 0.0 && turn_in_place_rad <= M_PI,
@@ -26,8 +28,10 @@ WaypointFollower::WaypointFollower(std::vector<Eigen::Vector2d> waypoints, const
   cumulative_.push_back(0.0);
   for (std::size_t i = 1; i < waypoints_.size(); ++i) {
     const double d = (waypoints_[i] - waypoints_[i - 1]).norm();
-    require(std::isfinite(d) && d > 1e-6, "waypoint follower: waypoints {} and {} coincide or are "
-            "not finite", i - 1, i);
+    require(std::isfinite(d) && d > 1e-6,
+            "waypoint follower: waypoints {} and {} coincide or are "
+            "not finite",
+            i - 1, i);
     cumulative_.push_back(cumulative_.back() + d);
   }
 }
@@ -64,10 +68,14 @@ double WaypointFollower::project(const Eigen::Vector2d& p) const {
 
 std::string_view to_string(WaypointPhase phase) {
   switch (phase) {
-    case WaypointPhase::follow: return "follow";
-    case WaypointPhase::turn: return "turn";
-    case WaypointPhase::approach: return "approach";
-    case WaypointPhase::arrived: return "arrived";
+    case WaypointPhase::kFollow:
+      return "follow";
+    case WaypointPhase::kTurn:
+      return "turn";
+    case WaypointPhase::kApproach:
+      return "approach";
+    case WaypointPhase::kArrived:
+      return "arrived";
   }
   return "unknown";
 }
@@ -80,11 +88,11 @@ ControlOutput WaypointFollower::step(const vision::Observation&,
   const double to_goal = (waypoints_.back() - p).norm();
   progress_m_ = std::max(progress_m_, project(p));
   out.diagnostics = {{"progress_m", progress_m_}, {"distance_to_goal_m", to_goal}};
-  if (done_ || (to_goal <= options_.goal_tolerance_m &&
-                progress_m_ >= length_m() - options_.lookahead_m)) {
+  if (done_ ||
+      (to_goal <= options_.goal_tolerance_m && progress_m_ >= length_m() - options_.lookahead_m)) {
     done_ = true;
-    out.phase = to_string(WaypointPhase::arrived);
-    out.status = Status::converged;
+    out.phase = to_string(WaypointPhase::kArrived);
+    out.status = Status::kConverged;
     return out;
   }
   // The look-ahead point in the robot frame; near the end it is the last waypoint itself.
@@ -95,7 +103,7 @@ ControlOutput WaypointFollower::step(const vision::Observation&,
   out.diagnostics.push_back({"lateral_m", local.y()});
   out.diagnostics.push_back({"bearing_deg", bearing * 180.0 / M_PI});
   if (std::abs(bearing) > options_.turn_in_place_rad) {
-    out.phase = to_string(WaypointPhase::turn);
+    out.phase = to_string(WaypointPhase::kTurn);
     out.twist = {0.0, std::copysign(options_.max_omega, bearing)};
     return out;
   }
@@ -105,7 +113,7 @@ ControlOutput WaypointFollower::step(const vision::Observation&,
   if (approaching) v = std::min(v, options_.approach_gain * to_goal);
   // Keep the curvature: lower v rather than saturate omega alone (which would leave the arc).
   if (std::abs(v * kappa) > options_.max_omega) v = options_.max_omega / std::abs(kappa);
-  out.phase = to_string(approaching ? WaypointPhase::approach : WaypointPhase::follow);
+  out.phase = to_string(approaching ? WaypointPhase::kApproach : WaypointPhase::kFollow);
   out.twist = {v, v * kappa};
   out.diagnostics.push_back({"curvature", kappa});
   return out;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <queue>
 
 #include "visnav/core/error.hpp"
@@ -12,8 +12,8 @@
 namespace visnav::planning {
 
 void CostmapOptions::validate() const {
-  require(std::isfinite(clearance_m) && clearance_m >= 0.0, "costmap: clearance must be >= 0, got {}",
-          clearance_m);
+  require(std::isfinite(clearance_m) && clearance_m >= 0.0,
+          "costmap: clearance must be >= 0, got {}", clearance_m);
   require(std::isfinite(cost_decay_per_m) && cost_decay_per_m >= 0.0,
           "costmap: cost decay must be >= 0, got {}", cost_decay_per_m);
 }
@@ -51,8 +51,8 @@ Costmap build_costmap(const mapping::Grid& grid, const CostmapOptions& options) 
   const cv::Mat occupied = grid.cells == mapping::kOccupied;
   m.unknown = (grid.cells == mapping::kUnknown) / 255;
   if (cv::countNonZero(occupied) == 0) {
-    m.distance_m = cv::Mat(grid.cells.size(), CV_32F,
-                           cv::Scalar(std::numeric_limits<float>::infinity()));
+    m.distance_m =
+        cv::Mat(grid.cells.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
   } else {
     cv::distanceTransform(~occupied, m.distance_m, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
     m.distance_m *= grid.geometry.resolution_m;
@@ -65,10 +65,11 @@ Costmap build_costmap(const mapping::Grid& grid, const CostmapOptions& options) 
     for (int c = 0; c < grid.cells.cols; ++c) {
       const bool forbidden = cell[c] == mapping::kOccupied || d[c] < options.clearance_m ||
                              (cell[c] == mapping::kUnknown && !options.unknown_traversable);
-      cost[c] = forbidden ? Costmap::kForbidden
-                          : static_cast<std::uint8_t>(std::lround(
-                                252.0 * std::exp(-options.cost_decay_per_m *
-                                                 (d[c] - options.clearance_m))));
+      cost[c] =
+          forbidden
+              ? Costmap::kForbidden
+              : static_cast<std::uint8_t>(std::lround(
+                    252.0 * std::exp(-options.cost_decay_per_m * (d[c] - options.clearance_m))));
     }
   }
   return m;
@@ -82,8 +83,8 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
   const mapping::GridGeometry& geo = map.geometry;
   require(start.allFinite() && goal.allFinite(), "planner: start and goal must be finite");
   require(map.cost.type() == CV_8U && map.unknown.type() == CV_8U && map.cost.isContinuous() &&
-              map.unknown.isContinuous() && map.cost.rows == geo.rows && map.cost.cols == geo.cols &&
-              map.unknown.size() == map.cost.size(),
+              map.unknown.isContinuous() && map.cost.rows == geo.rows &&
+              map.cost.cols == geo.cols && map.unknown.size() == map.cost.size(),
           "planner: the costmap's layers do not match its {}x{} geometry", geo.cols, geo.rows);
   int sr = 0, sc = 0, gr = 0, gc = 0;
   if (!geo.cell_of(start, sr, sc) || !map.allowed(sr, sc)) {
@@ -94,6 +95,17 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
     out.status = PlanStatus::kGoalBlocked;
     return out;
   }
+  if (!search(map, sr, sc, gr, gc, out.expanded)) {
+    out.status = PlanStatus::kNoPath;
+    return out;
+  }
+  out.status = PlanStatus::kFound;
+  trace_path(map, gr * geo.cols + gc, out);
+  return out;
+}
+
+bool GridPlanner::search(const Costmap& map, int sr, int sc, int gr, int gc, int& expanded) {
+  const mapping::GridGeometry& geo = map.geometry;
   const int cols = geo.cols, rows = geo.rows;
   const std::size_t n = static_cast<std::size_t>(rows) * cols;
   if (nodes_.size() != n || search_ >= 0x7ffffffeu) {
@@ -127,18 +139,14 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
   static constexpr int kDr[8] = {-1, 1, 0, 0, -1, -1, 1, 1};
   static constexpr int kDc[8] = {0, 0, -1, 1, -1, 1, -1, 1};
   const double kLength[2] = {res, std::numbers::sqrt2 * res};
-  bool found = false;
   while (!open.empty()) {
     const std::int32_t u = open.top().index;
     open.pop();
     Node& node = nodes_[u];
     if (node.state == closed) continue;
     node.state = closed;
-    ++out.expanded;
-    if (u == goal_index) {
-      found = true;
-      break;
-    }
+    ++expanded;
+    if (u == goal_index) return true;
     const int r = u / cols, c = u % cols;
     for (int k = 0; k < 8; ++k) {
       const int nr = r + kDr[k], nc = c + kDc[k];
@@ -149,19 +157,19 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
       if (diagonal && (!allowed(r * cols + nc) || !allowed(nr * cols + c))) continue;  // corner
       Node& next = nodes_[ni];
       if (next.state == closed) continue;
-      const double g =
-          node.g + kLength[diagonal] * (1.0 + w * cost[ni] + unknown_w * unknown[ni]);
+      const double g = node.g + kLength[diagonal] * (1.0 + w * cost[ni] + unknown_w * unknown[ni]);
       if (next.state == seen && g >= next.g) continue;
       next = {g, u, seen};
       const double h = heuristic(nr, nc);
       open.push({g + h, static_cast<float>(h), ni});
     }
   }
-  if (!found) {
-    out.status = PlanStatus::kNoPath;
-    return out;
-  }
-  out.status = PlanStatus::kFound;
+  return false;
+}
+
+void GridPlanner::trace_path(const Costmap& map, std::int32_t goal_index, GridPath& out) const {
+  const mapping::GridGeometry& geo = map.geometry;
+  const int cols = geo.cols;
   for (std::int32_t i = goal_index; i >= 0; i = nodes_[i].parent) {
     out.cells.push_back({i / cols, i % cols});
   }
@@ -175,7 +183,6 @@ GridPath GridPlanner::plan(const Costmap& map, const Eigen::Vector2d& start,
     if (k > 0) out.length_m += (out.points[k] - out.points[k - 1]).norm();
   }
   out.cost = nodes_[goal_index].g;
-  return out;
 }
 
 }  // namespace visnav::planning

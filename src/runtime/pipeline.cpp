@@ -63,9 +63,13 @@ double last_finite(const std::vector<double>& values) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+SuccessCheck converged(const RunResult& run) {
+  return holds("converged", run.status == control::Status::kConverged);
+}
+
 nlohmann::json common_metrics(const Scenario& scenario, const RunResult& run, const RunLog& log,
                               const geometry::Pose2& final_pose, const geometry::Pose2& goal,
-                              double final_feature_px, bool success) {
+                              double final_feature_px, const std::vector<SuccessCheck>& checks) {
   double max_v = 0, max_w = 0;
   for (const auto& c : log.commanded) {
     max_v = std::max(max_v, std::abs(c.v));
@@ -78,7 +82,7 @@ nlohmann::json common_metrics(const Scenario& scenario, const RunResult& run, co
   m["scenario"] = scenario.name;
   m["system"] = scenario.system;
   m["seed"] = scenario.run.seed;
-  m["success"] = success;
+  judge_success(m, checks);
   m["status"] = run.interrupted ? "interrupted"
                 : run.timed_out ? "timed_out"
                                 : control::to_string(run.status);

@@ -64,8 +64,10 @@ int convert_disparity(const cv::Mat& raw, cv::Mat& out) {
 }  // namespace
 
 void StereoGeometry::validate() const {
-  require(std::isfinite(focal_px) && focal_px > 0.0, "stereo geometry: focal length must be > 0, "
-          "got {}", focal_px);
+  require(std::isfinite(focal_px) && focal_px > 0.0,
+          "stereo geometry: focal length must be > 0, "
+          "got {}",
+          focal_px);
   require(std::isfinite(baseline_m) && baseline_m > 0.0,
           "stereo geometry: baseline must be > 0, got {}", baseline_m);
   require(std::isfinite(cu) && std::isfinite(cv), "stereo geometry: principal point not finite");
@@ -80,11 +82,12 @@ void DisparityOptions::validate() const {
           "stereo: uniqueness ratio must be in 0..99, got {}", uniqueness_ratio);
   require(speckle_window >= 0 && speckle_range >= 0, "stereo: speckle parameters must be >= 0");
   require(min_texture >= 0.0 && texture_window >= 1 && texture_window % 2 == 1,
-          "stereo: min texture must be >= 0 and the texture window odd, got {} and {}",
-          min_texture, texture_window);
+          "stereo: min texture must be >= 0 and the texture window odd, got {} and {}", min_texture,
+          texture_window);
   require(p1 >= 0 && p2 >= 0 && (p1 == 0 || p2 == 0 || p2 > p1),
           "stereo: SGM penalties need 0 <= P1 < P2, got P1={} P2={}", p1, p2);
-  require(!(dense && wls_filter), "stereo: dense post-processing and the WLS filter exclude "
+  require(!(dense && wls_filter),
+          "stereo: dense post-processing and the WLS filter exclude "
           "each other");
   require(lr_tolerance_px > 0.0 && fill_radius >= 1 && min_fill_directions >= 1 &&
               min_fill_directions <= 8,
@@ -97,13 +100,11 @@ StereoMatcher::StereoMatcher(const DisparityOptions& options) : options_(options
   const int p1 = options_.p1 > 0 ? options_.p1 : 8 * b * b;
   const int p2 = options_.p2 > 0 ? options_.p2 : 32 * b * b;
   // Dense mode does its own left-right check against an explicit right map.
-  auto sgbm = cv::StereoSGBM::create(0, num_disparities(options_), b, p1, p2,
-                                     options_.dense ? -1 : options_.lr_max_diff,
-                                     options_.prefilter_cap,
-                                     options_.uniqueness_ratio, options_.speckle_window,
-                                     options_.speckle_range,
-                                     options_.full_dp ? cv::StereoSGBM::MODE_HH
-                                                      : cv::StereoSGBM::MODE_SGBM_3WAY);
+  auto sgbm = cv::StereoSGBM::create(
+      0, num_disparities(options_), b, p1, p2, options_.dense ? -1 : options_.lr_max_diff,
+      options_.prefilter_cap, options_.uniqueness_ratio, options_.speckle_window,
+      options_.speckle_range,
+      options_.full_dp ? cv::StereoSGBM::MODE_HH : cv::StereoSGBM::MODE_SGBM_3WAY);
   left_ = sgbm;
   if (options_.dense) right_ = cv::ximgproc::createRightMatcher(sgbm);
   if (options_.wls_filter) {
@@ -130,7 +131,7 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
   if (wls_) {
     right_.dynamicCast<cv::StereoMatcher>()->compute(grey_r_, grey_l_, raw_right_);
     wls_.dynamicCast<cv::ximgproc::DisparityWLSFilter>()->filter(raw_, grey_l_, filtered_,
-                                                                raw_right_);
+                                                                 raw_right_);
     // The filter fills holes; keep only pixels with a usable confidence.
     const cv::Mat conf = wls_.dynamicCast<cv::ximgproc::DisparityWLSFilter>()->getConfidenceMap();
     for (int y = 0; y < filtered_.rows; ++y) {
@@ -147,7 +148,8 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
   if (options_.min_texture > 0.0 || options_.dense) {
     cv::Sobel(grey_l_, sobel_, CV_16S, 1, 0, 3);
     sobel_ = cv::abs(sobel_);
-    cv::boxFilter(sobel_, texture_, CV_32F, cv::Size(options_.texture_window, options_.texture_window));
+    cv::boxFilter(sobel_, texture_, CV_32F,
+                  cv::Size(options_.texture_window, options_.texture_window));
     const float t = static_cast<float>(options_.min_texture);
     for (int y = 0; y < texture_.rows; ++y) {
       const float* tx = texture_.ptr<float>(y);
@@ -177,15 +179,22 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
 }
 
 void StereoMatcher::densify() {
+  const int w = result_.disparity.cols, h = result_.disparity.rows;
+  label_.create(h, w, CV_8U);
+  right_disp_.create(h, w, CV_32F);
+  result_.confidence.create(h, w, CV_32F);
+  check_left_right();
+  sweep_candidates();
+  fill_holes();
+  smooth_and_score();
+}
+
+void StereoMatcher::check_left_right() {
   cv::Mat& disp = result_.disparity;
   cv::Mat& conf = result_.confidence;
   const int w = disp.cols, h = disp.rows;
   const float tol = static_cast<float>(options_.lr_tolerance_px);
-  const float tex_full = static_cast<float>(4.0 * options_.min_texture);
   const std::int16_t right_invalid = static_cast<std::int16_t>(-16 * num_disparities(options_));
-  label_.create(h, w, CV_8U);
-  right_disp_.create(h, w, CV_32F);
-  conf.create(h, w, CV_32F);
   std::vector<std::uint8_t> hit(static_cast<std::size_t>(w));
   // 1. Left-right check. A left pixel that fails it is occluded when no right pixel maps back
   //    onto it (its scene point is hidden in the right view), otherwise a mismatch.
@@ -224,6 +233,11 @@ void StereoMatcher::densify() {
       d[x] = kInf;
     }
   }
+}
+
+void StereoMatcher::sweep_candidates() {
+  const cv::Mat& disp = result_.disparity;
+  const int w = disp.cols, h = disp.rows;
   // 2. Nearest consistent textured disparity along each of 8 directions, within fill_radius: one
   //    sweep per direction (the neighbour in that direction is always swept first).
   candidates_.resize(8);
@@ -245,8 +259,7 @@ void StereoMatcher::densify() {
           if (label_.at<std::uint8_t>(yn, xn) == kConsistent) {
             v = disp.at<float>(yn, xn);
             n = 1;
-          } else if (dist.at<std::int16_t>(yn, xn) > 0 &&
-                     dist.at<std::int16_t>(yn, xn) < radius) {
+          } else if (dist.at<std::int16_t>(yn, xn) > 0 && dist.at<std::int16_t>(yn, xn) < radius) {
             v = cand.at<float>(yn, xn);
             n = static_cast<std::int16_t>(dist.at<std::int16_t>(yn, xn) + 1);
           }
@@ -256,6 +269,12 @@ void StereoMatcher::densify() {
       }
     }
   }
+}
+
+void StereoMatcher::fill_holes() {
+  cv::Mat& disp = result_.disparity;
+  cv::Mat& conf = result_.confidence;
+  const int w = disp.cols, h = disp.rows;
   // 3. Fill: occlusions from the background (second-lowest candidate: the lowest may be noise),
   //    mismatches from the neighbourhood (median). Confidence falls with the candidates' spread.
   float vals[8];
@@ -294,6 +313,13 @@ void StereoMatcher::densify() {
       ++result_.filled;
     }
   }
+}
+
+void StereoMatcher::smooth_and_score() {
+  cv::Mat& disp = result_.disparity;
+  cv::Mat& conf = result_.confidence;
+  const int w = disp.cols, h = disp.rows;
+  const float tex_full = static_cast<float>(4.0 * options_.min_texture);
   // 4. 3x3 median (values only where there are some; untextured pixels stay holes), then the
   //    confidence of consistent pixels: LR agreement x smoothness x texture, mapped to 0.5..1.
   cv::medianBlur(disp, filtered_, 3);
@@ -346,8 +372,7 @@ cv::Mat disparity_from_depth(const cv::Mat& depth, const StereoGeometry& g) {
 
 DisparityErrorStats evaluate_disparity(const cv::Mat& disparity, const cv::Mat& truth,
                                        int left_border, int border) {
-  require(disparity.type() == CV_32F && truth.type() == CV_32F &&
-              disparity.size() == truth.size(),
+  require(disparity.type() == CV_32F && truth.type() == CV_32F && disparity.size() == truth.size(),
           "evaluate_disparity: need two CV_32F images of the same size");
   DisparityErrorStats s;
   std::vector<float> errs;
@@ -427,8 +452,9 @@ void write_pfm(const std::string& path, const cv::Mat& disparity) {
   out << "Pf\n" << disparity.cols << " " << disparity.rows << "\n-1\n";  // -1: little endian
   static_assert(std::endian::native == std::endian::little, "PFM writer assumes little endian");
   for (int y = disparity.rows - 1; y >= 0; --y)
-    out.write(reinterpret_cast<const char*>(disparity.ptr<float>(y)),
-              static_cast<std::streamsize>(sizeof(float) * static_cast<std::size_t>(disparity.cols)));
+    out.write(
+        reinterpret_cast<const char*>(disparity.ptr<float>(y)),
+        static_cast<std::streamsize>(sizeof(float) * static_cast<std::size_t>(disparity.cols)));
   require(static_cast<bool>(out), "{}: write failed", path);
 }
 
@@ -454,8 +480,8 @@ cv::Mat read_pfm(const std::string& path) {
   in.seekg(0, std::ios::end);
   const long long available = static_cast<long long>(in.tellg() - data_start);
   const long long needed = w * h * static_cast<long long>(sizeof(float));
-  require(available >= needed,
-          "{}: truncated PFM data ({} bytes for {}x{}, need {})", path, available, w, h, needed);
+  require(available >= needed, "{}: truncated PFM data ({} bytes for {}x{}, need {})", path,
+          available, w, h, needed);
   in.seekg(data_start);
   cv::Mat m(static_cast<int>(h), static_cast<int>(w), CV_32F);
   for (int y = m.rows - 1; y >= 0; --y)

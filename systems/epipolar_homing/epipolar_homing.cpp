@@ -66,55 +66,131 @@ nlohmann::json perception_metrics(const RunLog& log) {
 
 }  // namespace
 
+namespace {
+
+void parse_tracking(const ConfigNode& tr, EpipolarConfig& c) {
+  if (!tr.defined()) return;
+  tr.check_keys({"enabled", "asynchronous", "latency_frames", "redetect_every", "min_tracks",
+                 "epipolar_filter", "filter_strikes", "max_tracks", "merge_budget", "fb_px"});
+  c.tracking.enabled = tr.get<bool>("enabled", true);
+  c.tracking.asynchronous = tr.get<bool>("asynchronous", c.tracking.asynchronous);
+  c.tracking.latency_frames = tr.integer("latency_frames", c.tracking.latency_frames, 0, 1000);
+  c.tracking.epipolar_filter = tr.get<bool>("epipolar_filter", c.tracking.epipolar_filter);
+  c.tracking.filter_strikes = tr.integer("filter_strikes", c.tracking.filter_strikes, 1, 1000);
+  c.tracking.max_tracks = tr.integer("max_tracks", c.tracking.max_tracks, 8, 100000);
+  c.tracking.merge_budget = tr.integer("merge_budget", c.tracking.merge_budget, 1, 100000);
+  c.tracking.redetect_every = tr.integer("redetect_every", c.tracking.redetect_every, 1, 10000);
+  c.tracking.min_tracks = tr.integer("min_tracks", c.tracking.min_tracks, 8, 100000);
+  c.tracking.max_fb_error_px = tr.number("fb_px", c.tracking.max_fb_error_px, 0.01, 100);
+}
+
+void parse_assumed(const ConfigNode& a, EpipolarConfig& c) {
+  if (!a.defined()) return;
+  a.check_keys({"fx", "fy", "cx", "cy"});
+  c.measure.assumed.fx = a.number("fx", c.measure.assumed.fx, 1, 1e5);
+  c.measure.assumed.fy = a.number("fy", c.measure.assumed.fy, 1, 1e5);
+  c.measure.assumed.cx = a.number("cx", c.measure.assumed.cx);
+  c.measure.assumed.cy = a.number("cy", c.measure.assumed.cy);
+}
+
+void parse_perception(const ConfigNode& p, EpipolarConfig& c) {
+  if (!p.defined()) return;
+  p.check_keys({"mode", "points", "noise_px", "outlier_fraction", "features", "max_features",
+                "grid", "ratio", "sigma_px", "min_matches", "assumed", "contrast_threshold",
+                "tracking"});
+  c.mode = p.choice("mode", c.mode, {"images", "points"});
+  c.num_points = p.integer("points", c.num_points, 8, 100000);
+  c.point_noise_px = p.number("noise_px", c.point_noise_px, 0, 100);
+  c.outlier_fraction = p.number("outlier_fraction", c.outlier_fraction, 0, 0.9);
+  c.features.type = vision::parse_feature_type(p.get<std::string>("features", "sift"));
+  c.features.max_features = p.integer("max_features", 600, 0, 100000);
+  c.features.sift_contrast_threshold =
+      p.number("contrast_threshold", c.features.sift_contrast_threshold, 0, 1);
+  const auto grid = p.numbers("grid", {8, 6, 12}, 3);
+  c.features.grid_cols = static_cast<int>(grid[0]);
+  c.features.grid_rows = static_cast<int>(grid[1]);
+  c.features.max_per_cell = static_cast<int>(grid[2]);
+  c.matching.ratio = p.number("ratio", 0.0, 0, 1);
+  const double sigma = p.number("sigma_px", 1.0, 0.01, 100);
+  c.measure.two_view.fundamental.sigma_px = sigma;
+  c.measure.two_view.homography.sigma_px = sigma;
+  c.measure.min_matches = p.integer("min_matches", c.measure.min_matches, 8, 100000);
+  parse_tracking(p.child("tracking"), c);
+  parse_assumed(p.child("assumed"), c);
+}
+
+void parse_controller(const ConfigNode& n, EpipolarConfig& c) {
+  if (!n.defined()) return;
+  auto& k = c.controller;
+  n.check_keys({"type",
+                "goal",
+                "distance_m",
+                "k_c",
+                "k_t",
+                "T_e",
+                "singular_px",
+                "align_tolerance_px",
+                "max_align_v",
+                "approach_v",
+                "jump_px",
+                "median_window",
+                "jump_count",
+                "last_metre_scale",
+                "switch_min_scale",
+                "max_scale_mad",
+                "scene_depth_m",
+                "k_s",
+                "min_v",
+                "scale_tolerance",
+                "scale_passes",
+                "k_r",
+                "rotation_tolerance_deg",
+                "converge_frames",
+                "compensate_offset",
+                "max_dropped_frames",
+                "max_time_in_phase",
+                "max_seek_deg",
+                "success_position_m",
+                "success_heading_deg"});
+  n.choice("type", "epipolar", {"epipolar"});
+  c.goal = parse_pose(n.child("goal"), c.goal);
+  k.distance_m = n.number("distance_m", k.distance_m, 0.01, 1e4);
+  k.k_c = n.number("k_c", k.k_c, 1e-3, 100);
+  k.k_t = n.number("k_t", k.k_t, 0, 100);
+  k.T_e = n.number("T_e", k.T_e, 0, 1e4);
+  k.singular_px = n.number("singular_px", k.singular_px, 0, 1e3);
+  k.align_tolerance_px = n.number("align_tolerance_px", k.align_tolerance_px, 0, 1e3);
+  k.max_align_v = n.number("max_align_v", k.max_align_v, 0, 10);
+  k.approach_v = n.number("approach_v", k.approach_v, 1e-3, 10);
+  k.jump_px = n.number("jump_px", k.jump_px, 0.1, 1e4);
+  k.median_window = n.integer("median_window", k.median_window, 1, 100);
+  k.jump_count = n.integer("jump_count", k.jump_count, 1, 100);
+  k.last_metre_scale = n.number("last_metre_scale", k.last_metre_scale, 0, 1);
+  k.switch_min_scale = n.number("switch_min_scale", k.switch_min_scale, 0, 1);
+  k.max_scale_mad = n.number("max_scale_mad", k.max_scale_mad, 0, 10);
+  k.scene_depth_m = n.number("scene_depth_m", k.scene_depth_m, 0.1, 1e4);
+  k.k_s = n.number("k_s", k.k_s, 1e-3, 100);
+  k.min_v = n.number("min_v", k.min_v, 0, 10);
+  k.scale_tolerance = n.number("scale_tolerance", k.scale_tolerance, 1e-5, 0.5);
+  k.scale_passes = n.integer("scale_passes", k.scale_passes, 1, 10);
+  k.k_r = n.number("k_r", k.k_r, 1e-3, 100);
+  k.rotation_tolerance =
+      deg2rad(n.number("rotation_tolerance_deg", rad2deg(k.rotation_tolerance), 1e-3, 45));
+  k.converge_frames = n.integer("converge_frames", k.converge_frames, 1, 1000);
+  k.max_seek_deg = n.number("max_seek_deg", k.max_seek_deg, 0, 180);
+  k.compensate_offset = n.get<bool>("compensate_offset", k.compensate_offset);
+  k.max_dropped_frames = n.integer("max_dropped_frames", k.max_dropped_frames, 0, 1000);
+  k.max_time_in_phase = n.number("max_time_in_phase", k.max_time_in_phase, 0.1, 1e5);
+  c.success_position_m = n.number("success_position_m", c.success_position_m, 0, 100);
+  c.success_heading_deg = n.number("success_heading_deg", c.success_heading_deg, 0, 180);
+}
+
+}  // namespace
+
 EpipolarConfig parse_epipolar_config(const Scenario& s) {
   EpipolarConfig c;
   c.measure.assumed = s.camera.intrinsics;
-  const ConfigNode& p = s.perception_node;
-  if (p.defined()) {
-    p.check_keys({"mode", "points", "noise_px", "outlier_fraction", "features", "max_features",
-                  "grid", "ratio", "sigma_px", "min_matches", "assumed", "contrast_threshold",
-                  "tracking"});
-    c.mode = p.choice("mode", c.mode, {"images", "points"});
-    c.num_points = p.integer("points", c.num_points, 8, 100000);
-    c.point_noise_px = p.number("noise_px", c.point_noise_px, 0, 100);
-    c.outlier_fraction = p.number("outlier_fraction", c.outlier_fraction, 0, 0.9);
-    c.features.type = vision::parse_feature_type(p.get<std::string>("features", "sift"));
-    c.features.max_features = p.integer("max_features", 600, 0, 100000);
-    c.features.sift_contrast_threshold =
-        p.number("contrast_threshold", c.features.sift_contrast_threshold, 0, 1);
-    const auto grid = p.numbers("grid", {8, 6, 12}, 3);
-    c.features.grid_cols = static_cast<int>(grid[0]);
-    c.features.grid_rows = static_cast<int>(grid[1]);
-    c.features.max_per_cell = static_cast<int>(grid[2]);
-    c.matching.ratio = p.number("ratio", 0.0, 0, 1);
-    const double sigma = p.number("sigma_px", 1.0, 0.01, 100);
-    c.measure.two_view.fundamental.sigma_px = sigma;
-    c.measure.two_view.homography.sigma_px = sigma;
-    c.measure.min_matches = p.integer("min_matches", c.measure.min_matches, 8, 100000);
-    const ConfigNode tr = p.child("tracking");
-    if (tr.defined()) {
-      tr.check_keys({"enabled", "asynchronous", "latency_frames", "redetect_every", "min_tracks",
-                     "epipolar_filter", "filter_strikes", "max_tracks", "merge_budget", "fb_px"});
-      c.tracking.enabled = tr.get<bool>("enabled", true);
-      c.tracking.asynchronous = tr.get<bool>("asynchronous", c.tracking.asynchronous);
-      c.tracking.latency_frames = tr.integer("latency_frames", c.tracking.latency_frames, 0, 1000);
-      c.tracking.epipolar_filter = tr.get<bool>("epipolar_filter", c.tracking.epipolar_filter);
-      c.tracking.filter_strikes = tr.integer("filter_strikes", c.tracking.filter_strikes, 1, 1000);
-      c.tracking.max_tracks = tr.integer("max_tracks", c.tracking.max_tracks, 8, 100000);
-      c.tracking.merge_budget = tr.integer("merge_budget", c.tracking.merge_budget, 1, 100000);
-      c.tracking.redetect_every = tr.integer("redetect_every", c.tracking.redetect_every, 1, 10000);
-      c.tracking.min_tracks = tr.integer("min_tracks", c.tracking.min_tracks, 8, 100000);
-      c.tracking.max_fb_error_px = tr.number("fb_px", c.tracking.max_fb_error_px, 0.01, 100);
-    }
-    const ConfigNode a = p.child("assumed");
-    if (a.defined()) {
-      a.check_keys({"fx", "fy", "cx", "cy"});
-      c.measure.assumed.fx = a.number("fx", c.measure.assumed.fx, 1, 1e5);
-      c.measure.assumed.fy = a.number("fy", c.measure.assumed.fy, 1, 1e5);
-      c.measure.assumed.cx = a.number("cx", c.measure.assumed.cx);
-      c.measure.assumed.cy = a.number("cy", c.measure.assumed.cy);
-    }
-  }
+  parse_perception(s.perception_node, c);
   c.measure.two_view.fundamental.seed = static_cast<std::uint64_t>(s.run.seed);
   c.measure.two_view.homography.seed = static_cast<std::uint64_t>(s.run.seed) + 1;
   auto& k = c.controller;
@@ -124,70 +200,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
   k.max_omega = s.safety.max_omega;
   k.min_matches = c.measure.min_matches;
   k.camera_offset_m = s.camera.mount.position.x();
-  const ConfigNode& n = s.controller_node;
-  if (n.defined()) {
-    n.check_keys({"type",
-                  "goal",
-                  "distance_m",
-                  "k_c",
-                  "k_t",
-                  "T_e",
-                  "singular_px",
-                  "align_tolerance_px",
-                  "max_align_v",
-                  "approach_v",
-                  "jump_px",
-                  "median_window",
-                  "jump_count",
-                  "last_metre_scale",
-                  "switch_min_scale",
-                  "max_scale_mad",
-                  "scene_depth_m",
-                  "k_s",
-                  "min_v",
-                  "scale_tolerance",
-                  "scale_passes",
-                  "k_r",
-                  "rotation_tolerance_deg",
-                  "converge_frames",
-                  "compensate_offset",
-                  "max_dropped_frames",
-                  "max_time_in_phase",
-                  "max_seek_deg",
-                  "success_position_m",
-                  "success_heading_deg"});
-    n.choice("type", "epipolar", {"epipolar"});
-    c.goal = parse_pose(n.child("goal"), c.goal);
-    k.distance_m = n.number("distance_m", k.distance_m, 0.01, 1e4);
-    k.k_c = n.number("k_c", k.k_c, 1e-3, 100);
-    k.k_t = n.number("k_t", k.k_t, 0, 100);
-    k.T_e = n.number("T_e", k.T_e, 0, 1e4);
-    k.singular_px = n.number("singular_px", k.singular_px, 0, 1e3);
-    k.align_tolerance_px = n.number("align_tolerance_px", k.align_tolerance_px, 0, 1e3);
-    k.max_align_v = n.number("max_align_v", k.max_align_v, 0, 10);
-    k.approach_v = n.number("approach_v", k.approach_v, 1e-3, 10);
-    k.jump_px = n.number("jump_px", k.jump_px, 0.1, 1e4);
-    k.median_window = n.integer("median_window", k.median_window, 1, 100);
-    k.jump_count = n.integer("jump_count", k.jump_count, 1, 100);
-    k.last_metre_scale = n.number("last_metre_scale", k.last_metre_scale, 0, 1);
-    k.switch_min_scale = n.number("switch_min_scale", k.switch_min_scale, 0, 1);
-    k.max_scale_mad = n.number("max_scale_mad", k.max_scale_mad, 0, 10);
-    k.scene_depth_m = n.number("scene_depth_m", k.scene_depth_m, 0.1, 1e4);
-    k.k_s = n.number("k_s", k.k_s, 1e-3, 100);
-    k.min_v = n.number("min_v", k.min_v, 0, 10);
-    k.scale_tolerance = n.number("scale_tolerance", k.scale_tolerance, 1e-5, 0.5);
-    k.scale_passes = n.integer("scale_passes", k.scale_passes, 1, 10);
-    k.k_r = n.number("k_r", k.k_r, 1e-3, 100);
-    k.rotation_tolerance =
-        deg2rad(n.number("rotation_tolerance_deg", rad2deg(k.rotation_tolerance), 1e-3, 45));
-    k.converge_frames = n.integer("converge_frames", k.converge_frames, 1, 1000);
-    k.max_seek_deg = n.number("max_seek_deg", k.max_seek_deg, 0, 180);
-    k.compensate_offset = n.get<bool>("compensate_offset", k.compensate_offset);
-    k.max_dropped_frames = n.integer("max_dropped_frames", k.max_dropped_frames, 0, 1000);
-    k.max_time_in_phase = n.number("max_time_in_phase", k.max_time_in_phase, 0.1, 1e5);
-    c.success_position_m = n.number("success_position_m", c.success_position_m, 0, 100);
-    c.success_heading_deg = n.number("success_heading_deg", c.success_heading_deg, 0, 180);
-  }
+  parse_controller(s.controller_node, c);
   return c;
 }
 
@@ -292,10 +305,11 @@ nlohmann::json EpipolarPipeline::metrics(const RunResult& run, const RunLog& log
   const geometry::Pose2& goal = config_.goal;
   const double pos = geometry::position_distance(final_pose, goal);
   const double head = rad2deg(geometry::heading_distance(final_pose, goal));
-  const bool success = run.status == control::Status::converged &&
-                       pos <= config_.success_position_m && head <= config_.success_heading_deg;
+  const std::vector<SuccessCheck> checks{
+      converged(run), at_most("position_error_m", pos, config_.success_position_m),
+      at_most("heading_error_deg", head, config_.success_heading_deg)};
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
-                                    std::numeric_limits<double>::quiet_NaN(), success);
+                                    std::numeric_limits<double>::quiet_NaN(), checks);
   // Errors in the goal frame, and in the paper's (x lateral to the right, z forward) terms.
   const geometry::Pose2 rel = goal.inverse() * final_pose;
   m["final"]["goal_frame"] = {

@@ -189,14 +189,14 @@ nlohmann::json FovPathIbvsPipeline::metrics(const RunResult& run, const RunLog& 
   const geometry::Pose2 final_pose = platform_.robot().true_pose();
   const geometry::Pose2& goal = config_.controller.goal;
   // Converged in the image, at the goal pose, and the feature never outside the camera's view.
-  const bool success =
-      run.status == control::Status::converged && std::isfinite(final_feature) &&
-      final_feature < scenario_.run.success_feature_px &&
-      geometry::position_distance(final_pose, goal) <= config_.controller.success_position_m &&
-      geometry::heading_distance(final_pose, goal) / kDeg <=
-          config_.controller.success_heading_deg &&
-      violations == 0;
-  nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal, final_feature, success);
+  const std::vector<SuccessCheck> checks{
+      converged(run), below("feature_error_px", final_feature, scenario_.run.success_feature_px),
+      at_most("position_error_m", geometry::position_distance(final_pose, goal),
+              config_.controller.success_position_m),
+      at_most("heading_error_deg", geometry::heading_distance(final_pose, goal) / kDeg,
+              config_.controller.success_heading_deg),
+      at_most("fov_violations", violations, 0)};
+  nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal, final_feature, checks);
   const control::FovIbvsPlan& plan = controller_->plan();
   m["word"] = plan.ok ? nlohmann::json(plan.path.word) : nlohmann::json(nullptr);
   m["region"] = plan.ok ? nlohmann::json(plan.path.region) : nlohmann::json(nullptr);

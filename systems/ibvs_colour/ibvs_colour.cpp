@@ -64,14 +64,14 @@ void parse_controller(const ConfigNode& n, IbvsControllerConfig& c) {
   c.gain_at_infinity = n.number("gain_at_infinity", c.gain_at_infinity, 0, 100);
   c.slope_at_zero = n.number("slope_at_zero", c.slope_at_zero, 0, 1e6);
   const std::string depth = n.choice("depth", "measured", {"measured", "apparent_size", "desired"});
-  c.depth = depth == "measured"        ? Depth::measured
-            : depth == "apparent_size" ? Depth::apparent_size
-                                       : Depth::desired;
+  c.depth = depth == "measured"        ? Depth::kMeasured
+            : depth == "apparent_size" ? Depth::kApparentSize
+                                       : Depth::kDesired;
   c.range_noise_m = n.number("range_noise_m", c.range_noise_m, 0, 10);
   const std::string inter = n.choice("interaction", "current", {"current", "desired", "mean"});
-  c.interaction = inter == "current"   ? Interaction::current
-                  : inter == "desired" ? Interaction::desired
-                                       : Interaction::mean;
+  c.interaction = inter == "current"   ? Interaction::kCurrent
+                  : inter == "desired" ? Interaction::kDesired
+                                       : Interaction::kMean;
   c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 1000);
   c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
   c.align_first_px = n.number("align_first_px", c.align_first_px, 0, 1e4);
@@ -167,7 +167,7 @@ SystemInfo ibvs_colour_system() {
   info.simulate = [](const Scenario& s) { return std::make_unique<IbvsPipeline>(s); };
   info.drive = [](const Scenario& s, const cv::Mat& goal_image) {
     const IbvsControllerConfig& k = system_config<IbvsConfig>(s).controller;
-    require(k.depth != Depth::measured,
+    require(k.depth != Depth::kMeasured,
             "scenario '{}': controller.depth 'measured' is the simulator's range finder; on real "
             "frames use apparent_size or desired",
             s.name);
@@ -208,7 +208,7 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
 
   // With the range finder the desired depths are its (noise-free) reading at the goal; without
   // it the system knows only what it sees, as on a real robot: the apparent size.
-  const bool measured = config_.controller.depth == control::IbvsController::Depth::measured;
+  const bool measured = config_.controller.depth == control::IbvsController::Depth::kMeasured;
   std::optional<std::vector<double>> desired_depths;
   if (measured) {
     const auto r = sim::axis_range(world_, world_T_goal_camera, 0.0);
@@ -260,12 +260,14 @@ Loop IbvsPipeline::loop() {
 
 nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
-  const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
-                       final_feature < scenario_.run.success_feature_px;
+  std::vector<SuccessCheck> checks{
+      converged(run), below("feature_error_px", final_feature, scenario_.run.success_feature_px)};
   bool approach_ok = true;
   nlohmann::json approach = approach_ ? approach_->metrics(log, approach_ok) : nlohmann::json();
+  // The planned approach handed over to the servo without touching a wall.
+  if (approach_) checks.push_back(holds("approach_handed_over_without_collision", approach_ok));
   nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(),
-                                    config_.controller.goal, final_feature, success && approach_ok);
+                                    config_.controller.goal, final_feature, checks);
   if (approach_) m["approach"] = std::move(approach);
   const control::PbvsFovController::Options& pbvs = config_.controller.pbvs;
   m["fov"] = fov_metrics(fov_summary(log, pbvs.robot_T_camera, corners_ground_, pbvs.half_fov_rad),

@@ -49,9 +49,9 @@ struct IbvsControllerConfig {
   double slope_at_zero = 30.0;
   /// measured (the simulator's range finder: one beam along the optical axis, its distance the
   /// depth of every corner) | apparent_size | desired
-  control::IbvsController::Depth depth = control::IbvsController::Depth::measured;
+  control::IbvsController::Depth depth = control::IbvsController::Depth::kMeasured;
   double range_noise_m = 0.005;  ///< range finder noise (measured depth)
-  control::IbvsController::Interaction interaction = control::IbvsController::Interaction::current;
+  control::IbvsController::Interaction interaction = control::IbvsController::Interaction::kCurrent;
   double convergence_px = 0.5;
   int convergence_frames = 5;
   /// > 0: turn on the spot until the target's RMS error in u is below this, then servo (not in

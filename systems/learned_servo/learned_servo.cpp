@@ -117,7 +117,7 @@ LearnedServoConfig parse_learned_servo_config(const Scenario& s) {
                   "convergence_frames", "ibvs_gain", "ibvs_convergence_px", "ibvs_stall_time_s",
                   "training"});
     c.type =
-        n.choice("type", "learned", {"learned", "ibvs"}) == "ibvs" ? Type::ibvs : Type::learned;
+        n.choice("type", "learned", {"learned", "ibvs"}) == "ibvs" ? Type::kIbvs : Type::kLearned;
     c.goal = parse_pose(n.child("goal"), c.goal);
     c.model = resolve_model(s, n.get<std::string>("model", ""));
     auto& l = c.learned;
@@ -280,7 +280,7 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
   perception->set_goal(*goal_px);
   parts_.desired_pixels = *goal_px;
 
-  if (config_.type == Type::learned) {
+  if (config_.type == Type::kLearned) {
     // A named or cached model is loaded (and checked) now; a missing default model is trained
     // when the run starts (loop()), so assembling a pipeline stays cheap.
     if (!config_.model.empty() || fs::exists(default_learned_model_path(s))) make_learned();
@@ -290,7 +290,7 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
     io.robot_T_camera = config_.assumed_mount.robot_T_camera();
     io.desired_pixels = *goal_px;
     io.desired_depths = learning::square_depths(config_.assumed, *goal_px, posters[0].side_m);
-    io.depth = control::IbvsController::Depth::measured;  // the perception's apparent size
+    io.depth = control::IbvsController::Depth::kMeasured;  // the perception's apparent size
     io.gain = control::AdaptiveGain::constant(config_.ibvs_gain);
     io.convergence_px = config_.ibvs_convergence_px;
     io.convergence_frames = config_.learned.convergence_frames;
@@ -327,12 +327,12 @@ geometry::Pose2 LearnedServoPipeline::goal_pose() const {
 
 nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
-  const bool success = run.status == control::Status::converged && std::isfinite(final_feature) &&
-                       final_feature < scenario_.run.success_feature_px;
+  const std::vector<SuccessCheck> checks{
+      converged(run), below("feature_error_px", final_feature, scenario_.run.success_feature_px)};
   // Final errors are relative to the target: against the goal where the target has taken it.
   nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(), goal_pose(),
-                                    final_feature, success);
-  m["learned_servo"] = {{"controller", config_.type == Type::learned ? "learned" : "ibvs"},
+                                    final_feature, checks);
+  m["learned_servo"] = {{"controller", config_.type == Type::kLearned ? "learned" : "ibvs"},
                         {"model", model_path_},
                         {"assumed_fx", config_.assumed.fx},
                         {"assumed_cx", config_.assumed.cx},

@@ -36,7 +36,7 @@ struct LearnedServoConfig {
   /// scenario's (true) mount, which renders the images and on which the network is trained.
   robot::CameraMount assumed_mount;
   // controller
-  enum class Type { learned, ibvs } type = Type::learned;
+  enum class Type { kLearned, kIbvs } type = Type::kLearned;
   geometry::Pose2 goal{1.8, 0.0, 0.0};
   std::string model;                            ///< resolved path; empty: the cached default model
   control::LearnedController::Options learned;  ///< regressor and desired pixels set at assembly

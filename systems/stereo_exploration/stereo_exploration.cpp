@@ -244,16 +244,12 @@ nlohmann::json StereoExplorationPipeline::metrics(const RunResult& run, const Ru
                         {"too_close", ex.last_choice().too_close},
                         {"blacklisted", ex.last_choice().blacklisted}}},
                       {"ball", {goal_pose().x, goal_pose().y}}};
-  m["success"] = found && collisions == 0;
+  judge_success(m, {holds("object_found", found), at_most("collisions", collisions, 0)});
   return m;
 }
 
-std::vector<std::pair<std::string, std::string>> StereoExplorationPipeline::extra_plots(
-    const RunLog& log) const {
-  std::vector<std::pair<std::string, std::string>> plots = StereoMappingPipeline::extra_plots(log);
-  std::vector<Eigen::Isometry3d> true_cameras;
-  Eigen::Isometry3d world_T_map;
-  if (!truth(true_cameras, world_T_map)) return plots;
+std::string StereoExplorationPipeline::exploration_plot(
+    const RunLog& log, const Eigen::Isometry3d& world_T_map) const {
   const control::ExplorationController& ex = *explorer_;
   auto to_world = [&](double x, double y) {
     const Eigen::Vector3d w = world_T_map * Eigen::Vector3d(x, y, 0.0);
@@ -323,8 +319,10 @@ std::vector<std::pair<std::string, std::string>> StereoExplorationPipeline::extr
     }
   plot.add_markers(obstacles);
   plot.add_markers(occupied);
-  plots.emplace_back("exploration", plot.to_svg());
+  return plot.to_svg();
+}
 
+std::string StereoExplorationPipeline::last_frame_plot() const {
   // The last frame (the one that found the ball, when it was found) and its disparity, as the
   // paper's Fig. 11 shows them.
   const cv::Mat& disparity = exploration_perception_->last_disparity();
@@ -347,19 +345,29 @@ std::vector<std::pair<std::string, std::string>> StereoExplorationPipeline::extr
     cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
     colour.setTo(cv::Scalar(0, 0, 0), ~valid);
     const int w = view.cols, h = view.rows;
-    plots.emplace_back(
-        "last_frame",
-        fmt::format(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {0} {1}\" width=\"{0}\" "
-            "height=\"{1}\"><image x=\"0\" y=\"0\" width=\"{2}\" height=\"{3}\" href=\"{4}\"/>"
-            "<image x=\"{5}\" y=\"0\" width=\"{2}\" height=\"{3}\" href=\"{6}\"/>"
-            "<text x=\"8\" y=\"{7}\" font-family=\"sans-serif\" font-size=\"14\">last left "
-            "image and the object search</text><text x=\"{8}\" y=\"{7}\" "
-            "font-family=\"sans-serif\" font-size=\"14\">its disparity (0-{9:.0f} px; black: none)"
-            "</text></svg>",
-            2 * w + 10, h + 24, w, h, io::png_data_uri(view), w + 10, io::png_data_uri(colour),
-            h + 18, w + 18, max_d));
+    return fmt::format(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {0} {1}\" width=\"{0}\" "
+        "height=\"{1}\"><image x=\"0\" y=\"0\" width=\"{2}\" height=\"{3}\" href=\"{4}\"/>"
+        "<image x=\"{5}\" y=\"0\" width=\"{2}\" height=\"{3}\" href=\"{6}\"/>"
+        "<text x=\"8\" y=\"{7}\" font-family=\"sans-serif\" font-size=\"14\">last left "
+        "image and the object search</text><text x=\"{8}\" y=\"{7}\" "
+        "font-family=\"sans-serif\" font-size=\"14\">its disparity (0-{9:.0f} px; black: none)"
+        "</text></svg>",
+        2 * w + 10, h + 24, w, h, io::png_data_uri(view), w + 10, io::png_data_uri(colour), h + 18,
+        w + 18, max_d);
   }
+  return "";
+}
+
+std::vector<std::pair<std::string, std::string>> StereoExplorationPipeline::extra_plots(
+    const RunLog& log) const {
+  std::vector<std::pair<std::string, std::string>> plots = StereoMappingPipeline::extra_plots(log);
+  std::vector<Eigen::Isometry3d> true_cameras;
+  Eigen::Isometry3d world_T_map;
+  if (!truth(true_cameras, world_T_map)) return plots;
+  plots.emplace_back("exploration", exploration_plot(log, world_T_map));
+  if (std::string svg = last_frame_plot(); !svg.empty())
+    plots.emplace_back("last_frame", std::move(svg));
   return plots;
 }
 

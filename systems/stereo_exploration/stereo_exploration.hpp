@@ -39,6 +39,12 @@ class StereoExplorationPipeline : public StereoMappingPipeline {
   const cv::Mat& object_sample() const { return sample_; }
 
  private:
+  /// The top view: map, frontier goals, planned and driven paths, the ball (true and found).
+  std::string exploration_plot(const RunLog& log, const Eigen::Isometry3d& world_T_map) const;
+  /// The last frame (the one that found the ball, when it was found) beside its disparity, as
+  /// the paper's Fig. 11 shows them; empty if there is none.
+  std::string last_frame_plot() const;
+
   StereoExplorationConfig exploration_config_;
   cv::Mat sample_;
   std::unique_ptr<mapping::StereoExplorationPerception> exploration_perception_;

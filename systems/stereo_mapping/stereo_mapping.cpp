@@ -177,9 +177,8 @@ bool StereoMappingPipeline::truth(std::vector<Eigen::Isometry3d>& true_cameras,
 nlohmann::json StereoMappingPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const geometry::Pose2 final_pose = platform_.robot().true_pose();
   const geometry::Pose2 goal = goal_pose();
-  const bool success = run.status == control::Status::converged;
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
-                                    std::numeric_limits<double>::quiet_NaN(), success);
+                                    std::numeric_limits<double>::quiet_NaN(), {converged(run)});
   nlohmann::json st;
   st["resolution"] = fmt::format("{}x{}", camera_.intrinsics().width, camera_.intrinsics().height);
   st["frames"] = true_cameras_.size();

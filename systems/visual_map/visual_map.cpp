@@ -172,7 +172,7 @@ mapping::VisualMap VisualMapPipeline::explore(sim::Renderer& renderer, Rng rng) 
     explore_path_.push_back(truth);
     const estimation::Estimate e{robot.odometry(), Eigen::Matrix3d::Zero(), true};
     const control::ControlOutput out = follower.step(vision::Observation{}, e, t);
-    if (out.status == control::Status::converged) break;
+    if (out.status == control::Status::kConverged) break;
     robot.command(out.twist);
     robot.step(config_.explore_dt);
   }
@@ -215,10 +215,11 @@ nlohmann::json VisualMapPipeline::metrics(const RunResult& run, const RunLog& lo
   const Pose2 final_pose = platform_.robot().true_pose();
   const double pos = geometry::position_distance(final_pose, goal_world_);
   const double head = rad2deg(geometry::heading_distance(final_pose, goal_world_));
-  const bool success = run.status == control::Status::converged &&
-                       pos <= config_.success_position_m && head <= config_.success_heading_deg;
+  const std::vector<SuccessCheck> checks{
+      converged(run), at_most("position_error_m", pos, config_.success_position_m),
+      at_most("heading_error_deg", head, config_.success_heading_deg)};
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal_world_,
-                                    std::numeric_limits<double>::quiet_NaN(), success);
+                                    std::numeric_limits<double>::quiet_NaN(), checks);
   const mapping::VisualMap& vm = map();
   int points = 0;
   for (const auto& n : vm.nodes) points += n.triangulated();

@@ -63,7 +63,7 @@ TEST(ApproachHandover, TracksThePathThenHandsOverWhenTheTargetIsSeenAtTheEnd) {
   EXPECT_TRUE(obs.points.empty());
   ControlOutput out = c.step(obs, at(0.0), 0.0);
   EXPECT_EQ(out.phase, kApproachPhase);
-  EXPECT_EQ(out.status, Status::running);
+  EXPECT_EQ(out.status, Status::kRunning);
   // At the end with the target seen for two frames: the servo takes over, for good.
   seen = true;
   const double end = path.duration();
@@ -96,7 +96,7 @@ TEST(ApproachHandover, NoHandoverAwayFromTheEndAndATimeoutFails) {
   EXPECT_FALSE(state->handed_over);
   const ControlOutput out = c.step(seen, at(0.5), end + 2.5);
   EXPECT_EQ(out.phase, kApproachTimeoutPhase);
-  EXPECT_EQ(out.status, Status::failed);
+  EXPECT_EQ(out.status, Status::kFailed);
 }
 
 TEST(ApproachHandover, TurnsOnTheSpotWhenFacingAwayFromThePath) {

@@ -71,8 +71,11 @@ TEST(EpipolarModel, DesiredTrajectoryEq7) {
   EXPECT_DOUBLE_EQ(control::desired_epipole(20, 40, 0, 8), 0);
   // The rate is the derivative.
   control::desired_epipole(3, 40, 0, 8, &rate);
-  EXPECT_NEAR(rate, (control::desired_epipole(3 + 1e-6, 40, 0, 8) -
-                     control::desired_epipole(3 - 1e-6, 40, 0, 8)) / 2e-6, 1e-6);
+  EXPECT_NEAR(rate,
+              (control::desired_epipole(3 + 1e-6, 40, 0, 8) -
+               control::desired_epipole(3 - 1e-6, 40, 0, 8)) /
+                  2e-6,
+              1e-6);
 }
 
 namespace {
@@ -120,9 +123,9 @@ TEST(EpipolarController, KinematicHomingGoesThroughThePhases) {
   EpipolarController c(o);
   geometry::Pose2 p{-10, 2, -5 * M_PI / 180};
   std::vector<std::string> phases;
-  control::Status status = control::Status::running;
+  control::Status status = control::Status::kRunning;
   double t = 0;
-  for (; t < 120 && status == control::Status::running; t += 0.1) {
+  for (; t < 120 && status == control::Status::kRunning; t += 0.1) {
     const auto obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
     const estimation::Estimate est{p, {}, true};
     const auto out = c.step(obs, est, t);
@@ -132,12 +135,12 @@ TEST(EpipolarController, KinematicHomingGoesThroughThePhases) {
     EXPECT_LE(std::abs(out.twist.omega), o.max_omega + 1e-12);
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
   }
-  EXPECT_EQ(status, control::Status::converged);
+  EXPECT_EQ(status, control::Status::kConverged);
   EXPECT_LT(std::hypot(p.x, p.y), 0.05) << p.x << " " << p.y;
   EXPECT_LT(std::abs(p.theta), 0.5 * M_PI / 180);
   // Two last-metre passes (Options::scale_passes): the second one starts at the reference heading.
-  const std::vector<std::string> expected{"init",       "align",  "approach", "last-metre",
-                                          "rotate",     "last-metre", "rotate", "done"};
+  const std::vector<std::string> expected{"init",   "align",      "approach", "last-metre",
+                                          "rotate", "last-metre", "rotate",   "done"};
   // "init" lasts zero steps: the first step already enters "align".
   std::vector<std::string> seen;
   for (const auto& ph : phases)
@@ -153,15 +156,15 @@ TEST(EpipolarController, OffsetCompensationAddsTheTwoShortMoves) {
   // Start just behind the reference, scale close to 1, turned by 10 deg: last-metre first.
   std::vector<std::string> phases;
   geometry::Pose2 p{-0.3, 0.0, 0.17};
-  control::Status status = control::Status::running;
-  for (double t = 0; t < 60 && status == control::Status::running; t += 0.1) {
+  control::Status status = control::Status::kRunning;
+  for (double t = 0; t < 60 && status == control::Status::kRunning; t += 0.1) {
     const vision::Observation obs = last_metre_obs(8.0 / (8.0 - p.x), p.theta);
     const auto out = c.step(obs, {p, {}, true}, t);
     status = out.status;
     if (phases.empty() || phases.back() != out.phase) phases.emplace_back(out.phase);
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
   }
-  EXPECT_EQ(status, control::Status::converged);
+  EXPECT_EQ(status, control::Status::kConverged);
   // The offset is compensated in the first pass only; the second pass starts and ends at rho ~ 0.
   // "init" lasts until the scale's running median (median_window frames) says "near the goal".
   const std::vector<std::string> expected{"init",        "last-metre", "offset-forward", "rotate",
@@ -178,15 +181,15 @@ geometry::Pose2 last_metre_with_scale_bias(int passes, double delta_over_f) {
   o.scale_passes = passes;
   EpipolarController c(o);
   geometry::Pose2 p{-1.0, 0.0, 0.25};
-  control::Status status = control::Status::running;
-  for (double t = 0; t < 90 && status == control::Status::running; t += 0.1) {
+  control::Status status = control::Status::kRunning;
+  for (double t = 0; t < 90 && status == control::Status::kRunning; t += 0.1) {
     const vision::Observation obs =
         last_metre_obs(8.0 / (8.0 - p.x) * (1.0 + 2.0 * p.theta * delta_over_f), p.theta);
     const auto out = c.step(obs, {p, {}, true}, t);
     status = out.status;
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
   }
-  EXPECT_EQ(status, control::Status::converged);
+  EXPECT_EQ(status, control::Status::kConverged);
   return p;
 }
 }  // namespace
@@ -212,8 +215,8 @@ geometry::Pose2 homing_with_outlier_run(control::Status* status) {
   EpipolarController::Options o;
   EpipolarController c(o);
   geometry::Pose2 p{-10, 2, -5 * M_PI / 180};
-  *status = control::Status::running;
-  for (double t = 0; t < 120 && *status == control::Status::running; t += 0.1) {
+  *status = control::Status::kRunning;
+  for (double t = 0; t < 120 && *status == control::Status::kRunning; t += 0.1) {
     vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
     const int k = static_cast<int>(std::lround((t - 14.0) / 0.1));
     if (k >= 0 && k < 6) {
@@ -240,7 +243,7 @@ TEST(EpipolarController, AnOutlierRunCannotFreezeTheApproachEpipole) {
   // robot drove on the frozen median, ending 1.2 m off. Rejections in a row restart the median.
   control::Status status;
   const geometry::Pose2 p = homing_with_outlier_run(&status);
-  EXPECT_EQ(status, control::Status::converged);
+  EXPECT_EQ(status, control::Status::kConverged);
   EXPECT_LT(std::hypot(p.x, p.y), 0.05) << p.x << " " << p.y;
 }
 
@@ -252,11 +255,11 @@ TEST(EpipolarController, OneFramesScaleNearOneFarAwayIsNotTheLastMetre) {
   EpipolarController c(o);
   control::ControlOutput out;
   std::vector<std::string> phases;
-  for (int i = 0; i < 20 && out.status == control::Status::running; ++i) {
+  for (int i = 0; i < 20 && out.status == control::Status::kRunning; ++i) {
     out = c.step(last_metre_obs(i < 2 ? 1.16 : 0.5, 0.0), {}, 0.1 * i);
     phases.emplace_back(out.phase);
   }
-  EXPECT_EQ(out.status, control::Status::failed);
+  EXPECT_EQ(out.status, control::Status::kFailed);
   EXPECT_EQ(out.phase, "degenerate");
   EXPECT_EQ(std::count(phases.begin(), phases.end(), "last-metre"), 0);
 }
@@ -270,7 +273,7 @@ TEST(EpipolarController, WidelySpreadScalesAreNotTrustedForTheLastMetre) {
     o.max_seek_deg = 0;
     EpipolarController c(o);
     control::ControlOutput out;
-    for (int i = 0; i < 8 && out.status == control::Status::running; ++i) {
+    for (int i = 0; i < 8 && out.status == control::Status::kRunning; ++i) {
       vision::Observation obs = last_metre_obs(1.0 + 0.05 * (i % 3), 0.0);
       auto e = *obs.payload_as<vision::EpipolarObservation>();
       e.scale_mad = mad;
@@ -293,7 +296,7 @@ TEST(EpipolarController, TooFewMatchesStopsAsLost) {
   vision::to_observation(e, obs);
   control::ControlOutput out;
   for (int i = 0; i <= o.max_dropped_frames + 1; ++i) out = c.step(obs, {}, 0.1 * i);
-  EXPECT_EQ(out.status, control::Status::lost);
+  EXPECT_EQ(out.status, control::Status::kLost);
   EXPECT_EQ(out.twist.v, 0.0);
   EXPECT_EQ(out.twist.omega, 0.0);
 }
@@ -310,9 +313,9 @@ TEST(EpipolarController, PersistentHomographyFarAwayIsDegenerate) {
   vision::Observation obs;
   vision::to_observation(e, obs);
   control::ControlOutput out;
-  for (int i = 0; i < 10 && out.status == control::Status::running; ++i)
+  for (int i = 0; i < 10 && out.status == control::Status::kRunning; ++i)
     out = c.step(obs, {}, 0.1 * i);
-  EXPECT_EQ(out.status, control::Status::failed);
+  EXPECT_EQ(out.status, control::Status::kFailed);
   EXPECT_EQ(out.phase, "degenerate");
 }
 
@@ -334,8 +337,8 @@ control::Status homing_with_h_outside_view(double max_seek_deg, geometry::Pose2&
   EpipolarController::Options o;
   o.max_seek_deg = max_seek_deg;
   EpipolarController c(o);
-  control::Status status = control::Status::running;
-  for (double t = 0; t < 150 && status == control::Status::running; t += 0.1) {
+  control::Status status = control::Status::kRunning;
+  for (double t = 0; t < 150 && status == control::Status::kRunning; t += 0.1) {
     vision::Observation obs = ideal_obs(p, 300, 159.5, 8.0, 0.5);
     const auto& e = *obs.payload_as<vision::EpipolarObservation>();
     if (std::hypot(p.x, p.y) > 1.0) obs = with_prefers_h(obs, std::abs(e.e_c_u - 159.5) > 160.0);
@@ -353,11 +356,11 @@ TEST(EpipolarController, SeekTurnsTowardsTheEpipoleUntilFIsPreferred) {
   // degenerate; with it the robot turns right on the spot, F is preferred, and it homes.
   geometry::Pose2 p{-8, 3, 25 * M_PI / 180};
   std::vector<std::string> phases;
-  EXPECT_EQ(homing_with_h_outside_view(0, p, phases), control::Status::failed);
+  EXPECT_EQ(homing_with_h_outside_view(0, p, phases), control::Status::kFailed);
   EXPECT_EQ(phases.back(), "degenerate");
   p = {-8, 3, 25 * M_PI / 180};
   phases.clear();
-  EXPECT_EQ(homing_with_h_outside_view(45, p, phases), control::Status::converged);
+  EXPECT_EQ(homing_with_h_outside_view(45, p, phases), control::Status::kConverged);
   ASSERT_GE(phases.size(), 4u);
   EXPECT_EQ(phases[1], "seek");
   EXPECT_EQ(phases[2], "init");  // three epipoles with F preferred, then the alignment
@@ -372,13 +375,13 @@ TEST(EpipolarController, SeekGivesUpAfterItsLargestTurn) {
   geometry::Pose2 p{-8, 3, 25 * M_PI / 180};
   const double theta0 = p.theta;
   control::ControlOutput out;
-  for (double t = 0; t < 60 && out.status == control::Status::running; t += 0.1) {
+  for (double t = 0; t < 60 && out.status == control::Status::kRunning; t += 0.1) {
     const auto obs = with_prefers_h(ideal_obs(p, 300, 159.5, 8.0, 0.5), true);
     out = c.step(obs, {p, {}, true}, t);
     EXPECT_EQ(out.twist.v, 0.0);
     p = unicycle(p, out.twist.v, out.twist.omega, 0.1);
   }
-  EXPECT_EQ(out.status, control::Status::failed);
+  EXPECT_EQ(out.status, control::Status::kFailed);
   EXPECT_EQ(out.phase, "degenerate");
   EXPECT_NEAR(std::abs(p.theta - theta0), 45 * M_PI / 180, 3 * M_PI / 180);
 }
@@ -395,7 +398,7 @@ TEST(EpipolarController, SeekBudgetCountsEveryTurnOfTheStart) {
   int seeks = 0;
   std::string last_phase;
   double largest_turn = 0;
-  for (int i = 0; i < 600 && out.status == control::Status::running; ++i) {
+  for (int i = 0; i < 600 && out.status == control::Status::kRunning; ++i) {
     const auto obs = with_prefers_h(ideal_obs(p, 300, 159.5, 8.0, 0.5), i % 6 != 5);
     out = c.step(obs, {p, {}, true}, 0.1 * i);
     if (out.phase == "seek" && last_phase != "seek") ++seeks;
@@ -405,7 +408,7 @@ TEST(EpipolarController, SeekBudgetCountsEveryTurnOfTheStart) {
     largest_turn = std::max(largest_turn, std::abs(p.theta - theta0));
   }
   EXPECT_GE(seeks, 2);  // the flicker did end a seek
-  EXPECT_EQ(out.status, control::Status::failed);
+  EXPECT_EQ(out.status, control::Status::kFailed);
   EXPECT_EQ(out.phase, "degenerate");
   EXPECT_NEAR(largest_turn, 45 * M_PI / 180, 3 * M_PI / 180);
 }

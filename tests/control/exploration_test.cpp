@@ -26,8 +26,8 @@ struct World {
                     cv::Point((x1 + 6) * 10, (y1 + 8) * 10), cv::Scalar(mapping::kOccupied),
                     cv::FILLED);
     };
-    box(2.0, -1.0, 3.0, 1.5);   // right ahead of the start
-    box(-3.0, 2.0, 1.0, 2.6);   // a wall on the left
+    box(2.0, -1.0, 3.0, 1.5);  // right ahead of the start
+    box(-3.0, 2.0, 1.0, 2.6);  // a wall on the left
     box(5.0, -5.0, 6.0, -2.0);
     box(-4.0, -5.0, -3.0, -3.5);
     known.geometry = truth.geometry;
@@ -48,13 +48,14 @@ struct World {
     for (int r = 0; r < truth.cells.rows; ++r)
       for (int c = 0; c < truth.cells.cols; ++c)
         if (truth.cells.at<std::uint8_t>(r, c) == mapping::kOccupied)
-          best = std::min(best, (truth.geometry.cell_centre(r, c) - Eigen::Vector2d(p.x, p.y)).norm());
+          best =
+              std::min(best, (truth.geometry.cell_centre(r, c) - Eigen::Vector2d(p.x, p.y)).norm());
     return best;
   }
 };
 
 struct Outcome {
-  Status status = Status::running;
+  Status status = Status::kRunning;
   ExplorationPhase phase = ExplorationPhase::kStarting;
   double min_clearance = 1e9, time = 0.0;
   double known_fraction = 0.0;
@@ -87,7 +88,7 @@ Outcome explore(World& w, ExplorationController& ctl, double max_time) {
     out.status = u.status;
     out.phase = ctl.phase();
     out.time = t;
-    if (u.status != Status::running) break;
+    if (u.status != Status::kRunning) break;
     geometry::Twist2 tw = u.twist;
     tw.v = std::clamp(tw.v, -0.35, 0.35);
     tw.omega = std::clamp(tw.omega, -0.6, 0.6);
@@ -118,7 +119,7 @@ TEST(Exploration, FindsAnObjectBehindTheRobotWithoutTouchingAnything) {
   w.object = Eigen::Vector3d(-4.5, 5.0, 0.25);  // behind, to the left, beyond the wall
   ExplorationController ctl([&] { return w.known; }, Eigen::Isometry3d::Identity(), options());
   const Outcome r = explore(w, ctl, 400.0);
-  EXPECT_EQ(r.status, Status::converged);
+  EXPECT_EQ(r.status, Status::kConverged);
   EXPECT_EQ(r.phase, ExplorationPhase::kFound);
   ASSERT_TRUE(ctl.object_in_map().has_value());
   EXPECT_LT((*ctl.object_in_map() - *w.object).norm(), 1e-9);
@@ -132,7 +133,7 @@ TEST(Exploration, WithoutAnObjectItCoversTheAreaBeforeEnding) {
   World w;
   ExplorationController ctl([&] { return w.known; }, Eigen::Isometry3d::Identity(), options());
   const Outcome r = explore(w, ctl, 1500.0);
-  EXPECT_EQ(r.status, Status::failed);
+  EXPECT_EQ(r.status, Status::kFailed);
   EXPECT_EQ(r.phase, ExplorationPhase::kExplored);  // not "stuck", not early
   EXPECT_GT(r.known_fraction, 0.9);
   EXPECT_GT(r.min_clearance, 0.3);
@@ -145,7 +146,7 @@ TEST(Exploration, WaitsForTheMapAndValidatesOptions) {
   ExplorationController ctl([&] { return w.known; }, Eigen::Isometry3d::Identity(), options());
   vision::Observation o;  // invalid: no map frame yet
   const ControlOutput u = ctl.step(o, {}, 0.0);
-  EXPECT_EQ(u.status, Status::running);
+  EXPECT_EQ(u.status, Status::kRunning);
   EXPECT_EQ(u.twist.v, 0.0);
   EXPECT_EQ(u.twist.omega, 0.0);
   ExplorationOptions bad = options();

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <numbers>
 
@@ -42,8 +41,8 @@ TEST(FovIbvsLaw, RotationLyapunovDecreasesAlongTheMotion) {
       const double V = 0.5 * (p.x() - x_target) * (p.x() - x_target);
       EXPECT_LE(V, v_prev + 1e-12) << "step " << k;
       v_prev = V;
-      const geometry::Twist2 u = scale_into_limits(fov_rotation_law(p.x(), x_target, g, kModel),
-                                                   0.3, 0.5);
+      const geometry::Twist2 u =
+          scale_into_limits(fov_rotation_law(p.x(), x_target, g, kModel), 0.3, 0.5);
       EXPECT_EQ(u.v, 0.0);
       integrate(pose, u, 0.01);
     }
@@ -59,8 +58,8 @@ TEST(FovIbvsLaw, ImageLyapunovDecreasesAndTheFeatureMovesStraight) {
   // same column: the motion stays on the line / column, the Lyapunov function decreases.
   const Eigen::Vector3d start(1.0, 0.3, std::atan2(-0.3, 2.0) - 0.1);
   const Eigen::Vector2d p0 = image_of(start);
-  for (const Eigen::Vector2d& target : {Eigen::Vector2d(1.6 * p0), Eigen::Vector2d(p0.x(),
-                                                                                    1.5 * p0.y())}) {
+  for (const Eigen::Vector2d& target :
+       {Eigen::Vector2d(1.6 * p0), Eigen::Vector2d(p0.x(), 1.5 * p0.y())}) {
     Eigen::Vector3d pose = start;
     double v_prev = INFINITY, off_path = 0.0;
     for (int k = 0; k < 3000; ++k) {
@@ -114,9 +113,9 @@ TEST_P(FovIbvsClosedLoop, ReachesTheGoalAlongThePlannedImagePath) {
   Eigen::Vector3d pose = c.start;
   const double omega = geometry::wrap_angle(c.goal_heading - c.start.z());
   double max_bearing = 0.0, max_off = 0.0;
-  Status status = Status::running;
+  Status status = Status::kRunning;
   double t = 0.0;
-  for (int k = 0; k < 2000 && status == Status::running; ++k, t += 0.05) {
+  for (int k = 0; k < 2000 && status == Status::kRunning; ++k, t += 0.05) {
     vision::Observation obs;
     obs.valid = true;
     vision::FovFeatureObservation f;
@@ -127,8 +126,8 @@ TEST_P(FovIbvsClosedLoop, ReachesTheGoalAlongThePlannedImagePath) {
     status = out.status;
     integrate(pose, out.twist, 0.05);
     const Eigen::Vector2d d = kFeature - pose.head<2>();
-    max_bearing = std::max(max_bearing,
-                           std::abs(geometry::wrap_angle(std::atan2(d.y(), d.x()) - pose.z())));
+    max_bearing =
+        std::max(max_bearing, std::abs(geometry::wrap_angle(std::atan2(d.y(), d.x()) - pose.z())));
     if (ctl.plan().ok) {
       double near = INFINITY;
       for (const auto& q : ctl.plan().planned_image)
@@ -136,7 +135,7 @@ TEST_P(FovIbvsClosedLoop, ReachesTheGoalAlongThePlannedImagePath) {
       max_off = std::max(max_off, near);
     }
   }
-  ASSERT_EQ(status, Status::converged) << to_string(ctl.phase());
+  ASSERT_EQ(status, Status::kConverged) << to_string(ctl.phase());
   EXPECT_EQ(ctl.plan().path.word, c.word);
   EXPECT_LT((pose.head<2>() - goal).norm(), 0.02);
   EXPECT_LT(std::abs(geometry::wrap_angle(pose.z() - c.goal_heading)), 0.01);
@@ -149,10 +148,9 @@ TEST_P(FovIbvsClosedLoop, ReachesTheGoalAlongThePlannedImagePath) {
   EXPECT_LT((Eigen::Vector2d(ctl.plan().goal.x, ctl.plan().goal.y) - g_rel).norm(), 1e-9);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Words, FovIbvsClosedLoop,
-    ::testing::Values(Loop{{0.8, -0.25, -0.096}, 0.087, "SL"},
-                      Loop{{0.8, -0.6, 0.05}, -0.05, "SL-T1_P"}));
+INSTANTIATE_TEST_SUITE_P(Words, FovIbvsClosedLoop,
+                         ::testing::Values(Loop{{0.8, -0.25, -0.096}, 0.087, "SL"},
+                                           Loop{{0.8, -0.6, 0.05}, -0.05, "SL-T1_P"}));
 
 TEST(FovIbvs, FailsWithoutOmegaAndWaitsWhileTheFeatureIsLost) {
   FovIbvsOptions o;
@@ -161,20 +159,20 @@ TEST(FovIbvs, FailsWithoutOmegaAndWaitsWhileTheFeatureIsLost) {
   o.principal_point = {160, 120};
   FovIbvsController ctl(o);
   vision::Observation lost;
-  EXPECT_EQ(ctl.step(lost, {}, 0.0).status, Status::lost);
+  EXPECT_EQ(ctl.step(lost, {}, 0.0).status, Status::kLost);
   vision::Observation obs;
   obs.valid = true;
   obs.payload = vision::FovFeatureObservation{{150, 80}, std::nullopt, 0};
-  EXPECT_EQ(ctl.step(obs, {}, 0.1).status, Status::running);
+  EXPECT_EQ(ctl.step(obs, {}, 0.1).status, Status::kRunning);
   const ControlOutput out = ctl.step(obs, {}, 3.2);
-  EXPECT_EQ(out.status, Status::failed);
+  EXPECT_EQ(out.status, Status::kFailed);
   EXPECT_EQ(out.phase, "failed: no Omega from F");
   EXPECT_EQ(out.twist.v, 0.0);
   // A feature seen below the horizon (Y > 0 with w > 0) cannot be reconstructed: failed, no throw.
   FovIbvsController below(o);
   obs.payload = vision::FovFeatureObservation{{150, 160}, 0.1, 30};
   const ControlOutput b = below.step(obs, {}, 0.0);
-  EXPECT_EQ(b.status, Status::failed);
+  EXPECT_EQ(b.status, Status::kFailed);
   EXPECT_EQ(b.phase, "failed: no image plan");
 }
 

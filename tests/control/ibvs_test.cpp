@@ -127,7 +127,7 @@ IbvsController::Options make_options(const Scene& sc) {
   o.desired_pixels = observe(sc, sc.goal).points;
   o.desired_depth_m = 0.8;
   o.target_side_m = 0.2;
-  o.depth = IbvsController::Depth::measured;
+  o.depth = IbvsController::Depth::kMeasured;
   o.gain = AdaptiveGain::constant(0.8);
   o.stall_time_s = 0.0;  // these tests study where the law itself settles
   return o;
@@ -204,11 +204,11 @@ SimRun simulate(const Scene& sc, IbvsController& ctl, Pose2 pose, double dt = 0.
   for (int k = 0; k < max_steps; ++k) {
     const vision::Observation obs = observe(sc, pose);
     const ControlOutput out = ctl.step(obs, {}, k * dt);
-    if (out.status == Status::lost) {
+    if (out.status == Status::kLost) {
       r.lost = true;
       break;
     }
-    if (out.status == Status::failed) {
+    if (out.status == Status::kFailed) {
       r.stalled = true;
       break;
     }
@@ -225,7 +225,7 @@ SimRun simulate(const Scene& sc, IbvsController& ctl, Pose2 pose, double dt = 0.
     }
     r.final_gradient = ctl.last_interaction().transpose() * e;
     r.steps = k;
-    if (out.status == Status::converged) {
+    if (out.status == Status::kConverged) {
       r.converged = true;
       break;
     }
@@ -261,7 +261,7 @@ TEST_P(HeadingOffset, AlignThenServoReachesTheGoal) {
 
 TEST(IbvsClosedLoop, StallTestStopsAtTheNonGoalEquilibrium) {
   // From a lateral offset the law settles where N^T e = 0; with the stall test on, the
-  // controller gives up there (Status::failed, phase "stalled") instead of running forever.
+  // controller gives up there (Status::kFailed, phase "stalled") instead of running forever.
   const Scene sc = make_scene(off_axis_mount());
   IbvsController::Options o = make_options(sc);
   o.stall_time_s = 2.0;
@@ -354,8 +354,8 @@ TEST(IbvsClosedLoop, InteractionAndDepthVariantsReachTheGoal) {
   using I = IbvsController::Interaction;
   using D = IbvsController::Depth;
   for (const auto& [inter, depth] :
-       {std::pair{I::current, D::apparent_size}, std::pair{I::current, D::desired},
-        std::pair{I::mean, D::measured}, std::pair{I::desired, D::measured}}) {
+       {std::pair{I::kCurrent, D::kApparentSize}, std::pair{I::kCurrent, D::kDesired},
+        std::pair{I::kMean, D::kMeasured}, std::pair{I::kDesired, D::kMeasured}}) {
     IbvsController::Options o = make_options(sc);
     o.align_first_px = 1.0;
     o.interaction = inter;
@@ -392,16 +392,16 @@ TEST(IbvsController, ConvergedAfterTheRequiredFramesAndOptionsValidated) {
   o.convergence_frames = 3;
   IbvsController ctl(o);
   vision::Observation at_goal = observe(sc, sc.goal);
-  for (int k = 0; k < 2; ++k) EXPECT_EQ(ctl.step(at_goal, {}, k).status, Status::running);
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(ctl.step(at_goal, {}, k).status, Status::kRunning);
   const ControlOutput out = ctl.step(at_goal, {}, 2);
-  EXPECT_EQ(out.status, Status::converged);
+  EXPECT_EQ(out.status, Status::kConverged);
   EXPECT_EQ(out.twist.v, 0.0);
   EXPECT_EQ(out.twist.omega, 0.0);
   IbvsController::Options bad = make_options(sc);
   bad.desired_pixels.clear();
   EXPECT_THROW(IbvsController{bad}, Error);
   bad = make_options(sc);
-  bad.depth = IbvsController::Depth::apparent_size;
+  bad.depth = IbvsController::Depth::kApparentSize;
   bad.desired_pixels.pop_back();
   EXPECT_THROW(IbvsController{bad}, Error);
   bad = make_options(sc);
@@ -416,7 +416,7 @@ TEST(IbvsController, LostTargetGivesZeroCommand) {
   obs.valid = false;
   obs.status = "target lost";
   const ControlOutput out = ctl.step(obs, {}, 0.0);
-  EXPECT_EQ(out.status, Status::lost);
+  EXPECT_EQ(out.status, Status::kLost);
   EXPECT_EQ(out.phase, "lost");
   EXPECT_EQ(out.twist.v, 0.0);
   EXPECT_EQ(out.twist.omega, 0.0);

@@ -63,7 +63,7 @@ TEST(LearnedController, AlignsFirstThenServosThenConverges) {
   r->d = {0.001, 0.0, 0.001};
   for (int i = 0; i < 10; ++i) out = c.step(observation(0.0), {}, 0.1 + i * 0.05);
   EXPECT_EQ(out.phase, "converged");
-  EXPECT_EQ(out.status, Status::converged);
+  EXPECT_EQ(out.status, Status::kConverged);
   EXPECT_EQ(out.twist.v, 0.0);
 }
 
@@ -72,10 +72,10 @@ TEST(LearnedController, WithoutPayloadOrInvalidItIsLost) {
   LearnedController c(options(r));
   vision::Observation no_payload;
   no_payload.valid = true;
-  EXPECT_EQ(c.step(no_payload, {}, 0.0).status, Status::lost);
+  EXPECT_EQ(c.step(no_payload, {}, 0.0).status, Status::kLost);
   vision::Observation invalid = observation(0.0);
   invalid.valid = false;
-  EXPECT_EQ(c.step(invalid, {}, 0.0).status, Status::lost);
+  EXPECT_EQ(c.step(invalid, {}, 0.0).status, Status::kLost);
 }
 
 TEST(LearnedController, BacksUpWhenTheLateralErrorIsTooLargeForTheDistance) {

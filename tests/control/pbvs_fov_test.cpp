@@ -74,8 +74,8 @@ LawRun run_law(PbvsLaw law, Pose2 p, double lambda, double time) {
 }
 
 TEST(LyapunovLaws, DerivativeIsTheDerivedOneAndNeverPositive) {
-  for (const PbvsLaw law : {PbvsLaw::single, PbvsLaw::law1, PbvsLaw::law2, PbvsLaw::law3,
-                            PbvsLaw::law4, PbvsLaw::law5}) {
+  for (const PbvsLaw law : {PbvsLaw::kSingle, PbvsLaw::kLaw1, PbvsLaw::kLaw2, PbvsLaw::kLaw3,
+                            PbvsLaw::kLaw4, PbvsLaw::kLaw5}) {
     for (const Pose2 start : {Pose2{-2.0, 0.8, -0.2}, Pose2{-1.0, -1.2, 0.9}}) {
       const LawRun r = run_law(law, start, 1.5, 8.0);
       EXPECT_LT(r.worst_dv_error, 2e-3) << to_string(law);
@@ -83,14 +83,14 @@ TEST(LyapunovLaws, DerivativeIsTheDerivedOneAndNeverPositive) {
     }
   }
   // Control: the single law's derivative is not law 1's unless lambda = 1.
-  const LawOutput a = lyapunov_law(PbvsLaw::single, 1.0, 0.3, 0.5, 2.0);
-  const LawOutput b = lyapunov_law(PbvsLaw::law1, 1.0, 0.3, 0.5, 2.0);
+  const LawOutput a = lyapunov_law(PbvsLaw::kSingle, 1.0, 0.3, 0.5, 2.0);
+  const LawOutput b = lyapunov_law(PbvsLaw::kLaw1, 1.0, 0.3, 0.5, 2.0);
   EXPECT_GT(std::abs(a.omega - b.omega), 0.1);
 }
 
 TEST(LyapunovLaws, EveryLawParksAtTheGoalHeading) {
-  for (const PbvsLaw law : {PbvsLaw::single, PbvsLaw::law1, PbvsLaw::law2, PbvsLaw::law3,
-                            PbvsLaw::law4, PbvsLaw::law5}) {
+  for (const PbvsLaw law : {PbvsLaw::kSingle, PbvsLaw::kLaw1, PbvsLaw::kLaw2, PbvsLaw::kLaw3,
+                            PbvsLaw::kLaw4, PbvsLaw::kLaw5}) {
     const LawRun r = run_law(law, {-2.0, 0.5, 0.1}, 1.0, 60.0);
     EXPECT_LT(std::hypot(r.final.x, r.final.y), 0.02) << to_string(law);
     // rho reaches 1 mm before phi_i and beta_i have quite vanished: the heading is a few deg off.
@@ -103,7 +103,7 @@ std::vector<Eigen::Vector2d> scene() { return {{2.0, 0.4}, {2.4, 0.15}, {2.2, -0
 
 struct Drive {
   double max_bearing = 0.0;
-  Status status = Status::running;
+  Status status = Status::kRunning;
   Pose2 final;
   int switches = 0;
 };
@@ -115,7 +115,7 @@ Drive drive(bool switching, Pose2 p) {
   PbvsFovController c(o);
   Drive d;
   const auto features = scene();
-  for (int k = 0; k < 1500 && d.status == Status::running; ++k) {
+  for (int k = 0; k < 1500 && d.status == Status::kRunning; ++k) {
     for (const auto& f : features)
       d.max_bearing = std::max(d.max_bearing, std::abs(feature_bearing(p, {}, f)));
     const ControlOutput out = c.control(p, features, 0.1 * k);
@@ -145,12 +145,14 @@ TEST(PbvsFovController, SwitchingKeepsTheFeaturesInViewWhereTheSingleLawLosesThe
         const Drive switched = drive(true, start);
         single_violations += single.max_bearing > delta;
         switched_violations += switched.max_bearing > delta;
-        const bool parked = switched.status == Status::converged &&
+        const bool parked = switched.status == Status::kConverged &&
                             std::hypot(switched.final.x, switched.final.y) < 0.16;
         switched_failures += !parked;
         EXPECT_LE(switched.max_bearing, delta)
             << "start " << x << ", " << y << ", " << turn << " deg: switches " << switched.switches;
-        EXPECT_TRUE(parked) << "start " << x << ", " << y << ", " << turn << ": " << to_string(switched.status) << " at " << switched.final.x << ", " << switched.final.y << ", switches " << switched.switches;
+        EXPECT_TRUE(parked) << "start " << x << ", " << y << ", " << turn << ": "
+                            << to_string(switched.status) << " at " << switched.final.x << ", "
+                            << switched.final.y << ", switches " << switched.switches;
       }
     }
   }

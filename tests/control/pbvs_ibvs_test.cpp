@@ -49,14 +49,14 @@ PbvsThenIbvsController::Options options(const Square& sq) {
   o.ibvs.robot_T_camera = sq.mount;
   o.ibvs.desired_pixels = observe(sq, {}).points;
   o.ibvs.desired_depth_m = 0.8;
-  o.ibvs.depth = IbvsController::Depth::measured;
+  o.ibvs.depth = IbvsController::Depth::kMeasured;
   o.ibvs.gain = AdaptiveGain::constant(0.8);
   return o;
 }
 
 struct Outcome {
   Pose2 pose;
-  Status status = Status::running;
+  Status status = Status::kRunning;
   double handover_rho = -1;
   int steps = 0;
 };
@@ -77,7 +77,7 @@ Outcome simulate(const Square& sq, C& ctl, Pose2 pose, int max_steps = 2400, dou
       handed = ctl.handed_over();
     }
     r.status = out.status;
-    if (out.status != Status::running) break;
+    if (out.status != Status::kRunning) break;
     pose = geometry::integrate_arc(pose, out.twist, dt);
   }
   r.pose = pose;
@@ -89,7 +89,7 @@ TEST(PbvsThenIbvs, ReachesTheGoalFromALateralOffsetWherePlainIbvsStalls) {
   const auto o = options(sq);
   PbvsThenIbvsController ctl(o);
   const Outcome r = simulate(sq, ctl, {-2.2, 0.3, 0.0});
-  EXPECT_EQ(r.status, Status::converged);
+  EXPECT_EQ(r.status, Status::kConverged);
   EXPECT_LT(std::hypot(r.pose.x, r.pose.y), 0.02);
   EXPECT_LT(std::abs(r.pose.theta), geometry::deg2rad(0.5));
   // The handover is inside the dead zone, the IBVS does the rest.
@@ -102,7 +102,7 @@ TEST(PbvsThenIbvs, ReachesTheGoalFromALateralOffsetWherePlainIbvsStalls) {
   // Control: the plain law from the same start stalls beside the goal.
   IbvsController plain(o.ibvs);
   const Outcome p = simulate(sq, plain, {-2.2, 0.3, 0.0});
-  EXPECT_EQ(p.status, Status::failed);
+  EXPECT_EQ(p.status, Status::kFailed);
   EXPECT_GT(std::hypot(p.pose.x, p.pose.y), 0.1);
 }
 
@@ -111,7 +111,7 @@ TEST(PbvsThenIbvs, BacksAwayWhenStuckBesideTheGoalThenConverges) {
   const auto o = options(sq);
   PbvsThenIbvsController ctl(o);
   const Outcome r = simulate(sq, ctl, {-0.15, 0.15, 0.0});
-  EXPECT_EQ(r.status, Status::converged);
+  EXPECT_EQ(r.status, Status::kConverged);
   EXPECT_GE(ctl.retreats(), 1);
   EXPECT_LT(std::hypot(r.pose.x, r.pose.y), 0.02);
   // Control: without the retreat it stays stuck outside the dead zone.
@@ -119,7 +119,7 @@ TEST(PbvsThenIbvs, BacksAwayWhenStuckBesideTheGoalThenConverges) {
   no_retreat.max_retreats = 0;
   PbvsThenIbvsController stuck(no_retreat);
   const Outcome s = simulate(sq, stuck, {-0.15, 0.15, 0.0}, 1200);
-  EXPECT_EQ(s.status, Status::running);
+  EXPECT_EQ(s.status, Status::kRunning);
   EXPECT_FALSE(stuck.handed_over());
   EXPECT_GT(std::hypot(s.pose.x, s.pose.y), o.pbvs.dead_zone_m);
 }
@@ -139,7 +139,7 @@ TEST(PbvsThenIbvs, HandsOverOnlyNearTheGoalsLine) {
   o.handover_lateral_m = 0.02;
   PbvsThenIbvsController strict(o);
   const Outcome r = simulate(sq, strict, {-2.2, 0.5, 0.0}, 4800);
-  EXPECT_EQ(r.status, Status::converged);
+  EXPECT_EQ(r.status, Status::kConverged);
   EXPECT_GE(strict.retreats(), 1);
   EXPECT_LT(std::abs(r.pose.y), o.handover_lateral_m);
   EXPECT_LT(std::hypot(r.pose.x, r.pose.y), 0.02);
@@ -151,7 +151,7 @@ TEST(PbvsThenIbvs, LostTargetStopsAndBadOptionsThrow) {
   PbvsThenIbvsController ctl(o);
   estimation::Estimate e;
   const ControlOutput out = ctl.step(vision::Observation{}, e, 0.0);
-  EXPECT_EQ(out.status, Status::lost);
+  EXPECT_EQ(out.status, Status::kLost);
   EXPECT_EQ(out.twist.v, 0.0);
   EXPECT_EQ(out.twist.omega, 0.0);
   o.retreat_m = 0.0;

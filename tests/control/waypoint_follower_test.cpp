@@ -17,7 +17,7 @@ using geometry::Pose2;
 struct Drive {
   Pose2 final;
   double max_v = 0.0, max_omega = 0.0, max_offset_m = 0.0, time = 0.0;
-  Status status = Status::running;
+  Status status = Status::kRunning;
 };
 
 // Distance of p to the polyline.
@@ -39,7 +39,7 @@ Drive drive(WaypointFollower& f, Pose2 pose, double dt = 0.05, double max_time =
     e.pose = pose;
     const ControlOutput out = f.step({}, e, t);
     d.status = out.status;
-    if (out.status != Status::running) break;
+    if (out.status != Status::kRunning) break;
     d.max_v = std::max(d.max_v, std::abs(out.twist.v));
     d.max_omega = std::max(d.max_omega, std::abs(out.twist.omega));
     pose = geometry::integrate_arc(pose, out.twist, dt);
@@ -61,7 +61,7 @@ TEST(WaypointFollower, FollowsAWindingRouteWithinBoundsAndArrives) {
   WaypointFollower::Options o;
   WaypointFollower f(sine_route(30, 2.0), o);
   const Drive d = drive(f, {0.0, 0.0, std::atan(2.0 * 2 * M_PI / 20.0)});
-  EXPECT_EQ(d.status, Status::converged);
+  EXPECT_EQ(d.status, Status::kConverged);
   EXPECT_LT((d.final.translation() - f.waypoints().back()).norm(), o.goal_tolerance_m + 1e-9);
   EXPECT_LE(d.max_v, o.max_v + 1e-12);
   EXPECT_LE(d.max_omega, o.max_omega + 1e-12);
@@ -77,7 +77,7 @@ TEST(WaypointFollower, RecoversFromAnOffsetAndAWrongHeading) {
   WaypointFollower f({{0, 0}, {10, 0}}, o);
   // 1 m beside the line and facing backwards: turns on the spot, then rejoins the line.
   const Drive d = drive(f, {0.5, 1.0, M_PI});
-  EXPECT_EQ(d.status, Status::converged);
+  EXPECT_EQ(d.status, Status::kConverged);
   EXPECT_NEAR(d.final.x, 10.0, o.goal_tolerance_m);
   EXPECT_NEAR(d.final.y, 0.0, o.goal_tolerance_m);
 }

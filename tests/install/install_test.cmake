@@ -31,13 +31,15 @@ step("consumer build" ${CMAKE_COMMAND} --build ${consumer_build})
 step("consumer run" ${consumer_build}/visnav_consumer ${DATA_DIR}/box.png
      ${DATA_DIR}/box_in_scene.png)
 set(consumer_output "${step_output}")
-# The Python module, installed beside the library, imports from the prefix's site-packages.
+# The Python module, installed beside the library, imports from the prefix's site-packages (no
+# ';' in the code: CMake would split the argument there).
 if(PYTHON_EXECUTABLE AND PYTHON_INSTALL_DIR)
   step("python module installed" ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${PYTHON_INSTALL_DIR}
-       ${PYTHON_EXECUTABLE} -c "import visnav; print('python visnav', visnav.__version__, visnav.__file__)")
+       ${PYTHON_EXECUTABLE} -c "import visnav\nprint('python visnav', visnav.__version__, visnav.__file__)")
   if(NOT step_output MATCHES "python visnav [0-9.]+ ${prefix}/")
     message(FATAL_ERROR "install test: visnav imported from elsewhere than ${prefix}:\n${step_output}")
   endif()
+  message(STATUS "${step_output}")
 endif()
 message(STATUS "consumer output:\n${consumer_output}")
 # The box pair: two faces of a box, so F (as `visnav epipolar` finds) with most matches inliers.

@@ -74,7 +74,7 @@ TEST_F(MlpTest, BackpropAlsoLearnsAndControlUntrainedPredictorIsWorse) {
   make_data(400, 4, Xtest, Ytest);
   Mlp mlp;
   MlpOptions o;
-  o.method = TrainMethod::backprop;
+  o.method = TrainMethod::kBackprop;
   o.learning_rate = 0.01;
   o.max_epochs = 150;
   mlp.train(X, Y, o);

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
+#include "servo_test_geometry.hpp"
 #include "visnav/core/error.hpp"
-#include "visnav/geometry/se3.hpp"
 #include "visnav/learning/model_cache.hpp"
 #include "visnav/learning/servo_perception.hpp"
 
@@ -70,21 +70,6 @@ TEST(SquareDepths, ExactForSquaresFacingTheCamera) {
   ASSERT_EQ(d.size(), 8u);
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(d[i], 2.0, 1e-9);
   for (int i = 4; i < 8; ++i) EXPECT_NEAR(d[i], 1.25, 1e-9);
-}
-
-ServoGeometry test_geometry() {
-  ServoGeometry g;
-  g.camera = camera::PinholeCamera(kK);
-  g.robot_T_camera =
-      geometry::make_isometry(geometry::body_R_optical(), Eigen::Vector3d(0.1, 0.0, 0.3));
-  g.goal = {1.8, 0.0, 0.0};
-  for (const auto& [x, yc] : {std::pair{3.0, 0.15}, std::pair{2.8, -0.15}}) {
-    g.points.push_back({x, yc + 0.1, 0.4});
-    g.points.push_back({x, yc - 0.1, 0.4});
-    g.points.push_back({x, yc - 0.1, 0.2});
-    g.points.push_back({x, yc + 0.1, 0.2});
-  }
-  return g;
 }
 
 TEST(ServoTraining, TrainsAndComparesTheCommandsReproducibly) {

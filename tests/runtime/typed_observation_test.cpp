@@ -59,7 +59,7 @@ class TypedController : public control::Controller {
     EXPECT_EQ(obs.payload_as<int>(), nullptr);  // another type: no payload
     if (p) received.push_back(*p);
     out.phase = "typed";
-    out.status = received.size() >= 5 ? control::Status::converged : control::Status::running;
+    out.status = received.size() >= 5 ? control::Status::kConverged : control::Status::kRunning;
     return out;
   }
   std::vector<Payload> received;
@@ -91,7 +91,7 @@ TEST(TypedObservation, PayloadSurvivesTheLoopUnchanged) {
   runtime::RunOptions ro;
   ro.max_time = 10;
   const runtime::RunResult r = runtime::run_loop(loop, ro);
-  EXPECT_EQ(r.status, control::Status::converged);
+  EXPECT_EQ(r.status, control::Status::kConverged);
   ASSERT_EQ(controller.received.size(), 5u);
   ASSERT_EQ(perception.sent.size(), 5u);
   for (std::size_t i = 0; i < 5; ++i) {

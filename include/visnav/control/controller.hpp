@@ -11,14 +11,18 @@
 
 namespace visnav::control {
 
-enum class Status { running, converged, lost, failed };
+enum class Status { kRunning, kConverged, kLost, kFailed };
 
 inline const char* to_string(Status s) {
   switch (s) {
-    case Status::running: return "running";
-    case Status::converged: return "converged";
-    case Status::lost: return "lost";
-    case Status::failed: return "failed";
+    case Status::kRunning:
+      return "running";
+    case Status::kConverged:
+      return "converged";
+    case Status::kLost:
+      return "lost";
+    case Status::kFailed:
+      return "failed";
   }
   return "unknown";
 }
@@ -28,7 +32,7 @@ struct ControlOutput {
   /// Printable name of the controller's phase (its phase enum's to_string, static storage), for
   /// logs, plots and reasons; controllers keep their state as the enum itself.
   std::string_view phase;
-  Status status = Status::running;
+  Status status = Status::kRunning;
   /// Named values the recorder logs (feature error, gain, ...).
   std::vector<std::pair<std::string, double>> diagnostics;
 };

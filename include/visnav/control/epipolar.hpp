@@ -5,7 +5,8 @@
 //   e_t = -f y / x                                              target epipole, eq. (2)
 // (pixels relative to the principal point, u to the right), and with unicycle kinematics
 //   [de_c; de_t] = E [v; w],  E = [[e_c r_c / (f d),              r_c^2 / f],
-//                                   [e_c (f^2 + e_t^2) / (f d r_c), 0        ]],  r_c = sqrt(f^2+e_c^2)
+//                                   [e_c (f^2 + e_t^2) / (f d r_c), 0        ]],  r_c =
+//                                   sqrt(f^2+e_c^2)
 // eqs. (5)-(6) with d the distance to the goal (replaced by a constant). The phases:
 //   align      input-output linearisation tracking eq. (7) (e_c -> 0 by T_e, e_t constant);
 //   approach   straight along the baseline, e_c held at 0, until the epipoles degrade;
@@ -39,34 +40,34 @@ double desired_epipole(double t, double e0, double x0, double T_e, double* rate 
 /// preferred; `degenerate`: failed at the start (the scene looks planar, the epipoles never
 /// settle, or the seek found no F).
 enum class EpipolarPhase {
-  init,
-  seek,
-  align,
-  approach,
-  last_metre,
-  offset_forward,
-  rotate,
-  offset_back,
-  done,
-  degenerate
+  kInit,
+  kSeek,
+  kAlign,
+  kApproach,
+  kLastMetre,
+  kOffsetForward,
+  kRotate,
+  kOffsetBack,
+  kDone,
+  kDegenerate
 };
-/// "init", "seek", "align", "approach", "last-metre", "offset-forward", "rotate", "offset-back", "done",
-/// "degenerate": the names in logs, plots and metrics.
+/// "init", "seek", "align", "approach", "last-metre", "offset-forward", "rotate", "offset-back",
+/// "done", "degenerate": the names in logs, plots and metrics.
 std::string_view to_string(EpipolarPhase phase);
 
 class EpipolarController : public Controller {
  public:
   struct Options {
-    double f_px = 300.0;  ///< assumed focal length (pixels)
-    double cx = 159.5;    ///< assumed principal point u
+    double f_px = 300.0;       ///< assumed focal length (pixels)
+    double cx = 159.5;         ///< assumed principal point u
     double distance_m = 10.0;  ///< the constant replacing the unknown distance d in E
     double k_c = 0.5;          ///< gain on the current-epipole error (1/s)
     double k_t = 0.5;          ///< gain on the target-epipole error (1/s)
     double T_e = 8.0;          ///< time for e_c to reach the principal point (s), eq. (7)
     double singular_px = 4.0;  ///< |e_c| below this: E singular, v from the linearisation = 0
     double align_tolerance_px = 4.0;  ///< |e_c| to leave the alignment after T_e
-    double max_align_v = 0.1;  ///< |v| cap during the alignment (noise / 1 / E21)
-    double approach_v = 0.3;   ///< forward speed along the baseline
+    double max_align_v = 0.1;         ///< |v| cap during the alignment (noise / 1 / E21)
+    double approach_v = 0.3;          ///< forward speed along the baseline
     double max_v = 0.5;
     double max_omega = 1.0;
     /// Outlier epipoles over time: a jump larger than this from the running median (pixels) is
@@ -96,7 +97,7 @@ class EpipolarController : public Controller {
     /// delta = 20 px: 30 cm). In the second pass rho is ~0, the de-rotation is the identity and
     /// the scale is free of the calibration.
     int scale_passes = 2;
-    double k_r = 0.8;            ///< gain of the final rotation (1/s)
+    double k_r = 0.8;  ///< gain of the final rotation (1/s)
     double rotation_tolerance = 0.3 * M_PI / 180.0;
     int converge_frames = 3;
     /// Camera ahead of the rotation axis (m) and whether to compensate it in the final rotation.
@@ -126,8 +127,25 @@ class EpipolarController : public Controller {
   /// Restarts the epipoles' running medians from (ec, et), or empty if `valid` is false.
   void restart_epipole_history(double ec, double et, bool valid);
 
+  // step()'s parts: the epipoles' outlier filter, the phase changes (false: degenerate), one
+  // command per phase and the output.
+  struct Frame;
+  bool filter_epipoles(const Frame& f);
+  bool leave_seek(const Frame& f);
+  bool leave_init(const Frame& f);
+  void leave_approach(const Frame& f);
+  geometry::Twist2 servo_command(Frame& f);  // align and approach
+  geometry::Twist2 seek_command() const;
+  geometry::Twist2 last_metre_command(const Frame& f);
+  geometry::Twist2 offset_command(const Frame& f);
+  geometry::Twist2 rotate_command(const Frame& f);
+  /// End of a pass: another last metre at the heading just reached (see Options::scale_passes),
+  /// or done.
+  void finish_pass(const Frame& f);
+  ControlOutput command_output(const Frame& f, geometry::Twist2 cmd, bool rejected_now);
+
   Options options_;
-  EpipolarPhase phase_ = EpipolarPhase::init;
+  EpipolarPhase phase_ = EpipolarPhase::kInit;
   double phase_start_ = 0.0;
   double align_start_ = 0.0;
   double e_c0_ = 0.0, e_t0_ = 0.0;

@@ -30,9 +30,9 @@ enum class FovIbvsPhase { kPlanning, kRotation, kTranslation, kSpiral, kDone, kN
 const char* to_string(FovIbvsPhase phase);
 
 struct FovIbvsGains {
-  double rotation = 2.0;              ///< k_r (1/s)
-  double image = 1.5;                 ///< k (1/s)
-  double max_image_speed_px = 40.0;   ///< s_max (px/s)
+  double rotation = 2.0;             ///< k_r (1/s)
+  double image = 1.5;                ///< k (1/s)
+  double max_image_speed_px = 40.0;  ///< s_max (px/s)
 };
 
 /// omega for a rotation arc (v = 0): X to Xt.
@@ -57,7 +57,7 @@ struct FovIbvsOptions {
   int convergence_frames = 5;       ///< ... for this many frames: converged
   double max_v = 0.3;
   double max_omega = 0.8;
-  double omega_timeout_s = 3.0;     ///< no Omega this long after the first sight: failed
+  double omega_timeout_s = 3.0;  ///< no Omega this long after the first sight: failed
 };
 
 /// What the controller planned at its first frame, in the start frame of the robot (start at
@@ -77,7 +77,7 @@ class FovIbvsController : public Controller {
  public:
   explicit FovIbvsController(FovIbvsOptions options);
   /// Reads the vision::FovFeatureObservation payload; an invalid observation gives a zero twist
-  /// and Status::lost (the loop's lost timeout decides when the run ends).
+  /// and Status::kLost (the loop's lost timeout decides when the run ends).
   ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
                      double t) override;
   const FovIbvsPlan& plan() const { return plan_; }

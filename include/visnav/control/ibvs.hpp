@@ -48,7 +48,7 @@ double rms_pixel_error(const std::vector<Eigen::Vector2d>& p,
                        const std::vector<Eigen::Vector2d>& q);
 
 /// Phases of the set-point IBVS controller.
-enum class IbvsPhase { align, servo, converged, stalled, lost };
+enum class IbvsPhase { kAlign, kServo, kConverged, kStalled, kLost };
 std::string_view to_string(IbvsPhase phase);
 
 /// The set-point IBVS controller. State across calls: convergence counter and the align phase.
@@ -56,15 +56,15 @@ class IbvsController : public Controller {
  public:
   /// Where the depth Z of each point in L comes from.
   enum class Depth {
-    measured,  ///< Observation::depths (a range finder, as in the paper); falls back to desired
-    apparent_size,  ///< depths_from_apparent_size (needs 4 ordered corners and target_side_m)
-    desired,        ///< the constant desired depths (no depth sensing at all)
+    kMeasured,  ///< Observation::depths (a range finder, as in the paper); falls back to desired
+    kApparentSize,  ///< depths_from_apparent_size (needs 4 ordered corners and target_side_m)
+    kDesired,       ///< the constant desired depths (no depth sensing at all)
   };
   /// Which interaction matrix the law inverts (Chaumette & Hutchinson, Visual servo control I).
   enum class Interaction {
-    current,  ///< N(s, Z): the paper's choice
-    desired,  ///< N(s*, Z*): constant, computed once
-    mean,     ///< (N(s, Z) + N(s*, Z*)) / 2
+    kCurrent,  ///< N(s, Z): the paper's choice
+    kDesired,  ///< N(s*, Z*): constant, computed once
+    kMean,     ///< (N(s, Z) + N(s*, Z*)) / 2
   };
 
   struct Options {
@@ -78,9 +78,9 @@ class IbvsController : public Controller {
     /// Depth Z* of each desired point (m); empty: every point at desired_depth_m.
     std::vector<double> desired_depths;
     double desired_depth_m = 0.8;
-    double target_side_m = 0.2;  ///< side of the square target, for Depth::apparent_size
-    Depth depth = Depth::apparent_size;
-    Interaction interaction = Interaction::current;
+    double target_side_m = 0.2;  ///< side of the square target, for Depth::kApparentSize
+    Depth depth = Depth::kApparentSize;
+    Interaction interaction = Interaction::kCurrent;
     AdaptiveGain gain = AdaptiveGain::constant(0.5);  ///< lambda, on the 2-norm of e (normalised)
     double convergence_px = 0.5;  ///< converged when the RMS pixel error stays below this ...
     int convergence_frames = 5;   ///< ... for this many consecutive frames (then command zero)
@@ -119,6 +119,11 @@ class IbvsController : public Controller {
   const Eigen::MatrixXd& last_interaction() const { return last_N_; }
 
  private:
+  /// last_N_ from the current points s at depths Z, per Options::interaction.
+  void update_interaction(const std::vector<Eigen::Vector2d>& s, const std::vector<double>& Z);
+  /// Restarts the stall clock on an improvement; true once the RMS error has stalled.
+  bool update_stall_clock(double rms_px, double t);
+
   Options options_;
   std::vector<Eigen::Vector2d> desired_normalized_;
   std::vector<double> desired_depths_;

@@ -59,7 +59,7 @@ geometry::Twist2 posture_law(const geometry::Pose2& goal_in_robot, const Posture
 
 /// align: epipolar rotation removal; servo: posture law on the network's estimate; turn: within
 /// position_tol_m, heading only; converged; lost.
-enum class LearnedPhase { align, servo, turn, converged, lost };
+enum class LearnedPhase { kAlign, kServo, kTurn, kConverged, kLost };
 std::string_view to_string(LearnedPhase phase);
 
 class LearnedController : public Controller {
@@ -90,7 +90,7 @@ class LearnedController : public Controller {
 
  private:
   Options options_;
-  LearnedPhase phase_ = LearnedPhase::align;
+  LearnedPhase phase_ = LearnedPhase::kAlign;
   int frames_below_ = 0;
   bool near_ = false;
   bool reversing_ = false;

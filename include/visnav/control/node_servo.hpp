@@ -12,7 +12,7 @@
 
 namespace visnav::control {
 
-enum class NodeServoPhase { retrieval, servo, at_node, converged, lost };
+enum class NodeServoPhase { kRetrieval, kServo, kAtNode, kConverged, kLost };
 std::string_view to_string(NodeServoPhase phase);
 
 class NodeServoController : public Controller {

@@ -37,12 +37,12 @@ PolarState polar_from_pose(const geometry::Pose2& goal_T_robot);
 Eigen::Vector3d polar_rates(const PolarState& s, double u, double omega);
 
 /// The Lyapunov laws: the paper's (1.7) and the five switched laws.
-enum class PbvsLaw { single, law1, law2, law3, law4, law5 };
+enum class PbvsLaw { kSingle, kLaw1, kLaw2, kLaw3, kLaw4, kLaw5 };
 std::string_view to_string(PbvsLaw law);
 /// The switched laws' shifts (k, m), in multiples of pi, of phi and beta.
 std::array<int, 2> law_shifts(PbvsLaw law);
-inline constexpr std::array<PbvsLaw, 5> kSwitchedLaws{PbvsLaw::law1, PbvsLaw::law2, PbvsLaw::law3,
-                                                      PbvsLaw::law4, PbvsLaw::law5};
+inline constexpr std::array<PbvsLaw, 5> kSwitchedLaws{
+    PbvsLaw::kLaw1, PbvsLaw::kLaw2, PbvsLaw::kLaw3, PbvsLaw::kLaw4, PbvsLaw::kLaw5};
 
 struct LawOutput {
   double u = 0.0;      ///< v / rho
@@ -66,7 +66,7 @@ struct PbvsRollout {
   bool parked = false;       ///< reached the dead zone within the horizon
 };
 
-enum class PbvsPhase { single, law1, law2, law3, law4, law5, dead_zone, converged, lost };
+enum class PbvsPhase { kSingle, kLaw1, kLaw2, kLaw3, kLaw4, kLaw5, kDeadZone, kConverged, kLost };
 std::string_view to_string(PbvsPhase phase);
 
 /// The PBVS controller on a pose estimate: law (1.7) alone, or the five laws switched to keep
@@ -76,22 +76,22 @@ std::string_view to_string(PbvsPhase phase);
 class PbvsFovController : public Controller {
  public:
   struct Options {
-    geometry::Pose2 goal;              ///< world_T_goal: the pose to park at
-    geometry::Pose2 robot_T_camera;    ///< see feature_bearing
-    bool switching = true;             ///< false: law (1.7) alone
-    double lambda = 1.0;               ///< lambda of (1.7) and of the switched laws
-    double half_fov_rad = M_PI / 6;    ///< Delta of (1.8)
+    geometry::Pose2 goal;                    ///< world_T_goal: the pose to park at
+    geometry::Pose2 robot_T_camera;          ///< see feature_bearing
+    bool switching = true;                   ///< false: law (1.7) alone
+    double lambda = 1.0;                     ///< lambda of (1.7) and of the switched laws
+    double half_fov_rad = M_PI / 6;          ///< Delta of (1.8)
     double switch_threshold_rad = M_PI / 8;  ///< Delta_j < Delta
     /// rho_D: u = 0 within it (no Zeno switching). All five laws share u = cos(beta), so with
     /// the goal beside the robot (beta near +-pi/2) they stop approaching: the last lateral
     /// decimetre cannot be closed inside the FOV (docs/pbvs-fov.md), and rho_D bounds it.
     double dead_zone_m = 0.15;
-    double heading_gain = 1.0;         ///< omega = -gain * heading error in the dead zone
+    double heading_gain = 1.0;  ///< omega = -gain * heading error in the dead zone
     double heading_tolerance_rad = 0.01;
     int convergence_frames = 5;
-    double max_v = 0.3;                ///< (v, omega) are scaled together below these, so the
-    double max_omega = 0.8;            ///< path is the law's whatever the speed
-    double min_dwell_s = 0.0;          ///< no switch sooner than this after the last one
+    double max_v = 0.3;        ///< (v, omega) are scaled together below these, so the
+    double max_omega = 0.8;    ///< path is the law's whatever the speed
+    double min_dwell_s = 0.0;  ///< no switch sooner than this after the last one
     /// The switching logic rolls the laws out on the unicycle from the current estimate (step
     /// lookahead_dt_s). Every check_period_s, and whenever a feature is at the border
     /// (|gamma| >= Delta_j and growing), while the current law's path to the goal does not keep

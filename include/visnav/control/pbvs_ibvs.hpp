@@ -30,8 +30,8 @@
 
 namespace visnav::control {
 
-enum class PbvsIbvsStage { pbvs, retreat_turn, retreat_back, ibvs };
-std::string_view to_string(PbvsIbvsStage stage);
+enum class PbvsIbvsPhase { kPbvs, kRetreatTurn, kRetreatBack, kIbvs };
+std::string_view to_string(PbvsIbvsPhase stage);
 
 class PbvsThenIbvsController : public Controller {
  public:
@@ -56,8 +56,8 @@ class PbvsThenIbvsController : public Controller {
   ControlOutput step(const vision::Observation& observation, const estimation::Estimate& estimate,
                      double t) override;
 
-  PbvsIbvsStage stage() const { return stage_; }
-  bool handed_over() const { return stage_ == PbvsIbvsStage::ibvs; }
+  PbvsIbvsPhase stage() const { return stage_; }
+  bool handed_over() const { return stage_ == PbvsIbvsPhase::kIbvs; }
   /// Time of the handover (NaN before it).
   double handover_time() const { return handover_t_; }
   int retreats() const { return retreats_; }
@@ -74,7 +74,7 @@ class PbvsThenIbvsController : public Controller {
   Options options_;
   std::optional<PbvsFovController> pbvs_;
   IbvsController ibvs_;
-  PbvsIbvsStage stage_ = PbvsIbvsStage::pbvs;
+  PbvsIbvsPhase stage_ = PbvsIbvsPhase::kPbvs;
   double handover_t_ = std::numeric_limits<double>::quiet_NaN();
   double best_rho_ = std::numeric_limits<double>::infinity();
   double best_t_ = 0.0;

@@ -12,7 +12,7 @@ namespace visnav::control {
 
 /// Phases of the follower: along the route, turning on the spot towards it, slowing down for the
 /// last waypoint, arrived.
-enum class WaypointPhase { follow, turn, approach, arrived };
+enum class WaypointPhase { kFollow, kTurn, kApproach, kArrived };
 std::string_view to_string(WaypointPhase phase);
 
 class WaypointFollower : public Controller {

@@ -22,14 +22,14 @@
 
 namespace visnav::learning {
 
-enum class TrainMethod { backprop, rprop };
+enum class TrainMethod { kBackprop, kRprop };
 std::string_view to_string(TrainMethod m);
 /// "backprop" | "rprop"; visnav::Error otherwise.
 TrainMethod parse_train_method(const std::string& name);
 
 struct MlpOptions {
   std::array<int, 2> hidden{24, 24};  ///< units of the two hidden layers
-  TrainMethod method = TrainMethod::rprop;
+  TrainMethod method = TrainMethod::kRprop;
   double learning_rate = 0.001;  ///< backprop: weight gradient scale
   double momentum = 0.1;         ///< backprop: momentum
   /// RPROP: initial step. Each check restarts RPROP (ANN_MLP keeps no step sizes across
@@ -98,7 +98,10 @@ class Mlp {
 
  private:
   Eigen::MatrixXd scale_in(const Eigen::MatrixXd& X) const;
+  Eigen::MatrixXd scale_out(const Eigen::MatrixXd& Y) const;
   Eigen::MatrixXd unscale_out(const Eigen::MatrixXd& Ys) const;
+  /// The scalings above from the training split (inputs Xt, labels Yt).
+  void fit_scaling(const Eigen::MatrixXd& Xt, const Eigen::MatrixXd& Yt);
   Eigen::MatrixXd raw_predict(const Eigen::MatrixXd& Xs) const;  // scaled in -> scaled out
 
   struct Impl;

@@ -20,7 +20,7 @@
 namespace visnav::planning {
 
 struct CostmapOptions {
-  double clearance_m = 0.3;      ///< hard: nearer to an obstacle than this is forbidden
+  double clearance_m = 0.3;       ///< hard: nearer to an obstacle than this is forbidden
   double cost_decay_per_m = 3.0;  ///< k of the inflation cost 252 exp(-k (d - clearance))
   /// Unknown cells: traversable (true, as Nav2's allow_unknown, which exploration needs: its goals
   /// lie on the border of the unknown) or forbidden. They never count as obstacles for d.
@@ -50,11 +50,11 @@ std::string_view to_string(PlanStatus s);
 
 struct GridPath {
   PlanStatus status = PlanStatus::kNoPath;
-  std::vector<Eigen::Vector2i> cells;     ///< (row, col) from start to goal
-  std::vector<Eigen::Vector2d> points;    ///< cell centres (m), same order
-  double length_m = 0.0;                  ///< centre to centre
-  double cost = 0.0;                      ///< the A* cost of the path (m-equivalent)
-  int expanded = 0;                       ///< cells taken off the open list
+  std::vector<Eigen::Vector2i> cells;   ///< (row, col) from start to goal
+  std::vector<Eigen::Vector2d> points;  ///< cell centres (m), same order
+  double length_m = 0.0;                ///< centre to centre
+  double cost = 0.0;                    ///< the A* cost of the path (m-equivalent)
+  int expanded = 0;                     ///< cells taken off the open list
   /// The smallest distance to an obstacle along the path (infinity on an empty map).
   double min_clearance_m = 0.0;
 };
@@ -77,6 +77,11 @@ class GridPlanner {
     std::uint32_t state;  ///< 2 search_: seen this search; 2 search_ + 1: closed
   };
   std::vector<Node> nodes_;
+
+  /// A* from cell (sr, sc) to (gr, gc); true if the goal was reached (the path in nodes_).
+  bool search(const Costmap& map, int sr, int sc, int gr, int gc, int& expanded);
+  /// The path found by search() back from the goal: cells, points, clearance, length, cost.
+  void trace_path(const Costmap& map, std::int32_t goal_index, GridPath& out) const;
   std::uint32_t search_ = 0;
 };
 

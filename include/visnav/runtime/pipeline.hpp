@@ -12,6 +12,7 @@
 #include "visnav/runtime/run_log.hpp"
 #include "visnav/runtime/runner.hpp"
 #include "visnav/runtime/scenario.hpp"
+#include "visnav/runtime/success.hpp"
 #include "visnav/sim/faults.hpp"
 #include "visnav/sim/simulated_robot.hpp"
 #include "visnav/sim/world.hpp"
@@ -98,10 +99,14 @@ class SimulatedPipeline : public Pipeline {
 std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario);
 
 /// The common part of metrics.json: scenario, status, final errors against `goal`, path,
-/// velocity maxima and timing. `final_feature_px` may be NaN (not measured).
+/// velocity maxima, timing, and `success` with the system's `checks` (runtime/success.hpp).
+/// `final_feature_px` may be NaN (not measured).
 nlohmann::json common_metrics(const Scenario& scenario, const RunResult& run, const RunLog& log,
                               const geometry::Pose2& final_pose, const geometry::Pose2& goal,
-                              double final_feature_px, bool success);
+                              double final_feature_px, const std::vector<SuccessCheck>& checks);
+
+/// The check every servoing system starts with: the controller ended converged.
+SuccessCheck converged(const RunResult& run);
 
 /// Last finite value of a log column (NaN if none).
 double last_finite(const std::vector<double>& values);

@@ -65,7 +65,7 @@ struct RunOptions {
 };
 
 struct RunResult {
-  control::Status status = control::Status::running;
+  control::Status status = control::Status::kRunning;
   std::string reason;  ///< "converged", "timed out", "target lost", "end of frames", ...
   int steps = 0;
   double time = 0.0;

@@ -50,11 +50,11 @@ struct DisparityOptions {
   /// sensor noise on a featureless sky and returns random disparities there; 0 disables.
   double min_texture = 3.5;
   int texture_window = 9;
-  bool full_dp = false;       ///< 8-path SGM (slower); default: OpenCV's 3-way single-pass SGBM
-  bool wls_filter = false;    ///< edge-aware WLS post-filter (ximgproc); fills holes
+  bool full_dp = false;     ///< 8-path SGM (slower); default: OpenCV's 3-way single-pass SGBM
+  bool wls_filter = false;  ///< edge-aware WLS post-filter (ximgproc); fills holes
   double wls_lambda = 8000.0;
   double wls_sigma = 1.5;
-  bool dense = false;         ///< Hirschmueller post-processing (see above); excludes wls_filter
+  bool dense = false;            ///< Hirschmueller post-processing (see above); excludes wls_filter
   double lr_tolerance_px = 1.0;  ///< dense: |d_left - d_right| accepted as consistent
   int fill_radius = 64;          ///< dense: how far (pixels) the 8 fill directions look
   int min_fill_directions = 3;   ///< dense: directions that must find a valid pixel to fill
@@ -62,7 +62,7 @@ struct DisparityOptions {
 };
 
 struct DisparityResult {
-  cv::Mat disparity;     ///< CV_32F left disparity in pixels; +inf where invalid
+  cv::Mat disparity;  ///< CV_32F left disparity in pixels; +inf where invalid
   /// CV_32F in [0, 1]: how far the disparity can be trusted (dense mode; otherwise 1 where valid,
   /// 0 elsewhere). Consistent matches score 0.5..1 (LR agreement, texture, smoothness), filled
   /// pixels below 0.4 (agreement of their fill candidates), invalid ones 0.
@@ -83,7 +83,13 @@ class StereoMatcher {
 
  private:
   cv::Ptr<cv::Algorithm> left_, right_, wls_;
+  // Dense mode: fills the holes of the left-right check and scores every disparity, in four
+  // steps (see stereo.cpp).
   void densify();
+  void check_left_right();
+  void sweep_candidates();
+  void fill_holes();
+  void smooth_and_score();
   DisparityOptions options_;
   cv::Mat grey_l_, grey_r_, raw_, raw_right_, filtered_, sobel_, texture_, right_disp_, label_;
   std::vector<cv::Mat> candidates_;  // dense: nearest valid disparity per fill direction
@@ -98,15 +104,15 @@ DisparityResult compute_disparity(const cv::Mat& left, const cv::Mat& right,
 cv::Mat disparity_from_depth(const cv::Mat& depth, const StereoGeometry& geometry);
 
 struct DisparityErrorStats {
-  double density = 0.0;   ///< valid estimates / pixels with ground truth
-  double bad1 = 0.0;      ///< fraction of valid estimates with |error| > 1 px
-  double bad2 = 0.0;      ///< ... > 2 px
+  double density = 0.0;  ///< valid estimates / pixels with ground truth
+  double bad1 = 0.0;     ///< fraction of valid estimates with |error| > 1 px
+  double bad2 = 0.0;     ///< ... > 2 px
   double mean_abs_px = 0.0;
   double median_abs_px = 0.0;
   /// Fraction of all evaluated pixels that are invalid or off by > 2 px (Middlebury's
   /// "invalid = bad" figure: a hole is as useless to a planner as a wrong value).
   double bad2_all = 0.0;
-  int evaluated = 0;      ///< pixels with ground truth (and outside the border)
+  int evaluated = 0;  ///< pixels with ground truth (and outside the border)
 };
 
 /// Middlebury-style evaluation: only pixels where the ground truth is finite and positive and at

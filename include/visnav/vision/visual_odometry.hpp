@@ -20,13 +20,13 @@ namespace visnav::vision {
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 struct VisualOdometryOptions {
-  StereoGeometry geometry;     ///< rectified rig (focal, baseline, principal point)
-  int bucket_cols = 10;        ///< bucketing grid (Fig. 4)
+  StereoGeometry geometry;  ///< rectified rig (focal, baseline, principal point)
+  int bucket_cols = 10;     ///< bucketing grid (Fig. 4)
   int bucket_rows = 8;
   int features_per_bucket = 6;
   int fast_threshold = 12;
-  double max_disparity = 96.0; ///< stereo search range (pixels)
-  double min_disparity = 0.5;  ///< farther points carry no translation information
+  double max_disparity = 96.0;  ///< stereo search range (pixels)
+  double min_disparity = 0.5;   ///< farther points carry no translation information
   double max_row_error_px = 1.5;
   int max_descriptor_distance = 64;  ///< Hamming (ORB, 256 bits)
   double max_flow_px = 120.0;        ///< temporal search radius
@@ -58,8 +58,8 @@ struct VisualOdometryStep {
   Eigen::Isometry3d prev_T_curr = Eigen::Isometry3d::Identity();
   /// Covariance of the motion as a 6-vector (translation, rotation) perturbation on the right.
   Matrix6d covariance = Matrix6d::Identity();
-  int features = 0;        ///< stereo-matched features in the current frame
-  int matches = 0;         ///< circular matches with the previous frame
+  int features = 0;  ///< stereo-matched features in the current frame
+  int matches = 0;   ///< circular matches with the previous frame
   int inliers = 0;
   double rms_px = 0.0;     ///< reprojection RMS of the inliers after Gauss-Newton
   bool seeded = false;     ///< Gauss-Newton started from the constant-velocity prediction
@@ -91,6 +91,21 @@ class StereoVisualOdometry {
   };
   void extract(const cv::Mat& left, const cv::Mat& right, FrameFeatures& out);
   void detect(const cv::Mat& grey, std::vector<cv::KeyPoint>& kps);
+  // process()'s steps.
+  struct Matches;  // the previous frame's points matched in the current pair
+  Matches match_previous() const;
+  /// Matches whose stereo reprojection error under T is within gate x the RANSAC threshold.
+  void stereo_inliers(const Matches& m, const Eigen::Isometry3d& T, std::vector<int>& out,
+                      double gate = 1.0) const;
+  /// curr_T_prev from the matches, if one is found and well conditioned.
+  bool estimate_motion(const Matches& m, Eigen::Isometry3d& curr_T_prev);
+  /// The seed (T, the prediction, if it explains enough matches) or RANSAC's pose, and inliers.
+  bool initial_pose(const Matches& m, Eigen::Isometry3d& T, std::vector<int>& inl);
+  /// Gauss-Newton from T on the inliers, the condition check and the covariance.
+  bool refine_motion(const Matches& m, Eigen::Isometry3d& T, std::vector<int>& inl,
+                     Eigen::Isometry3d& curr_T_prev);
+  /// The step's motion (the prediction if not ok) into the pose and its covariance.
+  void accumulate(bool ok, const Eigen::Isometry3d& curr_T_prev);
 
   VisualOdometryOptions options_;
   cv::Ptr<cv::FastFeatureDetector> fast_;

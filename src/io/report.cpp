@@ -61,6 +61,8 @@ video { max-width:100%; border-radius:4px; background:#000; display:block; }
 .badge.ok { background:#1a7f37; } .badge.bad { background:#cf222e; }
 .summary.ok { border-left:6px solid #1a7f37; } .summary.bad { border-left:6px solid #cf222e; }
 .summary .reason { font-size:15px; } .summary .who { color:var(--muted); font-size:13px; }
+.summary .checks { list-style:none; padding:0; margin:12px 0 0; font-size:13px; }
+.summary .checks .pass { color:#1a7f37; } .summary .checks .fail { color:#cf222e; }
 .tiles { display:grid; grid-template-columns:repeat(auto-fill, minmax(132px, 1fr)); gap:10px; }
 .tile { background:var(--bg); border:1px solid #eaeef2; border-radius:6px; padding:8px 12px; }
 .tile .label { color:var(--muted); font-size:12.5px; }
@@ -223,6 +225,7 @@ std::string metrics_html(const nlohmann::json& metrics) {
   nlohmann::json run = nlohmann::json::object();
   std::vector<std::pair<std::string, nlohmann::json>> groups;
   for (const auto& [k, v] : metrics.items()) {
+    if (k == "checks") continue;  // in the summary card
     if (!v.is_object() || v.empty()) run[k] = v;
   }
   auto take = [&](const std::string& k) {
@@ -267,7 +270,26 @@ std::string text_at(const nlohmann::json& metrics, const char* key) {
   return metrics.contains(key) && !metrics[key].is_null() ? scalar_text(metrics[key]) : "";
 }
 
-/// The card a reader sees first: did it work, why, how far from the goal, how fast.
+/// The checks behind `success` (runtime/success.hpp), one line each: passed or not, what was
+/// measured against which limit.
+std::string checks_html(const nlohmann::json& metrics) {
+  if (!metrics.contains("checks") || !metrics["checks"].is_array() || metrics["checks"].empty())
+    return {};
+  std::string h = "<ul class=\"checks\">\n";
+  for (const auto& c : metrics["checks"]) {
+    if (!c.is_object()) continue;
+    const bool passed = c.value("passed", false);
+    std::string what = text_at(c, "name");
+    if (c.contains("limit") && !c["limit"].is_null())
+      what += " " + text_at(c, "value") + " " + text_at(c, "rule") + " " + text_at(c, "limit");
+    h += fmt::format("<li class=\"{}\">{} {}</li>\n", passed ? "pass" : "fail",
+                     passed ? "&#10003;" : "&#10007;", esc(what));
+  }
+  return h + "</ul>\n";
+}
+
+/// The card a reader sees first: did it work, why, how far from the goal, how fast, and the
+/// checks that decided it.
 std::string summary_html(const nlohmann::json& metrics) {
   if (!metrics.is_object() || !(metrics.contains("success") || metrics.contains("status"))) {
     return {};
@@ -308,7 +330,7 @@ std::string summary_html(const nlohmann::json& metrics) {
   tile("frame rate",
        frame_ms && *frame_ms > 0 ? std::optional<double>(1000.0 / *frame_ms) : std::nullopt, "fps");
   tile("frame time p99", number_at(metrics, {"timing", "frame_ms_p99"}), "ms");
-  return h + "</div>\n</section>\n";
+  return h + "</div>\n" + checks_html(metrics) + "</section>\n";
 }
 
 /// The width attribute of the root <svg> element ("" if absent or not a plain number).

@@ -8,13 +8,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../support/temp_dir_test.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/io/base64.hpp"
 #include "visnav/io/json_io.hpp"
 #include "visnav/io/plots.hpp"
 #include "visnav/io/video.hpp"
-
-#include "../support/temp_dir_test.hpp"
 
 namespace visnav::io {
 namespace {
@@ -284,6 +283,22 @@ TEST(ReportLayout, SummaryCardComesFirstWithStatusAndFinalErrors) {
   }
   // Metrics that are not a run's (no status) get no card.
   EXPECT_EQ(render_html_report("x", {{"a", 1}}, {}, "", "").find("id=\"summary\""),
+            std::string::npos);
+}
+
+TEST(ReportLayout, SummaryCardListsTheChecksBehindSuccess) {
+  nlohmann::json m = run_metrics(false);
+  m["checks"] = nlohmann::json::parse(R"([
+    {"name": "converged", "value": true, "limit": null, "rule": "holds", "passed": true},
+    {"name": "position_error_m", "value": 0.08, "limit": 0.05, "rule": "<=", "passed": false}])");
+  const std::string html = render_html_report("run", m, {}, "", "");
+  const std::string card = between(html, "id=\"summary\"", "</section>");
+  EXPECT_NE(card.find("<li class=\"pass\">&#10003; converged</li>"), std::string::npos) << card;
+  EXPECT_NE(card.find("<li class=\"fail\">&#10007; position_error_m 0.08 &lt;= 0.05</li>"),
+            std::string::npos)
+      << card;
+  // Shown in the card, not again among the run's metrics.
+  EXPECT_EQ(between(html, "id=\"metrics\"", "</body>").find("position_error_m 0.08"),
             std::string::npos);
 }
 

@@ -1,5 +1,7 @@
 #include "visnav/mapping/stereo_perception.hpp"
 
+#include <fmt/format.h>
+
 namespace visnav::mapping {
 
 std::vector<std::pair<std::string, double>> stereo_mapping_diagnostics(const StereoMappingStep& s) {
@@ -17,14 +19,24 @@ std::vector<std::pair<std::string, double>> stereo_mapping_diagnostics(const Ste
           {"fusion_ms", s.ms.fusion_ms}};
 }
 
-vision::Observation StereoMappingPerception::process(const camera::Frame& frame) {
+namespace {
+
+/// An invalid observation of `frame` (its stamp and index); its status says so when the frame
+/// has no right image, which `system` needs.
+vision::Observation frame_observation(const camera::Frame& frame, const char* system) {
   vision::Observation o;
   o.stamp = frame.stamp;
   o.frame_index = frame.index;
-  if (frame.right.empty()) {
-    o.status = "no right image (stereo-mapping needs a stereo source)";
-    return o;
-  }
+  if (frame.right.empty())
+    o.status = fmt::format("no right image ({} needs a stereo source)", system);
+  return o;
+}
+
+}  // namespace
+
+vision::Observation StereoMappingPerception::process(const camera::Frame& frame) {
+  vision::Observation o = frame_observation(frame, "stereo-mapping");
+  if (frame.right.empty()) return o;
   const StereoMappingStep& s = mapper_.step(frame.image, frame.right);
   o.valid = s.ok;
   o.status = !s.ok ? "no ground plane yet" : !s.odometry.ok ? "odometry lost" : "ok";
@@ -34,13 +46,8 @@ vision::Observation StereoMappingPerception::process(const camera::Frame& frame)
 }
 
 vision::Observation StereoExplorationPerception::process(const camera::Frame& frame) {
-  vision::Observation o;
-  o.stamp = frame.stamp;
-  o.frame_index = frame.index;
-  if (frame.right.empty()) {
-    o.status = "no right image (stereo-exploration needs a stereo source)";
-    return o;
-  }
+  vision::Observation o = frame_observation(frame, "stereo-exploration");
+  if (frame.right.empty()) return o;
   ExplorationStep step;
   step.mapping = mapper_.step(frame.image, frame.right);
   step.object = vision::locate_object(frame.image, frame.right, model_, mapper_.options().geometry,

@@ -61,7 +61,7 @@ endfunction()
 
 set(E Eigen3::Eigen)
 set(J nlohmann_json::nlohmann_json)
-visnav_module(core DEPS fmt::fmt yaml-cpp)
+visnav_module(core DEPS fmt::fmt ${J} yaml-cpp)
 visnav_module(geometry DEPS ${E})
 visnav_module(camera DEPS visnav::core ${E} ${OpenCV_LIBS} ${J} yaml-cpp)
 visnav_module(robot DEPS visnav::core visnav::geometry ${E})

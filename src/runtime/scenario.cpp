@@ -1,11 +1,16 @@
 #include "visnav/runtime/scenario.hpp"
 
 #include <filesystem>
+#include <functional>
 
 #include "visnav/core/error.hpp"
 #include "visnav/runtime/system.hpp"
 
 namespace visnav::runtime {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
 
 const std::vector<std::pair<std::string, std::string>>& builtin_scenario_texts();
 
@@ -28,280 +33,470 @@ std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list) {
   return w;
 }
 
-geometry::Pose2 parse_pose(const ConfigNode& n, const geometry::Pose2& fallback) {
-  if (!n.defined()) return fallback;
-  n.check_keys({"x", "y", "theta_deg"});
-  return {n.number("x", fallback.x), n.number("y", fallback.y),
-          geometry::deg2rad(n.number("theta_deg", geometry::rad2deg(fallback.theta), -360, 360))};
+const ConfigTable<geometry::Pose2>& pose_keys() {
+  static const auto t = ConfigTable<geometry::Pose2>()
+                            .number("x", &geometry::Pose2::x, -kInf, kInf, "m", "position x")
+                            .number("y", &geometry::Pose2::y, -kInf, kInf, "m", "position y")
+                            .degrees("theta_deg", &geometry::Pose2::theta, -360, 360,
+                                     "heading, from the x axis, counter-clockwise");
+  return t;
 }
 
-void parse_path_tracking(const ConfigNode& n, planning::SpeedProfileOptions& speed,
+const ConfigTable<planning::SpeedProfileOptions>& speed_profile_keys() {
+  using O = planning::SpeedProfileOptions;
+  static const auto t =
+      ConfigTable<O>()
+          .number("max_v", &O::max_speed, 0.01, 10, "m/s", "top speed along the path")
+          .number("max_accel", &O::max_accel, 0.01, 100, "m/s^2", "tangential acceleration limit")
+          .number("max_lateral_accel", &O::max_lateral_accel, 0.01, 100, "m/s^2",
+                  "v^2 kappa limit: slows the robot in curves");
+  return t;
+}
+
+const ConfigTable<control::BacksteppingGains>& backstepping_keys() {
+  using G = control::BacksteppingGains;
+  static const auto t =
+      ConfigTable<G>()
+          .number("zeta", &G::zeta, 0.01, 10, "", "damping of the backstepping tracker")
+          .number("g", &G::g, 0.01, 1000, "", "gain of the backstepping tracker");
+  return t;
+}
+
+const ConfigTable<robot::CameraMount>& mount_keys() {
+  using M = robot::CameraMount;
+  static const auto t =
+      ConfigTable<M>()
+          .numbers("position", &M::position, 3, -kInf, kInf, "m",
+                   "optical centre in the base frame (x forward, y left, z up)")
+          .degrees("pitch_deg", &M::pitch, -89, 89, "tilt, positive down towards the floor")
+          .degrees("yaw_deg", &M::yaw, -180, 180, "pan, positive to the left");
+  return t;
+}
+
+geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback) {
+  geometry::Pose2 p = fallback;
+  pose_keys().read(node, p);
+  return p;
+}
+void parse_path_tracking(const ConfigNode& node, planning::SpeedProfileOptions& speed,
                          control::BacksteppingGains& gains) {
-  speed.max_speed = n.number("max_v", speed.max_speed, 0.01, 10);
-  speed.max_accel = n.number("max_accel", speed.max_accel, 0.01, 100);
-  speed.max_lateral_accel = n.number("max_lateral_accel", speed.max_lateral_accel, 0.01, 100);
-  gains.zeta = n.number("zeta", gains.zeta, 0.01, 10);
-  gains.g = n.number("g", gains.g, 0.01, 1000);
+  for (const auto& k : speed_profile_keys().names()) (void)k;
+  speed.max_speed = node.number("max_v", speed.max_speed, 0.01, 10);
+  speed.max_accel = node.number("max_accel", speed.max_accel, 0.01, 100);
+  speed.max_lateral_accel = node.number("max_lateral_accel", speed.max_lateral_accel, 0.01, 100);
+  gains.zeta = node.number("zeta", gains.zeta, 0.01, 10);
+  gains.g = node.number("g", gains.g, 0.01, 1000);
+}
+robot::CameraMount parse_mount(const ConfigNode& node, const robot::CameraMount& fallback) {
+  robot::CameraMount m = fallback;
+  mount_keys().read(node, m);
+  return m;
 }
 
 namespace {
 
 using geometry::deg2rad;
 
-Eigen::Vector3d parse_vec3(const ConfigNode& n, const std::string& key, const Eigen::Vector3d& d) {
-  const auto v = n.numbers(key, {d.x(), d.y(), d.z()}, 3);
-  return {v[0], v[1], v[2]};
+constexpr int kIntMax = std::numeric_limits<int>::max();
+const std::vector<std::string> kTextures{"brick", "random", "checker", "solid"};
+
+const ConfigTable<RunConfig>& run_keys() {
+  using R = RunConfig;
+  static const auto t =
+      ConfigTable<R>()
+          .number("dt", &R::dt, 1e-4, 10, "s", "control period (one camera frame per step)")
+          .number("max_time", &R::max_time, 1e-3, 1e5, "s", "the run ends as timed out after this")
+          .integer("seed", &R::seed, 0, kIntMax, "", "seed of every random draw of the run")
+          .flag("video", &R::video, "write video.avi")
+          .integer("settle_steps", &R::settle_steps, 0, 10000, "steps",
+                   "steps at zero command after convergence, before the run ends")
+          .number("success_feature_px", &R::success_feature_px, 0, 1e4, "px",
+                  "success needs the final RMS feature error below this (image-based systems)")
+          .number("lost_timeout_s", &R::lost_timeout_s, 0, 1e4, "s",
+                  "the run ends as lost after this long without the target")
+          .flag("save_frames", &R::save_frames,
+                "save every camera frame losslessly into frames/, for `visnav drive` replays");
+  return t;
 }
 
-}  // namespace
-
-robot::CameraMount parse_mount(const ConfigNode& m, const robot::CameraMount& fallback) {
-  if (!m.defined()) return fallback;
-  m.check_keys({"position", "pitch_deg", "yaw_deg"});
-  robot::CameraMount c = fallback;
-  c.position = parse_vec3(m, "position", c.position);
-  c.pitch = deg2rad(m.number("pitch_deg", 0.0, -89, 89));
-  c.yaw = deg2rad(m.number("yaw_deg", 0.0, -180, 180));
-  return c;
+const ConfigTable<sim::OutdoorSceneOptions>& outdoor_keys() {
+  using O = sim::OutdoorSceneOptions;
+  static const auto t =
+      ConfigTable<O>()
+          .integer("seed", &O::seed, 0, kIntMax, "", "seed of the terrain and the obstacles")
+          .numbers("min_xy", &O::min_xy, 2, -1e5, 1e5, "m", "ground extent, lower corner")
+          .numbers("max_xy", &O::max_xy, 2, -1e5, 1e5, "m", "ground extent, upper corner")
+          .number("slope", &O::slope, -1, 1, "m/m", "ground rise per metre along +x")
+          .number("roughness_m", &O::roughness_m, 0, 1, "m", "amplitude of the undulations")
+          .integer("obstacles", &O::random_obstacles, 0, 10000, "",
+                   "boxes and cylinders placed at random outside the corridor")
+          .number("corridor_half_width_m", &O::corridor_half_width_m, 0, 100, "m",
+                  "kept free of obstacles either side of the corridor (0: none)")
+          .number("corridor_amplitude_m", &O::corridor_amplitude_m, 0, 100, "m",
+                  "the corridor's line: amplitude sin(2 pi x / period)")
+          .number("corridor_period_m", &O::corridor_period_m, 0.1, 1e4, "m",
+                  "period of the corridor's line")
+          .flag("ball", &O::ball, "a red ball of radius 0.25 m at ball_xy")
+          .numbers("ball_xy", &O::ball_xy, 2, -1e5, 1e5, "m", "where the ball lies")
+          .check([](const ConfigNode& n, const O& o) {
+            require((o.max_xy - o.min_xy).minCoeff() > 1.0,
+                    "{}: 'outdoor.max_xy' must exceed 'min_xy' by more than 1 m each way",
+                    n.where());
+          });
+  return t;
 }
 
-namespace {
-
-Eigen::Vector2d parse_vec2(const ConfigNode& n, const std::string& key, const Eigen::Vector2d& d) {
-  const auto v = n.numbers(key, {d.x(), d.y()}, 2);
-  return {v[0], v[1]};
+const ConfigTable<sim::Motion>& motion_keys() {
+  using M = sim::Motion;
+  static const auto t =
+      ConfigTable<M>()
+          .numbers("velocity", &M::velocity, 2, -100, 100, "m/s", "constant drift in x, y")
+          .numbers("amplitude", &M::amplitude, 2, -1000, 1000, "m",
+                   "sinusoidal oscillation in x, y")
+          .number("period_s", &M::period_s, 0, 1e5, "s", "period of the oscillation")
+          .number("start_s", &M::start_s, 0, 1e5, "s", "the motion starts at this time")
+          .number("stop_s", &M::stop_s, 0, 1e5, "s", "and stops at this one (default: never)")
+          .check([](const ConfigNode& n, const M& m) {
+            require(m.amplitude.isZero(0.0) || m.period_s > 0,
+                    "{}: a motion 'amplitude' needs 'period_s' > 0", n.where());
+            require(m.stop_s > m.start_s, "{}: motion 'stop_s' must be after 'start_s'",
+                    n.where());
+          });
+  return t;
 }
 
-void parse_outdoor(const ConfigNode& n, sim::OutdoorSceneOptions& o) {
-  if (!n.defined()) return;
-  n.check_keys({"seed", "min_xy", "max_xy", "slope", "roughness_m", "obstacles",
-                "corridor_half_width_m", "corridor_amplitude_m", "corridor_period_m", "ball",
-                "ball_xy"});
-  o.seed = static_cast<std::uint64_t>(n.integer("seed", static_cast<int>(o.seed), 0));
-  o.min_xy = parse_vec2(n, "min_xy", o.min_xy);
-  o.max_xy = parse_vec2(n, "max_xy", o.max_xy);
-  require((o.max_xy - o.min_xy).minCoeff() > 1.0,
-          "{}: 'outdoor.max_xy' must exceed 'min_xy' by more than 1 m each way", n.where());
-  o.slope = n.number("slope", o.slope, -1, 1);
-  o.roughness_m = n.number("roughness_m", o.roughness_m, 0, 1);
-  o.random_obstacles = n.integer("obstacles", o.random_obstacles, 0, 10000);
-  o.corridor_half_width_m = n.number("corridor_half_width_m", o.corridor_half_width_m, 0, 100);
-  o.corridor_amplitude_m = n.number("corridor_amplitude_m", o.corridor_amplitude_m, 0, 100);
-  o.corridor_period_m = n.number("corridor_period_m", o.corridor_period_m, 0.1, 1e4);
-  o.ball = n.get<bool>("ball", o.ball);
-  o.ball_xy = parse_vec2(n, "ball_xy", o.ball_xy);
+const ConfigTable<PosterConfig>& poster_keys() {
+  using P = PosterConfig;
+  static const auto t =
+      ConfigTable<P>()
+          .numbers("centre", &P::centre, 3, -1e5, 1e5, "m", "centre of the coloured square")
+          .degrees("yaw_deg", &P::yaw, -360, 360, "direction the poster faces (its normal)")
+          .number("side_m", &P::side_m, 0.01, 10, "m", "side of the coloured square")
+          .number("border_m", &P::border_m, 0, 10, "m", "white border around it")
+          .numbers("colour_bgr", &P::colour_bgr, 3, 0, 255, "", "colour of the square, BGR")
+          .section("motion", &P::motion, motion_keys(), "a moving target (default: static)");
+  return t;
 }
 
-void parse_motion(const ConfigNode& n, sim::Motion& m) {
-  if (!n.defined()) return;
-  n.check_keys({"velocity", "amplitude", "period_s", "start_s", "stop_s"});
-  m.velocity = parse_vec2(n, "velocity", m.velocity);
-  m.amplitude = parse_vec2(n, "amplitude", m.amplitude);
-  for (int k = 0; k < 2; ++k)
-    require(std::abs(m.velocity[k]) <= 100 && std::abs(m.amplitude[k]) <= 1000,
-            "{}: motion velocity must be within +-100 m/s and amplitude within +-1000 m",
-            n.where());
-  m.period_s = n.number("period_s", m.period_s, 0, 1e5);
-  m.start_s = n.number("start_s", m.start_s, 0, 1e5);
-  if (n.has("stop_s")) m.stop_s = n.number("stop_s", 0.0, 0, 1e5);
-  require(m.amplitude.isZero(0.0) || m.period_s > 0,
-          "{}: a motion 'amplitude' needs 'period_s' > 0", n.where());
-  require(m.stop_s > m.start_s, "{}: motion 'stop_s' must be after 'start_s'", n.where());
+const ConfigTable<BoxConfig>& box_keys() {
+  using B = BoxConfig;
+  static const auto t =
+      ConfigTable<B>()
+          .numbers("centre", &B::centre, 3, -1e5, 1e5, "m", "centre of the box")
+          .numbers("size", &B::size, 3, 0, 1e5, "m", "extent along its x, y, z")
+          .degrees("yaw_deg", &B::yaw, -360, 360, "rotation about the vertical")
+          .choice("texture", &B::texture, kTextures, "surface texture")
+          .check([](const ConfigNode& n, const B& b) {
+            require(b.size.minCoeff() > 0, "{}: box size must be positive", n.where());
+          });
+  return t;
 }
 
-void parse_world(const ConfigNode& n, WorldConfig& w) {
-  if (!n.defined()) return;
-  n.check_keys({"type", "outdoor", "floor_size_m", "floor_texture", "floor_tile_m", "walls",
-                "room_size_m", "wall_height_m", "wall_texture", "posters", "boxes", "planes",
-                "texture_seed"});
-  w.type = n.choice("type", w.type, {"room", "outdoor"});
-  require(w.type == "outdoor" || !n.has("outdoor"),
-          "{}: 'world.outdoor' needs 'world.type: outdoor'", n.where());
-  parse_outdoor(n.child("outdoor"), w.outdoor);
-  w.floor_size_m = n.number("floor_size_m", w.floor_size_m, 0.5, 1000);
-  w.floor_texture =
-      n.choice("floor_texture", w.floor_texture, {"grass", "checker", "random", "solid"});
-  w.floor_tile_m = n.number("floor_tile_m", w.floor_tile_m, 0.01, 100);
-  w.walls = n.get<bool>("walls", w.walls);
-  w.room_size_m = n.number("room_size_m", w.room_size_m, 0.5, 1000);
-  w.wall_height_m = n.number("wall_height_m", w.wall_height_m, 0.1, 100);
-  w.wall_texture =
-      n.choice("wall_texture", w.wall_texture, {"brick", "random", "checker", "solid"});
-  w.texture_seed = n.integer("texture_seed", w.texture_seed);
-  if (n.has("posters")) {
-    const ConfigNode list = n.child("posters");
-    require(list.is_sequence(), "{}: 'world.posters' must be a list", list.where());
-    w.posters.clear();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const ConfigNode p = list.at(i);
-      p.check_keys({"centre", "yaw_deg", "side_m", "border_m", "colour_bgr", "motion"});
-      PosterConfig c;
-      c.centre = parse_vec3(p, "centre", c.centre);
-      c.yaw = deg2rad(p.number("yaw_deg", geometry::rad2deg(c.yaw), -360, 360));
-      c.side_m = p.number("side_m", c.side_m, 0.01, 10);
-      c.border_m = p.number("border_m", c.border_m, 0, 10);
-      const auto col = p.numbers("colour_bgr", {0, 0, 220}, 3);
-      for (int k = 0; k < 3; ++k) {
-        require(col[k] >= 0 && col[k] <= 255, "{}: colour_bgr values must be 0..255", p.where());
-        c.colour_bgr[k] = static_cast<int>(col[k]);
-      }
-      parse_motion(p.child("motion"), c.motion);
-      w.posters.push_back(c);
-    }
-  }
-  if (n.has("boxes")) {
-    const ConfigNode list = n.child("boxes");
-    require(list.is_sequence(), "{}: 'world.boxes' must be a list", list.where());
-    w.boxes.clear();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const ConfigNode b = list.at(i);
-      b.check_keys({"centre", "size", "yaw_deg", "texture"});
-      BoxConfig c;
-      c.centre = parse_vec3(b, "centre", c.centre);
-      c.size = parse_vec3(b, "size", c.size);
-      require(c.size.minCoeff() > 0, "{}: box size must be positive", b.where());
-      c.yaw = deg2rad(b.number("yaw_deg", 0.0, -360, 360));
-      c.texture = b.choice("texture", c.texture, {"brick", "random", "checker", "solid"});
-      w.boxes.push_back(c);
-    }
-  }
-  if (n.has("planes")) {
-    const ConfigNode list = n.child("planes");
-    require(list.is_sequence(), "{}: 'world.planes' must be a list", list.where());
-    w.planes.clear();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const ConfigNode p = list.at(i);
-      p.check_keys({"centre", "yaw_deg", "size", "texture", "tile_m"});
-      PlaneConfig c;
-      c.centre = parse_vec3(p, "centre", c.centre);
-      c.yaw = deg2rad(p.number("yaw_deg", geometry::rad2deg(c.yaw), -360, 360));
-      const auto size = p.numbers("size", {c.width_m, c.height_m}, 2);
-      require(size[0] > 0 && size[1] > 0, "{}: plane size must be positive", p.where());
-      c.width_m = size[0];
-      c.height_m = size[1];
-      c.texture = p.choice("texture", c.texture, {"brick", "random", "checker", "solid", "grass"});
-      c.tile_m = p.number("tile_m", c.tile_m, 0.01, 1000);
-      w.planes.push_back(c);
-    }
-  }
+const ConfigTable<PlaneConfig>& plane_keys() {
+  using P = PlaneConfig;
+  static const auto t =
+      ConfigTable<P>()
+          .numbers("centre", &P::centre, 3, -1e5, 1e5, "m", "centre of the plane")
+          .degrees("yaw_deg", &P::yaw, -360, 360, "direction the textured side faces")
+          .custom(
+              "size",
+              {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2},
+               {"maxItems", 2}},
+              "m", "width and height",
+              [](const ConfigNode& n, const std::string& key, P& p) {
+                const auto size = n.numbers(key, {p.width_m, p.height_m}, 2);
+                require(size[0] > 0 && size[1] > 0, "{}: plane size must be positive",
+                        n.where());
+                p.width_m = size[0];
+                p.height_m = size[1];
+              },
+              [](const P& p) { return nlohmann::ordered_json{p.width_m, p.height_m}; })
+          .choice("texture", &P::texture, {"brick", "random", "checker", "solid", "grass"},
+                  "surface texture")
+          .number("tile_m", &P::tile_m, 0.01, 1000, "m", "one texture repetition per this");
+  return t;
 }
 
-void parse_camera(const ConfigNode& n, CameraConfig& c) {
-  if (!n.defined()) return;
-  n.check_keys({"width", "height", "fx", "fy", "cx", "cy", "hfov_deg", "distortion", "mount",
-                "noise_sigma", "supersample", "latency_frames", "mipmaps"});
-  auto& K = c.intrinsics;
-  const int old_w = K.width, old_h = K.height;
-  K.width = n.integer("width", K.width);
-  K.height = n.integer("height", K.height);
-  require(K.width > 0 && K.height > 0 && K.width <= 8192 && K.height <= 8192,
-          "{}: camera size {}x{} is impossible (expected 1..8192 pixels each way)", n.where(),
-          K.width, K.height);
-  if (K.width != old_w || K.height != old_h) {
-    // Keep the field of view when only the size changes.
-    K = K.scaled(K.width, K.height);
-  }
-  if (n.has("hfov_deg")) {
-    const double hfov = deg2rad(n.number("hfov_deg", 60, 1, 170));
-    K.fx = K.fy = 0.5 * K.width / std::tan(0.5 * hfov);
-  }
-  K.fx = n.number("fx", K.fx, 1e-3, 1e6);
-  K.fy = n.number("fy", K.fy, 1e-3, 1e6);
-  K.cx = n.number("cx", 0.5 * K.width - 0.5, -1e5, 1e5);
-  K.cy = n.number("cy", 0.5 * K.height - 0.5, -1e5, 1e5);
-  const auto d = n.numbers("distortion", {0, 0, 0, 0, 0}, 5);
-  for (int i = 0; i < 5; ++i) c.distortion.k[i] = d[i];
-  c.mount = parse_mount(n.child("mount"), c.mount);
-  c.noise_sigma = n.number("noise_sigma", c.noise_sigma, 0, 100);
-  c.supersample = n.integer("supersample", c.supersample, 1, 4);
-  c.latency_frames = n.integer("latency_frames", c.latency_frames, 0, 100);
-  c.mipmaps = n.get<bool>("mipmaps", c.mipmaps);
+const ConfigTable<WorldConfig>& world_keys() {
+  using W = WorldConfig;
+  static const auto t =
+      ConfigTable<W>()
+          .choice("type", &W::type, {"room", "outdoor"},
+                  "room (floor, walls, posters, boxes, planes) or outdoor terrain")
+          .section("outdoor", &W::outdoor, outdoor_keys(), "the terrain of type outdoor")
+          .number("floor_size_m", &W::floor_size_m, 0.5, 1000, "m", "side of the square floor")
+          .choice("floor_texture", &W::floor_texture, {"grass", "checker", "random", "solid"},
+                  "floor texture")
+          .number("floor_tile_m", &W::floor_tile_m, 0.01, 100, "m",
+                  "one floor texture repetition per this")
+          .flag("walls", &W::walls, "four walls around the room")
+          .number("room_size_m", &W::room_size_m, 0.5, 1000, "m", "side of the square room")
+          .number("wall_height_m", &W::wall_height_m, 0.1, 100, "m", "height of the walls")
+          .choice("wall_texture", &W::wall_texture, kTextures, "wall texture")
+          .list("posters", &W::posters, poster_keys(), "coloured square targets")
+          .list("boxes", &W::boxes, box_keys(), "textured boxes (obstacles)")
+          .list("planes", &W::planes, plane_keys(), "vertical textured planes (walls, panels)")
+          .integer("texture_seed", &W::texture_seed, std::numeric_limits<int>::min(), kIntMax,
+                   "", "seed of the procedural textures")
+          .check([](const ConfigNode& n, const W& w) {
+            require(w.type == "outdoor" || !n.has("outdoor"),
+                    "{}: 'world.outdoor' needs 'world.type: outdoor'", n.where());
+          });
+  return t;
 }
 
-void parse_robot(const ConfigNode& n, Scenario& s) {
-  if (!n.defined()) return;
-  n.check_keys(
-      {"wheel_radius", "axle_length", "max_wheel_speed", "max_wheel_accel", "start", "odometry"});
-  auto& d = s.drive;
-  d.wheel_radius = n.number("wheel_radius", d.wheel_radius, 1e-3, 10);
-  d.axle_length = n.number("axle_length", d.axle_length, 1e-3, 10);
-  d.max_wheel_speed = n.number("max_wheel_speed", d.max_wheel_speed, 1e-3, 1e4);
-  d.max_wheel_accel = n.number("max_wheel_accel", d.max_wheel_accel, 1e-3, 1e5);
-  s.start = parse_pose(n.child("start"), s.start);
-  if (n.has("odometry")) {
-    const ConfigNode o = n.child("odometry");
-    o.check_keys({"wheel_speed_sigma", "slip_left", "slip_right", "radius_error"});
-    s.odometry.wheel_speed_sigma = o.number("wheel_speed_sigma", 0.0, 0, 1);
-    s.odometry.slip_left = o.number("slip_left", 0.0, -0.99, 0.99);
-    s.odometry.slip_right = o.number("slip_right", 0.0, -0.99, 0.99);
-    s.odometry.radius_error = o.number("radius_error", 0.0, -0.5, 0.5);
-  }
+const ConfigTable<CameraConfig>& camera_keys() {
+  using C = CameraConfig;
+  const nlohmann::ordered_json size = {{"type", "integer"}, {"minimum", 1}, {"maximum", 8192}};
+  const nlohmann::ordered_json pixel = {{"type", "number"}, {"minimum", -1e5}, {"maximum", 1e5}};
+  static const auto t =
+      ConfigTable<C>()
+          // Read together: a new size keeps the field of view.
+          .custom("width", size, "px", "image width (a new size keeps the field of view)",
+                  [](const ConfigNode& n, const std::string&, C& c) {
+                    auto& K = c.intrinsics;
+                    const int w = n.integer("width", K.width), h = n.integer("height", K.height);
+                    require(w > 0 && h > 0 && w <= 8192 && h <= 8192,
+                            "{}: camera size {}x{} is impossible (expected 1..8192 pixels each "
+                            "way)",
+                            n.where(), w, h);
+                    if (w != K.width || h != K.height) K = K.scaled(w, h);
+                  },
+                  [](const C& c) { return nlohmann::ordered_json(c.intrinsics.width); })
+          .custom("height", size, "px", "image height (read with width)",
+                  [](const ConfigNode&, const std::string&, C&) {},
+                  [](const C& c) { return nlohmann::ordered_json(c.intrinsics.height); })
+          .custom("hfov_deg", {{"type", "number"}, {"minimum", 1}, {"maximum", 170}}, "deg",
+                  "horizontal field of view: sets fx = fy",
+                  [](const ConfigNode& n, const std::string& key, C& c) {
+                    if (!n.has(key)) return;
+                    const double hfov = deg2rad(n.number(key, 60, 1, 170));
+                    c.intrinsics.fx = c.intrinsics.fy = 0.5 * c.intrinsics.width / std::tan(0.5 * hfov);
+                  })
+          .number("fx", [](C& c) -> double& { return c.intrinsics.fx; }, 1e-3, 1e6, "px",
+                  "focal length in x")
+          .number("fy", [](C& c) -> double& { return c.intrinsics.fy; }, 1e-3, 1e6, "px",
+                  "focal length in y")
+          .custom("cx", pixel, "px", "principal point x",
+                  [](const ConfigNode& n, const std::string& key, C& c) {
+                    c.intrinsics.cx = n.number(key, 0.5 * c.intrinsics.width - 0.5, -1e5, 1e5);
+                  })
+          .default_from("the image centre, (width - 1) / 2")
+          .custom("cy", pixel, "px", "principal point y",
+                  [](const ConfigNode& n, const std::string& key, C& c) {
+                    c.intrinsics.cy = n.number(key, 0.5 * c.intrinsics.height - 0.5, -1e5, 1e5);
+                  })
+          .default_from("the image centre, (height - 1) / 2")
+          .numbers("distortion", [](C& c) -> auto& { return c.distortion.k; }, 5, -kInf, kInf, "",
+                   "Brown-Conrady k1, k2, p1, p2, k3 (OpenCV order)")
+          .section("mount", &C::mount, mount_keys(), "where the camera sits on the robot")
+          .number("noise_sigma", &C::noise_sigma, 0, 100, "grey levels", "Gaussian pixel noise")
+          .integer("supersample", &C::supersample, 1, 4, "", "rendering samples per pixel side")
+          .integer("latency_frames", &C::latency_frames, 0, 100, "frames",
+                   "frames delivered this many frames late")
+          .flag("mipmaps", &C::mipmaps, "mip-mapped textures (no aliasing far away)");
+  return t;
 }
 
-void parse_faults(const ConfigNode& n, Scenario& s) {
-  if (!n.defined()) return;
-  n.check_keys({"drop_probability", "drop_burst_frames", "latency_spike_probability",
-                "latency_spike_frames", "blur_probability", "blur_px", "noise_burst_probability",
-                "noise_burst_sigma", "command_loss_probability"});
-  auto& c = s.camera_faults;
-  c.drop_probability = n.number("drop_probability", c.drop_probability, 0, 0.99);
-  c.drop_burst_frames = n.integer("drop_burst_frames", c.drop_burst_frames, 1, 10000);
-  c.latency_spike_probability =
-      n.number("latency_spike_probability", c.latency_spike_probability, 0, 0.99);
-  c.latency_spike_frames = n.integer("latency_spike_frames", c.latency_spike_frames, 1, 1000);
-  c.blur_probability = n.number("blur_probability", c.blur_probability, 0, 0.99);
-  c.blur_px = n.number("blur_px", c.blur_px, 1, 200);
-  c.noise_burst_probability =
-      n.number("noise_burst_probability", c.noise_burst_probability, 0, 0.99);
-  c.noise_burst_sigma = n.number("noise_burst_sigma", c.noise_burst_sigma, 0, 255);
-  s.robot_faults.command_loss_probability =
-      n.number("command_loss_probability", s.robot_faults.command_loss_probability, 0, 0.99);
+const ConfigTable<robot::DiffDriveParams>& drive_keys() {
+  using D = robot::DiffDriveParams;
+  static const auto t =
+      ConfigTable<D>()
+          .number("wheel_radius", &D::wheel_radius, 1e-3, 10, "m", "wheel radius")
+          .number("axle_length", &D::axle_length, 1e-3, 10, "m",
+                  "distance between the wheel contact points")
+          .number("max_wheel_speed", &D::max_wheel_speed, 1e-3, 1e4, "rad/s", "wheel speed limit")
+          .number("max_wheel_accel", &D::max_wheel_accel, 1e-3, 1e5, "rad/s^2",
+                  "wheel acceleration limit");
+  return t;
 }
 
-void parse_safety(const ConfigNode& n, robot::SafetyFilter::Options& o) {
-  if (!n.defined()) return;
-  n.check_keys({"max_v", "max_omega", "max_accel_v", "max_accel_omega", "watchdog_timeout_s"});
-  o.max_v = n.number("max_v", o.max_v, 1e-6, 100);
-  o.max_omega = n.number("max_omega", o.max_omega, 1e-6, 100);
-  o.max_accel_v = n.number("max_accel_v", o.max_accel_v, 1e-6, 1000);
-  o.max_accel_omega = n.number("max_accel_omega", o.max_accel_omega, 1e-6, 1000);
-  o.watchdog_timeout_s = n.number("watchdog_timeout_s", o.watchdog_timeout_s, 1e-3, 1000);
+const ConfigTable<robot::OdometryNoise>& odometry_keys() {
+  using O = robot::OdometryNoise;
+  static const auto t =
+      ConfigTable<O>()
+          .number("wheel_speed_sigma", &O::wheel_speed_sigma, 0, 1, "",
+                  "fractional noise of each wheel's measured speed")
+          .number("slip_left", &O::slip_left, -0.99, 0.99, "",
+                  "fraction of the left wheel's rotation lost to slip")
+          .number("slip_right", &O::slip_right, -0.99, 0.99, "",
+                  "fraction of the right wheel's rotation lost to slip")
+          .number("radius_error", &O::radius_error, -0.5, 0.5, "",
+                  "fractional error of the wheel radius the odometry assumes");
+  return t;
+}
+
+const ConfigTable<Scenario>& robot_keys() {
+  static const auto t =
+      ConfigTable<Scenario>()
+          .keys_of(&Scenario::drive, drive_keys())
+          .section("start", &Scenario::start, pose_keys(), "the robot's pose at t = 0")
+          .section("odometry", &Scenario::odometry, odometry_keys(), "wheel odometry errors");
+  return t;
+}
+
+const ConfigTable<robot::SafetyFilter::Options>& safety_keys() {
+  using O = robot::SafetyFilter::Options;
+  static const auto t =
+      ConfigTable<O>()
+          .number("max_v", &O::max_v, 1e-6, 100, "m/s", "forward speed limit of every command")
+          .number("max_omega", &O::max_omega, 1e-6, 100, "rad/s", "turn rate limit")
+          .number("max_accel_v", &O::max_accel_v, 1e-6, 1000, "m/s^2", "acceleration limit")
+          .number("max_accel_omega", &O::max_accel_omega, 1e-6, 1000, "rad/s^2",
+                  "angular acceleration limit")
+          .number("watchdog_timeout_s", &O::watchdog_timeout_s, 1e-3, 1000, "s",
+                  "the robot stops when the newest observation is older than this");
+  return t;
+}
+
+const ConfigTable<sim::CameraFaults>& camera_fault_keys() {
+  using F = sim::CameraFaults;
+  static const auto t =
+      ConfigTable<F>()
+          .number("drop_probability", &F::drop_probability, 0, 0.99, "",
+                  "per frame: a burst of dropped frames starts")
+          .integer("drop_burst_frames", &F::drop_burst_frames, 1, 10000, "frames",
+                   "frames lost per drop")
+          .number("latency_spike_probability", &F::latency_spike_probability, 0, 0.99, "",
+                  "per frame: a latency spike starts")
+          .integer("latency_spike_frames", &F::latency_spike_frames, 1, 1000, "frames",
+                   "a spike delivers frames this many frames old")
+          .number("blur_probability", &F::blur_probability, 0, 0.99, "",
+                  "per frame: horizontal motion blur")
+          .number("blur_px", &F::blur_px, 1, 200, "px", "length of the blur")
+          .number("noise_burst_probability", &F::noise_burst_probability, 0, 0.99, "",
+                  "per frame: a burst of Gaussian noise")
+          .number("noise_burst_sigma", &F::noise_burst_sigma, 0, 255, "grey levels",
+                  "sigma of the noise burst");
+  return t;
+}
+
+const ConfigTable<Scenario>& fault_keys() {
+  static const auto t =
+      ConfigTable<Scenario>()
+          .keys_of(&Scenario::camera_faults, camera_fault_keys())
+          .number(
+              "command_loss_probability",
+              [](Scenario& s) -> double& { return s.robot_faults.command_loss_probability; }, 0,
+              0.99, "", "per command: lost (the robot keeps the last one)");
+  return t;
+}
+
+const ConfigTable<Scenario>& scenario_keys() {
+  using S = Scenario;
+  const nlohmann::ordered_json any_section = {{"type", "object"}};
+  static const auto t =
+      ConfigTable<S>()
+          .custom("name", {{"type", "string"}}, "", "the run's name",
+                  [](const ConfigNode& n, const std::string& key, S& s) {
+                    s.name = n.get<std::string>(
+                        key, std::filesystem::path(n.file()).stem().string());
+                  })
+          .default_from("the file's name")
+          .text("description", &S::description, "one line on what the scenario shows")
+          .custom("system", {{"type", "string"}}, "", "the system that runs (`visnav systems`)",
+                  [](const ConfigNode& n, const std::string& key, S& s) {
+                    s.system = n.get<std::string>(key, s.system);
+                    find_system(s.system, n.where(key));  // names the known ones otherwise
+                  },
+                  [](const S& s) { return nlohmann::ordered_json(s.system); })
+          .section("run", &S::run, run_keys(), "the run: time step, length, seed, outputs")
+          .section("world", &S::world, world_keys(), "the simulated world")
+          .section("camera", &S::camera, camera_keys(), "the camera and its calibration")
+          .section("robot", std::identity(), robot_keys(), "the robot's drive and start")
+          .section("safety", &S::safety, safety_keys(), "the safety filter on every command")
+          .section("faults", std::identity(), fault_keys(), "injected camera and robot faults")
+          .custom("perception", any_section, "", "the system's perception (its keys below)",
+                  [](const ConfigNode& n, const std::string& key, S& s) {
+                    s.perception_node = n.child(key);
+                  })
+          .custom("controller", any_section, "", "the system's controller (its keys below)",
+                  [](const ConfigNode& n, const std::string& key, S& s) {
+                    s.controller_node = n.child(key);
+                  });
+  return t;
 }
 
 }  // namespace
 
 Scenario parse_scenario(const ConfigNode& root) {
-  root.check_keys({"name", "description", "system", "run", "world", "camera", "robot", "safety",
-                   "faults", "perception", "controller"});
   Scenario s;
   s.source = root.file();
-  s.name = root.get<std::string>("name", std::filesystem::path(root.file()).stem().string());
-  s.description = root.get<std::string>("description", "");
-  s.system = root.get<std::string>("system", s.system);
-  const SystemInfo& system = find_system(s.system, root.where("system"));
-  const ConfigNode run = root.child("run");
-  if (run.defined()) {
-    run.check_keys({"dt", "max_time", "seed", "video", "settle_steps", "success_feature_px",
-                    "lost_timeout_s", "save_frames"});
-    s.run.dt = run.number("dt", s.run.dt, 1e-4, 10);
-    s.run.max_time = run.number("max_time", s.run.max_time, 1e-3, 1e5);
-    s.run.seed = run.integer("seed", s.run.seed, 0);
-    s.run.video = run.get<bool>("video", s.run.video);
-    s.run.settle_steps = run.integer("settle_steps", s.run.settle_steps, 0, 10000);
-    s.run.lost_timeout_s = run.number("lost_timeout_s", s.run.lost_timeout_s, 0, 1e4);
-    s.run.success_feature_px = run.number("success_feature_px", s.run.success_feature_px, 0, 1e4);
-    s.run.save_frames = run.get<bool>("save_frames", s.run.save_frames);
-  }
-  parse_world(root.child("world"), s.world);
-  parse_camera(root.child("camera"), s.camera);
-  parse_robot(root.child("robot"), s);
-  parse_safety(root.child("safety"), s.safety);
-  parse_faults(root.child("faults"), s);
+  scenario_keys().read(root, s);
   s.safety.drive = s.drive;
-  s.perception_node = root.child("perception");
-  s.controller_node = root.child("controller");
-  s.config = system.parse(s);
+  s.config = find_system(s.system).parse(s);
   return s;
+}
+
+nlohmann::ordered_json scenario_schema(const std::string& system) {
+  static const Scenario defaults;
+  nlohmann::ordered_json schema = scenario_keys().schema(defaults);
+  auto& props = schema["properties"];
+  const auto sections = [&](const SystemInfo& info, nlohmann::ordered_json& into) {
+    const nlohmann::ordered_json own =
+        info.schema ? info.schema()
+                    : nlohmann::ordered_json{{"perception", {{"type", "object"}}},
+                                             {"controller", {{"type", "object"}}}};
+    for (const char* key : {"perception", "controller"}) {
+      nlohmann::ordered_json p = own.at(key);
+      p["description"] = fmt::format("the {} of {}", key, info.name);
+      into[key] = std::move(p);
+    }
+  };
+  if (!system.empty()) {
+    const SystemInfo& info = find_system(system);
+    props["system"]["const"] = info.name;
+    sections(info, props);
+  } else {
+    props["system"]["enum"] = nlohmann::ordered_json::array();
+    nlohmann::ordered_json cases = nlohmann::ordered_json::array();
+    for (const SystemInfo& info : systems()) {
+      props["system"]["enum"].push_back(info.name);
+      nlohmann::ordered_json then = {{"properties", nlohmann::ordered_json::object()}};
+      sections(info, then["properties"]);
+      cases.push_back({{"if", {{"properties", {{"system", {{"const", info.name}}}}},
+                               {"required", {"system"}}}},
+                       {"then", then}});
+      // An absent `system` is the default one.
+      if (info.name == defaults.system)
+        cases.push_back({{"if", {{"not", {{"required", {"system"}}}}}}, {"then", then}});
+    }
+    schema["allOf"] = std::move(cases);
+  }
+  nlohmann::ordered_json out = {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+                                {"title", system.empty() ? "visnav scenario"
+                                                         : "visnav scenario of " + system}};
+  out.update(schema);
+  return out;
+}
+
+std::string scenario_keys_markdown() {
+  const nlohmann::ordered_json schema = scenario_keys().schema(Scenario());
+  std::string out =
+      "<!-- Generated by `visnav schema --markdown` from the parser's tables; "
+      "tests/runtime/schema_test checks that it matches. Do not edit. -->\n"
+      "# Scenario keys\n\n"
+      "Every key a scenario file may hold: its type, range, unit, default and meaning. An unknown "
+      "key is an error naming the file, the line and the nearest valid key; `visnav schema` "
+      "prints the same as a JSON Schema for editors.\n\n## The scenario\n\n";
+  nlohmann::ordered_json top = schema;
+  for (auto& [name, p] : top["properties"].items())
+    if (p.contains("properties")) p = {{"type", "object"}, {"description", p["description"]}};
+  out += config_key_table(top) + "\n";
+  for (const auto& [name, p] : schema["properties"].items())
+    if (p.contains("properties"))
+      out += fmt::format("## `{}`: {}\n\n{}\n", name, p.value("description", ""),
+                         config_key_table(p, name + "."));
+  for (const SystemInfo& info : systems()) {
+    if (!info.schema) continue;
+    const nlohmann::ordered_json own = info.schema();
+    out += fmt::format("## System `{}`\n\n{} ([{}]({})).\n\n", info.name, info.description,
+                       info.docs, info.docs.substr(info.docs.find('/') + 1));
+    for (const char* key : {"perception", "controller"})
+      out += fmt::format("### `{}`\n\n{}\n", key,
+                         config_key_table(own.at(key), std::string(key) + "."));
+  }
+  return out;
 }
 
 ConfigNode load_scenario_node(const std::string& path, const std::vector<std::string>& overrides) {

@@ -10,6 +10,7 @@
 #include "visnav/camera/pinhole.hpp"
 #include "visnav/control/backstepping.hpp"
 #include "visnav/core/config.hpp"
+#include "visnav/core/config_table.hpp"
 #include "visnav/geometry/pose2.hpp"
 #include "visnav/planning/path_smoothing.hpp"
 #include "visnav/robot/camera_mount.hpp"
@@ -117,20 +118,32 @@ struct Scenario {
   std::any config;
 };
 
-/// A pose section {x, y, theta_deg} (strict keys); `fallback` where absent. For systems' parsers.
-geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback);
+// Keys every system may use in its own sections (ConfigTable::section, keys_of).
+/// A pose {x, y, theta_deg}.
+const ConfigTable<geometry::Pose2>& pose_keys();
+/// A planned-path follower's speed profile: max_v, max_accel, max_lateral_accel.
+const ConfigTable<planning::SpeedProfileOptions>& speed_profile_keys();
+/// Its backstepping tracker: zeta, g.
+const ConfigTable<control::BacksteppingGains>& backstepping_keys();
+/// A camera mount {position, pitch_deg, yaw_deg}.
+const ConfigTable<robot::CameraMount>& mount_keys();
 
-/// The speed profile and backstepping gains of a planned-path follower from the keys max_v,
-/// max_accel, max_lateral_accel, zeta and g of `node` (the caller checks its keys; an absent key
-/// keeps the value). For systems' parsers.
+// TEMPORARY (until every system declares its keys): the old readers, through the tables.
+geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback);
 void parse_path_tracking(const ConfigNode& node, planning::SpeedProfileOptions& speed,
                          control::BacksteppingGains& gains);
+robot::CameraMount parse_mount(const ConfigNode& node, const robot::CameraMount& fallback);
 
 /// A list of at least two [x, y] waypoints (finite). For systems' parsers.
 std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list);
-/// A camera mount section {position, pitch_deg, yaw_deg} (strict keys; absent angles are 0);
-/// `fallback` where the section is absent.
-robot::CameraMount parse_mount(const ConfigNode& node, const robot::CameraMount& fallback);
+
+/// The JSON Schema (draft 2020-12) of a scenario file of `system`, or of any system when empty
+/// (its perception and controller then chosen by the value of `system`). From the same tables as
+/// the parser: each key with its type, range, unit, default and doc.
+nlohmann::ordered_json scenario_schema(const std::string& system = "");
+/// The key reference (docs/scenario-keys.md): a table per common section, then each system's
+/// perception and controller, from the same schema.
+std::string scenario_keys_markdown();
 
 /// Parses a scenario (a loaded root node, after --set overrides were applied).
 Scenario parse_scenario(const ConfigNode& root);

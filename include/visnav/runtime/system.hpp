@@ -11,6 +11,7 @@
 #include <any>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ struct SystemInfo {
   /// Parses the system's own scenario sections (`perception`, `controller`) strictly, after the
   /// common ones; the result is kept in Scenario::config. Throws visnav::Error on bad input.
   std::function<std::any(const Scenario&)> parse;
+  /// The JSON Schema of those sections, {"perception": {...}, "controller": {...}}, from the
+  /// tables the parser reads them with (scenario_schema, `visnav schema`).
+  std::function<nlohmann::ordered_json()> schema;
   /// The simulated pipeline (world, simulated devices, the system's parts).
   std::function<std::unique_ptr<Pipeline>(const Scenario&)> simulate;
   /// Perception and controller on real frames (`visnav drive`), from the scenario (whose camera

@@ -73,3 +73,12 @@ if(TARGET visnav_python)
       ENVIRONMENT "PYTHONPATH=${VISNAV_PYTHON_DIR};VISNAV_CLI=$<TARGET_FILE:visnav>;VISNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+# `visnav schema` validates every built-in scenario and rejects mutated ones, checked by a real
+# JSON Schema validator (python3-jsonschema), as an editor would use it.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME schema.validates_builtin_scenarios
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate_scenarios.py
+          $<TARGET_FILE:visnav> ${PROJECT_SOURCE_DIR}/scenarios)
+set_tests_properties(schema.validates_builtin_scenarios PROPERTIES LABELS integration TIMEOUT 600
+  ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")

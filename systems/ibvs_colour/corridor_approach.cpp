@@ -28,31 +28,38 @@ double box_distance(const BoxConfig& b, const Eigen::Vector2d& p) {
 
 }  // namespace
 
-std::optional<ApproachConfig> parse_approach(const ConfigNode& n) {
-  if (!n.defined()) return std::nullopt;
-  n.check_keys({"end", "resolution_m", "clearance_m", "cost_decay", "clearance_weight",
-                "control_spacing_m", "max_v", "max_accel", "max_lateral_accel", "zeta", "g",
-                "robot_radius_m", "handover_tolerance_m", "detect_frames", "handover_timeout_s"});
-  ApproachConfig c;
-  if (!n.has("end"))
-    fail("{}: missing required key 'end' ([x, y] where the servo takes over)", n.where());
-  const std::vector<double> end = n.numbers("end", {}, 2);
-  c.end = {end[0], end[1]};
-  c.resolution_m = n.number("resolution_m", c.resolution_m, 0.01, 1.0);
-  c.costmap.clearance_m = n.number("clearance_m", c.costmap.clearance_m, 0, 5);
-  c.costmap.cost_decay_per_m = n.number("cost_decay", c.costmap.cost_decay_per_m, 0, 100);
-  c.costmap.unknown_traversable = false;  // the map is the known layout: nothing is unknown
-  c.clearance_weight = n.number("clearance_weight", c.clearance_weight, 0, 1000);
-  c.control_spacing_m = n.number("control_spacing_m", c.control_spacing_m, 0, 100);
-  parse_path_tracking(n, c.speed, c.gains);
-  c.robot_radius_m = n.number("robot_radius_m", c.robot_radius_m, 0, 5);
-  c.handover.tolerance_m = n.number("handover_tolerance_m", c.handover.tolerance_m, 0.001, 10);
-  c.handover.detect_frames = n.integer("detect_frames", c.handover.detect_frames, 1, 1000);
-  c.handover.timeout_s = n.number("handover_timeout_s", c.handover.timeout_s, 0, 1e4);
-  c.costmap.validate();
-  c.speed.validate();
-  c.gains.validate();
-  return c;
+const ConfigTable<ApproachConfig>& approach_keys() {
+  using A = ApproachConfig;
+  static const auto t =
+      ConfigTable<A>()
+          .numbers("end", &A::end, 2, -1e5, 1e5, "m", "where the servo takes over, [x, y]")
+          .required()
+          .number("resolution_m", &A::resolution_m, 0.01, 1.0, "m", "map cell size")
+          .number("clearance_m", [](A& a) -> double& { return a.costmap.clearance_m; }, 0, 5,
+                  "m", "inflation: cells closer than this to a wall cost more")
+          .number("cost_decay", [](A& a) -> double& { return a.costmap.cost_decay_per_m; }, 0,
+                  100, "1/m", "how fast the inflation cost decays with distance")
+          .number("clearance_weight", &A::clearance_weight, 0, 1000, "",
+                  "A*'s weight of the inflation cost")
+          .number("control_spacing_m", &A::control_spacing_m, 0, 100, "m",
+                  "B-spline control points this far apart along the A* path (0: pruned path)")
+          .keys_of(&A::speed, speed_profile_keys())
+          .keys_of(&A::gains, backstepping_keys())
+          .number("robot_radius_m", &A::robot_radius_m, 0, 5, "m",
+                  "a true clearance below this is a collision")
+          .number("handover_tolerance_m",
+                  [](A& a) -> double& { return a.handover.tolerance_m; }, 0.001, 10, "m",
+                  "hand over to the servo within this of `end`...")
+          .integer("detect_frames", [](A& a) -> int& { return a.handover.detect_frames; }, 1,
+                   1000, "frames", "...once the target has been seen this many frames")
+          .number("handover_timeout_s", [](A& a) -> double& { return a.handover.timeout_s; }, 0,
+                  1e4, "s", "the approach fails when no handover happens in this time")
+          .check([](const ConfigNode&, const A& a) {
+            a.costmap.validate();
+            a.speed.validate();
+            a.gains.validate();
+          });
+  return t;
 }
 
 mapping::Grid rasterise_world(const WorldConfig& w, double res) {

@@ -27,11 +27,16 @@
 
 namespace visnav::systems {
 
-/// `controller.approach` of an ibvs-colour scenario (strict keys, see parse_approach()).
+/// `controller.approach` of an ibvs-colour scenario (its keys: approach_keys()).
 struct ApproachConfig {
   Eigen::Vector2d end{0.0, 0.0};     ///< `end: [x, y]`: where the servo takes over
   double resolution_m = 0.05;        ///< map cells
-  planning::CostmapOptions costmap;  ///< `clearance_m`, `cost_decay`
+  /// `clearance_m`, `cost_decay`; the map is the known layout: nothing is unknown.
+  planning::CostmapOptions costmap = [] {
+    planning::CostmapOptions o;
+    o.unknown_traversable = false;
+    return o;
+  }();
   double clearance_weight = 1.0;     ///< A*'s weight of the inflation cost
   /// B-spline control points every this many metres of the A* path (which the inflation cost
   /// keeps on the corridor's middle line); 0: line-of-sight pruning, which cuts across.
@@ -44,8 +49,8 @@ struct ApproachConfig {
   control::HandoverOptions handover;
 };
 
-/// Parses `controller.approach` (absent: no approach).
-std::optional<ApproachConfig> parse_approach(const ConfigNode& node);
+/// The keys of `controller.approach`.
+const ConfigTable<ApproachConfig>& approach_keys();
 
 /// The world's known layout as an occupancy grid: cells whose centre lies within half a cell of
 /// a box's footprint, or outside the room's walls, are occupied; the rest free. It covers the

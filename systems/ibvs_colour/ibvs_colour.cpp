@@ -16,68 +16,105 @@ namespace {
 using Depth = control::IbvsController::Depth;
 using Interaction = control::IbvsController::Interaction;
 
-void parse_perception(const Scenario& s, const ConfigNode& n, IbvsPerceptionConfig& p) {
-  if (!n.defined()) return;
-  n.check_keys({"hsv_ranges", "min_area_px", "subpixel", "calibration"});
-  // An empty name means none (e.g. `--set perception.calibration=` to make the file itself).
-  if (const std::string file = n.get<std::string>("calibration", ""); !file.empty()) {
-    p.calibration = read_scenario_calibration(s, file);
-    LensCorrection(p.calibration, s.camera, file);  // checks the size now, before any run
-  }
-  if (n.has("hsv_ranges")) {
-    const ConfigNode list = n.child("hsv_ranges");
-    require(list.is_sequence() && list.size() > 0,
-            "{}: 'perception.hsv_ranges' must be a non-empty list of [h_lo, s_lo, v_lo, h_hi, "
-            "s_hi, v_hi]",
-            list.where());
-    p.hsv_ranges.clear();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const ConfigNode r = list.at(i);
-      require(r.is_sequence() && r.size() == 6,
-              "{}: each HSV range must be [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi]", r.where());
-      std::array<double, 6> a{};
-      for (std::size_t k = 0; k < 6; ++k) {
-        a[k] = r.at(k).value<double>();
-        const double hi = (k % 3 == 0) ? 180 : 255;
-        require(a[k] >= 0 && a[k] <= hi, "{}: HSV value {} out of range [0, {}]", r.where(), a[k],
-                hi);
-      }
-      p.hsv_ranges.push_back(a);
-    }
-  }
-  p.min_area_px = n.integer("min_area_px", p.min_area_px, 1, 1 << 24);
-  p.subpixel = n.get<bool>("subpixel", p.subpixel);
+const ConfigTable<IbvsPerceptionConfig>& perception_keys() {
+  using P = IbvsPerceptionConfig;
+  const nlohmann::ordered_json range = {{"type", "array"},
+                                        {"items", {{"type", "number"}, {"minimum", 0}}},
+                                        {"minItems", 6},
+                                        {"maxItems", 6}};
+  static const auto t =
+      ConfigTable<P>()
+          .custom(
+              "hsv_ranges", {{"type", "array"}, {"items", range}, {"minItems", 1}}, "",
+              "the target's colour: HSV ranges [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi] (H 0..180)",
+              [](const ConfigNode& n, const std::string& key, P& p) {
+                if (!n.has(key)) return;
+                const ConfigNode list = n.child(key);
+                require(list.is_sequence() && list.size() > 0,
+                        "{}: 'perception.hsv_ranges' must be a non-empty list of [h_lo, s_lo, "
+                        "v_lo, h_hi, s_hi, v_hi]",
+                        list.where());
+                p.hsv_ranges.clear();
+                for (std::size_t i = 0; i < list.size(); ++i) {
+                  const ConfigNode r = list.at(i);
+                  require(r.is_sequence() && r.size() == 6,
+                          "{}: each HSV range must be [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi]",
+                          r.where());
+                  std::array<double, 6> hsv{};
+                  for (std::size_t k = 0; k < 6; ++k) hsv[k] = r.at(k).value<double>();
+                  require_hsv(r, hsv);
+                  p.hsv_ranges.push_back(hsv);
+                }
+              },
+              [](const P& p) { return nlohmann::ordered_json(p.hsv_ranges); })
+          .integer("min_area_px", &P::min_area_px, 1, 1 << 24, "px", "smallest blob accepted")
+          .flag("subpixel", &P::subpixel, "refine the corners to subpixel accuracy")
+          .text("calibration", &P::calibration_file,
+                "a `visnav calibrate` file: frames are undistorted with it and the system uses "
+                "its intrinsics (empty: the scenario's true camera)");
+  return t;
 }
 
-void parse_controller(const ConfigNode& n, IbvsControllerConfig& c) {
-  if (!n.defined()) return;
-  n.check_keys({"type", "goal", "gain_at_zero", "gain_at_infinity", "slope_at_zero", "depth",
-                "range_noise_m", "interaction", "convergence_px", "convergence_frames",
-                "align_first_px", "stall_time_s", "target_side_m", "pbvs", "approach"});
-  c.pbvs_first = n.choice("type", "ibvs", {"ibvs", "pbvs-ibvs"}) == "pbvs-ibvs";
-  c.goal = parse_pose(n.child("goal"), c.goal);
-  if (const ConfigNode p = n.child("pbvs"); p.defined()) {
-    p.check_keys(pbvs_option_keys());
-    parse_pbvs_options(p, c.pbvs, c.ekf);
-  }
-  c.gain_at_zero = n.number("gain_at_zero", c.gain_at_zero, 0, 100);
-  c.gain_at_infinity = n.number("gain_at_infinity", c.gain_at_infinity, 0, 100);
-  c.slope_at_zero = n.number("slope_at_zero", c.slope_at_zero, 0, 1e6);
-  const std::string depth = n.choice("depth", "measured", {"measured", "apparent_size", "desired"});
-  c.depth = depth == "measured"        ? Depth::kMeasured
-            : depth == "apparent_size" ? Depth::kApparentSize
-                                       : Depth::kDesired;
-  c.range_noise_m = n.number("range_noise_m", c.range_noise_m, 0, 10);
-  const std::string inter = n.choice("interaction", "current", {"current", "desired", "mean"});
-  c.interaction = inter == "current"   ? Interaction::kCurrent
-                  : inter == "desired" ? Interaction::kDesired
-                                       : Interaction::kMean;
-  c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 1000);
-  c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
-  c.align_first_px = n.number("align_first_px", c.align_first_px, 0, 1e4);
-  c.stall_time_s = n.number("stall_time_s", c.stall_time_s, 0, 1e4);
-  c.target_side_m = n.number("target_side_m", c.target_side_m, 1e-3, 100);
-  c.approach = parse_approach(n.child("approach"));
+const ConfigTable<control::IbvsController::Options>& law_keys() {
+  using O = control::IbvsController::Options;
+  static const auto t =
+      ConfigTable<O>()
+          .number("gain_at_zero", [](O& o) -> double& { return o.gain.gain_at_zero; }, 0, 100,
+                  "1/s", "lambda(0) of the adaptive gain (3.10)")
+          .number("gain_at_infinity", [](O& o) -> double& { return o.gain.gain_at_infinity; }, 0,
+                  100, "1/s", "lambda(infinity) of the adaptive gain")
+          .number("slope_at_zero", [](O& o) -> double& { return o.gain.slope_at_zero; }, 0, 1e6,
+                  "", "lambda'(0): how fast the gain falls from lambda(0)")
+          .named("depth", &O::depth,
+                  {{"measured", Depth::kMeasured},
+                   {"apparent_size", Depth::kApparentSize},
+                   {"desired", Depth::kDesired}},
+                  "the corners' depth Z: the simulator's range finder (one beam along the "
+                  "optical axis), the square's apparent size, or the desired depth")
+          .named("interaction", &O::interaction,
+                  {{"current", Interaction::kCurrent},
+                   {"desired", Interaction::kDesired},
+                   {"mean", Interaction::kMean}},
+                  "interaction matrix at the current, the desired or the mean of both features")
+          .number("convergence_px", &O::convergence_px, 1e-3, 1000, "px",
+                  "converged when the RMS error stays below this...")
+          .integer("convergence_frames", &O::convergence_frames, 1, 10000, "frames",
+                   "...for this many frames")
+          .number("align_first_px", &O::align_first_px, 0, 1e4, "px",
+                  "> 0: turn on the spot until the target's error in u is below this (not in "
+                  "the paper)")
+          .number("stall_time_s", &O::stall_time_s, 0, 1e4, "s",
+                  "give up when the error stops improving this long (0: never)")
+          .number("target_side_m", &O::target_side_m, 1e-3, 100, "m",
+                  "side of the coloured square on a real target (in simulation: the poster's)");
+  return t;
+}
+
+const ConfigTable<IbvsControllerConfig>& pbvs_phase_keys() {
+  using C = IbvsControllerConfig;
+  static const auto t = ConfigTable<C>()
+                            .keys_of(&C::pbvs, pbvs_law_keys())
+                            .section("ekf", &C::ekf, ekf_keys(),
+                                     "the EKF that localises the robot on the square's corners");
+  return t;
+}
+
+const ConfigTable<IbvsControllerConfig>& controller_keys() {
+  using C = IbvsControllerConfig;
+  static const auto t =
+      ConfigTable<C>()
+          .named("type", &C::pbvs_first, {{"ibvs", false}, {"pbvs-ibvs", true}},
+                  "the paper's IBVS from the start, or the FOV-switched PBVS first "
+                  "(simulation only)")
+          .section("goal", &C::goal, pose_keys(), "the pose at which the desired image is taken")
+          .section("pbvs", std::identity(), pbvs_phase_keys(),
+                   "type pbvs-ibvs: the PBVS phase (docs/pbvs-fov.md; its goal is `goal`)")
+          .keys_of(&C::law, law_keys())
+          .number("range_noise_m", &C::range_noise_m, 0, 10, "m",
+                  "range finder noise (depth: measured)")
+          .optional_section("approach", &C::approach, approach_keys(),
+                            "a planned approach on the world's map before the servo");
+  return t;
 }
 
 vision::ColourTargetOptions colour_options(const IbvsPerceptionConfig& p) {
@@ -92,12 +129,24 @@ vision::ColourTargetOptions colour_options(const IbvsPerceptionConfig& p) {
 
 }  // namespace
 
+control::IbvsController::Options default_ibvs_law() {
+  control::IbvsController::Options o;
+  o.gain = {1.2, 0.4, 30.0};
+  o.depth = Depth::kMeasured;
+  return o;
+}
+
 IbvsConfig parse_ibvs_config(const Scenario& s) {
   IbvsConfig c;
   c.controller.pbvs.max_v = s.safety.max_v;
   c.controller.pbvs.max_omega = s.safety.max_omega;
-  parse_perception(s, s.perception_node, c.perception);
-  parse_controller(s.controller_node, c.controller);
+  perception_keys().read(s.perception_node, c.perception);
+  // An empty name means none (e.g. `--set perception.calibration=` to make the file itself).
+  if (const std::string& file = c.perception.calibration_file; !file.empty()) {
+    c.perception.calibration = read_scenario_calibration(s, file);
+    LensCorrection(c.perception.calibration, s.camera, file);  // checks the size now, before any run
+  }
+  controller_keys().read(s.controller_node, c.controller);
   c.controller.pbvs.goal = c.controller.goal;
   // The localisation sees undistorted frames through the calibrated model, when there is one.
   complete_pbvs_options(LensCorrection(c.perception.calibration, s.camera).system_scenario(s),
@@ -121,7 +170,7 @@ SystemParts make_ibvs_parts(const Scenario& s, const cv::Mat& goal_image, double
 
   SystemParts parts;
   parts.desired_pixels.assign(goal_target.corners.begin(), goal_target.corners.end());
-  control::IbvsController::Options co;
+  control::IbvsController::Options co = k.law;
   co.camera = camera;
   co.robot_T_camera = s.camera.mount.robot_T_camera();
   co.desired_pixels = parts.desired_pixels;
@@ -134,14 +183,7 @@ SystemParts make_ibvs_parts(const Scenario& s, const cv::Mat& goal_image, double
     co.desired_depths = control::depths_from_apparent_size(normalized, target_side_m);
   }
   co.desired_depth_m = co.desired_depths.front();
-  co.depth = k.depth;
-  co.interaction = k.interaction;
-  co.gain = {k.gain_at_zero, k.gain_at_infinity, k.slope_at_zero};
   if (co.gain.gain_at_zero == co.gain.gain_at_infinity) co.gain.slope_at_zero = 0.0;
-  co.convergence_px = k.convergence_px;
-  co.convergence_frames = k.convergence_frames;
-  co.align_first_px = k.align_first_px;
-  co.stall_time_s = k.stall_time_s;
   co.max_v = s.safety.max_v;
   co.max_omega = s.safety.max_omega;
   parts.perception = std::make_unique<vision::ColourTargetPerception>(copt);
@@ -164,10 +206,15 @@ SystemInfo ibvs_colour_system() {
       "Visual Servoing)";
   info.docs = "docs/ibvs-colour.md";
   info.parse = [](const Scenario& s) { return std::any(parse_ibvs_config(s)); };
+  info.schema = [] {
+    static const IbvsConfig defaults;
+    return nlohmann::ordered_json{{"perception", perception_keys().schema(defaults.perception)},
+                                  {"controller", controller_keys().schema(defaults.controller)}};
+  };
   info.simulate = [](const Scenario& s) { return std::make_unique<IbvsPipeline>(s); };
   info.drive = [](const Scenario& s, const cv::Mat& goal_image) {
     const IbvsControllerConfig& k = system_config<IbvsConfig>(s).controller;
-    require(k.depth != Depth::kMeasured,
+    require(k.law.depth != Depth::kMeasured,
             "scenario '{}': controller.depth 'measured' is the simulator's range finder; on real "
             "frames use apparent_size or desired",
             s.name);
@@ -178,7 +225,8 @@ SystemInfo ibvs_colour_system() {
     // Frames on which perception.calibration applies are undistorted already (a replay of a
     // simulated run, or `visnav drive --calib`): the system's model is the calibrated pinhole.
     const LensCorrection lens(system_config<IbvsConfig>(s).perception.calibration, s.camera);
-    return make_ibvs_parts(lens.system_scenario(s), goal_image, k.target_side_m, std::nullopt);
+    return make_ibvs_parts(lens.system_scenario(s), goal_image, k.law.target_side_m,
+                           std::nullopt);
   };
   return info;
 }
@@ -208,7 +256,7 @@ IbvsPipeline::IbvsPipeline(const Scenario& scenario)
 
   // With the range finder the desired depths are its (noise-free) reading at the goal; without
   // it the system knows only what it sees, as on a real robot: the apparent size.
-  const bool measured = config_.controller.depth == control::IbvsController::Depth::kMeasured;
+  const bool measured = config_.controller.law.depth == Depth::kMeasured;
   std::optional<std::vector<double>> desired_depths;
   if (measured) {
     const auto r = sim::axis_range(world_, world_T_goal_camera, 0.0);

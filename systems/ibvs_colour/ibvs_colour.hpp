@@ -30,9 +30,14 @@ struct IbvsPerceptionConfig {
   bool subpixel = true;
   /// `calibration: FILE` (a `visnav calibrate` file, read when the scenario is parsed): in
   /// simulation every frame is undistorted with it and the system uses its intrinsics
-  /// (app/lens_correction.hpp); absent, the system uses the scenario's true camera.
+  /// (lens_correction.hpp); absent (or empty), the system uses the scenario's true camera.
+  std::string calibration_file;
   std::optional<camera::CameraCalibration> calibration;
 };
+
+/// The paper's law as this system runs it by default: the adaptive gain (3.10) and the range
+/// finder's depth.
+control::IbvsController::Options default_ibvs_law();
 
 struct IbvsControllerConfig {
   geometry::Pose2 goal{2.2, 0.0, 0.0};  ///< pose at which the desired image is taken
@@ -44,23 +49,12 @@ struct IbvsControllerConfig {
   /// `goal`. Also gives Delta and Delta_j for the fov metrics of either type.
   control::PbvsFovController::Options pbvs;
   estimation::FeatureEkfOptions ekf;
-  double gain_at_zero = 1.2;
-  double gain_at_infinity = 0.4;
-  double slope_at_zero = 30.0;
-  /// measured (the simulator's range finder: one beam along the optical axis, its distance the
-  /// depth of every corner) | apparent_size | desired
-  control::IbvsController::Depth depth = control::IbvsController::Depth::kMeasured;
-  double range_noise_m = 0.005;  ///< range finder noise (measured depth)
-  control::IbvsController::Interaction interaction = control::IbvsController::Interaction::kCurrent;
-  double convergence_px = 0.5;
-  int convergence_frames = 5;
-  /// > 0: turn on the spot until the target's RMS error in u is below this, then servo (not in
-  /// the paper; removes the sideways drift of the plain law from large heading offsets).
-  double align_first_px = 0.0;
-  double stall_time_s = 3.0;  ///< give up when the error stops improving this long (0: never)
-  /// Side of the coloured square (m) on a real target; in simulation the world's poster gives it.
-  double target_side_m = 0.2;
-  /// `approach: {...}`: a planned approach on a map before the servo (app/corridor_approach.hpp).
+  /// The law's keys (gains, depth, interaction, convergence, alignment, stall, target side) go
+  /// straight here; the camera, the desired features and depths and the speed limits come from
+  /// the scenario and the goal image (make_ibvs_parts).
+  control::IbvsController::Options law = default_ibvs_law();
+  double range_noise_m = 0.005;  ///< range finder noise (depth: measured)
+  /// `approach: {...}`: a planned approach on a map before the servo (corridor_approach.hpp).
   std::optional<ApproachConfig> approach;
 };
 

@@ -17,42 +17,46 @@ using geometry::deg2rad;
 using geometry::Pose2;
 using geometry::rad2deg;
 
-void parse_perception(const ConfigNode& n, PbvsConfig& c) {
-  require(n.defined(), "{}: a pbvs scenario needs a 'perception' section listing its features",
-          n.where());
-  n.check_keys({"features", "min_area_px", "min_features"});
-  const ConfigNode list = n.child("features");
-  require(list.is_sequence() && list.size() >= 2,
-          "{}: 'perception.features' must list at least 2 features {{hsv, height_m}}",
-          list.where());
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const ConfigNode f = list.at(i);
-    f.check_keys({"hsv", "height_m"});
-    PbvsFeatureConfig fc;
-    const auto hsv = f.numbers("hsv", {fc.hsv.begin(), fc.hsv.end()}, 6);
-    for (std::size_t k = 0; k < 6; ++k) {
-      const double hi = (k % 3 == 0) ? 180 : 255;
-      require(hsv[k] >= 0 && hsv[k] <= hi, "{}: HSV value {} out of range [0, {}]", f.where(),
-              hsv[k], hi);
-      fc.hsv[k] = hsv[k];
-    }
-    fc.height_m = f.number("height_m", fc.height_m, 0.0, 10.0);
-    c.features.push_back(fc);
-  }
-  c.min_area_px = n.integer("min_area_px", c.min_area_px, 1, 1 << 24);
-  c.min_features =
-      n.integer("min_features", c.min_features, 1, static_cast<int>(c.features.size()));
+const ConfigTable<PbvsFeatureConfig>& feature_keys() {
+  using F = PbvsFeatureConfig;
+  static const auto t =
+      ConfigTable<F>()
+          .numbers("hsv", &F::hsv, 6, 0, 255, "",
+                   "colour range [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi] (OpenCV: H 0..180)")
+          .number("height_m", &F::height_m, 0.0, 10.0, "m",
+                  "known height of the feature (its poster's centre) above the floor")
+          .check([](const ConfigNode& n, const F& f) { require_hsv(n, f.hsv); });
+  return t;
 }
 
-void parse_controller(const ConfigNode& n, control::PbvsFovController::Options& o,
-                      estimation::FeatureEkfOptions& e) {
-  if (!n.defined()) return;
-  std::vector<std::string> keys{"type", "goal"};
-  keys.insert(keys.end(), pbvs_option_keys().begin(), pbvs_option_keys().end());
-  n.check_keys(keys);
-  n.choice("type", "pbvs", {"pbvs"});
-  o.goal = parse_pose(n.child("goal"), o.goal);
-  parse_pbvs_options(n, o, e);
+const ConfigTable<PbvsConfig>& perception_keys() {
+  using C = PbvsConfig;
+  static const auto t =
+      ConfigTable<C>()
+          .list("features", &C::features, feature_keys(),
+                "the coloured features, one per poster, in the world's order", 2)
+          .required()
+          .integer("min_area_px", &C::min_area_px, 1, 1 << 24, "px", "smallest blob accepted")
+          .integer("min_features", &C::min_features, 1, 1 << 24, "",
+                   "fewer features found: the observation is invalid (the robot stops)")
+          .check([](const ConfigNode& n, const C& c) {
+            require(c.min_features <= static_cast<int>(c.features.size()),
+                    "{}: 'perception.min_features' = {} is more than the {} features",
+                    n.where("min_features"), c.min_features, c.features.size());
+          });
+  return t;
+}
+
+const ConfigTable<PbvsConfig>& controller_keys() {
+  using C = PbvsConfig;
+  static const auto t =
+      ConfigTable<C>()
+          .constant("type", "pbvs", "the controller")
+          .section("goal", [](C& c) -> Pose2& { return c.controller.goal; }, pose_keys(),
+                   "the pose to park at")
+          .keys_of(&C::controller, pbvs_law_keys())
+          .section("ekf", &C::ekf, ekf_keys(), "the EKF that localises the robot on the features");
+  return t;
 }
 
 vision::ColourTargetOptions feature_options(const PbvsConfig& c, const PbvsFeatureConfig& f) {
@@ -71,8 +75,11 @@ PbvsConfig parse_pbvs_config(const Scenario& s, bool switching) {
   c.controller.switching = switching;
   c.controller.max_v = s.safety.max_v;
   c.controller.max_omega = s.safety.max_omega;
-  parse_perception(s.perception_node, c);
-  parse_controller(s.controller_node, c.controller, c.ekf);
+  require(s.perception_node.defined(),
+          "{}: a pbvs scenario needs a 'perception' section listing its features",
+          s.perception_node.where());
+  perception_keys().read(s.perception_node, c);
+  controller_keys().read(s.controller_node, c);
   complete_pbvs_options(s, c.controller, c.ekf);
   return c;
 }
@@ -86,6 +93,11 @@ SystemInfo pbvs_system(bool switching) {
                                  "no field-of-view switching (from PBVS Towards IBVS, 1.3)";
   info.docs = "docs/pbvs-fov.md";
   info.parse = [switching](const Scenario& s) { return std::any(parse_pbvs_config(s, switching)); };
+  info.schema = [] {
+    static const PbvsConfig defaults;
+    return nlohmann::ordered_json{{"perception", perception_keys().schema(defaults)},
+                                  {"controller", controller_keys().schema(defaults)}};
+  };
   info.simulate = [](const Scenario& s) { return std::make_unique<PbvsPipeline>(s); };
   return info;
 }

@@ -174,48 +174,59 @@ std::vector<std::pair<std::string, std::string>> pbvs_plots(
   return plots;
 }
 
-const std::vector<std::string>& pbvs_option_keys() {
-  static const std::vector<std::string> keys{
-      "lambda", "half_fov_deg", "threshold_deg", "dead_zone_m", "heading_tolerance_deg",
-      "max_v",  "max_omega",    "lookahead_s",   "ekf"};
-  return keys;
+const ConfigTable<control::PbvsFovController::Options>& pbvs_law_keys() {
+  using O = control::PbvsFovController::Options;
+  static const double horizon = O().short_horizon_s;
+  static const auto t =
+      ConfigTable<O>()
+          .number("lambda", &O::lambda, 1e-3, 100, "1/s", "gain of the Lyapunov laws")
+          .degrees("half_fov_deg", &O::half_fov_rad, 1, 89,
+                   "Delta: the half field of view the features must stay in")
+          .degrees("threshold_deg", &O::switch_threshold_rad, 0.5, 89,
+                   "Delta_j: a feature this close to the edge switches the law")
+          .number("dead_zone_m", &O::dead_zone_m, 1e-3, 10, "m",
+                  "the law stops this close to the goal")
+          .degrees("heading_tolerance_deg", &O::heading_tolerance_rad, 1e-3, 90,
+                   "final heading tolerance")
+          .number("max_v", &O::max_v, 1e-3, 10, "m/s", "forward speed limit of the law")
+          .default_from("safety.max_v")
+          .number("max_omega", &O::max_omega, 1e-3, 20, "rad/s", "turn rate limit of the law")
+          .default_from("safety.max_omega")
+          .number("lookahead_s", &O::lookahead_s, horizon, 600, "s",
+                  "how far ahead a law's trajectory is checked against the field of view")
+          .check([](const ConfigNode& n, const O& o) {
+            require(o.switch_threshold_rad < o.half_fov_rad,
+                    "{}: threshold_deg must be below half_fov_deg (Delta_j < Delta)", n.where());
+          });
+  return t;
 }
 
-namespace {
-
-void parse_ekf(const ConfigNode& n, estimation::FeatureEkfOptions& e) {
-  if (!n.defined()) return;
-  n.check_keys({"pixel_sigma", "sigma_xy0_m", "sigma_theta0_deg", "sigma_feature0_m", "q_xy_m",
-                "q_theta_deg", "wheel_sigma_fraction", "gate_chi2", "update_iterations"});
-  e.pixel_sigma = n.number("pixel_sigma", e.pixel_sigma, 1e-3, 100);
-  e.sigma_xy0_m = n.number("sigma_xy0_m", e.sigma_xy0_m, 1e-4, 100);
-  e.sigma_theta0_rad =
-      deg2rad(n.number("sigma_theta0_deg", rad2deg(e.sigma_theta0_rad), 1e-3, 360));
-  e.sigma_feature0_m = n.number("sigma_feature0_m", e.sigma_feature0_m, 1e-4, 100);
-  e.q_xy_m = n.number("q_xy_m", e.q_xy_m, 0, 10);
-  e.q_theta_rad = deg2rad(n.number("q_theta_deg", rad2deg(e.q_theta_rad), 0, 90));
-  e.wheel_sigma_fraction = n.number("wheel_sigma_fraction", e.wheel_sigma_fraction, 0, 1);
-  e.gate_chi2 = n.number("gate_chi2", e.gate_chi2, 1e-3, 1e12);
-  e.update_iterations = n.integer("update_iterations", e.update_iterations, 1, 50);
+const ConfigTable<estimation::FeatureEkfOptions>& ekf_keys() {
+  using E = estimation::FeatureEkfOptions;
+  static const auto t =
+      ConfigTable<E>()
+          .number("pixel_sigma", &E::pixel_sigma, 1e-3, 100, "px", "measurement noise")
+          .number("sigma_xy0_m", &E::sigma_xy0_m, 1e-4, 100, "m", "initial position sigma")
+          .degrees("sigma_theta0_deg", &E::sigma_theta0_rad, 1e-3, 360, "initial heading sigma")
+          .number("sigma_feature0_m", &E::sigma_feature0_m, 1e-4, 100, "m",
+                  "initial sigma of each feature's position")
+          .number("q_xy_m", &E::q_xy_m, 0, 10, "m", "process noise of the position per step")
+          .degrees("q_theta_deg", &E::q_theta_rad, 0, 90, "process noise of the heading per step")
+          .number("wheel_sigma_fraction", &E::wheel_sigma_fraction, 0, 1, "",
+                  "odometry noise, fraction of each wheel's speed (at least the robot's)")
+          .number("gate_chi2", &E::gate_chi2, 1e-3, 1e12, "",
+                  "innovations above this chi-square are rejected")
+          .integer("update_iterations", &E::update_iterations, 1, 50, "",
+                   "iterated EKF: Gauss-Newton steps per update");
+  return t;
 }
 
-}  // namespace
-
-void parse_pbvs_options(const ConfigNode& n, control::PbvsFovController::Options& o,
-                        estimation::FeatureEkfOptions& e) {
-  o.lambda = n.number("lambda", o.lambda, 1e-3, 100);
-  o.half_fov_rad = deg2rad(n.number("half_fov_deg", rad2deg(o.half_fov_rad), 1, 89));
-  o.switch_threshold_rad =
-      deg2rad(n.number("threshold_deg", rad2deg(o.switch_threshold_rad), 0.5, 89));
-  require(o.switch_threshold_rad < o.half_fov_rad,
-          "{}: threshold_deg must be below half_fov_deg (Delta_j < Delta)", n.where());
-  o.dead_zone_m = n.number("dead_zone_m", o.dead_zone_m, 1e-3, 10);
-  o.heading_tolerance_rad =
-      deg2rad(n.number("heading_tolerance_deg", rad2deg(o.heading_tolerance_rad), 1e-3, 90));
-  o.max_v = n.number("max_v", o.max_v, 1e-3, 10);
-  o.max_omega = n.number("max_omega", o.max_omega, 1e-3, 20);
-  o.lookahead_s = n.number("lookahead_s", o.lookahead_s, o.short_horizon_s, 600);
-  parse_ekf(n.child("ekf"), e);
+void require_hsv(const ConfigNode& n, const std::array<double, 6>& hsv) {
+  for (std::size_t k = 0; k < 6; ++k) {
+    const double hi = (k % 3 == 0) ? 180 : 255;
+    require(hsv[k] >= 0 && hsv[k] <= hi, "{}: HSV value {} out of range [0, {}]", n.where(),
+            hsv[k], hi);
+  }
 }
 
 Pose2 ground_mount(const Eigen::Isometry3d& robot_T_camera) {

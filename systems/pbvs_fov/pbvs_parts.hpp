@@ -42,13 +42,14 @@ std::vector<std::pair<std::string, std::string>> pbvs_plots(
     const RunLog& log, const control::PbvsFovController::Options& o,
     const std::vector<Eigen::Vector2d>& features, const GoalFrameLocalisation* localisation);
 
-/// The PBVS keys of a controller section (lambda, half_fov_deg, threshold_deg, dead_zone_m,
-/// heading_tolerance_deg, max_v, max_omega, lookahead_s, ekf: {...}; docs/pbvs-fov.md), for the
-/// caller's check_keys.
-const std::vector<std::string>& pbvs_option_keys();
-/// Reads those keys of `n` (not checking others) into the controller's and the EKF's options.
-void parse_pbvs_options(const ConfigNode& n, control::PbvsFovController::Options& o,
-                        estimation::FeatureEkfOptions& e);
+/// The PBVS law's keys of a controller section (lambda, half_fov_deg, threshold_deg,
+/// dead_zone_m, heading_tolerance_deg, max_v, max_omega, lookahead_s; docs/pbvs-fov.md).
+const ConfigTable<control::PbvsFovController::Options>& pbvs_law_keys();
+/// The feature EKF's keys (a controller's `ekf` section).
+const ConfigTable<estimation::FeatureEkfOptions>& ekf_keys();
+/// visnav::Error unless `hsv` = [h_lo, s_lo, v_lo, h_hi, s_hi, v_hi] lies in OpenCV's ranges
+/// (H 0..180, S and V 0..255); `node` names where it came from.
+void require_hsv(const ConfigNode& node, const std::array<double, 6>& hsv);
 /// What the scenario's camera and robot give: the mount, the camera model, the axle and the
 /// odometry noise; then validates both (visnav::Error naming the bad field).
 void complete_pbvs_options(const Scenario& s, control::PbvsFovController::Options& o,

@@ -35,6 +35,9 @@ template <typename T>
 class ConfigTable {
  public:
   using Check = std::function<void(const ConfigNode& section, const T& value)>;
+  /// The type `access` refers to.
+  template <typename A>
+  using Member = std::remove_cvref_t<std::invoke_result_t<A, T&>>;
 
   ConfigTable() = default;
 
@@ -157,10 +160,10 @@ class ConfigTable {
     return add(std::move(k));
   }
 
-  /// One of named values, kept as the value (an enum, a bool, a string).
-  template <typename A, typename V>
-  ConfigTable& choice(std::string name, A access, std::vector<std::pair<std::string, V>> values,
-                      std::string doc) {
+  /// One of named values, kept as the value (an enum, a bool, ...).
+  template <typename A>
+  ConfigTable& named(std::string name, A access,
+                     std::vector<std::pair<std::string, Member<A>>> values, std::string doc) {
     nlohmann::ordered_json names = nlohmann::ordered_json::array();
     for (const auto& [n, v] : values) names.push_back(n);
     Key k = make(std::move(name), "", std::move(doc), {{"type", "string"}, {"enum", names}});
@@ -191,7 +194,7 @@ class ConfigTable {
                       std::string doc) {
     std::vector<std::pair<std::string, std::string>> values;
     for (const auto& w : words) values.emplace_back(w, w);
-    return choice(std::move(name), access, std::move(values), std::move(doc));
+    return named(std::move(name), access, std::move(values), std::move(doc));
   }
 
   /// A fixed-length list of finite numbers in [lo, hi] (an Eigen vector, a std::array or a

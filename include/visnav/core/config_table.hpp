@@ -97,6 +97,7 @@ class ConfigTable {
                       std::string doc) {
     Key k = make(std::move(name), std::move(unit), std::move(doc), number_schema(lo, hi));
     k.read = [n = k.name, access, lo, hi](const ConfigNode& s, T& t) {
+      if (!given(s, n)) return;  // the value kept need not be in range (e.g. stop_s = inf)
       auto& v = std::invoke(access, t);
       v = s.number(n, v, lo, hi);
     };
@@ -126,6 +127,7 @@ class ConfigTable {
     nlohmann::ordered_json sc = {{"type", "integer"}, {"minimum", lo}, {"maximum", hi}};
     Key k = make(std::move(name), std::move(unit), std::move(doc), std::move(sc));
     k.read = [n = k.name, access, lo, hi](const ConfigNode& s, T& t) {
+      if (!given(s, n)) return;
       auto& v = std::invoke(access, t);
       using V = std::remove_reference_t<decltype(v)>;
       v = static_cast<V>(s.integer(n, static_cast<int>(v), lo, hi));

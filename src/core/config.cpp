@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace visnav {
+namespace visnav::core {
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -191,4 +191,4 @@ std::vector<double> ConfigNode::numbers(const std::string& key, std::vector<doub
   return out;
 }
 
-}  // namespace visnav
+}  // namespace visnav::core

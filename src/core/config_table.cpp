@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-namespace visnav {
+namespace visnav::core {
 
 nlohmann::ordered_json config_default(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
 
@@ -73,4 +73,4 @@ std::string config_key_table(const nlohmann::ordered_json& schema, const std::st
   return out;
 }
 
-}  // namespace visnav
+}  // namespace visnav::core

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace visnav {
+namespace visnav::core {
 
 double Rng::normal(double mean, double stddev) {
   if (has_spare_) {
@@ -18,4 +18,4 @@ double Rng::normal(double mean, double stddev) {
   return mean + stddev * r * std::cos(2.0 * M_PI * u2);
 }
 
-}  // namespace visnav
+}  // namespace visnav::core

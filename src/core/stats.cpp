@@ -5,7 +5,7 @@
 
 #include "visnav/core/error.hpp"
 
-namespace visnav {
+namespace visnav::core {
 
 double median_in_place(std::span<double> v, double empty_value) {
   if (v.empty()) return empty_value;
@@ -56,4 +56,4 @@ double chi_square_quantile(double p, double dof) {
   return dof * t * t * t;
 }
 
-}  // namespace visnav
+}  // namespace visnav::core

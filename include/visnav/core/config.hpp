@@ -13,7 +13,7 @@
 
 #include "visnav/core/error.hpp"
 
-namespace visnav {
+namespace visnav::core {
 
 /// Edit distance, used to suggest the nearest valid key.
 std::size_t edit_distance(std::string_view a, std::string_view b);
@@ -113,4 +113,11 @@ class ConfigNode {
   std::string path_;
 };
 
+}  // namespace visnav::core
+
+// Every module uses these: visible as visnav::ConfigNode too (docs/architecture.md, Names).
+namespace visnav {
+using core::ConfigNode;
+using core::edit_distance;
+using core::nearest_word;
 }  // namespace visnav

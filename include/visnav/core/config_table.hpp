@@ -21,7 +21,7 @@
 
 #include "visnav/core/config.hpp"
 
-namespace visnav {
+namespace visnav::core {
 
 /// The docs' key table of a section's JSON Schema (as ConfigTable::schema makes it): one row per
 /// key (nested sections and list items as dotted rows), columns key, type, range, unit, default,
@@ -412,4 +412,11 @@ class ConfigTable {
   std::vector<Check> checks_;
 };
 
+}  // namespace visnav::core
+
+// Every module uses these: visible as visnav::ConfigTable too (docs/architecture.md, Names).
+namespace visnav {
+using core::ConfigTable;
+using core::config_key_table;
+using core::config_default;
 }  // namespace visnav

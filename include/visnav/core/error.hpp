@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace visnav {
+namespace visnav::core {
 
 class Error : public std::runtime_error {
  public:
@@ -25,4 +25,11 @@ void require(bool condition, fmt::format_string<Args...> format, Args&&... args)
   if (!condition) throw Error(fmt::format(format, std::forward<Args>(args)...));
 }
 
+}  // namespace visnav::core
+
+// Every module uses these: visible as visnav::Error too (docs/architecture.md, Names).
+namespace visnav {
+using core::Error;
+using core::fail;
+using core::require;
 }  // namespace visnav

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <random>
 
-namespace visnav {
+namespace visnav::core {
 
 class Rng {
  public:
@@ -27,4 +27,9 @@ class Rng {
   double spare_ = 0.0;
 };
 
+}  // namespace visnav::core
+
+// Every module uses these: visible as visnav::Rng too (docs/architecture.md, Names).
+namespace visnav {
+using core::Rng;
 }  // namespace visnav

@@ -4,7 +4,7 @@
 
 #include <chrono>
 
-namespace visnav {
+namespace visnav::core {
 
 using SteadyClock = std::chrono::steady_clock;
 
@@ -37,4 +37,12 @@ class StageClock {
   SteadyClock::time_point last_;
 };
 
+}  // namespace visnav::core
+
+// Every module uses these: visible as visnav::SteadyClock too (docs/architecture.md, Names).
+namespace visnav {
+using core::SteadyClock;
+using core::ms_since;
+using core::thread_cpu_ms;
+using core::StageClock;
 }  // namespace visnav

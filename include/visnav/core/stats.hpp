@@ -3,7 +3,7 @@
 #include <span>
 #include <vector>
 
-namespace visnav {
+namespace visnav::core {
 
 /// Median of `v` (the upper one, v[n/2] in sorted order, for an even count), reordering `v` in
 /// place without allocating: for per-frame hot paths. `empty_value` for an empty sample.
@@ -22,4 +22,12 @@ double percentile(std::vector<double> v, double p);
 /// 16 % low at the 2.5 % point for 3 dof (0.181 vs 0.216): use it for dof >= ~30 in the tails.
 double chi_square_quantile(double p, double dof);
 
+}  // namespace visnav::core
+
+// Every module uses these: visible as visnav::median_in_place too (docs/architecture.md, Names).
+namespace visnav {
+using core::median_in_place;
+using core::median;
+using core::percentile;
+using core::chi_square_quantile;
 }  // namespace visnav

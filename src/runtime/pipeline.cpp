@@ -67,6 +67,17 @@ SuccessCheck converged(const RunResult& run) {
   return holds("converged", run.status == control::Status::kConverged);
 }
 
+std::vector<SuccessCheck> servo_checks(const Scenario& scenario, const RunResult& run,
+                                       const geometry::Pose2& final_pose,
+                                       const geometry::Pose2& goal) {
+  return {converged(run),
+          at_most("position_error_m", geometry::position_distance(final_pose, goal),
+                  scenario.success.position_m),
+          at_most("heading_error_deg",
+                  geometry::rad2deg(geometry::heading_distance(final_pose, goal)),
+                  scenario.success.heading_deg)};
+}
+
 nlohmann::json common_metrics(const Scenario& scenario, const RunResult& run, const RunLog& log,
                               const geometry::Pose2& final_pose, const geometry::Pose2& goal,
                               double final_feature_px, const std::vector<SuccessCheck>& checks) {

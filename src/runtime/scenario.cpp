@@ -119,6 +119,25 @@ const ConfigTable<RunConfig>& run_keys() {
   return t;
 }
 
+const ConfigTable<SuccessLimits>& success_keys() {
+  using L = SuccessLimits;
+  static const auto t =
+      ConfigTable<L>()
+          .number("position_m", &L::position_m, 0, 100, "m",
+                  "servoing: the true final position within this of the goal")
+          .default_from("the system's: 0.05 (epipolar homing: 0.10, the paper's)")
+          .number("heading_deg", &L::heading_deg, 0, 180, "deg",
+                  "servoing: the true final heading within this of the goal's")
+          .default_from("the system's: 2")
+          .number("object_m", &L::object_m, 0, 100, "m",
+                  "exploration: the object the system reports within this of the true one")
+          .number("min_occupied_iou", &L::min_occupied_iou, 0, 1, "",
+                  "mapping: intersection over union of the map's occupied cells and the truth's")
+          .number("max_drift_percent", &L::max_drift_percent, 0, 100, "%",
+                  "mapping: the visual odometry's final position error, % of the path");
+  return t;
+}
+
 const ConfigTable<sim::OutdoorSceneOptions>& outdoor_keys() {
   using O = sim::OutdoorSceneOptions;
   static const auto t =
@@ -401,6 +420,12 @@ const ConfigTable<Scenario>& scenario_keys() {
                   },
                   [](const S& s) { return nlohmann::ordered_json(s.system); })
           .section("run", &S::run, run_keys(), "the run: time step, length, seed, outputs")
+          .custom("success", success_keys().schema(), "",
+                  "what the run must reach, judged on the simulator's truth",
+                  [](const ConfigNode& n, const std::string& key, S& s) {
+                    s.success = find_system(s.system).success;
+                    success_keys().read(n.child(key), s.success);
+                  })
           .section("world", &S::world, world_keys(), "the simulated world")
           .section("camera", &S::camera, camera_keys(), "the camera and its calibration")
           .section("robot", std::identity(), robot_keys(), "the robot's drive and start")

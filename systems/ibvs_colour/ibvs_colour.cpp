@@ -308,8 +308,10 @@ Loop IbvsPipeline::loop() {
 
 nlohmann::json IbvsPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
-  std::vector<SuccessCheck> checks{
-      converged(run), below("feature_error_px", final_feature, scenario_.run.success_feature_px)};
+  // Success on the truth: the pose reached, not the image matched (a displaced poster or a wrong
+  // camera model matches the image away from the goal).
+  std::vector<SuccessCheck> checks =
+      servo_checks(scenario_, run, platform_.robot().true_pose(), config_.controller.goal);
   bool approach_ok = true;
   nlohmann::json approach = approach_ ? approach_->metrics(log, approach_ok) : nlohmann::json();
   // The planned approach handed over to the servo without touching a wall.

@@ -167,12 +167,8 @@ nlohmann::json PbvsPipeline::metrics(const RunResult& run, const RunLog& log) co
                                      config_.controller.half_fov_rad);
   const Pose2 final_pose = platform_.robot().true_pose();
   const Pose2& goal = config_.controller.goal;
-  // Parked: within the dead zone (where the law stops) and 5 cm.
-  const std::vector<SuccessCheck> checks{
-      converged(run),
-      at_most("position_error_m", geometry::position_distance(final_pose, goal),
-              config_.controller.dead_zone_m + 0.05),
-      at_most("fov_violations", fov.violations, 0)};
+  std::vector<SuccessCheck> checks = servo_checks(scenario_, run, final_pose, goal);
+  checks.push_back(at_most("fov_violations", fov.violations, 0));
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
                                     last_finite(log.feature_error_px), checks);
   m["fov"] = fov_metrics(fov, config_.controller, controller_->switches());

@@ -107,6 +107,11 @@ nlohmann::json common_metrics(const Scenario& scenario, const RunResult& run, co
 
 /// The check every servoing system starts with: the controller ended converged.
 SuccessCheck converged(const RunResult& run);
+/// A servoing system's checks: it converged, and the true final position and heading are within
+/// the scenario's success limits of the goal (its image error may end the run, never pass it).
+std::vector<SuccessCheck> servo_checks(const Scenario& scenario, const RunResult& run,
+                                       const geometry::Pose2& final_pose,
+                                       const geometry::Pose2& goal);
 
 /// Last finite value of a log column (NaN if none).
 double last_finite(const std::vector<double>& values);

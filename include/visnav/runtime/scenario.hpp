@@ -93,12 +93,23 @@ struct RunConfig {
   bool save_frames = false;
 };
 
+/// What a run must reach to succeed, judged on the simulator's truth (section `success:`; each
+/// system checks those that apply to it, and gives its own defaults in SystemInfo::success).
+struct SuccessLimits {
+  double position_m = 0.05;  ///< servoing: the true final position within this of the goal...
+  double heading_deg = 2.0;  ///< ...and the true final heading within this
+  double object_m = 0.5;     ///< exploration: the reported object within this of the true one
+  double min_occupied_iou = 0.3;   ///< mapping: the map's occupied cells against the true map
+  double max_drift_percent = 2.0;  ///< mapping: the visual odometry's final drift
+};
+
 struct Scenario {
   std::string name = "default";
   std::string description;
   std::string source;  ///< file it came from, or "<built-in>"
   std::string system = "ibvs-colour";
   RunConfig run;
+  SuccessLimits success;
   WorldConfig world;
   CameraConfig camera;
   robot::DiffDriveParams drive;

@@ -42,6 +42,9 @@ struct SystemInfo {
   /// The JSON Schema of those sections, {"perception": {...}, "controller": {...}}, from the
   /// tables the parser reads them with (scenario_schema, `visnav schema`).
   std::function<nlohmann::ordered_json()> schema;
+  /// The system's success limits where the scenario's `success:` section gives none (e.g.
+  /// epipolar homing: the paper's 10 cm).
+  SuccessLimits success;
   /// The simulated pipeline (world, simulated devices, the system's parts).
   std::function<std::unique_ptr<Pipeline>(const Scenario&)> simulate;
   /// Perception and controller on real frames (`visnav drive`), from the scenario (whose camera

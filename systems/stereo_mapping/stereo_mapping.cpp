@@ -16,19 +16,15 @@ namespace visnav::systems {
 
 namespace {
 
-void parse_perception(const ConfigNode& p, StereoMappingConfig& c) {
-  if (!p.defined()) return;
-  p.check_keys({"baseline_m", "max_disparity", "block_size", "min_texture", "max_depth_m", "cell_m",
-                "features_per_bucket", "fast_threshold", "seed"});
+using C = StereoMappingConfig;
+constexpr int kIntMax = std::numeric_limits<int>::max();
+
+// `cell_m`: the local grid keeps its extent (10 m ahead, 5 m each side) and the global map its
+// extent (80 m x 60 m) at the new cell size. As before, both grids are rescaled to the local
+// grid's cell whenever the perception section is given, with or without `cell_m`.
+void read_cell(const ConfigNode& p, const std::string& key, C& c) {
   auto& m = c.mapping;
-  c.baseline_m = p.number("baseline_m", c.baseline_m, 0.01, 10);
-  m.disparity.max_disparity = p.integer("max_disparity", m.disparity.max_disparity, 16, 512);
-  m.disparity.block_size = p.integer("block_size", m.disparity.block_size, 1, 31);
-  m.disparity.min_texture = p.number("min_texture", m.disparity.min_texture, 0, 255);
-  m.cloud.max_depth_m = p.number("max_depth_m", m.cloud.max_depth_m, 1, 1000);
-  const double cell = p.number("cell_m", m.local_grid.geometry.resolution_m, 0.02, 2);
-  // The local grid keeps its extent (10 m ahead, 5 m each side) and the global map its extent
-  // (80 m x 60 m) at the new cell size.
+  const double cell = p.number(key, m.local_grid.geometry.resolution_m, 0.02, 2);
   auto rescale = [cell](mapping::GridGeometry& g) {
     const double w = g.cols * g.resolution_m, h = g.rows * g.resolution_m;
     g.resolution_m = cell;
@@ -37,38 +33,74 @@ void parse_perception(const ConfigNode& p, StereoMappingConfig& c) {
   };
   rescale(m.local_grid.geometry);
   rescale(m.fusion.geometry);
-  m.odometry.features_per_bucket =
-      p.integer("features_per_bucket", m.odometry.features_per_bucket, 1, 1000);
-  m.odometry.fast_threshold = p.integer("fast_threshold", m.odometry.fast_threshold, 1, 255);
-  m.seed = static_cast<std::uint64_t>(p.integer("seed", static_cast<int>(m.seed), 0));
+}
+
+// `turn_in_place_deg` as it was read: through degrees even when absent (deg2rad(rad2deg(x)) is
+// not always x, e.g. the default 1.2; keeping that round trip keeps the runs bit-identical).
+void read_turn_in_place(const ConfigNode& n, const std::string& key,
+                        control::WaypointFollower::Options& f) {
+  f.turn_in_place_rad =
+      geometry::deg2rad(n.number(key, geometry::rad2deg(f.turn_in_place_rad), 1, 180));
+}
+
+// `waypoints`: only with `route: waypoints`, and then required.
+void read_waypoints(const ConfigNode& n, const std::string& key, C& c) {
+  require(c.route == "waypoints" || !n.has(key), "{}: 'waypoints' needs 'route: waypoints'",
+          n.where(key));
+  if (c.route != "waypoints") return;
+  require(n.has(key), "{}: 'route: waypoints' needs a 'waypoints' list", n.where());
+  c.waypoints = parse_waypoints(n.child(key));
+}
+
+const ConfigTable<control::WaypointFollower::Options>& follower_keys() {
+  using F = control::WaypointFollower::Options;
+  static const nlohmann::ordered_json turn_schema = {
+      {"type", "number"}, {"minimum", 1.0}, {"maximum", 180.0}};
+  static const auto t =
+      ConfigTable<F>()
+          .number("lookahead_m", &F::lookahead_m, 0.05, 100, "m",
+                  "pure pursuit: distance of the aimed-at point along the route")
+          .number("max_v", &F::max_v, 0.01, 10, "m/s", "top forward speed")
+          .default_from("safety.max_v")
+          .number("max_omega", &F::max_omega, 0.01, 20, "rad/s", "turn rate limit")
+          .default_from("safety.max_omega")
+          .number("approach_gain", &F::approach_gain, 0.01, 100, "1/s",
+                  "speed per metre to the last waypoint (slows down at the end)")
+          .custom("turn_in_place_deg", turn_schema, "deg",
+                  "a waypoint further off the heading than this: turn on the spot first",
+                  read_turn_in_place,
+                  [](const F& f) { return config_default(geometry::rad2deg(f.turn_in_place_rad)); })
+          .number("goal_tolerance_m", &F::goal_tolerance_m, 0.01, 100, "m",
+                  "converged within this distance of the last waypoint");
+  return t;
+}
+
+const ConfigTable<C>& controller_keys() {
+  static const nlohmann::ordered_json waypoints_schema = {
+      {"type", "array"},
+      {"items",
+       {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}}},
+      {"minItems", 2}};
+  static const auto t =
+      ConfigTable<C>()
+          .constant("type", "waypoints", "a pure-pursuit route follower on wheel odometry")
+          .choice("route", &C::route, std::vector<std::string>{"corridor", "waypoints"},
+                  "corridor: along the scene's corridor from the start; waypoints: the list")
+          .number("length_m", &C::length_m, 1, 1e4, "m",
+                  "corridor route: length ahead of the start")
+          .number("spacing_m", &C::spacing_m, 0.05, 100, "m", "corridor route: waypoint spacing")
+          .custom("waypoints", waypoints_schema, "m",
+                  "with route waypoints: the [x, y] waypoints in the world (at least two)",
+                  read_waypoints)
+          .keys_of(&C::follower, follower_keys());
+  return t;
 }
 
 void parse_controller(const Scenario& s, StereoMappingConfig& c) {
   auto& f = c.follower;
   f.max_v = s.safety.max_v;
   f.max_omega = s.safety.max_omega;
-  const ConfigNode& n = s.controller_node;
-  if (n.defined()) {
-    n.check_keys({"type", "route", "length_m", "spacing_m", "waypoints", "lookahead_m", "max_v",
-                  "max_omega", "approach_gain", "turn_in_place_deg", "goal_tolerance_m"});
-    n.choice("type", "waypoints", {"waypoints"});
-    c.route = n.choice("route", c.route, {"corridor", "waypoints"});
-    require(c.route == "waypoints" || !n.has("waypoints"),
-            "{}: 'waypoints' needs 'route: waypoints'", n.where("waypoints"));
-    c.length_m = n.number("length_m", c.length_m, 1, 1e4);
-    c.spacing_m = n.number("spacing_m", c.spacing_m, 0.05, 100);
-    if (c.route == "waypoints") {
-      require(n.has("waypoints"), "{}: 'route: waypoints' needs a 'waypoints' list", n.where());
-      c.waypoints = parse_waypoints(n.child("waypoints"));
-    }
-    f.lookahead_m = n.number("lookahead_m", f.lookahead_m, 0.05, 100);
-    f.max_v = n.number("max_v", f.max_v, 0.01, 10);
-    f.max_omega = n.number("max_omega", f.max_omega, 0.01, 20);
-    f.approach_gain = n.number("approach_gain", f.approach_gain, 0.01, 100);
-    f.turn_in_place_rad = geometry::deg2rad(
-        n.number("turn_in_place_deg", geometry::rad2deg(f.turn_in_place_rad), 1, 180));
-    f.goal_tolerance_m = n.number("goal_tolerance_m", f.goal_tolerance_m, 0.01, 100);
-  }
+  controller_keys().read(s.controller_node, c);
   if (c.route == "corridor") {
     // From the start along the corridor's centre line, x increasing.
     sim::OutdoorScene corridor;  // corridor_y needs only the options, not the meshes
@@ -83,7 +115,51 @@ void parse_controller(const Scenario& s, StereoMappingConfig& c) {
   f.validate();
 }
 
+/// The schema's defaults: a config as parsed without sections (the rest says default_from).
+const StereoMappingConfig& schema_defaults() {
+  static const StereoMappingConfig c;
+  return c;
+}
+
 }  // namespace
+
+const ConfigTable<StereoMappingConfig>& stereo_perception_keys() {
+  static const nlohmann::ordered_json cell_schema = {
+      {"type", "number"}, {"minimum", 0.02}, {"maximum", 2.0}};
+  static const auto t =
+      ConfigTable<C>()
+          .number(
+              "baseline_m", [](C& c) -> double& { return c.mapping.geometry.baseline_m; }, 0.01, 10,
+              "m", "distance between the left and right cameras")
+          .integer(
+              "max_disparity", [](C& c) -> int& { return c.mapping.disparity.max_disparity; }, 16,
+              512, "px", "disparities searched (block matching and visual odometry)")
+          .integer(
+              "block_size", [](C& c) -> int& { return c.mapping.disparity.block_size; }, 1, 31,
+              "px", "side of the matched block (odd)")
+          .number(
+              "min_texture", [](C& c) -> double& { return c.mapping.disparity.min_texture; }, 0,
+              255, "grey levels",
+              "no disparity where the mean horizontal gradient is below this (0: off)")
+          .number(
+              "max_depth_m", [](C& c) -> double& { return c.mapping.cloud.max_depth_m; }, 1, 1000,
+              "m", "farther points are dropped from the cloud")
+          .custom(
+              "cell_m", cell_schema, "m",
+              "cell side of the local grids and the global map (their extents stay)", read_cell,
+              [](const C& c) { return config_default(c.mapping.local_grid.geometry.resolution_m); })
+          .integer(
+              "features_per_bucket",
+              [](C& c) -> int& { return c.mapping.odometry.features_per_bucket; }, 1, 1000, "",
+              "visual odometry: features kept per image bucket")
+          .integer(
+              "fast_threshold", [](C& c) -> int& { return c.mapping.odometry.fast_threshold; }, 1,
+              255, "grey levels", "visual odometry: FAST corner threshold")
+          .integer(
+              "seed", [](C& c) -> std::uint64_t& { return c.mapping.seed; }, 0, kIntMax, "",
+              "seed of the ground-plane RANSAC");
+  return t;
+}
 
 StereoMappingConfig parse_stereo_mapping_config(const Scenario& s) {
   StereoMappingConfig c = parse_stereo_perception_config(s);
@@ -95,11 +171,14 @@ StereoMappingConfig parse_stereo_perception_config(const Scenario& s) {
   require(s.world.type == "outdoor", "{}: system {} needs 'world.type: outdoor'", s.source,
           s.system);
   StereoMappingConfig c;
-  parse_perception(s.perception_node, c);
+  stereo_perception_keys().read(s.perception_node, c);
   const camera::Intrinsics& K = s.camera.intrinsics;
   require(K.fx == K.fy, "{}: stereo-mapping needs square pixels (fx = fy), got {} and {}", s.source,
           K.fx, K.fy);
-  c.mapping.geometry = {K.fx, c.baseline_m, K.cx, K.cy};
+  // The baseline was read into it; the rest of the rig is the camera's.
+  c.mapping.geometry.focal_px = K.fx;
+  c.mapping.geometry.cu = K.cx;
+  c.mapping.geometry.cv = K.cy;
   c.mapping.odometry.max_disparity = c.mapping.disparity.max_disparity;
   c.mapping.validate();
   return c;
@@ -113,6 +192,11 @@ SystemInfo stereo_mapping_system() {
       "(Stereo-Based Visual Navigation ... Unknown Environments, section 3)";
   info.docs = "docs/stereo-navigation.md";
   info.parse = [](const Scenario& s) { return std::any(parse_stereo_mapping_config(s)); };
+  info.schema = [] {
+    return nlohmann::ordered_json{
+        {"perception", stereo_perception_keys().schema(schema_defaults())},
+        {"controller", controller_keys().schema(schema_defaults())}};
+  };
   info.simulate = [](const Scenario& s) { return std::make_unique<StereoMappingPipeline>(s); };
   return info;
 }
@@ -136,7 +220,7 @@ StereoMappingPipeline::StereoMappingPipeline(const Scenario& s, StereoMappingCon
   };
   camera_source_ = std::make_unique<sim::SimulatedStereoCamera>(
       scene_.world, sim::Renderer(camera_, ro), true_left, [this] { return platform_.time(); },
-      config_.baseline_m, false, rng_.split());
+      config_.mapping.geometry.baseline_m, false, rng_.split());
   mapper_ = std::make_unique<mapping::StereoMapper>(config_.mapping);
   perception_ = std::make_unique<mapping::StereoMappingPerception>(*mapper_);
   if (!config_.waypoints.empty()) {

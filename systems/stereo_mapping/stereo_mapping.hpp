@@ -22,8 +22,8 @@
 namespace visnav::systems {
 
 struct StereoMappingConfig {
-  mapping::StereoMappingOptions mapping;  ///< geometry from the camera and `baseline_m`
-  double baseline_m = 0.12;
+  /// The rig's geometry: `baseline_m` read into it, the rest from the camera.
+  mapping::StereoMappingOptions mapping;
   /// Route: `corridor` (waypoints every spacing_m along the scene's corridor for length_m ahead
   /// of the start) or `waypoints` (the explicit list).
   std::string route = "corridor";
@@ -36,6 +36,8 @@ struct StereoMappingConfig {
 /// Parses the `perception` and `controller` sections of a stereo-mapping scenario; the
 /// corridor route needs the scene (scenario.world.outdoor) and the start.
 StereoMappingConfig parse_stereo_mapping_config(const Scenario& scenario);
+/// The keys of the `perception` section (shared by the systems built on this mapping).
+const ConfigTable<StereoMappingConfig>& stereo_perception_keys();
 /// Only the `perception` section and the rig (for systems that drive differently on the same
 /// mapping, e.g. stereo-exploration); the route stays empty.
 StereoMappingConfig parse_stereo_perception_config(const Scenario& scenario);

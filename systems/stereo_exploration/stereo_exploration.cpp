@@ -1,6 +1,7 @@
 #include "systems/stereo_exploration/stereo_exploration.hpp"
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,54 +15,92 @@ namespace visnav::systems {
 
 namespace {
 
-void parse_controller(const ConfigNode& n, StereoExplorationConfig& c) {
-  control::ExplorationOptions& e = c.exploration;
-  if (!n.defined()) return;
-  n.check_keys({"type",
-                "area_min",
-                "area_max",
-                "clearance_m",
-                "clearance_weight",
-                "cost_decay",
-                "replan_period_s",
-                "start_turn_s",
-                "max_v",
-                "max_accel",
-                "max_lateral_accel",
-                "zeta",
-                "g",
-                "min_frontier_cells",
-                "gain_weight",
-                "progress_timeout_s",
-                "found_frames",
-                "random_field",
-                "ball_min_range_m",
-                "ball_max_range_m",
-                "ball_min_bearing_deg",
-                "object_sample",
-                "robot_radius_m"});
-  n.choice("type", "exploration", {"exploration"});
-  const auto lo = n.numbers("area_min", {e.area_min.x(), e.area_min.y()}, 2);
-  const auto hi = n.numbers("area_max", {e.area_max.x(), e.area_max.y()}, 2);
-  e.area_min = {lo[0], lo[1]};
-  e.area_max = {hi[0], hi[1]};
-  e.costmap.clearance_m = n.number("clearance_m", e.costmap.clearance_m, 0, 5);
-  e.planner.clearance_weight = n.number("clearance_weight", e.planner.clearance_weight, 0, 1000);
-  e.costmap.cost_decay_per_m = n.number("cost_decay", e.costmap.cost_decay_per_m, 0, 100);
-  e.replan_period_s = n.number("replan_period_s", e.replan_period_s, 0.1, 1000);
-  e.start_turn_s = n.number("start_turn_s", e.start_turn_s, 0, 1000);
-  parse_path_tracking(n, e.speed, e.gains);
-  e.frontiers.min_cells = n.integer("min_frontier_cells", e.frontiers.min_cells, 1, 100000);
-  e.frontiers.gain_weight = n.number("gain_weight", e.frontiers.gain_weight, 0, 1000);
-  e.frontiers.progress_timeout_s =
-      n.number("progress_timeout_s", e.frontiers.progress_timeout_s, 0.1, 10000);
-  e.found_frames = n.integer("found_frames", e.found_frames, 1, 1000);
-  c.random_field = n.get<bool>("random_field", c.random_field);
-  c.ball_min_range_m = n.number("ball_min_range_m", c.ball_min_range_m, 1, 1000);
-  c.ball_max_range_m = n.number("ball_max_range_m", c.ball_max_range_m, c.ball_min_range_m, 1000);
-  c.ball_min_bearing_deg = n.number("ball_min_bearing_deg", c.ball_min_bearing_deg, 0, 180);
-  c.object_sample = n.get<std::string>("object_sample", c.object_sample);
-  e.robot_radius_m = n.number("robot_radius_m", e.robot_radius_m, 0.01, 10);
+using C = StereoExplorationConfig;
+using E = control::ExplorationOptions;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The planner's keys: the search area, the costmap, A*, replanning and the path tracking.
+const ConfigTable<E>& planning_keys() {
+  static const auto t =
+      ConfigTable<E>()
+          .numbers("area_min", &E::area_min, 2, -kInf, kInf, "m",
+                   "search area's lower corner [x, y], map frame (x ahead of the start, y left)")
+          .numbers("area_max", &E::area_max, 2, -kInf, kInf, "m",
+                   "search area's upper corner [x, y]: cells outside are walls")
+          .number(
+              "clearance_m", [](E& e) -> double& { return e.costmap.clearance_m; }, 0, 5, "m",
+              "paths keep this far from obstacles (robot radius plus a margin)")
+          .number(
+              "clearance_weight", [](E& e) -> double& { return e.planner.clearance_weight; }, 0,
+              1000, "", "A*: weight of the soft cost of passing close to obstacles")
+          .number(
+              "cost_decay", [](E& e) -> double& { return e.costmap.cost_decay_per_m; }, 0, 100,
+              "1/m", "decay of that soft cost past the clearance")
+          .number("replan_period_s", &E::replan_period_s, 0.1, 1000, "s",
+                  "replan this often along a path (the map grows)")
+          .number("start_turn_s", &E::start_turn_s, 0, 1000, "s",
+                  "turn on the spot this long first, to look around (0: no)")
+          .keys_of(&E::speed, speed_profile_keys())
+          .keys_of(&E::gains, backstepping_keys());
+  return t;
+}
+
+// The frontiers and the end of the search.
+const ConfigTable<E>& search_keys() {
+  static const auto t =
+      ConfigTable<E>()
+          .integer(
+              "min_frontier_cells", [](E& e) -> int& { return e.frontiers.min_cells; }, 1, 100000,
+              "cells", "smaller frontier groups are noise")
+          .number(
+              "gain_weight", [](E& e) -> double& { return e.frontiers.gain_weight; }, 0, 1000, "",
+              "metres of path worth one metre of frontier")
+          .number(
+              "progress_timeout_s", [](E& e) -> double& { return e.frontiers.progress_timeout_s; },
+              0.1, 10000, "s", "a frontier goal not approached within this is blacklisted")
+          .integer("found_frames", &E::found_frames, 1, 1000, "frames",
+                   "consecutive stereo detections that end the search");
+  return t;
+}
+
+// `ball_max_range_m` is at least `ball_min_range_m` (read just before it).
+void read_ball_max_range(const ConfigNode& n, const std::string& key, C& c) {
+  c.ball_max_range_m = n.number(key, c.ball_max_range_m, c.ball_min_range_m, 1000);
+}
+
+// The field drawn from the seed, and the object shown to the robot.
+const ConfigTable<C>& field_keys() {
+  static const nlohmann::ordered_json max_range_schema = {
+      {"type", "number"}, {"minimum", 1.0}, {"maximum", 1000.0}};
+  static const auto t =
+      ConfigTable<C>()
+          .flag("random_field", &C::random_field,
+                "obstacle layout and ball position drawn from run.seed (false: world.outdoor's)")
+          .number("ball_min_range_m", &C::ball_min_range_m, 1, 1000, "m",
+                  "random field: the ball at least this far from the start")
+          .custom("ball_max_range_m", max_range_schema, "m",
+                  "random field: the ball at most this far (at least ball_min_range_m)",
+                  read_ball_max_range,
+                  [](const C& c) { return config_default(c.ball_max_range_m); })
+          .number("ball_min_bearing_deg", &C::ball_min_bearing_deg, 0, 180, "deg",
+                  "random field: the ball at least this far off the start heading (out of view)")
+          .text("object_sample", &C::object_sample,
+                "image file of the searched object (empty: rendered from 1.5 m)");
+  return t;
+}
+
+const ConfigTable<C>& controller_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .constant("type", "exploration",
+                    "frontier exploration: A* with clearance, B-spline, backstepping")
+          .keys_of(&C::exploration, planning_keys())
+          .keys_of(&C::exploration, search_keys())
+          .keys_of(std::identity(), field_keys())
+          .number(
+              "robot_radius_m", [](C& c) -> double& { return c.exploration.robot_radius_m; }, 0.01,
+              10, "m", "the robot's footprint: set free on the map where it stands");
+  return t;
 }
 
 // The field of this run: the obstacle layout from run.seed, the ball out of sight (see
@@ -104,7 +143,7 @@ Scenario with_field(const Scenario& s) {
 StereoExplorationConfig parse_stereo_exploration_config(const Scenario& s) {
   StereoExplorationConfig c;
   c.stereo = parse_stereo_perception_config(s);
-  parse_controller(s.controller_node, c);
+  controller_keys().read(s.controller_node, c);
   c.exploration.speed.max_speed = std::min(c.exploration.speed.max_speed, s.safety.max_v);
   c.exploration.validate();
   c.detection.validate();
@@ -120,6 +159,11 @@ SystemInfo stereo_exploration_system() {
       "Navigation ... Unknown Environments, sections 3-5)";
   info.docs = "docs/stereo-navigation.md";
   info.parse = [](const Scenario& s) { return std::any(parse_stereo_exploration_config(s)); };
+  info.schema = [] {
+    static const StereoExplorationConfig defaults;
+    return nlohmann::ordered_json{{"perception", stereo_perception_keys().schema(defaults.stereo)},
+                                  {"controller", controller_keys().schema(defaults)}};
+  };
   info.simulate = [](const Scenario& s) { return std::make_unique<StereoExplorationPipeline>(s); };
   return info;
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 
 #include "visnav/core/error.hpp"
@@ -17,67 +18,169 @@ namespace {
 using geometry::deg2rad;
 using geometry::Pose2;
 using geometry::rad2deg;
+using C = VisualMapConfig;
 
-void parse_perception(const ConfigNode& p, VisualMapConfig& c) {
-  if (!p.defined()) return;
-  p.check_keys({"map", "max_features", "contrast_threshold", "grid", "ratio", "overlap_threshold",
-                "edge_min_inliers", "min_baseline_m", "retrieval_min_inliers",
-                "localise_min_inliers", "advance_min_inliers", "reprojection_px"});
-  c.map_file = p.get<std::string>("map", c.map_file);
+// `grid: [cols, rows, max_per_cell]`, read as before: [0, 0, 0] (no bucketing) when absent.
+void read_grid(const ConfigNode& p, const std::string& key, C& c) {
   auto& f = c.build.features;
-  f.type = vision::FeatureType::kSift;
-  f.max_features = p.integer("max_features", f.max_features, 50, 100000);
-  f.sift_contrast_threshold = p.number("contrast_threshold", f.sift_contrast_threshold, 0, 1);
-  const auto grid = p.numbers("grid", {0, 0, 0}, 3);
+  const auto grid = p.numbers(key, {0, 0, 0}, 3);
   for (double g : grid)
     require(g >= 0 && g <= 1000 && g == std::floor(g), "{}: grid values must be integers 0..1000",
-            p.where("grid"));
+            p.where(key));
   f.grid_cols = static_cast<int>(grid[0]);
   f.grid_rows = static_cast<int>(grid[1]);
   f.max_per_cell = static_cast<int>(grid[2]);
-  const double ratio = p.number("ratio", c.build.match.matching.ratio, 0, 1);
+}
+
+// `ratio`: the ratio test of the map's matching and of the localisation alike.
+void read_ratio(const ConfigNode& p, const std::string& key, C& c) {
+  const double ratio = p.number(key, c.build.match.matching.ratio, 0, 1);
   c.build.match.matching.ratio = ratio;
-  c.build.overlap_threshold = p.number("overlap_threshold", c.build.overlap_threshold, 0.01, 0.99);
-  c.build.edge_min_inliers = p.integer("edge_min_inliers", c.build.edge_min_inliers, 8, 100000);
-  c.build.min_baseline_m = p.number("min_baseline_m", c.build.min_baseline_m, 0.01, 100);
-  auto& n = c.navigation;
-  n.retrieval_min_inliers = p.integer("retrieval_min_inliers", n.retrieval_min_inliers, 8, 100000);
-  n.localise.min_inliers = p.integer("localise_min_inliers", n.localise.min_inliers, 6, 100000);
-  n.advance_min_inliers = p.integer("advance_min_inliers", n.advance_min_inliers, 6, 100000);
-  n.localise.reprojection_px = p.number("reprojection_px", n.localise.reprojection_px, 0.1, 100);
-  n.localise.matching.ratio = ratio;
+  c.navigation.localise.matching.ratio = ratio;
 }
 
-void parse_explore(const ConfigNode& e, VisualMapConfig& c) {
-  if (!e.defined()) return;
-  e.check_keys({"start", "waypoints", "dt", "max_time", "lookahead_m", "max_v"});
-  c.explore_start = parse_pose(e.child("start"), c.explore_start);
-  if (e.has("waypoints")) c.route = parse_waypoints(e.child("waypoints"));
-  c.explore_dt = e.number("dt", c.explore_dt, 0.01, 10);
-  c.explore_max_time = e.number("max_time", c.explore_max_time, 1, 1e5);
-  c.follower.lookahead_m = e.number("lookahead_m", c.follower.lookahead_m, 0.05, 100);
-  c.follower.max_v = e.number("max_v", c.follower.max_v, 0.01, 10);
+// Map building: features, matching, node creation.
+const ConfigTable<C>& build_keys() {
+  static const nlohmann::ordered_json grid_schema = {
+      {"type", "array"},
+      {"items", {{"type", "integer"}, {"minimum", 0}, {"maximum", 1000}}},
+      {"minItems", 3},
+      {"maxItems", 3}};
+  static const nlohmann::ordered_json ratio_schema = {
+      {"type", "number"}, {"minimum", 0.0}, {"maximum", 1.0}};
+  static const auto t =
+      ConfigTable<C>()
+          .integer(
+              "max_features", [](C& c) -> int& { return c.build.features.max_features; }, 50,
+              100000, "", "SIFT features kept per image (strongest)")
+          .number(
+              "contrast_threshold",
+              [](C& c) -> double& { return c.build.features.sift_contrast_threshold; }, 0, 1, "",
+              "SIFT contrast threshold (lower: more features in low contrast)")
+          .custom(
+              "grid", grid_schema, "",
+              "bucketing [cols, rows, max_per_cell]: at most max_per_cell per cell (0: off)",
+              read_grid,
+              [](const C& c) {
+                const auto& f = c.build.features;
+                return nlohmann::ordered_json::array({f.grid_cols, f.grid_rows, f.max_per_cell});
+              })
+          .custom("ratio", ratio_schema, "",
+                  "Lowe ratio test of the matching (map edges, retrieval and localisation)",
+                  read_ratio,
+                  [](const C& c) { return config_default(c.build.match.matching.ratio); })
+          .number(
+              "overlap_threshold", [](C& c) -> double& { return c.build.overlap_threshold; }, 0.01,
+              0.99, "", "a new node when the shared features fall below this fraction")
+          .integer(
+              "edge_min_inliers", [](C& c) -> int& { return c.build.edge_min_inliers; }, 8, 100000,
+              "", "two nodes are linked with at least this many inliers")
+          .number(
+              "min_baseline_m", [](C& c) -> double& { return c.build.min_baseline_m; }, 0.01, 100,
+              "m", "no new node closer than this to the last one");
+  return t;
 }
 
-void parse_controller(const ConfigNode& n, VisualMapConfig& c) {
-  if (!n.defined()) return;
-  n.check_keys({"type", "goal_node", "explore", "lambda", "dead_zone_m", "heading_tolerance_deg",
-                "max_v", "max_omega", "reach_m", "fix_gain", "success_position_m",
-                "success_heading_deg"});
-  n.choice("type", "visual-map", {"visual-map"});
-  c.navigation.goal_node = n.integer("goal_node", c.navigation.goal_node, 0, 100000);
-  parse_explore(n.child("explore"), c);
-  auto& l = c.law;
-  l.lambda = n.number("lambda", l.lambda, 1e-3, 100);
-  l.dead_zone_m = n.number("dead_zone_m", l.dead_zone_m, 1e-3, 10);
-  l.heading_tolerance_rad =
-      deg2rad(n.number("heading_tolerance_deg", rad2deg(l.heading_tolerance_rad), 1e-3, 90));
-  l.max_v = n.number("max_v", l.max_v, 1e-3, 10);
-  l.max_omega = n.number("max_omega", l.max_omega, 1e-3, 20);
-  c.navigation.reach_m = n.number("reach_m", c.navigation.reach_m, 0.01, 100);
-  c.fix_gain = n.number("fix_gain", c.fix_gain, 0.01, 1);
-  c.success_position_m = n.number("success_position_m", c.success_position_m, 0, 100);
-  c.success_heading_deg = n.number("success_heading_deg", c.success_heading_deg, 0, 180);
+// Navigation on the map: retrieval, localisation, advancing node to node.
+const ConfigTable<mapping::MapNavigationOptions>& navigation_keys() {
+  using N = mapping::MapNavigationOptions;
+  static const auto t =
+      ConfigTable<N>()
+          .integer("retrieval_min_inliers", &N::retrieval_min_inliers, 8, 100000, "",
+                   "the start node is recognised with at least this many inliers")
+          .integer(
+              "localise_min_inliers", [](N& n) -> int& { return n.localise.min_inliers; }, 6,
+              100000, "", "a PnP fix needs at least this many inliers")
+          .integer("advance_min_inliers", &N::advance_min_inliers, 6, 100000, "",
+                   "the target moves on when the next node localises with this many inliers")
+          .number(
+              "reprojection_px", [](N& n) -> double& { return n.localise.reprojection_px; }, 0.1,
+              100, "px", "PnP inlier threshold");
+  return t;
+}
+
+const ConfigTable<C>& perception_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .text("map", &C::map_file, "map file (map.yml of a run) to load instead of exploring")
+          .keys_of(std::identity(), build_keys())
+          .keys_of(&C::navigation, navigation_keys());
+  return t;
+}
+
+// `waypoints`: the exploration route, replaced when given.
+void read_route(const ConfigNode& e, const std::string& key, C& c) {
+  if (e.has(key)) c.route = parse_waypoints(e.child(key));
+}
+
+const ConfigTable<C>& explore_keys() {
+  static const nlohmann::ordered_json waypoints_schema = {
+      {"type", "array"},
+      {"items",
+       {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}}},
+      {"minItems", 2}};
+  static const auto t =
+      ConfigTable<C>()
+          .section("start", &C::explore_start, pose_keys(), "the exploration's start pose (world)")
+          .custom("waypoints", waypoints_schema, "m",
+                  "the exploration route: [x, y] waypoints in the world (at least two)", read_route)
+          .number("dt", &C::explore_dt, 0.01, 10, "s", "frame period of the exploration")
+          .number("max_time", &C::explore_max_time, 1, 1e5, "s", "the exploration stops after this")
+          .number(
+              "lookahead_m", [](C& c) -> double& { return c.follower.lookahead_m; }, 0.05, 100, "m",
+              "pure pursuit of the route: lookahead distance")
+          .number(
+              "max_v", [](C& c) -> double& { return c.follower.max_v; }, 0.01, 10, "m/s",
+              "forward speed of the exploration")
+          .default_from("min(0.3, safety.max_v)");
+  return t;
+}
+
+// The PBVS law driving node to node.
+const ConfigTable<control::PbvsFovController::Options>& law_keys() {
+  using L = control::PbvsFovController::Options;
+  static const auto t =
+      ConfigTable<L>()
+          .number("lambda", &L::lambda, 1e-3, 100, "", "gain of the PBVS law")
+          .number("dead_zone_m", &L::dead_zone_m, 1e-3, 10, "m",
+                  "no forward motion within this of the target (turn to its heading)")
+          .degrees("heading_tolerance_deg", &L::heading_tolerance_rad, 1e-3, 90,
+                   "converged within this of the target's heading")
+          .number("max_v", &L::max_v, 1e-3, 10, "m/s", "forward speed limit of the law")
+          .default_from("safety.max_v")
+          .number("max_omega", &L::max_omega, 1e-3, 20, "rad/s", "turn rate limit of the law")
+          .default_from("safety.max_omega");
+  return t;
+}
+
+const ConfigTable<C>& controller_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .constant("type", "visual-map", "PBVS node to node along the map's node path")
+          .integer(
+              "goal_node", [](C& c) -> int& { return c.navigation.goal_node; }, 0, 100000, "",
+              "the map node to park at")
+          .section("explore", std::identity(), explore_keys(),
+                   "the exploration run that builds the map (without perception.map)")
+          .keys_of(&C::law, law_keys())
+          .number(
+              "reach_m", [](C& c) -> double& { return c.navigation.reach_m; }, 0.01, 100, "m",
+              "an intermediate node is reached within this")
+          .number("fix_gain", &C::fix_gain, 0.01, 1, "",
+                  "blend of a PnP fix into the odometry pose (1: take the fix)")
+          .number("success_position_m", &C::success_position_m, 0, 100, "m",
+                  "success needs the final position error to the goal node below this")
+          .number("success_heading_deg", &C::success_heading_deg, 0, 180, "deg",
+                  "success needs the final heading error below this");
+  return t;
+}
+
+// The config before the sections are read (and the schema's defaults): SIFT, 800 features.
+VisualMapConfig base_config() {
+  VisualMapConfig c;
+  c.build.features.type = vision::FeatureType::kSift;
+  c.build.features.max_features = 800;
+  return c;
 }
 
 std::vector<double> xs_of(const std::vector<Pose2>& poses) {
@@ -94,14 +197,13 @@ std::vector<double> ys_of(const std::vector<Pose2>& poses) {
 }  // namespace
 
 VisualMapConfig parse_visual_map_config(const Scenario& s) {
-  VisualMapConfig c;
-  c.build.features.max_features = 800;
+  VisualMapConfig c = base_config();
   c.law.max_v = s.safety.max_v;
   c.law.max_omega = s.safety.max_omega;
   c.follower.max_v = std::min(0.3, s.safety.max_v);
   c.follower.max_omega = s.safety.max_omega;
-  parse_perception(s.perception_node, c);
-  parse_controller(s.controller_node, c);
+  perception_keys().read(s.perception_node, c);
+  controller_keys().read(s.controller_node, c);
   c.navigation.features = c.build.features;
   c.navigation.retrieval = c.build.match;
   c.law.switching = true;
@@ -122,6 +224,11 @@ SystemInfo visual_map_system() {
       "node path and PBVS node to node (from PBVS Towards IBVS, 1.3.4)";
   info.docs = "docs/visual-map.md";
   info.parse = [](const Scenario& s) { return std::any(parse_visual_map_config(s)); };
+  info.schema = [] {
+    static const VisualMapConfig defaults = base_config();
+    return nlohmann::ordered_json{{"perception", perception_keys().schema(defaults)},
+                                  {"controller", controller_keys().schema(defaults)}};
+  };
   info.simulate = [](const Scenario& s) { return std::make_unique<VisualMapPipeline>(s); };
   return info;
 }

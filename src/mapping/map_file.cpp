@@ -6,33 +6,83 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "visnav/core/config.hpp"
+#include "visnav/core/config_table.hpp"
 #include "visnav/core/error.hpp"
 
 namespace visnav::mapping {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+/// The YAML side of a map_server map.
+struct RosMapFile {
+  std::string image;
+  double resolution = 0.0;
+  std::vector<double> origin;
+  int negate = 0;
+  double occupied_thresh = 0.65;
+  double free_thresh = 0.196;
+};
+
+void read_resolution(const ConfigNode& n, const std::string& key, RosMapFile& m) {
+  m.resolution = n.require<double>(key);
+  require(m.resolution > 0.0, "{}: resolution must be > 0, got {}", n.where(key), m.resolution);
+}
+
+void read_origin(const ConfigNode& n, const std::string& key, RosMapFile& m) {
+  m.origin = n.numbers(key, {}, 3);
+  require(m.origin.size() == 3, "{}: missing required key 'origin' ([x, y, yaw])", n.where());
+  require(std::abs(m.origin[2]) < 1e-9,
+          "{}: origin yaw {} is not supported (visnav grids are axis-aligned; rotate the image)",
+          n.where(key), m.origin[2]);
+}
+
+const ConfigTable<RosMapFile>& ros_map_keys() {
+  using M = RosMapFile;
+  static const nlohmann::ordered_json resolution_schema = {{"type", "number"},
+                                                           {"exclusiveMinimum", 0.0}};
+  static const nlohmann::ordered_json origin_schema = {
+      {"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 3}, {"maxItems", 3}};
+  static const auto t =
+      ConfigTable<M>()
+          .custom("image", {{"type", "string"}}, "", "the map image, beside the YAML file",
+                  [](const ConfigNode& n, const std::string& key, M& m) {
+                    m.image = n.require<std::string>(key);
+                  })
+          .required()
+          .custom("resolution", resolution_schema, "m", "cell side", read_resolution)
+          .required()
+          .custom("origin", origin_schema, "m",
+                  "(required) [x, y, yaw] of the lower-left pixel's corner; yaw must be 0",
+                  read_origin)
+          .integer("negate", &M::negate, 0, 1, "", "1: p = v / 255 instead of (255 - v) / 255")
+          .number("occupied_thresh", &M::occupied_thresh, 0.0, 1.0, "",
+                  "occupancy probability above this: occupied")
+          .number("free_thresh", &M::free_thresh, 0.0, 1.0, "",
+                  "occupancy probability below this: free")
+          .constant("mode", "trinary", "occupied, free or unknown cells")
+          .check([](const ConfigNode& n, const M& m) {
+            require(m.free_thresh < m.occupied_thresh,
+                    "{}: free_thresh {} must be below occupied_thresh {}", n.where(), m.free_thresh,
+                    m.occupied_thresh);
+          });
+  return t;
+}
+
+}  // namespace
+
 Grid read_ros_map(const std::string& yaml_path) {
   const ConfigNode root = ConfigNode::load_file(yaml_path);
-  root.check_keys(
-      {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"});
-  const std::string image = root.require<std::string>("image");
-  const double resolution = root.require<double>("resolution");
-  require(resolution > 0.0, "{}: resolution must be > 0, got {}", root.where("resolution"),
-          resolution);
-  const std::vector<double> origin = root.numbers("origin", {}, 3);
-  require(origin.size() == 3, "{}: missing required key 'origin' ([x, y, yaw])", root.where());
-  require(std::abs(origin[2]) < 1e-9,
-          "{}: origin yaw {} is not supported (visnav grids are axis-aligned; rotate the image)",
-          root.where("origin"), origin[2]);
-  const int negate = root.integer("negate", 0, 0, 1);
-  const double occupied = root.number("occupied_thresh", 0.65, 0.0, 1.0);
-  const double free = root.number("free_thresh", 0.196, 0.0, 1.0);
-  require(free < occupied, "{}: free_thresh {} must be below occupied_thresh {}", root.where(),
-          free, occupied);
-  const std::string mode = root.choice("mode", "trinary", {"trinary"});
+  // An empty file: the error it always gave (the table would name a missing section).
+  if (!root.defined()) root.require<std::string>("image");
+  RosMapFile m;
+  ros_map_keys().read(root, m);
+  const std::vector<double>& origin = m.origin;
+  const double resolution = m.resolution, occupied = m.occupied_thresh, free = m.free_thresh;
+  const int negate = m.negate;
 
-  const fs::path image_path = fs::path(yaml_path).parent_path() / image;
+  const fs::path image_path = fs::path(yaml_path).parent_path() / m.image;
   require(fs::is_regular_file(image_path), "{}: map image '{}' not found", root.where("image"),
           image_path.string());
   cv::Mat pixels;

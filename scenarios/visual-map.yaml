@@ -78,5 +78,3 @@ controller:
   heading_tolerance_deg: 1.0
   reach_m: 0.3
   fix_gain: 0.5
-  success_position_m: 0.15
-  success_heading_deg: 5.0

@@ -10,6 +10,8 @@ bool SuccessCheck::passed() const {
       return value <= limit;  // false for NaN
     case Rule::kBelow:
       return std::isfinite(value) && value < limit;
+    case Rule::kAtLeast:
+      return value >= limit;  // false for NaN
     case Rule::kHolds:
       return value == 1.0;
   }
@@ -22,6 +24,10 @@ SuccessCheck at_most(std::string name, double value, double limit) {
 
 SuccessCheck below(std::string name, double value, double limit) {
   return {std::move(name), value, limit, SuccessCheck::Rule::kBelow};
+}
+
+SuccessCheck at_least(std::string name, double value, double limit) {
+  return {std::move(name), value, limit, SuccessCheck::Rule::kAtLeast};
 }
 
 SuccessCheck holds(std::string name, bool condition) {
@@ -44,9 +50,10 @@ void judge_success(nlohmann::json& metrics, const std::vector<SuccessCheck>& che
                     {"value", c.rule == SuccessCheck::Rule::kHolds ? nlohmann::json(c.value == 1.0)
                                                                    : number(c.value)},
                     {"limit", number(c.limit)},
-                    {"rule", c.rule == SuccessCheck::Rule::kAtMost  ? "<="
-                             : c.rule == SuccessCheck::Rule::kBelow ? "<"
-                                                                    : "holds"},
+                    {"rule", c.rule == SuccessCheck::Rule::kAtMost    ? "<="
+                             : c.rule == SuccessCheck::Rule::kBelow   ? "<"
+                             : c.rule == SuccessCheck::Rule::kAtLeast ? ">="
+                                                                      : "holds"},
                     {"passed", c.passed()}});
   }
   metrics["success"] = all_passed(checks);

@@ -288,7 +288,10 @@ nlohmann::json StereoExplorationPipeline::metrics(const RunResult& run, const Ru
                         {"too_close", ex.last_choice().too_close},
                         {"blacklisted", ex.last_choice().blacklisted}}},
                       {"ball", {goal_pose().x, goal_pose().y}}};
-  judge_success(m, {holds("object_found", found), at_most("collisions", collisions, 0)});
+  // Success on the truth: the object the system reports lies within success.object_m of the
+  // true ball (NaN when none is reported: a failure), and the true path touched no obstacle.
+  judge_success(m, {at_most("object_position_error_m", object_error, scenario_.success.object_m),
+                    at_most("collisions", collisions, 0)});
   return m;
 }
 

@@ -262,7 +262,7 @@ nlohmann::json StereoMappingPipeline::metrics(const RunResult& run, const RunLog
   const geometry::Pose2 final_pose = platform_.robot().true_pose();
   const geometry::Pose2 goal = goal_pose();
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
-                                    std::numeric_limits<double>::quiet_NaN(), {converged(run)});
+                                    std::numeric_limits<double>::quiet_NaN(), {});
   nlohmann::json st;
   st["resolution"] = fmt::format("{}x{}", camera_.intrinsics().width, camera_.intrinsics().height);
   st["frames"] = true_cameras_.size();
@@ -317,6 +317,17 @@ nlohmann::json StereoMappingPipeline::metrics(const RunResult& run, const RunLog
     stages[name] = median(v);
   }
   st["stage_ms_median"] = stages;
+  // Success on the truth: the map against the true map, the visual odometry against the true
+  // trajectory (NaN, a failure, when the truth could not be aligned).
+  auto measured = [&](const char* section, const char* key) {
+    return st.contains(section) ? st[section][key].get<double>()
+                                : std::numeric_limits<double>::quiet_NaN();
+  };
+  judge_success(m, {converged(run),
+                    at_least("occupied_iou", measured("map", "occupied_iou"),
+                             scenario_.success.min_occupied_iou),
+                    at_most("drift_percent", measured("drift", "drift_percent"),
+                            scenario_.success.max_drift_percent)});
   m["stereo"] = st;
   return m;
 }

@@ -167,11 +167,7 @@ const ConfigTable<C>& controller_keys() {
               "reach_m", [](C& c) -> double& { return c.navigation.reach_m; }, 0.01, 100, "m",
               "an intermediate node is reached within this")
           .number("fix_gain", &C::fix_gain, 0.01, 1, "",
-                  "blend of a PnP fix into the odometry pose (1: take the fix)")
-          .number("success_position_m", &C::success_position_m, 0, 100, "m",
-                  "success needs the final position error to the goal node below this")
-          .number("success_heading_deg", &C::success_heading_deg, 0, 180, "deg",
-                  "success needs the final heading error below this");
+                  "blend of a PnP fix into the odometry pose (1: take the fix)");
   return t;
 }
 
@@ -320,11 +316,7 @@ estimation::Estimate VisualMapPipeline::estimate(const vision::Observation& obs,
 
 nlohmann::json VisualMapPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const Pose2 final_pose = platform_.robot().true_pose();
-  const double pos = geometry::position_distance(final_pose, goal_world_);
-  const double head = rad2deg(geometry::heading_distance(final_pose, goal_world_));
-  const std::vector<SuccessCheck> checks{
-      converged(run), at_most("position_error_m", pos, config_.success_position_m),
-      at_most("heading_error_deg", head, config_.success_heading_deg)};
+  const std::vector<SuccessCheck> checks = servo_checks(scenario_, run, final_pose, goal_world_);
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal_world_,
                                     std::numeric_limits<double>::quiet_NaN(), checks);
   const mapping::VisualMap& vm = map();

@@ -30,8 +30,6 @@ struct VisualMapConfig {
   control::PbvsFovController::Options law;
   /// Blend of a new PnP fix into the odometry-propagated pose (1 = take the fix as is).
   double fix_gain = 0.5;
-  double success_position_m = 0.15;
-  double success_heading_deg = 5.0;
 };
 
 VisualMapConfig parse_visual_map_config(const Scenario& scenario);

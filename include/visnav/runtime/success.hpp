@@ -14,6 +14,7 @@ struct SuccessCheck {
   enum class Rule {
     kAtMost,  ///< value <= limit
     kBelow,   ///< value < limit
+    kAtLeast, ///< value >= limit
     kHolds,   ///< a condition (value 1 or 0; no limit)
   };
   std::string name;  ///< what is measured, with its unit: "position_error_m"
@@ -28,6 +29,8 @@ struct SuccessCheck {
 SuccessCheck at_most(std::string name, double value, double limit);
 /// value < limit (a NaN value fails).
 SuccessCheck below(std::string name, double value, double limit);
+/// value >= limit (a NaN value fails).
+SuccessCheck at_least(std::string name, double value, double limit);
 /// A condition that must hold (e.g. the controller converged).
 SuccessCheck holds(std::string name, bool condition);
 

@@ -1,7 +1,10 @@
 #include "systems/epipolar_homing/epipolar_homing.hpp"
 
+#include <array>
 #include <cmath>
+#include <limits>
 
+#include "visnav/core/config_table.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/core/stats.hpp"
 #include "visnav/geometry/se3.hpp"
@@ -12,7 +15,6 @@ namespace visnav::systems {
 
 namespace {
 
-using geometry::deg2rad;
 using geometry::rad2deg;
 
 /// Point mode does not need pictures: a 1x1 frame per step unless a video is recorded.
@@ -68,121 +70,211 @@ nlohmann::json perception_metrics(const RunLog& log) {
 
 namespace {
 
-void parse_tracking(const ConfigNode& tr, EpipolarConfig& c) {
-  if (!tr.defined()) return;
-  tr.check_keys({"enabled", "asynchronous", "latency_frames", "redetect_every", "min_tracks",
-                 "epipolar_filter", "filter_strikes", "max_tracks", "merge_budget", "fb_px"});
-  c.tracking.enabled = tr.get<bool>("enabled", true);
-  c.tracking.asynchronous = tr.get<bool>("asynchronous", c.tracking.asynchronous);
-  c.tracking.latency_frames = tr.integer("latency_frames", c.tracking.latency_frames, 0, 1000);
-  c.tracking.epipolar_filter = tr.get<bool>("epipolar_filter", c.tracking.epipolar_filter);
-  c.tracking.filter_strikes = tr.integer("filter_strikes", c.tracking.filter_strikes, 1, 1000);
-  c.tracking.max_tracks = tr.integer("max_tracks", c.tracking.max_tracks, 8, 100000);
-  c.tracking.merge_budget = tr.integer("merge_budget", c.tracking.merge_budget, 1, 100000);
-  c.tracking.redetect_every = tr.integer("redetect_every", c.tracking.redetect_every, 1, 10000);
-  c.tracking.min_tracks = tr.integer("min_tracks", c.tracking.min_tracks, 8, 100000);
-  c.tracking.max_fb_error_px = tr.number("fb_px", c.tracking.max_fb_error_px, 0.01, 100);
+using C = EpipolarConfig;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Read only when `perception` is given (an absent section keeps the library's defaults: 1000
+// features, no grid).
+constexpr int kMaxFeatures = 600;
+constexpr std::array<int, 3> kGrid{8, 6, 12};
+
+const ConfigTable<vision::EpipolarTrackingOptions>& tracking_keys() {
+  using T = vision::EpipolarTrackingOptions;
+  static const auto t =
+      ConfigTable<T>()
+          // A given `tracking` section turns tracking on unless it says otherwise.
+          .custom(
+              "enabled", {{"type", "boolean"}}, "",
+              "KLT tracking between detections (true when this section is given)",
+              [](const ConfigNode& n, const std::string& key, T& o) {
+                o.enabled = n.get<bool>(key, true);
+              },
+              [](const T&) { return nlohmann::ordered_json(true); })
+          .flag("asynchronous", &T::asynchronous,
+                "detection and matching in a worker thread, merged later")
+          .integer("latency_frames", &T::latency_frames, 0, 1000, "frames",
+                   "asynchronous: frames from a detection's start to its merge")
+          .flag("epipolar_filter", &T::epipolar_filter,
+                "drop the tracks inconsistent with both F and H")
+          .integer("filter_strikes", &T::filter_strikes, 1, 1000, "frames",
+                   "... in this many frames in a row")
+          .integer("max_tracks", &T::max_tracks, 8, 100000, "",
+                   "asynchronous: at most this many tracks (the oldest go first)")
+          .integer("merge_budget", &T::merge_budget, 1, 100000, "",
+                   "asynchronous: matches a detection hands over, at least")
+          .integer("redetect_every", &T::redetect_every, 1, 10000, "frames",
+                   "frames between detection starts")
+          .integer("min_tracks", &T::min_tracks, 8, 100000, "",
+                   "detect as soon as possible when fewer tracks survive")
+          .number("fb_px", &T::max_fb_error_px, 0.01, 100, "px",
+                  "KLT forward-backward round-trip error allowed");
+  return t;
 }
 
-void parse_assumed(const ConfigNode& a, EpipolarConfig& c) {
-  if (!a.defined()) return;
-  a.check_keys({"fx", "fy", "cx", "cy"});
-  c.measure.assumed.fx = a.number("fx", c.measure.assumed.fx, 1, 1e5);
-  c.measure.assumed.fy = a.number("fy", c.measure.assumed.fy, 1, 1e5);
-  c.measure.assumed.cx = a.number("cx", c.measure.assumed.cx);
-  c.measure.assumed.cy = a.number("cy", c.measure.assumed.cy);
+const ConfigTable<camera::Intrinsics>& assumed_keys() {
+  using K = camera::Intrinsics;
+  static const auto t =
+      ConfigTable<K>()
+          .number("fx", &K::fx, 1, 1e5, "px", "focal length in x the system believes")
+          .default_from("camera.fx")
+          .number("fy", &K::fy, 1, 1e5, "px", "focal length in y the system believes")
+          .default_from("camera.fy")
+          .number("cx", &K::cx, -kInf, kInf, "px", "principal point x the system believes")
+          .default_from("camera.cx")
+          .number("cy", &K::cy, -kInf, kInf, "px", "principal point y the system believes")
+          .default_from("camera.cy");
+  return t;
 }
 
-void parse_perception(const ConfigNode& p, EpipolarConfig& c) {
-  if (!p.defined()) return;
-  p.check_keys({"mode", "points", "noise_px", "outlier_fraction", "features", "max_features",
-                "grid", "ratio", "sigma_px", "min_matches", "assumed", "contrast_threshold",
-                "tracking"});
-  c.mode = p.choice("mode", c.mode, {"images", "points"});
-  c.num_points = p.integer("points", c.num_points, 8, 100000);
-  c.point_noise_px = p.number("noise_px", c.point_noise_px, 0, 100);
-  c.outlier_fraction = p.number("outlier_fraction", c.outlier_fraction, 0, 0.9);
-  c.features.type = vision::parse_feature_type(p.get<std::string>("features", "sift"));
-  c.features.max_features = p.integer("max_features", 600, 0, 100000);
-  c.features.sift_contrast_threshold =
-      p.number("contrast_threshold", c.features.sift_contrast_threshold, 0, 1);
-  const auto grid = p.numbers("grid", {8, 6, 12}, 3);
-  c.features.grid_cols = static_cast<int>(grid[0]);
-  c.features.grid_rows = static_cast<int>(grid[1]);
-  c.features.max_per_cell = static_cast<int>(grid[2]);
-  c.matching.ratio = p.number("ratio", 0.0, 0, 1);
-  const double sigma = p.number("sigma_px", 1.0, 0.01, 100);
-  c.measure.two_view.fundamental.sigma_px = sigma;
-  c.measure.two_view.homography.sigma_px = sigma;
-  c.measure.min_matches = p.integer("min_matches", c.measure.min_matches, 8, 100000);
-  parse_tracking(p.child("tracking"), c);
-  parse_assumed(p.child("assumed"), c);
+const ConfigTable<C>& perception_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .choice("mode", &C::mode, std::vector<std::string>{"images", "points"},
+                  "images: features of rendered frames; points: ideal projections of 3-D points")
+          .integer("points", &C::num_points, 8, 100000, "",
+                   "point mode: points sampled on the scene's planes")
+          .number("noise_px", &C::point_noise_px, 0, 100, "px",
+                  "point mode: Gaussian noise of the projections")
+          .number("outlier_fraction", &C::outlier_fraction, 0, 0.9, "",
+                  "point mode: fraction of matches replaced by random pixels")
+          .custom(
+              "features", {{"type", "string"}, {"enum", {"sift", "harris-laplace", "orb"}}}, "",
+              "image mode: the feature detector",
+              [](const ConfigNode& n, const std::string& key, C& c) {
+                c.features.type = vision::parse_feature_type(n.get<std::string>(key, "sift"));
+              },
+              [](const C& c) { return nlohmann::ordered_json(to_string(c.features.type)); })
+          .custom(
+              "max_features", {{"type", "integer"}, {"minimum", 0}, {"maximum", 100000}}, "",
+              "strongest features kept per image (0: all; 1000 without a perception section)",
+              [](const ConfigNode& n, const std::string& key, C& c) {
+                c.features.max_features = n.integer(key, kMaxFeatures, 0, 100000);
+              },
+              [](const C&) { return nlohmann::ordered_json(kMaxFeatures); })
+          .number(
+              "contrast_threshold",
+              [](C& c) -> double& { return c.features.sift_contrast_threshold; }, 0, 1, "",
+              "SIFT's contrast threshold (smaller: more, weaker features)")
+          .custom(
+              "grid",
+              {{"type", "array"},
+               {"items", {{"type", "number"}}},
+               {"minItems", 3},
+               {"maxItems", 3}},
+              "",
+              "bucketing: [columns, rows, features per cell] (none without a perception "
+              "section)",
+              [](const ConfigNode& n, const std::string& key, C& c) {
+                const auto grid =
+                    n.numbers(key, {double(kGrid[0]), double(kGrid[1]), double(kGrid[2])}, 3);
+                c.features.grid_cols = static_cast<int>(grid[0]);
+                c.features.grid_rows = static_cast<int>(grid[1]);
+                c.features.max_per_cell = static_cast<int>(grid[2]);
+              },
+              [](const C&) { return nlohmann::ordered_json(kGrid); })
+          .number(
+              "ratio", [](C& c) -> double& { return c.matching.ratio; }, 0, 1, "",
+              "Lowe's ratio on top of mutual matching (0: off)")
+          .custom(
+              "sigma_px", {{"type", "number"}, {"minimum", 0.01}, {"maximum", 100.0}}, "px",
+              "noise sigma of the matched points, for the robust F and H",
+              [](const ConfigNode& n, const std::string& key, C& c) {
+                const double sigma = n.number(key, 1.0, 0.01, 100);
+                c.measure.two_view.fundamental.sigma_px = sigma;
+                c.measure.two_view.homography.sigma_px = sigma;
+              },
+              [](const C&) { return nlohmann::ordered_json(1.0); })
+          .integer(
+              "min_matches", [](C& c) -> int& { return c.measure.min_matches; }, 8, 100000, "",
+              "fewer matches give no epipoles (the controller holds, then stops)")
+          .section("tracking", &C::tracking, tracking_keys(),
+                   "image mode: KLT tracks between detections (default: detect every frame)")
+          .section(
+              "assumed", [](C& c) -> camera::Intrinsics& { return c.measure.assumed; },
+              assumed_keys(), "the calibration the system believes (default: the camera's)");
+  return t;
 }
 
-void parse_controller(const ConfigNode& n, EpipolarConfig& c) {
-  if (!n.defined()) return;
-  auto& k = c.controller;
-  n.check_keys({"type",
-                "goal",
-                "distance_m",
-                "k_c",
-                "k_t",
-                "T_e",
-                "singular_px",
-                "align_tolerance_px",
-                "max_align_v",
-                "approach_v",
-                "jump_px",
-                "median_window",
-                "jump_count",
-                "last_metre_scale",
-                "switch_min_scale",
-                "max_scale_mad",
-                "scene_depth_m",
-                "k_s",
-                "min_v",
-                "scale_tolerance",
-                "scale_passes",
-                "k_r",
-                "rotation_tolerance_deg",
-                "converge_frames",
-                "compensate_offset",
-                "max_dropped_frames",
-                "max_time_in_phase",
-                "max_seek_deg",
-                "success_position_m",
-                "success_heading_deg"});
-  n.choice("type", "epipolar", {"epipolar"});
-  c.goal = parse_pose(n.child("goal"), c.goal);
-  k.distance_m = n.number("distance_m", k.distance_m, 0.01, 1e4);
-  k.k_c = n.number("k_c", k.k_c, 1e-3, 100);
-  k.k_t = n.number("k_t", k.k_t, 0, 100);
-  k.T_e = n.number("T_e", k.T_e, 0, 1e4);
-  k.singular_px = n.number("singular_px", k.singular_px, 0, 1e3);
-  k.align_tolerance_px = n.number("align_tolerance_px", k.align_tolerance_px, 0, 1e3);
-  k.max_align_v = n.number("max_align_v", k.max_align_v, 0, 10);
-  k.approach_v = n.number("approach_v", k.approach_v, 1e-3, 10);
-  k.jump_px = n.number("jump_px", k.jump_px, 0.1, 1e4);
-  k.median_window = n.integer("median_window", k.median_window, 1, 100);
-  k.jump_count = n.integer("jump_count", k.jump_count, 1, 100);
-  k.last_metre_scale = n.number("last_metre_scale", k.last_metre_scale, 0, 1);
-  k.switch_min_scale = n.number("switch_min_scale", k.switch_min_scale, 0, 1);
-  k.max_scale_mad = n.number("max_scale_mad", k.max_scale_mad, 0, 10);
-  k.scene_depth_m = n.number("scene_depth_m", k.scene_depth_m, 0.1, 1e4);
-  k.k_s = n.number("k_s", k.k_s, 1e-3, 100);
-  k.min_v = n.number("min_v", k.min_v, 0, 10);
-  k.scale_tolerance = n.number("scale_tolerance", k.scale_tolerance, 1e-5, 0.5);
-  k.scale_passes = n.integer("scale_passes", k.scale_passes, 1, 10);
-  k.k_r = n.number("k_r", k.k_r, 1e-3, 100);
-  k.rotation_tolerance =
-      deg2rad(n.number("rotation_tolerance_deg", rad2deg(k.rotation_tolerance), 1e-3, 45));
-  k.converge_frames = n.integer("converge_frames", k.converge_frames, 1, 1000);
-  k.max_seek_deg = n.number("max_seek_deg", k.max_seek_deg, 0, 180);
-  k.compensate_offset = n.get<bool>("compensate_offset", k.compensate_offset);
-  k.max_dropped_frames = n.integer("max_dropped_frames", k.max_dropped_frames, 0, 1000);
-  k.max_time_in_phase = n.number("max_time_in_phase", k.max_time_in_phase, 0.1, 1e5);
-  c.success_position_m = n.number("success_position_m", c.success_position_m, 0, 100);
-  c.success_heading_deg = n.number("success_heading_deg", c.success_heading_deg, 0, 180);
+using O = control::EpipolarController::Options;
+
+const ConfigTable<O>& servo_keys() {
+  static const auto t =
+      ConfigTable<O>()
+          .number("distance_m", &O::distance_m, 0.01, 1e4, "m",
+                  "the constant replacing the unknown distance d in the essential matrix")
+          .number("k_c", &O::k_c, 1e-3, 100, "1/s", "gain on the current-epipole error")
+          .number("k_t", &O::k_t, 0, 100, "1/s", "gain on the target-epipole error")
+          .number("T_e", &O::T_e, 0, 1e4, "s",
+                  "time for the current epipole to reach the principal point, eq. (7)")
+          .number("singular_px", &O::singular_px, 0, 1e3, "px",
+                  "current epipole within this: E is singular, no speed from the linearisation")
+          .number("align_tolerance_px", &O::align_tolerance_px, 0, 1e3, "px",
+                  "current epipole within this: the alignment ends (after T_e)")
+          .number("max_align_v", &O::max_align_v, 0, 10, "m/s", "speed limit during the alignment")
+          .number("approach_v", &O::approach_v, 1e-3, 10, "m/s", "forward speed along the baseline")
+          .number("jump_px", &O::jump_px, 0.1, 1e4, "px",
+                  "an epipole this far from its running median is rejected")
+          .integer("median_window", &O::median_window, 1, 100, "frames",
+                   "length of the running medians of the epipoles and the scale")
+          .integer("jump_count", &O::jump_count, 1, 100, "",
+                   "rejections in a row meaning ill-conditioned epipoles: the last metre starts");
+  return t;
+}
+
+const ConfigTable<O>& last_metre_keys() {
+  static const auto t =
+      ConfigTable<O>()
+          .number("last_metre_scale", &O::last_metre_scale, 0, 1, "",
+                  "feature scale above which the last metre starts anyway")
+          .number("switch_min_scale", &O::switch_min_scale, 0, 1, "",
+                  "ill-conditioned epipoles end the approach only above this median scale")
+          .number("max_scale_mad", &O::max_scale_mad, 0, 10, "",
+                  "a scale whose pair ratios spread more than this is not trusted for switches")
+          .number("scene_depth_m", &O::scene_depth_m, 0.1, 1e4, "m",
+                  "assumed mean scene depth: converts 1 - scale to metres")
+          .number("k_s", &O::k_s, 1e-3, 100, "1/s",
+                  "last-metre gain on the distance from the scale")
+          .number("min_v", &O::min_v, 0, 10, "m/s",
+                  "last-metre speed floor until the scale is reached")
+          .number("scale_tolerance", &O::scale_tolerance, 1e-5, 0.5, "",
+                  "the last metre ends with the scale this close to 1")
+          .integer("scale_passes", &O::scale_passes, 1, 10, "",
+                   "last metre and final rotation run at most this many times")
+          .number("k_r", &O::k_r, 1e-3, 100, "1/s", "gain of the final rotation")
+          .degrees("rotation_tolerance_deg", &O::rotation_tolerance, 1e-3, 45,
+                   "the final rotation ends with the image rotation below this")
+          .integer("converge_frames", &O::converge_frames, 1, 1000, "frames",
+                   "frames within a tolerance that end the last metre or the final rotation");
+  return t;
+}
+
+const ConfigTable<O>& guard_keys() {
+  static const auto t =
+      ConfigTable<O>()
+          .number("max_seek_deg", &O::max_seek_deg, 0, 180, "deg",
+                  "largest turn towards the epipole while H is preferred (0: no seek)")
+          .flag("compensate_offset", &O::compensate_offset,
+                "compensate the camera's offset ahead of the axis in the final rotation")
+          .integer("max_dropped_frames", &O::max_dropped_frames, 0, 1000, "frames",
+                   "invalid observations survived by holding the last command")
+          .number("max_time_in_phase", &O::max_time_in_phase, 0.1, 1e5, "s",
+                  "the run fails if a phase lasts longer");
+  return t;
+}
+
+const ConfigTable<C>& controller_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .constant("type", "epipolar", "the epipolar controller")
+          .section("goal", &C::goal, pose_keys(), "the pose at which the goal image is taken")
+          .keys_of(&C::controller, servo_keys())
+          .keys_of(&C::controller, last_metre_keys())
+          .keys_of(&C::controller, guard_keys())
+          .number("success_position_m", &C::success_position_m, 0, 100, "m",
+                  "success needs the final position this close to the goal")
+          .number("success_heading_deg", &C::success_heading_deg, 0, 180, "deg",
+                  "success needs the final heading this close to the goal's");
+  return t;
 }
 
 }  // namespace
@@ -190,7 +282,7 @@ void parse_controller(const ConfigNode& n, EpipolarConfig& c) {
 EpipolarConfig parse_epipolar_config(const Scenario& s) {
   EpipolarConfig c;
   c.measure.assumed = s.camera.intrinsics;
-  parse_perception(s.perception_node, c);
+  perception_keys().read(s.perception_node, c);
   c.measure.two_view.fundamental.seed = static_cast<std::uint64_t>(s.run.seed);
   c.measure.two_view.homography.seed = static_cast<std::uint64_t>(s.run.seed) + 1;
   auto& k = c.controller;
@@ -200,7 +292,7 @@ EpipolarConfig parse_epipolar_config(const Scenario& s) {
   k.max_omega = s.safety.max_omega;
   k.min_matches = c.measure.min_matches;
   k.camera_offset_m = s.camera.mount.position.x();
-  parse_controller(s.controller_node, c);
+  controller_keys().read(s.controller_node, c);
   return c;
 }
 
@@ -238,6 +330,11 @@ SystemInfo epipolar_homing_system() {
       "servoing)";
   info.docs = "docs/epipolar-servoing.md";
   info.parse = [](const Scenario& s) { return std::any(parse_epipolar_config(s)); };
+  info.schema = [] {
+    static const EpipolarConfig defaults;
+    return nlohmann::ordered_json{{"perception", perception_keys().schema(defaults)},
+                                  {"controller", controller_keys().schema(defaults)}};
+  };
   info.simulate = [](const Scenario& s) { return std::make_unique<EpipolarPipeline>(s); };
   info.drive = [](const Scenario& s, const cv::Mat& goal_image) {
     require(system_config<EpipolarConfig>(s).mode == "images",

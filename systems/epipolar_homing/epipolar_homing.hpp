@@ -2,7 +2,8 @@
 // The teach-by-showing homing of "Nonholonomic epipolar visual servoing" assembled for
 // simulation: a textured scene of planes, the reference image (or ideal points) taken at the
 // goal, epipolar perception (point or image mode), the epipolar controller and the safety filter.
-// Scenario sections `perception` and `controller` are parsed strictly here (keys below).
+// Scenario sections `perception` and `controller` are read strictly by the key tables in
+// epipolar_homing.cpp (`visnav schema epipolar-homing` lists them).
 #include <memory>
 #include <nlohmann/json.hpp>
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "visnav/core/config_table.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/geometry/se3.hpp"
 #include "visnav/io/plots.hpp"
@@ -14,49 +15,92 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-void parse_perception(const ConfigNode& n, FovPathPerceptionConfig& p) {
-  if (!n.defined()) return;
-  n.check_keys({"hue", "min_saturation", "min_value", "min_area_px", "max_features",
-                "contrast_threshold", "ratio", "min_inliers"});
-  const auto hue = n.numbers("hue", {p.hue_lo, p.hue_hi}, 2);
-  require(hue[0] >= 0 && hue[0] <= hue[1] && hue[1] <= 180,
-          "{}: 'perception.hue' must be [lo, hi] with 0 <= lo <= hi <= 180", n.where("hue"));
-  p.hue_lo = hue[0];
-  p.hue_hi = hue[1];
-  p.min_saturation = n.number("min_saturation", p.min_saturation, 0, 255);
-  p.min_value = n.number("min_value", p.min_value, 0, 255);
-  p.min_area_px = n.integer("min_area_px", p.min_area_px, 1, 1 << 24);
-  p.max_features = n.integer("max_features", p.max_features, 10, 100000);
-  p.contrast_threshold = n.number("contrast_threshold", p.contrast_threshold, 1e-4, 1);
-  p.ratio = n.number("ratio", p.ratio, 0, 1);
-  p.min_inliers = n.integer("min_inliers", p.min_inliers, 3, 100000);
+const ConfigTable<FovPathPerceptionConfig>& perception_keys() {
+  using P = FovPathPerceptionConfig;
+  static const auto t =
+      ConfigTable<P>()
+          // One key, two members (and the old message for a bad range).
+          .custom(
+              "hue",
+              {{"type", "array"},
+               {"items", {{"type", "number"}, {"minimum", 0.0}, {"maximum", 180.0}}},
+               {"minItems", 2},
+               {"maxItems", 2}},
+              "", "OpenCV hue range [lo, hi] (0..180) of the colour square",
+              [](const ConfigNode& n, const std::string& key, P& p) {
+                const auto hue = n.numbers(key, {p.hue_lo, p.hue_hi}, 2);
+                require(hue[0] >= 0 && hue[0] <= hue[1] && hue[1] <= 180,
+                        "{}: 'perception.hue' must be [lo, hi] with 0 <= lo <= hi <= 180",
+                        n.where(key));
+                p.hue_lo = hue[0];
+                p.hue_hi = hue[1];
+              },
+              [](const P& p) {
+                return nlohmann::ordered_json{p.hue_lo, p.hue_hi};
+              })
+          .number("min_saturation", &P::min_saturation, 0, 255, "",
+                  "least HSV saturation of the colour square")
+          .number("min_value", &P::min_value, 0, 255, "", "least HSV value of the colour square")
+          .integer("min_area_px", &P::min_area_px, 1, 1 << 24, "px",
+                   "smallest blob taken for the square (pixel count)")
+          .integer("max_features", &P::max_features, 10, 100000, "",
+                   "SIFT features kept per image, for Omega")
+          .number("contrast_threshold", &P::contrast_threshold, 1e-4, 1, "",
+                  "SIFT's contrast threshold (smaller: more, weaker features)")
+          .number("ratio", &P::ratio, 0, 1, "", "Lowe's ratio of the SIFT matching")
+          .integer("min_inliers", &P::min_inliers, 3, 100000, "",
+                   "inliers of the fundamental matrix to the goal image needed for Omega");
+  return t;
 }
 
-void parse_controller(const ConfigNode& n, FovPathControllerConfig& c) {
-  if (!n.defined()) return;
-  n.check_keys({"type", "goal", "feature_height_m", "plan_half_fov_deg", "gain_rotation",
-                "gain_image", "max_image_speed_px", "switch_px", "rotation_switch_px",
-                "convergence_px", "convergence_frames", "omega_timeout_s", "success_position_m",
-                "success_heading_deg"});
-  n.choice("type", "fov-ibvs", {"fov-ibvs"});
-  c.goal = parse_pose(n.child("goal"), c.goal);
-  c.feature_height_m = n.number("feature_height_m", c.feature_height_m, -100, 100);
-  require(c.feature_height_m != 0.0,
-          "{}: 'controller.feature_height_m' must be non-zero: a feature level with the camera "
-          "shows no range",
-          n.where("feature_height_m"));
-  c.plan_half_fov_deg = n.number("plan_half_fov_deg", c.plan_half_fov_deg, 1, 89);
-  c.gains.rotation = n.number("gain_rotation", c.gains.rotation, 1e-3, 100);
-  c.gains.image = n.number("gain_image", c.gains.image, 1e-3, 100);
-  c.gains.max_image_speed_px =
-      n.number("max_image_speed_px", c.gains.max_image_speed_px, 1e-3, 1e5);
-  c.switch_px = n.number("switch_px", c.switch_px, 1e-3, 100);
-  c.rotation_switch_px = n.number("rotation_switch_px", c.rotation_switch_px, 1e-3, 100);
-  c.convergence_px = n.number("convergence_px", c.convergence_px, 1e-3, 100);
-  c.convergence_frames = n.integer("convergence_frames", c.convergence_frames, 1, 10000);
-  c.omega_timeout_s = n.number("omega_timeout_s", c.omega_timeout_s, 0, 1e4);
-  c.success_position_m = n.number("success_position_m", c.success_position_m, 0, 100);
-  c.success_heading_deg = n.number("success_heading_deg", c.success_heading_deg, 0, 180);
+const ConfigTable<control::FovIbvsOptions>& ibvs_keys() {
+  using O = control::FovIbvsOptions;
+  static const auto t =
+      ConfigTable<O>()
+          .number(
+              "gain_rotation", [](O& o) -> double& { return o.gains.rotation; }, 1e-3, 100, "1/s",
+              "gain k_r of the rotation arcs")
+          .number(
+              "gain_image", [](O& o) -> double& { return o.gains.image; }, 1e-3, 100, "1/s",
+              "gain k of the translation and spiral arcs")
+          .number(
+              "max_image_speed_px", [](O& o) -> double& { return o.gains.max_image_speed_px; },
+              1e-3, 1e5, "px/s", "image speed limit s_max")
+          .number("switch_px", &O::switch_px, 1e-3, 100, "px",
+                  "a translation or spiral arc ends this close to its end point")
+          .number("rotation_switch_px", &O::rotation_switch_px, 1e-3, 100, "px",
+                  "a rotation arc ends this close to its X")
+          .number("convergence_px", &O::convergence_px, 1e-3, 100, "px",
+                  "final rotation: X within this of its goal value ...")
+          .integer("convergence_frames", &O::convergence_frames, 1, 10000, "frames",
+                   "... for this many frames: converged")
+          .number("omega_timeout_s", &O::omega_timeout_s, 0, 1e4, "s",
+                  "failed when Omega is still unknown this long after the first sight");
+  return t;
+}
+
+const ConfigTable<FovPathControllerConfig>& controller_keys() {
+  using C = FovPathControllerConfig;
+  static const auto t =
+      ConfigTable<C>()
+          .constant("type", "fov-ibvs", "IBVS along the planned image path")
+          .section("goal", &C::goal, pose_keys(), "the pose at which the goal image is taken")
+          .number("feature_height_m", &C::feature_height_m, -100, 100, "m",
+                  "the feature above the camera's optical centre (known; non-zero)")
+          .number("plan_half_fov_deg", &C::plan_half_fov_deg, 1, 89, "deg",
+                  "half field of view Delta of the plan, inside the camera's half view")
+          .keys_of(&C::ibvs, ibvs_keys())
+          .number("success_position_m", &C::success_position_m, 0, 100, "m",
+                  "success also needs the true final position this close to the goal")
+          .number("success_heading_deg", &C::success_heading_deg, 0, 180, "deg",
+                  "success also needs the true final heading this close to the goal's")
+          .check([](const ConfigNode& n, const C& c) {
+            require(c.feature_height_m != 0.0,
+                    "{}: 'controller.feature_height_m' must be non-zero: a feature level with "
+                    "the camera shows no range",
+                    n.where("feature_height_m"));
+          });
+  return t;
 }
 
 // Half the horizontal view of the camera: the feature's bearing limit.
@@ -94,19 +138,13 @@ SystemParts make_fov_path_parts(const Scenario& s, const cv::Mat& goal_image) {
   auto perception = std::make_unique<vision::FovFeaturePerception>(fo, goal_image);
 
   const FovPathControllerConfig& c = cfg.controller;
-  control::FovIbvsOptions co;
+  control::FovIbvsOptions co = c.ibvs;
   co.model = {k.fx, k.fy, c.feature_height_m};
   co.principal_point = {k.cx, k.cy};
   co.desired_pixel = perception->desired_pixel();
   co.plan_half_fov_rad = c.plan_half_fov_deg * kDeg;
-  co.gains = c.gains;
-  co.switch_px = c.switch_px;
-  co.rotation_switch_px = c.rotation_switch_px;
-  co.convergence_px = c.convergence_px;
-  co.convergence_frames = c.convergence_frames;
   co.max_v = s.safety.max_v;
   co.max_omega = s.safety.max_omega;
-  co.omega_timeout_s = c.omega_timeout_s;
 
   SystemParts parts;
   parts.desired_pixels = {perception->desired_pixel()};
@@ -119,8 +157,8 @@ SystemParts make_fov_path_parts(const Scenario& s, const cv::Mat& goal_image) {
 
 FovPathIbvsConfig parse_fov_path_ibvs_config(const Scenario& s) {
   FovPathIbvsConfig c;
-  parse_perception(s.perception_node, c.perception);
-  parse_controller(s.controller_node, c.controller);
+  perception_keys().read(s.perception_node, c.perception);
+  controller_keys().read(s.controller_node, c.controller);
   return c;
 }
 
@@ -132,6 +170,11 @@ SystemInfo fov_path_ibvs_system() {
       "(Unicycle-like Robots with Eye-In-Hand Monocular Cameras, section 1.4)";
   info.docs = "docs/fov-optimal-paths.md";
   info.parse = [](const Scenario& s) { return std::any(parse_fov_path_ibvs_config(s)); };
+  info.schema = [] {
+    static const FovPathIbvsConfig defaults;
+    return nlohmann::ordered_json{{"perception", perception_keys().schema(defaults.perception)},
+                                  {"controller", controller_keys().schema(defaults.controller)}};
+  };
   info.simulate = [](const Scenario& s) { return std::make_unique<FovPathIbvsPipeline>(s); };
   info.drive = make_fov_path_parts;
   return info;

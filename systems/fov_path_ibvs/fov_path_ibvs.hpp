@@ -4,7 +4,8 @@
 // (control/fov_ibvs.hpp). What the robot knows: the feature's height above its camera, the goal
 // image (taught by showing), and the calibration; Omega comes from the fundamental matrix
 // between the first frame and the goal image; the feature is found in every rendered frame.
-// Scenario sections `perception` and `controller` are parsed strictly here (keys below).
+// Scenario sections `perception` and `controller` are read strictly by the key tables in
+// fov_path_ibvs.cpp (`visnav schema fov-path-ibvs` lists them).
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -29,12 +30,9 @@ struct FovPathControllerConfig {
   geometry::Pose2 goal{2.0, 0.0, 0.0};  ///< pose at which the goal image is taken
   double feature_height_m = 0.25;       ///< the feature above the optical centre (known)
   double plan_half_fov_deg = 22.0;      ///< Delta of the plan, inside the camera's half view
-  control::FovIbvsGains gains;
-  double switch_px = 1.0;
-  double rotation_switch_px = 0.5;
-  double convergence_px = 0.5;
-  int convergence_frames = 5;
-  double omega_timeout_s = 3.0;
+  /// The controller's gains, switch and convergence thresholds and Omega timeout (keys); its
+  /// model, principal point, desired pixel, plan_half_fov_rad and limits are set at assembly.
+  control::FovIbvsOptions ibvs;
   /// Success also needs the true final pose within these of the goal: one feature's pixel fixes
   /// only two of the pose's three coordinates, so the pixel criterion cannot see an error of Omega.
   double success_position_m = 0.05;

@@ -3,8 +3,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <limits>
 
 #include "visnav/control/ibvs.hpp"
+#include "visnav/core/config_table.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/core/stage_clock.hpp"
 #include "visnav/io/svg_plot.hpp"
@@ -22,27 +25,168 @@ using Type = LearnedServoConfig::Type;
 
 namespace {
 
-void parse_training(const ConfigNode& n, LearnedServoConfig& c) {
-  if (!n.defined()) return;
-  n.check_keys({"samples", "seed", "hidden", "method", "max_epochs", "behind_min_m", "behind_max_m",
-                "lateral_m", "heading_deg", "pixel_noise"});
-  auto& d = c.data;
-  d.samples = n.integer("samples", d.samples, 10, 10000000);
-  d.seed = static_cast<std::uint64_t>(n.integer("seed", static_cast<int>(d.seed), 0));
-  const auto h = n.numbers("hidden", {double(c.mlp.hidden[0]), double(c.mlp.hidden[1])}, 2);
-  for (int k = 0; k < 2; ++k) {
-    require(h[k] >= 1 && h[k] <= 4096 && h[k] == std::floor(h[k]),
-            "{}: hidden layer sizes must be integers in [1, 4096]", n.where("hidden"));
-    c.mlp.hidden[k] = static_cast<int>(h[k]);
-  }
-  c.mlp.method = learning::parse_train_method(n.choice("method", "rprop", {"rprop", "backprop"}));
-  c.mlp.max_epochs = n.integer("max_epochs", c.mlp.max_epochs, 10, 1000000);
-  d.behind_min_m = n.number("behind_min_m", d.behind_min_m, -100, 100);
-  d.behind_max_m = n.number("behind_max_m", d.behind_max_m, -100, 100);
-  d.lateral_m = n.number("lateral_m", d.lateral_m, 0, 100);
-  d.heading_deg = n.number("heading_deg", d.heading_deg, 0, 90);
-  d.pixel_noise = n.number("pixel_noise", d.pixel_noise, 0, 100);
-  d.validate();
+using C = LearnedServoConfig;
+
+/// perception.assumed.mount's schema: its position defaults to camera.mount's, its angles to 0.
+nlohmann::ordered_json assumed_mount_schema() {
+  static const robot::CameraMount level;
+  nlohmann::ordered_json schema = mount_keys().schema(level);
+  auto& position = schema["properties"]["position"];
+  position.erase("default");
+  position["x-default"] = "camera.mount.position";
+  return schema;
+}
+
+const ConfigTable<C>& assumed_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          // As before: a given mount starts from camera.mount's position, with level angles.
+          .custom("mount", assumed_mount_schema(), "",
+                  "the camera mount the analytic law believes (default: camera.mount)",
+                  [](const ConfigNode& n, const std::string& key, C& c) {
+                    const ConfigNode m = n.child(key);
+                    if (!m.defined()) return;
+                    c.assumed_mount.pitch = 0.0;
+                    c.assumed_mount.yaw = 0.0;
+                    mount_keys().read(m, c.assumed_mount);
+                  })
+          .number(
+              "fx", [](C& c) -> double& { return c.assumed.fx; }, 1, 1e5, "px",
+              "focal length in x the system believes")
+          .default_from("camera.fx")
+          .number(
+              "fy", [](C& c) -> double& { return c.assumed.fy; }, 1, 1e5, "px",
+              "focal length in y the system believes")
+          .default_from("camera.fy")
+          .number(
+              "cx", [](C& c) -> double& { return c.assumed.cx; }, -1e5, 1e5, "px",
+              "principal point x the system believes")
+          .default_from("camera.cx")
+          .number(
+              "cy", [](C& c) -> double& { return c.assumed.cy; }, -1e5, 1e5, "px",
+              "principal point y the system believes")
+          .default_from("camera.cy");
+  return t;
+}
+
+const ConfigTable<C>& perception_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .integer("min_area_px", &C::min_area_px, 1, 1 << 24, "px",
+                   "smallest blob taken for a colour square (pixel count)")
+          .section("assumed", std::identity(), assumed_keys(),
+                   "what the system believes the camera is (default: the scenario's camera)");
+  return t;
+}
+
+const ConfigTable<control::LearnedController::Options>& learned_keys() {
+  using O = control::LearnedController::Options;
+  static const auto t =
+      ConfigTable<O>()
+          .flag("align_first", &O::align_first,
+                "remove the epipolar rotation first (the paper's order)")
+          .number("align_tol_deg", &O::align_tol_deg, 0.01, 90, "deg", "... until it is below this")
+          .number("align_gain", &O::align_gain, 1e-3, 100, "1/s",
+                  "omega = -align_gain * rotation while aligning")
+          .number(
+              "k_v", [](O& o) -> double& { return o.gains.k_v; }, 1e-3, 100, "1/s",
+              "posture law: forward gain")
+          .number(
+              "k_heading", [](O& o) -> double& { return o.gains.k_heading; }, 1e-3, 100, "1/s",
+              "posture law: heading gain")
+          .number(
+              "lookahead", [](O& o) -> double& { return o.gains.lookahead; }, 1e-3, 100, "",
+              "posture law: carrot distance / remaining distance")
+          .number(
+              "max_heading_deg", [](O& o) -> double& { return o.gains.max_heading_deg; }, 0.1, 90,
+              "deg", "posture law: largest heading towards the carrot")
+          .number("position_tol_m", &O::position_tol_m, 1e-4, 10, "m",
+                  "converged: predicted offset below this ...")
+          .number("heading_tol_deg", &O::heading_tol_deg, 1e-3, 90, "deg",
+                  "... and heading difference below this ...")
+          .integer("convergence_frames", &O::convergence_frames, 1, 10000, "frames",
+                   "... for this many frames in a row (also the IBVS law's)")
+          .check([](const ConfigNode&, const O& o) { o.gains.validate(); });
+  return t;
+}
+
+const ConfigTable<C>& training_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .integer(
+              "samples", [](C& c) -> int& { return c.data.samples; }, 10, 10000000, "",
+              "training postures drawn")
+          .integer(
+              "seed", [](C& c) -> std::uint64_t& { return c.data.seed; }, 0,
+              std::numeric_limits<int>::max(), "",
+              "seed of the postures, the weights and the validation split")
+          // Two integers, with the old message.
+          .custom(
+              "hidden",
+              {{"type", "array"},
+               {"items", {{"type", "integer"}, {"minimum", 1}, {"maximum", 4096}}},
+               {"minItems", 2},
+               {"maxItems", 2}},
+              "", "units of the two hidden layers",
+              [](const ConfigNode& n, const std::string& key, C& c) {
+                const auto h =
+                    n.numbers(key, {double(c.mlp.hidden[0]), double(c.mlp.hidden[1])}, 2);
+                for (int k = 0; k < 2; ++k) {
+                  require(h[k] >= 1 && h[k] <= 4096 && h[k] == std::floor(h[k]),
+                          "{}: hidden layer sizes must be integers in [1, 4096]", n.where(key));
+                  c.mlp.hidden[k] = static_cast<int>(h[k]);
+                }
+              },
+              [](const C& c) { return nlohmann::ordered_json(c.mlp.hidden); })
+          .choice(
+              "method", [](C& c) -> learning::TrainMethod& { return c.mlp.method; },
+              std::vector<std::pair<std::string, learning::TrainMethod>>{
+                  {"rprop", learning::TrainMethod::kRprop},
+                  {"backprop", learning::TrainMethod::kBackprop}},
+              "ANN_MLP's training method")
+          .integer(
+              "max_epochs", [](C& c) -> int& { return c.mlp.max_epochs; }, 10, 1000000, "",
+              "training epochs at most (early stopping on the validation error)")
+          .number(
+              "behind_min_m", [](C& c) -> double& { return c.data.behind_min_m; }, -100, 100, "m",
+              "postures: least distance behind the goal (negative: ahead of it)")
+          .number(
+              "behind_max_m", [](C& c) -> double& { return c.data.behind_max_m; }, -100, 100, "m",
+              "postures: largest distance behind the goal")
+          .number(
+              "lateral_m", [](C& c) -> double& { return c.data.lateral_m; }, 0, 100, "m",
+              "postures: lateral offset, +-")
+          .number(
+              "heading_deg", [](C& c) -> double& { return c.data.heading_deg; }, 0, 90, "deg",
+              "postures: heading offset, +-")
+          .number(
+              "pixel_noise", [](C& c) -> double& { return c.data.pixel_noise; }, 0, 100, "px",
+              "Gaussian noise on the projected points (detection noise)")
+          .check([](const ConfigNode&, const C& c) { c.data.validate(); });
+  return t;
+}
+
+const ConfigTable<C>& controller_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .choice("type", &C::type,
+                  std::vector<std::pair<std::string, Type>>{{"learned", Type::kLearned},
+                                                            {"ibvs", Type::kIbvs}},
+                  "learned: the network and the posture law; ibvs: the analytic law, to compare")
+          .section("goal", &C::goal, pose_keys(), "the pose at which the goal image is taken")
+          .text("model", &C::model,
+                "the network's file, relative to the scenario (empty: trained on first use into "
+                "the cache)")
+          .keys_of(&C::learned, learned_keys())
+          .number("ibvs_gain", &C::ibvs_gain, 1e-3, 100, "1/s", "type ibvs: the law's gain")
+          .number("ibvs_convergence_px", &C::ibvs_convergence_px, 1e-3, 1000, "px",
+                  "type ibvs: converged below this RMS feature error")
+          .number(
+              "ibvs_stall_time_s", &C::ibvs_stall_time_s, 0, 1e4, "s",
+              "type ibvs: fails (stalled) when the error has not improved for this long (0: never)")
+          .section("training", std::identity(), training_keys(),
+                   "the default model's training (its settings name the cached file)");
+  return t;
 }
 
 std::string resolve_model(const Scenario& s, const std::string& model) {
@@ -96,47 +240,11 @@ LearnedServoConfig parse_learned_servo_config(const Scenario& s) {
   LearnedServoConfig c;
   c.assumed = s.camera.intrinsics;
   c.assumed_mount = s.camera.mount;
-  if (const ConfigNode p = s.perception_node; p.defined()) {
-    p.check_keys({"min_area_px", "assumed"});
-    c.min_area_px = p.integer("min_area_px", c.min_area_px, 1, 1 << 24);
-    const ConfigNode a = p.child("assumed");
-    if (a.defined()) {
-      a.check_keys({"fx", "fy", "cx", "cy", "mount"});
-      c.assumed_mount = parse_mount(a.child("mount"), c.assumed_mount);
-      c.assumed.fx = a.number("fx", c.assumed.fx, 1, 1e5);
-      c.assumed.fy = a.number("fy", c.assumed.fy, 1, 1e5);
-      c.assumed.cx = a.number("cx", c.assumed.cx, -1e5, 1e5);
-      c.assumed.cy = a.number("cy", c.assumed.cy, -1e5, 1e5);
-    }
-  }
+  perception_keys().read(s.perception_node, c);
   c.learned.max_v = s.safety.max_v;
   c.learned.max_omega = s.safety.max_omega;
-  if (const ConfigNode n = s.controller_node; n.defined()) {
-    n.check_keys({"type", "goal", "model", "align_first", "align_tol_deg", "align_gain", "k_v",
-                  "k_heading", "lookahead", "max_heading_deg", "position_tol_m", "heading_tol_deg",
-                  "convergence_frames", "ibvs_gain", "ibvs_convergence_px", "ibvs_stall_time_s",
-                  "training"});
-    c.type =
-        n.choice("type", "learned", {"learned", "ibvs"}) == "ibvs" ? Type::kIbvs : Type::kLearned;
-    c.goal = parse_pose(n.child("goal"), c.goal);
-    c.model = resolve_model(s, n.get<std::string>("model", ""));
-    auto& l = c.learned;
-    l.align_first = n.get<bool>("align_first", l.align_first);
-    l.align_tol_deg = n.number("align_tol_deg", l.align_tol_deg, 0.01, 90);
-    l.align_gain = n.number("align_gain", l.align_gain, 1e-3, 100);
-    l.gains.k_v = n.number("k_v", l.gains.k_v, 1e-3, 100);
-    l.gains.k_heading = n.number("k_heading", l.gains.k_heading, 1e-3, 100);
-    l.gains.lookahead = n.number("lookahead", l.gains.lookahead, 1e-3, 100);
-    l.gains.max_heading_deg = n.number("max_heading_deg", l.gains.max_heading_deg, 0.1, 90);
-    l.position_tol_m = n.number("position_tol_m", l.position_tol_m, 1e-4, 10);
-    l.heading_tol_deg = n.number("heading_tol_deg", l.heading_tol_deg, 1e-3, 90);
-    l.convergence_frames = n.integer("convergence_frames", l.convergence_frames, 1, 10000);
-    l.gains.validate();
-    c.ibvs_gain = n.number("ibvs_gain", c.ibvs_gain, 1e-3, 100);
-    c.ibvs_convergence_px = n.number("ibvs_convergence_px", c.ibvs_convergence_px, 1e-3, 1000);
-    c.ibvs_stall_time_s = n.number("ibvs_stall_time_s", c.ibvs_stall_time_s, 0, 1e4);
-    parse_training(n.child("training"), c);
-  }
+  controller_keys().read(s.controller_node, c);
+  c.model = resolve_model(s, c.model);
   c.mlp.seed = c.data.seed;
   return c;
 }
@@ -254,6 +362,11 @@ SystemInfo learned_servo_system() {
       "Network Vision-Based Visual Servoing ... KSU-IMR)";
   info.docs = "docs/learned-servoing.md";
   info.parse = [](const Scenario& s) { return std::any(parse_learned_servo_config(s)); };
+  info.schema = [] {
+    static const LearnedServoConfig defaults;
+    return nlohmann::ordered_json{{"perception", perception_keys().schema(defaults)},
+                                  {"controller", controller_keys().schema(defaults)}};
+  };
   info.simulate = [](const Scenario& s) { return std::make_unique<LearnedServoPipeline>(s); };
   return info;
 }

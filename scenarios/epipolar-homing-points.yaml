@@ -11,6 +11,12 @@ run:
   max_time: 90
   seed: 1
   settle_steps: 5
+sweep:                # the starts a user would try: `visnav sweep epipolar-homing-points` draws from these
+  x: [-12, -4]
+  y: [-3, 3]
+  theta_deg: [-20, 20]
+  starts: 1000
+  why: "the image-mode domain, on ideal points (docs/epipolar-servoing.md)"
 world:
   floor_size_m: 60
   floor_texture: grass

@@ -15,6 +15,12 @@ run:
   max_time: 90
   seed: 1
   settle_steps: 5
+sweep:                # the starts a user would try: `visnav sweep epipolar-homing` draws from these
+  x: [-12, -4]
+  y: [-3, 3]
+  theta_deg: [-20, 20]
+  starts: 200
+  why: "4-12 m behind the goal, 3 m either side, heading within 20 deg: where a teach-by-showing user leaves the robot in a room (docs/epipolar-servoing.md)"
 world:
   floor_size_m: 60
   floor_texture: grass

@@ -11,7 +11,6 @@ run:
   dt: 0.1             # 10 Hz camera and control (the chapter's loop ran at about 7 Hz)
   max_time: 60
   seed: 1
-  success_feature_px: 2.0
 world:
   floor_texture: checker
   walls: true
@@ -66,5 +65,3 @@ controller:
   rotation_switch_px: 0.5
   convergence_px: 0.5
   convergence_frames: 3
-  success_position_m: 0.05   # success: converged below run.success_feature_px, the true pose within
-  success_heading_deg: 3.0   # these of the goal (one pixel cannot see an error of Omega), feature in view

@@ -11,7 +11,12 @@ run:
   dt: 0.1             # 10 Hz camera and control (the chapter's loop ran at about 7 Hz)
   max_time: 60
   seed: 1
-  success_feature_px: 2.0
+sweep:                # the starts a user would try: `visnav sweep fov-path-region-iii` draws from these
+  x: [0, 1]
+  y: [-0.6, 0.6]
+  theta_deg: [-10, 10]
+  starts: 200
+  why: "region III and its borders: the feature ahead and above, the goal 2-3 m away (docs/fov-optimal-paths.md)"
 world:
   floor_texture: checker
   walls: true
@@ -66,5 +71,3 @@ controller:
   rotation_switch_px: 0.5
   convergence_px: 0.5
   convergence_frames: 3
-  success_position_m: 0.05   # success: converged below run.success_feature_px, the true pose within
-  success_heading_deg: 3.0   # these of the goal (one pixel cannot see an error of Omega), feature in view

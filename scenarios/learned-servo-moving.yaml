@@ -15,7 +15,6 @@ run:
   dt: 0.05            # 20 Hz camera and control
   max_time: 50
   seed: 1
-  success_feature_px: 8   # ~2 cm at the goal: the network's residual there is ~1.5 cm
 world:
   floor_texture: grass
   walls: true

@@ -10,7 +10,12 @@ run:
   dt: 0.05            # 20 Hz camera and control
   max_time: 40
   seed: 1
-  success_feature_px: 8   # ~2 cm at the goal: the network's residual there is ~1.5 cm
+sweep:                # the starts a user would try: `visnav sweep learned-servo` draws from these
+  x: [0.5, 1.5]
+  y: [-0.4, 0.4]
+  theta_deg: [-10, 10]
+  starts: 200
+  why: "both squares in view, within the posture law's heading clamp (docs/learned-servoing.md)"
 world:
   floor_texture: grass
   walls: true

@@ -10,7 +10,12 @@ run:
   dt: 0.1             # 10 Hz camera, EKF and control, as in the paper
   max_time: 90
   seed: 1
-  success_feature_px: 1000   # success is parking inside the FOV (metrics fov.*), not a pixel error
+sweep:                # the starts a user would try: `visnav sweep pbvs-fov` draws from these
+  x: [-3, -2]
+  y: [0.6, 1.6]
+  theta_deg: [-25, -5]
+  starts: 200
+  why: "the paper's first experiment's start region, every feature in view (docs/pbvs-fov.md)"
 world:
   floor_texture: checker
   walls: true

@@ -8,7 +8,6 @@ run:
   dt: 0.1             # 10 Hz camera, EKF and control, as in the paper
   max_time: 90
   seed: 1
-  success_feature_px: 1000   # success is parking inside the FOV (metrics fov.*), not a pixel error
 world:
   floor_texture: checker
   walls: true

@@ -12,6 +12,12 @@ run:
   max_time: 120
   seed: 1
   settle_steps: 5
+sweep:                # the starts a user would try: `visnav sweep visual-map` draws from these
+  x: [-3, 2]
+  y: [-3.5, -2.5]
+  theta_deg: [-30, 30]
+  starts: 200
+  why: "a kidnapped start anywhere along the explored route's far side (docs/visual-map.md)"
 world:
   floor_size_m: 12
   floor_texture: solid

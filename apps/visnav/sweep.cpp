@@ -20,7 +20,7 @@ namespace {
 struct SweepArgs {
   std::string scenario, domain, grid, shard = "1/1", out;
   std::vector<std::string> sets, merge_dirs;
-  int starts = 100, jobs = 0;
+  int starts = 0, jobs = 0;  // 0: the scenario's sweep.starts
   std::uint64_t seed = 1;
   bool json = false;
 };
@@ -118,9 +118,10 @@ const bool registered = register_command(12, [](CLI::App& app) -> Runner {
   auto* sub = app.add_subcommand(
       "sweep", "Run a scenario from many starts: success rate with its 95 % interval");
   sub->add_option("scenario", a->scenario, "Scenario YAML file or built-in name");
-  sub->add_option("--starts", a->starts, "Random starts (default 100)");
+  sub->add_option("--starts", a->starts, "Random starts (default: the scenario's sweep.starts)");
   sub->add_option("--domain", a->domain,
-                  "Start domain x0:x1,y0:y1,th0:th1 (m, m, deg; default start +-1 m, +-10 deg)");
+                  "Start domain x0:x1,y0:y1,th0:th1 (m, m, deg; default: the scenario's "
+                  "sweep: section, else its start +-1 m, +-10 deg)");
   sub->add_option("--grid", a->grid, "Grid NX,NY,NTH over the domain instead of random starts");
   sub->add_option("--seed", a->seed, "Seed of the starts; run k uses run.seed = seed + k");
   sub->add_option("--set", a->sets, "Override a scenario value for every run (repeatable)");

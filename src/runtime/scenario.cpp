@@ -73,26 +73,6 @@ const ConfigTable<robot::CameraMount>& mount_keys() {
   return t;
 }
 
-geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback) {
-  geometry::Pose2 p = fallback;
-  pose_keys().read(node, p);
-  return p;
-}
-void parse_path_tracking(const ConfigNode& node, planning::SpeedProfileOptions& speed,
-                         control::BacksteppingGains& gains) {
-  for (const auto& k : speed_profile_keys().names()) (void)k;
-  speed.max_speed = node.number("max_v", speed.max_speed, 0.01, 10);
-  speed.max_accel = node.number("max_accel", speed.max_accel, 0.01, 100);
-  speed.max_lateral_accel = node.number("max_lateral_accel", speed.max_lateral_accel, 0.01, 100);
-  gains.zeta = node.number("zeta", gains.zeta, 0.01, 10);
-  gains.g = node.number("g", gains.g, 0.01, 1000);
-}
-robot::CameraMount parse_mount(const ConfigNode& node, const robot::CameraMount& fallback) {
-  robot::CameraMount m = fallback;
-  mount_keys().read(node, m);
-  return m;
-}
-
 namespace {
 
 using geometry::deg2rad;
@@ -110,8 +90,6 @@ const ConfigTable<RunConfig>& run_keys() {
           .flag("video", &R::video, "write video.avi")
           .integer("settle_steps", &R::settle_steps, 0, 10000, "steps",
                    "steps at zero command after convergence, before the run ends")
-          .number("success_feature_px", &R::success_feature_px, 0, 1e4, "px",
-                  "success needs the final RMS feature error below this (image-based systems)")
           .number("lost_timeout_s", &R::lost_timeout_s, 0, 1e4, "s",
                   "the run ends as lost after this long without the target")
           .flag("save_frames", &R::save_frames,
@@ -135,6 +113,30 @@ const ConfigTable<SuccessLimits>& success_keys() {
                   "mapping: intersection over union of the map's occupied cells and the truth's")
           .number("max_drift_percent", &L::max_drift_percent, 0, 100, "%",
                   "mapping: the visual odometry's final position error, % of the path");
+  return t;
+}
+
+const ConfigTable<SweepDefaults>& sweep_keys() {
+  using D = SweepDefaults;
+  auto domain = [](const ConfigNode& n, const D& d) {
+    for (const auto& r : {d.x, d.y, d.theta_deg})
+      require(r[0] <= r[1], "{}: a sweep range must be [low, high]", n.where());
+  };
+  static const auto t =
+      ConfigTable<D>()
+          .numbers("x", &D::x, 2, -1e5, 1e5, "m", "start x range [low, high]")
+          .numbers("y", &D::y, 2, -1e5, 1e5, "m", "start y range [low, high]")
+          .numbers("theta_deg", &D::theta_deg, 2, -360, 360, "deg", "start heading range")
+          .numbers("face", &D::face, 2, -1e5, 1e5, "m",
+                   "theta_deg is relative to the heading that faces this point (default: absolute)")
+          .integer("starts", &D::starts, 1, 10'000'000, "", "random starts of `visnav sweep`")
+          .text("why", &D::why, "why these are the starts a user of the system would try")
+          .check([domain](const ConfigNode& n, const D& d) { domain(n, d); })
+          .check([](const ConfigNode& n, const D&) {
+            const bool any = n.has("x") || n.has("y") || n.has("theta_deg") || n.has("face");
+            require(!any || (n.has("x") && n.has("y") && n.has("theta_deg")),
+                    "{}: a sweep domain needs x, y and theta_deg", n.where());
+          });
   return t;
 }
 
@@ -425,6 +427,14 @@ const ConfigTable<Scenario>& scenario_keys() {
                   [](const ConfigNode& n, const std::string& key, S& s) {
                     s.success = find_system(s.system).success;
                     success_keys().read(n.child(key), s.success);
+                  })
+          .custom("sweep", sweep_keys().schema(), "",
+                  "the starts a user would try: `visnav sweep`'s default domain",
+                  [](const ConfigNode& n, const std::string& key, S& s) {
+                    const ConfigNode c = n.child(key);
+                    sweep_keys().read(c, s.sweep);
+                    s.sweep.has_domain = c.has("x");
+                    s.sweep.facing = c.has("face");
                   })
           .section("world", &S::world, world_keys(), "the simulated world")
           .section("camera", &S::camera, camera_keys(), "the camera and its calibration")

@@ -8,8 +8,6 @@ bool SuccessCheck::passed() const {
   switch (rule) {
     case Rule::kAtMost:
       return value <= limit;  // false for NaN
-    case Rule::kBelow:
-      return std::isfinite(value) && value < limit;
     case Rule::kAtLeast:
       return value >= limit;  // false for NaN
     case Rule::kHolds:
@@ -20,10 +18,6 @@ bool SuccessCheck::passed() const {
 
 SuccessCheck at_most(std::string name, double value, double limit) {
   return {std::move(name), value, limit, SuccessCheck::Rule::kAtMost};
-}
-
-SuccessCheck below(std::string name, double value, double limit) {
-  return {std::move(name), value, limit, SuccessCheck::Rule::kBelow};
 }
 
 SuccessCheck at_least(std::string name, double value, double limit) {
@@ -51,7 +45,6 @@ void judge_success(nlohmann::json& metrics, const std::vector<SuccessCheck>& che
                                                                    : number(c.value)},
                     {"limit", number(c.limit)},
                     {"rule", c.rule == SuccessCheck::Rule::kAtMost    ? "<="
-                             : c.rule == SuccessCheck::Rule::kBelow   ? "<"
                              : c.rule == SuccessCheck::Rule::kAtLeast ? ">="
                                                                       : "holds"},
                     {"passed", c.passed()}});

@@ -111,6 +111,9 @@ std::vector<SweepStart> sweep_starts(const std::string& scenario, const SweepOpt
   SweepDomain d;
   if (o.domain) {
     d = *o.domain;
+  } else if (base.sweep.has_domain) {
+    const SweepDefaults& s = base.sweep;
+    d = {s.x[0], s.x[1], s.y[0], s.y[1], s.theta_deg[0], s.theta_deg[1]};
   } else {
     const double th = geometry::rad2deg(base.start.theta);
     d = {base.start.x - 1, base.start.x + 1, base.start.y - 1, base.start.y + 1, th - 10, th + 10};
@@ -127,13 +130,18 @@ std::vector<SweepStart> sweep_starts(const std::string& scenario, const SweepOpt
           poses.push_back({centre(d.x0, d.x1, i, nx), centre(d.y0, d.y1, j, ny),
                            geometry::deg2rad(centre(d.th0_deg, d.th1_deg, k, nt))});
   } else {
-    require(o.starts >= 1 && o.starts <= 10'000'000, "--starts must be 1..1e7, got {}", o.starts);
+    const int n = o.starts > 0 ? o.starts : base.sweep.starts;
+    require(n >= 1 && n <= 10'000'000, "--starts must be 1..1e7, got {}", n);
     Rng rng(o.seed);
-    for (int i = 0; i < o.starts; ++i) {
+    for (int i = 0; i < n; ++i) {
       const double x = rng.uniform(d.x0, d.x1), y = rng.uniform(d.y0, d.y1);
       poses.push_back({x, y, geometry::deg2rad(rng.uniform(d.th0_deg, d.th1_deg))});
     }
   }
+  if (!o.domain && base.sweep.facing)  // headings relative to facing the scenario's point
+    for (auto& p : poses)
+      p.theta = geometry::wrap_angle(
+          p.theta + std::atan2(base.sweep.face[1] - p.y, base.sweep.face[0] - p.x));
   std::vector<SweepStart> starts;
   for (std::size_t i = 0; i < poses.size(); ++i)
     starts.push_back(

@@ -129,7 +129,7 @@ const ConfigTable<camera::Intrinsics>& assumed_keys() {
 const ConfigTable<C>& perception_keys() {
   static const auto t =
       ConfigTable<C>()
-          .choice("mode", &C::mode, std::vector<std::string>{"images", "points"},
+          .choice("mode", &C::mode, {"images", "points"},
                   "images: features of rendered frames; points: ideal projections of 3-D points")
           .integer("points", &C::num_points, 8, 100000, "",
                    "point mode: points sampled on the scene's planes")
@@ -269,11 +269,7 @@ const ConfigTable<C>& controller_keys() {
           .section("goal", &C::goal, pose_keys(), "the pose at which the goal image is taken")
           .keys_of(&C::controller, servo_keys())
           .keys_of(&C::controller, last_metre_keys())
-          .keys_of(&C::controller, guard_keys())
-          .number("success_position_m", &C::success_position_m, 0, 100, "m",
-                  "success needs the final position this close to the goal")
-          .number("success_heading_deg", &C::success_heading_deg, 0, 180, "deg",
-                  "success needs the final heading this close to the goal's");
+          .keys_of(&C::controller, guard_keys());
   return t;
 }
 
@@ -325,6 +321,8 @@ SystemParts make_epipolar_image_parts(const Scenario& s, const cv::Mat& goal_ima
 SystemInfo epipolar_homing_system() {
   SystemInfo info;
   info.name = "epipolar-homing";
+  // The paper's homing accuracy: the last metre ends within 10 cm (docs/epipolar-servoing.md).
+  info.success.position_m = 0.10;
   info.description =
       "teach-by-showing homing on the epipoles (Nonholonomic epipolar visual "
       "servoing)";
@@ -400,11 +398,7 @@ Loop EpipolarPipeline::loop() {
 nlohmann::json EpipolarPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const geometry::Pose2 final_pose = platform_.robot().true_pose();
   const geometry::Pose2& goal = config_.goal;
-  const double pos = geometry::position_distance(final_pose, goal);
-  const double head = rad2deg(geometry::heading_distance(final_pose, goal));
-  const std::vector<SuccessCheck> checks{
-      converged(run), at_most("position_error_m", pos, config_.success_position_m),
-      at_most("heading_error_deg", head, config_.success_heading_deg)};
+  const std::vector<SuccessCheck> checks = servo_checks(scenario_, run, final_pose, goal);
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
                                     std::numeric_limits<double>::quiet_NaN(), checks);
   // Errors in the goal frame, and in the paper's (x lateral to the right, z forward) terms.

@@ -28,8 +28,6 @@ struct EpipolarConfig {
   vision::EpipolarMeasureOptions measure;    ///< `assumed` = the calibration the system believes
   geometry::Pose2 goal{0.0, 0.0, 0.0};
   control::EpipolarController::Options controller;
-  double success_position_m = 0.10;
-  double success_heading_deg = 2.0;
 };
 
 /// Parses the `perception` and `controller` sections of an epipolar-homing scenario.

@@ -90,10 +90,6 @@ const ConfigTable<FovPathControllerConfig>& controller_keys() {
           .number("plan_half_fov_deg", &C::plan_half_fov_deg, 1, 89, "deg",
                   "half field of view Delta of the plan, inside the camera's half view")
           .keys_of(&C::ibvs, ibvs_keys())
-          .number("success_position_m", &C::success_position_m, 0, 100, "m",
-                  "success also needs the true final position this close to the goal")
-          .number("success_heading_deg", &C::success_heading_deg, 0, 180, "deg",
-                  "success also needs the true final heading this close to the goal's")
           .check([](const ConfigNode& n, const C& c) {
             require(c.feature_height_m != 0.0,
                     "{}: 'controller.feature_height_m' must be non-zero: a feature level with "
@@ -231,14 +227,9 @@ nlohmann::json FovPathIbvsPipeline::metrics(const RunResult& run, const RunLog& 
   const double final_feature = last_finite(log.feature_error_px);
   const geometry::Pose2 final_pose = platform_.robot().true_pose();
   const geometry::Pose2& goal = config_.controller.goal;
-  // Converged in the image, at the goal pose, and the feature never outside the camera's view.
-  const std::vector<SuccessCheck> checks{
-      converged(run), below("feature_error_px", final_feature, scenario_.run.success_feature_px),
-      at_most("position_error_m", geometry::position_distance(final_pose, goal),
-              config_.controller.success_position_m),
-      at_most("heading_error_deg", geometry::heading_distance(final_pose, goal) / kDeg,
-              config_.controller.success_heading_deg),
-      at_most("fov_violations", violations, 0)};
+  // Converged, at the true goal pose, and the feature never outside the camera's view.
+  std::vector<SuccessCheck> checks = servo_checks(scenario_, run, final_pose, goal);
+  checks.push_back(at_most("fov_violations", violations, 0));
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal, final_feature, checks);
   const control::FovIbvsPlan& plan = controller_->plan();
   m["word"] = plan.ok ? nlohmann::json(plan.path.word) : nlohmann::json(nullptr);

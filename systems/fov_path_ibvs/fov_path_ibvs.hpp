@@ -35,8 +35,6 @@ struct FovPathControllerConfig {
   control::FovIbvsOptions ibvs;
   /// Success also needs the true final pose within these of the goal: one feature's pixel fixes
   /// only two of the pose's three coordinates, so the pixel criterion cannot see an error of Omega.
-  double success_position_m = 0.05;
-  double success_heading_deg = 3.0;
 };
 
 struct FovPathIbvsConfig {

@@ -142,3 +142,26 @@ TEST(IbvsColour, PbvsPhaseIsSimulationOnlyAndStrict) {
                visnav::Error);
   EXPECT_THROW(load_scenario("ibvs-colour-left", {"controller.type=pbvs"}), visnav::Error);
 }
+
+namespace {
+
+// Success is the truth's, not the image's: the poster slides 0.15 m sideways in the first
+// second (after the goal image was taken), so the servo matches the goal image 0.15 m beside the
+// goal. It converges in the image and fails on the true pose.
+TEST(IbvsColourTruth, ImageMatchedAwayFromTheGoalIsAFailure) {
+  const nlohmann::json m = run("ibvs-colour-ahead", {"controller.type=ibvs",
+                                                     "world.posters.0.motion.velocity=[0, 0.15]",
+                                                     "world.posters.0.motion.stop_s=1"});
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 1.0);
+  EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.10);
+  EXPECT_FALSE(m["success"].get<bool>());
+  bool position_failed = false;
+  for (const auto& c : m["checks"])
+    if (c["name"] == "position_error_m") position_failed = !c["passed"].get<bool>();
+  EXPECT_TRUE(position_failed);
+  // And the reverse: the same start with the poster where the goal image saw it succeeds.
+  EXPECT_TRUE(run("ibvs-colour-ahead", {"controller.type=ibvs"})["success"].get<bool>());
+}
+
+}  // namespace

@@ -138,11 +138,10 @@ const ConfigTable<C>& training_keys() {
                 }
               },
               [](const C& c) { return nlohmann::ordered_json(c.mlp.hidden); })
-          .choice(
+          .named(
               "method", [](C& c) -> learning::TrainMethod& { return c.mlp.method; },
-              std::vector<std::pair<std::string, learning::TrainMethod>>{
-                  {"rprop", learning::TrainMethod::kRprop},
-                  {"backprop", learning::TrainMethod::kBackprop}},
+              {{"rprop", learning::TrainMethod::kRprop},
+               {"backprop", learning::TrainMethod::kBackprop}},
               "ANN_MLP's training method")
           .integer(
               "max_epochs", [](C& c) -> int& { return c.mlp.max_epochs; }, 10, 1000000, "",
@@ -169,9 +168,7 @@ const ConfigTable<C>& training_keys() {
 const ConfigTable<C>& controller_keys() {
   static const auto t =
       ConfigTable<C>()
-          .choice("type", &C::type,
-                  std::vector<std::pair<std::string, Type>>{{"learned", Type::kLearned},
-                                                            {"ibvs", Type::kIbvs}},
+          .named("type", &C::type, {{"learned", Type::kLearned}, {"ibvs", Type::kIbvs}},
                   "learned: the network and the posture law; ibvs: the analytic law, to compare")
           .section("goal", &C::goal, pose_keys(), "the pose at which the goal image is taken")
           .text("model", &C::model,
@@ -440,9 +437,9 @@ geometry::Pose2 LearnedServoPipeline::goal_pose() const {
 
 nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog& log) const {
   const double final_feature = last_finite(log.feature_error_px);
-  const std::vector<SuccessCheck> checks{
-      converged(run), below("feature_error_px", final_feature, scenario_.run.success_feature_px)};
   // Final errors are relative to the target: against the goal where the target has taken it.
+  const std::vector<SuccessCheck> checks =
+      servo_checks(scenario_, run, platform_.robot().true_pose(), goal_pose());
   nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(), goal_pose(),
                                     final_feature, checks);
   m["learned_servo"] = {{"controller", config_.type == Type::kLearned ? "learned" : "ibvs"},

@@ -33,8 +33,11 @@ TEST(PbvsFov, ParksWithEveryFeatureInView) {
   // 0.25 m from the goal, beside it (issue 24's first failure class; docs/pbvs-fov.md). When a
   // final phase parks it, this turns true.
   EXPECT_FALSE(m["success"].get<bool>());
-  for (const auto& c : m["checks"])
-    if (c["name"] == "position_error_m") EXPECT_FALSE(c["passed"].get<bool>());
+  for (const auto& c : m["checks"]) {
+    if (c["name"] == "position_error_m") {
+      EXPECT_FALSE(c["passed"].get<bool>());
+    }
+  }
 }
 
 TEST(PbvsFov, TheSingleLawLetsFeaturesOut) {

@@ -84,7 +84,7 @@ const ConfigTable<C>& controller_keys() {
   static const auto t =
       ConfigTable<C>()
           .constant("type", "waypoints", "a pure-pursuit route follower on wheel odometry")
-          .choice("route", &C::route, std::vector<std::string>{"corridor", "waypoints"},
+          .choice("route", &C::route, {"corridor", "waypoints"},
                   "corridor: along the scene's corridor from the start; waypoints: the list")
           .number("length_m", &C::length_m, 1, 1e4, "m",
                   "corridor route: length ahead of the start")

@@ -155,7 +155,7 @@ TEST(Sweep, BadInput) {
   o.shards = 2;
   EXPECT_THROW(run_sweep("epipolar-homing-points", o), Error);
   EXPECT_THROW(run_sweep("no-such-scenario", short_sweep(2)), Error);
-  o = short_sweep(0);
+  o = short_sweep(-1);  // (0 is the scenario's sweep.starts)
   EXPECT_THROW(run_sweep("epipolar-homing-points", o), Error);
   o = short_sweep(2);
   o.overrides = {"run.no_such_key=1"};

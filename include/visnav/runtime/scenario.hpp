@@ -86,8 +86,6 @@ struct RunConfig {
   bool video = true;
   int settle_steps = 10;
   double lost_timeout_s = 1.0;  ///< a run ends as lost after this long without the target
-  /// Success also requires the final RMS feature error below this (pixels).
-  double success_feature_px = 1.0;
   /// Save every camera frame losslessly into the run folder's frames/ (with the goal image),
   /// for `visnav drive` replays.
   bool save_frames = false;
@@ -103,6 +101,19 @@ struct SuccessLimits {
   double max_drift_percent = 2.0;  ///< mapping: the visual odometry's final drift
 };
 
+/// The starts a user of the system would try (section `sweep:`): `visnav sweep` draws from this
+/// domain when no --domain is given, and `starts` of them when no --starts is given.
+struct SweepDefaults {
+  std::array<double, 2> x{0, 0}, y{0, 0}, theta_deg{0, 0};  ///< world frame; m, m, deg
+  bool has_domain = false;  ///< false: the scenario's start +-1 m, +-10 deg
+  /// `face: [x, y]`: theta_deg is relative to the heading that faces this point (a user stands
+  /// anywhere, looking at the target).
+  std::array<double, 2> face{0, 0};
+  bool facing = false;
+  int starts = 100;
+  std::string why;  ///< why these are the starts a user would try (shown in the sweep's summary)
+};
+
 struct Scenario {
   std::string name = "default";
   std::string description;
@@ -110,6 +121,7 @@ struct Scenario {
   std::string system = "ibvs-colour";
   RunConfig run;
   SuccessLimits success;
+  SweepDefaults sweep;
   WorldConfig world;
   CameraConfig camera;
   robot::DiffDriveParams drive;
@@ -138,12 +150,6 @@ const ConfigTable<planning::SpeedProfileOptions>& speed_profile_keys();
 const ConfigTable<control::BacksteppingGains>& backstepping_keys();
 /// A camera mount {position, pitch_deg, yaw_deg}.
 const ConfigTable<robot::CameraMount>& mount_keys();
-
-// TEMPORARY (until every system declares its keys): the old readers, through the tables.
-geometry::Pose2 parse_pose(const ConfigNode& node, const geometry::Pose2& fallback);
-void parse_path_tracking(const ConfigNode& node, planning::SpeedProfileOptions& speed,
-                         control::BacksteppingGains& gains);
-robot::CameraMount parse_mount(const ConfigNode& node, const robot::CameraMount& fallback);
 
 /// A list of at least two [x, y] waypoints (finite). For systems' parsers.
 std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list);

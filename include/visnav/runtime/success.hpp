@@ -13,7 +13,6 @@ namespace visnav::runtime {
 struct SuccessCheck {
   enum class Rule {
     kAtMost,  ///< value <= limit
-    kBelow,   ///< value < limit
     kAtLeast, ///< value >= limit
     kHolds,   ///< a condition (value 1 or 0; no limit)
   };
@@ -27,8 +26,6 @@ struct SuccessCheck {
 
 /// value <= limit (a NaN value fails).
 SuccessCheck at_most(std::string name, double value, double limit);
-/// value < limit (a NaN value fails).
-SuccessCheck below(std::string name, double value, double limit);
 /// value >= limit (a NaN value fails).
 SuccessCheck at_least(std::string name, double value, double limit);
 /// A condition that must hold (e.g. the controller converged).

@@ -23,10 +23,10 @@ struct SweepDomain {
 SweepDomain parse_sweep_domain(const std::string& text);
 
 struct SweepOptions {
-  int starts = 100;  ///< random starts (ignored with a grid)
+  int starts = 0;  ///< random starts (ignored with a grid); 0: the scenario's sweep.starts
   /// Grid of nx * ny * nth starts over the domain (cell centres) instead of random ones.
   std::optional<std::array<int, 3>> grid;
-  /// Default: the scenario's start +-1 m in x and y, +-10 deg.
+  /// Default: the scenario's `sweep:` domain, else its start +-1 m in x and y, +-10 deg.
   std::optional<SweepDomain> domain;
   std::uint64_t seed = 1;              ///< draws the starts; run k uses run.seed = seed + k
   std::vector<std::string> overrides;  ///< --set for every run

@@ -33,6 +33,15 @@ std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list) {
   return w;
 }
 
+const nlohmann::ordered_json& waypoints_schema() {
+  static const nlohmann::ordered_json s = {
+      {"type", "array"},
+      {"items",
+       {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}}},
+      {"minItems", 2}};
+  return s;
+}
+
 const ConfigTable<geometry::Pose2>& pose_keys() {
   static const auto t = ConfigTable<geometry::Pose2>()
                             .number("x", &geometry::Pose2::x, -kInf, kInf, "m", "position x")

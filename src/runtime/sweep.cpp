@@ -130,7 +130,7 @@ std::vector<SweepStart> sweep_starts(const std::string& scenario, const SweepOpt
           poses.push_back({centre(d.x0, d.x1, i, nx), centre(d.y0, d.y1, j, ny),
                            geometry::deg2rad(centre(d.th0_deg, d.th1_deg, k, nt))});
   } else {
-    const int n = o.starts > 0 ? o.starts : base.sweep.starts;
+    const int n = o.starts != 0 ? o.starts : base.sweep.starts;
     require(n >= 1 && n <= 10'000'000, "--starts must be 1..1e7, got {}", n);
     Rng rng(o.seed);
     for (int i = 0; i < n; ++i) {

@@ -145,16 +145,22 @@ TEST(IbvsColour, PbvsPhaseIsSimulationOnlyAndStrict) {
 
 namespace {
 
-// Success is the truth's, not the image's: the poster slides 0.15 m sideways in the first
-// second (after the goal image was taken), so the servo matches the goal image 0.15 m beside the
+// Success is the truth's, not the image's: the poster slides 0.1 m towards the robot in the first
+// second (after the goal image was taken), so the servo matches the goal image 0.1 m short of the
 // goal. It converges in the image and fails on the true pose.
 TEST(IbvsColourTruth, ImageMatchedAwayFromTheGoalIsAFailure) {
-  const nlohmann::json m = run("ibvs-colour-ahead", {"controller.type=ibvs",
-                                                     "world.posters.0.motion.velocity=[0, 0.15]",
-                                                     "world.posters.0.motion.stop_s=1"});
+  // (--set cannot index a list: the poster's motion goes into the loaded YAML.)
+  const visnav::ConfigNode root = load_scenario_node(
+      std::string(VISNAV_SOURCE_DIR) + "/scenarios/ibvs-colour-ahead.yaml",
+      {"controller.type=ibvs", "run.video=false"});
+  YAML::Node yaml = root.yaml();
+  yaml["world"]["posters"][0]["motion"] = YAML::Load("{velocity: [-0.1, 0], stop_s: 1}");
+  RunScenarioOptions o;
+  o.write_outputs = false;
+  const nlohmann::json m = run_scenario(parse_scenario(root), o).metrics;
   EXPECT_EQ(m["status"], "converged") << m.dump(2);
   EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 1.0);
-  EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.10);
+  EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.07);
   EXPECT_FALSE(m["success"].get<bool>());
   bool position_failed = false;
   for (const auto& c : m["checks"])

@@ -76,11 +76,6 @@ const ConfigTable<control::WaypointFollower::Options>& follower_keys() {
 }
 
 const ConfigTable<C>& controller_keys() {
-  static const nlohmann::ordered_json waypoints_schema = {
-      {"type", "array"},
-      {"items",
-       {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}}},
-      {"minItems", 2}};
   static const auto t =
       ConfigTable<C>()
           .constant("type", "waypoints", "a pure-pursuit route follower on wheel odometry")
@@ -89,7 +84,7 @@ const ConfigTable<C>& controller_keys() {
           .number("length_m", &C::length_m, 1, 1e4, "m",
                   "corridor route: length ahead of the start")
           .number("spacing_m", &C::spacing_m, 0.05, 100, "m", "corridor route: waypoint spacing")
-          .custom("waypoints", waypoints_schema, "m",
+          .custom("waypoints", waypoints_schema(), "m",
                   "with route waypoints: the [x, y] waypoints in the world (at least two)",
                   read_waypoints)
           .keys_of(&C::follower, follower_keys());

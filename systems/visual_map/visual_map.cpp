@@ -114,15 +114,10 @@ void read_route(const ConfigNode& e, const std::string& key, C& c) {
 }
 
 const ConfigTable<C>& explore_keys() {
-  static const nlohmann::ordered_json waypoints_schema = {
-      {"type", "array"},
-      {"items",
-       {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}}},
-      {"minItems", 2}};
   static const auto t =
       ConfigTable<C>()
           .section("start", &C::explore_start, pose_keys(), "the exploration's start pose (world)")
-          .custom("waypoints", waypoints_schema, "m",
+          .custom("waypoints", waypoints_schema(), "m",
                   "the exploration route: [x, y] waypoints in the world (at least two)", read_route)
           .number("dt", &C::explore_dt, 0.01, 10, "s", "frame period of the exploration")
           .number("max_time", &C::explore_max_time, 1, 1e5, "s", "the exploration stops after this")

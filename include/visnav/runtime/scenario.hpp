@@ -153,6 +153,8 @@ const ConfigTable<robot::CameraMount>& mount_keys();
 
 /// A list of at least two [x, y] waypoints (finite). For systems' parsers.
 std::vector<Eigen::Vector2d> parse_waypoints(const ConfigNode& list);
+/// Its JSON Schema (for a ConfigTable::custom key read with parse_waypoints).
+const nlohmann::ordered_json& waypoints_schema();
 
 /// The JSON Schema (draft 2020-12) of a scenario file of `system`, or of any system when empty
 /// (its perception and controller then chosen by the value of `system`). From the same tables as

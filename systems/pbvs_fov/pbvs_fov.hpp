@@ -4,7 +4,7 @@
 // localisation in the goal frame, and the polar Lyapunov controller, switched to keep the
 // features in view (`pbvs-fov`) or law (1.7) alone (`pbvs-single-law`). Simulation only: the
 // EKF needs the odometry the loop hands to its estimate. Sections parsed strictly here
-// (docs/pbvs-fov.md lists the keys).
+// by its key tables (docs/scenario-keys.md).
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>

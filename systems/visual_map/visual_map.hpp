@@ -5,7 +5,7 @@
 // `robot.start`, recognises its node by SIFT retrieval, plans the node path to the goal node and
 // servos node to node with the PBVS law, localised by PnP on each node's triangulated features
 // and wheel odometry between fixes. Simulation only (the exploration is simulated). Sections
-// parsed strictly here; docs/visual-map.md lists the keys.
+// read by its key tables; docs/scenario-keys.md lists the keys.
 #include <memory>
 #include <nlohmann/json.hpp>
 

@@ -2,7 +2,8 @@
 // The colour-target IBVS system of "Set-Point Control of a Mobile Robot with Real-Time Visual
 // Servoing": colour-target perception (plus, in simulation, the paper's range finder), the IBVS
 // controller and the safety filter; its simulated pipeline adds the world, robot and camera.
-// Scenario sections `perception` and `controller` are read by its key tables (docs/scenario-keys.md).
+// Scenario sections `perception` and `controller` are read by its key tables
+// (docs/scenario-keys.md).
 #include <array>
 #include <memory>
 #include <nlohmann/json.hpp>

@@ -4,7 +4,7 @@
 // plus the searched object's detection, driven by control::ExplorationController (frontiers,
 // A* with clearance, B-spline, backstepping) until the object is found in both images. The field
 // (obstacle layout, ball position out of sight at the start) is generated from run.seed.
-// Sections parsed strictly here: `perception` (as stereo-mapping's) and `controller` (docs/scenario-keys.md).
+// Sections: `perception` (as stereo-mapping's) and `controller` (docs/scenario-keys.md).
 #include <memory>
 
 #include "systems/runtime_names.hpp"

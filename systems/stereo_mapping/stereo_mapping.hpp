@@ -5,7 +5,8 @@
 // plane, local grids, global map) and a pure-pursuit WaypointFollower driving a route along the
 // scene's corridor on wheel odometry. Metrics: drift of the visual odometry against the true
 // camera poses and the global map against the scene's true occupancy.
-// Scenario sections `perception` and `controller` are read by its key tables (docs/scenario-keys.md).
+// Scenario sections `perception` and `controller` are read by its key tables
+// (docs/scenario-keys.md).
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <vector>

@@ -60,7 +60,8 @@ controller:
   lambda: 1.0
   half_fov_deg: 30      # Delta = pi/6
   threshold_deg: 22.5   # Delta_j = pi/8
-  dead_zone_m: 0.25      # the last lateral decimetres cannot be closed inside the FOV (docs)
+  dead_zone_m: 0.05     # rho_D: then the IBVS on the four features matches the goal image
+  finish: ibvs          # (the PBVS alone cannot close the last lateral decimetres in the FOV)
   ekf:
     pixel_sigma: 0.5
     sigma_xy0_m: 0.5

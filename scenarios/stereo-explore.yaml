@@ -12,6 +12,12 @@ run:
   max_time: 150
   seed: 1
   settle_steps: 3
+sweep:                # `visnav sweep stereo-explore`: 40 fields, run k's drawn from run.seed = 1 + k
+  x: [0, 0]
+  y: [0, 0]
+  theta_deg: [0, 0]
+  starts: 40
+  why: "40 unknown fields: each its obstacle layout and ball position, drawn from its seed"
 world:
   type: outdoor
   outdoor:

@@ -13,6 +13,12 @@ run:
   max_time: 80
   seed: 1
   settle_steps: 3
+sweep:                # `visnav sweep stereo-mapping`: 40 drives of the corridor, run k's seed 1 + k
+  x: [0, 0]
+  y: [0, 0]
+  theta_deg: [17.4, 17.4]
+  starts: 40
+  why: "the 20 m corridor drive 40 times, each with its own image noise, odometry noise and RANSAC draws"
 world:
   type: outdoor
   outdoor:

@@ -1,7 +1,10 @@
 // `visnav sweep SCENARIO --starts N [--domain x0:x1,y0:y1,th0:th1] [--grid NX,NY,NTH] [--seed S]
 //  [--set k=v ...] [--shard I/K] [--jobs J] --out DIR [--json]` and
-// `visnav sweep merge DIR... --out DIR [--json]`.
+// `visnav sweep merge DIR... --out DIR [--json]`, and the whole table (issue 24):
+// `visnav sweep --all [--starts N] [--fault-starts M] [--clean-only | --faults-only] [--only NAME]
+//  [--shard I/K] --out DIR` and `visnav sweep merge --all DIR... --out DIR`.
 #include "visnav/runtime/sweep.hpp"
+#include "visnav/runtime/sweep_table.hpp"
 
 #include <unistd.h>
 
@@ -19,10 +22,11 @@ namespace {
 
 struct SweepArgs {
   std::string scenario, domain, grid, shard = "1/1", out;
-  std::vector<std::string> sets, merge_dirs;
+  std::vector<std::string> sets, merge_dirs, only;
   int starts = 0, jobs = 0;  // 0: the scenario's sweep.starts
+  int fault_starts = 0;      // --all: 0 = half the clean starts
   std::uint64_t seed = 1;
-  bool json = false;
+  bool json = false, all = false, clean_only = false, faults_only = false;
 };
 
 void print_summary(const nlohmann::json& s, const std::string& out) {
@@ -42,8 +46,8 @@ void print_summary(const nlohmann::json& s, const std::string& out) {
             << (s["successes"] != s["runs"] ? ", failures/" : "") << ")\n";
 }
 
-int sweep_command(const SweepArgs& a) {
-  require(!a.out.empty(), "sweep: --out DIR is required");
+/// The options of one sweep (and of each sweep of --all) from the arguments.
+runtime::SweepOptions sweep_options(const SweepArgs& a) {
   runtime::SweepOptions o;
   o.starts = a.starts;
   o.seed = a.seed;
@@ -62,6 +66,12 @@ int sweep_command(const SweepArgs& a) {
   require(std::regex_match(a.shard, m, shard_re), "--shard '{}': expected I/K", a.shard);
   o.shard = std::stoi(m[1].str());
   o.shards = std::stoi(m[2].str());
+  return o;
+}
+
+int sweep_command(const SweepArgs& a) {
+  require(!a.out.empty(), "sweep: --out DIR is required");
+  runtime::SweepOptions o = sweep_options(a);
   stop_runs_on_signals();
   const bool tty = isatty(STDOUT_FILENO) && !a.json;
   if (tty)
@@ -97,8 +107,50 @@ int sweep_command(const SweepArgs& a) {
   return 0;
 }
 
+void print_table_row(const std::string& scenario, const std::string& profile,
+                     const nlohmann::json& s) {
+  const auto ci = s["wilson95"];
+  std::cout << fmt::format("  {:<24} {:<6} {:>4} of {:<4} {:5.1f} % ({:.1f}-{:.1f} %)\n", scenario,
+                           profile, s["successes"].get<int>(), s["runs"].get<int>(),
+                           100.0 * s["success_rate"].get<double>(), 100.0 * ci[0].get<double>(),
+                           100.0 * ci[1].get<double>());
+  std::cout.flush();
+}
+
+int table_command(const SweepArgs& a) {
+  require(!a.out.empty(), "sweep --all: --out DIR is required");
+  require(a.scenario.empty(), "sweep --all runs every swept scenario: give no SCENARIO (--only "
+                              "NAME picks some)");
+  require(a.domain.empty() && a.grid.empty(),
+          "sweep --all: --domain and --grid are per scenario; each scenario's sweep: is used");
+  require(!(a.clean_only && a.faults_only), "sweep --all: --clean-only or --faults-only, not both");
+  runtime::SweepTableOptions o;
+  o.sweep = sweep_options(a);
+  o.fault_starts = a.fault_starts;
+  o.clean = !a.faults_only;
+  o.faults = !a.clean_only;
+  o.scenarios = a.only;
+  if (!a.json) o.on_sweep = print_table_row;
+  stop_runs_on_signals();
+  const nlohmann::json table = runtime::run_sweep_table(a.out, o);
+  if (a.json)
+    std::cout << table.dump(2) << "\n";
+  else
+    std::cout << "  wrote " << a.out << "/ (table.md, table.json, <scenario>/clean/, "
+              << "<scenario>/faults/)\n";
+  return 0;
+}
+
 int merge_command(const SweepArgs& a) {
   require(!a.out.empty(), "sweep merge: --out DIR is required");
+  if (a.all) {
+    bool complete = false;
+    const nlohmann::json table = runtime::merge_sweep_tables(a.merge_dirs, a.out, &complete);
+    if (a.json) std::cout << table.dump(2) << "\n";
+    else std::cout << runtime::sweep_table_markdown(table);
+    if (!complete) std::cout << "  incomplete: some sweep misses starts\n";
+    return complete ? 0 : 1;
+  }
   bool complete = false;
   const runtime::SweepResult r = runtime::merge_sweeps(a.merge_dirs, &complete);
   runtime::write_sweep(a.out, r);
@@ -129,12 +181,22 @@ const bool registered = register_command(12, [](CLI::App& app) -> Runner {
   sub->add_option("--jobs", a->jobs, "Runs in parallel (default: all hardware threads)");
   sub->add_option("--out", a->out, "Sweep folder");
   sub->add_flag("--json", a->json, "Print summary.json");
+  sub->add_flag("--all", a->all,
+                "Every swept built-in scenario, clean and with the standard fault profile: "
+                "writes DIR/table.md (the README's table)");
+  sub->add_option("--fault-starts", a->fault_starts,
+                  "--all: starts with faults on (default: half the clean starts)");
+  sub->add_flag("--clean-only", a->clean_only, "--all: only the clean sweeps");
+  sub->add_flag("--faults-only", a->faults_only, "--all: only the sweeps with faults");
+  sub->add_option("--only", a->only, "--all: only these scenarios (repeatable)");
   auto* merge = sub->add_subcommand("merge", "Merge the folders of a sweep's shards");
   merge->add_option("dirs", a->merge_dirs, "Shard folders")->required();
   merge->add_option("--out", a->out, "Merged sweep folder");
   merge->add_flag("--json", a->json, "Print summary.json");
+  merge->add_flag("--all", a->all, "Merge the shards of a `sweep --all` table");
   return [a, merge] {
     if (merge->parsed()) return merge_command(*a);
+    if (a->all) return table_command(*a);
     require(!a->scenario.empty(), "sweep: give a SCENARIO (or 'sweep merge DIR...')");
     return sweep_command(*a);
   };

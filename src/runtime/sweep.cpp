@@ -63,6 +63,7 @@ json run_one(const std::string& scenario, const SweepStart& start,
     r["steps"] = m["steps"];
     r["sim_time_s"] = m["sim_time_s"];
     r["frame_ms_median"] = m["timing"]["frame_ms_median"];
+    r["checks"] = m["checks"];
     // The field-of-view systems' own measure of success: features outside the semi-aperture.
     if (m.contains("fov") && m["fov"].contains("violations"))
       r["fov_violations"] = m["fov"]["violations"];
@@ -106,18 +107,36 @@ std::vector<std::string> SweepStart::overrides(const std::vector<std::string>& b
   return o;
 }
 
+namespace {
+
+/// The domain the starts are drawn from: --domain, else the scenario's `sweep:`, else its start
+/// +-1 m, +-10 deg.
+SweepDomain effective_domain(const Scenario& base, const SweepOptions& o) {
+  if (o.domain) return *o.domain;
+  if (base.sweep.has_domain) {
+    const SweepDefaults& s = base.sweep;
+    return {s.x[0], s.x[1], s.y[0], s.y[1], s.theta_deg[0], s.theta_deg[1]};
+  }
+  const double th = geometry::rad2deg(base.start.theta);
+  return {base.start.x - 1, base.start.x + 1, base.start.y - 1, base.start.y + 1, th - 10, th + 10};
+}
+
+/// The sweep record's `start_domain`: ranges, the point headings face (or null) and why.
+json start_domain_record(const Scenario& base, const SweepOptions& o) {
+  const SweepDomain d = effective_domain(base, o);
+  const bool facing = !o.domain && base.sweep.facing;
+  return {{"x", {d.x0, d.x1}},
+          {"y", {d.y0, d.y1}},
+          {"theta_deg", {d.th0_deg, d.th1_deg}},
+          {"face", facing ? json(base.sweep.face) : json(nullptr)},
+          {"why", o.domain ? std::string("--domain") : base.sweep.why}};
+}
+
+}  // namespace
+
 std::vector<SweepStart> sweep_starts(const std::string& scenario, const SweepOptions& o) {
   const Scenario base = load_scenario(scenario, o.overrides);
-  SweepDomain d;
-  if (o.domain) {
-    d = *o.domain;
-  } else if (base.sweep.has_domain) {
-    const SweepDefaults& s = base.sweep;
-    d = {s.x[0], s.x[1], s.y[0], s.y[1], s.theta_deg[0], s.theta_deg[1]};
-  } else {
-    const double th = geometry::rad2deg(base.start.theta);
-    d = {base.start.x - 1, base.start.x + 1, base.start.y - 1, base.start.y + 1, th - 10, th + 10};
-  }
+  const SweepDomain d = effective_domain(base, o);
   std::vector<geometry::Pose2> poses;
   if (o.grid) {
     const auto [nx, ny, nt] = *o.grid;
@@ -167,8 +186,11 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
 
   SweepResult result;
   // What identifies the sweep (not the sharding: K merged shards equal the unsharded sweep).
+  const Scenario base = load_scenario(scenario, o.overrides);
   result.sweep = {
       {"scenario", scenario},
+      {"system", base.system},
+      {"start_domain", start_domain_record(base, o)},
       {"seed", o.seed},
       {"starts", all.size()},
       {"overrides", o.overrides},
@@ -210,7 +232,18 @@ json summarize_sweep(const json& sweep, const std::vector<json>& runs) {
   std::vector<double> pos, head, pos_ok, head_ok, frame_ms;
   std::map<std::string, int> reasons;
   int fov_runs = 0, fov_violating = 0;
+  // Each success check over the runs: how often it failed and its measured values' quantiles.
+  std::map<std::string, json> check_rules;
+  std::map<std::string, int> check_failed;
+  std::map<std::string, std::vector<double>> check_values;
   for (const auto& r : runs) {
+    if (r.contains("checks") && r["checks"].is_array())
+      for (const auto& c : r["checks"]) {
+        const std::string name = c.value("name", std::string());
+        check_rules.emplace(name, json{{"rule", c["rule"]}, {"limit", c["limit"]}});
+        check_failed[name] += !c.value("passed", false);
+        if (c["value"].is_number()) check_values[name].push_back(c["value"].get<double>());
+      }
     const bool ok = r.value("success", false);
     if (r.contains("fov_violations")) {
       ++fov_runs;
@@ -229,6 +262,12 @@ json summarize_sweep(const json& sweep, const std::vector<json>& runs) {
   }
   const int n = static_cast<int>(runs.size());
   const auto ci = wilson_interval(successes, n);
+  json checks = json::object();
+  for (auto& [name, rule] : check_rules) {
+    rule["failed"] = check_failed[name];
+    rule["values"] = quantiles(check_values[name]);
+    checks[name] = rule;
+  }
   json fov = nullptr;
   if (fov_runs > 0) fov = {{"runs", fov_runs}, {"runs_with_violations", fov_violating}};
   return {{"sweep", sweep},
@@ -238,6 +277,7 @@ json summarize_sweep(const json& sweep, const std::vector<json>& runs) {
           {"wilson95", {ci[0], ci[1]}},
           {"position_error_m", {{"all", quantiles(pos)}, {"successes", quantiles(pos_ok)}}},
           {"heading_error_deg", {{"all", quantiles(head)}, {"successes", quantiles(head_ok)}}},
+          {"checks", checks},
           {"failure_reasons", reasons},
           {"fov", fov},
           {"timing", {{"frame_ms_median", quantiles(frame_ms)}}}};

@@ -55,7 +55,46 @@ const ConfigTable<IbvsPerceptionConfig>& perception_keys() {
   return t;
 }
 
-const ConfigTable<control::IbvsController::Options>& law_keys() {
+const ConfigTable<IbvsControllerConfig>& pbvs_phase_keys() {
+  using C = IbvsControllerConfig;
+  static const auto t = ConfigTable<C>()
+                            .keys_of(&C::pbvs, pbvs_law_keys())
+                            .section("ekf", &C::ekf, ekf_keys(),
+                                     "the EKF that localises the robot on the square's corners");
+  return t;
+}
+
+const ConfigTable<IbvsControllerConfig>& controller_keys() {
+  using C = IbvsControllerConfig;
+  static const auto t =
+      ConfigTable<C>()
+          .named("type", &C::pbvs_first, {{"ibvs", false}, {"pbvs-ibvs", true}},
+                  "the paper's IBVS from the start, or the FOV-switched PBVS first "
+                  "(simulation only)")
+          .section("goal", &C::goal, pose_keys(), "the pose at which the desired image is taken")
+          .section("pbvs", std::identity(), pbvs_phase_keys(),
+                   "type pbvs-ibvs: the PBVS phase (docs/pbvs-fov.md; its goal is `goal`)")
+          .keys_of(&C::law, ibvs_law_keys())
+          .number("range_noise_m", &C::range_noise_m, 0, 10, "m",
+                  "range finder noise (depth: measured)")
+          .optional_section("approach", &C::approach, approach_keys(),
+                            "a planned approach on the world's map before the servo");
+  return t;
+}
+
+vision::ColourTargetOptions colour_options(const IbvsPerceptionConfig& p) {
+  vision::ColourTargetOptions o;
+  o.ranges.clear();
+  for (const auto& r : p.hsv_ranges)
+    o.ranges.push_back({cv::Scalar(r[0], r[1], r[2]), cv::Scalar(r[3], r[4], r[5])});
+  o.min_area_px = p.min_area_px;
+  o.subpixel = p.subpixel;
+  return o;
+}
+
+}  // namespace
+
+const ConfigTable<control::IbvsController::Options>& ibvs_law_keys() {
   using O = control::IbvsController::Options;
   static const auto t =
       ConfigTable<O>()
@@ -89,45 +128,6 @@ const ConfigTable<control::IbvsController::Options>& law_keys() {
                   "side of the coloured square on a real target (in simulation: the poster's)");
   return t;
 }
-
-const ConfigTable<IbvsControllerConfig>& pbvs_phase_keys() {
-  using C = IbvsControllerConfig;
-  static const auto t = ConfigTable<C>()
-                            .keys_of(&C::pbvs, pbvs_law_keys())
-                            .section("ekf", &C::ekf, ekf_keys(),
-                                     "the EKF that localises the robot on the square's corners");
-  return t;
-}
-
-const ConfigTable<IbvsControllerConfig>& controller_keys() {
-  using C = IbvsControllerConfig;
-  static const auto t =
-      ConfigTable<C>()
-          .named("type", &C::pbvs_first, {{"ibvs", false}, {"pbvs-ibvs", true}},
-                  "the paper's IBVS from the start, or the FOV-switched PBVS first "
-                  "(simulation only)")
-          .section("goal", &C::goal, pose_keys(), "the pose at which the desired image is taken")
-          .section("pbvs", std::identity(), pbvs_phase_keys(),
-                   "type pbvs-ibvs: the PBVS phase (docs/pbvs-fov.md; its goal is `goal`)")
-          .keys_of(&C::law, law_keys())
-          .number("range_noise_m", &C::range_noise_m, 0, 10, "m",
-                  "range finder noise (depth: measured)")
-          .optional_section("approach", &C::approach, approach_keys(),
-                            "a planned approach on the world's map before the servo");
-  return t;
-}
-
-vision::ColourTargetOptions colour_options(const IbvsPerceptionConfig& p) {
-  vision::ColourTargetOptions o;
-  o.ranges.clear();
-  for (const auto& r : p.hsv_ranges)
-    o.ranges.push_back({cv::Scalar(r[0], r[1], r[2]), cv::Scalar(r[3], r[4], r[5])});
-  o.min_area_px = p.min_area_px;
-  o.subpixel = p.subpixel;
-  return o;
-}
-
-}  // namespace
 
 control::IbvsController::Options default_ibvs_law() {
   control::IbvsController::Options o;

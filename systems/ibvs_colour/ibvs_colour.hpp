@@ -40,6 +40,10 @@ struct IbvsPerceptionConfig {
 /// finder's depth.
 control::IbvsController::Options default_ibvs_law();
 
+/// The IBVS law's keys of a controller section (gains, depth, interaction, convergence, stall;
+/// docs/ibvs-colour.md); also pbvs-fov's final IBVS phase.
+const ConfigTable<control::IbvsController::Options>& ibvs_law_keys();
+
 struct IbvsControllerConfig {
   geometry::Pose2 goal{2.2, 0.0, 0.0};  ///< pose at which the desired image is taken
   /// `type: ibvs` (false): the paper's IBVS from the start. `type: pbvs-ibvs` (true): the

@@ -4,6 +4,7 @@
 #include <limits>
 #include <optional>
 
+#include "systems/ibvs_colour/ibvs_colour.hpp"
 #include "systems/pbvs_fov/pbvs_parts.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/runtime/build_world.hpp"
@@ -47,11 +48,31 @@ const ConfigTable<PbvsConfig>& perception_keys() {
   return t;
 }
 
+const ConfigTable<control::PbvsThenIbvsController::Options>& finish_keys() {
+  using O = control::PbvsThenIbvsController::Options;
+  static const auto t =
+      ConfigTable<O>()
+          .keys_of(&O::ibvs, ibvs_law_keys())
+          .number("handover_lateral_m", &O::handover_lateral_m, 1e-4, 10, "m",
+                  "hand over to the IBVS only this close to the goal's line (else retreat)")
+          .number("stuck_s", &O::stuck_s, 0.1, 1e4, "s",
+                  "the PBVS making no progress this long outside its dead zone: retreat")
+          .number("retreat_m", &O::retreat_m, 0.01, 100, "m",
+                  "back away along the goal heading by this much before a fresh approach")
+          .integer("max_retreats", &O::max_retreats, 0, 100, "", "retreats at most");
+  return t;
+}
+
 const ConfigTable<PbvsConfig>& controller_keys() {
   using C = PbvsConfig;
   static const auto t =
       ConfigTable<C>()
           .constant("type", "pbvs", "the controller")
+          .named("finish", &C::finish_ibvs, {{"none", false}, {"ibvs", true}},
+                 "after the PBVS: nothing (stop in its dead zone) or the set-point IBVS on the "
+                 "features to the goal image (default: pbvs-fov ibvs, pbvs-single-law none)")
+          .section("ibvs", &C::finish, finish_keys(),
+                   "finish: ibvs: the IBVS law and the retreat (docs/pbvs-fov.md)")
           .section("goal", [](C& c) -> Pose2& { return c.controller.goal; }, pose_keys(),
                    "the pose to park at")
           .keys_of(&C::controller, pbvs_law_keys())
@@ -68,11 +89,37 @@ vision::ColourTargetOptions feature_options(const PbvsConfig& c, const PbvsFeatu
   return o;
 }
 
+/// Depth Z* of each feature in the goal image: its pixel's ray from the goal camera meets the
+/// horizontal plane of the feature's known height at distance t along (x, y, 1), so Z* = t.
+std::vector<double> desired_feature_depths(const Eigen::Isometry3d& world_T_camera,
+                                           const camera::PinholeCamera& camera,
+                                           const std::vector<Eigen::Vector2d>& pixels,
+                                           const std::vector<double>& heights,
+                                           const std::string& scenario) {
+  std::vector<double> depths;
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const Eigen::Vector2d n = camera.pixel_to_normalized(pixels[i]);
+    const Eigen::Vector3d d = world_T_camera.linear() * Eigen::Vector3d(n.x(), n.y(), 1.0);
+    const double t = (heights[i] - world_T_camera.translation().z()) / d.z();
+    require(std::isfinite(t) && t > 0.05 && t < 1e3,
+            "scenario '{}': feature {} at height {} m is too close to the camera's height for "
+            "its depth to follow from its height",
+            scenario, i, heights[i]);
+    depths.push_back(t);
+  }
+  return depths;
+}
+
 }  // namespace
 
 PbvsConfig parse_pbvs_config(const Scenario& s, bool switching) {
   PbvsConfig c;
   c.controller.switching = switching;
+  c.finish_ibvs = switching;
+  c.finish.ibvs = default_ibvs_law();
+  // The features' depths at the goal follow from their known heights (desired_feature_depths);
+  // no range finder.
+  c.finish.ibvs.depth = control::IbvsController::Depth::kDesired;
   c.controller.max_v = s.safety.max_v;
   c.controller.max_omega = s.safety.max_omega;
   require(s.perception_node.defined(),
@@ -81,6 +128,10 @@ PbvsConfig parse_pbvs_config(const Scenario& s, bool switching) {
   perception_keys().read(s.perception_node, c);
   controller_keys().read(s.controller_node, c);
   complete_pbvs_options(s, c.controller, c.ekf);
+  c.finish.ibvs.camera = c.ekf.camera;
+  c.finish.ibvs.robot_T_camera = c.ekf.robot_T_camera;
+  c.finish.ibvs.max_v = s.safety.max_v;
+  c.finish.ibvs.max_omega = s.safety.max_omega;
   return c;
 }
 
@@ -139,7 +190,22 @@ PbvsPipeline::PbvsPipeline(const Scenario& scenario)
   }
   localisation_.emplace(config_.ekf, config_.controller.goal, heights, goal.pixels, s.name);
 
-  controller_ = std::make_unique<control::PbvsFovController>(config_.controller);
+  if (config_.finish_ibvs) {
+    control::PbvsThenIbvsController::Options o = config_.finish;
+    o.pbvs = config_.controller;
+    o.ibvs.desired_pixels = desired_;
+    o.ibvs.desired_depths =
+        desired_feature_depths(platform_.world_T_camera(config_.controller.goal), o.ibvs.camera,
+                               desired_, heights, s.name);
+    o.ibvs.desired_depth_m = o.ibvs.desired_depths.front();
+    auto c = std::make_unique<control::PbvsThenIbvsController>(o);
+    finish_ = c.get();
+    controller_ = std::move(c);
+  } else {
+    auto c = std::make_unique<control::PbvsFovController>(config_.controller);
+    pbvs_ = c.get();
+    controller_ = std::move(c);
+  }
   sim_camera_ = std::make_unique<sim::SimulatedCamera>(
       world_, renderer, [this] { return platform_.true_world_T_camera(); },
       [this] { return platform_.time(); }, s.camera.latency_frames, rng_.split());
@@ -171,8 +237,19 @@ nlohmann::json PbvsPipeline::metrics(const RunResult& run, const RunLog& log) co
   checks.push_back(at_most("fov_violations", fov.violations, 0));
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal,
                                     last_finite(log.feature_error_px), checks);
-  m["fov"] = fov_metrics(fov, config_.controller, controller_->switches());
+  m["fov"] = fov_metrics(fov, config_.controller,
+                         finish_ ? finish_->switches() : pbvs_->switches());
   m["ekf"] = localisation_->metrics();
+  if (finish_) {
+    m["phase"] = {{"controller", "pbvs-ibvs"},
+                  {"handed_over", finish_->handed_over()},
+                  {"retreats", finish_->retreats()},
+                  {"handover_time_s", finish_->handed_over()
+                                          ? nlohmann::json(finish_->handover_time())
+                                          : nlohmann::json(nullptr)}};
+  } else {
+    m["phase"] = {{"controller", "pbvs"}};
+  }
   return m;
 }
 

@@ -12,6 +12,7 @@
 #include "systems/pbvs_fov/pbvs_parts.hpp"
 #include "systems/runtime_names.hpp"
 #include "visnav/control/pbvs_fov.hpp"
+#include "visnav/control/pbvs_ibvs.hpp"
 #include "visnav/estimation/feature_ekf.hpp"
 #include "visnav/sim/simulated_camera.hpp"
 #include "visnav/vision/colour_features.hpp"
@@ -29,6 +30,14 @@ struct PbvsConfig {
   int min_features = 1;  ///< fewer found: the observation is invalid (the robot stops)
   control::PbvsFovController::Options controller;
   estimation::FeatureEkfOptions ekf;
+  /// `finish: ibvs` (pbvs-fov's default): once the PBVS has converged in its dead zone on the
+  /// goal's line, the set-point IBVS on the four features matches the goal image (the paper's
+  /// "towards IBVS"; control/pbvs_ibvs.hpp, retreating when the PBVS converged beside the line).
+  /// `none` (pbvs-single-law's): the PBVS alone, stopping at its dead zone's edge.
+  bool finish_ibvs = false;
+  /// The final phase: its IBVS law and retreat (the pbvs and the IBVS's camera, mount and
+  /// desired points are filled by the pipeline).
+  control::PbvsThenIbvsController::Options finish;
 };
 
 /// Parses the `perception` and `controller` sections of a pbvs scenario; `switching` is the
@@ -61,7 +70,10 @@ class PbvsPipeline : public SimulatedPipeline {
   std::vector<Eigen::Vector2d> desired_;
   std::vector<Eigen::Vector2d> true_features_;  ///< world, the posters' centres
   std::unique_ptr<vision::ColourFeaturesPerception> perception_;
-  std::unique_ptr<control::PbvsFovController> controller_;
+  std::unique_ptr<control::Controller> controller_;
+  /// One of the two, the other null: the PBVS alone, or the PBVS then IBVS (finish: ibvs).
+  const control::PbvsFovController* pbvs_ = nullptr;
+  const control::PbvsThenIbvsController* finish_ = nullptr;
   std::optional<GoalFrameLocalisation> localisation_;
 };
 

@@ -25,13 +25,24 @@ TEST(PbvsFov, ParksWithEveryFeatureInView) {
   EXPECT_EQ(m["fov"]["violations"].get<int>(), 0);
   EXPECT_LT(m["fov"]["max_bearing_deg"].get<double>(), 30.0);
   EXPECT_GE(m["fov"]["switches"].get<int>(), 1);
-  EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.3);  // the dead zone, 0.25 m
-  EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 3.0);
+  // The PBVS to its 5 cm dead zone on the goal's line, then the IBVS to the goal image: parked
+  // on the truth (5 cm, 2 deg).
+  EXPECT_TRUE(m["phase"]["handed_over"].get<bool>());
+  EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.05);
+  EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 2.0);
   EXPECT_LT(m["ekf"]["final_position_error_m"].get<double>(), 0.1);
   EXPECT_LT(m["ekf"]["nees_mean"].get<double>(), 30.0);
-  // Judged on the truth (5 cm, 2 deg) it is a failure: the law stops at the dead zone's edge,
-  // 0.25 m from the goal, beside it (issue 24's first failure class; docs/pbvs-fov.md). When a
-  // final phase parks it, this turns true.
+  EXPECT_TRUE(m["success"].get<bool>());
+}
+
+TEST(PbvsFov, ThePbvsAloneStopsAtItsDeadZoneAndFailsOnTheTruth) {
+  // Without the final IBVS the law stops at the dead zone's edge, 0.25 m from the goal: it
+  // "converged" (its own estimate says so) but the truth says failure.
+  const nlohmann::json m =
+      run("pbvs-fov", {"controller.finish=none", "controller.dead_zone_m=0.25"});
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_EQ(m["phase"]["controller"], "pbvs");
+  EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.1);
   EXPECT_FALSE(m["success"].get<bool>());
   for (const auto& c : m["checks"]) {
     if (c["name"] == "position_error_m") {

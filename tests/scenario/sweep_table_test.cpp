@@ -1,0 +1,85 @@
+// The whole table (issue 24): every system's swept scenario gets its row, clean and with the
+// standard fault profile, and shards of the table merge into the unsharded one.
+#include "visnav/runtime/sweep_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "../support/temp_dir_test.hpp"
+#include "visnav/core/error.hpp"
+#include "visnav/runtime/system.hpp"
+
+using namespace visnav;
+using namespace visnav::runtime;
+
+namespace {
+
+class SweepTableTest : public test::TempDirTest {
+ protected:
+  SweepTableTest() : TempDirTest("visnav_sweep_table_") {}
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A table without its wall-clock parts.
+nlohmann::json without_timing(nlohmann::json table) {
+  for (auto& row : table["rows"])
+    for (const char* profile : {"clean", "faults"})
+      if (row[profile].is_object()) row[profile].erase("timing");
+  return table;
+}
+
+}  // namespace
+
+TEST(SweptScenarios, EverySystemButTheControlCaseHasADomain) {
+  std::set<std::string> swept_systems;
+  for (const auto& name : swept_scenarios()) swept_systems.insert(load_scenario(name, {}).system);
+  for (const auto& info : systems()) {
+    if (info.name == "pbvs-single-law") continue;  // the paper's control case: it loses features
+    EXPECT_TRUE(swept_systems.count(info.name)) << info.name << " has no swept scenario";
+  }
+}
+
+TEST_F(SweepTableTest, ShardsMergeIntoTheWholeTable) {
+  SweepTableOptions o;
+  o.sweep.starts = 3;
+  o.sweep.jobs = 1;
+  o.faults = false;
+  o.scenarios = {"fov-path-region-iii"};
+  const nlohmann::json whole = run_sweep_table(file("whole"), o);
+  std::vector<std::string> dirs;
+  for (int k = 1; k <= 2; ++k) {
+    SweepTableOptions s = o;
+    s.sweep.shard = k;
+    s.sweep.shards = 2;
+    dirs.push_back(file("shard" + std::to_string(k)));
+    run_sweep_table(dirs.back(), s);
+  }
+  bool complete = false;
+  const nlohmann::json merged = merge_sweep_tables(dirs, file("merged"), &complete);
+  EXPECT_TRUE(complete);
+  EXPECT_EQ(without_timing(merged), without_timing(whole));
+  EXPECT_EQ(read_text(file("merged/table.md")), read_text(file("whole/table.md")));
+  bool half = true;
+  merge_sweep_tables({dirs[0]}, file("half"), &half);
+  EXPECT_FALSE(half);
+}
+
+TEST_F(SweepTableTest, BadInputIsAnErrorBeforeAnyRun) {
+  SweepTableOptions o;
+  o.scenarios = {"fov-path-region-iii", "no-such-scenario"};
+  EXPECT_THROW(run_sweep_table(dir_.string(), o), Error);
+  o.scenarios = {"fov-path-region-iii"};
+  o.clean = o.faults = false;
+  EXPECT_THROW(run_sweep_table(dir_.string(), o), Error);
+  EXPECT_THROW(merge_sweep_tables({file("none")}, file("out")), Error);
+}

@@ -33,7 +33,7 @@ FUZZ_BUILD ?= build/fuzz
 FUZZ_RUNS ?= 20000
 FUZZERS = calibration pfm image frames_csv scenario ros_map visual_map
 
-.PHONY: all deps configure build demo test unit bench clean fuzz
+.PHONY: all deps configure build demo test unit bench sweeps clean fuzz
 
 all: build
 
@@ -63,6 +63,17 @@ unit: build
 bench: build
 	@$(VISNAV) bench
 	@for b in $(BUILD)/*_bench; do echo "== $$b"; $$b --benchmark_min_time=0.2; done
+
+# `make sweeps`: every system's success rate over its start domain, clean and with the standard
+# fault profile, judged on the truth (README's table): SWEEPS/table.md. Hours on two cores;
+# `make sweeps SWEEP_FLAGS="--starts 10"` for a quick look, `--shard I/K` across machines (then
+# `visnav sweep merge --all DIR... --out DIR`).
+SWEEPS ?= sweeps
+SWEEP_FLAGS ?=
+sweeps: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target visnav
+	@$(VISNAV) sweep --all --out $(SWEEPS) $(SWEEP_FLAGS)
+	@cat $(SWEEPS)/table.md
 
 fuzz: deps
 	@command -v clang++-14 >/dev/null || { echo "make fuzz needs clang-14 and libclang-rt-14-dev" \

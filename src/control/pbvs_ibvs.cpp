@@ -6,6 +6,10 @@
 
 namespace visnav::control {
 
+namespace {
+constexpr double kBrakeTurnRate = 0.1;  ///< rad/s: a retreat starts below this turn rate
+}  // namespace
+
 std::string_view to_string(PbvsIbvsPhase stage) {
   switch (stage) {
     case PbvsIbvsPhase::kPbvs:
@@ -42,10 +46,19 @@ void PbvsThenIbvsController::begin_retreat(const PolarState& polar) {
   retreat_until_rho_ = polar.rho + options_.retreat_m;
 }
 
-ControlOutput PbvsThenIbvsController::retreat(const PolarState& polar, double heading_error) {
+ControlOutput PbvsThenIbvsController::retreat(const PolarState& polar, double heading_error,
+                                              double worst_bearing) {
   ControlOutput out;
   const PbvsFovController::Options& p = options_.pbvs;
-  const double omega = std::clamp(-p.heading_gain * heading_error, -p.max_omega, p.max_omega);
+  if (std::abs(turn_rate_) > kBrakeTurnRate) {  // still turning: stop first (see the header)
+    out.phase = to_string(stage_);
+    out.diagnostics = {{"rho_m", polar.rho}, {"turn_rate", turn_rate_}};
+    return out;
+  }
+  // A feature at the border: no turn, only backing (which shrinks every bearing).
+  const bool at_border = worst_bearing >= p.switch_threshold_rad;
+  const double omega =
+      at_border ? 0.0 : std::clamp(-p.heading_gain * heading_error, -p.max_omega, p.max_omega);
   if (stage_ == PbvsIbvsPhase::kRetreatTurn &&
       std::abs(heading_error) < options_.retreat_heading_rad)
     stage_ = PbvsIbvsPhase::kRetreatBack;
@@ -58,9 +71,12 @@ ControlOutput PbvsThenIbvsController::retreat(const PolarState& polar, double he
     return out;  // the caller runs the fresh PBVS at once
   }
   // Backing straight away along the goal heading (held by omega) keeps the target in view.
-  out.twist = {stage_ == PbvsIbvsPhase::kRetreatBack ? -p.max_v : 0.0, omega};
+  const bool back = stage_ == PbvsIbvsPhase::kRetreatBack || at_border;
+  out.twist = {back ? -p.max_v : 0.0, omega};
   out.phase = to_string(stage_);
-  out.diagnostics = {{"rho_m", polar.rho}, {"retreats", static_cast<double>(retreats_)}};
+  out.diagnostics = {{"rho_m", polar.rho},
+                     {"retreats", static_cast<double>(retreats_)},
+                     {"worst_bearing_deg", geometry::rad2deg(worst_bearing)}};
   return out;
 }
 
@@ -75,6 +91,14 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
     }
     const geometry::Pose2 g = options_.pbvs.goal.inverse() * estimate.pose;
     const PolarState polar = polar_from_pose(g);
+    if (t > last_heading_t_)
+      turn_rate_ = geometry::wrap_angle(estimate.pose.theta - last_heading_) / (t - last_heading_t_);
+    last_heading_ = estimate.pose.theta;
+    last_heading_t_ = t;
+    double worst_bearing = 0.0;
+    for (const auto& f : estimate.landmarks)
+      worst_bearing = std::max(
+          worst_bearing, std::abs(feature_bearing(estimate.pose, options_.pbvs.robot_T_camera, f)));
     ControlOutput out;
     if (stage_ == PbvsIbvsPhase::kPbvs) {
       if (polar.rho < best_rho_ - options_.stuck_progress_m || std::isinf(best_rho_)) {
@@ -86,7 +110,7 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
       if (stuck) begin_retreat(polar);
     }
     if (stage_ == PbvsIbvsPhase::kRetreatTurn || stage_ == PbvsIbvsPhase::kRetreatBack) {
-      out = retreat(polar, geometry::wrap_angle(g.theta));
+      out = retreat(polar, geometry::wrap_angle(g.theta), worst_bearing);
       if (stage_ != PbvsIbvsPhase::kPbvs) {
         best_t_ = t;
         return out;
@@ -98,7 +122,7 @@ ControlOutput PbvsThenIbvsController::step(const vision::Observation& observatio
       // Parked beside the goal's line: the IBVS would stop there (see the header).
       begin_retreat(polar);
       best_t_ = t;
-      return retreat(polar, geometry::wrap_angle(g.theta));
+      return retreat(polar, geometry::wrap_angle(g.theta), worst_bearing);
     }
     if (out.status != Status::kConverged || !all_seen) {
       if (out.status == Status::kConverged) out.status = Status::kRunning;  // wait for the view

@@ -101,10 +101,10 @@ json run_sweep_table(const std::string& dir, const SweepTableOptions& o) {
       const SweepResult r = run_sweep(name, so);
       write_sweep(fmt::format("{}/{}/{}", dir, name, profile), r);
       if (o.on_sweep) o.on_sweep(name, profile, r.summary);
-      if (r.sweep.value("interrupted", false)) return write_sweep_table(dir, scenarios);
+      if (r.sweep.value("interrupted", false)) return write_sweep_table(dir);
     }
   }
-  return write_sweep_table(dir, scenarios);
+  return write_sweep_table(dir);
 }
 
 json merge_sweep_tables(const std::vector<std::string>& dirs, const std::string& out,
@@ -134,17 +134,21 @@ json merge_sweep_tables(const std::vector<std::string>& dirs, const std::string&
       all = all && whole;
     }
   if (complete) *complete = all;
-  return write_sweep_table(out, scenarios);
+  return write_sweep_table(out);
 }
 
-json write_sweep_table(const std::string& dir, const std::vector<std::string>& order) {
-  std::vector<std::string> scenarios = order;
-  if (scenarios.empty()) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.is_directory()) scenarios.push_back(e.path().filename().string());
-    std::sort(scenarios.begin(), scenarios.end());
-  }
+json write_sweep_table(const std::string& dir) {
+  // The folders' scenarios: the built-in swept ones in their order, then any other by name.
+  std::vector<std::string> found, scenarios;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory()) found.push_back(e.path().filename().string());
+  std::sort(found.begin(), found.end());
+  for (const auto& name : swept_scenarios())
+    if (std::find(found.begin(), found.end(), name) != found.end()) scenarios.push_back(name);
+  for (const auto& name : found)
+    if (std::find(scenarios.begin(), scenarios.end(), name) == scenarios.end())
+      scenarios.push_back(name);
   json rows = json::array();
   for (const auto& name : scenarios) {
     json row = {{"scenario", name}};

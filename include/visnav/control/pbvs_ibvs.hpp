@@ -20,7 +20,13 @@
 // the dead zone (or the PBVS converged too far off the goal's line), the robot turns on the spot
 // to the goal heading (the target, ahead of the goal, stays in view) and backs straight away
 // along it by retreat_m (backing away shrinks every bearing); then a fresh PBVS approaches
-// again, from far enough behind for its curve to fit in the FOV.
+// again, from far enough behind for its curve to fit in the FOV. A robot parked beside the goal
+// with a feature at the FOV border (|gamma| >= Delta_j, from the estimate) would lose it by
+// turning: it backs straight, without turning, until every feature is inside Delta_j again
+// (issue 24: 37 of 200 colour-target starts a metre aside lost the square in that turn). A
+// robot still turning fast when the retreat begins (the laws chatter at full omega beside the
+// goal) first brakes to a stop: the safety filter ramps (v, omega) along a line, so a backing
+// command would let the old turn run on for a second and carry the target out of view.
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -67,9 +73,9 @@ class PbvsThenIbvsController : public Controller {
 
  private:
   void begin_retreat(const PolarState& polar);
-  /// The retreat's command at `polar` with the heading error to the goal's; back to the PBVS
-  /// stage (a fresh controller) once far enough.
-  ControlOutput retreat(const PolarState& polar, double goal_heading_error);
+  /// The retreat's command at `polar` with the heading error to the goal's and the features'
+  /// worst |bearing|; back to the PBVS stage (a fresh controller) once far enough.
+  ControlOutput retreat(const PolarState& polar, double goal_heading_error, double worst_bearing);
 
   Options options_;
   std::optional<PbvsFovController> pbvs_;
@@ -79,6 +85,8 @@ class PbvsThenIbvsController : public Controller {
   double best_rho_ = std::numeric_limits<double>::infinity();
   double best_t_ = 0.0;
   double retreat_until_rho_ = 0.0;
+  double turn_rate_ = 0.0;  ///< of the estimate's heading, rad/s (the retreat's brake)
+  double last_heading_ = 0.0, last_heading_t_ = std::numeric_limits<double>::quiet_NaN();
   int retreats_ = 0;
   int switches_before_ = 0;
 };

@@ -42,10 +42,10 @@ nlohmann::json run_sweep_table(const std::string& dir, const SweepTableOptions& 
 nlohmann::json merge_sweep_tables(const std::vector<std::string>& dirs, const std::string& out,
                                   bool* complete = nullptr);
 
-/// The table of the sweeps found in `dir` (DIR/<scenario>/<profile>/summary.json), in the order
-/// of `scenarios` (empty: the folders' names sorted); writes dir/table.json and dir/table.md.
-nlohmann::json write_sweep_table(const std::string& dir,
-                                 const std::vector<std::string>& scenarios = {});
+/// The table of every sweep found in `dir` (DIR/<scenario>/<profile>/summary.json: a later
+/// `--only` run adds or replaces its rows), the built-in swept scenarios first in their order;
+/// writes dir/table.json and dir/table.md.
+nlohmann::json write_sweep_table(const std::string& dir);
 
 /// table.md: one row per scenario (see the header comment).
 std::string sweep_table_markdown(const nlohmann::json& table);

@@ -67,7 +67,35 @@ void LearnedController::Options::validate() const {
   require(convergence_frames >= 1, "learned controller: convergence_frames must be >= 1");
   require(std::isfinite(max_v) && max_v >= 0 && std::isfinite(max_omega) && max_omega >= 0,
           "learned controller: max_v and max_omega must be >= 0");
+  require(image_width_px == 0 || (std::isfinite(focal_px) && focal_px > 0 &&
+                                  std::isfinite(border_margin_px) && border_margin_px >= 0 &&
+                                  2 * border_margin_px < image_width_px &&
+                                  std::isfinite(border_gain) && border_gain >= 0),
+          "learned controller: the visibility guard needs focal_px > 0, a border margin below "
+          "half the image width and border_gain >= 0");
 }
+
+namespace {
+
+/// The visibility guard of LearnedController::Options on a command.
+geometry::Twist2 keep_in_view(geometry::Twist2 cmd, const std::vector<Eigen::Vector2d>& pixels,
+                              const LearnedController::Options& o) {
+  if (o.image_width_px <= 0 || pixels.empty()) return cmd;
+  double u_min = pixels.front().x(), u_max = u_min;
+  for (const auto& p : pixels) {
+    u_min = std::min(u_min, p.x());
+    u_max = std::max(u_max, p.x());
+  }
+  const double left = o.border_margin_px - u_min;  // > 0: inside the left margin
+  const double right = u_max - (o.image_width_px - 1 - o.border_margin_px);
+  if (left > 0 && right > 0) return {-o.gains.reverse_v, 0.0};
+  // Turning left (omega > 0) moves the image to the right.
+  if (left > 0) cmd.omega = std::max({cmd.omega, 0.0, o.border_gain * left / o.focal_px});
+  if (right > 0) cmd.omega = std::min({cmd.omega, 0.0, -o.border_gain * right / o.focal_px});
+  return cmd;
+}
+
+}  // namespace
 
 LearnedController::LearnedController(Options options) : options_(std::move(options)) {
   options_.validate();
@@ -125,6 +153,7 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
     }
     if (phase_ == LearnedPhase::kTurn) cmd.omega = options_.gains.k_heading * d.theta;
   }
+  cmd = keep_in_view(cmd, m->pixels, options_);
   double scale = 1.0;
   if (options_.max_v > 0 && std::abs(cmd.v) > options_.max_v)
     scale = std::min(scale, options_.max_v / std::abs(cmd.v));

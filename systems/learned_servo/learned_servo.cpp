@@ -106,6 +106,10 @@ const ConfigTable<control::LearnedController::Options>& learned_keys() {
                   "... and heading difference below this ...")
           .integer("convergence_frames", &O::convergence_frames, 1, 10000, "frames",
                    "... for this many frames in a row (also the IBVS law's)")
+          .number("border_margin_px", &O::border_margin_px, 0, 1e4, "px",
+                  "visibility guard: never turn a point in this margin out of the image (0: off)")
+          .number("border_gain", &O::border_gain, 0, 100, "1/s",
+                  "visibility guard: turn a point in the margin back at this gain")
           .check([](const ConfigNode&, const O& o) { o.gains.validate(); });
   return t;
 }
@@ -420,6 +424,10 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
 
 void LearnedServoPipeline::make_learned() {
   control::LearnedController::Options lo = config_.learned;
+  if (lo.border_margin_px > 0) {
+    lo.image_width_px = scenario_.camera.intrinsics.width;
+    lo.focal_px = scenario_.camera.intrinsics.fx;
+  }
   lo.regressor = std::make_shared<learning::MlpGoalRegressor>(obtain_model(scenario_, model_path_));
   lo.desired_pixels = parts_.desired_pixels;
   parts_.controller = std::make_unique<control::LearnedController>(lo);

@@ -77,6 +77,15 @@ class LearnedController : public Controller {
     int convergence_frames = 5;  ///< ... for this many frames in a row
     double max_v = 0.0;          ///< > 0: scale (v, omega) to these limits (keeps the ratio)
     double max_omega = 0.0;
+    /// Visibility guard (not in the paper; issue 24: the back-up at the heading clamp turned a
+    /// square out of the image in 62 of 200 starts): with a point within border_margin_px of
+    /// the left (right) image border, the turn is never away from it and at least
+    /// border_gain * (its depth into the margin) / focal_px towards it; with points in both
+    /// margins the robot backs straight away (which shrinks the target). image_width_px 0: off.
+    int image_width_px = 0;
+    double focal_px = 0.0;
+    double border_margin_px = 25.0;
+    double border_gain = 2.0;  ///< 1/s
     void validate() const;
   };
 

@@ -1,5 +1,5 @@
 // `visnav sweep SCENARIO --starts N [--domain x0:x1,y0:y1,th0:th1] [--grid NX,NY,NTH] [--seed S]
-//  [--set k=v ...] [--shard I/K] [--jobs J] --out DIR [--json]` and
+//  [--set k=v ...] [--faults standard] [--shard I/K] [--jobs J] --out DIR [--json]` and
 // `visnav sweep merge DIR... --out DIR [--json]`.
 #include "visnav/runtime/sweep.hpp"
 
@@ -18,7 +18,7 @@ namespace visnav::cli {
 namespace {
 
 struct SweepArgs {
-  std::string scenario, domain, grid, shard = "1/1", out;
+  std::string scenario, domain, grid, shard = "1/1", out, faults;
   std::vector<std::string> sets, merge_dirs;
   int starts = 0, jobs = 0;  // 0: the scenario's sweep.starts
   std::uint64_t seed = 1;
@@ -27,6 +27,9 @@ struct SweepArgs {
 
 void print_summary(const nlohmann::json& s, const std::string& out) {
   const auto ci = s["wilson95"];
+  const nlohmann::json sweep = s.value("sweep", nlohmann::json::object());
+  if (sweep.contains("faults") && sweep["faults"].is_string())
+    std::cout << fmt::format("  with the '{}' fault profile\n", sweep["faults"].get<std::string>());
   std::cout << fmt::format(
       "  {} of {} starts succeeded: {:.1f} % (95 % Wilson interval {:.1f}-{:.1f} %)\n",
       s["successes"].get<int>(), s["runs"].get<int>(), 100.0 * s["success_rate"].get<double>(),
@@ -48,6 +51,7 @@ int sweep_command(const SweepArgs& a) {
   o.starts = a.starts;
   o.seed = a.seed;
   o.overrides = a.sets;
+  o.faults = a.faults;
   o.jobs = a.jobs;
   if (!a.domain.empty()) o.domain = runtime::parse_sweep_domain(a.domain);
   if (!a.grid.empty()) {
@@ -125,6 +129,8 @@ const bool registered = register_command(12, [](CLI::App& app) -> Runner {
   sub->add_option("--grid", a->grid, "Grid NX,NY,NTH over the domain instead of random starts");
   sub->add_option("--seed", a->seed, "Seed of the starts; run k uses run.seed = seed + k");
   sub->add_option("--set", a->sets, "Override a scenario value for every run (repeatable)");
+  sub->add_option("--faults", a->faults,
+                  "Run every start with this fault profile (standard: README.md, Faults)");
   sub->add_option("--shard", a->shard, "Run shard I of K (start k is in shard k % K + 1)");
   sub->add_option("--jobs", a->jobs, "Runs in parallel (default: all hardware threads)");
   sub->add_option("--out", a->out, "Sweep folder");

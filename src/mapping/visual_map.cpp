@@ -271,6 +271,7 @@ MapMatches match_geometric(const std::vector<Eigen::Vector2d>& pixels1, const cv
     x2.push_back(pixels2[m.index2]);
     scores.push_back(-m.distance);
   }
+  options.outliers.apply(x2);
   const vision::RobustResult r = vision::estimate_fundamental(x1, x2, options.robust, scores);
   if (!r.ok) return out;
   for (std::size_t i = 0; i < matches.size(); ++i)
@@ -357,6 +358,7 @@ LocaliseResult localise_in_node(const VisualMap& map, int node, const vision::Fe
   }
   r.matches = static_cast<int>(object.size());
   if (r.matches < std::max(options.min_inliers, 6)) return r;
+  options.outliers.apply(image);
   cv::Mat K;
   cv::eigen2cv(map.intrinsics.matrix(), K);
   cv::Mat rvec, tvec;

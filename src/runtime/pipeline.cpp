@@ -16,10 +16,13 @@ std::unique_ptr<Pipeline> make_pipeline(const Scenario& scenario) {
 SimulatedPlatform::SimulatedPlatform(const Scenario& s, Rng rng)
     : robot_T_camera_(s.camera.mount.robot_T_camera()),
       robot_(std::make_unique<sim::SimulatedRobot>(s.drive, s.start, s.odometry, rng)),
-      camera_faults_(s.camera_faults),
-      robot_faults_(s.robot_faults),
+      faults_(s.faults),
       // Its own stream, from the seed: faults do not change the other random draws of a run.
-      fault_rng_(static_cast<std::uint64_t>(s.run.seed) ^ 0xFA017FA017ull) {}
+      fault_rng_(static_cast<std::uint64_t>(s.run.seed) ^ 0xFA017FA017ull),
+      // The outlier matches' own stream too: drawing them leaves the camera's and robot's faults.
+      outliers_(vision::make_match_outliers(s.faults.outlier_match_fraction,
+                                            static_cast<std::uint64_t>(s.run.seed) ^
+                                                0x0071E55Eull)) {}
 
 SimulatedPipeline::SimulatedPipeline(Scenario scenario)
     : scenario_(std::move(scenario)),
@@ -37,13 +40,13 @@ Loop SimulatedPlatform::loop(camera::CameraSource* camera, vision::Perception* p
   Loop loop;
   loop.camera = camera;
   loop.robot = robot_.get();
-  if (camera_faults_.any()) {
+  if (faults_.camera.any()) {
     faulty_camera_ =
-        std::make_unique<sim::FaultyCamera>(*camera, camera_faults_, fault_rng_.split());
+        std::make_unique<sim::FaultyCamera>(*camera, faults_.camera, fault_rng_.split());
     loop.camera = faulty_camera_.get();
   }
-  if (robot_faults_.any()) {
-    faulty_robot_ = std::make_unique<sim::FaultyRobot>(*robot_, robot_faults_, fault_rng_.split());
+  if (faults_.robot.any()) {
+    faulty_robot_ = std::make_unique<sim::FaultyRobot>(*robot_, faults_.robot, fault_rng_.split());
     loop.robot = faulty_robot_.get();
   }
   loop.perception = perception;

@@ -384,9 +384,16 @@ const ConfigTable<sim::CameraFaults>& camera_fault_keys() {
   static const auto t =
       ConfigTable<F>()
           .number("drop_probability", &F::drop_probability, 0, 0.99, "",
-                  "per frame: a burst of dropped frames starts")
+                  "per delivered frame: a burst of dropped frames follows")
           .integer("drop_burst_frames", &F::drop_burst_frames, 1, 10000, "frames",
-                   "frames lost per drop")
+                   "frames lost per burst (its shortest, with drop_burst_max_frames)")
+          .integer("drop_burst_max_frames", &F::drop_burst_max_frames, 0, 10000, "frames",
+                   "the longest burst, lengths uniform in between (0: fixed length)")
+          .check([](const ConfigNode& n, const F& f) {
+            require(f.drop_burst_max_frames == 0 || f.drop_burst_max_frames >= f.drop_burst_frames,
+                    "{}: 'faults.drop_burst_max_frames' = {} is below drop_burst_frames = {}",
+                    n.where(), f.drop_burst_max_frames, f.drop_burst_frames);
+          })
           .number("latency_spike_probability", &F::latency_spike_probability, 0, 0.99, "",
                   "per frame: a latency spike starts")
           .integer("latency_spike_frames", &F::latency_spike_frames, 1, 1000, "frames",
@@ -401,14 +408,21 @@ const ConfigTable<sim::CameraFaults>& camera_fault_keys() {
   return t;
 }
 
-const ConfigTable<Scenario>& fault_keys() {
+const ConfigTable<sim::Faults>& fault_keys() {
+  using F = sim::Faults;
+  // Keys are read in table order: `profile` first, so the keys given next to it override it.
   static const auto t =
-      ConfigTable<Scenario>()
-          .keys_of(&Scenario::camera_faults, camera_fault_keys())
-          .number(
-              "command_loss_probability",
-              [](Scenario& s) -> double& { return s.robot_faults.command_loss_probability; }, 0,
-              0.99, "", "per command: lost (the robot keeps the last one)");
+      ConfigTable<F>()
+          .named("profile", std::identity(), sim::fault_profiles(),
+                 "a named set of all the faults below (standard: README.md, Faults); the keys "
+                 "given next to it override its values")
+          .keys_of(&F::camera, camera_fault_keys())
+          .number("command_loss_probability",
+                  [](F& f) -> double& { return f.robot.command_loss_probability; }, 0, 0.99, "",
+                  "per command: lost (the robot keeps the last one)")
+          .number("outlier_match_fraction", &F::outlier_match_fraction, 0, 1, "",
+                  "of the matches handed to a robust estimator, made wrong (epipolar-homing, "
+                  "visual-map, stereo odometry)");
   return t;
 }
 
@@ -449,7 +463,8 @@ const ConfigTable<Scenario>& scenario_keys() {
           .section("camera", &S::camera, camera_keys(), "the camera and its calibration")
           .section("robot", std::identity(), robot_keys(), "the robot's drive and start")
           .section("safety", &S::safety, safety_keys(), "the safety filter on every command")
-          .section("faults", std::identity(), fault_keys(), "injected camera and robot faults")
+          .section("faults", &S::faults, fault_keys(),
+                   "injected camera, robot and matching faults")
           .custom("perception", any_section, "", "the system's perception (its keys below)",
                   [](const ConfigNode& n, const std::string& key, S& s) {
                     s.perception_node = n.child(key);

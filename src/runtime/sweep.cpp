@@ -20,6 +20,7 @@
 #include "visnav/runtime/run_scenario.hpp"
 #include "visnav/runtime/runner.hpp"
 #include "visnav/runtime/scenario.hpp"
+#include "visnav/sim/faults.hpp"
 
 namespace visnav::runtime {
 
@@ -106,8 +107,24 @@ std::vector<std::string> SweepStart::overrides(const std::vector<std::string>& b
   return o;
 }
 
+std::vector<std::string> SweepOptions::run_overrides() const {
+  std::vector<std::string> o = overrides;
+  if (faults.empty()) return o;
+  const auto& profiles = sim::fault_profiles();
+  if (std::none_of(profiles.begin(), profiles.end(),
+                   [&](const auto& p) { return p.first == faults; })) {
+    std::vector<std::string> names;
+    for (const auto& p : profiles) names.push_back(p.first);
+    fail("--faults '{}' is not one of: {}", faults, fmt::join(names, ", "));
+  }
+  // First: the --set keys override the profile's values whatever their order (the `faults:`
+  // section reads `profile` before its other keys).
+  o.insert(o.begin(), fmt::format("faults.profile={}", faults));
+  return o;
+}
+
 std::vector<SweepStart> sweep_starts(const std::string& scenario, const SweepOptions& o) {
-  const Scenario base = load_scenario(scenario, o.overrides);
+  const Scenario base = load_scenario(scenario, o.run_overrides());
   SweepDomain d;
   if (o.domain) {
     d = *o.domain;
@@ -161,6 +178,7 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
   require(o.shards >= 1 && o.shard >= 1 && o.shard <= o.shards,
           "--shard {}/{}: expected I/K with 1 <= I <= K", o.shard, o.shards);
   const std::vector<SweepStart> all = sweep_starts(scenario, o);  // also checks the scenario
+  const std::vector<std::string> base = o.run_overrides();
   std::vector<SweepStart> mine;
   for (const auto& s : all)
     if (s.index % o.shards == o.shard - 1) mine.push_back(s);
@@ -172,6 +190,7 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
       {"seed", o.seed},
       {"starts", all.size()},
       {"overrides", o.overrides},
+      {"faults", o.faults.empty() ? json(nullptr) : json(o.faults)},
       {"grid", o.grid ? json(*o.grid) : json(nullptr)},
       {"domain", o.domain ? json::array({o.domain->x0, o.domain->x1, o.domain->y0, o.domain->y1,
                                          o.domain->th0_deg, o.domain->th1_deg})
@@ -183,7 +202,7 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
   auto worker = [&] {
     // After an interruption the started runs end as "interrupted" and no new one starts.
     for (std::size_t i = next++; i < mine.size() && !interrupt_requested(); i = next++) {
-      result.runs[i] = run_one(scenario, mine[i], o.overrides);
+      result.runs[i] = run_one(scenario, mine[i], base);
       std::lock_guard lock(progress_mutex);
       ++done;
       if (o.on_run) o.on_run(result.runs[i]);

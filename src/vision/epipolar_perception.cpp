@@ -120,6 +120,13 @@ EpipolarObservation measure_epipolar(std::span<const Eigen::Vector2d> x_cur,
     e.status = "too few matches";
     return e;
   }
+  std::vector<Eigen::Vector2d> wrong_ref;
+  std::vector<std::size_t> wrong;
+  if (options.outliers.any()) {
+    wrong_ref.assign(x_ref.begin(), x_ref.begin() + e.matches);
+    wrong = options.outliers.apply(wrong_ref);
+    x_ref = wrong_ref;
+  }
   TwoViewOptions tv = options.two_view;
   tv.epipoles.image_width = options.assumed.width;
   tv.epipoles.image_height = options.assumed.height;
@@ -154,6 +161,8 @@ EpipolarObservation measure_epipolar(std::span<const Eigen::Vector2d> x_cur,
     if (consistent && (r.fundamental.ok || r.homography.ok))
       consistent->push_back(in_f || in_h ? 1 : 0);
   }
+  if (consistent && !consistent->empty())
+    for (const std::size_t i : wrong) (*consistent)[i] = 1;
   const ScaleRotation sr = estimate_scale_rotation(options.assumed.matrix(), a, b);
   e.scale_ok = sr.ok && static_cast<int>(a.size()) >= options.min_matches;
   e.scale = sr.scale;

@@ -361,6 +361,7 @@ StereoVisualOdometry::Matches StereoVisualOdometry::match_previous() const {
     m.ol.push_back(curr_.left[static_cast<std::size_t>(j)]);
     m.orr.push_back(curr_.right[static_cast<std::size_t>(j)]);
   }
+  options_.outliers.apply(m.ol, m.orr);
   return m;
 }
 

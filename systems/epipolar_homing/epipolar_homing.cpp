@@ -296,7 +296,8 @@ std::unique_ptr<control::EpipolarController> make_epipolar_controller(const Scen
   return std::make_unique<control::EpipolarController>(system_config<EpipolarConfig>(s).controller);
 }
 
-SystemParts make_epipolar_image_parts(const Scenario& s, const cv::Mat& goal_image) {
+SystemParts make_epipolar_image_parts(const Scenario& s, const cv::Mat& goal_image,
+                                      const vision::MatchOutliers& outliers) {
   const EpipolarConfig& c = system_config<EpipolarConfig>(s);
   require(!goal_image.empty(), "scenario '{}': epipolar homing needs the goal image", s.name);
   require(
@@ -308,6 +309,7 @@ SystemParts make_epipolar_image_parts(const Scenario& s, const cv::Mat& goal_ima
   po.matching = c.matching;
   po.tracking = c.tracking;
   po.measure = c.measure;
+  po.measure.outliers = outliers;
   auto perception = std::make_unique<vision::EpipolarImagePerception>(goal_image, po);
   require(perception->reference_feature_count() >= c.measure.min_matches,
           "scenario '{}': only {} features in the goal image (need {})", s.name,
@@ -368,7 +370,7 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
   rng_.split();  // (was the frame-drop stream, now faults.drop_probability: keeps the others)
 
   if (images) {
-    parts_ = make_epipolar_image_parts(s, goal_image_);
+    parts_ = make_epipolar_image_parts(s, goal_image_, platform_.match_outliers());
   } else {
     require(!s.world.planes.empty(),
             "scenario '{}': point mode samples points on world.planes, "
@@ -381,6 +383,7 @@ EpipolarPipeline::EpipolarPipeline(const Scenario& s)
     po.noise_px = config_.point_noise_px;
     po.outlier_fraction = config_.outlier_fraction;
     po.measure = config_.measure;
+    po.measure.outliers = platform_.match_outliers();
     auto perception = std::make_unique<vision::EpipolarPointPerception>(
         std::move(pts), camera_, goal_camera, true_camera, po, rng_.split());
     parts_.desired_pixels = perception->reference_pixels();

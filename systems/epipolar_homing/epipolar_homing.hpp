@@ -38,7 +38,9 @@ std::unique_ptr<control::EpipolarController> make_epipolar_controller(const Scen
 
 /// Image mode on real or rendered frames: features of the goal image, mutual matching (or KLT
 /// tracking), MAPSAC epipoles, and the controller.
-SystemParts make_epipolar_image_parts(const Scenario& scenario, const cv::Mat& goal_image);
+/// `outliers`: the simulated run's injected outlier matches (none on real frames).
+SystemParts make_epipolar_image_parts(const Scenario& scenario, const cv::Mat& goal_image,
+                                      const vision::MatchOutliers& outliers = {});
 
 /// The registry entry of system `epipolar-homing`.
 SystemInfo epipolar_homing_system();

@@ -216,6 +216,7 @@ StereoMappingPipeline::StereoMappingPipeline(const Scenario& s, StereoMappingCon
   camera_source_ = std::make_unique<sim::SimulatedStereoCamera>(
       scene_.world, sim::Renderer(camera_, ro), true_left, [this] { return platform_.time(); },
       config_.mapping.geometry.baseline_m, false, rng_.split());
+  config_.mapping.odometry.outliers = platform_.match_outliers();  // its frame-to-frame matches
   mapper_ = std::make_unique<mapping::StereoMapper>(config_.mapping);
   perception_ = std::make_unique<mapping::StereoMappingPerception>(*mapper_);
   if (!config_.waypoints.empty()) {

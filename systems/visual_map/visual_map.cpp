@@ -247,6 +247,9 @@ VisualMapPipeline::VisualMapPipeline(const Scenario& scenario)
   goal_image_ = goal.image;
   if (goal_image_.empty())
     renderer.render(world_, platform_.world_T_camera(goal_world_), goal_image_, nullptr);
+  // Injected outlier matches reach the run's retrieval and PnP, not the exploration's map.
+  config_.navigation.retrieval.outliers = config_.navigation.localise.outliers =
+      platform_.match_outliers();
   perception_ = std::make_unique<mapping::VisualMapPerception>(std::move(map), config_.navigation);
   controller_ = std::make_unique<control::NodeServoController>(config_.law);
   sim_camera_ = std::make_unique<sim::SimulatedCamera>(

@@ -38,6 +38,11 @@ TEST(RunCli, HelpAndUsage) {
   EXPECT_EQ(r.code, 2);
 }
 
+TEST(RunCli, UnknownFaultProfile) {
+  expect_bad_input(run_cli("run epipolar-homing-points --quiet --set faults.profile=heavy"),
+                   "faults.profile");
+}
+
 TEST(RunCli, MissingFile) { expect_bad_input(run_cli("run /nonexistent/s.yaml --quiet"), "/nonexistent/s.yaml"); }
 
 TEST(RunCli, MalformedYaml) {

@@ -77,4 +77,6 @@ TEST(SweepCli, BadInput) {
   expect_bad(run_cli("sweep epipolar-homing-points --starts 2 --out /tmp/x --shard 5/4"), "5/4");
   expect_bad(run_cli("sweep epipolar-homing-points --starts 2 --out /tmp/x --grid 2,2"), "--grid");
   expect_bad(run_cli("sweep merge /nonexistent/shard --out /tmp/x"), "/nonexistent/shard");
+  expect_bad(run_cli("sweep epipolar-homing-points --starts 2 --out /tmp/x --faults heavy"),
+             "--faults 'heavy'");
 }

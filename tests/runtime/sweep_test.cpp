@@ -149,6 +149,22 @@ TEST_F(SweepTest, FailedStartsAreWrittenAsReproducingScenarios) {
   EXPECT_EQ(m["final"]["position_error_m"], r.runs[1]["position_error_m"]);
 }
 
+TEST_F(SweepTest, FaultProfileReachesEveryRunAndItsReproducingScenario) {
+  SweepOptions o = short_sweep(2);
+  o.faults = "standard";
+  o.overrides = {"run.max_time=2"};  // every start fails: both are written out
+  const SweepResult r = run_sweep("epipolar-homing-points", o);
+  EXPECT_EQ(r.summary["sweep"]["faults"], "standard");
+  for (const auto& run : r.runs)
+    EXPECT_EQ(run["overrides"][0], "faults.profile=standard") << run.dump();
+  write_sweep(dir_.string(), r);
+  const Scenario s = load_scenario(file("failures/epipolar-homing-points-start-0.yaml"), {});
+  EXPECT_EQ(s.faults, sim::standard_fault_profile());
+  // Without --faults the sweep says so.
+  EXPECT_TRUE(run_sweep("epipolar-homing-points", short_sweep(1)).summary["sweep"]["faults"]
+                  .is_null());
+}
+
 TEST(Sweep, BadInput) {
   SweepOptions o = short_sweep(2);
   o.shard = 3;
@@ -159,6 +175,9 @@ TEST(Sweep, BadInput) {
   EXPECT_THROW(run_sweep("epipolar-homing-points", o), Error);
   o = short_sweep(2);
   o.overrides = {"run.no_such_key=1"};
+  EXPECT_THROW(run_sweep("epipolar-homing-points", o), Error);
+  o = short_sweep(2);
+  o.faults = "heavy";
   EXPECT_THROW(run_sweep("epipolar-homing-points", o), Error);
 }
 

@@ -95,5 +95,5 @@ TEST(Faults, SectionIsStrict) {
   EXPECT_THROW(load_scenario("ibvs-colour-left", {"faults.drop_probability=1.5"}), Error);
   EXPECT_THROW(load_scenario("ibvs-colour-left", {"faults.drop_burst_frames=0"}), Error);
   const Scenario s = load_scenario("ibvs-colour-left", {"faults.blur_px=3"});
-  EXPECT_DOUBLE_EQ(s.camera_faults.blur_px, 3.0);
+  EXPECT_DOUBLE_EQ(s.faults.camera.blur_px, 3.0);
 }

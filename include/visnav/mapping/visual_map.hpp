@@ -19,6 +19,7 @@
 #include "visnav/geometry/pose2.hpp"
 #include "visnav/vision/features.hpp"
 #include "visnav/vision/matching.hpp"
+#include "visnav/vision/outliers.hpp"
 #include "visnav/vision/robust.hpp"
 
 namespace visnav::mapping {
@@ -64,6 +65,7 @@ struct MapMatchOptions {
   vision::MatchOptions matching{true, 0.9, 0.0};
   vision::RobustOptions robust{vision::RobustMethod::kMsac, 1.0, 2.0};
   int min_matches = 12;  ///< fewer putative matches: no geometric check, 0 inliers
+  vision::MatchOutliers outliers;  ///< injected wrong matches (faults.outlier_match_fraction)
 };
 struct MapMatches {
   std::vector<vision::Match> inliers;  ///< index1 into the first set, index2 into the second
@@ -92,6 +94,7 @@ struct LocaliseOptions {
   vision::MatchOptions matching{true, 0.9, 0.0};
   int min_inliers = 20;
   double reprojection_px = 3.0;
+  vision::MatchOutliers outliers;  ///< injected wrong 3-D to 2-D pairs for PnP
 };
 struct LocaliseResult {
   bool ok = false;

@@ -16,6 +16,7 @@
 #include "visnav/sim/faults.hpp"
 #include "visnav/sim/simulated_robot.hpp"
 #include "visnav/sim/world.hpp"
+#include "visnav/vision/outliers.hpp"
 
 namespace visnav::runtime {
 
@@ -55,6 +56,9 @@ class SimulatedPlatform {
   const Eigen::Isometry3d& robot_T_camera() const { return robot_T_camera_; }
   double time() const { return time_; }
   const sim::SimulatedRobot& robot() const { return *robot_; }
+  /// The run's injected outlier matches (faults.outlier_match_fraction; off when 0), for the
+  /// options of each matching stage: copies share one seeded stream.
+  const vision::MatchOutliers& match_outliers() const { return outliers_; }
   /// The loop: these devices (behind the scenario's injected faults, if any), and advance()
   /// moving the robot and the clock.
   Loop loop(camera::CameraSource* camera, vision::Perception* perception,
@@ -63,9 +67,9 @@ class SimulatedPlatform {
  private:
   Eigen::Isometry3d robot_T_camera_;
   std::unique_ptr<sim::SimulatedRobot> robot_;
-  sim::CameraFaults camera_faults_;
-  sim::RobotFaults robot_faults_;
+  sim::Faults faults_;
   Rng fault_rng_;
+  vision::MatchOutliers outliers_;
   std::unique_ptr<sim::FaultyCamera> faulty_camera_;
   std::unique_ptr<sim::FaultyRobot> faulty_robot_;
   double time_ = 0.0;

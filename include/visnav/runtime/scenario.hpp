@@ -128,11 +128,10 @@ struct Scenario {
   geometry::Pose2 start{0.0, 0.0, 0.0};
   robot::OdometryNoise odometry;
   robot::SafetyFilter::Options safety;
-  /// Injected faults (`faults:`), applied by SimulatedPlatform to every system's camera and
-  /// robot. Outlier matches are `perception.outlier_fraction` (epipolar point mode), wheel slip
-  /// `robot.odometry.slip_left/right`.
-  sim::CameraFaults camera_faults;
-  sim::RobotFaults robot_faults;
+  /// Injected faults (`faults:`): SimulatedPlatform applies the camera's and the robot's to
+  /// every system, the matching stages the outlier matches (SimulatedPlatform::match_outliers).
+  /// Wheel slip is `robot.odometry.slip_left/right`.
+  sim::Faults faults;
   /// The raw `perception` and `controller` sections: each system parses its own, strictly
   /// (SystemInfo::parse, called by parse_scenario before anything is written).
   ConfigNode perception_node;

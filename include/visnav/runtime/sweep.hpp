@@ -30,6 +30,11 @@ struct SweepOptions {
   std::optional<SweepDomain> domain;
   std::uint64_t seed = 1;              ///< draws the starts; run k uses run.seed = seed + k
   std::vector<std::string> overrides;  ///< --set for every run
+  /// A fault profile for every run (`--faults standard`; sim::fault_profiles()), empty: none.
+  /// Applied as the override faults.profile=NAME, so a failure's scenario file carries it.
+  std::string faults;
+  /// `overrides` and the fault profile's: what every run is given before its start.
+  std::vector<std::string> run_overrides() const;
   int shard = 1;                       ///< 1-based: this process runs shard `shard` of `shards`
   int shards = 1;
   int jobs = 0;  ///< runs in parallel (threads); 0 = the machine's hardware threads
@@ -52,7 +57,7 @@ struct SweepStart {
 std::vector<SweepStart> sweep_starts(const std::string& scenario, const SweepOptions& options);
 
 struct SweepResult {
-  nlohmann::json sweep;              ///< what was swept: scenario, seed, starts, domain, shards
+  nlohmann::json sweep;  ///< what was swept: scenario, seed, starts, domain, faults, shards
   std::vector<nlohmann::json> runs;  ///< one record per run, by start index
   nlohmann::json summary;            ///< summarize_sweep(runs) with `sweep`
 };

@@ -20,6 +20,7 @@
 #include "visnav/vision/features.hpp"
 #include "visnav/vision/matching.hpp"
 #include "visnav/vision/observation.hpp"
+#include "visnav/vision/outliers.hpp"
 #include "visnav/vision/two_view.hpp"
 
 namespace visnav::vision {
@@ -78,6 +79,10 @@ struct EpipolarMeasureOptions {
   TwoViewOptions two_view;
   /// Assumed calibration (wrong on purpose in the calibration-error scenarios).
   camera::Intrinsics assumed{300.0, 300.0, 159.5, 119.5, 320, 240};
+  /// Injected wrong correspondences (faults.outlier_match_fraction): this frame's reference
+  /// points of that fraction swapped; the swapped ones are reported consistent (their tracks
+  /// are not to blame).
+  MatchOutliers outliers;
 };
 
 /// From correspondences (current, reference) to an EpipolarObservation. `consistent`

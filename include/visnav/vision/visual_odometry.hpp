@@ -13,6 +13,7 @@
 #include <opencv2/features2d.hpp>
 #include <vector>
 
+#include "visnav/vision/outliers.hpp"
 #include "visnav/vision/stereo.hpp"
 
 namespace visnav::vision {
@@ -49,6 +50,9 @@ struct VisualOdometryOptions {
   /// and RANSAC is skipped. 0 disables (always RANSAC).
   double seed_inlier_fraction = 0.6;
   int min_inliers = 12;
+  /// Injected wrong temporal matches (faults.outlier_match_fraction): a previous point paired
+  /// with another match's current left and right pixels.
+  MatchOutliers outliers;
   void validate() const;
 };
 

@@ -80,7 +80,7 @@ controller:
     max_v: 0.3
     lookahead_m: 0.6
   lambda: 1.0
-  dead_zone_m: 0.08
+  dead_zone_m: 0.015   # the PnP fix is good to about 1.5 cm: a 3 cm zone parked 4.1 cm off (median of 8)
   heading_tolerance_deg: 1.0
   reach_m: 0.3
   fix_gain: 0.5

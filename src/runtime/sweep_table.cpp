@@ -79,11 +79,11 @@ json run_sweep_table(const std::string& dir, const SweepTableOptions& o) {
   require(o.fault_starts >= 0, "--fault-starts must be >= 0, got {}", o.fault_starts);
   const std::vector<std::string> scenarios = o.scenarios.empty() ? swept_scenarios() : o.scenarios;
   // Every scenario (and the fault profile) is checked before the first run.
+  SweepOptions faulty = o.sweep;
+  faulty.faults = kFaultProfile;
   for (const auto& name : scenarios) {
-    load_scenario(name, o.sweep.overrides);
-    std::vector<std::string> faulty = o.sweep.overrides;
-    faulty.push_back(kStandardFaultsOverride);
-    if (o.faults) load_scenario(name, faulty);
+    load_scenario(name, o.sweep.run_overrides());
+    if (o.faults) load_scenario(name, faulty.run_overrides());
   }
   for (const auto& name : scenarios) {
     const int clean_starts = o.sweep.starts != 0 ? o.sweep.starts
@@ -93,7 +93,7 @@ json run_sweep_table(const std::string& dir, const SweepTableOptions& o) {
       if (faulty ? !o.faults : !o.clean) continue;
       SweepOptions so = o.sweep;
       if (faulty) {
-        so.overrides.push_back(kStandardFaultsOverride);
+        so.faults = kFaultProfile;
         so.starts = o.fault_starts > 0 ? o.fault_starts : std::max(1, clean_starts / 2);
       } else {
         so.starts = clean_starts;

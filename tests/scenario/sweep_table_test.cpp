@@ -49,6 +49,28 @@ TEST(SweptScenarios, EverySystemButTheControlCaseHasADomain) {
   }
 }
 
+TEST_F(SweepTableTest, EverySweptScenarioHasItsRowCleanAndWithFaults) {
+  SweepTableOptions o;
+  o.sweep.starts = 1;
+  o.fault_starts = 1;
+  const nlohmann::json table = run_sweep_table(dir_.string(), o);
+  const std::vector<std::string> names = swept_scenarios();
+  ASSERT_EQ(table["rows"].size(), names.size()) << table.dump(1);
+  const std::string md = read_text(file("table.md"));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const nlohmann::json& row = table["rows"][i];
+    EXPECT_EQ(row["scenario"], names[i]);
+    EXPECT_EQ(row["clean"]["runs"], 1);
+    EXPECT_EQ(row["faults"]["runs"], 1);
+    // The fault sweep's runs carry the profile (so its failures reproduce with it).
+    EXPECT_EQ(row["faults"]["sweep"]["faults"], kFaultProfile);
+    EXPECT_TRUE(row["clean"]["sweep"]["faults"].is_null());
+    EXPECT_TRUE(row["clean"]["checks"].is_object());
+    EXPECT_FALSE(row["clean"]["checks"].empty()) << names[i];
+    EXPECT_NE(md.find("`" + names[i] + "`"), std::string::npos) << md;
+  }
+}
+
 TEST_F(SweepTableTest, ShardsMergeIntoTheWholeTable) {
   SweepTableOptions o;
   o.sweep.starts = 3;

@@ -14,8 +14,8 @@
 
 namespace visnav::runtime {
 
-/// The override that turns the standard fault profile on for a run (sim/faults.hpp).
-inline constexpr const char* kStandardFaultsOverride = "faults.profile=standard";
+/// The fault profile of the table's fault sweeps (sim::standard_fault_profile()).
+inline constexpr const char* kFaultProfile = "standard";
 
 /// The built-in scenarios with a `sweep:` section, in `visnav scenarios` order: the headline
 /// domain of each system.
@@ -23,7 +23,7 @@ std::vector<std::string> swept_scenarios();
 
 struct SweepTableOptions {
   /// starts: 0 = each scenario's sweep.starts; seed, shard / shards, jobs, progress, on_run as
-  /// for one sweep (overrides apply to every run of every sweep).
+  /// for one sweep (overrides apply to every run of every sweep; faults is set per sweep).
   SweepOptions sweep;
   int fault_starts = 0;  ///< starts with faults on; 0: half the clean sweep's (at least 1)
   bool clean = true;     ///< run the clean sweeps

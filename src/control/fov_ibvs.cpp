@@ -2,9 +2,12 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "visnav/core/error.hpp"
+#include "visnav/geometry/pose2.hpp"
 #include "visnav/vision/fov_feature.hpp"
 
 namespace visnav::control {
@@ -56,6 +59,32 @@ geometry::Twist2 scale_into_limits(const geometry::Twist2& u, double max_v, doub
   if (std::abs(u.omega) > max_omega) s = std::min(s, max_omega / std::abs(u.omega));
   return {s * u.v, s * u.omega};
 }
+
+namespace {
+
+// The goal's position in the current robot frame from the feature now, the desired image and
+// Omega (the reconstruction of make_plan); nullopt with a feature on the wrong side of the horizon.
+std::optional<Eigen::Vector2d> goal_from_image(const Eigen::Vector2d& p, double omega,
+                                               const FovIbvsOptions& o) {
+  const FovImageModel& m = o.model;
+  const Eigen::Vector2d d = o.desired_pixel - o.principal_point;
+  if (p.y() * m.feature_height_m >= 0.0 || d.y() * m.feature_height_m >= 0.0) return std::nullopt;
+  auto in_robot = [&](const Eigen::Vector2d& q) {
+    const double a = -m.fy * m.feature_height_m / q.y();
+    return Eigen::Vector2d(a, -a * q.x() / m.fx);
+  };
+  return Eigen::Vector2d(in_robot(p) - Eigen::Rotation2Dd(omega) * in_robot(d));
+}
+
+double median(std::vector<double> v) {
+  const std::size_t n = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n), v.end());
+  if (v.size() % 2 == 1) return v[n];
+  const double hi = v[n];
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n)));
+}
+
+}  // namespace
 
 FovIbvsController::FovIbvsController(FovIbvsOptions options) : options_(std::move(options)) {
   const FovImageModel& m = options_.model;
@@ -114,7 +143,7 @@ FovIbvsPhase FovIbvsController::arc_phase() const {
 }
 
 ControlOutput FovIbvsController::step(const vision::Observation& obs,
-                                      const estimation::Estimate& /*estimate*/, double t) {
+                                      const estimation::Estimate& estimate, double t) {
   ControlOutput out;
   const auto* f = obs.payload_as<vision::FovFeatureObservation>();
   auto finish = [&](FovIbvsPhase phase, Status status) {
@@ -129,6 +158,18 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
   // Zero twist while the feature is not seen; the loop ends the run after run.lost_timeout_s.
   if (!obs.valid || !f) return finish(phase_, Status::kLost);
   const Eigen::Vector2d p = f->pixel - options_.principal_point;
+  const double odom_theta = estimate.pose.theta;
+  const bool reestimate = options_.replan_omega_rad > 0.0 && estimate.valid;
+  if (reestimate && f->omega && f->omega_fresh) {
+    OmegaSample s;
+    s.t = t;
+    s.omega = *f->omega;
+    s.odom_theta = odom_theta;
+    const auto g = goal_from_image(p, s.omega, options_);
+    s.baseline_m = g ? g->norm() : 0.0;
+    s.used = g && s.baseline_m >= options_.replan_min_baseline_m;
+    samples_.push_back(s);
+  }
 
   if (phase_ == FovIbvsPhase::kPlanning) {
     if (first_seen_ < 0) first_seen_ = t;
@@ -145,8 +186,41 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
       plan_.ok = false;
     }
     if (!plan_.ok) return finish(FovIbvsPhase::kNoPlan, Status::kFailed);
+    first_plan_ = plan_;
+    plan_odom_theta_ = odom_theta;
     arc_ = 0;
     phase_ = arc_phase();
+  } else if (reestimate && f->omega_fresh && arc_ + 1 < plan_.image.arcs.size()) {
+    // Omega along the path: the goal's heading in the odometry frame from every measurement
+    // taken far enough from the goal, their median carried to now against the plan's Omega.
+    std::vector<double> goal_heading;
+    const double ref = samples_.empty() ? 0.0 : samples_.front().odom_theta + samples_.front().omega;
+    for (const OmegaSample& s : samples_)
+      if (s.used) goal_heading.push_back(ref + geometry::wrap_angle(s.odom_theta + s.omega - ref));
+    if (!goal_heading.empty() && samples_.back().used) {
+      const double fused = geometry::wrap_angle(median(goal_heading) - odom_theta);
+      const double planned = geometry::wrap_angle(plan_.omega - (odom_theta - plan_odom_theta_));
+      if (std::abs(geometry::wrap_angle(fused - planned)) > options_.replan_omega_rad) {
+        Replan r;
+        r.t = t;
+        r.omega = fused;
+        r.omega_plan = planned;
+        FovIbvsPlan next;
+        try {
+          next = make_plan(p, fused, options_);
+        } catch (const Error&) {
+          next.ok = false;
+        }
+        r.ok = next.ok;
+        if (next.ok) {
+          r.word = next.path.word;
+          plan_ = std::move(next);
+          plan_odom_theta_ = odom_theta;
+          arc_ = 0;
+        }
+        replans_.push_back(r);
+      }
+    }
   }
 
   // Advance past arcs whose end is reached (or passed) before computing the command.

@@ -14,7 +14,49 @@
 namespace visnav::vision {
 namespace {
 
+
 using Vec2 = Eigen::Vector2d;
+
+// A small square's thresholded blob loses its corner pixels (partial coverage): its hull is an
+// octagon with short chamfers, and Douglas-Peucker, forced down to four vertices, keeps alternate
+// chamfer ends, a 4-gon turned by several degrees and too small for the area test (12 px: 101 px^2
+// against 119). The square's four edges are still the polygon's four longest: their lines,
+// neighbours intersected, give the quadrilateral. `poly` is convex (>= 5 vertices, in order);
+// empty when another edge is longer than a chamfer or two neighbouring lines are (nearly) parallel.
+std::vector<cv::Point2f> quad_from_longest_edges(const std::vector<cv::Point>& poly) {
+  const std::size_t n = poly.size();
+  if (n < 5) return {};
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  auto length = [&](std::size_t i) {
+    const cv::Point d = poly[(i + 1) % n] - poly[i];
+    return std::hypot(static_cast<double>(d.x), static_cast<double>(d.y));
+  };
+  std::partial_sort(order.begin(), order.begin() + 4, order.end(),
+                    [&](std::size_t a, std::size_t b) { return length(a) > length(b); });
+  // Only chamfers may be dropped: every other edge at most a quarter of the shortest of the four
+  // (a disc's or a pentagon's edges are all alike, and extending four of them would pass the area
+  // test).
+  const double shortest_kept = length(order[3]);
+  for (std::size_t i = 4; i < n; ++i)
+    if (length(order[i]) > 0.25 * shortest_kept) return {};
+  std::sort(order.begin(), order.begin() + 4);
+  std::vector<cv::Point2f> quad;
+  for (std::size_t j = 0; j < 4; ++j) {
+    const std::size_t e1 = order[j], e2 = order[(j + 1) % 4];
+    const Vec2 p1(poly[e1].x, poly[e1].y), q1(poly[(e1 + 1) % n].x, poly[(e1 + 1) % n].y);
+    const Vec2 p2(poly[e2].x, poly[e2].y), q2(poly[(e2 + 1) % n].x, poly[(e2 + 1) % n].y);
+    const Vec2 d1 = q1 - p1, d2 = q2 - p2;
+    const double den = d1.x() * d2.y() - d1.y() * d2.x();
+    if (std::abs(den) < 0.2 * d1.norm() * d2.norm()) return {};  // less than ~11.5 deg apart
+    const Vec2 r = p2 - p1;
+    const double s = (r.x() * d2.y() - r.y() * d2.x()) / den;
+    const Vec2 c = p1 + s * d1;
+    quad.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
+  }
+  return quad;
+}
+
 using Line = Eigen::Vector3d;  // homogeneous a x + b y + c = 0
 
 Eigen::Vector3d bgr_at(const cv::Mat& img, int x, int y) {
@@ -344,21 +386,37 @@ ColourTargetResult detect_colour_target(const cv::Mat& bgr, const ColourTargetOp
       contours.begin(), contours.end(),
       [](const auto& a, const auto& b) { return cv::contourArea(a) < cv::contourArea(b); });
   std::vector<cv::Point> hull, poly;
+  std::vector<std::vector<cv::Point>> longer;  // Douglas-Peucker's polygons of 5 or more vertices
   if (largest != contours.end()) cv::convexHull(*largest, hull);
   const double perimeter = hull.empty() ? 0.0 : cv::arcLength(hull, true);
   for (double f = 0.01; f <= 0.1 && perimeter > 0; f += 0.005) {
     cv::approxPolyDP(hull, poly, f * perimeter, true);
     if (poly.size() <= 4) break;
+    longer.push_back(poly);
   }
   const double blob_area = largest == contours.end() ? 0.0 : cv::contourArea(*largest);
-  if (poly.size() != 4 || !cv::isContourConvex(poly) || blob_area <= 0 ||
-      std::abs(cv::contourArea(poly) / blob_area - 1.0) > o.quad_area_tolerance ||
-      blob_area / cv::contourArea(hull) < 1.0 - o.quad_area_tolerance) {
+  auto is_quad = [&](const auto& q) {
+    return q.size() == 4 && cv::isContourConvex(q) && blob_area > 0 &&
+           std::abs(cv::contourArea(q) / blob_area - 1.0) <= o.quad_area_tolerance;
+  };
+  std::array<Vec2, 4> q;
+  bool quad = is_quad(poly);
+  if (quad) {
+    for (int i = 0; i < 4; ++i) q[i] = Vec2(poly[i].x, poly[i].y);
+  } else {
+    // Douglas-Peucker's 4-gon fails the test: the four longest edges' lines of its polygons with
+    // more vertices, least simplified first (a small, chamfered blob), under the same area test.
+    for (auto it = longer.begin(); it != longer.end() && !quad; ++it) {
+      const std::vector<cv::Point2f> c = quad_from_longest_edges(*it);
+      if (!is_quad(c)) continue;
+      quad = true;
+      for (int i = 0; i < 4; ++i) q[i] = Vec2(c[i].x, c[i].y);
+    }
+  }
+  if (!quad || blob_area / cv::contourArea(hull) < 1.0 - o.quad_area_tolerance) {
     res.status = "target lost: not a quadrilateral";
     return res;
   }
-  std::array<Vec2, 4> q;
-  for (int i = 0; i < 4; ++i) q[i] = Vec2(poly[i].x, poly[i].y);
   if (o.subpixel) res.refined = refine_corners(bgr, q, o.edge_window_px, o.corner_margin_px);
   res.corners = image_order(q);
   res.found = true;

@@ -60,10 +60,20 @@ Observation FovFeaturePerception::process(const camera::Frame& frame) {
     obs.status = t.status;
     return obs;
   }
-  // Omega once, from the first frames that give it (SIFT is the costly part: ~50 ms).
-  if (!omega_.omega) omega_ = measure_omega(extractor_.extract(frame.image), goal_features_,
-                                            options_);
+  // Omega from the first frames that give it, then every omega_every_frames frames (SIFT is the
+  // costly part: ~50 ms). A failed re-measurement keeps the last Omega (not fresh).
   FovFeatureObservation f;
+  ++frames_since_omega_;
+  const bool again = options_.omega_every_frames > 0 &&
+                     frames_since_omega_ >= options_.omega_every_frames;
+  if (!omega_.omega || again) {
+    OmegaMeasurement m = measure_omega(extractor_.extract(frame.image), goal_features_, options_);
+    if (m.omega || !omega_.omega) {
+      omega_ = m;
+      f.omega_fresh = m.omega.has_value();
+    }
+    frames_since_omega_ = 0;
+  }
   f.pixel = colour_target_centre(t);
   f.omega = omega_.omega;
   f.omega_inliers = omega_.inliers;
@@ -72,6 +82,7 @@ Observation FovFeaturePerception::process(const camera::Frame& frame) {
   obs.points = {f.pixel};
   if (f.omega) obs.diagnostics.emplace_back("omega_rad", *f.omega);
   obs.diagnostics.emplace_back("omega_inliers", f.omega_inliers);
+  obs.diagnostics.emplace_back("omega_fresh", f.omega_fresh ? 1.0 : 0.0);
   obs.payload = f;
   return obs;
 }

@@ -49,7 +49,9 @@ const ConfigTable<FovPathPerceptionConfig>& perception_keys() {
                   "SIFT's contrast threshold (smaller: more, weaker features)")
           .number("ratio", &P::ratio, 0, 1, "", "Lowe's ratio of the SIFT matching")
           .integer("min_inliers", &P::min_inliers, 3, 100000, "",
-                   "inliers of the fundamental matrix to the goal image needed for Omega");
+                   "inliers of the fundamental matrix to the goal image needed for Omega")
+          .integer("omega_every_frames", &P::omega_every_frames, 0, 100000, "frames",
+                   "Omega measured again every this many frames while driving (0: once)");
   return t;
 }
 
@@ -75,7 +77,11 @@ const ConfigTable<control::FovIbvsOptions>& ibvs_keys() {
           .integer("convergence_frames", &O::convergence_frames, 1, 10000, "frames",
                    "... for this many frames: converged")
           .number("omega_timeout_s", &O::omega_timeout_s, 0, 1e4, "s",
-                  "failed when Omega is still unknown this long after the first sight");
+                  "failed when Omega is still unknown this long after the first sight")
+          .number("replan_omega_rad", &O::replan_omega_rad, 0, 3, "rad",
+                  "re-planned when the fused Omega differs from the plan's by more (0: never)")
+          .number("replan_min_baseline_m", &O::replan_min_baseline_m, 0, 100, "m",
+                  "Omega measured closer than this to the reconstructed goal is not fused");
   return t;
 }
 
@@ -130,6 +136,7 @@ SystemParts make_fov_path_parts(const Scenario& s, const cv::Mat& goal_image) {
   fo.features.sift_contrast_threshold = p.contrast_threshold;
   fo.matching.ratio = p.ratio;
   fo.min_inliers = p.min_inliers;
+  fo.omega_every_frames = p.omega_every_frames;
   fo.K = k.matrix();
   auto perception = std::make_unique<vision::FovFeaturePerception>(fo, goal_image);
 
@@ -204,7 +211,7 @@ Loop FovPathIbvsPipeline::loop() {
 std::vector<Eigen::Vector3d> FovPathIbvsPipeline::planned_world_path() const {
   std::vector<Eigen::Vector3d> out;
   const geometry::Pose2& s = scenario_.start;
-  for (const Eigen::Vector3d& q : controller_->plan().path.samples) {
+  for (const Eigen::Vector3d& q : controller_->first_plan().path.samples) {
     const geometry::Pose2 w = s * geometry::Pose2{q.x(), q.y(), q.z()};
     out.emplace_back(w.x, w.y, w.theta);
   }
@@ -231,7 +238,7 @@ nlohmann::json FovPathIbvsPipeline::metrics(const RunResult& run, const RunLog& 
   std::vector<SuccessCheck> checks = servo_checks(scenario_, run, final_pose, goal);
   checks.push_back(at_most("fov_violations", violations, 0));
   nlohmann::json m = common_metrics(scenario_, run, log, final_pose, goal, final_feature, checks);
-  const control::FovIbvsPlan& plan = controller_->plan();
+  const control::FovIbvsPlan& plan = controller_->first_plan();
   m["word"] = plan.ok ? nlohmann::json(plan.path.word) : nlohmann::json(nullptr);
   m["region"] = plan.ok ? nlohmann::json(plan.path.region) : nlohmann::json(nullptr);
   m["planned_length_m"] = plan.ok ? nlohmann::json(plan.path.length_m) : nlohmann::json(nullptr);
@@ -256,13 +263,44 @@ nlohmann::json FovPathIbvsPipeline::metrics(const RunResult& run, const RunLog& 
                {"lm_pinned", plan.image.pinned},
                {"lm_from_reconstruction", plan.image.from_reconstruction},
                {"image_arcs", arcs}};
+  // Omega along the path: each measurement against the truth at its frame, and the re-plans.
+  auto true_omega_at = [&](double t) {
+    std::size_t i = 0;
+    while (i + 1 < log.size() && log.t[i] < t - 1e-9) ++i;
+    return log.size() == 0 ? 0.0 : (log.truth[i].inverse() * goal).theta;
+  };
+  nlohmann::json samples = nlohmann::json::array(), replans = nlohmann::json::array();
+  double worst_used = 0.0;
+  for (const auto& sm : controller_->omega_samples()) {
+    const double truth = true_omega_at(sm.t);
+    samples.push_back({{"t", sm.t},
+                       {"omega_rad", sm.omega},
+                       {"omega_true_rad", truth},
+                       {"baseline_m", sm.baseline_m},
+                       {"used", sm.used}});
+    if (sm.used)
+      worst_used = std::max(worst_used, std::abs(geometry::wrap_angle(sm.omega - truth)));
+  }
+  for (const auto& r : controller_->replans())
+    replans.push_back({{"t", r.t},
+                       {"omega_rad", r.omega},
+                       {"omega_plan_rad", r.omega_plan},
+                       {"omega_true_rad", true_omega_at(r.t)},
+                       {"word", r.word},
+                       {"ok", r.ok}});
+  const control::FovIbvsPlan& last = controller_->plan();
+  m["omega_along_path"] = {{"samples", samples},
+                           {"worst_used_error_rad", worst_used},
+                           {"replans", replans},
+                           {"final_word", last.ok ? nlohmann::json(last.path.word)
+                                                  : nlohmann::json(nullptr)}};
   return m;
 }
 
 std::vector<std::pair<std::string, std::string>> FovPathIbvsPipeline::extra_plots(
     const RunLog& log) const {
   std::vector<std::pair<std::string, std::string>> plots;
-  const control::FovIbvsPlan& plan = controller_->plan();
+  const control::FovIbvsPlan& plan = controller_->first_plan();
   {
     io::NamedPath planned{"planned (from the image)", {}, {}, "#1f77b4", true};
     for (const auto& q : planned_world_path()) {

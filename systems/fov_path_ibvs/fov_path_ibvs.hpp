@@ -24,6 +24,7 @@ struct FovPathPerceptionConfig {
   double contrast_threshold = 0.02;
   double ratio = 0.9;
   int min_inliers = 20;
+  int omega_every_frames = 5;  ///< Omega measured again while driving (0: once, at the start)
 };
 
 struct FovPathControllerConfig {

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "visnav/core/error.hpp"
 #include "visnav/runtime/run_scenario.hpp"
@@ -61,19 +63,50 @@ INSTANTIATE_TEST_SUITE_P(Chapter, FovPathExperiment,
                          ::testing::Values(Experiment{"fov-path-region-i", "SL", "I"},
                                            Experiment{"fov-path-region-iii", "SL-T1_P", "III"}));
 
-// One feature's pixel fixes two of the pose's three coordinates: a start from which Omega (from F)
-// comes out 4.3 deg off converges below 1 px 7.9 cm from the goal. Not a success (the control, a
-// success, is the experiments above).
+// Start 32 of the docs' sweep, exactly (rounded, Omega's error changes and so does the word).
+const std::vector<std::string> kStart32{
+    "robot.start.x=0.47383298480834768", "robot.start.y=0.56007498860151428",
+    "robot.start.theta_deg=7.8434893214124486", "run.seed=33"};
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// One feature's pixel fixes two of the pose's three coordinates: with Omega measured once, start
+// 32's comes out 4.3 deg off from F and the run converges below 1 px 7.9 cm from the goal. Not a
+// success (the control, a success, is the experiments above and the next test).
 TEST(FovPathIbvs, ConvergedInTheImageButOffTheGoalIsNoSuccess) {
-  // Start 32 of the docs' sweep, exactly (rounded, Omega's error changes and so does the word).
   const auto m = run("fov-path-region-iii",
-                     {"robot.start.x=0.47383298480834768", "robot.start.y=0.56007498860151428",
-                      "robot.start.theta_deg=7.8434893214124486", "run.seed=33"});
+                     with(kStart32, {"perception.omega_every_frames=0",
+                                     "controller.replan_omega_rad=0"}));
   EXPECT_EQ(m["status"], "converged") << m.dump(2);
   EXPECT_LT(m["final"]["feature_error_px"].get<double>(), 2.0);
   EXPECT_EQ(m["fov"]["violations"].get<int>(), 0);
   EXPECT_GT(m["final"]["position_error_m"].get<double>(), 0.05);
   EXPECT_FALSE(m["success"].get<bool>());
+  EXPECT_TRUE(m["omega_along_path"]["replans"].empty());
+}
+
+// Issue 24, class "converged off the goal": the same start with Omega re-measured while it drives
+// (the default) re-plans from the fused Omega and parks on the truth.
+TEST(FovPathIbvs, OmegaReestimatedAlongThePathParksOnTheGoal) {
+  const auto m = run("fov-path-region-iii", kStart32);
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_TRUE(m["success"].get<bool>()) << m["checks"].dump(2);
+  EXPECT_FALSE(m["omega_along_path"]["replans"].empty());
+  EXPECT_EQ(m["fov"]["violations"].get<int>(), 0);
+}
+
+// Issue 24, class "not a quadrilateral": start 57, 2.7 m from the 0.1 m square (12 px), whose
+// corner pixels fall out of the hue range; the square is found in every frame and the run parks.
+TEST(FovPathIbvs, FarSmallSquareIsTrackedToTheGoal) {
+  const auto m = run("fov-path-region-iii",
+                     {"robot.start.x=0.32290005818502421", "robot.start.y=0.03426258701476026",
+                      "robot.start.theta_deg=8.5189817165995017", "run.seed=58"});
+  EXPECT_EQ(m["status"], "converged") << m.dump(2);
+  EXPECT_EQ(m["fov"]["lost_frames"].get<int>(), 0);
+  EXPECT_TRUE(m["success"].get<bool>()) << m["checks"].dump(2);
 }
 
 TEST(FovPathIbvs, FeatureNeverSeenStopsTheRobot) {

@@ -237,6 +237,29 @@ TEST(ColourTarget, RotatedSmallSquareInANarrowWhiteFrame) {
               worst);
 }
 
+// The far square of fov-path-region-iii (issue 24): 12-13 px, its edges on pixel centres, so the
+// edge pixels are half covered (in range) and the corner pixels a quarter (out of range). The blob
+// is a square with its four corner pixels missing; Douglas-Peucker, forced to four vertices,
+// keeps alternate chamfer ends (a 4-gon turned by ~6 deg, 15 % too small) and the square was
+// declared "not a quadrilateral". The four longest edges' lines give it back.
+TEST(ColourTarget, SmallSquareWithChamferedCornersIsAQuadrilateral) {
+  const cv::Scalar white(255, 255, 255);
+  for (double h : {5.5, 6.0, 6.5}) {
+    const Vec2 c(100.0, 80.0);
+    const Quad truth = square(c, h, 0.0);
+    const cv::Mat img = render({200, 160}, white, {shape(truth, kRed)});
+    // The corner pixel is out of range, its edge neighbours in (the premise of the test).
+    const cv::Vec3b corner = img.at<cv::Vec3b>(static_cast<int>(c.y() - h),
+                                                 static_cast<int>(c.x() - h));
+    cv::Mat hsv;
+    cv::cvtColor(cv::Mat(1, 1, CV_8UC3, corner), hsv, cv::COLOR_BGR2HSV);
+    EXPECT_LT(hsv.at<cv::Vec3b>(0, 0)[1], 100) << "side " << 2 * h;
+    const ColourTargetResult r = detect_colour_target(img);
+    ASSERT_TRUE(r.found) << "side " << 2 * h << " px: " << r.status;
+    EXPECT_LT(max_corner_error(r, truth), 0.5) << "side " << 2 * h << " px";
+  }
+}
+
 TEST(ColourTarget, LostStatuses) {
   const cv::Scalar white(255, 255, 255);
   auto status = [](const cv::Mat& img) { return detect_colour_target(img).status; };

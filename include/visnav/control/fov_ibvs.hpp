@@ -58,6 +58,14 @@ struct FovIbvsOptions {
   double max_v = 0.3;
   double max_omega = 0.8;
   double omega_timeout_s = 3.0;  ///< no Omega this long after the first sight: failed
+  /// Omega re-estimated while driving (docs/fov-optimal-paths.md, "Omega along the path"): every
+  /// fresh measurement of the perception gives, with the odometry's heading, the goal's heading
+  /// in the odometry frame; their median (over the measurements taken at least
+  /// replan_min_baseline_m from the reconstructed goal) is the fused Omega, and when it differs
+  /// from the plan's (carried to now by the odometry) by more than replan_omega_rad the path is
+  /// planned again from the current image. 0: never re-planned (Omega measured once).
+  double replan_omega_rad = 0.005;
+  double replan_min_baseline_m = 0.3;
 };
 
 /// What the controller planned at its first frame, in the start frame of the robot (start at
@@ -84,6 +92,25 @@ class FovIbvsController : public Controller {
   FovIbvsPhase phase() const { return phase_; }
   /// Index of the image arc being tracked (into plan().image.arcs).
   std::size_t arc_index() const { return arc_; }
+  /// The plan made at the first frame (plan() is the latest, after re-planning).
+  const FovIbvsPlan& first_plan() const { return first_plan_; }
+  /// One measurement of Omega while driving, and the re-plans it caused.
+  struct OmegaSample {
+    double t = 0.0;
+    double omega = 0.0;        ///< measured, current view to the goal view
+    double odom_theta = 0.0;   ///< the odometry's heading at that frame
+    double baseline_m = 0.0;   ///< distance to the goal reconstructed from this measurement
+    bool used = false;         ///< in the fusion (baseline long enough)
+  };
+  struct Replan {
+    double t = 0.0;
+    double omega = 0.0;       ///< the fused Omega the new plan used
+    double omega_plan = 0.0;  ///< the old plan's Omega carried to now
+    std::string word;
+    bool ok = false;          ///< false: the new plan failed, the old one kept
+  };
+  const std::vector<OmegaSample>& omega_samples() const { return samples_; }
+  const std::vector<Replan>& replans() const { return replans_; }
 
   /// The planning step alone (for tests): the plan from the feature now, the desired image and
   /// Omega. visnav::Error from the planner on impossible geometry.
@@ -94,7 +121,10 @@ class FovIbvsController : public Controller {
   FovIbvsPhase arc_phase() const;
   FovIbvsOptions options_;
   FovIbvsPhase phase_ = FovIbvsPhase::kPlanning;
-  FovIbvsPlan plan_;
+  FovIbvsPlan plan_, first_plan_;
+  double plan_odom_theta_ = 0.0;  ///< the odometry's heading when plan_ was made
+  std::vector<OmegaSample> samples_;
+  std::vector<Replan> replans_;
   std::size_t arc_ = 0;
   int settled_ = 0;
   double first_seen_ = -1.0;

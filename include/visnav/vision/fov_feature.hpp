@@ -19,8 +19,9 @@ namespace visnav::vision {
 /// The payload of the loop's Observation for the FOV-constrained IBVS.
 struct FovFeatureObservation {
   Eigen::Vector2d pixel{0, 0};   ///< the feature (pixels)
-  std::optional<double> omega;   ///< heading change to the goal view (rad), once measured
+  std::optional<double> omega;   ///< heading change to the goal view (rad), last measured
   int omega_inliers = 0;         ///< F inliers of that measurement
+  bool omega_fresh = false;      ///< Omega was measured on this frame (not carried over)
 };
 
 struct FovFeatureOptions {
@@ -29,6 +30,8 @@ struct FovFeatureOptions {
   MatchOptions matching;
   RobustOptions robust;
   int min_inliers = 20;  ///< fewer F inliers: Omega is not measured (tried again next frame)
+  /// Omega is measured again every this many frames after the first measurement (0: only once).
+  int omega_every_frames = 0;
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  ///< calibration of the frames
 };
 
@@ -61,6 +64,7 @@ class FovFeaturePerception : public Perception {
   Eigen::Vector2d desired_{0, 0};
   ColourTargetBuffers buffers_;
   OmegaMeasurement omega_;
+  int frames_since_omega_ = 0;
 };
 
 }  // namespace visnav::vision

@@ -84,6 +84,28 @@ double median(std::vector<double> v) {
   return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n)));
 }
 
+// The consensus of the goal-heading estimates: the window of +-tol around one of them holding the
+// most, and the median inside it; between windows holding as many, the one nearest `prefer` (the
+// current plan's: a tie does not re-plan). F's gross errors (tens of degrees, of either sign, in
+// up to half of the frames from some starts) scatter; the good measurements agree within about
+// a degree.
+double consensus(const std::vector<double>& h, double tol, double prefer) {
+  std::size_t best = 0, best_count = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    std::size_t c = 0;
+    for (double x : h) c += std::abs(x - h[i]) <= tol ? 1 : 0;
+    if (c > best_count ||
+        (c == best_count && std::abs(h[i] - prefer) < std::abs(h[best] - prefer))) {
+      best_count = c;
+      best = i;
+    }
+  }
+  std::vector<double> in;
+  for (double x : h)
+    if (std::abs(x - h[best]) <= tol) in.push_back(x);
+  return median(in);
+}
+
 }  // namespace
 
 FovIbvsController::FovIbvsController(FovIbvsOptions options) : options_(std::move(options)) {
@@ -165,6 +187,7 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
     s.t = t;
     s.omega = *f->omega;
     s.odom_theta = odom_theta;
+    s.inliers = f->omega_inliers;
     const auto g = goal_from_image(p, s.omega, options_);
     s.baseline_m = g ? g->norm() : 0.0;
     s.used = g && s.baseline_m >= options_.replan_min_baseline_m;
@@ -198,8 +221,13 @@ ControlOutput FovIbvsController::step(const vision::Observation& obs,
     for (const OmegaSample& s : samples_)
       if (s.used) goal_heading.push_back(ref + geometry::wrap_angle(s.odom_theta + s.omega - ref));
     if (!goal_heading.empty() && samples_.back().used) {
-      const double fused = geometry::wrap_angle(median(goal_heading) - odom_theta);
       const double planned = geometry::wrap_angle(plan_.omega - (odom_theta - plan_odom_theta_));
+      const double prefer = ref + geometry::wrap_angle(odom_theta + planned - ref);
+      const double fused = geometry::wrap_angle(
+          (options_.omega_consensus_rad > 0
+               ? consensus(goal_heading, options_.omega_consensus_rad, prefer)
+               : median(goal_heading)) -
+          odom_theta);
       if (std::abs(geometry::wrap_angle(fused - planned)) > options_.replan_omega_rad) {
         Replan r;
         r.t = t;

@@ -81,7 +81,9 @@ const ConfigTable<control::FovIbvsOptions>& ibvs_keys() {
           .number("replan_omega_rad", &O::replan_omega_rad, 0, 3, "rad",
                   "re-planned when the fused Omega differs from the plan's by more (0: never)")
           .number("replan_min_baseline_m", &O::replan_min_baseline_m, 0, 100, "m",
-                  "Omega measured closer than this to the reconstructed goal is not fused");
+                  "Omega measured closer than this to the reconstructed goal is not fused")
+          .number("omega_consensus_rad", &O::omega_consensus_rad, 0, 3, "rad",
+                  "fused Omega: median of the largest cluster this wide (0: median of all)");
   return t;
 }
 
@@ -277,6 +279,7 @@ nlohmann::json FovPathIbvsPipeline::metrics(const RunResult& run, const RunLog& 
                        {"omega_rad", sm.omega},
                        {"omega_true_rad", truth},
                        {"baseline_m", sm.baseline_m},
+                       {"inliers", sm.inliers},
                        {"used", sm.used}});
     if (sm.used)
       worst_used = std::max(worst_used, std::abs(geometry::wrap_angle(sm.omega - truth)));

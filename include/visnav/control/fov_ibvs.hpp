@@ -60,12 +60,15 @@ struct FovIbvsOptions {
   double omega_timeout_s = 3.0;  ///< no Omega this long after the first sight: failed
   /// Omega re-estimated while driving (docs/fov-optimal-paths.md, "Omega along the path"): every
   /// fresh measurement of the perception gives, with the odometry's heading, the goal's heading
-  /// in the odometry frame; their median (over the measurements taken at least
-  /// replan_min_baseline_m from the reconstructed goal) is the fused Omega, and when it differs
-  /// from the plan's (carried to now by the odometry) by more than replan_omega_rad the path is
-  /// planned again from the current image. 0: never re-planned (Omega measured once).
+  /// in the odometry frame; the consensus of those taken at least replan_min_baseline_m from the
+  /// goal they reconstruct is the fused Omega, and when it differs from the plan's (carried to
+  /// now by the odometry) by more than replan_omega_rad the path is planned again from the
+  /// current image. 0: never re-planned (Omega measured once).
   double replan_omega_rad = 0.005;
   double replan_min_baseline_m = 0.3;
+  /// The fusion: the median of the largest set of goal headings within +-this of one of them
+  /// (0: the median of all).
+  double omega_consensus_rad = 0.03;
 };
 
 /// What the controller planned at its first frame, in the start frame of the robot (start at
@@ -100,6 +103,7 @@ class FovIbvsController : public Controller {
     double omega = 0.0;        ///< measured, current view to the goal view
     double odom_theta = 0.0;   ///< the odometry's heading at that frame
     double baseline_m = 0.0;   ///< distance to the goal reconstructed from this measurement
+    int inliers = 0;           ///< of F
     bool used = false;         ///< in the fusion (baseline long enough)
   };
   struct Replan {

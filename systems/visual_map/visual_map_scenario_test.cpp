@@ -34,11 +34,11 @@ TEST_F(VisualMapRun, ParksAtTheGoalNodeFromAKidnappedStartAndItsMapLoads) {
   const nlohmann::json m =
       run_scenario(load_scenario("visual-map", {"run.video=false"}), o).metrics;
   EXPECT_EQ(m["status"], "converged") << m.dump(2);
-  EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.15);
-  EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 5.0);
-  // Judged on the truth (5 cm, 2 deg) it is a failure: the node-to-node law's 0.08 m dead zone
-  // ends it 7.9 cm from the goal node (issue 24); this turns true when a final phase parks it.
-  EXPECT_FALSE(m["success"].get<bool>());
+  // Judged on the truth (5 cm, 2 deg): the law's 1.5 cm dead zone parks it 2.7 cm from the goal
+  // node (the 0.08 m zone it had ended 7.9 cm off, a failure; issue 24).
+  EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.05);
+  EXPECT_LT(m["final"]["heading_error_deg"].get<double>(), 2.0);
+  EXPECT_TRUE(m["success"].get<bool>());
   const nlohmann::json& map = m["map"];
   EXPECT_GE(map["nodes"].get<int>(), 8);
   EXPECT_GE(map["nodes_visited"].get<int>(), 3) << "the goal is several nodes away";

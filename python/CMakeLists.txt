@@ -8,7 +8,7 @@ find_package(pybind11 2.6 CONFIG REQUIRED)  # after Python3: uses the FindPython
 
 # NO_EXTRAS: no LTO and no stripping, which would only slow the link of the big static libraries.
 pybind11_add_module(visnav_python MODULE NO_EXTRAS
-  visnav_module.cpp convert.cpp)
+  visnav_module.cpp convert.cpp simulation.cpp)
 set_target_properties(visnav_python PROPERTIES OUTPUT_NAME visnav
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_compile_options(visnav_python PRIVATE ${VISNAV_WARNINGS})

@@ -1,6 +1,7 @@
 // The `visnav` Python module: the CLI's commands as functions on numpy arrays, each calling the
-// same library code as its command (epipolar, calibrate, stereo, run). visnav::Error becomes
-// ValueError with the same one-line message.
+// same library code as its command (epipolar, calibrate, stereo, run, sweep), and the simulation
+// stepped from Python (simulation.cpp). visnav::Error becomes ValueError with the same one-line
+// message.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -10,11 +11,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "convert.hpp"
+#include "simulation.hpp"
 #include "visnav/camera/calibration.hpp"
 #include "visnav/camera/calibration_report.hpp"
 #include "visnav/core/error.hpp"
-#include "visnav/runtime/run_scenario.hpp"
-#include "visnav/runtime/scenario.hpp"
 #include "visnav/vision/stereo.hpp"
 #include "visnav/vision/two_view_report.hpp"
 
@@ -29,22 +29,6 @@ auto without_gil(F&& f) {
 }
 
 cv::Mat read_grey_image(const std::string& path) { return camera::load_grey_images({path})[0]; }
-
-py::dict run(const std::string& scenario, const py::dict& overrides, const py::object& out,
-             bool write_outputs, const std::string& runs_base) {
-  const runtime::Scenario s = runtime::load_scenario(scenario, to_overrides(overrides));
-  runtime::RunScenarioOptions o;
-  if (!out.is_none()) o.out_dir = out.cast<std::string>();
-  o.runs_base = runs_base;
-  o.write_outputs = write_outputs;
-  const runtime::RunScenarioResult r = without_gil([&] { return runtime::run_scenario(s, o); });
-  py::dict d;
-  d["metrics"] = to_python(r.metrics);
-  d["success"] = r.success;
-  d["run_folder"] = r.run_folder.empty() ? py::object(py::none()) : py::str(r.run_folder);
-  d["report"] = r.report.empty() ? py::object(py::none()) : py::str(r.report);
-  return d;
-}
 
 py::array_t<bool> mask_array(const std::vector<std::uint8_t>& mask) {
   py::array_t<bool> a(static_cast<py::ssize_t>(mask.size()));
@@ -181,13 +165,9 @@ PYBIND11_MODULE(visnav, m) {
     }
   });
 
+  bind_simulation(m);
   m.def("imread", &imread, "path"_a, "grey"_a = false,
         "Reads an image as the commands do: uint8 HxWx3 BGR (or HxW with grey=True).");
-  m.def("run", &run, "scenario"_a = "", "overrides"_a = py::dict(), "out"_a = py::none(),
-        "write_outputs"_a = true, "runs_base"_a = "runs",
-        "Runs a scenario (file or built-in name, '' = default) in simulation, as `visnav run`.\n"
-        "overrides: {'robot.start.x': -1, ...} (as --set). Returns {'metrics': metrics.json as a "
-        "dict, 'success', 'run_folder', 'report'} (folder and report None without outputs).");
   m.def("two_view", &two_view, "img1"_a, "img2"_a, "features"_a = "sift", "estimator"_a = "mapsac",
         "max_features"_a = 2000,
         "Two-view geometry of two images (paths or uint8 HxW / HxWx3 BGR arrays), as "

@@ -65,9 +65,11 @@ add_subdirectory(install)
 
 # The Python module's unittest suite, one ctest test per TestCase (they run in parallel).
 if(TARGET visnav_python)
-  foreach(case RunTest TwoViewTest CalibrateTest DisparityTest ErrorTest)
+  foreach(case test_visnav.RunTest test_visnav.TwoViewTest test_visnav.CalibrateTest
+          test_visnav.DisparityTest test_visnav.ErrorTest test_simulation.SteppedRunTest
+          test_simulation.PythonControllerTest test_simulation.DatasetTest)
     add_test(NAME python.${case}
-      COMMAND ${VISNAV_PYTHON} -m unittest -v test_visnav.${case}
+      COMMAND ${VISNAV_PYTHON} -m unittest -v ${case}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)
     set_tests_properties(python.${case} PROPERTIES LABELS integration TIMEOUT 300
       ENVIRONMENT "PYTHONPATH=${VISNAV_PYTHON_DIR};VISNAV_CLI=$<TARGET_FILE:visnav>;VISNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")

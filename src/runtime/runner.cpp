@@ -57,14 +57,16 @@ void perceive(Loop& loop, const std::optional<camera::Frame>& frame, LoopState& 
   if (wait_ms) rec.stage_ms.emplace_back("perceive_wait", waited);
 }
 
-/// The controller's output (zero and "stopped" while settling), filtered and sent to the robot.
+/// The controller's output (or `given`; zero and "stopped" while settling), filtered and sent
+/// to the robot.
 control::ControlOutput control_and_command(Loop& loop, const LoopState& st,
                                            const estimation::Estimate& estimate, double t,
-                                           StepRecord& rec, StageClock& clock) {
+                                           StepRecord& rec, StageClock& clock,
+                                           const control::ControlOutput* given) {
   control::ControlOutput out;
   const bool settling = st.settle_left >= 0;
   if (!settling) {
-    out = loop.controller->step(st.observation, estimate, t);
+    out = given ? *given : loop.controller->step(st.observation, estimate, t);
   } else {
     out.phase = "stopped";
     out.status = st.result.status;
@@ -109,58 +111,126 @@ bool update_status(Loop& loop, const RunOptions& options, const control::Control
 
 }  // namespace
 
-RunResult run_loop(Loop& loop, const RunOptions& options) {
+struct LoopStepper::State {
+  LoopState loop;
+  int step = 0;
+  int max_steps = 0;
+  double t = 0.0;
+  bool ended = false;
+  bool observed = false;  ///< observe() began a step that act() has not ended
+  std::optional<camera::Frame> frame;
+  geometry::Pose2 odometry;
+  estimation::Estimate estimate;
+  StepRecord rec;   ///< of the step observe() began
+  StepRecord last;  ///< of the last step act() ended (without its pointers)
+  StageClock clock;
+};
+
+LoopStepper::LoopStepper(Loop& loop, const RunOptions& options)
+    : loop_(loop), options_(options), st_(std::make_unique<State>()) {
   check_loop(loop, options);
-  LoopState st;
-  st.observation.status = "no frame yet";
-  const int max_steps = static_cast<int>(std::ceil(options.max_time / options.dt));
-  for (int step = 0; loop.clock || step <= max_steps; ++step) {
-    const double t = loop.clock ? loop.clock() : step * options.dt;
-    if (loop.clock && t > options.max_time) break;
-    if (interrupt_requested()) {
-      st.result.interrupted = true;
-      st.result.reason = "interrupted";
-      loop.robot->stop();
-      break;
-    }
-    StepRecord rec;
-    rec.step = step;
-    rec.t = t;
-    StageClock clock;
-    const std::optional<camera::Frame> frame = loop.camera->grab();
-    rec.stage_ms.emplace_back("grab", clock.lap_ms());
-    rec.frame_arrived = frame.has_value();
-    if (!frame && loop.stop && loop.stop() && st.settle_left < 0) {
-      st.result.reason = "end of frames";
-      loop.robot->stop();
-      break;
-    }
-    perceive(loop, frame, st, rec, clock);
+  st_->loop.observation.status = "no frame yet";
+  st_->max_steps = static_cast<int>(std::ceil(options.max_time / options.dt));
+}
 
-    const geometry::Pose2 odom = loop.robot->odometry();
-    estimation::Estimate estimate{odom, {}, true};
-    if (loop.estimate) estimate = loop.estimate(st.observation, odom);
-    rec.stage_ms.emplace_back("estimate", clock.lap_ms());
+LoopStepper::~LoopStepper() = default;
 
-    const control::ControlOutput out = control_and_command(loop, st, estimate, t, rec, clock);
-    rec.true_pose = loop.ground_truth ? std::optional(loop.ground_truth()) : std::nullopt;
-    rec.odometry = odom;
-    rec.frame = frame ? &*frame : nullptr;
-    rec.observation = &st.observation;
-    rec.control = &out;
-    if (loop.on_step) loop.on_step(rec);
-
-    st.result.steps = step + 1;
-    st.result.time = t;
-    if (!update_status(loop, options, out, t, st)) break;
-    if (loop.advance) loop.advance(options.dt);
+bool LoopStepper::observe() {
+  State& s = *st_;
+  LoopState& st = s.loop;
+  require(!s.observed, "LoopStepper: observe() called twice without act()");
+  if (s.ended) return false;
+  if (!loop_.clock && s.step > s.max_steps) return !(s.ended = true);
+  s.t = loop_.clock ? loop_.clock() : s.step * options_.dt;
+  if (loop_.clock && s.t > options_.max_time) return !(s.ended = true);
+  if (interrupt_requested()) {
+    st.result.interrupted = true;
+    st.result.reason = "interrupted";
+    loop_.robot->stop();
+    return !(s.ended = true);
   }
+  s.rec = StepRecord{};
+  s.rec.step = s.step;
+  s.rec.t = s.t;
+  s.clock.restart();
+  s.frame = loop_.camera->grab();
+  s.rec.stage_ms.emplace_back("grab", s.clock.lap_ms());
+  s.rec.frame_arrived = s.frame.has_value();
+  if (!s.frame && loop_.stop && loop_.stop() && st.settle_left < 0) {
+    st.result.reason = "end of frames";
+    loop_.robot->stop();
+    return !(s.ended = true);
+  }
+  perceive(loop_, s.frame, st, s.rec, s.clock);
+  s.odometry = loop_.robot->odometry();
+  if (loop_.estimate) {
+    s.estimate = loop_.estimate(st.observation, s.odometry);
+  } else {
+    s.estimate = estimation::Estimate{};
+    s.estimate.pose = s.odometry;
+    s.estimate.valid = true;
+  }
+  s.rec.stage_ms.emplace_back("estimate", s.clock.lap_ms());
+  s.observed = true;
+  return true;
+}
+
+void LoopStepper::act(const control::ControlOutput* given) {
+  State& s = *st_;
+  LoopState& st = s.loop;
+  require(s.observed, "LoopStepper: act() called without observe()");
+  s.observed = false;
+  // Time spent by the caller between the halves is not the loop's.
+  s.clock.restart();
+  const control::ControlOutput out =
+      control_and_command(loop_, st, s.estimate, s.t, s.rec, s.clock, given);
+  s.rec.true_pose = loop_.ground_truth ? std::optional(loop_.ground_truth()) : std::nullopt;
+  s.rec.odometry = s.odometry;
+  s.rec.frame = s.frame ? &*s.frame : nullptr;
+  s.rec.observation = &st.observation;
+  s.rec.control = &out;
+  if (loop_.on_step) loop_.on_step(s.rec);
+  s.last = s.rec;
+  s.last.frame = nullptr;
+  s.last.observation = nullptr;
+  s.last.control = nullptr;
+
+  st.result.steps = s.step + 1;
+  st.result.time = s.t;
+  if (!update_status(loop_, options_, out, s.t, st)) {
+    s.ended = true;
+    return;
+  }
+  if (loop_.advance) loop_.advance(options_.dt);
+  ++s.step;
+}
+
+RunResult LoopStepper::finish() {
+  LoopState& st = st_->loop;
+  st_->ended = true;
   if (st.result.status == control::Status::kRunning && st.result.reason.empty()) {
     st.result.timed_out = true;
     st.result.reason = "timed out";
-    loop.robot->stop();
+    loop_.robot->stop();
   }
   return st.result;
+}
+
+bool LoopStepper::ended() const { return st_->ended; }
+int LoopStepper::step() const { return st_->step; }
+double LoopStepper::time() const { return st_->t; }
+const camera::Frame* LoopStepper::frame() const { return st_->frame ? &*st_->frame : nullptr; }
+const vision::Observation& LoopStepper::observation() const { return st_->loop.observation; }
+const estimation::Estimate& LoopStepper::estimate() const { return st_->estimate; }
+const geometry::Pose2& LoopStepper::odometry() const { return st_->odometry; }
+bool LoopStepper::settling() const { return st_->loop.settle_left >= 0; }
+const StepRecord& LoopStepper::last_record() const { return st_->last; }
+const RunResult& LoopStepper::result() const { return st_->loop.result; }
+
+RunResult run_loop(Loop& loop, const RunOptions& options) {
+  LoopStepper stepper(loop, options);
+  while (stepper.observe()) stepper.act();
+  return stepper.finish();
 }
 
 }  // namespace visnav::runtime

@@ -41,7 +41,8 @@ json quantiles(std::vector<double> v) {
 }
 
 json run_one(const std::string& scenario, const SweepStart& start,
-             const std::vector<std::string>& base) {
+             const std::vector<std::string>& base,
+             const std::function<json(const Scenario&)>& run) {
   json r = {{"index", start.index},
             {"start",
              {{"x", start.pose.x},
@@ -52,9 +53,10 @@ json run_one(const std::string& scenario, const SweepStart& start,
   try {
     std::vector<std::string> o = start.overrides(base);
     o.push_back("run.video=false");
+    const Scenario s = load_scenario(scenario, o);
     RunScenarioOptions ro;
     ro.write_outputs = false;
-    const json m = run_scenario(load_scenario(scenario, o), ro).metrics;
+    const json m = run ? run(s) : run_scenario(s, ro).metrics;
     r["success"] = m["success"];
     r["status"] = m["status"];
     r["reason"] = m["reason"];
@@ -224,7 +226,7 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
   auto worker = [&] {
     // After an interruption the started runs end as "interrupted" and no new one starts.
     for (std::size_t i = next++; i < mine.size() && !interrupt_requested(); i = next++) {
-      result.runs[i] = run_one(scenario, mine[i], base);
+      result.runs[i] = run_one(scenario, mine[i], base, o.run);
       std::lock_guard lock(progress_mutex);
       ++done;
       if (o.on_run) o.on_run(result.runs[i]);

@@ -72,7 +72,7 @@ class StereoMappingPipeline : public Pipeline {
   const sim::OutdoorScene& scene() const { return scene_; }
   /// World pose of the left camera for a robot pose: the base stands on the scene's ground
   /// (pitched and rolled with it), the camera on its mount.
-  Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot) const;
+  Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot) const override;
 
  protected:
   /// The true camera poses of the mapper's trajectory frames, and where the mapper's world

@@ -31,6 +31,8 @@ class Pipeline {
   virtual const cv::Mat& goal_image() const = 0;
   virtual const sim::World& world() const = 0;
   virtual geometry::Pose2 goal_pose() const = 0;
+  /// The true world pose of the (left) camera for a robot pose (what the renderer renders from).
+  virtual Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot) const = 0;
   /// metrics.json for a finished run.
   virtual nlohmann::json metrics(const RunResult& run, const RunLog& log) const = 0;
   /// System-specific plots for the report (also saved as SVG files: name -> svg).
@@ -84,6 +86,9 @@ class SimulatedPipeline : public Pipeline {
   const camera::PinholeCamera& camera_model() const override { return camera_; }
   const cv::Mat& goal_image() const override { return goal_image_; }
   const sim::World& world() const override { return world_; }
+  Eigen::Isometry3d world_T_camera(const geometry::Pose2& robot) const override {
+    return platform_.world_T_camera(robot);
+  }
 
  protected:
   /// Builds the world of `scenario` and the platform; `rng_` is seeded by run.seed and has

@@ -1,12 +1,21 @@
 #pragma once
 // Runs a scenario end to end in simulation and writes its run folder.
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "visnav/control/controller.hpp"
 #include "visnav/runtime/scenario.hpp"
 
 namespace visnav::runtime {
+
+class Pipeline;
+
+/// A controller to run in place of the system's (a Python callable, a user's law), made for
+/// each run from its scenario and assembled pipeline (camera model, desired points).
+using ControllerFactory =
+    std::function<std::unique_ptr<control::Controller>(const Scenario&, const Pipeline&)>;
 
 struct RunScenarioOptions {
   std::string out_dir;  ///< run folder; empty: runs/<scenario>-<time>/
@@ -14,6 +23,8 @@ struct RunScenarioOptions {
   bool write_outputs = true;  ///< false: metrics only (tests, benchmarks)
   /// Progress callback (fraction of max_time done, short status), may be empty.
   std::function<void(double, const std::string&)> progress;
+  /// Empty: the system's own controller. The run is judged on the truth all the same.
+  ControllerFactory controller;
 };
 
 struct RunScenarioResult {

@@ -3,6 +3,7 @@
 // and in simulation advance the world by dt. The same loop drives a real robot: only the parts
 // plugged into `Loop` differ.
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -79,6 +80,51 @@ void request_interrupt();
 bool interrupt_requested();
 /// Forgets a request (tests; a process that runs again after an interruption).
 void clear_interrupt();
+
+/// The loop one step at a time, in two halves, so a caller can look between them (the Python
+/// `visnav.Simulation`, a controller written elsewhere): observe() grabs, perceives and estimates;
+/// act() controls, filters, commands, records and advances the world. run_loop is
+/// `while (s.observe()) s.act(); return s.finish();`, so a stepped run is the run.
+class LoopStepper {
+ public:
+  /// visnav::Error when a part is missing or dt / max_time is not positive.
+  LoopStepper(Loop& loop, const RunOptions& options);
+  /// The next step's frame, observation and estimate; false once the run has ended (the
+  /// controller finished and settled, max_time passed, an interruption, the end of frames).
+  bool observe();
+  /// Ends the step observe() began: `given` is sent in place of the loop's controller output
+  /// (which is then not asked), as if the controller had returned it.
+  void act(const control::ControlOutput* given = nullptr);
+  /// The run's result (a run that ran out of time is "timed out" and its robot stopped).
+  RunResult finish();
+
+  LoopStepper(const LoopStepper&) = delete;
+  LoopStepper& operator=(const LoopStepper&) = delete;
+  ~LoopStepper();
+
+  bool ended() const;
+  /// Index and loop time of the step observe() began.
+  int step() const;
+  double time() const;
+  /// Of the step observe() began (frame: nullptr when none arrived).
+  const camera::Frame* frame() const;
+  const vision::Observation& observation() const;
+  const estimation::Estimate& estimate() const;
+  const geometry::Pose2& odometry() const;
+  /// True once the controller reported a final status (the loop settles, then ends).
+  bool settling() const;
+  /// The last act()'s record (commanded twist after the safety filter, watchdog, ...; its frame,
+  /// observation and control pointers are not kept).
+  const StepRecord& last_record() const;
+  /// The result so far (finish() completes it).
+  const RunResult& result() const;
+
+ private:
+  struct State;
+  Loop& loop_;
+  RunOptions options_;
+  std::unique_ptr<State> st_;
+};
 
 /// Runs the loop until the controller reports a final status or max_time passes.
 RunResult run_loop(Loop& loop, const RunOptions& options);

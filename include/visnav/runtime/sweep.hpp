@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "visnav/geometry/pose2.hpp"
+#include "visnav/runtime/scenario.hpp"
 
 namespace visnav::runtime {
 
@@ -42,6 +43,9 @@ struct SweepOptions {
   std::function<void(int, int)> progress;
   /// Called with each run's record as it finishes (completion order), serialised like progress.
   std::function<void(const nlohmann::json&)> on_run;
+  /// Runs one start's scenario and returns its metrics.json; empty: run_scenario without outputs.
+  /// (A Python controller's sweep steps its own runs; it is not thread-safe, so jobs = 1.)
+  std::function<nlohmann::json(const Scenario&)> run;
 };
 
 /// One start of a sweep: its index among all starts, pose and run seed.

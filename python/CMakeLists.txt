@@ -26,4 +26,7 @@ set(VISNAV_PYTHON_INSTALL_DIR
   "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
   CACHE STRING "Where cmake --install puts the visnav Python module (relative to the prefix)")
 install(TARGETS visnav_python LIBRARY DESTINATION ${VISNAV_PYTHON_INSTALL_DIR})
+# The type stub beside the module (an IDE reads it from PYTHONPATH like the module).
+configure_file(visnav.pyi ${PROJECT_BINARY_DIR}/python/visnav.pyi COPYONLY)
+install(FILES visnav.pyi DESTINATION ${VISNAV_PYTHON_INSTALL_DIR})
 set(VISNAV_PYTHON_INSTALL_DIR ${VISNAV_PYTHON_INSTALL_DIR} PARENT_SCOPE)

@@ -335,11 +335,18 @@ py::dict run_python(const std::string& scenario, const py::dict& overrides, cons
   return result_dict(run_with(s, o, controller));
 }
 
+/// "x0:x1,y0:y1,th0:th1" (m, m, degrees) as the CLI's --domain; None: the scenario's.
+std::optional<runtime::SweepDomain> domain_of(const py::object& domain) {
+  if (domain.is_none()) return std::nullopt;
+  return runtime::parse_sweep_domain(domain.cast<std::string>());
+}
+
 py::dict sweep(const std::string& scenario, int starts, const py::dict& overrides,
                const std::string& faults, std::uint64_t seed, const py::object& controller,
-               int jobs, const py::object& out) {
+               int jobs, const py::object& out, const py::object& domain) {
   runtime::SweepOptions o;
   o.starts = starts;
+  o.domain = domain_of(domain);
   o.overrides = to_overrides(overrides);
   o.faults = faults;
   o.seed = seed;
@@ -377,10 +384,11 @@ py::dict sweep(const std::string& scenario, int starts, const py::dict& override
 /// n samples over the scenario's start domain: the first frame from each start, what perception
 /// made of it, the truth and the teacher's command.
 py::dict dataset(const std::string& scenario, int n, const py::dict& overrides, std::uint64_t seed,
-                 const py::object& teacher, bool images) {
+                 const py::object& teacher, bool images, const py::object& domain) {
   require(n > 0, "dataset: n must be positive, got {}", n);
   runtime::SweepOptions so;
   so.starts = n;
+  so.domain = domain_of(domain);
   so.seed = seed;
   so.overrides = to_overrides(overrides);
   const std::vector<runtime::SweepStart> starts = runtime::sweep_starts(scenario, so);
@@ -536,15 +544,15 @@ filter), 'watchdog', 'status', 'reason', and 'result' once done}.
         "'report'} (folder and report None without outputs).");
   m.def("sweep", &sweep, "scenario"_a = "", "starts"_a = 0, "overrides"_a = py::dict(),
         "faults"_a = "", "seed"_a = 1, "controller"_a = py::none(), "jobs"_a = 0,
-        "out"_a = py::none(),
-        "The scenario from `starts` random starts of its `sweep:` domain (0: its own count), as "
-        "`visnav sweep`: {'summary' (rate, Wilson interval, error quantiles, checks), 'runs'}. "
+        "out"_a = py::none(), "domain"_a = py::none(),
+        "The scenario from `starts` random starts of its `sweep:` domain (0: its own count; "
+        "domain 'x0:x1,y0:y1,th0:th1' in m and degrees instead, as --domain), as `visnav sweep`: {'summary' (rate, Wilson interval, error quantiles, checks), 'runs'}. "
         "faults: a fault profile ('standard'); controller: a Python controller as in run() "
         "(its reset() before each start; runs one at a time); out: write the sweep folder.");
   m.def("dataset", &dataset, "scenario"_a, "n"_a, "overrides"_a = py::dict(), "seed"_a = 1,
-        "teacher"_a = py::none(), "images"_a = true,
-        "n samples from random starts of the scenario's `sweep:` domain (as visnav.sweep draws "
-        "them, from seed): the first frame at each start and what the system's perception made "
+        "teacher"_a = py::none(), "images"_a = true, "domain"_a = py::none(),
+        "n samples from random starts of the scenario's `sweep:` domain (or of domain "
+        "'x0:x1,y0:y1,th0:th1', m and degrees), as visnav.sweep draws them from seed: the first frame at each start and what the system's perception made "
         "of it, with the truth and a teacher's command. Returns {'images' (n x H x W x 3 uint8, "
         "unless images=False), 'points', 'depths', 'true_points' (lists of N x 2 / N arrays), "
         "'valid' (n), 'poses' (true, n x 3), 'goal_in_robot' (the goal in the robot frame, "

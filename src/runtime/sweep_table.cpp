@@ -99,7 +99,12 @@ json run_sweep_table(const std::string& dir, const SweepTableOptions& o) {
         so.starts = clean_starts;
       }
       const SweepResult r = run_sweep(name, so);
-      write_sweep(fmt::format("{}/{}/{}", dir, name, profile), r);
+      std::string folder = fmt::format("{}/{}/{}", dir, name, profile);
+      // An interrupted sweep does not replace a whole one already there: it goes beside it.
+      std::error_code ec;
+      if (r.sweep.value("interrupted", false) && fs::is_regular_file(folder + "/summary.json", ec))
+        folder += ".interrupted";
+      write_sweep(folder, r);
       if (o.on_sweep) o.on_sweep(name, profile, r.summary);
       if (r.sweep.value("interrupted", false)) return write_sweep_table(dir);
     }

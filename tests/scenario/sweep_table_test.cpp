@@ -11,6 +11,7 @@
 
 #include "../support/temp_dir_test.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/runtime/runner.hpp"
 #include "visnav/runtime/system.hpp"
 
 using namespace visnav;
@@ -94,6 +95,29 @@ TEST_F(SweepTableTest, ShardsMergeIntoTheWholeTable) {
   bool half = true;
   merge_sweep_tables({dirs[0]}, file("half"), &half);
   EXPECT_FALSE(half);
+}
+
+TEST_F(SweepTableTest, AnInterruptedSweepLeavesTheWholeOneInPlace) {
+  SweepTableOptions o;
+  o.sweep.starts = 3;
+  o.sweep.jobs = 1;
+  o.faults = false;
+  o.scenarios = {"fov-path-region-iii"};
+  const nlohmann::json whole = run_sweep_table(file("t"), o);
+  const std::string summary = read_text(file("t/fov-path-region-iii/clean/summary.json"));
+  // Run it again and interrupt it after its first run (as SIGINT would).
+  o.sweep.on_run = [](const nlohmann::json&) { request_interrupt(); };
+  const nlohmann::json again = run_sweep_table(file("t"), o);
+  clear_interrupt();
+  EXPECT_EQ(read_text(file("t/fov-path-region-iii/clean/summary.json")), summary);
+  EXPECT_EQ(without_timing(again), without_timing(whole));
+  const nlohmann::json partial =
+      nlohmann::json::parse(read_text(file("t/fov-path-region-iii/clean.interrupted/summary.json")));
+  EXPECT_TRUE(partial["sweep"].value("interrupted", false));
+  // Where there was none, the interrupted sweep is the folder's (the table says it is partial).
+  run_sweep_table(file("fresh"), o);
+  clear_interrupt();
+  EXPECT_TRUE(std::ifstream(file("fresh/fov-path-region-iii/clean/summary.json")).good());
 }
 
 TEST_F(SweepTableTest, BadInputIsAnErrorBeforeAnyRun) {

@@ -33,7 +33,9 @@ struct SweepTableOptions {
   std::function<void(const std::string&, const std::string&, const nlohmann::json&)> on_sweep;
 };
 
-/// Runs the sweeps into `dir` and writes its table; returns table.json's content. A bad scenario
+/// Runs the sweeps into `dir` and writes its table; returns table.json's content. An interrupted
+/// sweep stops the table; where `dir` already holds that sweep, the partial one is written beside
+/// it (`<profile>.interrupted/`) and the table keeps the whole one. A bad scenario
 /// is a visnav::Error before any run (every scenario is loaded first).
 nlohmann::json run_sweep_table(const std::string& dir, const SweepTableOptions& options);
 

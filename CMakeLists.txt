@@ -20,7 +20,9 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # visnavConfig.cmake.in finds the same components for consumers of the installed libraries.
-set(VISNAV_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d features2d ml video ximgproc)
+# dnn: learning::OnnxGoalRegressor runs networks trained elsewhere (ONNX).
+set(VISNAV_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d features2d ml video ximgproc
+                             dnn)
 find_package(OpenCV 4 REQUIRED COMPONENTS ${VISNAV_OPENCV_COMPONENTS})
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)

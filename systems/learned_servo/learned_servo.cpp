@@ -13,6 +13,7 @@
 #include "visnav/io/svg_plot.hpp"
 #include "visnav/learning/goal_regressor.hpp"
 #include "visnav/learning/model_cache.hpp"
+#include "visnav/learning/onnx_regressor.hpp"
 #include "visnav/learning/servo_perception.hpp"
 #include "visnav/robot/diff_drive.hpp"
 #include "visnav/runtime/build_world.hpp"
@@ -176,8 +177,10 @@ const ConfigTable<C>& controller_keys() {
                   "learned: the network and the posture law; ibvs: the analytic law, to compare")
           .section("goal", &C::goal, pose_keys(), "the pose at which the goal image is taken")
           .text("model", &C::model,
-                "the network's file, relative to the scenario (empty: trained on first use into "
-                "the cache)")
+                "the network's file, relative to the scenario: a .onnx file is a network "
+                "trained elsewhere (float32 [1, 24] servo features -> [1, 3]: dx m, dy m, "
+                "dtheta rad), any other an ANN_MLP model (empty: trained on first use into the "
+                "cache)")
           .keys_of(&C::learned, learned_keys())
           .number("ibvs_gain", &C::ibvs_gain, 1e-3, 100, "1/s", "type ibvs: the law's gain")
           .number("ibvs_convergence_px", &C::ibvs_convergence_px, 1e-3, 1000, "px",
@@ -353,6 +356,18 @@ learning::Mlp obtain_model(const Scenario& s, std::string& path) {
   return std::move(t.mlp);
 }
 
+/// The network behind the controller: an ONNX file (trained elsewhere) by its extension, else
+/// the ANN_MLP of obtain_model.
+std::shared_ptr<const control::GoalRegressor> obtain_regressor(const Scenario& s,
+                                                               std::string& path) {
+  const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
+  if (!c.model.empty() && learning::is_onnx_model_path(c.model)) {
+    path = c.model;
+    return std::make_shared<learning::OnnxGoalRegressor>(path);
+  }
+  return std::make_shared<learning::MlpGoalRegressor>(obtain_model(s, path));
+}
+
 }  // namespace
 
 SystemInfo learned_servo_system() {
@@ -428,7 +443,7 @@ void LearnedServoPipeline::make_learned() {
     lo.image_width_px = scenario_.camera.intrinsics.width;
     lo.focal_px = scenario_.camera.intrinsics.fx;
   }
-  lo.regressor = std::make_shared<learning::MlpGoalRegressor>(obtain_model(scenario_, model_path_));
+  lo.regressor = obtain_regressor(scenario_, model_path_);
   lo.desired_pixels = parts_.desired_pixels;
   parts_.controller = std::make_unique<control::LearnedController>(lo);
 }

@@ -6,7 +6,8 @@
 // posture law turns into (v, omega). `controller.type: ibvs` runs the analytic IBVS law on the same
 // 8 points and perception, for the comparison in docs/learned-servoing.md.
 //
-// The model: `controller.model` (a path, relative to the scenario file) or, when empty, a model
+// The model: `controller.model` (a path, relative to the scenario file; `*.onnx`: a network trained
+// elsewhere, learning::OnnxGoalRegressor, else an ANN_MLP file) or, when empty, a model
 // trained on first use from the scenario's training settings into the cache folder
 // ($VISNAV_CACHE_DIR, else $XDG_CACHE_HOME/visnav, else ~/.cache/visnav), named by a hash of
 // everything that shapes it, so a fresh clone needs no model file and runs deterministically

@@ -67,7 +67,7 @@ add_subdirectory(install)
 if(TARGET visnav_python)
   foreach(case test_visnav.RunTest test_visnav.TwoViewTest test_visnav.CalibrateTest
           test_visnav.DisparityTest test_visnav.ErrorTest test_simulation.SteppedRunTest
-          test_simulation.PythonControllerTest test_simulation.DatasetTest test_docs.DocsTest test_stub.StubTest)
+          test_simulation.PythonControllerTest test_simulation.DatasetTest test_simulation.OnnxLoopTest test_docs.DocsTest test_stub.StubTest)
     add_test(NAME python.${case}
       COMMAND ${VISNAV_PYTHON} -m unittest -v ${case}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)

@@ -235,5 +235,54 @@ class DatasetTest(unittest.TestCase):
         np.testing.assert_allclose(d["commands"], [[0.1, -0.2], [0.1, -0.2]])
 
 
+class OnnxLoopTest(unittest.TestCase):
+    """PyTorch -> ONNX -> the learned servo's loop, on a tiny network and data set."""
+
+    def test_a_torch_network_drives_the_learned_servo(self):
+        import torch  # python3-torch (scripts/install-deps)
+        torch.manual_seed(0)
+        d = visnav.dataset("learned-servo", 40, seed=2, images=False,
+                           domain="1.0:1.7,-0.2:0.2,-10:10")
+        X = np.stack([visnav.servo_features(p) for p, ok in zip(d["points"], d["valid"]) if ok])
+        Y = d["goal_in_robot"][d["valid"]]
+        self.assertGreater(len(X), 20)
+        mean, std = torch.tensor(X.mean(0), dtype=torch.float32), torch.tensor(X.std(0) + 1e-6,
+                                                                              dtype=torch.float32)
+        net = torch.nn.Sequential(torch.nn.Linear(24, 8), torch.nn.Tanh(), torch.nn.Linear(8, 3))
+
+        class Scaled(torch.nn.Module):
+            def __init__(self):
+                super().__init__()
+                self.net = net
+
+            def forward(self, x):
+                return self.net((x - mean) / std)
+        model = Scaled()
+        x, y = torch.tensor(X, dtype=torch.float32), torch.tensor(Y, dtype=torch.float32)
+        opt = torch.optim.Adam(net.parameters(), lr=1e-2)
+        for _ in range(300):
+            opt.zero_grad()
+            loss = ((model(x) - y) ** 2).mean()
+            loss.backward()
+            opt.step()
+        self.assertLess(loss.item(), 0.01)  # it learned something
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "tiny.onnx")
+            torch.onnx.export(model, torch.zeros(1, 24), path, opset_version=13)
+            o = {"run.video": False, "run.max_time": 6, "robot.start.x": 1.3,
+                 "robot.start.y": 0.05, "robot.start.theta_deg": 0}
+            ours = visnav.run("learned-servo", dict(o, **{"controller.model": path}), out=tmp)
+            builtin = visnav.run("learned-servo", o, write_outputs=False)
+            self.assertTrue(os.path.exists(os.path.join(tmp, "report.html")))
+            # The network drove: the run differs from the built-in network's.
+            self.assertNotEqual(ours["metrics"]["final"]["pose"], builtin["metrics"]["final"]["pose"])
+            self.assertIn("checks", ours["metrics"])
+            with open(path, "wb") as f:
+                f.write(b"not a model")
+            with self.assertRaisesRegex(ValueError, "tiny.onnx: not a readable ONNX model"):
+                visnav.run("learned-servo", dict(o, **{"controller.model": path}),
+                           write_outputs=False)
+
+
 if __name__ == "__main__":
     unittest.main()

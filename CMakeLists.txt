@@ -70,7 +70,7 @@ visnav_module(vision DEPS visnav::camera visnav::core visnav::geometry ${E} fmt:
 visnav_module(estimation DEPS visnav::camera visnav::core visnav::geometry visnav::vision ${E} ${J})
 visnav_module(mapping DEPS visnav::camera visnav::core visnav::geometry visnav::vision ${E}
                            ${OpenCV_LIBS})
-visnav_module(planning DEPS visnav::core visnav::geometry visnav::mapping ${E} ${OpenCV_LIBS})
+visnav_module(planning DEPS visnav::core visnav::geometry visnav::mapping ${E} ${J} ${OpenCV_LIBS})
 visnav_module(control DEPS visnav::camera visnav::core visnav::estimation visnav::geometry
                            visnav::mapping visnav::planning visnav::vision ${E} ${OpenCV_LIBS})
 visnav_module(learning DEPS visnav::camera visnav::control visnav::core visnav::geometry

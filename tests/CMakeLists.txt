@@ -66,7 +66,8 @@ add_subdirectory(install)
 # The Python module's unittest suite, one ctest test per TestCase (they run in parallel).
 if(TARGET visnav_python)
   foreach(case test_visnav.RunTest test_visnav.TwoViewTest test_visnav.CalibrateTest
-          test_visnav.DisparityTest test_visnav.ErrorTest test_simulation.SteppedRunTest
+          test_visnav.DisparityTest test_visnav.ListsTest test_visnav.FovPathTest
+          test_visnav.PlanTest test_visnav.ErrorTest test_simulation.SteppedRunTest
           test_simulation.PythonControllerTest test_simulation.DatasetTest)
     add_test(NAME python.${case}
       COMMAND ${VISNAV_PYTHON} -m unittest -v ${case}

@@ -13,7 +13,7 @@
 #include "command.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/io/svg_plot.hpp"
-#include "visnav/planning/fov_paths.hpp"
+#include "visnav/planning/fov_path_report.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -27,37 +27,6 @@ struct FovArgs {
   int map_cells = 36;
   bool json = false;
 };
-
-const char* kind_name(planning::FovArcKind k) {
-  switch (k) {
-    case planning::FovArcKind::kStraight:
-      return "SL";
-    case planning::FovArcKind::kSpiralT1:
-      return "T1";
-    case planning::FovArcKind::kSpiralT2:
-      return "T2";
-  }
-  return "?";
-}
-
-nlohmann::json path_json(const planning::FovPath& p, const planning::FovPathOptions& o) {
-  nlohmann::json arcs = nlohmann::json::array(), samples = nlohmann::json::array();
-  for (const planning::FovArc& a : p.arcs) {
-    arcs.push_back({{"kind", kind_name(a.kind)},
-                    {"from", {a.from.x(), a.from.y()}},
-                    {"to", {a.to.x(), a.to.y()}},
-                    {"length_m", a.length},
-                    {"forward", a.forward}});
-  }
-  for (const Eigen::Vector3d& s : p.samples) samples.push_back({s.x(), s.y(), s.z()});
-  return {{"word", p.word},
-          {"region", p.region},
-          {"length_m", p.length_m},
-          {"half_fov_deg", o.half_fov_rad / kDeg},
-          {"max_bearing_deg", planning::max_feature_bearing(p.samples, o.landmark) / kDeg},
-          {"arcs", arcs},
-          {"samples", samples}};
-}
 
 // The partition as the synthesis itself draws it: a grid of starts, one colour per region, the
 // boundary curves of the chapter on top, then the path.
@@ -131,16 +100,13 @@ void write_svg(const std::string& file, const planning::FovPath& path, const Eig
 }
 
 int run(const FovArgs& a) {
-  require(std::isfinite(a.half_fov_deg) && a.half_fov_deg > 0.0 && a.half_fov_deg < 90.0,
-          "--half-fov-deg must be in (0, 90), got {}", a.half_fov_deg);
+  planning::FovPathOptions o = planning::fov_path_options(a.half_fov_deg);
   require(a.map_cells >= 2 && a.map_cells <= 200, "--map-cells must be in [2, 200]");
-  planning::FovPathOptions o;
-  o.half_fov_rad = a.half_fov_deg * kDeg;
   o.landmark = parse_point(a.landmark, "landmark");
   const Eigen::Vector2d goal = parse_point(a.goal, "goal");
   const Eigen::Vector2d start = parse_point(a.start, "start");
   const planning::FovPath path = planning::shortest_fov_path(start, goal, o);
-  const nlohmann::json j = path_json(path, o);
+  const nlohmann::json j = planning::fov_path_json(path, o);
   if (!a.out.empty()) {
     std::error_code ec;
     fs::create_directories(a.out, ec);

@@ -13,9 +13,7 @@
 
 #include "command.hpp"
 #include "visnav/core/error.hpp"
-#include "visnav/mapping/map_file.hpp"
-#include "visnav/planning/grid_planner.hpp"
-#include "visnav/planning/path_smoothing.hpp"
+#include "visnav/planning/map_plan.hpp"
 
 namespace visnav::cli {
 namespace {
@@ -23,8 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PlanArgs {
-  std::string map, start, goal, out, unknown = "allow";
-  double clearance = 0.3, clearance_weight = 1.0, cost_decay = 3.0, unknown_cost = 0.0;
+  std::string map, start, goal, out;
+  planning::MapPlanOptions plan;
   bool json = false;
 };
 
@@ -65,46 +63,16 @@ cv::Mat plan_picture(const mapping::Grid& grid, const planning::Costmap& costmap
 int run(const PlanArgs& a) {
   const Eigen::Vector2d start = parse_point(a.start, "start");
   const Eigen::Vector2d goal = parse_point(a.goal, "goal");
-  require(a.unknown == "allow" || a.unknown == "forbid", "--unknown must be allow or forbid, got '{}'",
-          a.unknown);
-  const mapping::Grid grid = mapping::read_ros_map(a.map);
-  planning::CostmapOptions co;
-  co.clearance_m = a.clearance;
-  co.cost_decay_per_m = a.cost_decay;
-  co.unknown_traversable = a.unknown == "allow";
-  const planning::Costmap costmap = planning::build_costmap(grid, co);
-  planning::GridPlanner planner({a.clearance_weight, a.unknown_cost});
-  const planning::GridPath path = planner.plan(costmap, start, goal);
-  const bool found = path.status == planning::PlanStatus::kFound;
-  planning::SmoothPath smooth;
-  if (found) smooth = planning::smooth_path(costmap, path);
-
-  nlohmann::json j = {{"status", planning::to_string(path.status)},
-                      {"map", a.map},
-                      {"start", {start.x(), start.y()}},
-                      {"goal", {goal.x(), goal.y()}},
-                      {"clearance_m", a.clearance},
-                      {"clearance_weight", a.clearance_weight},
-                      {"expanded", path.expanded}};
-  if (found) {
-    nlohmann::json pts = nlohmann::json::array(), samples = nlohmann::json::array();
-    for (const Eigen::Vector2d& p : path.points) pts.push_back({p.x(), p.y()});
-    for (const geometry::Pose2& p : smooth.samples) samples.push_back({p.x, p.y, p.theta});
-    j["length_m"] = path.length_m;
-    j["cost"] = path.cost;
-    j["min_clearance_m"] = path.min_clearance_m;
-    j["path"] = pts;
-    j["smoothed"] = {{"length_m", smooth.length_m},
-                     {"spline", smooth.spline},
-                     {"min_clearance_m", smooth.min_clearance_m},
-                     {"samples", samples}};
-  }
+  const planning::MapPlan r = planning::plan_on_map(a.map, start, goal, a.plan);
+  const planning::GridPath& path = r.path;
+  const bool found = r.found();
+  const nlohmann::json j = planning::map_plan_json(r);
   if (!a.out.empty()) {
     std::error_code ec;
     fs::create_directories(a.out, ec);
     require(!ec, "{}: cannot create directory", a.out);
     const std::string png = a.out + "/plan.png";
-    require(cv::imwrite(png, plan_picture(grid, costmap, path, found ? &smooth : nullptr)),
+    require(cv::imwrite(png, plan_picture(r.grid, r.costmap, path, found ? &r.smoothed : nullptr)),
             "{}: cannot be written", png);
     std::ofstream f(a.out + "/plan.json");
     f << j.dump(1) << "\n";
@@ -118,7 +86,7 @@ int run(const PlanArgs& a) {
       std::cout << fmt::format(
           "length_m: {:.4f}\ncost: {:.4f}\nmin_clearance_m: {:.3f}\nsmoothed_length_m: {:.4f}\n"
           "path (x_m y_m): {}\n",
-          path.length_m, path.cost, path.min_clearance_m, smooth.length_m, path.points.size());
+          path.length_m, path.cost, path.min_clearance_m, r.smoothed.length_m, path.points.size());
       for (const Eigen::Vector2d& p : path.points) std::cout << fmt::format("{:.3f} {:.3f}\n", p.x(), p.y());
     }
   }
@@ -132,13 +100,13 @@ const bool registered = register_command(45, [](CLI::App& app) -> Runner {
       ->required();
   sub->add_option("--start", a->start, "Start position X,Y (m, map frame)")->required();
   sub->add_option("--goal", a->goal, "Goal position X,Y (m, map frame)")->required();
-  sub->add_option("--clearance", a->clearance,
+  sub->add_option("--clearance", a->plan.clearance,
                   "Hard clearance (m): cells nearer to an obstacle are forbidden (default 0.3)");
-  sub->add_option("--clearance-weight", a->clearance_weight,
+  sub->add_option("--clearance-weight", a->plan.clearance_weight,
                   "Weight of the soft inflation cost (0: shortest path; default 1)");
-  sub->add_option("--cost-decay", a->cost_decay, "Decay k of 252 exp(-k (d - clearance)) (1/m, default 3)");
-  sub->add_option("--unknown", a->unknown, "Unknown cells: allow (default) or forbid");
-  sub->add_option("--unknown-cost", a->unknown_cost, "Extra cost per metre through unknown cells");
+  sub->add_option("--cost-decay", a->plan.cost_decay, "Decay k of 252 exp(-k (d - clearance)) (1/m, default 3)");
+  sub->add_option("--unknown", a->plan.unknown, "Unknown cells: allow (default) or forbid");
+  sub->add_option("--unknown-cost", a->plan.unknown_cost, "Extra cost per metre through unknown cells");
   sub->add_option("--out", a->out, "Write plan.png and plan.json here");
   sub->add_flag("--json", a->json, "Print JSON");
   return [a] { return run(*a); };

@@ -4,24 +4,13 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
-#include "visnav/runtime/scenario.hpp"
 #include "visnav/runtime/system.hpp"
 
 namespace visnav::cli {
 namespace {
 
 int list_systems(bool json) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const auto& s : runtime::systems()) {
-    int scenarios = 0;
-    for (const auto& [name, text] : runtime::builtin_scenarios())
-      if (runtime::load_scenario(name, {}).system == s.name) ++scenarios;
-    out.push_back({{"name", s.name},
-                   {"description", s.description},
-                   {"docs", s.docs},
-                   {"drive", static_cast<bool>(s.drive)},
-                   {"builtin_scenarios", scenarios}});
-  }
+  const nlohmann::json out = runtime::systems_json();
   if (json) {
     std::cout << out.dump(2) << "\n";
     return 0;
@@ -35,11 +24,7 @@ int list_systems(bool json) {
 }
 
 int list_scenarios(bool json) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const auto& [name, text] : runtime::builtin_scenarios()) {
-    const runtime::Scenario s = runtime::load_scenario(name, {});
-    out.push_back({{"name", name}, {"system", s.system}, {"description", s.description}});
-  }
+  const nlohmann::json out = runtime::builtin_scenarios_json();
   if (json) {
     std::cout << out.dump(2) << "\n";
     return 0;

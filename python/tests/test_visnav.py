@@ -23,6 +23,7 @@ SCENE = os.path.join(DATA, "box_in_scene.png")
 ALOE_L = os.path.join(DATA, "aloeL.jpg")
 ALOE_R = os.path.join(DATA, "aloeR.jpg")
 CHESSBOARDS = sorted(glob.glob(os.path.join(DATA, "chessboard", "left*.jpg")))
+TWO_ROOMS = os.path.join(DATA, "maps", "two-rooms.yaml")
 
 
 def cli_json(*args):
@@ -38,6 +39,17 @@ def cli_error(*args):
     p = subprocess.run([CLI, *args], capture_output=True, text=True, check=False)
     assert p.returncode == 2, (p.returncode, p.stderr)
     return p.stderr.strip().removeprefix("visnav: error: ")
+
+
+def plain(value):
+    """The value with its numpy arrays as lists, to compare with the CLI's JSON."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, dict):
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [plain(v) for v in value]
+    return value
 
 
 class RunTest(unittest.TestCase):
@@ -190,6 +202,113 @@ class DisparityTest(unittest.TestCase):
         # post-processing would fill the holes it leaves).
         swapped = visnav.disparity(right, left, max_disparity=192, plain=True)
         self.assertLess(swapped["density"], 0.5 * r["density"])
+
+
+class ListsTest(unittest.TestCase):
+    def test_systems_match_cli(self):
+        r = visnav.systems()
+        self.assertEqual(r, cli_json("systems"))
+        names = [s["name"] for s in r]
+        self.assertIn("epipolar-homing", names)
+        self.assertEqual(len(names), len(set(names)))
+        self.assertTrue(all(s["builtin_scenarios"] >= 1 for s in r))
+
+    def test_scenarios_match_cli(self):
+        r = visnav.scenarios()
+        self.assertEqual(r, cli_json("scenarios"))
+        systems = {s["name"]: s["builtin_scenarios"] for s in visnav.systems()}
+        # Each scenario runs a registered system, and the systems' counts add up to the list.
+        self.assertTrue(all(s["system"] in systems for s in r))
+        self.assertEqual(sum(systems.values()), len(r))
+        self.assertIn("default", [s["name"] for s in r])
+
+
+class FovPathTest(unittest.TestCase):
+    def test_same_as_cli(self):
+        cli = cli_json("fov-path", "--half-fov-deg", "30", "--goal", "1,0", "--start", "2.06,0.76")
+        r = visnav.fov_path((2.06, 0.76), (1.0, 0.0), half_fov_deg=30)
+        self.assertEqual(plain(r), cli)
+        self.assertEqual(r["word"], "SL-T1_P")
+        s = r["samples"]
+        self.assertEqual(s.dtype, np.float64)
+        self.assertEqual(s.shape, (len(cli["samples"]), 3))
+        np.testing.assert_allclose(s[0, :2], [2.06, 0.76], atol=1e-9)
+        np.testing.assert_allclose(s[-1, :2], [1.0, 0.0], atol=1e-8)
+        self.assertLessEqual(np.linalg.norm(np.diff(s[:, :2], axis=0), axis=1).max(), 0.01)
+        # The landmark (origin) stays within the half view seen from every sample.
+        bearing = np.arctan2(-s[:, 1], -s[:, 0]) - s[:, 2]
+        bearing = np.abs(np.remainder(bearing + np.pi, 2 * np.pi) - np.pi)
+        self.assertLessEqual(np.degrees(bearing.max()), 30 + 1e-6)
+
+    def test_landmark_follows_cli(self):
+        cli = cli_json("fov-path", "--half-fov-deg", "30", "--landmark", "3,-2", "--goal", "3,-1",
+                       "--start", "1.5,-2")
+        r = visnav.fov_path(np.array([1.5, -2.0]), [3, -1], 30, landmark=(3, -2))
+        self.assertEqual(plain(r), cli)
+        # Control: the same start and goal about the default landmark (0, 0) is another path.
+        self.assertNotEqual(visnav.fov_path((1.5, -2), (3, -1), 30)["length_m"], r["length_m"])
+
+    def test_bad_input_same_message_as_cli(self):
+        with self.assertRaises(ValueError) as e:
+            visnav.fov_path((2, 1), (1, 0), half_fov_deg=90)
+        self.assertEqual(str(e.exception),
+                         cli_error("fov-path", "--half-fov-deg", "90", "--goal", "1,0",
+                                   "--start", "2,1"))
+        with self.assertRaises(ValueError) as e:
+            visnav.fov_path((0, 0), (1, 0), half_fov_deg=30)
+        self.assertEqual(str(e.exception),
+                         cli_error("fov-path", "--half-fov-deg", "30", "--goal", "1,0",
+                                   "--start", "0,0"))
+
+
+class PlanTest(unittest.TestCase):
+    def test_same_as_cli(self):
+        cli = cli_json("plan", TWO_ROOMS, "--start", "1,1", "--goal", "11,1", "--clearance", "0.3")
+        r = visnav.plan(TWO_ROOMS, (1, 1), (11, 1), clearance=0.3)
+        self.assertEqual(plain(r), cli)
+        self.assertEqual(r["status"], "found")
+        path, samples = r["path"], r["smoothed"]["samples"]
+        self.assertEqual(path.shape, (len(cli["path"]), 2))
+        self.assertEqual(samples.shape, (len(cli["smoothed"]["samples"]), 3))
+        # Through the door of the wall at x = 6 m (y in [6, 7] m): a 0.3 m clearance cannot
+        # pass the gap near the bottom.
+        self.assertGreater(path[:, 1].max(), 6.0)
+        np.testing.assert_allclose(samples[0, :2], path[0], atol=0.05)
+        np.testing.assert_allclose(samples[-1, :2], path[-1], atol=0.05)
+        self.assertLess(r["smoothed"]["length_m"], r["length_m"])
+
+    def test_options_and_statuses_follow_cli(self):
+        cli = cli_json("plan", TWO_ROOMS, "--start", "1,7", "--goal", "11,7",
+                       "--clearance-weight", "0", "--cost-decay", "2", "--unknown", "forbid",
+                       "--unknown-cost", "1")
+        r = visnav.plan(TWO_ROOMS, (1, 7), (11, 7), clearance_weight=0, cost_decay=2,
+                        unknown="forbid", unknown_cost=1)
+        self.assertEqual(plain(r), cli)
+        self.assertAlmostEqual(r["cost"], r["length_m"], places=9)  # weight 0: cost = length
+        careful = visnav.plan(TWO_ROOMS, (1, 7), (11, 7), clearance_weight=5)
+        self.assertGreater(careful["cost"], careful["length_m"])  # control: the weight counts
+        # Not found is a status, as the CLI's exit code 1, with no path.
+        blocked = visnav.plan(TWO_ROOMS, (0.05, 0.05), (5, 5))
+        self.assertEqual(blocked, cli_json("plan", TWO_ROOMS, "--start", "0.05,0.05",
+                                           "--goal", "5,5"))
+        self.assertEqual(blocked["status"], "start-blocked")
+        self.assertNotIn("path", blocked)
+        self.assertEqual(visnav.plan(TWO_ROOMS, (1, 1), (11, 1), clearance=0.7)["status"],
+                         "no-path")
+
+    def test_bad_input_same_message_as_cli(self):
+        for kwargs, flags in (({"unknown": "maybe"}, ("--unknown", "maybe")),
+                              ({"clearance": -1}, ("--clearance", "-1"))):
+            with self.assertRaises(ValueError) as e:
+                visnav.plan(TWO_ROOMS, (1, 1), (2, 2), **kwargs)
+            self.assertEqual(str(e.exception),
+                             cli_error("plan", TWO_ROOMS, "--start", "1,1", "--goal", "2,2",
+                                       *flags))
+        missing = os.path.join(DATA, "maps", "no-such-map.yaml")
+        with self.assertRaises(ValueError) as e:
+            visnav.plan(missing, (1, 1), (2, 2))
+        self.assertEqual(str(e.exception),
+                         cli_error("plan", missing, "--start", "1,1", "--goal", "2,2"))
 
 
 class ErrorTest(unittest.TestCase):

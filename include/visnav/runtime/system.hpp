@@ -3,7 +3,7 @@
 // described once by a SystemInfo: its name, a one-line description, its docs page, the strict
 // parser of its scenario sections, its simulated pipeline and, for systems that can drive a real
 // robot, the factory of its perception and controller on real frames. `systems()` in
-// src/app/systems.cpp is the one list; nothing else names systems.
+// systems/systems.cpp is the one list; nothing else names systems.
 //
 // The list is explicit rather than built by static self-registration because the modules are
 // static libraries: an object file whose only job is to register itself is dropped by the linker
@@ -59,6 +59,13 @@ struct SystemInfo {
 const std::vector<SystemInfo>& systems();
 /// The system called `name`; visnav::Error listing the known ones otherwise (`where` prefixes it).
 const SystemInfo& find_system(const std::string& name, const std::string& where = "");
+
+/// What `visnav systems --json` and visnav.systems() list, in systems() order: each system's
+/// name, description, docs, drive (it can drive a real robot) and builtin_scenarios (how many).
+nlohmann::json systems_json();
+/// What `visnav scenarios --json` and visnav.scenarios() list, in builtin_scenarios() order:
+/// each built-in scenario's name, system and description.
+nlohmann::json builtin_scenarios_json();
 
 /// The parsed config of a scenario's system (Scenario::config), as the system's own type.
 template <class Config>

@@ -9,9 +9,8 @@ namespace visnav::python {
 
 Image to_image(const py::handle& value, const char* what, cv::Mat (*read)(const std::string&)) {
   if (py::isinstance<py::str>(value)) return {read(value.cast<std::string>()), py::none()};
-  require(py::isinstance<py::array>(value),
-          "{}: expected a path or a numpy uint8 array, got {}", what,
-          py::str(py::type::of(value).attr("__name__")).cast<std::string>());
+  require(py::isinstance<py::array>(value), "{}: expected a path or a numpy uint8 array, got {}",
+          what, py::str(py::type::of(value).attr("__name__")).cast<std::string>());
   const auto a = py::reinterpret_borrow<py::array>(value);
   require(a.dtype().is(py::dtype::of<std::uint8_t>()), "{}: expected dtype uint8, got {}", what,
           py::str(a.dtype()).cast<std::string>());
@@ -58,6 +57,15 @@ py::object to_python(const nlohmann::json& j) {
     default:  // null, discarded, binary
       return py::none();
   }
+}
+
+py::array_t<double> points_array(const std::vector<Eigen::Vector2d>& points) {
+  py::array_t<double> a({static_cast<py::ssize_t>(points.size()), py::ssize_t{2}});
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    a.mutable_at(i, 0) = points[i].x();
+    a.mutable_at(i, 1) = points[i].y();
+  }
+  return a;
 }
 
 std::vector<std::string> to_overrides(const py::dict& overrides) {

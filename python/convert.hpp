@@ -3,6 +3,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
@@ -24,6 +25,9 @@ Image to_image(const py::handle& value, const char* what, cv::Mat (*read)(const 
 
 /// A copy of a single-channel CV_32F matrix as a float32 HxW array.
 py::array_t<float> to_numpy_float(const cv::Mat& m);
+
+/// Pixels (or any 2-vectors) as an N x 2 float64 array.
+py::array_t<double> points_array(const std::vector<Eigen::Vector2d>& points);
 
 /// nlohmann::json -> Python (dict, list, float, int, bool, str, None).
 py::object to_python(const nlohmann::json& j);

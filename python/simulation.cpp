@@ -24,15 +24,6 @@ using namespace pybind11::literals;
 
 py::tuple pose_tuple(const geometry::Pose2& p) { return py::make_tuple(p.x, p.y, p.theta); }
 
-py::array_t<double> points_or_empty(const std::vector<Eigen::Vector2d>& x) {
-  py::array_t<double> a({static_cast<py::ssize_t>(x.size()), py::ssize_t{2}});
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    a.mutable_at(i, 0) = x[i].x();
-    a.mutable_at(i, 1) = x[i].y();
-  }
-  return a;
-}
-
 /// A read-only view of an 8-bit image: the array keeps the Mat (refcounted) alive, and the
 /// simulated cameras render the next frame into a new buffer while a view shares the old one.
 py::array image_view(const cv::Mat& m) {
@@ -74,20 +65,20 @@ py::dict observation_dict(const runtime::Simulation& sim) {
              "image"_a = f ? py::object(image_view(f->image)) : py::object(py::none()),
              "right"_a =
                  f && !f->right.empty() ? py::object(image_view(f->right)) : py::object(py::none()),
-             "valid"_a = o.valid, "status"_a = o.status, "points"_a = points_or_empty(o.points),
+             "valid"_a = o.valid, "status"_a = o.status, "points"_a = points_array(o.points),
              "depths"_a = depths, "diagnostics"_a = diagnostics,
              "odometry"_a = pose_tuple(s.odometry()),
              "estimate"_a = py::dict("pose"_a = pose_tuple(e.pose), "valid"_a = e.valid,
                                      "covariance"_a = py::cast(Eigen::Matrix3d(e.covariance))));
   d["camera"] = camera_dict(sim.scenario());
-  d["desired_points"] = points_or_empty(sim.pipeline().desired_pixels());
+  d["desired_points"] = points_array(sim.pipeline().desired_pixels());
   return d;
 }
 
 /// What only the simulator knows, kept apart from the observation.
 py::dict truth_dict(const runtime::Simulation& sim) {
   return py::dict("pose"_a = pose_tuple(sim.true_pose()),
-                  "image_points"_a = points_or_empty(sim.true_image_points()));
+                  "image_points"_a = points_array(sim.true_image_points()));
 }
 
 control::Status parse_status(const std::string& s) {
@@ -434,7 +425,7 @@ py::dict dataset(const std::string& scenario, int n, const py::dict& overrides, 
     valid.mutable_at(i) = obs["valid"].cast<bool>();
     points.append(obs["points"]);
     depths.append(obs["depths"]);
-    true_points.append(points_or_empty(sim->true_image_points()));
+    true_points.append(points_array(sim->true_image_points()));
     if (images) image_list.append(obs["image"]);
   }
   py::dict d("poses"_a = poses, "goal_in_robot"_a = goals, "commands"_a = commands,
@@ -516,7 +507,7 @@ filter), 'watchdog', 'status', 'reason', and 'result' once done}.
       .def_property_readonly(
           "desired_points",
           [](const PySimulation& p) {
-            return points_or_empty(p.sim("desired_points").pipeline().desired_pixels());
+            return points_array(p.sim("desired_points").pipeline().desired_pixels());
           },
           "The goal's image points (Nx2 px; empty for systems without).")
       .def_property_readonly(
@@ -546,13 +537,15 @@ filter), 'watchdog', 'status', 'reason', and 'result' once done}.
         "faults"_a = "", "seed"_a = 1, "controller"_a = py::none(), "jobs"_a = 0,
         "out"_a = py::none(), "domain"_a = py::none(),
         "The scenario from `starts` random starts of its `sweep:` domain (0: its own count; "
-        "domain 'x0:x1,y0:y1,th0:th1' in m and degrees instead, as --domain), as `visnav sweep`: {'summary' (rate, Wilson interval, error quantiles, checks), 'runs'}. "
+        "domain 'x0:x1,y0:y1,th0:th1' in m and degrees instead, as --domain), as `visnav sweep`: "
+        "{'summary' (rate, Wilson interval, error quantiles, checks), 'runs'}. "
         "faults: a fault profile ('standard'); controller: a Python controller as in run() "
         "(its reset() before each start; runs one at a time); out: write the sweep folder.");
   m.def("dataset", &dataset, "scenario"_a, "n"_a, "overrides"_a = py::dict(), "seed"_a = 1,
         "teacher"_a = py::none(), "images"_a = true, "domain"_a = py::none(),
         "n samples from random starts of the scenario's `sweep:` domain (or of domain "
-        "'x0:x1,y0:y1,th0:th1', m and degrees), as visnav.sweep draws them from seed: the first frame at each start and what the system's perception made "
+        "'x0:x1,y0:y1,th0:th1', m and degrees), as visnav.sweep draws them from seed: the first "
+        "frame at each start and what the system's perception made "
         "of it, with the truth and a teacher's command. Returns {'images' (n x H x W x 3 uint8, "
         "unless images=False), 'points', 'depths', 'true_points' (lists of N x 2 / N arrays), "
         "'valid' (n), 'poses' (true, n x 3), 'goal_in_robot' (the goal in the robot frame, "

@@ -52,10 +52,6 @@ py::array_t<double> rows_array(const std::vector<T>& xs, Row row) {
   return a;
 }
 
-py::array_t<double> points_array(const std::vector<Eigen::Vector2d>& x) {
-  return rows_array<2>(x, [](const Eigen::Vector2d& p) { return std::array{p.x(), p.y()}; });
-}
-
 py::dict two_view(const py::object& img1, const py::object& img2, const std::string& features,
                   const std::string& estimator, int max_features) {
   vision::ImagePairOptions o;

@@ -18,8 +18,6 @@ struct Simulation::Recorder {
   std::unique_ptr<io::FrameWriter> frames;  ///< raw frames for `visnav drive` replays
 };
 
-namespace {
-
 RunOptions run_options(const Scenario& scenario) {
   RunOptions o;
   o.dt = scenario.run.dt;
@@ -28,8 +26,6 @@ RunOptions run_options(const Scenario& scenario) {
   o.lost_timeout_s = scenario.run.lost_timeout_s;
   return o;
 }
-
-}  // namespace
 
 Simulation::Simulation(const Scenario& scenario, const RunScenarioOptions& options)
     : scenario_(scenario),

@@ -6,6 +6,7 @@
 #include "visnav/runtime/pipeline.hpp"
 #include "visnav/runtime/run_log.hpp"
 #include "visnav/runtime/scenario.hpp"
+#include "visnav/runtime/simulation.hpp"
 
 using namespace visnav;
 using namespace visnav::runtime;
@@ -29,12 +30,7 @@ std::vector<Step> run_steps(const Scenario& s, RunResult* result) {
                      rec.observation ? rec.observation->stamp : -1.0, rec.commanded,
                      rec.true_pose.value_or(geometry::Pose2{})});
   };
-  RunOptions ro;
-  ro.dt = s.run.dt;
-  ro.max_time = s.run.max_time;
-  ro.settle_steps = s.run.settle_steps;
-  ro.lost_timeout_s = s.run.lost_timeout_s;
-  *result = run_loop(loop, ro);
+  *result = run_loop(loop, run_options(s));
   return steps;
 }
 

@@ -16,6 +16,9 @@ namespace visnav::runtime {
 
 class RunOutputs;
 
+/// The loop's options from a scenario's `run:` section (dt, max_time, settle_steps, lost timeout).
+RunOptions run_options(const Scenario& scenario);
+
 class Simulation {
  public:
   /// Builds the pipeline (and the run folder when options.write_outputs); visnav::Error on a

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "visnav/core/error.hpp"
+#include "tests/cli/cli_helpers.hpp"
 #include "visnav/runtime/run_scenario.hpp"
 
 using namespace visnav::runtime;
@@ -130,17 +131,11 @@ TEST(FovPathIbvs, BadInputIsExitCode2WithOneLine) {
   for (const auto& [set, expect] : cases) {
     SCOPED_TRACE(set);
     EXPECT_THROW(run("fov-path-region-i", {set}), visnav::Error);
-    const std::string err = (dir / "err.txt").string();
-    const std::string cmd = std::string(VISNAV_CLI) + " run fov-path-region-i --quiet --set " +
-                            set + " --out " + (dir / "run").string() + " 2>" + err;
-    const int rc = std::system(cmd.c_str());
-    EXPECT_EQ(WEXITSTATUS(rc), 2);
-    std::ifstream in(err);
-    std::string line, all;
-    int lines = 0;
-    while (std::getline(in, line)) ++lines, all += line;
-    EXPECT_EQ(lines, 1) << all;
-    EXPECT_NE(all.find(expect), std::string::npos) << all;
+    const visnav::test::CliResult r = visnav::test::run_cli(
+        "run fov-path-region-i --quiet --set " + set + " --out " + (dir / "run").string());
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(visnav::test::line_count(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(expect), std::string::npos) << r.err;
   }
 }
 

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "systems/learned_servo/learned_servo.hpp"
+#include "tests/cli/cli_helpers.hpp"
 #include "visnav/runtime/run_scenario.hpp"
 
 using namespace visnav::systems;
@@ -41,20 +42,10 @@ TEST(LearnedServoOnnxLoop, TinyModelReachesTheGoalFromSeveralStarts) {
 TEST(LearnedServoOnnxLoop, UnreadableModelIsExitCode2AndOneLine) {
   const std::string model =
       std::string(VISNAV_SOURCE_DIR) + "/data/models/tiny_unsupported_op.onnx";
-  const std::string err = (std::filesystem::temp_directory_path() /
-                           ("visnav_onnx_cli_" + std::to_string(::getpid()) + ".txt"))
-                              .string();
-  const std::string cmd = std::string(VISNAV_CLI) +
-                          " run learned-servo --quiet --set controller.model=" + model + " 2>" +
-                          err;
-  const int rc = std::system(cmd.c_str());
-  EXPECT_EQ(WEXITSTATUS(rc), 2);
-  std::ifstream in(err);
-  std::string line, all;
-  int lines = 0;
-  while (std::getline(in, line)) ++lines, all += line;
-  std::filesystem::remove(err);
-  EXPECT_EQ(lines, 1) << all;
-  EXPECT_NE(all.find("tiny_unsupported_op.onnx: not a readable ONNX model"), std::string::npos)
-      << all;
+  const visnav::test::CliResult r =
+      visnav::test::run_cli("run learned-servo --quiet --set controller.model=" + model);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(visnav::test::line_count(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("tiny_unsupported_op.onnx: not a readable ONNX model"), std::string::npos)
+      << r.err;
 }

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "systems/learned_servo/learned_servo.hpp"
+#include "tests/cli/cli_helpers.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/runtime/run_scenario.hpp"
 
@@ -191,15 +192,9 @@ TEST_F(LearnedServo, BadModelFileIsAnErrorAndExitCode2) {
     std::ofstream(bad) << text.substr(0, text.size() / 2);
   }
   EXPECT_THROW(run({"controller.model=" + bad}), visnav::Error);
-  const std::string cmd = std::string(VISNAV_CLI) +
-                          " run learned-servo --quiet --set controller.model=" + bad + " 2>" +
-                          (*dir_ / "err.txt").string();
-  const int rc = std::system(cmd.c_str());
-  EXPECT_EQ(WEXITSTATUS(rc), 2);
-  std::ifstream err(*dir_ / "err.txt");
-  std::string line, all;
-  int lines = 0;
-  while (std::getline(err, line)) ++lines, all += line;
-  EXPECT_EQ(lines, 1) << all;
-  EXPECT_NE(all.find("bad.yml"), std::string::npos) << all;
+  const visnav::test::CliResult r =
+      visnav::test::run_cli("run learned-servo --quiet --set controller.model=" + bad);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(visnav::test::line_count(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("bad.yml"), std::string::npos) << r.err;
 }

@@ -91,6 +91,38 @@ visnav_module(runtime EXTRA systems
        ${E} fmt::fmt ${J} ${OpenCV_LIBS} yaml-cpp)
 target_include_directories(visnav_runtime PRIVATE ${PROJECT_SOURCE_DIR})
 
+# ROS 1 (cmake/ros.cmake): the bag reader and writer and the node's layer, over the runtime. Not
+# part of the installed library (its consumers would need ROS); the node is installed.
+include(cmake/ros.cmake)
+if(VISNAV_HAVE_ROS)
+  visnav_module(ros DEPS visnav::camera visnav::core visnav::geometry visnav::io visnav::robot
+                         visnav::runtime visnav::vision ${E} fmt::fmt ${OpenCV_LIBS}
+                         visnav_ros_deps)
+  list(REMOVE_ITEM VISNAV_MODULES visnav_ros)
+  # The files that include ROS 1 message headers are C++17: those headers use
+  # std::allocator<void>::rebind, removed in C++20 (include/visnav/ros/step_view.hpp).
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/ros/messages.cpp
+    ${PROJECT_SOURCE_DIR}/src/ros/bag.cpp ${PROJECT_SOURCE_DIR}/src/ros/ros_io.cpp
+    ${PROJECT_SOURCE_DIR}/apps/visnav_ros/main.cpp PROPERTIES COMPILE_OPTIONS -std=c++17)
+  add_executable(visnav_ros_node ${PROJECT_SOURCE_DIR}/apps/visnav_ros/main.cpp)
+  set_target_properties(visnav_ros_node PROPERTIES OUTPUT_NAME visnav_ros)
+  target_compile_options(visnav_ros_node PRIVATE ${VISNAV_WARNINGS})
+  target_link_libraries(visnav_ros_node PRIVATE visnav::ros)
+  install(TARGETS visnav_ros_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # The ROS package roslaunch finds (export ROS_PACKAGE_PATH=<build>/ros): package.xml, the
+  # launch files, the rviz configuration (ros/visnav/) and a copy of the node.
+  set(VISNAV_ROS_PACKAGE ${PROJECT_BINARY_DIR}/ros/visnav)
+  file(GLOB_RECURSE ros_package_files CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/ros/visnav
+       ${PROJECT_SOURCE_DIR}/ros/visnav/*)
+  foreach(f ${ros_package_files})
+    configure_file(${PROJECT_SOURCE_DIR}/ros/visnav/${f} ${VISNAV_ROS_PACKAGE}/${f} COPYONLY)
+  endforeach()
+  add_custom_command(TARGET visnav_ros_node POST_BUILD COMMAND ${CMAKE_COMMAND} -E copy
+    $<TARGET_FILE:visnav_ros_node> ${VISNAV_ROS_PACKAGE}/visnav_ros)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/ros/visnav
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/visnav/ros)
+endif()
+
 # visnav::visnav: every module, for consumers that want the whole library.
 add_library(visnav_all INTERFACE)
 target_link_libraries(visnav_all INTERFACE ${VISNAV_MODULES})
@@ -118,6 +150,10 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/visnav/*.cpp)
 add_executable(visnav ${cli_srcs})
 target_compile_options(visnav PRIVATE ${VISNAV_WARNINGS})
 target_link_libraries(visnav PRIVATE visnav::runtime CLI11::CLI11)
+if(VISNAV_HAVE_ROS)  # `visnav run --bag`, `visnav drive --camera bag:FILE`
+  target_link_libraries(visnav PRIVATE visnav::ros)
+  target_compile_definitions(visnav PRIVATE VISNAV_HAVE_ROS)
+endif()
 # The CLI's train and render-chessboards commands use two systems' own functions.
 target_include_directories(visnav PRIVATE ${PROJECT_SOURCE_DIR})
 # `visnav bench` reads the graf pair from data/ (VISNAV_DATA_DIR overrides at run time).

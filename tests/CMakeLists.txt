@@ -60,6 +60,21 @@ visnav_tests(scenario_tests scenario SOURCES ${srcs} LINK visnav::runtime)
 file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
 visnav_tests(cli_tests integration SOURCES ${srcs} LINK visnav::runtime)
 
+# ROS 1 (cmake/ros.cmake): the message and bag layer (C++17, like the sources that include ROS
+# message headers), and the node against a roscore of its own (tests/ros/test_ros_node.py).
+if(VISNAV_HAVE_ROS)
+  visnav_tests(ros_tests unit SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_test.cpp LINK visnav::ros)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_test.cpp
+    PROPERTIES COMPILE_OPTIONS -std=c++17)
+  foreach(case test_ros_node.NodeReplayTest test_ros_node.BadCameraInfoTest
+               test_ros_node.EpipolarBagReplayTest)
+    add_test(NAME ros.${case} COMMAND /usr/bin/python3 -m unittest -v ${case}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ros)
+    set_tests_properties(ros.${case} PROPERTIES LABELS integration TIMEOUT 600
+      ENVIRONMENT "VISNAV_CLI=$<TARGET_FILE:visnav>;VISNAV_ROS_NODE=$<TARGET_FILE:visnav_ros_node>;VISNAV_ROS_PACKAGE_PATH=${PROJECT_BINARY_DIR}/ros;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
+
 # Installs the build into a temporary prefix and builds a consumer with find_package(visnav).
 add_subdirectory(install)
 

@@ -1,6 +1,6 @@
 // `visnav drive SCENARIO --camera SOURCE [--robot ADAPTER] [--calib FILE] [--goal-image FILE]
 //  [--set key=value ...] [--json]`: a system's perception, controller and safety filter on real
-// frames (a V4L2 device, a video file or an image folder), commanding a robot adapter.
+// frames (a V4L2 device, a video file, an image folder or a ROS bag), commanding a robot adapter.
 #include "visnav/runtime/drive.hpp"
 
 #include <iostream>
@@ -13,6 +13,9 @@
 #include "visnav/io/camera_sources.hpp"
 #include "visnav/io/robot_adapters.hpp"
 #include "visnav/vision/two_view_report.hpp"
+#ifdef VISNAV_HAVE_ROS
+#include "visnav/ros/bag.hpp"
+#endif
 
 namespace visnav::cli {
 namespace {
@@ -23,16 +26,6 @@ struct DriveArgs {
   double fps = 0.0;
   bool json = false;
 };
-
-/// The calibration as scenario overrides: the frames perception sees are undistorted, so the
-/// system's camera model is the calibrated K without distortion.
-std::vector<std::string> calibration_overrides(const camera::CameraCalibration& c) {
-  const auto& K = c.intrinsics;
-  return {fmt::format("camera.width={}", K.width), fmt::format("camera.height={}", K.height),
-          fmt::format("camera.fx={:.17g}", K.fx),  fmt::format("camera.fy={:.17g}", K.fy),
-          fmt::format("camera.cx={:.17g}", K.cx),  fmt::format("camera.cy={:.17g}", K.cy),
-          "camera.distortion=[0, 0, 0, 0, 0]"};
-}
 
 cv::Mat read_goal_image(const std::string& path,
                         const std::optional<camera::CameraCalibration>& c) {
@@ -47,24 +40,61 @@ cv::Mat read_goal_image(const std::string& path,
   return image;
 }
 
+/// `bag:FILE[:TOPIC]`: a ROS bag's images, with its camera_info (the calibration unless --calib
+/// gives one) and /visnav/goal_image (the goal unless --goal-image gives one).
+std::unique_ptr<camera::CameraSource> open_bag(
+    const std::string& spec, std::optional<camera::CameraCalibration>& calib, cv::Mat& goal,
+    std::function<std::optional<geometry::Pose2>()>& odometry) {
+  std::string rest = spec.substr(4);
+  std::string topic;
+  // A topic starts with '/': FILE:/camera/image_raw.
+  if (const auto colon = rest.find(":/"); colon != std::string::npos) {
+    topic = rest.substr(colon + 1);
+    rest = rest.substr(0, colon);
+  }
+#ifdef VISNAV_HAVE_ROS
+  ros1::BagCamera::Options o;
+  o.topic = topic;
+  auto bag = std::make_unique<ros1::BagCamera>(rest, o);
+  if (!calib && bag->calibration()) calib = bag->calibration();
+  if (goal.empty()) goal = bag->goal_image();
+  odometry = [b = bag.get()] { return b->odometry(); };
+  return bag;
+#else
+  (void)calib;
+  (void)goal;
+  (void)odometry;
+  fail("--camera {}: this visnav was built without ROS 1, so it reads no bags "
+       "(scripts/install-deps installs ROS; then rebuild)",
+       spec);
+#endif
+}
+
 int drive_command(const DriveArgs& a) {
   std::optional<camera::CameraCalibration> calib;
+  if (!a.calib.empty()) calib = camera::read_calibration(a.calib);
+  cv::Mat bag_goal;
+  std::function<std::optional<geometry::Pose2>()> bag_odometry;
+  const bool bag = a.camera.rfind("bag:", 0) == 0;
+  io::CameraSourceOptions co;
+  co.fps = a.fps;
+  std::unique_ptr<camera::CameraSource> source = bag ? open_bag(a.camera, calib, bag_goal, bag_odometry)
+                                                     : io::open_camera_source(a.camera, co);
   std::vector<std::string> overrides;
-  if (!a.calib.empty()) {
-    calib = camera::read_calibration(a.calib);
-    overrides = calibration_overrides(*calib);
-  }
+  if (calib) overrides = runtime::calibration_overrides(*calib);
   overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
   const runtime::Scenario scenario = runtime::load_scenario(a.scenario, overrides);
   stop_runs_on_signals();
-  const cv::Mat goal = read_goal_image(a.goal_image, calib);
-
-  io::CameraSourceOptions co;
-  co.fps = a.fps;
-  std::unique_ptr<camera::CameraSource> source = io::open_camera_source(a.camera, co);
-  const bool live = io::is_device_spec(a.camera);
+  cv::Mat goal = read_goal_image(a.goal_image, calib);
+  if (goal.empty() && !bag_goal.empty())
+    goal = calib ? io::undistort_image(bag_goal, *calib) : bag_goal;
+  const bool live = !bag && io::is_device_spec(a.camera);
   if (calib) source = std::make_unique<io::UndistortedSource>(std::move(source), *calib);
-  const std::unique_ptr<robot::Robot> robot = io::open_robot_adapter(a.robot, scenario.drive);
+  const std::unique_ptr<robot::Robot> adapter = io::open_robot_adapter(a.robot, scenario.drive);
+  // A bag's /odom is what the recorded run's loop read: the replay reads it too.
+  std::optional<io::RecordedOdometryRobot> replayed;
+  if (bag_odometry) replayed.emplace(*adapter, bag_odometry);
+  robot::Robot* robot = replayed ? static_cast<robot::Robot*>(&*replayed) : adapter.get();
 
   runtime::DriveOptions options;
   options.wall_clock = live;
@@ -88,7 +118,9 @@ const bool registered = register_command(15, [](CLI::App& app) -> Runner {
       "drive", "Run a system on real frames and command a robot (JSON lines or UDP)");
   sub->add_option("scenario", a->scenario, "Scenario YAML file or built-in name")->required();
   sub->add_option("--camera", a->camera,
-                  "Frames: /dev/videoN or N (V4L2 device), a video file or an image folder")
+                  "Frames: /dev/videoN or N (V4L2 device), a video file, an image folder or "
+                  "bag:FILE.bag[:TOPIC] (a ROS bag; its camera_info and /visnav/goal_image are "
+                  "used unless --calib / --goal-image are given)")
       ->required();
   sub->add_option("--robot", a->robot,
                   "Robot adapter: jsonl (stdout), jsonl:PATH (file or FIFO), udp:PORT, "

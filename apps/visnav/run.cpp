@@ -1,11 +1,21 @@
-// `visnav run [SCENARIO] [--out DIR] [--seed N] [--set key=value ...] [--json] [--quiet]`
+// `visnav run [SCENARIO] [--out DIR] [--seed N] [--set key=value ...] [--bag FILE] [--json]
+//  [--quiet]`
 #include <unistd.h>
 
 #include <cstdio>
 #include <iostream>
 
 #include "command.hpp"
+#include <fstream>
+
+#include "visnav/core/error.hpp"
+#include "visnav/runtime/pipeline.hpp"
 #include "visnav/runtime/run_scenario.hpp"
+#ifdef VISNAV_HAVE_ROS
+#include "visnav/ros/bag.hpp"
+#include "visnav/ros/step_record.hpp"
+#include "visnav/runtime/run_outputs.hpp"
+#endif
 
 namespace visnav::cli {
 namespace {
@@ -15,9 +25,44 @@ struct RunArgs {
   std::string out;
   int seed = -1;
   std::vector<std::string> sets;
+  std::string bag;
   bool json = false;
   bool quiet = false;
 };
+
+/// `--bag FILE`: the run as a ROS bag (ros1::BagRecorder), opened at the first step (it needs the
+/// pipeline's camera and goal).
+runtime::RunScenarioOptions::StepHook bag_hook(const std::string& path,
+                                               const runtime::Scenario& scenario) {
+  if (path.empty()) return {};
+#ifdef VISNAV_HAVE_ROS
+  require(std::ofstream(path).good(), "--bag {}: cannot be written", path);
+  auto recorder = std::make_shared<std::unique_ptr<ros1::BagRecorder>>();
+  return [path, recorder, scenario](const runtime::Pipeline& p, const runtime::StepRecord& rec) {
+    if (!*recorder) {
+      ros1::BagRecorder::Options o;
+      o.system = scenario.system;
+      o.camera.intrinsics = p.camera_model().intrinsics();
+      o.camera.distortion = p.camera_model().distortion();
+      o.mount = scenario.camera.mount;
+      o.desired_pixels = p.desired_pixels();
+      o.goal_image = p.goal_image();
+      for (const auto& poster : scenario.world.posters)
+        o.targets.push_back({poster.centre, poster.yaw, poster.side_m, poster.colour_bgr});
+      *recorder = std::make_unique<ros1::BagRecorder>(path, o);
+    }
+    ros1::StepView view = ros1::step_view(rec);
+    if (rec.frame)
+      view.view = runtime::annotate_view(rec.frame->image, rec.observation, p.desired_pixels());
+    (*recorder)->record(view);
+  };
+#else
+  (void)scenario;
+  fail("--bag {}: this visnav was built without ROS 1 (scripts/install-deps installs ROS; then "
+       "rebuild)",
+       path);
+#endif
+}
 
 int run_command(const RunArgs& a) {
   std::vector<std::string> overrides = a.sets;
@@ -27,6 +72,7 @@ int run_command(const RunArgs& a) {
 
   runtime::RunScenarioOptions options;
   options.out_dir = a.out;
+  options.on_step = bag_hook(a.bag, scenario);
   const bool tty = isatty(STDOUT_FILENO) && !a.quiet && !a.json;
   if (tty) {
     options.progress = [](double fraction, const std::string& status) {
@@ -71,6 +117,9 @@ const bool registered = register_command(10, [](CLI::App& app) -> Runner {
   sub->add_option("--seed", args->seed, "Random seed (overrides run.seed)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--set", args->sets, "Override a scenario value: key.path=value (repeatable)");
+  sub->add_option("--bag", args->bag,
+                  "Also write the run as a ROS bag: images, camera_info, cmd_vel, odom, tf, the "
+                  "true pose, markers (docs/ros.md)");
   sub->add_flag("--json", args->json, "Print metrics.json on stdout");
   sub->add_flag("--quiet", args->quiet, "No progress or summary");
   return [args] { return run_command(*args); };

@@ -188,24 +188,34 @@ CameraCalibration read_ros(const std::string& path) {
   const ConfigNode dc = root.child("distortion_coefficients");
   if (dc.require<int>("rows") != 1 && dc.require<int>("cols") != 1)
     fail("{}: field 'distortion_coefficients' must be a vector (rows: 1 or cols: 1)", dc.where());
-  const std::string model = root.get<std::string>("distortion_model", "plumb_bob");
+  // Monocular files carry these too; we check them when present but keep only K and D.
+  if (root.has("rectification_matrix")) read_ros_matrix(root, "rectification_matrix", 3, 3);
+  if (root.has("projection_matrix")) read_ros_matrix(root, "projection_matrix", 3, 4);
+  return calibration_from_camera_info(path, K, d,
+                                      root.get<std::string>("distortion_model", "plumb_bob"),
+                                      width, height, name);
+}
+
+}  // namespace
+
+CameraCalibration calibration_from_camera_info(const std::string& where,
+                                               const std::vector<double>& K,
+                                               const std::vector<double>& d,
+                                               const std::string& model, int width, int height,
+                                               std::string camera_name) {
+  require(K.size() == 9, "{}: 'camera_matrix' has {} entries, expected 9 (3x3)", where, K.size());
   if (model != "plumb_bob" && model != "rational_polynomial")
     fail(
         "{}: field 'distortion_model' is '{}', only plumb_bob (or rational_polynomial with zero "
         "rational terms) is supported",
-        root.where("distortion_model"), model);
+        where, model);
   if (model == "plumb_bob" && d.size() != 5 && d.size() != 4)
-    fail("{}: field 'distortion_coefficients' has {} entries, plumb_bob needs 5", path, d.size());
+    fail("{}: field 'distortion_coefficients' has {} entries, plumb_bob needs 5", where, d.size());
   if (model == "rational_polynomial" && d.size() != 8)
-    fail("{}: field 'distortion_coefficients' has {} entries, rational_polynomial needs 8", path,
+    fail("{}: field 'distortion_coefficients' has {} entries, rational_polynomial needs 8", where,
          d.size());
-  // Monocular files carry these too; we check them when present but keep only K and D.
-  if (root.has("rectification_matrix")) read_ros_matrix(root, "rectification_matrix", 3, 3);
-  if (root.has("projection_matrix")) read_ros_matrix(root, "projection_matrix", 3, 4);
-  return assemble(path, K, d, width, height, name);
+  return assemble(where, K, d, width, height, std::move(camera_name));
 }
-
-}  // namespace
 
 CalibrationFormat detect_calibration_format(const std::string& path) {
   require_readable(path);

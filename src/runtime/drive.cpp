@@ -29,6 +29,14 @@ class EndAwareSource : public camera::CameraSource {
 
 }  // namespace
 
+std::vector<std::string> calibration_overrides(const camera::CameraCalibration& c) {
+  const auto& K = c.intrinsics;
+  return {fmt::format("camera.width={}", K.width), fmt::format("camera.height={}", K.height),
+          fmt::format("camera.fx={:.17g}", K.fx),  fmt::format("camera.fy={:.17g}", K.fy),
+          fmt::format("camera.cx={:.17g}", K.cx),  fmt::format("camera.cy={:.17g}", K.cy),
+          "camera.distortion=[0, 0, 0, 0, 0]"};
+}
+
 DriveResult drive(const Scenario& s, camera::CameraSource& camera, robot::Robot& robot,
                   const cv::Mat& goal_image, const DriveOptions& options) {
   const SystemInfo& system = find_system(s.system, s.source);
@@ -48,10 +56,16 @@ DriveResult drive(const Scenario& s, camera::CameraSource& camera, robot::Robot&
   loop.safety = &safety;
   loop.robot = &robot;
   const SteadyClock::time_point start = SteadyClock::now();
-  if (options.wall_clock) loop.clock = [start] { return ms_since(start) / 1000.0; };
+  if (options.clock) {
+    loop.clock = options.clock;
+  } else if (options.wall_clock) {
+    loop.clock = [start] { return ms_since(start) / 1000.0; };
+  }
+  loop.brake_without_frame = options.brake_without_frame;
   if (options.stop_at_end_of_source) loop.stop = [&source] { return source.ended(); };
   loop.on_step = [&](const StepRecord& rec) {
     log.add(rec, s.drive);
+    if (options.on_step) options.on_step(rec, parts);
     if (rec.frame_arrived) ++result.frames;
     if (rec.watchdog != tripped) {
       tripped = rec.watchdog;

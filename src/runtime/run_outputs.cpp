@@ -29,21 +29,22 @@ RunOutputs::RunOutputs(std::string folder, const Scenario& scenario, const Pipel
   }
 }
 
-cv::Mat RunOutputs::annotate(const cv::Mat& image, const vision::Observation* obs) const {
+cv::Mat annotate_view(const cv::Mat& image, const vision::Observation* obs,
+                      const std::vector<Eigen::Vector2d>& desired) {
   cv::Mat out = image.channels() == 3 ? image.clone() : cv::Mat();
   if (out.empty()) cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);
   const int shift = 4;  // sub-pixel drawing
   auto pt = [&](const Eigen::Vector2d& p) {
     return cv::Point(cvRound(p.x() * (1 << shift)), cvRound(p.y() * (1 << shift)));
   };
-  for (const auto& d : desired_)
+  for (const auto& d : desired)
     cv::drawMarker(out, cv::Point(cvRound(d.x()), cvRound(d.y())), kDesired, cv::MARKER_CROSS, 9,
                    1);
   if (obs && obs->valid) {
     for (std::size_t i = 0; i < obs->points.size(); ++i) {
       cv::circle(out, pt(obs->points[i]), 3 << shift, kCurrent, 1, cv::LINE_AA, shift);
-      if (i < desired_.size())
-        cv::line(out, pt(obs->points[i]), pt(desired_[i]), kCurrent, 1, cv::LINE_AA, shift);
+      if (i < desired.size())
+        cv::line(out, pt(obs->points[i]), pt(desired[i]), kCurrent, 1, cv::LINE_AA, shift);
     }
   } else if (obs) {
     cv::putText(out, obs->status, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 255}, 1,
@@ -54,7 +55,7 @@ cv::Mat RunOutputs::annotate(const cv::Mat& image, const vision::Observation* ob
 
 void RunOutputs::on_step(const StepRecord& rec) {
   if (!rec.frame) return;
-  const cv::Mat view = annotate(rec.frame->image, rec.observation);
+  const cv::Mat view = annotate_view(rec.frame->image, rec.observation, desired_);
   if (first_.empty()) first_ = view;
   last_ = view;
   if (video_) video_->write(view);
@@ -222,7 +223,7 @@ void RunOutputs::finish(const RunLog& log, const nlohmann::json& metrics) {
   sections.push_back({"Camera", {}, {{"first frame", first_}, {"last frame", last_}}, ""});
   if (!pipeline_.goal_image().empty())
     sections.back().images.push_back(
-        {"goal image (desired view)", annotate(pipeline_.goal_image(), nullptr)});
+        {"goal image (desired view)", annotate_view(pipeline_.goal_image(), nullptr, desired_)});
   if (!desired_.empty()) {  // systems without tracked target points (epipolar homing) skip these
     sections.push_back({"Image features", {image_svg, error_svg}, {}, ""});
     io::write_text_file_atomic(folder_ + "/image_trajectories.svg", image_svg);

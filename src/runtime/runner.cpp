@@ -71,8 +71,12 @@ control::ControlOutput control_and_command(Loop& loop, const LoopState& st,
     out.phase = "stopped";
     out.status = st.result.status;
   }
-  const geometry::Twist2 commanded = loop.safety->filter(settling ? geometry::Twist2{} : out.twist,
-                                                         t, settling ? t : st.last_fresh);
+  const bool blind = loop.brake_without_frame && !rec.frame_arrived;
+  const double fresh = settling ? t
+                       : blind  ? -std::numeric_limits<double>::infinity()
+                                : st.last_fresh;
+  const geometry::Twist2 commanded =
+      loop.safety->filter(settling ? geometry::Twist2{} : out.twist, t, fresh);
   rec.stage_ms.emplace_back("control", clock.lap_ms());
   // A watchdog stop says so in the command stream (the controller's status would not).
   loop.robot->annotate(

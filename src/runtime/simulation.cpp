@@ -58,6 +58,7 @@ Simulation::Simulation(const Scenario& scenario, const RunScenarioOptions& optio
     recorder_->log.add(rec, scenario_.drive);
     if (outputs_) outputs_->on_step(rec);
     if (recorder_->frames && rec.frame) recorder_->frames->write(*rec.frame);
+    if (options_.on_step) options_.on_step(*pipeline_, rec);
     if (options_.progress && rec.step % 5 == 0)
       options_.progress(std::min(1.0, rec.t / max_time),
                         fmt::format("t={:.1f}s {}", rec.t, rec.control ? rec.control->phase : ""));

@@ -8,6 +8,7 @@
 // Every problem (unreadable file, missing field, wrong matrix size, NaN, unsupported model) is a
 // visnav::Error naming the file and the field.
 #include <string>
+#include <vector>
 
 #include "visnav/camera/pinhole.hpp"
 
@@ -29,6 +30,15 @@ CalibrationFormat detect_calibration_format(const std::string& path);
 /// or 8 entries; we keep the 5 of plumb_bob, so 8-entry files must have zero rational terms
 /// (k4, k5, k6). The camera matrix must be a 3x3 [fx 0 cx; 0 fy cy; 0 0 1] (no skew).
 CameraCalibration read_calibration(const std::string& path);
+
+/// The calibration of a ROS camera_info's fields (a file's, or a sensor_msgs/CameraInfo's): K
+/// row-major 3x3, D for distortion_model plumb_bob (4 or 5) or rational_polynomial (8, zero
+/// rational terms), checked as read_calibration() checks a file; errors name `where`.
+CameraCalibration calibration_from_camera_info(const std::string& where,
+                                               const std::vector<double>& K,
+                                               const std::vector<double>& D,
+                                               const std::string& model, int width, int height,
+                                               std::string camera_name = "");
 
 /// OpenCV FileStorage; YAML for .yml / .yaml, XML for .xml (any other extension is an error).
 void write_opencv_calibration(const std::string& path, const CameraCalibration& calibration);

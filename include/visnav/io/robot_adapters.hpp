@@ -15,7 +15,9 @@
 // next annotate()), not a measurement.
 #include <sys/socket.h>
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -53,6 +55,8 @@ class CommandStreamRobot : public robot::Robot {
  protected:
   /// Delivers one JSON object; throws visnav::Error if it cannot.
   virtual void send(const std::string& json) = 0;
+  /// The twist of the message being sent (a non-finite one already made zero).
+  const geometry::Twist2& current() const { return current_; }
 
  private:
   robot::DiffDriveParams params_;
@@ -126,5 +130,25 @@ class UdpRobot : public CommandStreamRobot {
 /// Anything else is a visnav::Error listing these forms.
 std::unique_ptr<robot::Robot> open_robot_adapter(const std::string& spec,
                                                  const robot::DiffDriveParams& params);
+
+/// Another robot's commands, with odometry from elsewhere: a recording's (a bag's /odom at the
+/// current image), so a replay sees the odometry the recorded run saw. Falls back to the inner
+/// robot's odometry where `recorded` has none.
+class RecordedOdometryRobot : public robot::Robot {
+ public:
+  RecordedOdometryRobot(robot::Robot& inner,
+                        std::function<std::optional<geometry::Pose2>()> recorded)
+      : inner_(inner), recorded_(std::move(recorded)) {}
+  void command(const geometry::Twist2& twist) override { inner_.command(twist); }
+  void stop() override { inner_.stop(); }
+  void annotate(double t, std::string_view phase, std::string_view status) override {
+    inner_.annotate(t, phase, status);
+  }
+  geometry::Pose2 odometry() const override { return recorded_().value_or(inner_.odometry()); }
+
+ private:
+  robot::Robot& inner_;
+  std::function<std::optional<geometry::Pose2>()> recorded_;
+};
 
 }  // namespace visnav::io

@@ -7,10 +7,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "visnav/camera/calibration_io.hpp"
 #include "visnav/camera/frame.hpp"
 #include "visnav/robot/robot.hpp"
 #include "visnav/runtime/runner.hpp"
 #include "visnav/runtime/scenario.hpp"
+#include "visnav/runtime/system.hpp"
 
 namespace visnav::runtime {
 
@@ -22,6 +24,12 @@ struct DriveOptions {
   bool stop_at_end_of_source = true;
   /// A line for each watchdog trip and recovery ("no frame for 0.30 s: robot stopped").
   std::function<void(const std::string&)> status;
+  /// The loop time, in place of the two above (the ROS node: the stamp of the step's image).
+  std::function<double()> clock;
+  /// See Loop::brake_without_frame.
+  bool brake_without_frame = false;
+  /// After every step, with the system's parts (publishing, recording).
+  std::function<void(const StepRecord&, const SystemParts&)> on_step;
 };
 
 struct DriveResult {
@@ -30,6 +38,10 @@ struct DriveResult {
   int watchdog_trips = 0;  ///< times the watchdog stopped the robot
   nlohmann::json summary;  ///< status, reason, steps, frames, final phase, timing
 };
+
+/// A calibration as scenario overrides (camera.width, ..., camera.cy, zero distortion): the frames
+/// perception sees are undistorted, so the system's camera model is the calibrated K alone.
+std::vector<std::string> calibration_overrides(const camera::CameraCalibration& calibration);
 
 /// Runs the scenario's system on `camera` and commands `robot` until the controller finishes,
 /// the source ends (see options) or run.max_time passes. The scenario's camera section is the

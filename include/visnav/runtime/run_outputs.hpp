@@ -12,6 +12,11 @@
 
 namespace visnav::runtime {
 
+/// The camera view as the report's video shows it: the desired points (crosses), the observed
+/// ones (circles, joined to their desired point) or, without a valid observation, its status.
+cv::Mat annotate_view(const cv::Mat& image, const vision::Observation* obs,
+                      const std::vector<Eigen::Vector2d>& desired);
+
 class RunOutputs {
  public:
   RunOutputs(std::string folder, const Scenario& scenario, const Pipeline& pipeline);
@@ -22,7 +27,6 @@ class RunOutputs {
   std::string report_path() const { return folder_ + "/report.html"; }
 
  private:
-  cv::Mat annotate(const cv::Mat& image, const vision::Observation* obs) const;
 
   std::string folder_;
   Scenario scenario_;

@@ -17,7 +17,10 @@ class Pipeline;
 using ControllerFactory =
     std::function<std::unique_ptr<control::Controller>(const Scenario&, const Pipeline&)>;
 
+struct StepRecord;
+
 struct RunScenarioOptions {
+  using StepHook = std::function<void(const Pipeline&, const StepRecord&)>;
   std::string out_dir;  ///< run folder; empty: runs/<scenario>-<time>/
   std::string runs_base = "runs";
   bool write_outputs = true;  ///< false: metrics only (tests, benchmarks)
@@ -25,6 +28,9 @@ struct RunScenarioOptions {
   std::function<void(double, const std::string&)> progress;
   /// Empty: the system's own controller. The run is judged on the truth all the same.
   ControllerFactory controller;
+  /// Called after every step with the step's record (its frame, observation, command, truth):
+  /// `visnav run --bag` records the run with it.
+  StepHook on_step;
 };
 
 struct RunScenarioResult {

@@ -53,6 +53,10 @@ struct Loop {
   std::function<double()> clock;
   /// Asked when a grab returns no frame: true ends the run (a recording has ended).
   std::function<bool()> stop;
+  /// A step whose grab returned no frame trips the watchdog at once (zero command, no ramp): a
+  /// live source that waited a control period in vain has stopped (the ROS node). False: the
+  /// controller sees no observation and the watchdog waits for its timeout.
+  bool brake_without_frame = false;
 };
 
 struct RunOptions {

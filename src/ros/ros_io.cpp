@@ -48,7 +48,8 @@ struct RosIo::Impl {
       info = nh.subscribe("camera_info", 10, &Impl::on_info, this);
     }
     goal_sub = nh.subscribe("goal_image", 1, &Impl::on_goal, this);
-    cmd_vel = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10);
+    // A deep queue: a replay catching up publishes bursts, and a twist dropped is a step lost.
+    cmd_vel = nh.advertise<geometry_msgs::Twist>("cmd_vel", 100);
     odom = nh.advertise<nav_msgs::Odometry>("odom", 10);
     tf = nh.advertise<tf2_msgs::TFMessage>("/tf", 10);
     tf_static = nh.advertise<tf2_msgs::TFMessage>("/tf_static", 1, true);

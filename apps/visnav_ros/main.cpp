@@ -9,7 +9,13 @@
 #include <fmt/format.h>
 #include <ros/ros.h>
 
+#include <netdb.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <csignal>
+#include <cstdlib>
+#include <regex>
 #include <iostream>
 #include <set>
 
@@ -72,9 +78,42 @@ visnav::ros1::NodeOptions read_parameters(ros::NodeHandle& pnh) {
   return o;
 }
 
+/// roscpp waits for the master forever (ros::init already sets the _param:= parameters on it):
+/// a TCP connect to ROS_MASTER_URI first, so a missing roscore is an error, not a hang.
+void require_master() {
+  const char* env = std::getenv("ROS_MASTER_URI");
+  const std::string uri = env && *env ? env : "http://localhost:11311";
+  const std::regex form(R"(^\w+://([^:/]+):(\d+)/?$)");
+  std::smatch m;
+  if (!std::regex_match(uri, m, form))
+    throw visnav::Error(fmt::format("ROS_MASTER_URI '{}' is not http://HOST:PORT", uri));
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  bool up = false;
+  if (getaddrinfo(m[1].str().c_str(), m[2].str().c_str(), &hints, &found) == 0) {
+    for (addrinfo* a = found; a && !up; a = a->ai_next) {
+      const int fd = socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+      if (fd < 0) continue;
+      up = connect(fd, a->ai_addr, a->ai_addrlen) == 0;
+      close(fd);
+    }
+    freeaddrinfo(found);
+  }
+  if (!up)
+    throw visnav::Error(fmt::format("no ROS master at {} (start roscore, or set ROS_MASTER_URI)",
+                                    uri));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  try {
+    require_master();
+  } catch (const std::exception& e) {
+    std::cerr << "visnav_ros: " << e.what() << "\n";
+    return 2;
+  }
   ros::init(argc, argv, "visnav", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

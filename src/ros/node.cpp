@@ -49,13 +49,13 @@ NodeResult run_node(const NodeOptions& o, const std::function<void(const std::st
   io_options.queue_size = o.queue_size;
   io_options.stereo = o.stereo;
   io_options.interrupted = [] { return runtime::interrupt_requested(); };
+  // The scenario first: a bad one is reported before subscribing to anything.
+  runtime::Scenario scenario = runtime::load_scenario(o.scenario, o.sets);
+  const runtime::SystemInfo& system = runtime::find_system(scenario.system, scenario.source);
+  require(static_cast<bool>(system.drive),
+          "system '{}' runs in simulation only (no visnav drive, so no node)", scenario.system);
   RosIo io(io_options);
   try {
-    // The scenario first: a bad one is reported before waiting for images.
-    runtime::Scenario scenario = runtime::load_scenario(o.scenario, o.sets);
-    const runtime::SystemInfo& system = runtime::find_system(scenario.system, scenario.source);
-    require(static_cast<bool>(system.drive),
-            "system '{}' runs in simulation only (no visnav drive, so no node)", scenario.system);
     RosRobot robot(io, scenario.drive);
     if (status) status(fmt::format("{} ({}): waiting for images", scenario.name, scenario.system));
     io.wait_for_first(o.wait_s);

@@ -95,7 +95,7 @@ class RosTestCase(unittest.TestCase):
         # for a subscriber on each topic it plays.
         play = subprocess.run(["rosbag", "play", "--wait-for-subscribers", bag, "--topics",
                                *INPUTS, *play_args], env=self.env, capture_output=True,
-                              text=True, timeout=300)
+                              text=True, timeout=180)
         self.assertEqual(play.returncode, 0, play.stderr)
         try:
             _, err = node.communicate(timeout=120)
@@ -247,6 +247,25 @@ class BadCameraInfoTest(RosTestCase):
         got = twists(out)
         self.assertTrue(got, "no stop command on cmd_vel")
         self.assertTrue(all(v == 0 and w == 0 for _, v, w in got), got)
+
+    def test_bad_parameters_and_no_master(self):
+        for params, words in [(["_scenario:=no-such-scenario"], ["no-such-scenario"]),
+                              (["_scenario:=stereo-mapping"], ["runs in simulation only"]),
+                              (["_scenario:=ibvs-colour-ahead", "_run/max_tme:=3"],
+                               ["max_tme"])]:
+            # Its own name: `_x:=` parameters stay on the master under the node's name, and the
+            # other tests' node (/visnav) must not inherit a bad one.
+            r = subprocess.run([NODE, "__name:=visnav_bad", *params], env=self.env,
+                               capture_output=True, text=True, timeout=60)
+            self.assertEqual(r.returncode, 2, r.stderr)
+            lines = [l for l in r.stderr.splitlines() if l.startswith("visnav_ros:")]
+            self.assertEqual(len(lines), 1, r.stderr)
+            for w in words:
+                self.assertIn(w, lines[0])
+        env = dict(self.env, ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}")
+        r = subprocess.run([NODE], env=env, capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("no ROS master at", r.stderr)
 
     def test_camera_info_of_another_size(self):
         def bigger(info):

@@ -14,8 +14,9 @@ sweep:                # the starts a user would try: `visnav sweep learned-servo
   x: [0.5, 1.5]
   y: [-0.4, 0.4]
   theta_deg: [-10, 10]
+  face: [2.9, 0.0]    # the middle of the two squares: a user points the robot at the target
   starts: 200
-  why: "both squares in view, within the posture law's heading clamp (docs/learned-servoing.md)"
+  why: "0.3-1.3 m behind the goal, up to 0.4 m aside, facing the target within 10 deg: both squares in view (docs/learned-servoing.md)"
 world:
   floor_texture: grass
   walls: true
@@ -56,9 +57,10 @@ controller:
   k_v: 0.5
   k_heading: 1.5
   lookahead: 0.6
-  max_heading_deg: 10
+  max_heading_deg: 25  # the view window (border_margin_px) keeps the squares in view, not this
+  reverse_v: 0.2
   position_tol_m: 0.02
-  heading_tol_deg: 2
+  heading_tol_deg: 1   # the controller settles to 1 deg on its estimate: success is 2 deg true
   convergence_frames: 5
   training:
     samples: 6000

@@ -20,7 +20,8 @@ void PostureGains::validate() const {
       "posture law: min_v and final_radius_m must be >= 0");
 }
 
-geometry::Twist2 posture_law(const geometry::Pose2& d, const PostureGains& g) {
+geometry::Twist2 posture_law(const geometry::Pose2& d, const PostureGains& g,
+                             const HeadingWindow* view) {
   if (std::hypot(d.x, d.y) < g.final_radius_m) return {0.0, g.k_heading * d.theta};
   // The robot in the goal frame: ex < 0 behind the goal, ey to its left, et its heading.
   const geometry::Pose2 r = d.inverse();
@@ -31,6 +32,7 @@ geometry::Twist2 posture_law(const geometry::Pose2& d, const PostureGains& g) {
   double heading = std::atan2(-r.y, std::max(carrot_x - r.x, 1e-3));
   if (remaining < 0) heading = std::atan2(r.y, std::max(r.x - carrot_x, 1e-3));  // reversing
   heading = std::clamp(heading, -max_h, max_h);
+  if (view) heading = std::clamp(heading, view->lo, view->hi);
   double v = g.k_v * remaining * std::cos(r.theta);
   if (std::abs(v) < g.min_v) v = std::copysign(g.min_v, remaining);
   return {v, g.k_heading * geometry::wrap_angle(heading - r.theta)};
@@ -68,11 +70,13 @@ void LearnedController::Options::validate() const {
   require(std::isfinite(max_v) && max_v >= 0 && std::isfinite(max_omega) && max_omega >= 0,
           "learned controller: max_v and max_omega must be >= 0");
   require(image_width_px == 0 || (std::isfinite(focal_px) && focal_px > 0 &&
+                                  std::isfinite(principal_px) && principal_px > 0 &&
+                                  principal_px < image_width_px &&
                                   std::isfinite(border_margin_px) && border_margin_px >= 0 &&
                                   2 * border_margin_px < image_width_px &&
                                   std::isfinite(border_gain) && border_gain >= 0),
-          "learned controller: the visibility guard needs focal_px > 0, a border margin below "
-          "half the image width and border_gain >= 0");
+          "learned controller: the visibility guard needs focal_px > 0, principal_px in the "
+          "image, a border margin below half the image width and border_gain >= 0");
 }
 
 namespace {
@@ -93,6 +97,25 @@ geometry::Twist2 keep_in_view(geometry::Twist2 cmd, const std::vector<Eigen::Vec
   if (left > 0) cmd.omega = std::max({cmd.omega, 0.0, o.border_gain * left / o.focal_px});
   if (right > 0) cmd.omega = std::min({cmd.omega, 0.0, -o.border_gain * right / o.focal_px});
   return cmd;
+}
+
+/// The relative turns [lo, hi] (rad, positive = left) after which every point is still outside
+/// the guard's margins: turning left by a moves a point's bearing atan((u - cx) / f) by about a
+/// (the camera's 0.1 m lever is left to the margin). Empty guard or no points: unbounded.
+HeadingWindow view_turns(const std::vector<Eigen::Vector2d>& pixels,
+                         const LearnedController::Options& o) {
+  HeadingWindow w{-M_PI, M_PI};
+  if (o.image_width_px <= 0 || !o.view_window || pixels.empty()) return w;
+  auto bearing = [&](double u) { return std::atan((u - o.principal_px) / o.focal_px); };
+  double b_min = bearing(pixels.front().x()), b_max = b_min;
+  for (const auto& p : pixels) {
+    b_min = std::min(b_min, bearing(p.x()));
+    b_max = std::max(b_max, bearing(p.x()));
+  }
+  w.lo = bearing(o.border_margin_px) - b_min;
+  w.hi = bearing(o.image_width_px - 1 - o.border_margin_px) - b_max;
+  if (w.lo > w.hi) w.lo = w.hi = 0.5 * (w.lo + w.hi);  // wider than the window: centre it
+  return w;
 }
 
 }  // namespace
@@ -117,10 +140,14 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
   const geometry::Pose2 d = options_.regressor->goal_in_robot(m->pixels);
 
   geometry::Twist2 cmd;
+  const HeadingWindow turns = view_turns(m->pixels, options_);
   if (phase_ == LearnedPhase::kAlign) {
-    // Rotation first: turn on the spot until the epipolar rotation to the goal view is removed.
-    if (m->rotation_ok && std::abs(m->rotation) > geometry::deg2rad(options_.align_tol_deg))
-      cmd.omega = -options_.align_gain * m->rotation;
+    // Rotation first: turn on the spot until the epipolar rotation to the goal view is removed,
+    // or as far towards it as the view allows (a start facing the target off the goal's line
+    // cannot take the goal's heading without losing a square).
+    const double turn = std::clamp(-m->rotation, turns.lo, turns.hi);
+    if (m->rotation_ok && std::abs(turn) > geometry::deg2rad(options_.align_tol_deg))
+      cmd.omega = options_.align_gain * turn;
     else
       phase_ = LearnedPhase::kServo;
   }
@@ -139,16 +166,20 @@ ControlOutput LearnedController::step(const vision::Observation& obs,
       // Too close to the goal to remove the lateral error within the heading limit: back up
       // along the line (steering so that reversing reduces the offset), then approach again.
       const geometry::Pose2 r = d.inverse();
+      const HeadingWindow view{r.theta + turns.lo, r.theta + turns.hi};
       const double ey = std::abs(r.y), remaining = -r.x;
       if (ey > options_.position_tol_m && remaining < 1.5 * ey) reversing_ = true;
-      if (remaining > 3.0 * ey + 0.1) reversing_ = false;
+      // Far enough back that one approach removes most of the offset (3x: up to 5 approaches
+      // near the goal, where the view allows only ~10 deg; 6x: 30 % less time on 7 starts).
+      if (remaining > 6.0 * ey + 0.1) reversing_ = false;
       if (reversing_) {
         const double max_h = geometry::deg2rad(options_.gains.max_heading_deg);
-        const double heading = std::clamp(std::atan2(r.y, 0.3), -max_h, max_h);
+        const double heading =
+            std::clamp(std::clamp(std::atan2(r.y, 0.3), -max_h, max_h), view.lo, view.hi);
         cmd = {-options_.gains.reverse_v,
                options_.gains.k_heading * geometry::wrap_angle(heading - r.theta)};
       } else {
-        cmd = posture_law(d, options_.gains);
+        cmd = posture_law(d, options_.gains, &view);
       }
     }
     if (phase_ == LearnedPhase::kTurn) cmd.omega = options_.gains.k_heading * d.theta;

@@ -101,6 +101,9 @@ const ConfigTable<control::LearnedController::Options>& learned_keys() {
           .number(
               "max_heading_deg", [](O& o) -> double& { return o.gains.max_heading_deg; }, 0.1, 90,
               "deg", "posture law: largest heading towards the carrot")
+          .number(
+              "reverse_v", [](O& o) -> double& { return o.gains.reverse_v; }, 1e-3, 10, "m/s",
+              "back-up speed when the lateral error is too large for the remaining distance")
           .number("position_tol_m", &O::position_tol_m, 1e-4, 10, "m",
                   "converged: predicted offset below this ...")
           .number("heading_tol_deg", &O::heading_tol_deg, 1e-3, 90, "deg",
@@ -111,6 +114,9 @@ const ConfigTable<control::LearnedController::Options>& learned_keys() {
                   "visibility guard: never turn a point in this margin out of the image (0: off)")
           .number("border_gain", &O::border_gain, 0, 100, "1/s",
                   "visibility guard: turn a point in the margin back at this gain")
+          .flag("view_window", &O::view_window,
+                "visibility guard: clamp the desired heading to the headings that keep the "
+                "points out of the margins")
           .check([](const ConfigNode&, const O& o) { o.gains.validate(); });
   return t;
 }
@@ -442,6 +448,7 @@ void LearnedServoPipeline::make_learned() {
   if (lo.border_margin_px > 0) {
     lo.image_width_px = scenario_.camera.intrinsics.width;
     lo.focal_px = scenario_.camera.intrinsics.fx;
+    lo.principal_px = scenario_.camera.intrinsics.cx;
   }
   lo.regressor = obtain_regressor(scenario_, model_path_);
   lo.desired_pixels = parts_.desired_pixels;

@@ -85,8 +85,66 @@ TEST(LearnedController, BacksUpWhenTheLateralErrorIsTooLargeForTheDistance) {
   o.align_first = false;
   LearnedController c(o);
   EXPECT_LT(c.step(observation(0.0), {}, 0.0).twist.v, 0.0);
-  r->d = {0.8, 0.15, 0.0};  // far enough again: forward
-  EXPECT_GT(c.step(observation(0.0), {}, 0.05).twist.v, 0.0);
+  r->d = {0.8, 0.15, 0.0};  // not yet far enough back (6 x 0.15 + 0.1 m): still backing up
+  EXPECT_LT(c.step(observation(0.0), {}, 0.05).twist.v, 0.0);
+  r->d = {1.1, 0.15, 0.0};  // far enough again: forward
+  EXPECT_GT(c.step(observation(0.0), {}, 0.1).twist.v, 0.0);
+}
+
+// Points at u 200..u_max of a 320 px image (f 300, cx 159.5), the right margin from u 294.
+vision::Observation right_side_view(double u_max, double rotation) {
+  vision::Observation obs = observation(rotation);
+  auto m = *obs.payload_as<LearnedServoObservation>();
+  for (std::size_t i = 0; i < m.pixels.size(); ++i)
+    m.pixels[i].x() = 200.0 + (u_max - 200.0) * static_cast<double>(i) / 7.0;
+  obs.points = m.pixels;
+  obs.payload = m;
+  return obs;
+}
+
+LearnedController::Options guarded(std::shared_ptr<FixedRegressor> r) {
+  auto o = options(std::move(r));
+  o.image_width_px = 320;
+  o.focal_px = 300;
+  o.principal_px = 159.5;
+  o.border_margin_px = 25;
+  return o;
+}
+
+TEST(LearnedController, ViewWindowLimitsTheTurnThatPushesTheTargetOut) {
+  auto r = std::make_shared<FixedRegressor>();
+  r->d = {0.8, 0.3, 0.0};  // the law turns left, which moves the image to the right
+  auto o = guarded(r);
+  o.align_first = false;
+  // Left turn until the rightmost point (u 280) reaches the margin: atan(134.5/300) - atan(120.5/300).
+  const double room = std::atan(134.5 / 300.0) - std::atan(120.5 / 300.0);
+  const double omega = LearnedController(o).step(right_side_view(280, 0.0), {}, 0.0).twist.omega;
+  EXPECT_GT(omega, 0.0);
+  EXPECT_LE(omega, o.gains.k_heading * room + 1e-9);
+  // The control: without the window the law asks for much more (the guard alone does not act
+  // before a point is in the margin).
+  o.view_window = false;
+  EXPECT_GT(LearnedController(o).step(right_side_view(280, 0.0), {}, 0.0).twist.omega,
+            3.0 * o.gains.k_heading * room);
+}
+
+TEST(LearnedController, AlignStopsWhereTheViewEnds) {
+  auto r = std::make_shared<FixedRegressor>();
+  r->d = {0.8, 0.0, 0.0};
+  auto o = guarded(r);
+  // Turned 10 deg right of the goal view (align turns left), the target 1.4 deg from the right
+  // margin: the align turn is within the 2 deg tolerance, so the servo starts.
+  EXPECT_EQ(LearnedController(o).step(right_side_view(285, geometry::deg2rad(-10)), {}, 0.0).phase,
+            "servo");
+  // With more room it aligns, by at most that room.
+  const double room = std::atan(134.5 / 300.0) - std::atan(40.5 / 300.0);
+  const ControlOutput out =
+      LearnedController(o).step(right_side_view(200, geometry::deg2rad(-10)), {}, 0.0);
+  EXPECT_EQ(out.phase, "align");
+  EXPECT_NEAR(out.twist.omega, o.align_gain * std::min(room, geometry::deg2rad(10)), 1e-9);
+  o.view_window = false;
+  EXPECT_EQ(LearnedController(o).step(right_side_view(285, geometry::deg2rad(-10)), {}, 0.0).phase,
+            "align");
 }
 
 TEST(LearnedController, RejectsBadOptions) {

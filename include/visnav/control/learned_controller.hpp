@@ -54,8 +54,15 @@ struct PostureGains {
   void validate() const;
 };
 
-/// The posture law on a goal offset (also what labels the command comparison of training).
-geometry::Twist2 posture_law(const geometry::Pose2& goal_in_robot, const PostureGains& gains);
+/// Headings of the robot in the goal frame (rad), [lo, hi], that keep the target in the image.
+struct HeadingWindow {
+  double lo = 0.0, hi = 0.0;
+};
+
+/// The posture law on a goal offset (also what labels the command comparison of training). With
+/// a window, the desired heading is also clamped into it (after the +-max_heading clamp).
+geometry::Twist2 posture_law(const geometry::Pose2& goal_in_robot, const PostureGains& gains,
+                             const HeadingWindow* view = nullptr);
 
 /// align: epipolar rotation removal; servo: posture law on the network's estimate; turn: within
 /// position_tol_m, heading only; converged; lost.
@@ -84,8 +91,16 @@ class LearnedController : public Controller {
     /// margins the robot backs straight away (which shrinks the target). image_width_px 0: off.
     int image_width_px = 0;
     double focal_px = 0.0;
+    double principal_px = 0.0;  ///< cx of the true camera (the guard's image centre)
     double border_margin_px = 25.0;
     double border_gain = 2.0;  ///< 1/s
+    /// With the guard on: also clamp the posture law's and the back-up's desired heading (and
+    /// the align turn) to the headings that keep every point out of the margins, computed from
+    /// the points' bearings, so the law plans within the view instead of the guard correcting it
+    /// afterwards (the field-of-view-constrained extremal of Bhattacharya, Murrieta-Cid and
+    /// Hutchinson, IEEE T-RO 23(1), 2007: where the constraint is active the robot moves with
+    /// the target held at the border of the view).
+    bool view_window = true;
     void validate() const;
   };
 

@@ -106,6 +106,22 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
       goal("homing with the principal point 20 px off: final position error",
            number_at(s, "/epipolar_calibration/epipolar-homing-principal-point/position_error_m"),
            0.10, B::kAtMost, "m");
+  g["astar_clearance_ms"] =
+      goal("A* with clearance, 1000x1000 cells, 20 % obstacles (hard clearance, weight 0)",
+           number_at(s, "/planning/astar_weight0/ours_ms"), 10.0, B::kAtMost, "ms");
+  g["astar_soft_clearance_ms"] =
+      goal("same with the soft clearance cost (weight 1)",
+           number_at(s, "/planning/astar_weight1/ours_ms"), 10.0, B::kAtMost, "ms");
+  g["costmap_vs_distance_transform"] =
+      goal("costmap time / cv::distanceTransform's alone, same grid",
+           number_at(s, "/planning/costmap/ratio_vs_distance_transform"), 1.2, B::kAtMost, "x");
+  // An update that differs from the full rebuild has no time worth reporting.
+  const nlohmann::json::json_pointer same("/planning/costmap_update/equal_to_full_rebuild");
+  const bool update_exact = s.contains(same) && s.at(same) == true;
+  g["costmap_update_ms"] =
+      goal("costmap update for one new 10 m x 10 m local grid (equal to a full rebuild)",
+           update_exact ? number_at(s, "/planning/costmap_update/ms") : std::nullopt, 2.0,
+           B::kAtMost, "ms");
   g["renderer_room_fps"] =
       goal("renderer, 206-triangle room, 320x240 bilinear (frames per CPU second)",
            number_at(s, "/renderer/room/cpu_fps_320x240_bilinear"), 1000.0, B::kAtLeast, "fps");

@@ -202,7 +202,7 @@ int clamped_cell(double v, double o, double res, int n) {
 
 }  // namespace
 
-void LogOddsGrid::fuse(const Grid& local, const geometry::Pose2& world_T_local) {
+cv::Rect LogOddsGrid::fuse(const Grid& local, const geometry::Pose2& world_T_local) {
   const GridGeometry& lg = local.geometry;
   const GridGeometry& wg = options_.geometry;
   lg.validate();
@@ -244,6 +244,7 @@ void LogOddsGrid::fuse(const Grid& local, const geometry::Pose2& world_T_local) 
     }
   }
   ++updates_;
+  return r1 < r0 || c1 < c0 ? cv::Rect() : cv::Rect(c0, r0, c1 - c0 + 1, r1 - r0 + 1);
 }
 
 Grid LogOddsGrid::classify() const {

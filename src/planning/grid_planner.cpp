@@ -5,7 +5,6 @@
 #include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
-#include <queue>
 
 #include "visnav/core/error.hpp"
 
@@ -16,6 +15,9 @@ void CostmapOptions::validate() const {
           "costmap: clearance must be >= 0, got {}", clearance_m);
   require(std::isfinite(cost_decay_per_m) && cost_decay_per_m >= 0.0,
           "costmap: cost decay must be >= 0, got {}", cost_decay_per_m);
+  require(max_distance_m >= clearance_m && max_distance_m >= 1e-6,
+          "costmap: max_distance_m ({}) must be >= the clearance ({}) and >= 1e-6", max_distance_m,
+          clearance_m);
 }
 
 void AStarOptions::validate() const {
@@ -39,40 +41,183 @@ std::string_view to_string(PlanStatus s) {
   return "?";
 }
 
-Costmap build_costmap(const mapping::Grid& grid, const CostmapOptions& options) {
+double influence_radius_m(const CostmapOptions& options) {
   options.validate();
+  // 252 exp(-k x) < 0.5 past x = ln(504) / k: lround gives 0 from there on. Never 0: a zero
+  // distance is how the layers mark occupied cells (update_costmap reads them back).
+  return std::max(1e-6, options.cost_decay_per_m > 0.0
+                            ? options.clearance_m + std::log(504.0) / options.cost_decay_per_m
+                            : options.clearance_m);
+}
+
+namespace {
+
+void require_grid(const mapping::Grid& grid) {
   grid.geometry.validate();
   require(grid.cells.type() == CV_8U && grid.cells.rows == grid.geometry.rows &&
               grid.cells.cols == grid.geometry.cols,
           "costmap: the grid's cells ({}x{}) do not match its geometry ({}x{})", grid.cells.cols,
           grid.cells.rows, grid.geometry.cols, grid.geometry.rows);
-  Costmap m;
-  m.geometry = grid.geometry;
-  const cv::Mat occupied = grid.cells == mapping::kOccupied;
-  m.unknown = (grid.cells == mapping::kUnknown) / 255;
-  if (cv::countNonZero(occupied) == 0) {
-    m.distance_m =
-        cv::Mat(grid.cells.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
-  } else {
-    cv::distanceTransform(~occupied, m.distance_m, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-    m.distance_m *= grid.geometry.resolution_m;
+}
+
+// The inflation cost as a table over the squared distance s in cells (an integer: the distance
+// transform is exact between cell centres), so that the per-cell pass needs no exp.
+class CostTable {
+ public:
+  CostTable(const CostmapOptions& o, double res) : o_(o), res_(res) {
+    // Past min(influence radius, cap) the cost no longer changes (0, or its value at the cap).
+    const double flat = std::min(influence_radius_m(o), o.max_distance_m) / res;
+    const double n = std::ceil(flat * flat) + 2.0;
+    flat_tail_ = n <= kMaxEntries;
+    table_.resize(static_cast<std::size_t>(std::min(n, double(kMaxEntries))));
+    for (std::size_t s = 0; s < table_.size(); ++s) table_[s] = at(double(s));
+    tail_ = at(std::numeric_limits<double>::infinity());
   }
-  m.cost.create(grid.cells.size(), CV_8U);
-  for (int r = 0; r < grid.cells.rows; ++r) {
-    const float* d = m.distance_m.ptr<float>(r);
-    const std::uint8_t* cell = grid.cells.ptr<std::uint8_t>(r);
-    std::uint8_t* cost = m.cost.ptr<std::uint8_t>(r);
-    for (int c = 0; c < grid.cells.cols; ++c) {
-      const bool forbidden = cell[c] == mapping::kOccupied || d[c] < options.clearance_m ||
-                             (cell[c] == mapping::kUnknown && !options.unknown_traversable);
-      cost[c] =
-          forbidden
-              ? Costmap::kForbidden
-              : static_cast<std::uint8_t>(std::lround(
-                    252.0 * std::exp(-options.cost_decay_per_m * (d[c] - options.clearance_m))));
+  std::uint8_t operator()(std::uint32_t s) const {
+    if (s < table_.size()) return table_[s];
+    return flat_tail_ ? tail_ : at(double(s));
+  }
+  /// The largest squared distance worth converting exactly (larger ones all behave alike).
+  float max_s() const { return flat_tail_ ? float(table_.size()) : 4.0e9f; }
+
+ private:
+  std::uint8_t at(double s) const {
+    if (o_.cost_decay_per_m == 0.0) return 252;
+    const double d = std::min(std::sqrt(s) * res_, o_.max_distance_m);
+    return static_cast<std::uint8_t>(
+        std::lround(std::min(252.0, 252.0 * std::exp(-o_.cost_decay_per_m * (d - o_.clearance_m)))));
+  }
+  static constexpr std::size_t kMaxEntries = 1 << 16;
+  CostmapOptions o_;
+  double res_;
+  std::vector<std::uint8_t> table_;
+  std::uint8_t tail_ = 0;
+  bool flat_tail_ = true;
+};
+
+// The smallest float f with (double)x < c  <=>  x < f for every float x.
+float float_bound(double c) {
+  float f = static_cast<float>(c);
+  if (static_cast<double>(f) < c) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// The distance transform of grid.cells over `window`, then every layer of `write` (inside
+// `window`) in one pass per cell. `scratch` receives the transform unless `write` is the whole
+// grid, in which case it goes straight into m.distance_m (converted in place).
+void compute_layers(const mapping::Grid& grid, const cv::Rect& window, const cv::Rect& write,
+                    Costmap& m) {
+  const CostmapOptions& o = m.options;
+  const cv::Mat cells = grid.cells(window);
+  cv::Mat not_occupied;
+  cv::compare(cells, mapping::kOccupied, not_occupied, cv::CMP_NE);
+  const bool whole = window == cv::Rect(0, 0, grid.cells.cols, grid.cells.rows) && write == window;
+  cv::Mat d = whole ? m.distance_m : cv::Mat();
+  if (cv::countNonZero(not_occupied) == window.area()) {
+    d.create(cells.size(), CV_32F);
+    d.setTo(std::numeric_limits<float>::infinity());
+  } else {
+    cv::distanceTransform(not_occupied, d, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  }
+  const CostTable table(o, grid.geometry.resolution_m);
+  const float res = static_cast<float>(grid.geometry.resolution_m);
+  const float cap = static_cast<float>(o.max_distance_m);
+  const float clearance = float_bound(o.clearance_m);
+  const float max_root = std::sqrt(table.max_s());
+  const bool unknown_forbidden = !o.unknown_traversable;
+  const cv::Rect in_d = write - window.tl();
+  for (int r = 0; r < write.height; ++r) {
+    const float* dc = d.ptr<float>(in_d.y + r) + in_d.x;
+    const std::uint8_t* cell = grid.cells.ptr<std::uint8_t>(write.y + r) + write.x;
+    float* dist = m.distance_m.ptr<float>(write.y + r) + write.x;
+    std::uint8_t* cost = m.cost.ptr<std::uint8_t>(write.y + r) + write.x;
+    std::uint8_t* unknown = m.unknown.ptr<std::uint8_t>(write.y + r) + write.x;
+    for (int c = 0; c < write.width; ++c) {
+      const float cells_away = dc[c];  // may alias dist[c]: read before written
+      const float metres = std::min(cells_away * res, cap);
+      const float root = std::min(cells_away, max_root);
+      const auto s = static_cast<std::uint32_t>(root * root + 0.5f);
+      const bool is_unknown = cell[c] == mapping::kUnknown;
+      const bool forbidden = cell[c] == mapping::kOccupied || metres < clearance ||
+                             (is_unknown && unknown_forbidden);
+      dist[c] = metres;
+      cost[c] = forbidden ? Costmap::kForbidden : table(s);
+      unknown[c] = is_unknown;
     }
   }
+}
+
+// The bounding box of the nonzero cells of a CV_8U mask (empty if there are none).
+cv::Rect nonzero_box(const cv::Mat& mask) {
+  cv::Mat rows, cols;
+  cv::reduce(mask, rows, 1, cv::REDUCE_MAX);  // one value per row
+  cv::reduce(mask, cols, 0, cv::REDUCE_MAX);  // one per column
+  auto span = [](const std::uint8_t* v, int n, int& first, int& last) {
+    first = 0, last = n - 1;
+    while (first < n && !v[first]) ++first;
+    while (last > first && !v[last]) --last;
+    return first < n;
+  };
+  int r0 = 0, r1 = 0, c0 = 0, c1 = 0;
+  if (!span(rows.ptr<std::uint8_t>(), mask.rows, r0, r1)) return {};
+  span(cols.ptr<std::uint8_t>(), mask.cols, c0, c1);
+  return {c0, r0, c1 - c0 + 1, r1 - r0 + 1};
+}
+
+}  // namespace
+
+void build_costmap(const mapping::Grid& grid, const CostmapOptions& options, Costmap& m) {
+  options.validate();
+  require_grid(grid);
+  m.geometry = grid.geometry;
+  m.options = options;
+  m.distance_m.create(grid.cells.size(), CV_32F);
+  m.cost.create(grid.cells.size(), CV_8U);
+  m.unknown.create(grid.cells.size(), CV_8U);
+  const cv::Rect all(0, 0, grid.cells.cols, grid.cells.rows);
+  compute_layers(grid, all, all, m);
+}
+
+Costmap build_costmap(const mapping::Grid& grid, const CostmapOptions& options) {
+  Costmap m;
+  build_costmap(grid, options, m);
   return m;
+}
+
+CostmapUpdate update_costmap(Costmap& map, const mapping::Grid& grid, const cv::Rect& changed) {
+  require_grid(grid);
+  const CostmapOptions& o = map.options;
+  require(std::isfinite(o.max_distance_m),
+          "costmap update: needs a finite max_distance_m (the reach of a change), got {}",
+          o.max_distance_m);
+  require(grid.geometry.rows == map.geometry.rows && grid.geometry.cols == map.geometry.cols &&
+              grid.geometry.resolution_m == map.geometry.resolution_m &&
+              map.distance_m.size() == grid.cells.size() && map.cost.size() == grid.cells.size() &&
+              map.unknown.size() == grid.cells.size(),
+          "costmap update: the grid ({}x{}) is not the one the costmap ({}x{}) was built for",
+          grid.geometry.cols, grid.geometry.rows, map.geometry.cols, map.geometry.rows);
+  const cv::Rect all(0, 0, grid.cells.cols, grid.cells.rows);
+  CostmapUpdate u;
+  map.geometry = grid.geometry;  // the same grid; its origin may be written anew
+  if ((changed & all).empty()) return u;
+  // Narrowed to the cells whose state differs from what the layers hold (occupied: distance 0;
+  // unknown: its layer): a fused local grid mostly confirms cells the map already knew.
+  const cv::Rect window = changed & all;
+  const cv::Mat cells = grid.cells(window);
+  const cv::Mat differs = ((cells == mapping::kOccupied) != (map.distance_m(window) == 0.0f)) |
+                          ((cells == mapping::kUnknown) != (map.unknown(window) != 0));
+  const cv::Rect inside = nonzero_box(differs) + window.tl();
+  if (inside.empty()) return u;
+  // Chebyshev margin: a cell more than `margin` cells from `changed` is more than
+  // max_distance_m from it.
+  const int margin = static_cast<int>(std::ceil(o.max_distance_m / grid.geometry.resolution_m));
+  auto grown = [&](int k) {
+    return cv::Rect(inside.x - k, inside.y - k, inside.width + 2 * k, inside.height + 2 * k) & all;
+  };
+  u.written = grown(margin);
+  u.recomputed = grown(2 * margin);
+  compute_layers(grid, u.recomputed, u.written, map);
+  return u;
 }
 
 GridPlanner::GridPlanner(AStarOptions options) : options_(options) { options_.validate(); }
@@ -115,56 +260,99 @@ bool GridPlanner::search(const Costmap& map, int sr, int sc, int gr, int gc, int
   ++search_;
   const std::uint32_t seen = 2 * search_, closed = seen + 1;
   const double res = geo.resolution_m;
-  const double w = options_.clearance_weight / 252.0, unknown_w = options_.unknown_cost;
   const std::uint8_t* cost = map.cost.ptr<std::uint8_t>();
   const std::uint8_t* unknown = map.unknown.ptr<std::uint8_t>();
-  auto allowed = [cost](std::int32_t i) { return cost[i] != Costmap::kForbidden; };
-  // Octile distance in metres: admissible, since every step costs at least its length.
+  // Step factor by (unknown, cost): a table instead of arithmetic per neighbour.
+  double factor[2][256];
+  for (int k = 0; k < 2; ++k) {
+    for (int c = 0; c < 256; ++c) {
+      factor[k][c] = 1.0 + options_.clearance_weight / 252.0 * c + options_.unknown_cost * k;
+    }
+  }
+  const double max_step = std::numbers::sqrt2 * res * factor[1][252];
+  // Octile distance in metres: admissible and consistent, since every step costs at least its
+  // length.
   auto heuristic = [&](int r, int c) {
     const int dr = std::abs(r - gr), dc = std::abs(c - gc);
     return res * (std::max(dr, dc) + (std::numbers::sqrt2 - 1.0) * std::min(dr, dc));
   };
-  struct Open {
-    double f;
-    float h;
-    std::int32_t index;
-    // Min-heap on f; among equal f, the node nearer the goal first (fewer expansions on open
-    // ground).
-    bool operator<(const Open& o) const { return f > o.f || (f == o.f && h > o.h); }
+  // Bucket queue: bucket b holds f in [b width, (b + 1) width). Consistency bounds a child's f by
+  // its parent's + 2 max_step, so a ring of `ring` buckets never wraps onto a live one.
+  // Narrow buckets keep the order close to a heap's: weight 1 on the benchmark expands 414k cells
+  // at res / 16, 389k at res / 64 (the heap: 382k); the ring's size bounds the width from below
+  // for large weights.
+  constexpr std::int64_t kMinBuckets = 64, kMaxBuckets = std::int64_t{1} << 15;
+  const double width = std::max(res / 64.0, 2.0 * max_step / double(kMaxBuckets - 3));
+  std::int64_t ring = kMinBuckets;
+  while (ring < 2.0 * max_step / width + 3.0) ring *= 2;
+  if (static_cast<std::int64_t>(buckets_.size()) < ring) buckets_.resize(ring);
+  for (auto& b : buckets_) b.clear();
+  const std::int64_t mask = ring - 1;
+  const double inv_width = 1.0 / width;
+  std::int64_t current = 0;
+  std::size_t queued = 0;
+  auto push = [&](std::int32_t i, double f) {
+    const std::int64_t b = std::max(current, static_cast<std::int64_t>(f * inv_width));
+    buckets_[b & mask].push_back(i);
+    ++queued;
   };
-  std::priority_queue<Open> open;
+
   const std::int32_t start_index = sr * cols + sc, goal_index = gr * cols + gc;
   nodes_[start_index] = {0.0, -1, seen};
-  open.push({heuristic(sr, sc), 0.0f, start_index});
-  static constexpr int kDr[8] = {-1, 1, 0, 0, -1, -1, 1, 1};
-  static constexpr int kDc[8] = {0, 0, -1, 1, -1, 1, -1, 1};
-  const double kLength[2] = {res, std::numbers::sqrt2 * res};
-  while (!open.empty()) {
-    const std::int32_t u = open.top().index;
-    open.pop();
+  current = static_cast<std::int64_t>(heuristic(sr, sc) * inv_width);
+  push(start_index, heuristic(sr, sc));
+  double goal_g = std::numeric_limits<double>::infinity();
+  while (queued > 0) {
+    std::vector<std::int32_t>* bucket = &buckets_[current & mask];
+    while (bucket->empty()) bucket = &buckets_[++current & mask];
+    // Every f still queued is >= current width: nothing left can beat the goal's g.
+    if (goal_g <= current * width) break;
+    const std::int32_t u = bucket->back();
+    bucket->pop_back();
+    --queued;
     Node& node = nodes_[u];
-    if (node.state == closed) continue;
+    if (node.state == closed) continue;  // a stale entry: expanded with a better g already
+    const int r = u / cols, c = u % cols;
+    if (node.g + heuristic(r, c) >= goal_g) continue;
     node.state = closed;
     ++expanded;
-    if (u == goal_index) return true;
-    const int r = u / cols, c = u % cols;
-    for (int k = 0; k < 8; ++k) {
-      const int nr = r + kDr[k], nc = c + kDc[k];
-      if (nr < 0 || nc < 0 || nr >= rows || nc >= cols) continue;
-      const std::int32_t ni = nr * cols + nc;
-      if (!allowed(ni)) continue;
-      const bool diagonal = k >= 4;
-      if (diagonal && (!allowed(r * cols + nc) || !allowed(nr * cols + c))) continue;  // corner
-      Node& next = nodes_[ni];
-      if (next.state == closed) continue;
-      const double g = node.g + kLength[diagonal] * (1.0 + w * cost[ni] + unknown_w * unknown[ni]);
-      if (next.state == seen && g >= next.g) continue;
-      next = {g, u, seen};
-      const double h = heuristic(nr, nc);
-      open.push({g + h, static_cast<float>(h), ni});
+    if (u == goal_index) {
+      goal_g = node.g;
+      continue;
     }
+    // The 8 moves written out (not a loop over offset tables): 3x fewer cycles per expansion
+    // on the benchmark, the branches being per move. A diagonal needs both its corners open.
+    const bool north = r > 0 && cost[u - cols] != Costmap::kForbidden;
+    const bool south = r + 1 < rows && cost[u + cols] != Costmap::kForbidden;
+    const bool west = c > 0 && cost[u - 1] != Costmap::kForbidden;
+    const bool east = c + 1 < cols && cost[u + 1] != Costmap::kForbidden;
+    const double gu = node.g;
+    auto relax = [&](std::int32_t v, double step_length, int vr, int vc) {
+      const std::uint8_t step_cost = cost[v];
+      if (step_cost == Costmap::kForbidden) return;
+      const double g = gu + step_length * factor[unknown[v] != 0][step_cost];
+      Node& next = nodes_[v];
+      // Not seen this search (an older stamp): g is infinite. Seen or expanded: only a better g
+      // counts, and an expanded node with a better g is expanded again.
+      if (next.state >= seen && g >= next.g) return;
+      const double f = g + heuristic(vr, vc);
+      if (f >= goal_g) return;
+      next.g = g;
+      next.parent = u;
+      next.state = seen;
+      push(v, f);
+    };
+    const double straight = res, diagonal = std::numbers::sqrt2 * res;
+    if (north) relax(u - cols, straight, r - 1, c);
+    if (south) relax(u + cols, straight, r + 1, c);
+    if (west) relax(u - 1, straight, r, c - 1);
+    if (east) relax(u + 1, straight, r, c + 1);
+    if (north && west) relax(u - cols - 1, diagonal, r - 1, c - 1);
+    if (north && east) relax(u - cols + 1, diagonal, r - 1, c + 1);
+    if (south && west) relax(u + cols - 1, diagonal, r + 1, c - 1);
+    if (south && east) relax(u + cols + 1, diagonal, r + 1, c + 1);
   }
-  return false;
+  return std::isfinite(goal_g);
 }
 
 void GridPlanner::trace_path(const Costmap& map, std::int32_t goal_index, GridPath& out) const {

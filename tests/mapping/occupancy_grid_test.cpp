@@ -117,6 +117,14 @@ TEST(LogOddsGrid, FusesRotatedLocalGridsByEquation4) {
     for (double y = 0.6; y < 3.4; y += 0.1)
       if (g.geometry.cell_of({x, y}, r, c) && g.cells.at<std::uint8_t>(r, c) == kUnknown) ++holes;
   EXPECT_EQ(holes, 0);
+  // The window fuse reports holds every cell it changed (what a costmap update relies on).
+  const cv::Mat before = map.log_odds().clone();
+  const cv::Rect window = map.fuse(local, {1.3, 0.2, 0.7});
+  cv::Mat touched = map.log_odds() != before;
+  EXPECT_GT(cv::countNonZero(touched), 400);
+  touched(window).setTo(0);
+  EXPECT_EQ(cv::countNonZero(touched), 0);
+  EXPECT_LT(window.area(), 45 * 45);  // the footprint's box, not the map
   // Free evidence later overrides (clamped log-odds keep the map changeable).
   Grid clear = local;
   clear.cells.setTo(kFree);
@@ -144,7 +152,7 @@ TEST(LogOddsGrid, RejectsInconsistentLocalGridsAndNonFinitePoses) {
   EXPECT_THROW(map.fuse(zero_res, {}), Error);
   EXPECT_THROW(map.fuse(local, {std::nan(""), 0.0, 0.0}), Error);
   EXPECT_THROW(map.fuse(local, {0.0, 0.0, INFINITY}), Error);
-  map.fuse(local, {1e30, -1e30, 0.3});  // control: finite but far away, nothing to update
+  EXPECT_TRUE(map.fuse(local, {1e30, -1e30, 0.3}).empty());  // control: far away, no update
   EXPECT_EQ(map.classify().count(kUnknown), 100 * 100);
   map.fuse(local, {});  // control: the same grid at the origin does mark cells
   EXPECT_EQ(map.classify().count(kOccupied), 30 * 20);

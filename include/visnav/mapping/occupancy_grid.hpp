@@ -117,7 +117,9 @@ class LogOddsGrid {
   /// Fuses a local grid whose frame sits at world_T_local on the ground (eq. (4):
   /// [X Z] = R(theta) [x z] + t, here in REP-103 axes). Each global cell whose centre falls in
   /// a known local cell gets that cell's evidence once (inverse mapping: no holes under rotation).
-  void fuse(const Grid& local, const geometry::Pose2& world_T_local);
+  /// Returns the window of global cells it may have changed (empty when the grid falls outside),
+  /// what planning::update_costmap needs.
+  cv::Rect fuse(const Grid& local, const geometry::Pose2& world_T_local);
 
   const cv::Mat& log_odds() const { return log_odds_; }  ///< CV_32F
   Grid classify() const;

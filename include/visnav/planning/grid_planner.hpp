@@ -10,8 +10,14 @@
 // its length x (1 + clearance_weight x cost(b) / 252 + unknown_cost x [b unknown]), so with
 // clearance_weight = 0 and unknown_cost = 0 the result is a shortest 8-connected path among the
 // allowed cells. Diagonal steps may not cut the corner of a forbidden cell.
+//
+// The search's open list is a bucket queue on f (bucket width a small fraction of a cell, last in
+// first out within a bucket, which prefers the deeper node among near-ties); a node whose g
+// improves after it was expanded is expanded again, and the search stops only when no bucket
+// below the goal's g is left, so the cost is the optimum (not within a bucket width of it).
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <string_view>
 #include <vector>
 
@@ -25,19 +31,45 @@ struct CostmapOptions {
   /// Unknown cells: traversable (true, as Nav2's allow_unknown, which exploration needs: its goals
   /// lie on the border of the unknown) or forbidden. They never count as obstacles for d.
   bool unknown_traversable = true;
+  /// distance_m is stored as min(d, max_distance_m) (>= clearance_m and > 0: occupied cells
+  /// alone are at 0). Infinity: exact everywhere. Any value >= influence_radius_m(*this) leaves
+  /// the cost layer unchanged; a finite one is what lets update_costmap touch only a window (a
+  /// change can then reach max_distance_m, no farther).
+  double max_distance_m = std::numeric_limits<double>::infinity();
   void validate() const;
 };
+
+/// The distance past which the inflation cost rounds to 0 (cost_decay_per_m = 0: the cost is 252
+/// on every allowed cell, so the clearance itself). validate()s the options.
+double influence_radius_m(const CostmapOptions& options);
 
 struct Costmap {
   mapping::GridGeometry geometry;
   cv::Mat distance_m;  ///< CV_32F: distance of each cell centre to the nearest occupied centre
   cv::Mat cost;        ///< CV_8U: 0..252 inflation cost, 255 forbidden
   cv::Mat unknown;     ///< CV_8U: 1 where the map cell is unknown
+  CostmapOptions options;  ///< what it was built with (update_costmap reuses them)
   bool allowed(int r, int c) const { return cost.at<std::uint8_t>(r, c) != kForbidden; }
   static constexpr std::uint8_t kForbidden = 255;
 };
 
 Costmap build_costmap(const mapping::Grid& grid, const CostmapOptions& options = {});
+/// The same into `out`, reusing its buffers when the size matches (a replanning loop's costmap).
+void build_costmap(const mapping::Grid& grid, const CostmapOptions& options, Costmap& out);
+
+struct CostmapUpdate {
+  cv::Rect written;     ///< cells whose layers were rewritten: the changed box grown by the margin
+  cv::Rect recomputed;  ///< the distance transform's window: the box grown by twice the margin
+};
+
+/// Brings `map` up to date with `grid`, which differs from the grid `map` was built from only
+/// inside `changed` (cells; e.g. LogOddsGrid::fuse's window). Afterwards `map` equals
+/// build_costmap(grid, map.options) cell for cell. `changed` is first narrowed to the bounding
+/// box of the cells whose state (occupied, unknown, free) differs from what `map` holds; the
+/// margin is map.options.max_distance_m in cells (rounded up), which must be finite: outside the
+/// box grown by it no capped distance can change, and every distance inside it is decided by the
+/// obstacles within one more margin. Nothing differs: nothing written (empty rectangles).
+CostmapUpdate update_costmap(Costmap& map, const mapping::Grid& grid, const cv::Rect& changed);
 
 struct AStarOptions {
   double clearance_weight = 1.0;  ///< weight of the inflation cost (0: shortest path)
@@ -74,9 +106,11 @@ class GridPlanner {
   struct Node {
     double g;
     std::int32_t parent;
-    std::uint32_t state;  ///< 2 search_: seen this search; 2 search_ + 1: closed
+    std::uint32_t state;  ///< 2 search_: seen this search; 2 search_ + 1: expanded
   };
   std::vector<Node> nodes_;
+  /// The bucket queue's ring of buckets (cell indices), kept with their capacity across calls.
+  std::vector<std::vector<std::int32_t>> buckets_;
 
   /// A* from cell (sr, sc) to (gr, gc); true if the goal was reached (the path in nodes_).
   bool search(const Costmap& map, int sr, int sc, int gr, int gc, int& expanded);

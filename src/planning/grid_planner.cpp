@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
@@ -65,33 +66,31 @@ void require_grid(const mapping::Grid& grid) {
 class CostTable {
  public:
   CostTable(const CostmapOptions& o, double res) : o_(o), res_(res) {
-    // Past min(influence radius, cap) the cost no longer changes (0, or its value at the cap).
+    // Past min(influence radius, cap) the cost no longer changes (0, or its value at the cap):
+    // the table ends there and its last entry stands for every larger s.
     const double flat = std::min(influence_radius_m(o), o.max_distance_m) / res;
     const double n = std::ceil(flat * flat) + 2.0;
     flat_tail_ = n <= kMaxEntries;
     table_.resize(static_cast<std::size_t>(std::min(n, double(kMaxEntries))));
     for (std::size_t s = 0; s < table_.size(); ++s) table_[s] = at(double(s));
-    tail_ = at(std::numeric_limits<double>::infinity());
   }
-  std::uint8_t operator()(std::uint32_t s) const {
-    if (s < table_.size()) return table_[s];
-    return flat_tail_ ? tail_ : at(double(s));
-  }
-  /// The largest squared distance worth converting exactly (larger ones all behave alike).
-  float max_s() const { return flat_tail_ ? float(table_.size()) : 4.0e9f; }
-
- private:
+  const std::uint8_t* data() const { return table_.data(); }
+  std::uint32_t last() const { return static_cast<std::uint32_t>(table_.size() - 1); }
+  /// Squared distances are clamped to this before the look-up (flat tail: the last entry).
+  float max_root() const { return flat_tail_ ? std::sqrt(float(last())) : 6.0e4f; }
+  /// The cost past the table (only without a flat tail: a very slow decay).
   std::uint8_t at(double s) const {
     if (o_.cost_decay_per_m == 0.0) return 252;
     const double d = std::min(std::sqrt(s) * res_, o_.max_distance_m);
     return static_cast<std::uint8_t>(
         std::lround(std::min(252.0, 252.0 * std::exp(-o_.cost_decay_per_m * (d - o_.clearance_m)))));
   }
+
+ private:
   static constexpr std::size_t kMaxEntries = 1 << 16;
   CostmapOptions o_;
   double res_;
   std::vector<std::uint8_t> table_;
-  std::uint8_t tail_ = 0;
   bool flat_tail_ = true;
 };
 
@@ -103,8 +102,8 @@ float float_bound(double c) {
 }
 
 // The distance transform of grid.cells over `window`, then every layer of `write` (inside
-// `window`) in one pass per cell. `scratch` receives the transform unless `write` is the whole
-// grid, in which case it goes straight into m.distance_m (converted in place).
+// `window`) in one pass per cell. For the whole grid the transform goes straight into
+// m.distance_m (converted in place); a window's goes to a temporary.
 void compute_layers(const mapping::Grid& grid, const cv::Rect& window, const cv::Rect& write,
                     Costmap& m) {
   const CostmapOptions& o = m.options;
@@ -113,38 +112,48 @@ void compute_layers(const mapping::Grid& grid, const cv::Rect& window, const cv:
   cv::compare(cells, mapping::kOccupied, not_occupied, cv::CMP_NE);
   const bool whole = window == cv::Rect(0, 0, grid.cells.cols, grid.cells.rows) && write == window;
   cv::Mat d = whole ? m.distance_m : cv::Mat();
-  if (cv::countNonZero(not_occupied) == window.area()) {
-    d.create(cells.size(), CV_32F);
-    d.setTo(std::numeric_limits<float>::infinity());
-  } else {
-    cv::distanceTransform(not_occupied, d, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  }
+  cv::distanceTransform(not_occupied, d, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   const CostTable table(o, grid.geometry.resolution_m);
-  const float res = static_cast<float>(grid.geometry.resolution_m);
-  const float cap = static_cast<float>(o.max_distance_m);
-  const float clearance = float_bound(o.clearance_m);
-  const float max_root = std::sqrt(table.max_s());
-  const bool unknown_forbidden = !o.unknown_traversable;
   const cv::Rect in_d = write - window.tl();
-  for (int r = 0; r < write.height; ++r) {
-    const float* dc = d.ptr<float>(in_d.y + r) + in_d.x;
-    const std::uint8_t* cell = grid.cells.ptr<std::uint8_t>(write.y + r) + write.x;
-    float* dist = m.distance_m.ptr<float>(write.y + r) + write.x;
-    std::uint8_t* cost = m.cost.ptr<std::uint8_t>(write.y + r) + write.x;
-    std::uint8_t* unknown = m.unknown.ptr<std::uint8_t>(write.y + r) + write.x;
-    for (int c = 0; c < write.width; ++c) {
-      const float cells_away = dc[c];  // may alias dist[c]: read before written
-      const float metres = std::min(cells_away * res, cap);
-      const float root = std::min(cells_away, max_root);
-      const auto s = static_cast<std::uint32_t>(root * root + 0.5f);
-      const bool is_unknown = cell[c] == mapping::kUnknown;
-      const bool forbidden = cell[c] == mapping::kOccupied || metres < clearance ||
-                             (is_unknown && unknown_forbidden);
-      dist[c] = metres;
-      cost[c] = forbidden ? Costmap::kForbidden : table(s);
-      unknown[c] = is_unknown;
+  // Rows in parallel, as OpenCV's transform itself runs (its reference time uses the same
+  // threads).
+  cv::parallel_for_(cv::Range(0, write.height), [&](const cv::Range& rows) {
+    // Locals, not captures: the byte stores below may alias anything, which would make the
+    // compiler reload every captured value per cell.
+    const float res = static_cast<float>(grid.geometry.resolution_m);
+    const float cap = static_cast<float>(o.max_distance_m);
+    const float clearance = float_bound(o.clearance_m);
+    const float max_root = table.max_root();
+    const std::uint8_t* lut = table.data();
+    const std::uint32_t last = table.last();
+    const bool unknown_forbidden = !o.unknown_traversable;
+    // Without an occupied cell OpenCV returns a huge finite value (3.2e7); no real distance on a
+    // grid of at most 20000 x 20000 cells comes near it.
+    constexpr float kNoObstacle = 1e7f;
+    for (int r = rows.start; r < rows.end; ++r) {
+      const float* dc = d.ptr<float>(in_d.y + r) + in_d.x;
+      const std::uint8_t* cell = grid.cells.ptr<std::uint8_t>(write.y + r) + write.x;
+      float* dist = m.distance_m.ptr<float>(write.y + r) + write.x;
+      std::uint8_t* cost = m.cost.ptr<std::uint8_t>(write.y + r) + write.x;
+      std::uint8_t* unknown = m.unknown.ptr<std::uint8_t>(write.y + r) + write.x;
+      const int n = write.width;
+      for (int c = 0; c < n; ++c) {
+        float cells_away = dc[c];  // may alias dist[c]: read before written
+        if (cells_away >= kNoObstacle) cells_away = std::numeric_limits<float>::infinity();
+        const float metres = std::min(cells_away * res, cap);
+        const float root = std::min(cells_away, max_root);
+        const auto s = static_cast<std::uint32_t>(root * root + 0.5f);
+        const std::uint8_t state = cell[c];
+        const bool is_unknown = state == mapping::kUnknown;
+        const bool forbidden = state == mapping::kOccupied || metres < clearance ||
+                               (is_unknown && unknown_forbidden);
+        const std::uint8_t inflation = s <= last ? lut[s] : table.at(double(s));
+        dist[c] = metres;
+        cost[c] = forbidden ? Costmap::kForbidden : inflation;
+        unknown[c] = is_unknown;
+      }
     }
-  }
+  });
 }
 
 // The bounding box of the nonzero cells of a CV_8U mask (empty if there are none).

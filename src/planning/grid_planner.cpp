@@ -217,8 +217,9 @@ CostmapUpdate update_costmap(Costmap& map, const mapping::Grid& grid, const cv::
                           ((cells == mapping::kUnknown) != (map.unknown(window) != 0));
   const cv::Rect inside = nonzero_box(differs) + window.tl();
   if (inside.empty()) return u;
-  // Chebyshev margin: a cell more than `margin` cells from `changed` is more than
-  // max_distance_m from it.
+  // Chebyshev margin: a cell `margin` cells from the box is at least max_distance_m from it, so
+  // margin - 1 would do in exact arithmetic; the spare cell covers distances equal to the cap up
+  // to float rounding.
   const int margin = static_cast<int>(std::ceil(o.max_distance_m / grid.geometry.resolution_m));
   auto grown = [&](int k) {
     return cv::Rect(inside.x - k, inside.y - k, inside.width + 2 * k, inside.height + 2 * k) & all;

@@ -19,7 +19,8 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
        {"perception_320x240_median", "perception_320x240_p99", "perception_640x480_median",
         "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error", "mapsac_time_500",
         "mapsac_time_2000", "mapsac_epipole_500", "mapsac_epipole_2000", "principal_point_error",
-        "renderer_room_fps"}) {
+        "renderer_room_fps", "astar_clearance_ms", "astar_soft_clearance_ms",
+        "costmap_vs_distance_transform", "costmap_update_ms"}) {
     SCOPED_TRACE(id);
     ASSERT_TRUE(goals.contains(id));
     const auto& g = goals[id];
@@ -37,7 +38,9 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
   // Quick mode still measures these (640x480 and 2000 matches are full-mode only).
   for (const char* id : {"perception_320x240_median", "perception_320x240_p99", "mapsac_time_500",
                          "mapsac_epipole_500", "principal_point_error", "renderer_room_fps",
-                         "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error"})
+                         "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error",
+                         "astar_clearance_ms", "astar_soft_clearance_ms",
+                         "costmap_vs_distance_transform", "costmap_update_ms"})
     EXPECT_FALSE(goals[id]["value"].is_null()) << id;
   EXPECT_TRUE(goals["perception_640x480_median"]["value"].is_null());
   // The values are the sections' own numbers, not copies made elsewhere.
@@ -47,4 +50,11 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
   EXPECT_EQ(j["renderer"]["room"]["triangles"].get<int>(), 206);
   EXPECT_EQ(goals["mapsac_time_500"]["value"],
             j["two_view"]["matches_500"]["mapsac"]["time_ratio_vs_usac_magsac"]);
+  EXPECT_EQ(goals["astar_clearance_ms"]["value"], j["planning"]["astar_weight0"]["ours_ms"]);
+  EXPECT_EQ(goals["costmap_update_ms"]["value"], j["planning"]["costmap_update"]["ms"]);
+  // Not timings: the planner's cost is the textbook A*'s, the updated costmap the rebuilt one.
+  for (const char* w : {"astar_weight0", "astar_weight1"})
+    EXPECT_NEAR(j["planning"][w]["ours_cost"].get<double>(),
+                j["planning"][w]["textbook_cost"].get<double>(), 1e-9);
+  EXPECT_TRUE(j["planning"]["costmap_update"]["equal_to_full_rebuild"].get<bool>());
 }

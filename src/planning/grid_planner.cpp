@@ -201,13 +201,13 @@ CostmapUpdate update_costmap(Costmap& map, const mapping::Grid& grid, const cv::
           o.max_distance_m);
   require(grid.geometry.rows == map.geometry.rows && grid.geometry.cols == map.geometry.cols &&
               grid.geometry.resolution_m == map.geometry.resolution_m &&
+              grid.geometry.origin == map.geometry.origin &&
               map.distance_m.size() == grid.cells.size() && map.cost.size() == grid.cells.size() &&
               map.unknown.size() == grid.cells.size(),
           "costmap update: the grid ({}x{}) is not the one the costmap ({}x{}) was built for",
           grid.geometry.cols, grid.geometry.rows, map.geometry.cols, map.geometry.rows);
   const cv::Rect all(0, 0, grid.cells.cols, grid.cells.rows);
   CostmapUpdate u;
-  map.geometry = grid.geometry;  // the same grid; its origin may be written anew
   if ((changed & all).empty()) return u;
   // Narrowed to the cells whose state differs from what the layers hold (occupied: distance 0;
   // unknown: its layer): a fused local grid mostly confirms cells the map already knew.

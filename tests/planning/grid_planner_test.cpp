@@ -178,6 +178,9 @@ TEST(Costmap, IncrementalUpdateEqualsFullRebuild) {
   o.max_distance_m = 1.0;
   Costmap small = build_costmap(g, o);
   EXPECT_THROW(update_costmap(small, empty_grid(21, 20), cv::Rect(2, 2, 3, 3)), Error);
+  Grid moved = g;
+  moved.geometry.origin.x() += 1.0;  // the same size elsewhere: another grid
+  EXPECT_THROW(update_costmap(small, moved, cv::Rect(2, 2, 3, 3)), Error);
 }
 
 TEST(GridPlanner, OptimalAgainstDijkstraOnRandomGrids) {

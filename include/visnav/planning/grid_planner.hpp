@@ -46,6 +46,7 @@ double influence_radius_m(const CostmapOptions& options);
 struct Costmap {
   mapping::GridGeometry geometry;
   cv::Mat distance_m;  ///< CV_32F: distance of each cell centre to the nearest occupied centre
+                       ///< (m, at most options.max_distance_m)
   cv::Mat cost;        ///< CV_8U: 0..252 inflation cost, 255 forbidden
   cv::Mat unknown;     ///< CV_8U: 1 where the map cell is unknown
   CostmapOptions options;  ///< what it was built with (update_costmap reuses them)
@@ -54,7 +55,8 @@ struct Costmap {
 };
 
 Costmap build_costmap(const mapping::Grid& grid, const CostmapOptions& options = {});
-/// The same into `out`, reusing its buffers when the size matches (a replanning loop's costmap).
+/// The same into `out`, reusing its buffers when the size matches (a replanning loop's costmap;
+/// cv::Mat copies of `out` share those buffers and see them overwritten).
 void build_costmap(const mapping::Grid& grid, const CostmapOptions& options, Costmap& out);
 
 struct CostmapUpdate {

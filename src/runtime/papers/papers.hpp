@@ -1,0 +1,11 @@
+#pragma once
+// One function per paper that `visnav reproduce` runs (src/runtime/papers/<paper>.cpp), listed
+// in src/runtime/papers.cpp in the order of ../shared/seeds/README.md.
+#include "visnav/runtime/reproduce.hpp"
+
+namespace visnav::runtime {
+
+Paper epipolar_paper();
+Paper colour_paper();
+
+}  // namespace visnav::runtime

@@ -80,9 +80,9 @@ Paper colour_paper() {
       "Colour: our segmentation thresholds hue and saturation (the report: HSV); frames are "
       "undistorted with a Zhang calibration of the simulated webcam, as the report calibrates."};
   p.demo =
-      "`make demo` runs the built-in default scenario: this system with ours (PBVS then IBVS), "
-      "the colour target ahead; ours reaches the target from the starts where the report's law "
-      "alone stalls.";
+      "`make demo` runs the built-in default scenario (epipolar homing, not this system); the "
+      "colour scenarios (ibvs-colour-*) run ours, PBVS then IBVS, because the report's law "
+      "alone stalls from 0.3 m aside (the table above).";
   return p;
 }
 

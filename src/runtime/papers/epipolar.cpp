@@ -116,9 +116,9 @@ Paper epipolar_paper() {
       "Fig. 11 (the image sequence) is not re-made on this page: `visnav run "
       "paper/epipolar/real` writes report.html with the camera's frames."};
   p.demo =
-      "`make demo` runs the built-in default scenario (the colour target). The epipolar "
-      "scenarios (epipolar-homing and its variants) run ours: the paper's ending stops where "
-      "the epipoles degenerate, which the table above measures.";
+      "`make demo` runs the built-in default scenario, epipolar-homing with ours (image mode, "
+      "the last metre from the feature scale): the paper's ending stops where the epipoles "
+      "degenerate, 0.5-1.7 m short from 0.5 px of noise (the table above).";
   return p;
 }
 

@@ -72,14 +72,29 @@ nlohmann::json renderer_section(bool quick) {
   return out;
 }
 
+/// The default scenario's loop as `visnav run` runs it (the same StageClock and metrics), at
+/// 320x240 and (full mode) 640x480: the perception goals read its perceive stage.
 nlohmann::json loop_section(bool quick) {
-  std::vector<std::string> overrides{"run.video=false"};
-  if (quick) overrides.push_back("run.max_time=2");
-  const runtime::Scenario s = runtime::load_scenario("", overrides);
-  runtime::RunScenarioOptions o;
-  o.write_outputs = false;
-  const auto r = runtime::run_scenario(s, o);
-  return {{"scenario", s.name}, {"steps", r.metrics["steps"]}, {"timing", r.metrics["timing"]}};
+  nlohmann::json out;
+  const std::vector<std::vector<std::string>> sizes =
+      quick ? std::vector<std::vector<std::string>>{{}}
+            : std::vector<std::vector<std::string>>{
+                  {}, {"camera.width=640", "camera.height=480", "camera.fx=600", "camera.fy=600"}};
+  for (const auto& size : sizes) {
+    std::vector<std::string> overrides{"run.video=false"};
+    if (quick) overrides.push_back("run.max_time=8");
+    overrides.insert(overrides.end(), size.begin(), size.end());
+    const runtime::Scenario s = runtime::load_scenario("", overrides);
+    runtime::RunScenarioOptions o;
+    o.write_outputs = false;
+    const auto r = runtime::run_scenario(s, o);
+    out[fmt::format("{}x{}", s.camera.intrinsics.width, s.camera.intrinsics.height)] = {
+        {"scenario", s.name},
+        {"steps", r.metrics["steps"]},
+        {"success", r.metrics["success"]},
+        {"timing", r.metrics["timing"]}};
+  }
+  return out;
 }
 
 const bool registered_sections = register_bench_section("renderer", renderer_section) &&

@@ -64,18 +64,25 @@ std::optional<double> worst_pair_ratio(const nlohmann::json& sections, nlohmann:
 nlohmann::json bench_goals(const nlohmann::json& s) {
   using B = Bound;
   nlohmann::json g;
-  const std::string worker = "/sift_klt_worker/";
-  const auto median320 = number_at(s, "/epipolar/320x240" + worker + "control_cpu_ms_median");
-  g["perception_320x240_median"] = goal("homing perception per frame, control thread CPU, 320x240",
-                                        median320, 5.0, B::kAtMost, "ms");
-  g["perception_320x240_p99"] = goal(
-      "its p99 / median", ratio_of(number_at(s, "/epipolar/320x240" + worker + "control_cpu_ms_p99"),
-                                   median320),
-      2.0, B::kAtMost, "x");
-  g["perception_640x480_median"] =
-      goal("same at 640x480",
-           number_at(s, "/epipolar/640x480" + worker + "control_cpu_ms_median"), 11.0, B::kAtMost,
-           "ms");
+  // The perceive stage of the default scenario's loop (section "loop"), the control thread's CPU
+  // time per frame: what `visnav run` writes in metrics.json timing.stages.perceive.
+  const auto perceive = [&](const char* size, const char* stat) {
+    return number_at(s, fmt::format("/loop/{}/timing/stages/perceive/{}", size, stat));
+  };
+  g["perception_320x240_median"] =
+      goal("homing perception per frame (a default run's perceive stage, control thread CPU), "
+           "320x240",
+           perceive("320x240", "cpu_median_ms"), 5.0, B::kAtMost, "ms");
+  g["perception_320x240_p99"] =
+      goal("its p99 / median",
+           ratio_of(perceive("320x240", "cpu_p99_ms"), perceive("320x240", "cpu_median_ms")), 2.0,
+           B::kAtMost, "x");
+  g["perception_640x480_median"] = goal("same at 640x480", perceive("640x480", "cpu_median_ms"),
+                                        11.0, B::kAtMost, "ms");
+  g["perception_640x480_p99"] =
+      goal("its p99 / median",
+           ratio_of(perceive("640x480", "cpu_p99_ms"), perceive("640x480", "cpu_median_ms")), 2.0,
+           B::kAtMost, "x");
   nlohmann::json per_pair = nlohmann::json::object();
   g["rendered_pairs_epipole"] =
       goal("rendered-pair suite: worst epipole error / max(1.1 MAGSAC, MAGSAC + 0.5 px)",

@@ -34,6 +34,7 @@ void RunLog::add(const StepRecord& rec, const robot::DiffDriveParams& drive) {
     total += ms;
   }
   frame_ms.push_back(total);
+  for (const auto& [name, ms] : rec.stage_cpu_ms) stage_cpu_ms[name].push_back(ms);
 }
 
 double path_length(const RunLog& log) {
@@ -47,6 +48,10 @@ nlohmann::json timing_json(const RunLog& log) {
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [name, ms] : log.stage_ms)
     stages[name] = {{"median_ms", median(ms)}, {"p99_ms", percentile(ms, 99)}};
+  for (const auto& [name, ms] : log.stage_cpu_ms) {
+    stages[name]["cpu_median_ms"] = median(ms);
+    stages[name]["cpu_p99_ms"] = percentile(ms, 99);
+  }
   return {{"frame_ms_median", median(log.frame_ms)},
           {"frame_ms_p99", percentile(log.frame_ms, 99)},
           {"stages", stages}};

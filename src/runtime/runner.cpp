@@ -39,6 +39,13 @@ void check_loop(const Loop& loop, const RunOptions& options) {
           "run: max_time must be positive, got {}", options.max_time);
 }
 
+/// Ends the stage `name` of this step: its wall time (less `waited_ms`, a simulated wait that
+/// costs no work) and its thread CPU time.
+void end_stage(StepRecord& rec, const char* name, StageClock& clock, double waited_ms = 0.0) {
+  rec.stage_ms.emplace_back(name, clock.lap_ms() - waited_ms);
+  rec.stage_cpu_ms.emplace_back(name, clock.lap_cpu_ms());
+}
+
 /// The observation of this step's frame (invalid without one), its stage times in `rec`.
 void perceive(Loop& loop, const std::optional<camera::Frame>& frame, LoopState& st, StepRecord& rec,
               StageClock& clock) {
@@ -50,10 +57,9 @@ void perceive(Loop& loop, const std::optional<camera::Frame>& frame, LoopState& 
     st.observation.status = "no frame";
   }
   // A worker's simulated latency is kept apart: the control thread's own cost is "perceive".
-  const double perceive_ms = clock.lap_ms();
   const std::optional<double> wait_ms = loop.perception->last_wait_ms();
   const double waited = frame && wait_ms ? *wait_ms : 0.0;
-  rec.stage_ms.emplace_back("perceive", perceive_ms - waited);
+  end_stage(rec, "perceive", clock, waited);
   if (wait_ms) rec.stage_ms.emplace_back("perceive_wait", waited);
 }
 
@@ -77,7 +83,7 @@ control::ControlOutput control_and_command(Loop& loop, const LoopState& st,
                                 : st.last_fresh;
   const geometry::Twist2 commanded =
       loop.safety->filter(settling ? geometry::Twist2{} : out.twist, t, fresh);
-  rec.stage_ms.emplace_back("control", clock.lap_ms());
+  end_stage(rec, "control", clock);
   // A watchdog stop says so in the command stream (the controller's status would not).
   loop.robot->annotate(
       t, out.phase, loop.safety->watchdog_tripped() ? "watchdog" : control::to_string(out.status));
@@ -158,7 +164,7 @@ bool LoopStepper::observe() {
   s.rec.t = s.t;
   s.clock.restart();
   s.frame = loop_.camera->grab();
-  s.rec.stage_ms.emplace_back("grab", s.clock.lap_ms());
+  end_stage(s.rec, "grab", s.clock);
   s.rec.frame_arrived = s.frame.has_value();
   if (!s.frame && loop_.stop && loop_.stop() && st.settle_left < 0) {
     st.result.reason = "end of frames";
@@ -174,7 +180,7 @@ bool LoopStepper::observe() {
     s.estimate.pose = s.odometry;
     s.estimate.valid = true;
   }
-  s.rec.stage_ms.emplace_back("estimate", s.clock.lap_ms());
+  end_stage(s.rec, "estimate", s.clock);
   s.observed = true;
   return true;
 }

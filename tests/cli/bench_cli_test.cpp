@@ -17,7 +17,7 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
   const auto& goals = j["goals"];
   for (const char* id :
        {"perception_320x240_median", "perception_320x240_p99", "perception_640x480_median",
-        "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error", "mapsac_time_500",
+        "perception_640x480_p99", "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error", "mapsac_time_500",
         "mapsac_time_2000", "mapsac_epipole_500", "mapsac_epipole_2000", "principal_point_error",
         "renderer_room_fps", "astar_clearance_ms", "astar_soft_clearance_ms",
         "costmap_vs_distance_transform", "costmap_update_ms"}) {
@@ -43,6 +43,9 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
                          "costmap_vs_distance_transform", "costmap_update_ms"})
     EXPECT_FALSE(goals[id]["value"].is_null()) << id;
   EXPECT_TRUE(goals["perception_640x480_median"]["value"].is_null());
+  // One measure for the bench and a run: the perceive stage of the loop's own metrics.
+  EXPECT_EQ(goals["perception_320x240_median"]["value"],
+            j["loop"]["320x240"]["timing"]["stages"]["perceive"]["cpu_median_ms"]);
   // The values are the sections' own numbers, not copies made elsewhere.
   EXPECT_EQ(goals["principal_point_error"]["value"],
             j["epipolar_calibration"]["epipolar-homing-principal-point"]["position_error_m"]);

@@ -35,15 +35,20 @@ TEST(Stats, PercentileInterpolates) {
 }
 
 TEST(StageClock, LapsAreNonNegativeAndAdd) {
+  const auto t0 = SteadyClock::now();  // before the clock: its laps add up to at most this
   StageClock clock;
-  const auto t0 = SteadyClock::now();
   volatile double x = 0;
   for (int i = 0; i < 100000; ++i) x = x + std::sqrt(static_cast<double>(i));
   const double a = clock.lap_ms();
+  const double a_cpu = clock.lap_cpu_ms();
   const double b = clock.lap_ms();
   EXPECT_GT(a, 0.0);
   EXPECT_GE(b, 0.0);
   EXPECT_LE(a + b, ms_since(t0) + 1e-6);
+  // The busy loop cost CPU; a thread's CPU time does not outrun the wall clock (1 ms for the
+  // two clocks' resolutions).
+  EXPECT_GT(a_cpu, 0.0);
+  EXPECT_LE(a_cpu, a + 1.0);
 }
 
 // Against tabulated chi-square quantiles.

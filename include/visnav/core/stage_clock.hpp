@@ -1,5 +1,5 @@
 #pragma once
-// Wall-clock timing of pipeline stages, in milliseconds on the steady clock.
+// Timing of pipeline stages, in milliseconds: wall time on the steady clock and thread CPU time.
 #include <time.h>
 
 #include <chrono>
@@ -20,21 +20,31 @@ inline double thread_cpu_ms() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-/// Times consecutive stages: each lap_ms() returns the time since the previous lap (or since
-/// construction / restart()).
+/// Times consecutive stages: each lap_ms() returns the wall time since the previous lap (or since
+/// construction / restart()); lap_cpu_ms() then gives the calling thread's CPU time over the same
+/// lap (what the stage itself cost, without the time other processes or threads took the core).
 class StageClock {
  public:
-  StageClock() : last_(SteadyClock::now()) {}
-  void restart() { last_ = SteadyClock::now(); }
+  StageClock() : last_(SteadyClock::now()), last_cpu_(thread_cpu_ms()) {}
+  void restart() {
+    last_ = SteadyClock::now();
+    last_cpu_ = thread_cpu_ms();
+  }
   double lap_ms() {
     const auto now = SteadyClock::now();
+    const double cpu = thread_cpu_ms();
     const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    lap_cpu_ = cpu - last_cpu_;
     last_ = now;
+    last_cpu_ = cpu;
     return ms;
   }
+  /// The thread CPU time of the last lap_ms() lap.
+  double lap_cpu_ms() const { return lap_cpu_; }
 
  private:
   SteadyClock::time_point last_;
+  double last_cpu_ = 0.0, lap_cpu_ = 0.0;
 };
 
 }  // namespace visnav::core

@@ -24,7 +24,8 @@ struct RunLog {
   std::vector<std::vector<Eigen::Vector2d>> points;  ///< current image points (may be empty)
   std::vector<double> feature_error_px;              ///< NaN when not measured
   std::vector<std::map<std::string, double>> diagnostics;
-  std::map<std::string, std::vector<double>> stage_ms;
+  std::map<std::string, std::vector<double>> stage_ms;      ///< wall time per stage
+  std::map<std::string, std::vector<double>> stage_cpu_ms;  ///< control thread CPU per stage
   std::vector<double> frame_ms;
 
   /// Appends one step of the loop.

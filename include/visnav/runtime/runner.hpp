@@ -32,6 +32,8 @@ struct StepRecord {
   const control::ControlOutput* control = nullptr;
   /// Wall time per stage for this step, milliseconds (name, ms).
   std::vector<std::pair<std::string, double>> stage_ms;
+  /// The control thread's CPU time per stage, milliseconds (a worker thread's not counted).
+  std::vector<std::pair<std::string, double>> stage_cpu_ms;
 };
 
 struct Loop {

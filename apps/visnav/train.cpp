@@ -1,7 +1,9 @@
-// `visnav train SCENARIO [--samples N] [--seed S] [--hidden A,B] [--out MODEL] [--report DIR]
-// [--json]`: trains the network of a learned-servo scenario (docs/learned-servoing.md). Default
-// output: the cached model that `visnav run SCENARIO` uses when the scenario names none;
-// --report writes the training report's SVGs (loss curve, command scatter) into DIR.
+// `visnav train SCENARIO [--samples N] [--seed S] [--hidden A,B] [--paper] [--out MODEL]
+// [--report DIR] [--json]`: trains the network of a learned-servo scenario
+// (docs/learned-servoing.md). Default output: the cached model that `visnav run SCENARIO` uses
+// when the scenario names none, with its training report beside it (MODEL.json); --report writes
+// the report's SVGs (loss curve, command scatter) into DIR; --paper trains the paper's network
+// (controller.type network) instead of ours.
 #include <unistd.h>
 
 #include <cstdio>
@@ -24,6 +26,7 @@ struct TrainArgs {
   std::string out;
   std::string report;
   bool json = false;
+  bool paper = false;
 };
 
 void bar(const char* what, double fraction, const std::string& tail) {
@@ -41,6 +44,10 @@ int train_command(const TrainArgs& a) {
   if (a.seed >= 0) overrides.push_back(fmt::format("controller.training.seed={}", a.seed));
   if (!a.hidden.empty())
     overrides.push_back(fmt::format("controller.training.hidden=[{}]", a.hidden));
+  if (a.paper) {
+    overrides.push_back("controller.type=network");
+    overrides.push_back("controller.training.method=backprop");
+  }
   const runtime::Scenario scenario = runtime::load_scenario(a.scenario, overrides);
   require(scenario.system == "learned-servo",
           "scenario '{}' runs system '{}'; visnav train needs a learned-servo scenario",
@@ -63,6 +70,7 @@ int train_command(const TrainArgs& a) {
   const auto parent = std::filesystem::path(out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);
   t.mlp.save(out);
+  systems::write_training_json(t, out);
 
   nlohmann::json j = t.to_json();
   j["model"] = out;
@@ -107,6 +115,10 @@ const bool registered = register_command(35, [](CLI::App& app) -> Runner {
   sub->add_option("--report", args->report,
                   "Folder for the training report's SVGs (loss against epoch, command scatter)");
   sub->add_flag("--json", args->json, "Print the training report as JSON");
+  sub->add_flag("--paper", args->paper,
+                "The paper's learning problem: differential feature changes -> differential "
+                "posture changes, backpropagation (controller.type=network, "
+                "training.method=backprop)");
   return [args] { return train_command(*args); };
 });
 

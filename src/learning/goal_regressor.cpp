@@ -19,6 +19,18 @@ geometry::Pose2 MlpGoalRegressor::goal_in_robot(std::span<const Eigen::Vector2d>
   return {y[0], y[1], geometry::wrap_angle(y[2])};
 }
 
+MlpFeatureChangeRegressor::MlpFeatureChangeRegressor(Mlp mlp) : mlp_(std::move(mlp)) {
+  require(mlp_.inputs() == kServoInputs && mlp_.outputs() == kServoOutputs,
+          "learned servo: the network maps {} -> {} values, expected {} -> {}", mlp_.inputs(),
+          mlp_.outputs(), kServoInputs, kServoOutputs);
+}
+
+geometry::Pose2 MlpFeatureChangeRegressor::posture_change(
+    std::span<const Eigen::Vector2d> current, std::span<const Eigen::Vector2d> desired) const {
+  const Eigen::VectorXd y = mlp_.predict(servo_features(desired) - servo_features(current));
+  return {y[0], y[1], geometry::wrap_angle(y[2])};
+}
+
 std::optional<double> epipolar_rotation(const camera::Intrinsics& K,
                                         std::span<const Eigen::Vector2d> goal_pixels,
                                         std::span<const Eigen::Vector2d> current_pixels) {

@@ -63,8 +63,35 @@ void ServoDataOptions::validate() const {
           "learned servo data: samples must be in [10, 1e7], got {}", samples);
 }
 
-ServoData generate_servo_data(const ServoGeometry& g, const ServoDataOptions& o,
-                              const DataProgress& progress) {
+namespace {
+
+/// A posture in the ranges of `o` (goal frame): distance behind the goal drawn with density
+/// falling linearly, so more samples near the goal, where the loop needs the network's
+/// precision, still all of the range.
+geometry::Pose2 draw_posture(const ServoGeometry& g, const ServoDataOptions& o, Rng& rng) {
+  const double u = 1.0 - std::sqrt(rng.uniform());
+  const geometry::Pose2 offset{-(o.behind_min_m + u * (o.behind_max_m - o.behind_min_m)),
+                               rng.uniform(-o.lateral_m, o.lateral_m),
+                               geometry::deg2rad(rng.uniform(-o.heading_deg, o.heading_deg))};
+  return g.goal * offset;
+}
+
+/// The 8 points seen from `pose` with detection noise, or nullopt out of view.
+std::optional<std::vector<Eigen::Vector2d>> noisy_view(const ServoGeometry& g,
+                                                       const ServoDataOptions& o,
+                                                       const geometry::Pose2& pose, Rng& rng) {
+  auto px = project_servo_points(g, pose, o.margin_px);
+  if (px)
+    for (auto& p : *px)
+      p += Eigen::Vector2d(rng.normal(0, o.pixel_noise), rng.normal(0, o.pixel_noise));
+  return px;
+}
+
+/// Draws samples until `o.samples` are accepted; draw(i, rng) fills row i and returns false
+/// for a rejected draw.
+template <typename Draw>
+ServoData draw_samples(const ServoGeometry& g, const ServoDataOptions& o,
+                       const DataProgress& progress, Draw draw) {
   o.validate();
   require(g.points.size() == kServoPoints, "learned servo data: {} target points, expected {}",
           g.points.size(), kServoPoints);
@@ -80,27 +107,51 @@ ServoData generate_servo_data(const ServoGeometry& g, const ServoDataOptions& o,
             "learned servo data: only {} of {} drawn postures see all {} points; widen the "
             "camera's view or narrow the ranges",
             i, draws, kServoPoints);
-    // Distance behind the goal drawn with density falling linearly: more samples near the goal,
-    // where the loop needs the network's precision, still all of the range.
-    const double u = 1.0 - std::sqrt(rng.uniform());
-    const geometry::Pose2 offset{-(o.behind_min_m + u * (o.behind_max_m - o.behind_min_m)),
-                                 rng.uniform(-o.lateral_m, o.lateral_m),
-                                 geometry::deg2rad(rng.uniform(-o.heading_deg, o.heading_deg))};
-    const geometry::Pose2 pose = g.goal * offset;
-    auto px = project_servo_points(g, pose, o.margin_px);
-    if (!px) {
+    if (!draw(d, i, rng)) {
       ++d.rejected;
       continue;
     }
-    for (auto& p : *px)
-      p += Eigen::Vector2d(rng.normal(0, o.pixel_noise), rng.normal(0, o.pixel_noise));
-    d.X.row(i) = servo_features(*px).transpose();
-    d.Y.row(i) = servo_label(pose, g.goal).transpose();
-    d.poses.push_back(pose);
     ++i;
     if (progress && (i % report_every == 0 || i == o.samples)) progress(i, o.samples);
   }
   return d;
+}
+
+}  // namespace
+
+ServoData generate_servo_data(const ServoGeometry& g, const ServoDataOptions& o,
+                              const DataProgress& progress) {
+  return draw_samples(g, o, progress, [&](ServoData& d, int i, Rng& rng) {
+    const geometry::Pose2 pose = draw_posture(g, o, rng);
+    const auto px = noisy_view(g, o, pose, rng);
+    if (!px) return false;
+    d.X.row(i) = servo_features(*px).transpose();
+    d.Y.row(i) = servo_label(pose, g.goal).transpose();
+    d.poses.push_back(pose);
+    return true;
+  });
+}
+
+ServoData generate_feature_change_data(const ServoGeometry& g, const ServoDataOptions& o,
+                                       const DataProgress& progress) {
+  return draw_samples(g, o, progress, [&](ServoData& d, int i, Rng& rng) {
+    const geometry::Pose2 pose = draw_posture(g, o, rng);
+    geometry::Pose2 desired;
+    if (rng.uniform() < 0.5) {
+      desired = draw_posture(g, o, rng);
+    } else {
+      const double s = rng.uniform();  // a small motion, its size uniform down to zero
+      desired = pose * geometry::Pose2{s * rng.uniform(-0.15, 0.15), s * rng.uniform(-0.05, 0.05),
+                                       s * geometry::deg2rad(rng.uniform(-8.0, 8.0))};
+    }
+    const auto now = noisy_view(g, o, pose, rng);
+    const auto then = noisy_view(g, o, desired, rng);
+    if (!now || !then) return false;
+    d.X.row(i) = (servo_features(*then) - servo_features(*now)).transpose();
+    d.Y.row(i) = servo_label(pose, desired).transpose();
+    d.poses.push_back(pose);
+    return true;
+  });
 }
 
 }  // namespace visnav::learning

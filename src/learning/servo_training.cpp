@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "visnav/core/stage_clock.hpp"
 
@@ -31,28 +32,32 @@ nlohmann::json ServoTraining::to_json() const {
       {"curve", curve}};
 }
 
-ServoTraining train_servo_model(const ServoGeometry& g, const ServoTrainingOptions& o) {
+namespace {
+
+using DataFn = ServoData (*)(const ServoGeometry&, const ServoDataOptions&, const DataProgress&);
+using CommandFn = std::function<geometry::Twist2(const Eigen::RowVectorXd&)>;
+
+/// Data, training, and the command comparison on fresh samples from the same ranges (the
+/// validation split's rows are the Mlp's seeded shuffle, so fresh samples stand in for them:
+/// same distribution).
+ServoTraining train_and_compare(const ServoGeometry& g, const ServoTrainingOptions& o,
+                                DataFn generate, const CommandFn& command) {
   ServoTraining t;
   const auto t0 = SteadyClock::now();
-  const ServoData data = generate_servo_data(g, o.data, o.data_progress);
+  const ServoData data = generate(g, o.data, o.data_progress);
   t.data_seconds = ms_since(t0) / 1000.0;
   t.samples = static_cast<int>(data.X.rows());
   t.rejected = data.rejected;
   t.result = t.mlp.train(data.X, data.Y, o.mlp, o.train_progress);
 
-  // Command comparison on the validation split: which rows those are is the Mlp's seeded shuffle,
-  // so the comparison runs on fresh samples from the same ranges instead (same distribution).
   ServoDataOptions vo = o.data;
   vo.samples = std::max(10, t.result.validation_samples);
   vo.seed = o.data.seed + 7919;
-  const ServoData val = generate_servo_data(g, vo);
+  const ServoData val = generate(g, vo, {});
   const Eigen::MatrixXd pred = t.mlp.predict_rows(val.X);
   double sv = 0, sw = 0, swheel = 0;
   for (Eigen::Index i = 0; i < val.X.rows(); ++i) {
-    auto twist = [&](const Eigen::RowVectorXd& y) {
-      return control::posture_law({y[0], y[1], y[2]}, o.gains);
-    };
-    const geometry::Twist2 a = twist(pred.row(i)), b = twist(val.Y.row(i));
+    const geometry::Twist2 a = command(pred.row(i)), b = command(val.Y.row(i));
     const robot::WheelSpeeds wa = robot::to_wheel_speeds(a, o.drive),
                              wb = robot::to_wheel_speeds(b, o.drive);
     t.wheels_learned.push_back(wa);
@@ -67,6 +72,21 @@ ServoTraining train_servo_model(const ServoGeometry& g, const ServoTrainingOptio
   t.command_rms_omega = std::sqrt(sw / n);
   t.wheel_rms = std::sqrt(swheel / n);
   return t;
+}
+
+}  // namespace
+
+ServoTraining train_servo_model(const ServoGeometry& g, const ServoTrainingOptions& o) {
+  return train_and_compare(g, o, generate_servo_data, [&](const Eigen::RowVectorXd& y) {
+    return control::posture_law({y[0], y[1], y[2]}, o.gains);
+  });
+}
+
+ServoTraining train_feature_change_model(const ServoGeometry& g, const ServoTrainingOptions& o,
+                                         const control::FeatureChangeGains& gains) {
+  return train_and_compare(g, o, generate_feature_change_data, [&](const Eigen::RowVectorXd& y) {
+    return control::feature_change_command({y[0], y[1], y[2]}, gains);
+  });
 }
 
 }  // namespace visnav::learning

@@ -34,7 +34,10 @@ struct Job {
 struct Done {
   json row;
   Series series;
+  json arrays;  ///< metrics.json arrays the "curve" and "scatter" figures ask for, by pointer
 };
+
+bool from_metrics(const PaperFigure& f) { return f.kind == "curve" || f.kind == "scatter"; }
 
 void append(Series& s, const std::string& name, double value, std::size_t step) {
   auto& v = s[name];
@@ -47,7 +50,8 @@ Done run_job(const Paper& paper, const Job& job) {
   std::vector<std::string> overrides = job.config->overrides;
   overrides.insert(overrides.end(), job.variant->overrides.begin(), job.variant->overrides.end());
   std::set<std::string> wanted;
-  for (const auto& f : e.figures) wanted.insert(f.columns.begin(), f.columns.end());
+  for (const auto& f : e.figures)
+    if (!from_metrics(f)) wanted.insert(f.columns.begin(), f.columns.end());
   Done d;
   d.row = {{"experiment", e.id}, {"variant", job.variant->label}, {"config", job.config->name},
            {"paper", e.paper}};
@@ -68,6 +72,11 @@ Done run_job(const Paper& paper, const Job& job) {
           if (wanted.count(name)) append(d.series, name, value, step);
       };
       if (r.observation) take(r.observation->diagnostics);
+      if (r.observation && wanted.count("points"))
+        for (std::size_t i = 0; i < r.observation->points.size(); ++i) {
+          append(d.series, fmt::format("point{}_u", i), r.observation->points[i].x(), step);
+          append(d.series, fmt::format("point{}_v", i), r.observation->points[i].y(), step);
+        }
       if (r.control) take(r.control->diagnostics);
       ++step;
     };
@@ -83,6 +92,11 @@ Done run_job(const Paper& paper, const Job& job) {
       const json::json_pointer p(c.pointer);
       d.row[c.label] = m.contains(p) ? m[p] : json(nullptr);
     }
+    for (const auto& f : e.figures)
+      if (from_metrics(f) && !f.columns.empty()) {
+        const json::json_pointer p(f.columns[0]);
+        if (m.contains(p)) d.arrays[f.columns[0]] = m[p];
+      }
   } catch (const Error& err) {
     d.row["success"] = false;
     d.row["status"] = "error";
@@ -112,6 +126,11 @@ std::string figure_svg(const PaperFigure& f, const PaperConfig& config,
     o.x_label = "u (px)";
     o.y_label = "v (px)";
     o.invert_y = true;
+  } else if (from_metrics(f)) {
+    o.x_label = f.columns.size() > 1 ? f.columns[1] : "";
+    o.y_label = f.y_label;
+    o.equal_aspect = f.kind == "scatter";
+    o.auto_height = f.kind == "scatter";
   } else {
     o.x_label = "time (s)";
     o.y_label = f.y_label;
@@ -119,6 +138,39 @@ std::string figure_svg(const PaperFigure& f, const PaperConfig& config,
   }
   io::SvgPlot plot(o);
   const auto& palette = io::plot_palette();
+  if (from_metrics(f)) {
+    // The first run's array: its objects' fields as x and y.
+    const json* a = nullptr;
+    if (!runs.empty() && f.columns.size() > 2 && runs[0]->arrays.contains(f.columns[0]))
+      a = &runs[0]->arrays[f.columns[0]];
+    if (!a || !a->is_array()) return plot.to_svg();
+    auto field = [&](const std::string& name, bool log) {
+      std::vector<double> v;
+      for (const auto& item : *a) {
+        const double x = item.contains(name) && item[name].is_number() ? item[name].get<double>()
+                                                                      : std::nan("");
+        v.push_back(log ? (x > 0 ? std::log10(x) : std::nan("")) : x);
+      }
+      return v;
+    };
+    if (f.kind == "curve") {
+      for (std::size_t c = 2; c < f.columns.size(); ++c)
+        plot.add_line(f.columns[c], field(f.columns[1], false), field(f.columns[c], true),
+                      palette[(c - 2) % palette.size()]);
+    } else {
+      double lo = 0, hi = 0;
+      for (std::size_t c = 1; c + 1 < f.columns.size(); c += 2) {
+        io::MarkerSeries m{f.columns[c + 1] + " vs " + f.columns[c], field(f.columns[c], false),
+                           field(f.columns[c + 1], false), io::MarkerShape::kCircle,
+                           palette[(c / 2) % palette.size()], 2.0, true};
+        for (double x : m.xs)
+          if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+        plot.add_markers(m);
+      }
+      plot.add_line({"equal", {lo, hi}, {lo, hi}, "#555555", true, 1.0, true});
+    }
+    return plot.to_svg();
+  }
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const Series& s = runs[i]->series;
     const std::string label = runs[i]->row["variant"].get<std::string>();
@@ -131,6 +183,10 @@ std::string figure_svg(const PaperFigure& f, const PaperConfig& config,
     };
     if (f.kind == "path") {
       plot.add_line(label, column("true_x"), column("true_y"), colour);
+    } else if (f.kind == "image" && f.columns.size() == 1 && f.columns[0] == "points") {
+      for (int k = 0; s.count(fmt::format("point{}_u", k)); ++k)
+        plot.add_line(k == 0 ? label : "", column(fmt::format("point{}_u", k)),
+                      column(fmt::format("point{}_v", k)), colour);
     } else if (f.kind == "image") {
       plot.add_line(label, column(f.columns.at(0)), column(f.columns.at(1)), colour);
     } else {

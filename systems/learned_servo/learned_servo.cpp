@@ -10,6 +10,7 @@
 #include "visnav/core/config_table.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/core/stage_clock.hpp"
+#include "visnav/io/json_io.hpp"
 #include "visnav/io/svg_plot.hpp"
 #include "visnav/learning/goal_regressor.hpp"
 #include "visnav/learning/model_cache.hpp"
@@ -121,6 +122,23 @@ const ConfigTable<control::LearnedController::Options>& learned_keys() {
   return t;
 }
 
+const ConfigTable<control::FeatureChangeController::Options>& network_keys() {
+  using O = control::FeatureChangeController::Options;
+  static const auto t =
+      ConfigTable<O>()
+          .number(
+              "k_v", [](O& o) -> double& { return o.gains.k_v; }, 1e-3, 100, "1/s",
+              "the gain matrix K_p of (19): v = k_v * the network's dx")
+          .number(
+              "k_omega", [](O& o) -> double& { return o.gains.k_omega; }, 1e-3, 100, "1/s",
+              "... omega = k_omega * the network's dtheta (then saturated to safety's limits)")
+          .number("convergence_px", &O::convergence_px, 1e-3, 1000, "px",
+                  "converged below this RMS feature error (for controller.convergence_frames)")
+          .number("stall_time_s", &O::stall_time_s, 0, 1e4, "s",
+                  "fails (stalled) when the error has not improved for this long (0: never)");
+  return t;
+}
+
 const ConfigTable<C>& training_keys() {
   static const auto t =
       ConfigTable<C>()
@@ -179,8 +197,11 @@ const ConfigTable<C>& training_keys() {
 const ConfigTable<C>& controller_keys() {
   static const auto t =
       ConfigTable<C>()
-          .named("type", &C::type, {{"learned", Type::kLearned}, {"ibvs", Type::kIbvs}},
-                  "learned: the network and the posture law; ibvs: the analytic law, to compare")
+          .named("type", &C::type,
+                  {{"learned", Type::kLearned}, {"ibvs", Type::kIbvs}, {"network", Type::kNetwork}},
+                  "learned: the network (goal pose) and the posture law; ibvs: the analytic law, "
+                  "to compare; network: the paper's network (feature changes -> posture "
+                  "changes) as the controller")
           .section("goal", &C::goal, pose_keys(), "the pose at which the goal image is taken")
           .text("model", &C::model,
                 "the network's file, relative to the scenario: a .onnx file is a network "
@@ -194,6 +215,8 @@ const ConfigTable<C>& controller_keys() {
           .number(
               "ibvs_stall_time_s", &C::ibvs_stall_time_s, 0, 1e4, "s",
               "type ibvs: fails (stalled) when the error has not improved for this long (0: never)")
+          .section("network", &C::network, network_keys(),
+                   "type network: the command (19)-(20) from the network's output")
           .section("training", std::identity(), training_keys(),
                    "the default model's training (its settings name the cached file)");
   return t;
@@ -217,6 +240,9 @@ std::string model_key(const Scenario& s) {
       c.data.behind_min_m, c.data.behind_max_m, c.data.lateral_m, c.data.heading_deg,
       c.data.pixel_noise, c.data.margin_px, c.data.samples, c.data.seed, c.mlp.hidden[0],
       c.mlp.hidden[1], to_string(c.mlp.method), c.mlp.max_epochs);
+  // The paper's network is another learning problem; its command gains shape its report.
+  if (c.type == Type::kNetwork)
+    text = fmt::format("network {} {} ", c.network.gains.k_v, c.network.gains.k_omega) + text;
   for (const auto& p : g.points) text += fmt::format(" {} {} {}", p.x(), p.y(), p.z());
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ull;
@@ -272,7 +298,10 @@ learning::ServoGeometry learned_servo_geometry(const Scenario& s) {
 }
 
 std::string default_learned_model_path(const Scenario& s) {
-  return (learning::model_cache_dir() / fmt::format("learned-servo-{}.yml", model_key(s))).string();
+  const bool network = system_config<LearnedServoConfig>(s).type == Type::kNetwork;
+  return (learning::model_cache_dir() /
+          fmt::format("learned-servo-{}{}.yml", network ? "network-" : "", model_key(s)))
+      .string();
 }
 
 LearnedTraining train_learned_servo(const Scenario& s, const LearnedTrainOptions& o) {
@@ -286,7 +315,25 @@ LearnedTraining train_learned_servo(const Scenario& s, const LearnedTrainOptions
   t.drive = s.drive;
   t.data_progress = o.data_progress;
   t.train_progress = o.train_progress;
+  if (c.type == Type::kNetwork)
+    return learning::train_feature_change_model(learned_servo_geometry(s), t, c.network.gains);
   return learning::train_servo_model(learned_servo_geometry(s), t);
+}
+
+std::string training_report_path(const std::string& model_path) {
+  return fs::path(model_path).replace_extension(".json").string();
+}
+
+void write_training_json(const LearnedTraining& t, const std::string& model_path) {
+  nlohmann::json j = t.to_json();
+  nlohmann::json wheels = nlohmann::json::array();
+  for (std::size_t i = 0; i < std::min<std::size_t>(300, t.wheels_true.size()); ++i)
+    wheels.push_back({{"true_left", t.wheels_true[i].left},
+                      {"true_right", t.wheels_true[i].right},
+                      {"network_left", t.wheels_learned[i].left},
+                      {"network_right", t.wheels_learned[i].right}});
+  j["wheels"] = wheels;
+  io::write_text_file_atomic(training_report_path(model_path), j.dump(1));
 }
 
 std::vector<std::string> write_training_report(const LearnedTraining& t, const std::string& dir) {
@@ -355,9 +402,13 @@ learning::Mlp obtain_model(const Scenario& s, std::string& path) {
     return learning::Mlp::load(path, learning::kServoInputs, learning::kServoOutputs);
   }
   path = default_learned_model_path(s);
-  if (fs::exists(path))
+  // A cached model without its training report (cached before reports were kept) is trained
+  // again: the same seed gives the same network, and the report is what `visnav reproduce`
+  // shows of it.
+  if (fs::exists(path) && fs::exists(training_report_path(path)))
     return learning::Mlp::load(path, learning::kServoInputs, learning::kServoOutputs);
   LearnedTraining t = train_learned_servo(s, {});
+  write_training_json(t, path);
   learning::store_model(t.mlp, path);
   return std::move(t.mlp);
 }
@@ -419,6 +470,8 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
     // A named or cached model is loaded (and checked) now; a missing default model is trained
     // when the run starts (loop()), so assembling a pipeline stays cheap.
     if (!config_.model.empty() || fs::exists(default_learned_model_path(s))) make_learned();
+  } else if (config_.type == Type::kNetwork) {
+    if (!config_.model.empty() || fs::exists(default_learned_model_path(s))) make_network();
   } else {
     control::IbvsController::Options io;
     io.camera = camera::PinholeCamera(config_.assumed);
@@ -455,8 +508,19 @@ void LearnedServoPipeline::make_learned() {
   parts_.controller = std::make_unique<control::LearnedController>(lo);
 }
 
+void LearnedServoPipeline::make_network() {
+  control::FeatureChangeController::Options no = config_.network;
+  no.gains.max_v = scenario_.safety.max_v;
+  no.gains.max_omega = scenario_.safety.max_omega;
+  no.convergence_frames = config_.learned.convergence_frames;
+  no.regressor =
+      std::make_shared<learning::MlpFeatureChangeRegressor>(obtain_model(scenario_, model_path_));
+  no.desired_pixels = parts_.desired_pixels;
+  parts_.controller = std::make_unique<control::FeatureChangeController>(no);
+}
+
 Loop LearnedServoPipeline::loop() {
-  if (!parts_.controller) make_learned();
+  if (!parts_.controller) config_.type == Type::kNetwork ? make_network() : make_learned();
   return platform_.loop(sim_camera_.get(), parts_.perception.get(), parts_.controller.get(),
                         safety_.get());
 }
@@ -472,12 +536,18 @@ nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog&
       servo_checks(scenario_, run, platform_.robot().true_pose(), goal_pose());
   nlohmann::json m = common_metrics(scenario_, run, log, platform_.robot().true_pose(), goal_pose(),
                                     final_feature, checks);
-  m["learned_servo"] = {{"controller", config_.type == Type::kLearned ? "learned" : "ibvs"},
+  const char* controller = config_.type == Type::kLearned   ? "learned"
+                           : config_.type == Type::kNetwork ? "network"
+                                                            : "ibvs";
+  m["learned_servo"] = {{"controller", controller},
                         {"model", model_path_},
                         {"assumed_fx", config_.assumed.fx},
                         {"assumed_cx", config_.assumed.cx},
                         {"assumed_mount_y", config_.assumed_mount.position.y()},
                         {"assumed_mount_yaw_deg", geometry::rad2deg(config_.assumed_mount.yaw)}};
+  // The model's training report (kept beside it), for `visnav reproduce learned`.
+  if (!model_path_.empty() && fs::exists(training_report_path(model_path_)))
+    m["learned_servo"]["training"] = io::read_json_file(training_report_path(model_path_));
   if (const sim::Poster& target = world_.posters()[0]; target.motion.moving()) {
     // Tracking: the robot's position error relative to the moving target, while it moves (after
     // the approach: the last half of the motion) and when it stops.

@@ -4,7 +4,9 @@
 // points; the epipolar rotation to the goal view is removed first, then an ANN_MLP trained on the
 // camera's own (simulated) views maps the 24-value input to the posture difference, which a
 // posture law turns into (v, omega). `controller.type: ibvs` runs the analytic IBVS law on the same
-// 8 points and perception, for the comparison in docs/learned-servoing.md.
+// 8 points and perception, for the comparison in docs/learned-servoing.md; `controller.type:
+// network` the paper's own learning problem with the network as the controller
+// (control::FeatureChangeController, learning::generate_feature_change_data).
 //
 // The model: `controller.model` (a path, relative to the scenario file; `*.onnx`: a network trained
 // elsewhere, learning::OnnxGoalRegressor, else an ANN_MLP file) or, when empty, a model
@@ -17,6 +19,7 @@
 #include <string>
 
 #include "systems/runtime_names.hpp"
+#include "visnav/control/feature_change_controller.hpp"
 #include "visnav/control/learned_controller.hpp"
 #include "visnav/learning/mlp.hpp"
 #include "visnav/learning/servo_data.hpp"
@@ -37,13 +40,15 @@ struct LearnedServoConfig {
   /// scenario's (true) mount, which renders the images and on which the network is trained.
   robot::CameraMount assumed_mount;
   // controller
-  enum class Type { kLearned, kIbvs } type = Type::kLearned;
+  enum class Type { kLearned, kIbvs, kNetwork } type = Type::kLearned;
   geometry::Pose2 goal{1.8, 0.0, 0.0};
   std::string model;                            ///< resolved path; empty: the cached default model
   control::LearnedController::Options learned;  ///< regressor and desired pixels set at assembly
   double ibvs_gain = 0.5;
   double ibvs_convergence_px = 1.0;
   double ibvs_stall_time_s = 3.0;
+  /// type network (controller.network): regressor and desired pixels set at assembly
+  control::FeatureChangeController::Options network;
   // training (controller.training)
   learning::ServoDataOptions data;
   learning::MlpOptions mlp;
@@ -68,6 +73,12 @@ struct LearnedTrainOptions {
 
 using LearnedTraining = learning::ServoTraining;
 
+/// The training report kept beside a model file (MODEL.json): LearnedTraining::to_json() with
+/// up to 300 of the compared wheel-speed pairs (`wheels`: [[true left, right], [network left,
+/// right]]). Written by visnav train and by a first-use training.
+std::string training_report_path(const std::string& model_path);
+void write_training_json(const LearnedTraining& training, const std::string& model_path);
+
 /// The training report's pictures, written into `dir` (created): training-loss.svg (error (23)
 /// against epoch, training and validation, log10 scale; the kept epoch marked) and
 /// command-scatter.svg (wheel speeds from the network's estimate against those from the true
@@ -76,7 +87,8 @@ std::vector<std::string> write_training_report(const LearnedTraining& training,
                                                const std::string& dir);
 
 /// Generates the data and trains the network of a learned-servo scenario
-/// (learning::train_servo_model on its geometry and training settings).
+/// (learning::train_servo_model on its geometry and training settings;
+/// learning::train_feature_change_model for controller.type network).
 LearnedTraining train_learned_servo(const Scenario& scenario, const LearnedTrainOptions& options);
 
 /// The registry entry of system `learned-servo`.
@@ -98,6 +110,7 @@ class LearnedServoPipeline : public SimulatedPipeline {
 
  private:
   void make_learned();  // loads or trains the model, builds the learned controller
+  void make_network();  // ... the paper's network controller (type network)
 
   LearnedServoConfig config_;
   std::unique_ptr<sim::SimulatedCamera> sim_camera_;

@@ -75,3 +75,37 @@ TEST(EpipolarRotation, SignAndSizeOfTheYawToTheGoalView) {
 
 }  // namespace
 }  // namespace visnav::learning
+
+namespace visnav::learning {
+namespace {
+
+TEST(FeatureChangeData, InputIsTheFeatureChangeLabelThePostureChange) {
+  const ServoGeometry g = test_geometry();
+  ServoDataOptions o;
+  o.samples = 300;
+  o.pixel_noise = 0.0;
+  const ServoData d = generate_feature_change_data(g, o);
+  ASSERT_EQ(d.X.rows(), 300);
+  int checked = 0;
+  for (Eigen::Index i = 0; i < d.X.rows(); ++i) {
+    // Recover the desired posture from the label and check the input against both views.
+    const geometry::Pose2& pose = d.poses[static_cast<std::size_t>(i)];
+    const geometry::Pose2 desired = pose * geometry::Pose2{d.Y(i, 0), d.Y(i, 1), d.Y(i, 2)};
+    const auto now = project_servo_points(g, pose, 0);
+    const auto then = project_servo_points(g, desired, 0);
+    ASSERT_TRUE(now && then);
+    const Eigen::VectorXd change = servo_features(*then) - servo_features(*now);
+    EXPECT_LT((change - d.X.row(i).transpose()).cwiseAbs().maxCoeff(), 1e-6);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 300);
+  // Both kinds of pairs: far goals (> 0.2 m) and small motions (< 0.16 m).
+  const Eigen::ArrayXd dist = d.Y.leftCols(2).rowwise().norm().array();
+  EXPECT_GT((dist > 0.2).count(), 60);
+  EXPECT_GT((dist < 0.16).count(), 100);
+  // Same seed, same data.
+  EXPECT_EQ(generate_feature_change_data(g, o).X, d.X);
+}
+
+}  // namespace
+}  // namespace visnav::learning

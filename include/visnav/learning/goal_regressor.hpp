@@ -6,6 +6,7 @@
 #include <span>
 
 #include "visnav/camera/pinhole.hpp"
+#include "visnav/control/feature_change_controller.hpp"
 #include "visnav/control/learned_controller.hpp"
 #include "visnav/learning/mlp.hpp"
 
@@ -18,6 +19,20 @@ class MlpGoalRegressor : public control::GoalRegressor {
   explicit MlpGoalRegressor(Mlp mlp);
   geometry::Pose2 goal_in_robot(std::span<const Eigen::Vector2d> pixels) const override;
   const Mlp& mlp() const { return mlp_; }
+
+ private:
+  Mlp mlp_;
+};
+
+/// The paper's network behind control::FeatureChangeController: servo_features(desired) -
+/// servo_features(current), the differential feature change, -> Mlp -> the differential posture
+/// change (dx, dy, dtheta). Throws visnav::Error unless the network takes kServoInputs and gives
+/// kServoOutputs values.
+class MlpFeatureChangeRegressor : public control::FeatureChangeRegressor {
+ public:
+  explicit MlpFeatureChangeRegressor(Mlp mlp);
+  geometry::Pose2 posture_change(std::span<const Eigen::Vector2d> current,
+                                 std::span<const Eigen::Vector2d> desired) const override;
 
  private:
   Mlp mlp_;

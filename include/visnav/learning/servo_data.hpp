@@ -80,4 +80,17 @@ using DataProgress = std::function<void(int, int)>;
 ServoData generate_servo_data(const ServoGeometry& geometry, const ServoDataOptions& options,
                               const DataProgress& progress = {});
 
+/// The paper's learning problem (section V-A, on the Jacobian relation (16)-(18)): "changes in
+/// features points, and the differential changes in mobile robot body" over "different object
+/// posture and a desired location". Each sample is a pair of postures drawn over `options`'
+/// ranges, a current one p and a desired one p' (half of them independent draws: varied goals
+/// and object postures; half p moved by a small motion in a random direction, up to 0.15 m,
+/// 0.05 m aside and 8 deg: the differential motions near the goal). Input: the differential
+/// feature change f_d - f_c = servo_features(p') - servo_features(p), both views with pixel
+/// noise; label: the differential posture change, p' in the frame of p (dx, dy, dtheta). The
+/// goal of `geometry` only places the ranges; the network never sees it.
+ServoData generate_feature_change_data(const ServoGeometry& geometry,
+                                       const ServoDataOptions& options,
+                                       const DataProgress& progress = {});
+
 }  // namespace visnav::learning

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "visnav/control/feature_change_controller.hpp"
 #include "visnav/control/learned_controller.hpp"
 #include "visnav/learning/mlp.hpp"
 #include "visnav/learning/servo_data.hpp"
@@ -41,5 +42,13 @@ struct ServoTraining {
 
 /// Generates the data for `geometry` and trains the network.
 ServoTraining train_servo_model(const ServoGeometry& geometry, const ServoTrainingOptions& options);
+
+/// The paper's learning problem (generate_feature_change_data: differential feature changes ->
+/// differential posture changes) and its network; the comparison of commands is of (19)-(20),
+/// control::feature_change_command with `gains`, on the network's posture change against the
+/// true one (options.gains, the posture law, is not used).
+ServoTraining train_feature_change_model(const ServoGeometry& geometry,
+                                         const ServoTrainingOptions& options,
+                                         const control::FeatureChangeGains& gains);
 
 }  // namespace visnav::learning

@@ -20,10 +20,14 @@ struct PaperVariant {
 /// A figure re-made from one experiment's runs, one plot per configuration with the variants
 /// superposed: "path" (the true path from above, the paper's path figures), "series" (each of
 /// `columns` against time: the loop's diagnostics, or the truth as true_x, true_y,
-/// true_theta_deg) or "image" (columns u, v: a feature's trajectory in the image).
+/// true_theta_deg), "image" (columns u, v: a feature's trajectory in the image; the single
+/// column "points": every observed point's), or, from an array of objects in metrics.json
+/// (columns: its JSON pointer, the x field, the y fields), "curve" (log10 of each y field
+/// against x: a training curve) and "scatter" (markers; y fields paired with x fields: x, y[, x2,
+/// y2 ...]), of the first run only (the variants share what the array describes, e.g. a model).
 struct PaperFigure {
   std::string title;
-  std::string kind;  ///< "path", "series" or "image"
+  std::string kind;  ///< "path", "series", "image", "curve" or "scatter"
   std::vector<std::string> columns;
   std::string y_label;
 };

@@ -5,6 +5,7 @@
 
 namespace visnav::runtime {
 
+Paper learned_paper();
 Paper epipolar_paper();
 Paper colour_paper();
 

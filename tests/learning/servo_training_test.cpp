@@ -9,6 +9,7 @@
 
 #include "servo_test_geometry.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/learning/goal_regressor.hpp"
 #include "visnav/learning/model_cache.hpp"
 #include "visnav/learning/servo_perception.hpp"
 
@@ -91,6 +92,38 @@ TEST(ServoTraining, TrainsAndComparesTheCommandsReproducibly) {
   const ServoTraining b = train_servo_model(test_geometry(), o);
   EXPECT_EQ(a.wheel_rms, b.wheel_rms);
   EXPECT_EQ(a.result.validation_mse, b.result.validation_mse);
+}
+
+TEST(FeatureChangeTraining, LearnsTheDirectionOfAPostureChangeByBackprop) {
+  // The paper's problem: feature changes -> posture changes, backpropagation.
+  ServoTrainingOptions o;
+  o.data.samples = 1500;
+  o.mlp.method = TrainMethod::kBackprop;
+  o.mlp.hidden = {12, 12};
+  o.mlp.max_epochs = 150;
+  const control::FeatureChangeGains gains;
+  const ServoTraining t = train_feature_change_model(test_geometry(), o, gains);
+  ASSERT_GT(t.result.curve.size(), 1u);
+  EXPECT_LT(t.result.curve.back().train_mse, t.result.curve.front().train_mse);
+  EXPECT_TRUE(std::isfinite(t.wheel_rms));
+  const MlpFeatureChangeRegressor net(t.mlp);
+  const ServoGeometry g = test_geometry();
+  // 0.3 m forward and turning 10 deg left, 0.8 m behind the goal: the signs of dx and dtheta.
+  const geometry::Pose2 pose{1.0, 0.0, 0.0};
+  const auto now = project_servo_points(g, pose, 0);
+  const auto ahead = project_servo_points(g, pose * geometry::Pose2{0.3, 0.0, 0.0}, 0);
+  const auto left = project_servo_points(g, pose * geometry::Pose2{0.0, 0.0, 0.17}, 0);
+  ASSERT_TRUE(now && ahead && left);
+  const geometry::Pose2 a = net.posture_change(*now, *ahead);
+  EXPECT_GT(a.x, 0.15);
+  EXPECT_LT(std::abs(a.theta), 0.1);
+  const geometry::Pose2 l = net.posture_change(*now, *left);
+  EXPECT_GT(l.theta, 0.08);
+  EXPECT_LT(std::abs(l.x), 0.15);
+  // No change, no motion (near zero).
+  const geometry::Pose2 z = net.posture_change(*now, *now);
+  EXPECT_LT(std::abs(z.x), 0.05);
+  EXPECT_LT(std::abs(z.theta), 0.05);
 }
 
 TEST(ModelCache, FollowsTheEnvironmentAndStoresWhole) {

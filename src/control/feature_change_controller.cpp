@@ -20,8 +20,7 @@ geometry::Twist2 feature_change_command(const geometry::Pose2& change,
   geometry::Twist2 cmd{g.k_v * change.x, g.k_omega * geometry::wrap_angle(change.theta)};
   double scale = 1.0;
   if (std::abs(cmd.v) > g.max_v) scale = std::min(scale, g.max_v / std::abs(cmd.v));
-  if (std::abs(cmd.omega) > g.max_omega)
-    scale = std::min(scale, g.max_omega / std::abs(cmd.omega));
+  if (std::abs(cmd.omega) > g.max_omega) scale = std::min(scale, g.max_omega / std::abs(cmd.omega));
   cmd.v *= scale;
   cmd.omega *= scale;
   return cmd;
@@ -75,8 +74,7 @@ ControlOutput FeatureChangeController::step(const vision::Observation& obs,
     started_ = true;
   }
   frames_below_ = rms_px < options_.convergence_px ? frames_below_ + 1 : 0;
-  const geometry::Pose2 d =
-      options_.regressor->posture_change(obs.points, options_.desired_pixels);
+  const geometry::Pose2 d = options_.regressor->posture_change(obs.points, options_.desired_pixels);
   geometry::Twist2 cmd = feature_change_command(d, options_.gains);
   if (frames_below_ >= options_.convergence_frames) {
     phase_ = FeatureChangePhase::kConverged;
@@ -91,8 +89,8 @@ ControlOutput FeatureChangeController::step(const vision::Observation& obs,
   out.status = phase_ == FeatureChangePhase::kConverged ? Status::kConverged
                : phase_ == FeatureChangePhase::kStalled ? Status::kFailed
                                                         : Status::kRunning;
-  out.diagnostics = {{"feature_error_px", rms_px}, {"pred_dx", d.x},       {"pred_dy", d.y},
-                     {"pred_dtheta", d.theta},     {"v_cmd", cmd.v},       {"omega_cmd", cmd.omega}};
+  out.diagnostics = {{"feature_error_px", rms_px}, {"pred_dx", d.x}, {"pred_dy", d.y},
+                     {"pred_dtheta", d.theta},     {"v_cmd", cmd.v}, {"omega_cmd", cmd.omega}};
   return out;
 }
 

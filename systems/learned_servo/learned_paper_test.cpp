@@ -41,7 +41,8 @@ TEST(LearnedPaper, EveryExperimentRunsWithBothConfigurations) {
     }
   }
   // The paper's figure types: training curve, command errors, paths, image trajectories.
-  for (const char* k : {"curve", "scatter", "path", "image", "series"}) EXPECT_TRUE(kinds.count(k)) << k;
+  for (const char* k : {"curve", "scatter", "path", "image", "series"})
+    EXPECT_TRUE(kinds.count(k)) << k;
 }
 
 }  // namespace

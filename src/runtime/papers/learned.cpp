@@ -31,12 +31,14 @@ Paper learned_paper() {
       "Epipolar Geometry (JSCSE 3(3), SCSE'13, 2013)";
   p.doc = "docs/learned-servoing.md";
   p.configs = {
-      {"paper", {},
+      {"paper",
+       {},
        "the paper's learning problem: 24 inputs, the differential feature changes f_d - f_c of "
        "the 8 points (u, v, apparent edge) -> the differential posture change (dx, dy, dtheta), "
        "over varied postures and goals, two hidden layers, backpropagation; the network is the "
        "controller: (v, omega) = K_p (dx, dtheta), saturated (controller.type network)"},
-      {"ours", {"controller.type=learned", "controller.training.method=rprop"},
+      {"ours",
+       {"controller.type=learned", "controller.training.method=rprop"},
        "ours: the 8 points' absolute features -> the goal pose for this goal, labelled with the "
        "true pose, RPROP; the epipolar rotation first, then a posture law with the view window "
        "and the back-up (the learned-servo system's default)"}};
@@ -46,8 +48,7 @@ Paper learned_paper() {
                {"final feature error (px)", "/final/feature_error_px"}};
   const PaperFigure curve{"Training curve: error (23) against epoch",
                           "curve",
-                          {"/learned_servo/training/curve", "epoch", "train_mse",
-                           "validation_mse"},
+                          {"/learned_servo/training/curve", "epoch", "train_mse", "validation_mse"},
                           "log10 error (23), scaled outputs"};
   const PaperFigure wheels{
       "Wheel commands (rad/s): from the network's output against from the true posture change",
@@ -58,7 +59,9 @@ Paper learned_paper() {
   const PaperFigure path{"Paths from above (Fig. 7)", "path", {}, ""};
   const PaperFigure image{"Image trajectories of the 8 points (Fig. 8)", "image", {"points"}, ""};
   const PaperFigure commands{"Commands v (solid, m/s) and omega (dashed, rad/s) (Fig. 9)",
-                             "series", {"v_cmd", "omega_cmd"}, "v, omega"};
+                             "series",
+                             {"v_cmd", "omega_cmd"},
+                             "v, omega"};
   const PaperFigure error{"Feature error", "series", {"feature_error_px"}, "RMS error (px)"};
   p.experiments = {
       {"training",

@@ -3,7 +3,10 @@
 // the controller, trained by backpropagation; "ours" the goal-pose network and posture law.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "systems/learned_servo/learned_servo.hpp"
+#include "visnav/io/json_io.hpp"
 #include "visnav/runtime/reproduce.hpp"
 #include "visnav/runtime/scenario.hpp"
 
@@ -31,6 +34,11 @@ TEST(LearnedPaper, EveryExperimentRunsWithBothConfigurations) {
       if (c.name == "paper") {
         EXPECT_EQ(cfg.type, LearnedServoConfig::Type::kNetwork) << e.id;
         EXPECT_EQ(cfg.mlp.method, learning::TrainMethod::kBackprop) << e.id;
+        // `visnav train learned-servo --paper` trains exactly this model.
+        EXPECT_EQ(default_learned_model_path(s),
+                  default_learned_model_path(load_scenario(
+                      "learned-servo",
+                      {"controller.type=network", "controller.training.method=backprop"})));
       } else {
         EXPECT_EQ(cfg.type, LearnedServoConfig::Type::kLearned) << e.id;
         EXPECT_EQ(cfg.mlp.method, learning::TrainMethod::kRprop) << e.id;
@@ -43,6 +51,26 @@ TEST(LearnedPaper, EveryExperimentRunsWithBothConfigurations) {
   // The paper's figure types: training curve, command errors, paths, image trajectories.
   for (const char* k : {"curve", "scatter", "path", "image", "series"})
     EXPECT_TRUE(kinds.count(k)) << k;
+}
+
+TEST(LearnedPaper, TheTrainingReportIsKeptBesideTheModel) {
+  // The paper's problem, a small training: the report that metrics.json and the page show.
+  const Scenario s = load_scenario("paper/learned/servo", {"controller.training.max_epochs=100"});
+  LearnedTrainOptions o;
+  o.samples = 300;
+  const LearnedTraining t = train_learned_servo(s, o);
+  const auto model = std::filesystem::temp_directory_path() / "visnav_learned_paper_model.yml";
+  write_training_json(t, model.string());
+  const nlohmann::json j = io::read_json_file(training_report_path(model.string()));
+  EXPECT_EQ(training_report_path(model.string()),
+            (std::filesystem::temp_directory_path() / "visnav_learned_paper_model.json").string());
+  EXPECT_EQ(j["samples"], 300);
+  EXPECT_EQ(j["curve"].size(), t.result.curve.size());
+  EXPECT_GT(j["curve"].size(), 0u);
+  ASSERT_GT(j["wheels"].size(), 0u);
+  EXPECT_LE(j["wheels"].size(), 300u);
+  EXPECT_TRUE(j["wheels"][0]["network_left"].is_number());
+  EXPECT_DOUBLE_EQ(j["command_rms"]["wheel_radps"].get<double>(), t.wheel_rms);
 }
 
 }  // namespace

@@ -545,8 +545,9 @@ nlohmann::json LearnedServoPipeline::metrics(const RunResult& run, const RunLog&
                         {"assumed_cx", config_.assumed.cx},
                         {"assumed_mount_y", config_.assumed_mount.position.y()},
                         {"assumed_mount_yaw_deg", geometry::rad2deg(config_.assumed_mount.yaw)}};
-  // The model's training report (kept beside it), for `visnav reproduce learned`.
-  if (!model_path_.empty() && fs::exists(training_report_path(model_path_)))
+  // The model's training report (kept beside an ANN_MLP model), for `visnav reproduce learned`.
+  if (!model_path_.empty() && !learning::is_onnx_model_path(model_path_) &&
+      fs::exists(training_report_path(model_path_)))
     m["learned_servo"]["training"] = io::read_json_file(training_report_path(model_path_));
   if (const sim::Poster& target = world_.posters()[0]; target.motion.moving()) {
     // Tracking: the robot's position error relative to the moving target, while it moves (after

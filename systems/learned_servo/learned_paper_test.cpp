@@ -59,11 +59,14 @@ TEST(LearnedPaper, TheTrainingReportIsKeptBesideTheModel) {
   LearnedTrainOptions o;
   o.samples = 300;
   const LearnedTraining t = train_learned_servo(s, o);
-  const auto model = std::filesystem::temp_directory_path() / "visnav_learned_paper_model.yml";
+  // In a folder that does not exist yet, as a fresh cache.
+  const auto dir = std::filesystem::temp_directory_path() / "visnav_learned_paper_report";
+  std::filesystem::remove_all(dir);
+  const auto model = dir / "model.yml";
   write_training_json(t, model.string());
   const nlohmann::json j = io::read_json_file(training_report_path(model.string()));
   EXPECT_EQ(training_report_path(model.string()),
-            (std::filesystem::temp_directory_path() / "visnav_learned_paper_model.json").string());
+            (dir / "model.json").string());
   EXPECT_EQ(j["samples"], 300);
   EXPECT_EQ(j["curve"].size(), t.result.curve.size());
   EXPECT_GT(j["curve"].size(), 0u);

@@ -333,7 +333,10 @@ void write_training_json(const LearnedTraining& t, const std::string& model_path
                       {"network_left", t.wheels_learned[i].left},
                       {"network_right", t.wheels_learned[i].right}});
   j["wheels"] = wheels;
-  io::write_text_file_atomic(training_report_path(model_path), j.dump(1));
+  const fs::path path = training_report_path(model_path);
+  std::error_code ec;
+  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
+  io::write_text_file_atomic(path.string(), j.dump(1));
 }
 
 std::vector<std::string> write_training_report(const LearnedTraining& t, const std::string& dir) {

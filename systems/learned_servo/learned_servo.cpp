@@ -397,6 +397,14 @@ std::vector<std::string> write_training_report(const LearnedTraining& t, const s
 
 namespace {
 
+/// The cached default model and its training report are there. A model without its report
+/// (cached before reports were kept) is trained again: the same seed gives the same network,
+/// and the report is what `visnav reproduce` shows of it.
+bool cached_model_ready(const Scenario& s) {
+  const std::string path = default_learned_model_path(s);
+  return fs::exists(path) && fs::exists(training_report_path(path));
+}
+
 /// The model of a scenario: its file, or the cached default (trained now if missing).
 learning::Mlp obtain_model(const Scenario& s, std::string& path) {
   const LearnedServoConfig& c = system_config<LearnedServoConfig>(s);
@@ -405,10 +413,7 @@ learning::Mlp obtain_model(const Scenario& s, std::string& path) {
     return learning::Mlp::load(path, learning::kServoInputs, learning::kServoOutputs);
   }
   path = default_learned_model_path(s);
-  // A cached model without its training report (cached before reports were kept) is trained
-  // again: the same seed gives the same network, and the report is what `visnav reproduce`
-  // shows of it.
-  if (fs::exists(path) && fs::exists(training_report_path(path)))
+  if (cached_model_ready(s))
     return learning::Mlp::load(path, learning::kServoInputs, learning::kServoOutputs);
   LearnedTraining t = train_learned_servo(s, {});
   write_training_json(t, path);
@@ -472,9 +477,9 @@ LearnedServoPipeline::LearnedServoPipeline(const Scenario& scenario)
   if (config_.type == Type::kLearned) {
     // A named or cached model is loaded (and checked) now; a missing default model is trained
     // when the run starts (loop()), so assembling a pipeline stays cheap.
-    if (!config_.model.empty() || fs::exists(default_learned_model_path(s))) make_learned();
+    if (!config_.model.empty() || cached_model_ready(s)) make_learned();
   } else if (config_.type == Type::kNetwork) {
-    if (!config_.model.empty() || fs::exists(default_learned_model_path(s))) make_network();
+    if (!config_.model.empty() || cached_model_ready(s)) make_network();
   } else {
     control::IbvsController::Options io;
     io.camera = camera::PinholeCamera(config_.assumed);

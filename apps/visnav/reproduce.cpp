@@ -46,7 +46,9 @@ const bool registered = register_command(14, [](CLI::App& app) -> Runner {
   auto a = std::make_shared<ReproduceArgs>();
   auto* sub = app.add_subcommand(
       "reproduce", "Run a paper's experiments as the paper ran them and ours: one HTML page each");
-  sub->add_option("paper", a->paper, "Paper (colour, epipolar) or all (default)");
+  std::string ids;
+  for (const auto& p : runtime::papers()) ids += (ids.empty() ? "" : ", ") + p.id;
+  sub->add_option("paper", a->paper, "Paper (" + ids + ") or all (default)");
   sub->add_option("--out", a->out, "Folder for <paper>.html and <paper>.json (default reproduce)");
   sub->add_flag("--quick", a->quick, "Only a few variants of each figure (CI)");
   sub->add_option("--jobs", a->jobs, "Runs in parallel (default: all hardware threads)");

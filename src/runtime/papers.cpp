@@ -7,7 +7,7 @@
 namespace visnav::runtime {
 
 const std::vector<Paper>& papers() {
-  static const std::vector<Paper> all{learned_paper(), colour_paper(), epipolar_paper()};
+  static const std::vector<Paper> all{learned_paper(), epipolar_paper(), colour_paper()};
   return all;
 }
 

@@ -307,6 +307,13 @@ bool GridPlanner::search(const Costmap& map, int sr, int sc, int gr, int gc, int
     ++queued;
   };
 
+  // u / cols as a multiply by ceil(2^64 / cols) and a shift, exact while u cols < 2^64 (always
+  // here): a division per expansion was a measurable share of the search.
+  __extension__ using U128 = unsigned __int128;
+  const U128 magic = ((U128{1} << 64) + cols - 1) / cols;
+  auto row_of = [magic](std::int32_t u) {
+    return static_cast<int>((static_cast<U128>(static_cast<std::uint32_t>(u)) * magic) >> 64);
+  };
   const std::int32_t start_index = sr * cols + sc, goal_index = gr * cols + gc;
   nodes_[start_index] = {0.0, -1, seen};
   current = static_cast<std::int64_t>(heuristic(sr, sc) * inv_width);
@@ -320,9 +327,20 @@ bool GridPlanner::search(const Costmap& map, int sr, int sc, int gr, int gc, int
     const std::int32_t u = bucket->back();
     bucket->pop_back();
     --queued;
+    // The next pop is most often the new back of this bucket: fetch its neighbourhood's records
+    // now, while this one is expanded (the records are megabytes: a visit is a cache miss).
+    if (!bucket->empty()) {
+      const std::int32_t next = bucket->back();
+      for (const std::int32_t row : {next - cols, next, next + cols}) {
+        if (row - 1 >= 0 && static_cast<std::size_t>(row + 1) < n) {
+          __builtin_prefetch(&nodes_[row - 1]);
+          __builtin_prefetch(&nodes_[row + 1]);
+        }
+      }
+    }
     Node& node = nodes_[u];
     if (node.state == closed) continue;  // a stale entry: expanded with a better g already
-    const int r = u / cols, c = u % cols;
+    const int r = row_of(u), c = u - r * cols;
     if (node.g + heuristic(r, c) >= goal_g) continue;
     node.state = closed;
     ++expanded;

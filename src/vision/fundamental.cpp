@@ -63,16 +63,12 @@ std::optional<Eigen::Matrix3d> eight_point(std::span<const Eigen::Vector2d> x1,
   if (n < 8 || x2.size() != n || (!weights.empty() && weights.size() != n)) return std::nullopt;
   const Eigen::Matrix3d T1 = normalising_transform(x1), T2 = normalising_transform(x2);
   // Normal equations A^T W A: 9x9 whatever n, so the cost is linear in n.
-  // Only the upper triangle is accumulated (the solver reads no other); zero weights are skipped
-  // (a reweighted fit passes every point).
   Eigen::Matrix<double, 9, 9> AtA = Eigen::Matrix<double, 9, 9>::Zero();
   for (std::size_t i = 0; i < n; ++i) {
+    const auto r = epipolar_row(apply(T1, x1[i]), apply(T2, x2[i]));
     const double w = weights.empty() ? 1.0 : weights[i];
-    if (w == 0.0) continue;
-    const Eigen::Matrix<double, 9, 1> r = epipolar_row(apply(T1, x1[i]), apply(T2, x2[i])).transpose();
-    AtA.selfadjointView<Eigen::Upper>().rankUpdate(r, w);
+    AtA.noalias() += w * r.transpose() * r;
   }
-  AtA.triangularView<Eigen::StrictlyLower>() = AtA.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(AtA);
   if (eig.info() != Eigen::Success) return std::nullopt;
   const auto ev = eig.eigenvalues();

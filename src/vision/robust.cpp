@@ -23,11 +23,6 @@ using Models = std::array<Eigen::Matrix3d, kMaxSolutions>;
 
 struct FundamentalProblem {
   static constexpr int kSample = 7;
-  // The adaptive count assumes every all-inlier sample leads to the optimum; 7-point models
-  // from 1 px noise often do not (the observation behind LO-RANSAC), and stopping at the ~80
-  // samples it asks for at 30 % outliers left models missing 5 % of the inliers (docs/two-view.md).
-  static constexpr int kMinSamples = 150;
-  static constexpr bool kReweightedLo = true;  // LO by fit_reweighted from sample records
   static constexpr int kCodim = 1;
   static constexpr double kChi2 = 3.841;  // chi2_0.95 with 1 DOF
   std::span<const Eigen::Vector2d> x1, x2;
@@ -78,34 +73,13 @@ struct FundamentalProblem {
       out[i] = r * r / g;
     }
   }
-  // One step of the local optimisation as iteratively reweighted least squares on MAPSAC's own
-  // cost: the points whose Sampson error under F is below the MAP bound (e^2 < t2, where the
-  // cost is quadratic) enter the weighted 8-point with weight 1 / g, g the Sampson normaliser
-  // (r^2 / g is the Sampson error), so the algebraic fit approximates the bounded Sampson cost.
-  std::optional<Eigen::Matrix3d> fit_reweighted(const Eigen::Matrix3d& F, double t2,
-                                                std::vector<double>& w) const {
-    const std::size_t n = x1.size();
-    w.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a0 = F(0, 0) * ax[i] + F(0, 1) * ay[i] + F(0, 2);
-      const double a1 = F(1, 0) * ax[i] + F(1, 1) * ay[i] + F(1, 2);
-      const double a2 = F(2, 0) * ax[i] + F(2, 1) * ay[i] + F(2, 2);
-      const double b0 = F(0, 0) * bx[i] + F(1, 0) * by[i] + F(2, 0);
-      const double b1 = F(0, 1) * bx[i] + F(1, 1) * by[i] + F(2, 1);
-      const double r = bx[i] * a0 + by[i] * a1 + a2;
-      const double g = a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1 + 1e-300;
-      w[i] = r * r < t2 * g ? 1.0 / g : 0.0;
-    }
-    return eight_point(x1, x2, w);
-  }
   double tukey_c = 0.0;
   Eigen::Matrix3d refine(const Eigen::Matrix3d& M, std::span<const Eigen::Vector2d> a,
                          std::span<const Eigen::Vector2d> b) const {
     SampsonRefineOptions o;
     o.tukey_c_px = tukey_c;
-    // Cost decreases below 1e-5 move the epipoles by far less than their noise (1e-6 measured
-    // 0.1-0.4 px better medians at 15 % more time, docs/two-view.md).
-    o.min_relative_decrease = 1e-5;
+    // Cost decreases below 1e-6 move the epipoles by far less than their noise.
+    o.min_relative_decrease = 1e-6;
     return refine_fundamental_sampson(M, a, b, o);
   }
   bool degenerate_sample(const int*) const { return false; }  // rank test inside the solver
@@ -120,8 +94,6 @@ inline bool collinear3(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
 
 struct HomographyProblem {
   static constexpr int kSample = 4;
-  static constexpr int kMinSamples = 0;
-  static constexpr bool kReweightedLo = false;
   static constexpr int kCodim = 2;
   static constexpr double kChi2 = 5.991;
   std::span<const Eigen::Vector2d> x1, x2;
@@ -168,8 +140,6 @@ struct HomographyProblem {
 
 struct PlanarProblem {
   static constexpr int kSample = 3;
-  static constexpr int kMinSamples = 0;
-  static constexpr bool kReweightedLo = false;
   static constexpr int kCodim = 1;
   static constexpr double kChi2 = 3.841;
   std::span<const Eigen::Vector2d> x1, x2;
@@ -277,10 +247,6 @@ struct RobustSearch {
   std::vector<double> e2buf;
   Eigen::Matrix3d best = Eigen::Matrix3d::Zero();
   double best_cost = std::numeric_limits<double>::infinity();
-  Eigen::Matrix3d best_sample = Eigen::Matrix3d::Zero();  // the best minimal-sample model
-  double best_sample_cost = std::numeric_limits<double>::infinity();
-  std::vector<double> lo_weights;
-
   int best_inliers = 0;
   bool have = false;
 
@@ -376,28 +342,13 @@ struct RobustSearch {
     best_cost = score(ev, std::numeric_limits<double>::infinity(), &best_inliers);
   }
 
-  // LO-RANSAC (Chum, Matas and Kittler, "Locally optimized RANSAC", DAGM 2003): least squares
-  // on the inliers of a new best, repeated while it improves (H, planar F).
+  // LO-RANSAC: least squares on the inliers of a new best, repeated while it improves.
   void local_optimise() {
     for (int it = 0; it < 4; ++it) {
       gather_inliers(best, sc.mask_t2);
       if (static_cast<int>(in1.size()) <= m) return;
       const auto M = P.fit(in1, in2);
       if (!M || !consider(*M)) return;
-    }
-  }
-
-  // The general F's local optimisation from a sample record `start`: the reweighted 8-point on
-  // MAPSAC's bounded cost, iterated (the iterated least squares of LO+, Lebeda, Matas and Chum,
-  // "Fixing the locally optimized RANSAC", BMVC 2012), each refit scored, the best kept. The
-  // first refit may trail the best and still lead to it; later ones stop when one does not help.
-  void local_optimise_reweighted(const Eigen::Matrix3d& start) {
-    Eigen::Matrix3d current = start;
-    for (int it = 0; it < 8; ++it) {
-      const auto M = P.fit_reweighted(current, sc.mask_t2, lo_weights);
-      if (!M) return;
-      if (!consider(*M) && it > 0) return;
-      current = *M;
     }
   }
 
@@ -417,8 +368,7 @@ struct RobustSearch {
     std::array<int, m> idx{};
     int needed = opt.max_iterations;
     int it = 0;
-    const int min_iterations = std::max(opt.min_iterations, Problem::kMinSamples);
-    for (; it < std::min(needed, opt.max_iterations) || it < min_iterations; ++it) {
+    for (; it < std::min(needed, opt.max_iterations) || it < opt.min_iterations; ++it) {
       if (it >= opt.max_iterations) break;
       int pool = static_cast<int>(n);
       if (prosac) {
@@ -437,23 +387,9 @@ struct RobustSearch {
       }
       if (P.degenerate_sample(idx.data())) continue;
       const int ns = P.minimal(idx.data(), models);
-      if constexpr (Problem::kReweightedLo) {
-        // A new record among the sample models (not against the best after LO, which a raw
-        // sample model rarely beats) triggers the LO: a first LO that settled in a poor fit
-        // cannot lock out a later, better sample.
-        int record = -1;
-        for (int s = 0; s < ns; ++s) {
-          if (!models[s].allFinite()) continue;
-          int count = 0;
-          const double c = score(Eval(models[s]), best_sample_cost, &count);
-          if (c < best_sample_cost) best_sample_cost = c, best_sample = models[s], record = s;
-        }
-        if (record >= 0) needed = after_new_record(consider(models[record]), local_optimisations);
-      } else {
-        bool improved = false;
-        for (int s = 0; s < ns; ++s) improved |= consider(models[s]);
-        if (improved) needed = after_new_best(local_optimisations);
-      }
+      bool improved = false;
+      for (int s = 0; s < ns; ++s) improved |= consider(models[s]);
+      if (improved) needed = after_new_best(local_optimisations);
     }
     return it;
   }
@@ -468,24 +404,6 @@ struct RobustSearch {
     if (opt.local_optimisation && local_optimisations < 10) {
       ++local_optimisations;
       local_optimise();
-    }
-    return required_iterations(static_cast<double>(best_inliers) / n, m, opt.confidence,
-                               opt.max_iterations);
-  }
-
-  // The same for a new sample record (a new best too if `global`; MAPSAC's new bound then
-  // rescores the record as well).
-  int after_new_record(bool global, int& local_optimisations) {
-    if (global && opt.method == RobustMethod::kMapsac) {
-      refresh_gamma(best);
-      rescore_best();
-      int count = 0;
-      best_sample_cost =
-          score(Eval(best_sample), std::numeric_limits<double>::infinity(), &count);
-    }
-    if (opt.local_optimisation && local_optimisations < 10) {
-      ++local_optimisations;
-      local_optimise_reweighted(best_sample);
     }
     return required_iterations(static_cast<double>(best_inliers) / n, m, opt.confidence,
                                opt.max_iterations);

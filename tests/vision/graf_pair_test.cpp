@@ -84,10 +84,9 @@ TEST(GrafPair, HomographyAgainstPublishedTruthAndFindHomography) {
   EXPECT_EQ(g.model[0], TwoViewModel::kFundamental);
   EXPECT_EQ(g.model[1], TwoViewModel::kFundamental);
   EXPECT_EQ(g.model[2], TwoViewModel::kFundamental);
-  // The diagnosis itself: F's residual implies less than the true plane's noise (0.600 vs
-  // 0.727 px measured since F's reweighted LO, 2026-12-24; below 0.8x before it), and most of
+  // The diagnosis itself: F's residual implies two thirds of the true plane's noise, and most of
   // the residual lies along F's epipolar lines.
-  EXPECT_LT(sigma_f, 0.9 * sigma_t);
+  EXPECT_LT(sigma_f, 0.8 * sigma_t);
   EXPECT_GT(along / total, 0.65);
 }
 

@@ -1,4 +1,4 @@
-// `visnav bench`'s "goals" object: issue 15's goals table, each goal's measured value, its
+// `visnav bench`'s "goals" object: the goals of issues 15 and 26, each goal's measured value, its
 // target and their ratio, read from the other sections' results of the same run (so the ratios
 // share one machine state). A goal whose section did not measure it (quick mode) has value null.
 #include <algorithm>
@@ -102,7 +102,9 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
     const std::string sec = fmt::format("/two_view/matches_{}/", n);
     g[fmt::format("mapsac_time_{}", n)] =
         goal(fmt::format("MAPSAC time / USAC_MAGSAC's, {} matches", n),
-             number_at(s, sec + "mapsac/time_ratio_vs_usac_magsac"), 0.33, B::kAtMost, "x");
+             number_at(s, sec + "mapsac/time_ratio_vs_usac_magsac"), 1.0, B::kAtMost, "x");
+    // Issue 26's goal is "faster than USAC_MAGSAC" (<= 1); its stretch, 3x faster, was issue
+    // 15's goal (0.33).
     g[fmt::format("mapsac_epipole_{}", n)] =
         goal(fmt::format("MAPSAC epipole error / USAC_MAGSAC's, {} matches", n),
              ratio_of(number_at(s, sec + "mapsac/epipole_error_px"),
@@ -158,7 +160,7 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
 }
 
 void print_goals(const nlohmann::json& goals) {
-  std::cout << "goals (issue 15; ratio = value / goal):\n";
+  std::cout << "goals (issues 15 and 26; ratio = value / goal):\n";
   for (const auto& [id, g] : goals.items()) {
     const std::string value =
         g["value"].is_null() ? "not measured" : fmt::format("{:.4g}", g["value"].get<double>());

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <opencv2/imgcodecs.hpp>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -13,6 +14,7 @@
 
 #include "visnav/core/error.hpp"
 #include "visnav/geometry/pose2.hpp"
+#include "visnav/io/base64.hpp"
 #include "visnav/io/json_io.hpp"
 #include "visnav/io/svg_plot.hpp"
 #include "visnav/runtime/run_scenario.hpp"
@@ -31,10 +33,43 @@ struct Job {
   const PaperConfig* config;
 };
 
+/// The camera's frames of one run, evenly thinned to at most kKept while the run goes on (the
+/// run's length is not known in advance), plus its last frame: the "frames" figures' source.
+class FrameStrip {
+ public:
+  void add(double t, const cv::Mat& image) {
+    last_ = {t, image.clone()};
+    if (seen_++ % stride_) return;
+    kept_.push_back(last_);
+    if (kept_.size() < kKept) return;
+    for (std::size_t i = 0; 2 * i < kept_.size(); ++i) kept_[i] = kept_[2 * i];
+    kept_.resize((kept_.size() + 1) / 2);
+    stride_ *= 2;
+  }
+  /// `n` frames evenly spaced from the first to the last (fewer if the run had fewer).
+  std::vector<std::pair<double, cv::Mat>> pick(std::size_t n) const {
+    std::vector<std::pair<double, cv::Mat>> all = kept_, out;
+    if (!last_.second.empty() && (all.empty() || all.back().first < last_.first))
+      all.push_back(last_);
+    if (all.empty() || n == 0) return out;
+    n = std::min(n, all.size());
+    for (std::size_t k = 0; k < n; ++k)
+      out.push_back(all[n == 1 ? all.size() - 1 : k * (all.size() - 1) / (n - 1)]);
+    return out;
+  }
+
+ private:
+  static constexpr std::size_t kKept = 64;
+  std::vector<std::pair<double, cv::Mat>> kept_;
+  std::pair<double, cv::Mat> last_;
+  std::size_t seen_ = 0, stride_ = 1;
+};
+
 struct Done {
   json row;
   Series series;
   json arrays;  ///< metrics.json arrays the "curve" and "scatter" figures ask for, by pointer
+  FrameStrip frames;  ///< the camera's frames, when a "frames" figure asks for them
 };
 
 bool from_metrics(const PaperFigure& f) { return f.kind == "curve" || f.kind == "scatter"; }
@@ -50,8 +85,11 @@ Done run_job(const Paper& paper, const Job& job) {
   std::vector<std::string> overrides = job.config->overrides;
   overrides.insert(overrides.end(), job.variant->overrides.begin(), job.variant->overrides.end());
   std::set<std::string> wanted;
-  for (const auto& f : e.figures)
-    if (!from_metrics(f)) wanted.insert(f.columns.begin(), f.columns.end());
+  bool want_frames = false;
+  for (const auto& f : e.figures) {
+    want_frames = want_frames || f.kind == "frames";
+    if (!from_metrics(f) && f.kind != "frames") wanted.insert(f.columns.begin(), f.columns.end());
+  }
   Done d;
   d.row = {{"experiment", e.id}, {"variant", job.variant->label}, {"config", job.config->name},
            {"paper", e.paper}};
@@ -78,6 +116,7 @@ Done run_job(const Paper& paper, const Job& job) {
           append(d.series, fmt::format("point{}_v", i), r.observation->points[i].y(), step);
         }
       if (r.control) take(r.control->diagnostics);
+      if (want_frames && r.frame && !r.frame->image.empty()) d.frames.add(r.t, r.frame->image);
       ++step;
     };
     const RunScenarioResult result = run_scenario(s, o);
@@ -199,6 +238,24 @@ std::string figure_svg(const PaperFigure& f, const PaperConfig& config,
   return plot.to_svg();
 }
 
+/// A "frames" figure: `columns[0]` frames of the configuration's first run, evenly spaced in
+/// time, as inline JPEG images with their times.
+std::string frames_html(const PaperFigure& f, const PaperConfig& config, const Done& run) {
+  const std::size_t n = f.columns.empty() ? 4 : std::stoul(f.columns[0]);
+  std::string h = fmt::format("<div class=\"figure frames\"><p><b>{} ({}, {})</b></p>",
+                              io::xml_escape(f.title), io::xml_escape(config.name),
+                              io::xml_escape(run.row["variant"].get<std::string>()));
+  for (const auto& [t, image] : run.frames.pick(n)) {
+    std::vector<unsigned char> jpeg;
+    cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
+    h += fmt::format(
+        "<figure style=\"display:inline-block;margin:2px\"><img src=\"data:image/jpeg;base64,{}\" "
+        "alt=\"frame at {:.1f} s\"><figcaption>t = {:.1f} s</figcaption></figure>",
+        io::base64_encode({reinterpret_cast<const char*>(jpeg.data()), jpeg.size()}), t, t);
+  }
+  return h + "</div>\n";
+}
+
 std::string page_html(const Paper& paper, const std::vector<Done>& done, bool quick) {
   std::string h;
   h += "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" +
@@ -249,7 +306,9 @@ std::string page_html(const Paper& paper, const std::vector<Done>& done, bool qu
         std::vector<const Done*> runs;
         for (const auto& d : done)
           if (d.row["experiment"] == e.id && d.row["config"] == c.name) runs.push_back(&d);
-        if (!runs.empty()) h += "<div class=\"figure\">" + figure_svg(f, c, runs) + "</div>\n";
+        if (runs.empty()) continue;
+        h += f.kind == "frames" ? frames_html(f, c, *runs[0])
+                                : "<div class=\"figure\">" + figure_svg(f, c, runs) + "</div>\n";
       }
     h += "</div>\n";
   }

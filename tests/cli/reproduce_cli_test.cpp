@@ -48,6 +48,14 @@ TEST(ReproduceCli, QuickEpipolarPageHasEveryRowAndFigure) {
       EXPECT_GE(count(html, f.title + " ("), static_cast<int>(paper.configs.size())) << f.title;
   }
   ASSERT_EQ(rows.size(), expected_rows);
+  // Image-sequence figures ("frames", Fig. 11): that many camera frames per configuration.
+  int frames = 0;
+  for (const auto& e : paper.experiments)
+    for (const auto& f : e.figures)
+      if (f.kind == "frames")
+        frames += std::stoi(f.columns.at(0)) * static_cast<int>(paper.configs.size());
+  EXPECT_GT(frames, 0);
+  EXPECT_EQ(count(html, "<img src=\"data:image/jpeg;base64,"), frames);
   for (const auto& row : rows) {
     EXPECT_NE(row["status"], "error") << row.dump();
     EXPECT_TRUE(row["position_error_m"].is_number()) << row.dump();

@@ -24,10 +24,12 @@ struct PaperVariant {
 /// column "points": every observed point's), or, from an array of objects in metrics.json
 /// (columns: its JSON pointer, the x field, the y fields), "curve" (log10 of each y field
 /// against x: a training curve) and "scatter" (markers; y fields paired with x fields: x, y[, x2,
-/// y2 ...]), of the first run only (the variants share what the array describes, e.g. a model).
+/// y2 ...]), of the first run only (the variants share what the array describes, e.g. a model);
+/// or "frames" (columns: the number of frames; the camera's frames of each configuration's first
+/// run, evenly spaced in time from the first to the last: an image sequence figure).
 struct PaperFigure {
   std::string title;
-  std::string kind;  ///< "path", "series", "image", "curve" or "scatter"
+  std::string kind;  ///< "path", "series", "image", "curve", "scatter" or "frames"
   std::vector<std::string> columns;
   std::string y_label;
 };

@@ -97,7 +97,8 @@ Paper epipolar_paper() {
          {"true_y", "true_x", "true_theta_deg"}, "y, x (m), heading (deg)"},
         path,
         epipoles,
-        {"Matches per step (Fig. 12 f)", "series", {"matches"}, "matches"}}}};
+        {"Matches per step (Fig. 12 f)", "series", {"matches"}, "matches"},
+        {"Image sequence (Fig. 11)", "frames", {"5"}, ""}}}};
   p.deviations = {
       "The simulation's random points: ours lie on five textured planes 4-16 m behind the goal "
       "(the paper does not say where its points are).",
@@ -113,8 +114,8 @@ Paper epipolar_paper() {
       "Harris-Laplace is our implementation (Debian's OpenCV has no xfeatures2d). In the real "
       "setup's room it yields 11-18 mutual matches per frame where SIFT yields 110-125: the "
       "paper's detector is the weak part here (issue 26).",
-      "Fig. 11 (the image sequence) is not re-made on this page: `visnav run "
-      "paper/epipolar/real` writes report.html with the camera's frames."};
+      "Fig. 11 (the real experiment's image sequence) is made of our rendered frames of the "
+      "same setup, five evenly spaced from the start to the end of each configuration's run."};
   p.demo =
       "`make demo` runs the built-in default scenario, epipolar-homing with ours (image mode, "
       "the last metre from the feature scale): the paper's ending stops where the epipoles "

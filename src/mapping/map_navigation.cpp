@@ -39,19 +39,36 @@ LocaliseResult VisualMapPerception::localise_elsewhere(const vision::Features& f
   std::sort(order.begin(), order.end());
   for (const auto& [rank, node] : order) {
     LocaliseResult fix = localise_in_node(map_, node, f, options_.localise);
-    if (!fix.ok) continue;
-    if (!last_fix_) {
-      // Not yet under way: start the route from the node that localises.
-      std::vector<int> route =
-          shortest_node_path(map_, node, options_.goal_node, options_.hop_cost_m);
-      if (route.empty()) continue;
-      route_ = std::move(route);
-      route_index_ = 0;
-      start_node_ = node;
-    }
-    return fix;
+    if (fix.ok && (last_fix_ || start_route_at(node))) return fix;
   }
+  if (last_fix_ || !options_.pool_nodes) return {};
+  std::vector<int> recognised;
+  for (int i = 0; i < static_cast<int>(map_.nodes.size()); ++i)
+    if (retrieval_inliers_[i] >= options_.retrieval_min_inliers) recognised.push_back(i);
+  if (recognised.size() < 2) return {};
+  LocaliseResult fix = localise_in_nodes(map_, recognised, f, options_.localise);
+  if (!fix.ok) return {};
+  // The route starts at the recognised node nearest the fix (1 m ~ 30 deg, as above).
+  std::vector<std::pair<double, int>> near;
+  for (const int i : recognised) {
+    const geometry::Pose2& n = map_.nodes[i].pose;
+    near.emplace_back(geometry::position_distance(n, fix.pose) +
+                          geometry::heading_distance(n, fix.pose) / (M_PI / 6.0),
+                      i);
+  }
+  std::sort(near.begin(), near.end());
+  for (const auto& [rank, node] : near)
+    if (start_route_at(node)) return fix;
   return {};
+}
+
+bool VisualMapPerception::start_route_at(int node) {
+  std::vector<int> route = shortest_node_path(map_, node, options_.goal_node, options_.hop_cost_m);
+  if (route.empty()) return false;
+  route_ = std::move(route);
+  route_index_ = 0;
+  start_node_ = node;
+  return true;
 }
 
 vision::Observation VisualMapPerception::process(const camera::Frame& frame) {

@@ -340,11 +340,15 @@ std::vector<int> shortest_node_path(const VisualMap& map, int from, int to, doub
   return path;
 }
 
-LocaliseResult localise_in_node(const VisualMap& map, int node, const vision::Features& current,
-                                const LocaliseOptions& options) {
-  LocaliseResult r;
+namespace {
+
+/// The 3-D (map frame) to 2-D (current image) pairs of `current`'s matches to node `node`'s
+/// triangulated features, appended to `object` / `image`.
+void gather_pairs(const VisualMap& map, int node, const vision::Features& current,
+                  const LocaliseOptions& options, std::vector<cv::Point3d>& object,
+                  std::vector<cv::Point2d>& image) {
   const MapNode& n = map.nodes.at(static_cast<std::size_t>(node));
-  if (current.descriptors.empty() || n.descriptors.empty()) return r;
+  if (current.descriptors.empty() || n.descriptors.empty()) return;
   std::vector<int> rows;  // node feature of each matched row (all, or the triangulated)
   cv::Mat descriptors = n.descriptors;
   if (options.triangulated_only) {
@@ -352,12 +356,10 @@ LocaliseResult localise_in_node(const VisualMap& map, int node, const vision::Fe
       if (finite(n.points[i])) rows.push_back(i);
     descriptors = cv::Mat(static_cast<int>(rows.size()), n.descriptors.cols, n.descriptors.type());
     for (int i = 0; i < descriptors.rows; ++i) n.descriptors.row(rows[i]).copyTo(descriptors.row(i));
-    if (descriptors.empty()) return r;
+    if (descriptors.empty()) return;
   }
   const auto matches =
       vision::match_descriptors(current.descriptors, descriptors, options.matching);
-  std::vector<cv::Point3d> object;
-  std::vector<cv::Point2d> image;
   for (const auto& m : matches) {
     const Eigen::Vector3d& p = n.points[rows.empty() ? m.index2 : rows[m.index2]];
     if (!finite(p)) continue;
@@ -365,6 +367,22 @@ LocaliseResult localise_in_node(const VisualMap& map, int node, const vision::Fe
     const auto& kp = current.keypoints[m.index1].pt;
     image.emplace_back(kp.x, kp.y);
   }
+}
+
+}  // namespace
+
+LocaliseResult localise_in_node(const VisualMap& map, int node, const vision::Features& current,
+                                const LocaliseOptions& options) {
+  const int nodes[] = {node};
+  return localise_in_nodes(map, nodes, current, options);
+}
+
+LocaliseResult localise_in_nodes(const VisualMap& map, std::span<const int> nodes,
+                                 const vision::Features& current, const LocaliseOptions& options) {
+  LocaliseResult r;
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (const int node : nodes) gather_pairs(map, node, current, options, object, image);
   r.matches = static_cast<int>(object.size());
   if (r.matches < std::max(options.min_inliers, 6)) return r;
   options.outliers.apply(image);

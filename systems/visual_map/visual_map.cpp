@@ -100,7 +100,10 @@ const ConfigTable<mapping::MapNavigationOptions>& navigation_keys() {
               "triangulated_only", [](N& n) -> bool& { return n.localise.triangulated_only; },
               "PnP matches only the node's triangulated features")
           .flag("fallback_nodes", &N::fallback_nodes,
-                "when the target and the node just left do not localise, try the other nodes");
+                "when the target and the node just left do not localise, try the other nodes")
+          .flag("pool_nodes", &N::pool_nodes,
+                "before the first fix, when no recognised node localises alone: one PnP over "
+                "the pairs of all recognised nodes");
   return t;
 }
 

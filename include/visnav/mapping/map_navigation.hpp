@@ -33,6 +33,10 @@ struct MapNavigationOptions {
   /// triangulated features may be too few from here); after it every node, nearest to the last
   /// fix first (the view may have turned away from the route's nodes between two of them).
   bool fallback_nodes = true;
+  /// Before the first fix, when no recognised node localises the image alone: pool the PnP
+  /// pairs of all the recognised nodes into one RANSAC, and start the route at the node nearest
+  /// the fix (a kidnapped view overlapping two nodes a little each, or with wrong matches).
+  bool pool_nodes = true;
 };
 
 /// The payload of the loop's Observation.
@@ -73,6 +77,8 @@ class VisualMapPerception : public vision::Perception {
   std::optional<geometry::Pose2> last_fix_;
   /// The fallback (see MapNavigationOptions::fallback_nodes): a fix from another node, or none.
   LocaliseResult localise_elsewhere(const vision::Features& f);
+  /// Not yet under way: the route from `node` to the goal node (false if there is none).
+  bool start_route_at(int node);
 };
 
 }  // namespace visnav::mapping

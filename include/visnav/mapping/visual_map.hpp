@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -108,6 +109,10 @@ struct LocaliseResult {
 };
 LocaliseResult localise_in_node(const VisualMap& map, int node, const vision::Features& current,
                                 const LocaliseOptions& options);
+/// The same with the pairs of several nodes pooled into one RANSAC (all nodes share the map
+/// frame): a view that overlaps each node too little for `min_inliers` may overlap them together.
+LocaliseResult localise_in_nodes(const VisualMap& map, std::span<const int> nodes,
+                                 const vision::Features& current, const LocaliseOptions& options);
 
 /// The exploration (the paper's steps 1-6): each frame with its odometry pose is matched to the
 /// last node; when the overlap (geometric inliers / the last node's features) drops below

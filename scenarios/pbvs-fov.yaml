@@ -15,7 +15,7 @@ sweep:                # the starts a user would try: `visnav sweep pbvs-fov` dra
   y: [0.6, 1.6]
   theta_deg: [-25, -5]
   starts: 200
-  why: "the paper's first experiment's start region, every feature in view (docs/pbvs-fov.md)"
+  why: "ours (the paper defines no start region): around its first experiment's start, every feature in view (docs/pbvs-fov.md)"
 world:
   floor_texture: checker
   walls: true

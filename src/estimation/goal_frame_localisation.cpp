@@ -1,5 +1,7 @@
 #include "visnav/estimation/goal_frame_localisation.hpp"
 
+#include <algorithm>
+
 #include "visnav/core/error.hpp"
 #include "visnav/estimation/known_height.hpp"
 
@@ -24,6 +26,7 @@ GoalFrameLocalisation::GoalFrameLocalisation(
     require(p.has_value(), "scenario '{}': feature {} at the camera's height gives no depth",
             scenario, i);
     initial.push_back({p->head<2>(), heights[i]});
+    goal_points_.push_back(p->head<2>());
   }
   ekf_.emplace(options, Pose2{}, initial);
   ekf_->update_from_goal(goal_pixels);
@@ -62,6 +65,23 @@ Estimate GoalFrameLocalisation::estimate(const std::vector<std::optional<Eigen::
   sample.covariance = ekf_->pose_covariance();
   sample.truth = world_T_goal_.inverse() * truth;
   sample.nees = pose_nees(sample.estimate, sample.covariance, sample.truth);
+  if (seen) {
+    std::vector<Eigen::Vector2d> goal_points, robot_points;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!pixels[i]) continue;
+      const auto p = point_at_known_height(ekf_->options().camera, ekf_->options().robot_T_camera,
+                                           *pixels[i], heights_[i]);
+      if (!p) continue;
+      goal_points.push_back(goal_points_[i]);
+      robot_points.push_back(p->head<2>());
+    }
+    if (robot_points.size() >= 4) {
+      try {
+        sample.least_squares = localise_least_squares(goal_points, robot_points).pose;
+      } catch (const Error&) {  // degenerate pixels: this frame has no least squares (logged only)
+      }
+    }
+  }
   log_.push_back(sample);
 
   Estimate e;
@@ -79,13 +99,27 @@ nlohmann::json GoalFrameLocalisation::metrics() const {
   double nees_sum = 0.0;
   for (const auto& s : log_) nees_sum += s.nees;
   const Sample* last = log_.empty() ? nullptr : &log_.back();
+  std::vector<double> ekf_errors, ls_errors;
+  for (const auto& s : log_) {
+    ekf_errors.push_back(geometry::position_distance(s.estimate, s.truth));
+    if (s.least_squares)
+      ls_errors.push_back(geometry::position_distance(*s.least_squares, s.truth));
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return nlohmann::json(nullptr);
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return nlohmann::json(v[v.size() / 2]);
+  };
   return {{"nees_mean",
            log_.empty() ? nlohmann::json(nullptr) : nlohmann::json(nees_sum / log_.size())},
           {"updates", log_.size()},
           {"gated", gated_},
           {"final_position_error_m",
            last ? nlohmann::json(geometry::position_distance(last->estimate, last->truth))
-                : nlohmann::json(nullptr)}};
+                : nlohmann::json(nullptr)},
+          {"position_error_median_m", median(ekf_errors)},
+          {"least_squares_position_error_median_m", median(ls_errors)},
+          {"least_squares_frames", ls_errors.size()}};
 }
 
 }  // namespace visnav::estimation

@@ -45,6 +45,8 @@ void append(Series& s, const std::string& name, double value, std::size_t step) 
 Done run_job(const Paper& paper, const Job& job) {
   const PaperExperiment& e = *job.experiment;
   std::vector<std::string> overrides = job.config->overrides;
+  if (const auto it = e.config_overrides.find(job.config->name); it != e.config_overrides.end())
+    overrides.insert(overrides.end(), it->second.begin(), it->second.end());
   overrides.insert(overrides.end(), job.variant->overrides.begin(), job.variant->overrides.end());
   std::set<std::string> wanted;
   for (const auto& f : e.figures) wanted.insert(f.columns.begin(), f.columns.end());
@@ -118,6 +120,10 @@ std::string figure_svg(const PaperFigure& f, const PaperConfig& config,
     o.robust_y = io::RobustRange{};
   }
   io::SvgPlot plot(o);
+  for (const std::string& name : {std::string(), config.name})
+    if (const auto it = f.background.find(name); it != f.background.end())
+      for (const PaperCurve& c : it->second)
+        plot.add_line({c.name, c.xs, c.ys, "#888888", c.dashed, 1.0});
   const auto& palette = io::plot_palette();
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const Series& s = runs[i]->series;
@@ -132,7 +138,9 @@ std::string figure_svg(const PaperFigure& f, const PaperConfig& config,
     if (f.kind == "path") {
       plot.add_line(label, column("true_x"), column("true_y"), colour);
     } else if (f.kind == "image") {
-      plot.add_line(label, column(f.columns.at(0)), column(f.columns.at(1)), colour);
+      for (std::size_t c = 0; c + 1 < f.columns.size(); c += 2)
+        plot.add_line(f.columns.size() > 2 ? label + ": " + f.columns[c] : label,
+                      column(f.columns[c]), column(f.columns[c + 1]), colour, c > 0);
     } else {
       for (std::size_t c = 0; c < f.columns.size(); ++c)
         plot.add_line(f.columns.size() > 1 ? label + ": " + f.columns[c] : label, column("t"),
@@ -166,7 +174,15 @@ std::string page_html(const Paper& paper, const std::vector<Done>& done, bool qu
   h += "</ul><p>" + io::xml_escape(paper.demo) + "</p>\n";
   for (const auto& e : paper.experiments) {
     h += "<h2 id=\"" + e.id + "\">" + io::xml_escape(e.title) + "</h2>\n";
-    h += "<p>Scenario <code>" + io::xml_escape(e.scenario) + "</code>. The paper: " +
+    std::string per_config;
+    for (const auto& [name, sets] : e.config_overrides) {
+      per_config += " " + name + ":";
+      for (const auto& s : sets) per_config += " --set " + s;
+    }
+    h += "<p>Scenario <code>" + io::xml_escape(e.scenario) + "</code>" +
+         (per_config.empty() ? "" : " (per configuration:<code>" + io::xml_escape(per_config) +
+                                        "</code>)") +
+         ". The paper: " +
          io::xml_escape(e.paper) + "</p>\n<table><tr><th>variant</th><th>config</th>"
          "<th>success</th><th>status</th><th>position error (m)</th><th>heading error (deg)</th>";
     for (const auto& c : paper.columns) h += "<th>" + io::xml_escape(c.label) + "</th>";

@@ -1,5 +1,7 @@
 #include "visnav/vision/colour_features.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 
 #include "visnav/core/error.hpp"
@@ -46,6 +48,11 @@ Observation ColourFeaturesPerception::process(const camera::Frame& frame) {
   obs.valid = features.found >= min_features_;
   obs.status = obs.valid ? "ok" : "target lost: too few features";
   obs.diagnostics = {{"features_found", static_cast<double>(features.found)}};
+  for (std::size_t i = 0; i < features.pixels.size(); ++i)  // the image trajectories' plots
+    if (features.pixels[i]) {
+      obs.diagnostics.emplace_back(fmt::format("feature{}_u", i), features.pixels[i]->x());
+      obs.diagnostics.emplace_back(fmt::format("feature{}_v", i), features.pixels[i]->y());
+    }
   obs.payload = std::move(features);
   return obs;
 }

@@ -395,4 +395,40 @@ PlanarMotion planar_motion_from_fundamental(const Eigen::Matrix3d& K, const Eige
   return m;
 }
 
+std::optional<RelativePose> relative_pose_from_fundamental(const Eigen::Matrix3d& K,
+                                                           const Eigen::Matrix3d& F,
+                                                           std::span<const Eigen::Vector2d> x1,
+                                                           std::span<const Eigen::Vector2d> x2) {
+  const Eigen::Matrix3d E = K.transpose() * F * K;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  if (!E.allFinite() || svd.singularValues()(1) <= 1e-9 * svd.singularValues()(0))
+    return std::nullopt;
+  Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
+  if (U.determinant() < 0) U.col(2) *= -1.0;  // E's sign is free: keep both factors rotations
+  if (V.determinant() < 0) V.col(2) *= -1.0;
+  Eigen::Matrix3d W;
+  W << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  const Eigen::Matrix3d K_inv = K.inverse();
+  std::optional<RelativePose> best;
+  for (const Eigen::Matrix3d& R : {Eigen::Matrix3d(U * W * V.transpose()),
+                                   Eigen::Matrix3d(U * W.transpose() * V.transpose())}) {
+    for (const double sign : {1.0, -1.0}) {
+      RelativePose pose;
+      pose.R = R;
+      pose.t = sign * U.col(2);
+      for (std::size_t i = 0; i < x1.size() && i < x2.size(); ++i) {
+        // Depths z1, z2 with z2 n2 = R z1 n1 + t: least squares in (z1, z2).
+        const Eigen::Vector3d n1 = K_inv * x1[i].homogeneous(), n2 = K_inv * x2[i].homogeneous();
+        Eigen::Matrix<double, 3, 2> A;
+        A.col(0) = R * n1;
+        A.col(1) = -n2;
+        const Eigen::Vector2d z = A.colPivHouseholderQr().solve(-pose.t);
+        pose.in_front += z.x() > 0 && z.y() > 0 ? 1 : 0;
+      }
+      if (pose.in_front > 0 && (!best || pose.in_front > best->in_front)) best = pose;
+    }
+  }
+  return best;
+}
+
 }  // namespace visnav::vision

@@ -51,7 +51,18 @@ const ConfigTable<FovPathPerceptionConfig>& perception_keys() {
           .integer("min_inliers", &P::min_inliers, 3, 100000, "",
                    "inliers of the fundamental matrix to the goal image needed for Omega")
           .integer("omega_every_frames", &P::omega_every_frames, 0, 100000, "frames",
-                   "Omega measured again every this many frames while driving (0: once)");
+                   "Omega measured again every this many frames while driving (0: once)")
+          .named("omega_model", &P::omega_model,
+                 {{"planar", vision::OmegaModel::kPlanar},
+                  {"general", vision::OmegaModel::kGeneral}},
+                 "Omega from the planar-motion F, 3-point samples (planar, ours) or the general "
+                 "F from >= 8 points, its rotation about the vertical (general, the chapter)")
+          .named("feature", &P::feature,
+                 {{"colour", vision::FovFeatureSource::kColourSquare},
+                  {"sift", vision::FovFeatureSource::kSift}},
+                 "the tracked feature: the colour square's centre in every frame (colour, ours) "
+                 "or the goal image's SIFT keypoint at that centre, matched in every frame "
+                 "(sift, the chapter)");
   return t;
 }
 
@@ -139,6 +150,8 @@ SystemParts make_fov_path_parts(const Scenario& s, const cv::Mat& goal_image) {
   fo.matching.ratio = p.ratio;
   fo.min_inliers = p.min_inliers;
   fo.omega_every_frames = p.omega_every_frames;
+  fo.omega_model = p.omega_model;
+  fo.source = p.feature;
   fo.K = k.matrix();
   auto perception = std::make_unique<vision::FovFeaturePerception>(fo, goal_image);
 
@@ -258,6 +271,7 @@ nlohmann::json FovPathIbvsPipeline::metrics(const RunResult& run, const RunLog& 
   m["plan"] = {{"ok", plan.ok},
                {"omega_rad", plan.omega},
                {"omega_true_rad", rel.theta},
+               {"omega_error_rad", std::abs(geometry::wrap_angle(plan.omega - rel.theta))},
                {"goal_estimate", {plan.goal.x, plan.goal.y}},
                {"goal_true", {rel.x, rel.y}},
                {"lm_residual", plan.image.residual},

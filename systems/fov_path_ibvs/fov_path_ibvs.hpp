@@ -25,6 +25,8 @@ struct FovPathPerceptionConfig {
   double ratio = 0.9;
   int min_inliers = 20;
   int omega_every_frames = 5;  ///< Omega measured again while driving (0: once, at the start)
+  vision::OmegaModel omega_model = vision::OmegaModel::kPlanar;  ///< F of Omega
+  vision::FovFeatureSource feature = vision::FovFeatureSource::kColourSquare;  ///< the tracked one
 };
 
 struct FovPathControllerConfig {

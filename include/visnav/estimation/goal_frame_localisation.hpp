@@ -37,16 +37,22 @@ class GoalFrameLocalisation {
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
     geometry::Pose2 truth;  ///< goal frame
     double nees = 0.0;
+    /// The static least squares (1.5) from the same pixels on the goal image's feature
+    /// positions, when at least four features are seen (the paper's n >= 4): logged only, for
+    /// the paper's "the EKF outperforms the least mean squares approach".
+    std::optional<geometry::Pose2> least_squares;
   };
   const std::vector<Sample>& log() const { return log_; }
   bool localised() const { return localised_; }
-  /// metrics.json's `ekf` section: nees_mean, updates, gated, final_position_error_m.
+  /// metrics.json's `ekf` section: nees_mean, updates, gated, final_position_error_m, and the
+  /// median position errors of the EKF and of the least squares over the run.
   nlohmann::json metrics() const;
 
  private:
   geometry::Pose2 world_T_goal_;
   std::vector<double> heights_;
   std::optional<FeatureEkf> ekf_;
+  std::vector<Eigen::Vector2d> goal_points_;  ///< the features from the goal image (goal frame)
   bool localised_ = false;
   geometry::Pose2 last_odometry_;
   int gated_ = 0;

@@ -4,6 +4,7 @@
 // paper: each table with the paper's result in one column and ours beside it, each figure of
 // the paper re-made from our runs, one line per deviation saying why.
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -17,15 +18,24 @@ struct PaperVariant {
   bool quick = false;                  ///< also run by --quick
 };
 
+/// A fixed line drawn under a figure's runs (e.g. the boundaries of a partition of the plane).
+struct PaperCurve {
+  std::string name;
+  std::vector<double> xs, ys;
+  bool dashed = false;
+};
+
 /// A figure re-made from one experiment's runs, one plot per configuration with the variants
 /// superposed: "path" (the true path from above, the paper's path figures), "series" (each of
 /// `columns` against time: the loop's diagnostics, or the truth as true_x, true_y,
-/// true_theta_deg) or "image" (columns u, v: a feature's trajectory in the image).
+/// true_theta_deg) or "image" (columns in pairs u, v: each a feature's trajectory in the image).
 struct PaperFigure {
   std::string title;
   std::string kind;  ///< "path", "series" or "image"
   std::vector<std::string> columns;
   std::string y_label;
+  /// Drawn first, under the runs: per configuration name ("" for every configuration).
+  std::map<std::string, std::vector<PaperCurve>> background = {};
 };
 
 struct PaperExperiment {
@@ -35,6 +45,9 @@ struct PaperExperiment {
   std::vector<PaperVariant> variants;
   std::string paper;  ///< what the paper reports for it
   std::vector<PaperFigure> figures;
+  /// Overrides for one configuration only (by its name), after the configuration's own: the
+  /// configurations of a paper whose experiments run different systems differ in other keys.
+  std::map<std::string, std::vector<std::string>> config_overrides = {};
 };
 
 /// A method to run every experiment with: the paper's (the scenarios as written) or ours.

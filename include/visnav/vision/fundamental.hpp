@@ -71,4 +71,19 @@ struct PlanarMotion {
 /// Decomposes the essential matrix E = K^T F K of a planar-motion F (up to the usual sign of t).
 PlanarMotion planar_motion_from_fundamental(const Eigen::Matrix3d& K, const Eigen::Matrix3d& F);
 
+/// Relative pose of a general (6-DOF) F: camera-2 coordinates X2 = R X1 + t, |t| = 1 (the
+/// scale is unknown: a scaled reconstruction).
+struct RelativePose {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  int in_front = 0;  ///< correspondences triangulated in front of both cameras
+};
+/// Decomposes E = K^T F K (Hartley & Zisserman, "Multiple View Geometry", 9.6.2): of the four
+/// (R, t), the one putting the most correspondences x1 <-> x2 (pixels) in front of both
+/// cameras. nullopt when E is degenerate or no correspondence is in front.
+std::optional<RelativePose> relative_pose_from_fundamental(const Eigen::Matrix3d& K,
+                                                           const Eigen::Matrix3d& F,
+                                                           std::span<const Eigen::Vector2d> x1,
+                                                           std::span<const Eigen::Vector2d> x2);
+
 }  // namespace visnav::vision

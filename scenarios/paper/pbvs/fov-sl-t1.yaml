@@ -1,0 +1,68 @@
+# Unicycle-like Robots with Eye-In-Hand Monocular Cameras: from PBVS Towards IBVS, section 1.4.2,
+# the second experiment (Fig. 1.11): a start in region III whose shortest FOV-feasible path is
+# SL-T1_P: a counter-clockwise rotation on the spot, a forward motion until the feature reaches
+# the edge of the view, the logarithmic spiral T1_P with the feature on that edge (the image
+# column X = fx tan Delta), a clockwise rotation. As the paper: a 320x240 camera, one tracked
+# feature, Omega from the fundamental matrix. Ours: as paper/pbvs/fov-sl (the feature, the
+# scene, f, the start and goal, the plan's Delta, the gains, the 10 Hz loop).
+name: paper-pbvs-fov-sl-t1
+description: "PBVS towards IBVS, section 1.4.2, experiment 2: the shortest path SL-T1_P (region III) tracked in the image"
+system: fov-path-ibvs
+run:
+  dt: 0.1             # 10 Hz camera and control (the chapter's loop ran at about 7 Hz)
+  max_time: 60
+  seed: 1
+world:
+  floor_texture: checker
+  walls: true
+  wall_texture: brick
+  room_size_m: 9
+  posters:
+    - {centre: [3.0, 0.0, 0.55], yaw_deg: 180, side_m: 0.1, border_m: 0.03, colour_bgr: [0, 200, 0]}
+  boxes:              # a backing for the poster and some relief for the fundamental matrix
+    - {centre: [3.08, 0.0, 0.35], size: [0.12, 0.3, 0.7], yaw_deg: 0, texture: solid}
+    - {centre: [3.7, 1.1, 0.4], size: [0.6, 0.6, 0.8], yaw_deg: 20, texture: brick}
+    - {centre: [3.6, -1.3, 0.3], size: [0.5, 0.8, 0.6], yaw_deg: -15, texture: brick}
+    - {centre: [4.1, 0.2, 0.6], size: [0.4, 0.4, 1.2], yaw_deg: 35, texture: brick}
+camera:
+  width: 320
+  height: 240
+  fx: 300
+  fy: 300
+  noise_sigma: 1.0
+  supersample: 2
+  mount: {position: [0.0, 0.0, 0.3], pitch_deg: 0}   # on the rotation axis, as the chapter's model
+robot:
+  wheel_radius: 0.05
+  axle_length: 0.3
+  max_wheel_speed: 12.0
+  max_wheel_accel: 20.0
+  start: {x: 0.8, y: -0.6, theta_deg: 2.9}
+  odometry: {wheel_speed_sigma: 0.01}
+safety:
+  max_v: 0.3
+  max_omega: 0.8
+  max_accel_v: 0.6
+  max_accel_omega: 2.0
+  watchdog_timeout_s: 0.5
+perception:
+  hue: [45, 75]
+  min_saturation: 120
+  min_value: 60
+  min_area_px: 12
+  max_features: 1500
+  contrast_threshold: 0.02
+  ratio: 0.9
+  min_inliers: 20
+controller:
+  type: fov-ibvs
+  goal: {x: 2.0, y: 0.0, theta_deg: -2.9}
+  feature_height_m: 0.25     # known: the feature's height above the camera
+  plan_half_fov_deg: 22      # the plan's Delta, inside the camera's 28.1 deg (poster half-width)
+  gain_rotation: 2.0
+  gain_image: 1.5
+  max_image_speed_px: 40
+  switch_px: 1.0
+  rotation_switch_px: 0.5
+  convergence_px: 0.5
+  convergence_frames: 3

@@ -140,3 +140,19 @@ TEST(FovPathIbvs, BadInputIsExitCode2WithOneLine) {
 }
 
 }  // namespace
+
+// The chapter's configuration of its second experiment (`visnav reproduce pbvs`, paper): the
+// feature is the goal image's SIFT keypoint at the square's centre, recognised by its descriptor
+// (and carried by optical flow where SIFT misses it), Omega from the general F once, 7 Hz,
+// Delta = pi/6 with an f = 200 px camera, from a start in region III for that Delta.
+TEST(FovPathIbvs, SiftFeatureAndGeneralOmegaDriveTheChaptersSecondExperiment) {
+  const auto m = run("paper/pbvs/fov-sl-t1",
+                     {"perception.omega_model=general", "perception.feature=sift",
+                      "perception.omega_every_frames=0", "controller.replan_omega_rad=0",
+                      "run.dt=0.142857", "controller.plan_half_fov_deg=30", "camera.fx=200",
+                      "camera.fy=200", "robot.start={x: 0.8, y: -0.9, theta_deg: 10}"});
+  EXPECT_TRUE(m["success"].get<bool>()) << m.dump(2);
+  EXPECT_EQ(m["word"], "SL-T1_P");
+  EXPECT_EQ(m["fov"]["lost_frames"].get<int>(), 0);  // the SIFT feature is followed throughout
+  EXPECT_LT(m["plan"]["omega_error_rad"].get<double>(), 0.03);
+}

@@ -12,7 +12,7 @@ name: paper-pbvs-fov-sl
 description: "PBVS towards IBVS, section 1.4.2, experiment 1: the shortest path SL (region I) tracked in the image"
 system: fov-path-ibvs
 run:
-  dt: 0.1             # 10 Hz camera and control (the chapter's loop ran at about 7 Hz)
+  dt: 0.1             # ours: 10 Hz (the chapter's loop ran at about 7 Hz: the paper configuration sets it)
   max_time: 60
   seed: 1
 world:

@@ -11,7 +11,7 @@ name: paper-pbvs-map
 description: "PBVS towards IBVS, section 1.3.5, experiment 2: hybrid visual map, kidnapped start, node-to-node servoing"
 system: visual-map
 run:
-  dt: 0.1             # 10 Hz camera and control
+  dt: 0.1             # 10 Hz camera and control: the EKF period T = 0.1 s of section 1.3.5
   max_time: 120
   seed: 1
   settle_steps: 5
@@ -73,7 +73,7 @@ controller:
   explore:
     start: {x: -3.0, y: -3.0, theta_deg: 0}
     waypoints: [[-3.0, -3.0], [3.0, -3.0], [3.0, 3.0], [-3.0, 3.0], [-3.0, 0.0]]
-    dt: 0.2
+    dt: 0.2           # ours: the exploration at 5 Hz (the paper configuration sets 0.1, the chapter's T)
     max_v: 0.3
     lookahead_m: 0.6
   lambda: 1.0

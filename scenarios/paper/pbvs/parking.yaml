@@ -16,7 +16,7 @@ name: paper-pbvs-parking
 description: "PBVS towards IBVS, section 1.3.5, experiment 1: PBVS parking under the FOV constraint (Delta = pi/6, Delta_j = pi/8)"
 system: pbvs-fov
 run:
-  dt: 0.1             # 10 Hz camera, EKF and control, as in the paper
+  dt: 0.1             # 10 Hz camera, EKF and control: the EKF period T = 0.1 s of section 1.3.5
   max_time: 90
   seed: 1
 world:

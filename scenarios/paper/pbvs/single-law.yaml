@@ -7,7 +7,7 @@ name: paper-pbvs-single-law
 description: "PBVS towards IBVS, section 1.3.2: law (1.7) alone from the parking start (features leave the FOV)"
 system: pbvs-single-law
 run:
-  dt: 0.1             # 10 Hz camera, EKF and control, as in the paper
+  dt: 0.1             # 10 Hz camera, EKF and control: the EKF period T = 0.1 s of section 1.3.5
   max_time: 90
   seed: 1
 world:

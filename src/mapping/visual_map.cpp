@@ -440,6 +440,7 @@ bool VisualMapBuilder::add_frame(const cv::Mat& image, const Pose2& odometry,
   const MapNode& last = map_.nodes.back();
   const auto m = match_geometric(frame.pixels, frame.descriptors, last.pixels, last.descriptors,
                                  options_.match);
+  update_landmarks(map_.nodes.size() - 1, frame, m.inliers);
   const double overlap =
       static_cast<double>(m.inliers.size()) / std::max<std::size_t>(1, last.pixels.size());
   if (overlap < options_.overlap_threshold && previous_) {
@@ -498,6 +499,74 @@ void VisualMapBuilder::triangulate_edge(const MapEdge& e, const std::vector<visi
       map_.nodes[e.b].points[m.index2] = X;
     }
   }
+}
+
+void VisualMapBuilder::update_landmarks(std::size_t node, const MapNode& frame,
+                                        const std::vector<vision::Match>& inliers) {
+  if (landmarks_.size() <= node) landmarks_.resize(node + 1);
+  const MapNode& n = map_.nodes[node];
+  landmarks_[node].resize(n.pixels.size());
+  const Eigen::Matrix3d K = map_.intrinsics.matrix();
+  const auto Pn = projection(K, n.pose, map_.robot_T_camera);
+  const auto Pf = projection(K, frame.pose, map_.robot_T_camera);
+  const Eigen::Isometry3d camera_T_map =
+      (geometry::to_isometry(frame.pose) * map_.robot_T_camera).inverse();
+  const Eigen::Vector3d cn = (geometry::to_isometry(n.pose) * map_.robot_T_camera).translation();
+  const Eigen::Vector3d cf = camera_T_map.inverse().translation();
+  const double sigma_px = 1.0;  // SIFT keypoints at 1 grey level of noise
+  for (const vision::Match& mt : inliers) {
+    LandmarkEkf& l = landmarks_[node][static_cast<std::size_t>(mt.index2)];
+    const Eigen::Vector2d& x = frame.pixels[static_cast<std::size_t>(mt.index1)];
+    if (!l.started) {
+      // The DLT of the node's ray and this frame's, once they are far enough apart.
+      const Eigen::Vector2d& xn = n.pixels[static_cast<std::size_t>(mt.index2)];
+      Eigen::Matrix4d A;
+      A.row(0) = xn.x() * Pn.row(2) - Pn.row(0);
+      A.row(1) = xn.y() * Pn.row(2) - Pn.row(1);
+      A.row(2) = x.x() * Pf.row(2) - Pf.row(0);
+      A.row(3) = x.y() * Pf.row(2) - Pf.row(1);
+      const Eigen::Vector4d h =
+          Eigen::JacobiSVD<Eigen::Matrix4d>(A, Eigen::ComputeFullV).matrixV().col(3);
+      if (std::abs(h[3]) < 1e-12) continue;
+      const Eigen::Vector3d X = h.head<3>() / h[3];
+      const double cos_par = (X - cn).normalized().dot((X - cf).normalized());
+      if ((Pn * X.homogeneous()).z() <= 0 || (Pf * X.homogeneous()).z() <= 0 ||
+          cos_par > std::cos(options_.min_parallax_deg * M_PI / 180.0) ||
+          (X - cn).norm() > options_.max_depth_m)
+        continue;
+      l.started = true;
+      l.point = X;
+      // Wide: a quarter of the depth (the DLT at small parallax is poor along the ray).
+      l.covariance = std::pow(0.25 * (X - cn).norm(), 2) * Eigen::Matrix3d::Identity();
+      continue;
+    }
+    // Update from the pixel: h(X) = K (R X + t), its Jacobian through the camera coordinates.
+    const Eigen::Vector3d c = camera_T_map * l.point;
+    if (c.z() <= 0.05) continue;
+    Eigen::Matrix<double, 2, 3> J;
+    J << K(0, 0) / c.z(), 0, -K(0, 0) * c.x() / (c.z() * c.z()), 0, K(1, 1) / c.z(),
+        -K(1, 1) * c.y() / (c.z() * c.z());
+    const Eigen::Matrix<double, 2, 3> H = J * camera_T_map.linear();
+    const Eigen::Vector2d predicted(K(0, 0) * c.x() / c.z() + K(0, 2),
+                                    K(1, 1) * c.y() / c.z() + K(1, 2));
+    const Eigen::Vector2d innovation = x - predicted;
+    const Eigen::Matrix2d S =
+        H * l.covariance * H.transpose() + sigma_px * sigma_px * Eigen::Matrix2d::Identity();
+    if (innovation.dot(S.ldlt().solve(innovation)) > 13.8) continue;  // chi-square 99.9 %, 2 dof
+    const Eigen::Matrix<double, 3, 2> G = l.covariance * H.transpose() * S.inverse();
+    l.point += G * innovation;
+    l.covariance = (Eigen::Matrix3d::Identity() - G * H) * l.covariance;
+  }
+}
+
+std::vector<std::vector<std::optional<Eigen::Vector3d>>> VisualMapBuilder::ekf_points() const {
+  std::vector<std::vector<std::optional<Eigen::Vector3d>>> out(map_.nodes.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i].resize(map_.nodes[i].pixels.size());
+    for (std::size_t j = 0; i < landmarks_.size() && j < landmarks_[i].size(); ++j)
+      if (landmarks_[i][j].started) out[i][j] = landmarks_[i][j].point;
+  }
+  return out;
 }
 
 VisualMap VisualMapBuilder::finish() {

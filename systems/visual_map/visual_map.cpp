@@ -1,11 +1,13 @@
 #include "systems/visual_map/visual_map.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <limits>
 
 #include "visnav/core/error.hpp"
+#include "visnav/geometry/se3.hpp"
 #include "visnav/io/svg_plot.hpp"
 #include "visnav/runtime/build_world.hpp"
 #include "visnav/sim/renderer.hpp"
@@ -288,6 +290,7 @@ mapping::VisualMap VisualMapPipeline::explore(sim::Renderer& renderer, Rng rng) 
   world_T_map_ = builder.odometry_T_map();
   world_known_ = true;
   mapping::VisualMap map = builder.finish();
+  ekf_points_ = builder.ekf_points();
   require(map.nodes.size() >= 2,
           "scenario '{}': the exploration made {} map node(s); the route "
           "is too short or the scene has too few features",
@@ -315,6 +318,71 @@ estimation::Estimate VisualMapPipeline::estimate(const vision::Observation& obs,
   if (m && m->target >= 0 && (target_log_.empty() || target_log_.back().second != m->target))
     target_log_.emplace_back(platform_.time(), m->target);
   return fixes_.update(odometry, m && m->localised ? std::optional<Pose2>(m->pose) : std::nullopt);
+}
+
+// The true 3-D point behind a key image's pixel: its ray from the node's true camera cast into
+// the room's textured planes (the nearest hit), world frame; nullopt when it hits none.
+std::optional<Eigen::Vector3d> true_point(const std::vector<PlaneConfig>& planes,
+                                          const Eigen::Isometry3d& world_T_camera,
+                                          const Eigen::Matrix3d& K, const Eigen::Vector2d& pixel) {
+  const Eigen::Vector3d o = world_T_camera.translation();
+  const Eigen::Vector3d d = world_T_camera.linear() * (K.inverse() * pixel.homogeneous());
+  std::optional<Eigen::Vector3d> best;
+  double best_t = std::numeric_limits<double>::infinity();
+  for (const PlaneConfig& p : planes) {
+    const Eigen::Vector3d n(std::cos(p.yaw), std::sin(p.yaw), 0.0), u(-n.y(), n.x(), 0.0);
+    const double dn = d.dot(n);
+    if (std::abs(dn) < 1e-12) continue;
+    const double t = (p.centre - o).dot(n) / dn;
+    if (t <= 0 || t >= best_t) continue;
+    const Eigen::Vector3d x = o + t * d, r = x - p.centre;
+    if (std::abs(r.dot(u)) > 0.5 * p.width_m || std::abs(r.z()) > 0.5 * p.height_m) continue;
+    best_t = t;
+    best = x;
+  }
+  return best;
+}
+
+// The chapter's claim for its mapping (section 1.3.1: "EKF outperforms least squares"), on this
+// exploration: each feature's error against the truth, the map's two-view triangulation and the
+// landmark EKF (VisualMapBuilder::ekf_points), over the features that have both.
+nlohmann::json VisualMapPipeline::landmark_errors(const mapping::VisualMap& vm) const {
+  // In the world (the node poses' odometry drift included) and in the node's own camera frame
+  // (each estimate from the node's map pose, the truth from its true pose: the estimators' own
+  // error, the drift between a node and the frames it is triangulated with still in it).
+  std::vector<double> ekf, dlt, ekf_local, dlt_local;
+  int ekf_better = 0;
+  const Eigen::Matrix3d K = vm.intrinsics.matrix();
+  const Eigen::Isometry3d world_T_map = geometry::to_isometry(world_T_map_);
+  for (std::size_t i = 0; i < vm.nodes.size() && i < ekf_points_.size(); ++i) {
+    const mapping::MapNode& n = vm.nodes[i];
+    if (!n.true_pose) continue;
+    const Eigen::Isometry3d world_T_camera = platform_.world_T_camera(*n.true_pose);
+    const Eigen::Isometry3d camera_T_map =
+        (geometry::to_isometry(n.pose) * vm.robot_T_camera).inverse();
+    for (std::size_t j = 0; j < n.pixels.size() && j < ekf_points_[i].size(); ++j) {
+      if (!ekf_points_[i][j] || !n.points[j].allFinite()) continue;
+      const auto truth = true_point(scenario_.world.planes, world_T_camera, K, n.pixels[j]);
+      if (!truth) continue;
+      ekf.push_back((world_T_map * *ekf_points_[i][j] - *truth).norm());
+      dlt.push_back((world_T_map * n.points[j] - *truth).norm());
+      const Eigen::Vector3d local_truth = world_T_camera.inverse() * *truth;
+      ekf_local.push_back((camera_T_map * *ekf_points_[i][j] - local_truth).norm());
+      dlt_local.push_back((camera_T_map * n.points[j] - local_truth).norm());
+      ekf_better += ekf_local.back() < dlt_local.back() ? 1 : 0;
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return nlohmann::json(nullptr);
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return nlohmann::json(v[v.size() / 2]);
+  };
+  return {{"compared", ekf.size()},
+          {"ekf_median_error_m", median(ekf)},
+          {"triangulation_median_error_m", median(dlt)},
+          {"ekf_median_error_in_node_m", median(ekf_local)},
+          {"triangulation_median_error_in_node_m", median(dlt_local)},
+          {"ekf_better_in_node", ekf_better}};
 }
 
 nlohmann::json VisualMapPipeline::metrics(const RunResult& run, const RunLog& log) const {
@@ -353,6 +421,7 @@ nlohmann::json VisualMapPipeline::metrics(const RunResult& run, const RunLog& lo
               {"nodes_visited", visited.size()},
               {"retrieval_inliers", perception_->retrieval_inliers()},
               {"fixes", fixes_.fixes()}};
+  if (!ekf_points_.empty()) m["map"]["landmarks"] = landmark_errors(vm);
   return m;
 }
 

@@ -61,8 +61,13 @@ class VisualMapPipeline : public SimulatedPipeline {
   /// A map pose in the world (simulation: where the exploration started).
   geometry::Pose2 to_world(const geometry::Pose2& map_pose) const;
 
+  /// metrics.json's map.landmarks: the triangulation and the landmark EKF against the truth.
+  nlohmann::json landmark_errors(const mapping::VisualMap& map) const;
+
   VisualMapConfig config_;
   geometry::Pose2 world_T_map_;
+  /// The landmark EKF's points of the exploration (VisualMapBuilder::ekf_points), per node.
+  std::vector<std::vector<std::optional<Eigen::Vector3d>>> ekf_points_;
   bool world_known_ = false;  ///< world_T_map_ known (explored here, or true poses in the file)
   std::vector<geometry::Pose2> explore_path_;  ///< true poses of the exploration (world)
   double explore_time_ = 0.0;

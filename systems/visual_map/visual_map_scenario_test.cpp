@@ -44,6 +44,14 @@ TEST_F(VisualMapRun, ParksAtTheGoalNodeFromAKidnappedStartAndItsMapLoads) {
   EXPECT_GE(map["nodes_visited"].get<int>(), 3) << "the goal is several nodes away";
   EXPECT_EQ(map["visited"].back(), map["goal_node"]);
   EXPECT_NE(map["start_node"], map["goal_node"]);
+  // The landmark EKF beside the triangulation (the chapter's "EKF outperforms least squares"),
+  // both against the rendered truth: thousands of landmarks compared, both within a metre (the
+  // odometry's drift included); measured 0.34 and 0.34 m (docs/visual-map.md). A truth cast
+  // wrongly (another wall) or an EKF diverging would put them metres off.
+  const nlohmann::json& lm = map["landmarks"];
+  EXPECT_GE(lm["compared"].get<int>(), 1000) << lm.dump();
+  EXPECT_LT(lm["ekf_median_error_m"].get<double>(), 1.0);
+  EXPECT_LT(lm["triangulation_median_error_m"].get<double>(), 1.0);
 
   // The map file of the run: loaded, it has what the run reported.
   const std::string map_file = file("map.yml");

@@ -138,8 +138,22 @@ class VisualMapBuilder {
   int nodes() const { return static_cast<int>(map_.nodes.size()); }
   /// The pose of M's origin in the odometry frame (the first frame's odometry).
   const geometry::Pose2& odometry_T_map() const { return origin_; }
+  /// The chapter's mapping estimator beside ours (section 1.3.4, step 4), logged only (the map
+  /// keeps the two-view triangulation): per node and feature, an EKF on its 3-D point in M fed
+  /// by every frame matched to the node while it is the last one, the odometry poses taken as
+  /// known, started by the DLT of the node's and a frame's rays once their parallax reaches
+  /// min_parallax_deg. nullopt: never started.
+  std::vector<std::vector<std::optional<Eigen::Vector3d>>> ekf_points() const;
 
  private:
+  struct LandmarkEkf {
+    bool started = false;
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  };
+  void update_landmarks(std::size_t node, const MapNode& frame,
+                        const std::vector<vision::Match>& inliers);
+
   MapNode make_node(const cv::Mat& image, const vision::Features& f, const geometry::Pose2& pose,
                     std::optional<geometry::Pose2> true_pose) const;
   void triangulate_edge(const MapEdge& edge, const std::vector<vision::Match>& inliers);
@@ -150,6 +164,7 @@ class VisualMapBuilder {
   geometry::Pose2 origin_;
   std::optional<MapNode> previous_;            // the last frame, a node candidate
   std::vector<std::vector<double>> parallax_;  // per node and feature: of its 3-D estimate
+  std::vector<std::vector<LandmarkEkf>> landmarks_;  // per node and feature: ekf_points()
 };
 
 }  // namespace visnav::mapping

@@ -81,6 +81,9 @@ Paper pbvs_paper() {
                {"least squares median error (m)", "/ekf/least_squares_position_error_median_m"},
                {"word", "/omega_along_path/final_word"},
                {"Omega error, first (rad)", "/plan/omega_error_rad"},
+               {"landmarks: EKF median error (m)", "/map/landmarks/ekf_median_error_m"},
+               {"landmarks: triangulation median error (m)",
+                "/map/landmarks/triangulation_median_error_m"},
                {"map nodes", "/map/nodes"},
                {"nodes visited", "/map/nodes_visited"}};
 
@@ -153,7 +156,8 @@ Paper pbvs_paper() {
        "Experiment 2: the hybrid visual map and navigation in it (section 1.3.5, Figs. 1.5-1.7)",
        "paper/pbvs/map",
        {{"kidnapped at (0.3, -3.3, 15 deg), goal node 8", {}, true}},
-       "a 50 s mapping run with the EKF at 10 Hz (T = 0.1 s) builds the image graph (Fig. 1.5); "
+       "a 50 s mapping run with the EKF at 10 Hz (T = 0.1 s) builds the image graph (Fig. 1.5), "
+       "the EKF outperforming least squares (section 1.3.1); "
        "the kidnapped robot recognises its node and parks at I_3 from I_5 through the nodes of "
        "Fig. 1.7 (images, no numbers)",
        {path, heading},
@@ -191,11 +195,11 @@ Paper pbvs_paper() {
       "EKF against least squares: both localise on every frame of the same run (the EKF in the "
       "loop, the least squares (1.5) from the same pixels, logged); the columns give the median "
       "position error of each against the truth.",
-      "The visual map's 3-D features are triangulated from two views with the odometry "
-      "(docs/visual-map.md), not estimated by the paper's EKF, and the robot does not stop at "
-      "the nodes: the paper configuration differs only in the navigation's advance rule and the "
-      "exploration's 10 Hz. The EKF mapping run (and its 'EKF outperforms least squares' on "
-      "the map's landmarks) is not built.",
+      "The visual map navigates on 3-D features triangulated from two views with the odometry "
+      "(docs/visual-map.md) in both configurations; the chapter's EKF (one per landmark, fed by "
+      "every frame matched to its node, the odometry poses taken as known) runs beside it on the "
+      "same exploration and both are measured against the rendered truth (the landmark "
+      "columns), but the map keeps the triangulation, and the robot does not stop at the nodes.",
       "The visual map's room, route (a 21 m loop, 68 s, where the paper's run took 50 s), start "
       "and goal node are ours.",
       "FOV paths: the feature is a green square's centre 0.25 m above the camera (ours: colour "

@@ -4,6 +4,7 @@
 // paper: each table with the paper's result in one column and ours beside it, each figure of
 // the paper re-made from our runs, one line per deviation saying why.
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -17,11 +18,18 @@ struct PaperVariant {
   bool quick = false;                  ///< also run by --quick
 };
 
+/// A fixed line drawn under a figure's runs (e.g. the boundaries of a partition of the plane).
+struct PaperCurve {
+  std::string name;
+  std::vector<double> xs, ys;
+  bool dashed = false;
+};
+
 /// A figure re-made from one experiment's runs, one plot per configuration with the variants
 /// superposed: "path" (the true path from above, the paper's path figures), "series" (each of
 /// `columns` against time: the loop's diagnostics, or the truth as true_x, true_y,
-/// true_theta_deg), "image" (columns u, v: a feature's trajectory in the image; the single
-/// column "points": every observed point's), or, from an array of objects in metrics.json
+/// true_theta_deg), "image" (columns in pairs u, v: each a feature's trajectory in the image; the
+/// single column "points": every observed point's), or, from an array of objects in metrics.json
 /// (columns: its JSON pointer, the x field, the y fields), "curve" (log10 of each y field
 /// against x: a training curve) and "scatter" (markers; y fields paired with x fields: x, y[, x2,
 /// y2 ...]), of the first run only (the variants share what the array describes, e.g. a model);
@@ -32,6 +40,8 @@ struct PaperFigure {
   std::string kind;  ///< "path", "series", "image", "curve", "scatter" or "frames"
   std::vector<std::string> columns;
   std::string y_label;
+  /// Drawn first, under the runs: per configuration name ("" for every configuration).
+  std::map<std::string, std::vector<PaperCurve>> background = {};
 };
 
 struct PaperExperiment {
@@ -41,6 +51,9 @@ struct PaperExperiment {
   std::vector<PaperVariant> variants;
   std::string paper;  ///< what the paper reports for it
   std::vector<PaperFigure> figures;
+  /// Overrides for one configuration only (by its name), after the configuration's own: the
+  /// configurations of a paper whose experiments run different systems differ in other keys.
+  std::map<std::string, std::vector<std::string>> config_overrides = {};
 };
 
 /// A method to run every experiment with: the paper's (the scenarios as written) or ours.

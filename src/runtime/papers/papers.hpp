@@ -8,5 +8,6 @@ namespace visnav::runtime {
 Paper learned_paper();
 Paper epipolar_paper();
 Paper colour_paper();
+Paper pbvs_paper();
 
 }  // namespace visnav::runtime

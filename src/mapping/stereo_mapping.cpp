@@ -44,7 +44,25 @@ void StereoMappingOptions::validate() const {
   ground.validate();
   local_grid.validate();
   fusion.validate();
+  require(std::isfinite(mount_height_m) && mount_height_m > 0 && std::isfinite(mount_pitch_rad),
+          "stereo mapping: the mount height must be > 0 and its pitch finite");
 }
+
+namespace {
+
+// The XZ projection's plane: level ground mount_height_m below a camera pitched down by
+// mount_pitch_rad (up in the optical frame is (0, -cos p, -sin p); n . p + d is the height).
+GroundPlaneResult mounted_plane(const StereoMappingOptions& o) {
+  GroundPlaneResult g;
+  g.found = true;
+  g.normal = Eigen::Vector3d(0.0, -std::cos(o.mount_pitch_rad), -std::sin(o.mount_pitch_rad));
+  g.d = o.mount_height_m;
+  g.camera_T_ground = ground_frame(g.normal, g.d);
+  g.camera_height_m = g.d;
+  return g;
+}
+
+}  // namespace
 
 StereoMapper::StereoMapper(const StereoMappingOptions& options)
     : options_((options.validate(), options)),
@@ -67,7 +85,11 @@ const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& 
   timed(s.ms.cloud_ms,
         [&] { vision::disparity_to_cloud(disparity_, options_.geometry, options_.cloud, cloud_); });
   s.points = static_cast<int>(cloud_.size());
-  timed(s.ms.ground_ms, [&] { s.plane = fit_ground_plane(cloud_, options_.ground, rng_); });
+  timed(s.ms.ground_ms, [&] {
+    s.plane = options_.ground_projection == GroundProjection::kCameraXZ
+                  ? mounted_plane(options_)
+                  : fit_ground_plane(cloud_, options_.ground, rng_);
+  });
   s.plane_found = s.plane.found;
   if (!world_T_odometry_ && s.plane_found)
     // world = the ground frame under this camera: world_T_camera = camera_T_ground^-1.

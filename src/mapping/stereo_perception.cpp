@@ -60,6 +60,8 @@ vision::Observation StereoExplorationPerception::process(const camera::Frame& fr
   o.status = !step.mapping.ok ? "no ground plane yet" : step.object.found ? "object seen" : "ok";
   o.diagnostics = stereo_mapping_diagnostics(step.mapping);
   o.diagnostics.emplace_back("object_seen", step.object.found ? 1.0 : 0.0);
+  // The left image's object blob: its mean back-projection (the paper's Fig. 12-B), 0 if none.
+  o.diagnostics.emplace_back("object_probability", step.object.left.probability);
   o.payload = std::move(step);
   return o;
 }

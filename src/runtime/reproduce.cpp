@@ -17,6 +17,7 @@
 #include "visnav/io/svg_plot.hpp"
 #include "visnav/runtime/run_scenario.hpp"
 #include "visnav/runtime/runner.hpp"
+#include "visnav/runtime/simulation.hpp"
 
 namespace visnav::runtime {
 
@@ -34,6 +35,7 @@ struct Job {
 struct Done {
   json row;
   Series series;
+  std::map<std::string, std::string> plots;  ///< the "plot" figures' SVGs, by name
 };
 
 void append(Series& s, const std::string& name, double value, std::size_t step) {
@@ -44,10 +46,10 @@ void append(Series& s, const std::string& name, double value, std::size_t step) 
 
 Done run_job(const Paper& paper, const Job& job) {
   const PaperExperiment& e = *job.experiment;
-  std::vector<std::string> overrides = job.config->overrides;
-  overrides.insert(overrides.end(), job.variant->overrides.begin(), job.variant->overrides.end());
-  std::set<std::string> wanted;
-  for (const auto& f : e.figures) wanted.insert(f.columns.begin(), f.columns.end());
+  const std::vector<std::string> overrides = run_overrides(e, *job.variant, *job.config);
+  std::set<std::string> wanted, plots;
+  for (const auto& f : e.figures)
+    (f.kind == "plot" ? plots : wanted).insert(f.columns.begin(), f.columns.end());
   Done d;
   d.row = {{"experiment", e.id}, {"variant", job.variant->label}, {"config", job.config->name},
            {"paper", e.paper}};
@@ -71,7 +73,12 @@ Done run_job(const Paper& paper, const Job& job) {
       if (r.control) take(r.control->diagnostics);
       ++step;
     };
-    const RunScenarioResult result = run_scenario(s, o);
+    Simulation sim(s, o);
+    while (sim.observe()) sim.act();
+    const RunScenarioResult result = sim.finish();
+    if (!plots.empty())
+      for (auto& [name, svg] : sim.pipeline().extra_plots(sim.log()))
+        if (plots.count(name)) d.plots[name] = std::move(svg);
     const json& m = result.metrics;
     d.row["success"] = result.success;
     d.row["status"] = m.value("status", std::string());
@@ -167,7 +174,14 @@ std::string page_html(const Paper& paper, const std::vector<Done>& done, bool qu
   for (const auto& e : paper.experiments) {
     h += "<h2 id=\"" + e.id + "\">" + io::xml_escape(e.title) + "</h2>\n";
     h += "<p>Scenario <code>" + io::xml_escape(e.scenario) + "</code>. The paper: " +
-         io::xml_escape(e.paper) + "</p>\n<table><tr><th>variant</th><th>config</th>"
+         io::xml_escape(e.paper) + "</p>\n";
+    for (const auto& [name, sets] : e.config_overrides) {
+      std::string all;
+      for (const auto& set : sets) all += " --set " + set;
+      h += "<p>Here <b>" + io::xml_escape(name) + "</b> runs with <code>" +
+           io::xml_escape(all.empty() ? std::string(" (none)") : all) + "</code>.</p>\n";
+    }
+    h += "<table><tr><th>variant</th><th>config</th>"
          "<th>success</th><th>status</th><th>position error (m)</th><th>heading error (deg)</th>";
     for (const auto& c : paper.columns) h += "<th>" + io::xml_escape(c.label) + "</th>";
     h += "<th>time (s)</th><th>the paper</th></tr>\n";
@@ -193,7 +207,15 @@ std::string page_html(const Paper& paper, const std::vector<Done>& done, bool qu
         std::vector<const Done*> runs;
         for (const auto& d : done)
           if (d.row["experiment"] == e.id && d.row["config"] == c.name) runs.push_back(&d);
-        if (!runs.empty()) h += "<div class=\"figure\">" + figure_svg(f, c, runs) + "</div>\n";
+        if (f.kind == "plot") {  // the system's own plot of each run, captioned
+          for (const Done* d : runs)
+            if (auto it = d->plots.find(f.columns.at(0)); it != d->plots.end())
+              h += fmt::format("<div class=\"figure\"><p>{} ({}, {})</p>{}</div>\n",
+                               io::xml_escape(f.title), io::xml_escape(c.name),
+                               io::xml_escape(d->row["variant"].get<std::string>()), it->second);
+        } else if (!runs.empty()) {
+          h += "<div class=\"figure\">" + figure_svg(f, c, runs) + "</div>\n";
+        }
       }
     h += "</div>\n";
   }
@@ -204,6 +226,14 @@ std::string page_html(const Paper& paper, const std::vector<Done>& done, bool qu
 }
 
 }  // namespace
+
+std::vector<std::string> run_overrides(const PaperExperiment& e, const PaperVariant& variant,
+                                       const PaperConfig& config) {
+  const auto own = e.config_overrides.find(config.name);
+  std::vector<std::string> out = own != e.config_overrides.end() ? own->second : config.overrides;
+  out.insert(out.end(), variant.overrides.begin(), variant.overrides.end());
+  return out;
+}
 
 const Paper& find_paper(const std::string& id) {
   std::string known;

@@ -149,6 +149,22 @@ const ConfigTable<SweepDefaults>& sweep_keys() {
   return t;
 }
 
+const ConfigTable<sim::Sun>& sun_keys() {
+  using S = sim::Sun;
+  static const auto t =
+      ConfigTable<S>()
+          .flag("shadows", &S::shadows,
+                "light the scene by the sun: obstacles cast shadows (false: unlit, as before)")
+          .number("azimuth_deg", &S::azimuth_deg, -360, 360, "deg",
+                  "direction towards the sun, from +x towards +y")
+          .number("elevation_deg", &S::elevation_deg, 1, 90, "deg", "the sun above the horizon")
+          .number("ambient", &S::ambient, 0, 1, "", "brightness in shadow (fraction of lit)")
+          .number("map_cell_m", &S::map_cell_m, 0.005, 1, "m", "shadow map resolution")
+          .number("bias_m", &S::bias_m, 0, 1, "m",
+                  "a point this near its occluder is lit (against self-shadowing)");
+  return t;
+}
+
 const ConfigTable<sim::OutdoorSceneOptions>& outdoor_keys() {
   using O = sim::OutdoorSceneOptions;
   static const auto t =
@@ -168,6 +184,7 @@ const ConfigTable<sim::OutdoorSceneOptions>& outdoor_keys() {
                   "period of the corridor's line")
           .flag("ball", &O::ball, "a red ball of radius 0.25 m at ball_xy")
           .numbers("ball_xy", &O::ball_xy, 2, -1e5, 1e5, "m", "where the ball lies")
+          .section("sun", &O::sun, sun_keys(), "the renderer's sun and its cast shadows")
           .check([](const ConfigNode& n, const O& o) {
             require((o.max_xy - o.min_xy).minCoeff() > 1.0,
                     "{}: 'outdoor.max_xy' must exceed 'min_xy' by more than 1 m each way",

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
+#include "visnav/sim/shadow_map.hpp"
 
 namespace visnav::sim {
 
@@ -261,6 +262,7 @@ Renderer::Renderer(const camera::PinholeCamera& camera, RenderOptions options)
   require(std::isfinite(o.near_m) && std::isfinite(o.far_m) && o.near_m > 0 && o.far_m > o.near_m,
           "render clip planes near={} far={} must satisfy 0 < near < far", o.near_m, o.far_m);
   inv_far_ = static_cast<float>(1.0 / o.far_m);
+  if (o.sun.shadows) o.sun.validate();
   const camera::Intrinsics& K = camera_.intrinsics();
   const int k = o.supersample;
   hi_K_ = k == 1 ? K : K.scaled(K.width * k, K.height * k);
@@ -320,7 +322,10 @@ Renderer::Renderer(const Renderer& o)
       inv_far_(o.inv_far_),
       map_xy_(o.map_xy_),  // read-only after construction: sharing is safe
       map_fixed1_(o.map_fixed1_),
-      map_fixed2_(o.map_fixed2_) {
+      map_fixed2_(o.map_fixed2_),
+      shadows_(o.shadows_),
+      shadow_world_(o.shadow_world_),
+      shadow_triangles_(o.shadow_triangles_) {
   colour_.create(raster_K_.height, raster_K_.width, CV_8UC3);
   inv_z_.create(raster_K_.height, raster_K_.width, CV_32F);
 }
@@ -337,6 +342,34 @@ void Renderer::rasterise(const World& world, const Eigen::Isometry3d& world_T_ca
   inv_z_.setTo(cv::Scalar(inv_far_));
   cull_triangles(world, world_T_camera, time_s);
   draw_triangles(world, colour);
+  if (options_.sun.shadows) shade_shadows(world, world_T_camera, colour);
+}
+
+void Renderer::shade_shadows(const World& world, const Eigen::Isometry3d& world_T_camera,
+                             cv::Mat& colour) {
+  if (!shadows_ || shadow_world_ != &world || shadow_triangles_ != world.triangles().size()) {
+    shadows_ = std::make_shared<const ShadowMap>(world, options_.sun);
+    shadow_world_ = &world;
+    shadow_triangles_ = world.triangles().size();
+  }
+  const ShadowMap& map = *shadows_;
+  const camera::Intrinsics& K = raster_K_;
+  const Eigen::Matrix3d R = world_T_camera.linear();
+  const Eigen::Vector3d C = world_T_camera.translation();
+  const float ambient = static_cast<float>(options_.sun.ambient);
+  for (int y = 0; y < colour.rows; ++y) {
+    const float* q = inv_z_.ptr<float>(y);
+    cv::Vec3b* px = colour.ptr<cv::Vec3b>(y);
+    // The ray of pixel (x, y) is R ((x - cx) / fx, (y - cy) / fy, 1): affine in x along a row.
+    const Eigen::Vector3d row0 = R * Eigen::Vector3d(-K.cx / K.fx, (y - K.cy) / K.fy, 1.0);
+    const Eigen::Vector3d step = R.col(0) / K.fx;
+    for (int x = 0; x < colour.cols; ++x) {
+      if (!(q[x] > inv_far_)) continue;  // sky
+      if (map.lit(C + (row0 + x * step) / q[x])) continue;
+      for (int ch = 0; ch < 3; ++ch)
+        px[x][ch] = static_cast<std::uint8_t>(std::lround(ambient * px[x][ch]));
+    }
+  }
 }
 
 void Renderer::cull_triangles(const World& world, const Eigen::Isometry3d& world_T_camera,

@@ -46,6 +46,22 @@ void ObjectDetectionOptions::validate() const {
           "object detection: min area ratio must be in [0, 1]");
 }
 
+namespace {
+
+// calcHist / calcBackProject arguments of a model: channels 0 (hue) [and 1 (saturation)].
+struct HistogramLayout {
+  int channels[2] = {0, 1};
+  int sizes[2];
+  float hue[2] = {0, 180}, sat[2] = {0, 256};
+  const float* ranges[2] = {hue, sat};
+  int dims;
+  explicit HistogramLayout(const ObjectModelOptions& o)
+      : sizes{o.hue_bins, o.saturation_bins},
+        dims(o.histogram == ObjectHistogram::kHue ? 1 : 2) {}
+};
+
+}  // namespace
+
 ObjectModel learn_object(const cv::Mat& sample_bgr, const ObjectModelOptions& options) {
   options.validate();
   const cv::Mat hsv = hsv_of(sample_bgr, "object sample");
@@ -55,37 +71,46 @@ ObjectModel learn_object(const cv::Mat& sample_bgr, const ObjectModelOptions& op
           cv::countNonZero(mask), options.min_saturation, options.min_value);
   ObjectModel m;
   m.options = options;
-  const int channels[] = {0, 1};
-  const int sizes[] = {options.hue_bins, options.saturation_bins};
-  const float hue[] = {0, 180}, sat[] = {0, 256};
-  const float* ranges[] = {hue, sat};
-  cv::calcHist(&hsv, 1, channels, mask, m.histogram, 2, sizes, ranges);
+  HistogramLayout h(options);
+  cv::calcHist(&hsv, 1, h.channels, mask, m.histogram, h.dims, h.sizes, h.ranges);
   cv::normalize(m.histogram, m.histogram, 0, 255, cv::NORM_MINMAX);
   return m;
 }
 
-cv::Mat find_object_mask(const cv::Mat& bgr, const ObjectModel& model,
-                         const ObjectDetectionOptions& options) {
-  options.validate();
+cv::Mat object_probability(const cv::Mat& bgr, const ObjectModel& model) {
   require(!model.histogram.empty(), "object detection: the model is empty");
   const cv::Mat hsv = hsv_of(bgr, "object detection");
-  const int channels[] = {0, 1};
-  const float hue[] = {0, 180}, sat[] = {0, 256};
-  const float* ranges[] = {hue, sat};
+  HistogramLayout h(model.options);
   cv::Mat back;
-  cv::calcBackProject(&hsv, 1, channels, model.histogram, back, ranges);
+  cv::calcBackProject(&hsv, 1, h.channels, model.histogram, back, h.ranges);
   back &= coloured_mask(hsv, model.options);  // grey pixels' hue is noise
+  return back;
+}
+
+namespace {
+
+cv::Mat threshold_probability(const cv::Mat& back, const ObjectDetectionOptions& options) {
   cv::Mat binary = back > options.back_projection_threshold;
   cv::morphologyEx(binary, binary, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
   return binary;
 }
 
+}  // namespace
+
+cv::Mat find_object_mask(const cv::Mat& bgr, const ObjectModel& model,
+                         const ObjectDetectionOptions& options) {
+  options.validate();
+  return threshold_probability(object_probability(bgr, model), options);
+}
+
 namespace {
 
-ObjectBlob largest_blob(const cv::Mat& binary, const ObjectDetectionOptions& options) {
+ObjectBlob largest_blob(const cv::Mat& binary, const cv::Mat& probability,
+                        const ObjectDetectionOptions& options) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
   ObjectBlob blob;
+  int best = 0;
   for (int k = 1; k < n; ++k) {
     const double area = stats.at<int>(k, cv::CC_STAT_AREA);
     if (area < options.min_area_px || area <= blob.area_px) continue;
@@ -94,7 +119,20 @@ ObjectBlob largest_blob(const cv::Mat& binary, const ObjectDetectionOptions& opt
     blob.box = {stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
                 stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT)};
     blob.centroid = {centroids.at<double>(k, 0), centroids.at<double>(k, 1)};
+    best = k;
   }
+  if (blob.found) blob.probability = cv::mean(probability, labels == best)[0] / 255.0;
+  return blob;
+}
+
+// The largest blob of an image and (optionally) its thresholded mask.
+ObjectBlob find_blob(const cv::Mat& bgr, const ObjectModel& model,
+                     const ObjectDetectionOptions& options, cv::Mat* mask = nullptr) {
+  options.validate();
+  const cv::Mat probability = object_probability(bgr, model);
+  cv::Mat binary = threshold_probability(probability, options);
+  ObjectBlob blob = largest_blob(binary, probability, options);
+  if (mask) *mask = binary;
   return blob;
 }
 
@@ -102,7 +140,7 @@ ObjectBlob largest_blob(const cv::Mat& binary, const ObjectDetectionOptions& opt
 
 ObjectBlob find_object(const cv::Mat& bgr, const ObjectModel& model,
                        const ObjectDetectionOptions& options) {
-  return largest_blob(find_object_mask(bgr, model, options), options);
+  return find_blob(bgr, model, options);
 }
 
 StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
@@ -112,8 +150,8 @@ StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
   require(left_bgr.size() == right_bgr.size(), "object detection: left {}x{} and right {}x{} differ",
           left_bgr.cols, left_bgr.rows, right_bgr.cols, right_bgr.rows);
   StereoObject out;
-  const cv::Mat left_mask = find_object_mask(left_bgr, model, options);  // also the match mask
-  out.left = largest_blob(left_mask, options);
+  cv::Mat left_mask;  // also the match mask
+  out.left = find_blob(left_bgr, model, options, &left_mask);
   if (!out.left.found) {
     out.reason = "not in left";
     return out;

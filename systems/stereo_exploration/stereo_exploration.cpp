@@ -106,6 +106,21 @@ const ConfigTable<C>& controller_keys() {
   return t;
 }
 
+// The `perception` section: the mapping's keys and the object detector's.
+const ConfigTable<C>& perception_keys() {
+  static const auto t =
+      ConfigTable<C>()
+          .keys_of(&C::stereo, stereo_perception_keys())
+          .named(
+              "object_histogram",
+              [](C& c) -> vision::ObjectHistogram& { return c.object_model.histogram; },
+              {{"hue-saturation", vision::ObjectHistogram::kHueSaturation},
+               {"hue", vision::ObjectHistogram::kHue}},
+              "the object's colour model: a hue-saturation histogram (ours) or hue alone (the "
+              "paper's hue histogram, section 4.3)");
+  return t;
+}
+
 // The field of this run: the obstacle layout from run.seed, the ball out of sight (see
 // StereoExplorationConfig), and a start with no obstacle within 1.5 m.
 Scenario with_field(const Scenario& s) {
@@ -145,10 +160,12 @@ Scenario with_field(const Scenario& s) {
 
 StereoExplorationConfig parse_stereo_exploration_config(const Scenario& s) {
   StereoExplorationConfig c;
-  c.stereo = parse_stereo_perception_config(s);
+  perception_keys().read(s.perception_node, c);
+  finish_stereo_perception_config(s, c.stereo);
   controller_keys().read(s.controller_node, c);
   c.exploration.speed.max_speed = std::min(c.exploration.speed.max_speed, s.safety.max_v);
   c.exploration.validate();
+  c.object_model.validate();
   c.detection.validate();
   return c;
 }
@@ -164,7 +181,7 @@ SystemInfo stereo_exploration_system() {
   info.parse = [](const Scenario& s) { return std::any(parse_stereo_exploration_config(s)); };
   info.schema = [] {
     static const StereoExplorationConfig defaults;
-    return nlohmann::ordered_json{{"perception", stereo_perception_keys().schema(defaults.stereo)},
+    return nlohmann::ordered_json{{"perception", perception_keys().schema(defaults)},
                                   {"controller", controller_keys().schema(defaults)}};
   };
   info.simulate = [](const Scenario& s) { return std::make_unique<StereoExplorationPipeline>(s); };
@@ -203,7 +220,7 @@ StereoExplorationPipeline::StereoExplorationPipeline(const Scenario& s)
     sample_ = image(box).clone();
   }
   exploration_perception_ = std::make_unique<mapping::StereoExplorationPerception>(
-      *mapper_, vision::learn_object(sample_), c.detection);
+      *mapper_, vision::learn_object(sample_, c.object_model), c.detection);
   explorer_ = std::make_unique<control::ExplorationController>(
       [this] { return mapper_->classified_map(); }, platform_.robot_T_camera(), c.exploration);
 }
@@ -409,6 +426,54 @@ std::string StereoExplorationPipeline::last_frame_plot() const {
   return "";
 }
 
+std::string StereoExplorationPipeline::local_map_plot() const {
+  const mapping::StereoMappingStep& step = mapper_->last();
+  if (!step.fused) return "";
+  const mapping::Grid& grid = mapper_->local_grid().grid;
+  // Map frame -> this local grid's frame (on the ground under the camera, x ahead, y left).
+  const geometry::Pose2 local_T_map =
+      mapping::planar_pose(step.world_T_camera * step.plane.camera_T_ground).inverse();
+  const control::ExplorationController& ex = *explorer_;
+  io::NamedPath plan{"planned path", {}, {}, "#1f3fff", false};
+  if (!ex.plans().empty())
+    for (const auto& p : ex.plans().back().second) {
+      const geometry::Pose2 q = local_T_map * p;
+      plan.xs.push_back(q.x);
+      plan.ys.push_back(q.y);
+    }
+  std::vector<io::PlotMarker> markers;
+  const auto& g = grid.geometry;
+  const Eigen::Vector2d lo = g.origin, hi = g.origin + g.resolution_m * Eigen::Vector2d(g.cols, g.rows);
+  bool first = true;
+  for (const auto& p : ex.poses()) {
+    const geometry::Pose2 q = local_T_map * p;
+    if (q.x < lo.x() || q.y < lo.y() || q.x > hi.x() || q.y > hi.y()) continue;
+    markers.push_back({first ? "visual odometry" : "", q.x, q.y, io::MarkerShape::kCircle,
+                       "#2ca02c", ""});
+    first = false;
+  }
+  io::TopViewOptions to;
+  to.title = "Local map (last frame) with the planned path and the visual odometry";
+  to.x_label = "ahead [m]";
+  to.y_label = "left [m]";
+  to.width = 560;
+  io::SvgPlot plot = io::top_view_plot({plan}, markers, to);
+  io::MarkerSeries occupied{"occupied", {}, {}, io::MarkerShape::kSquare, "#222222", 1.5, true};
+  io::MarkerSeries free{"free", {}, {}, io::MarkerShape::kSquare, "#d9ead3", 1.5, true};
+  for (int r = 0; r < grid.cells.rows; ++r)
+    for (int c = 0; c < grid.cells.cols; ++c) {
+      const std::uint8_t v = grid.cells.at<std::uint8_t>(r, c);
+      if (v == mapping::kUnknown) continue;
+      const Eigen::Vector2d cc = g.cell_centre(r, c);
+      auto& series = v == mapping::kOccupied ? occupied : free;
+      series.xs.push_back(cc.x());
+      series.ys.push_back(cc.y());
+    }
+  plot.add_markers(free);
+  plot.add_markers(occupied);
+  return plot.to_svg();
+}
+
 std::vector<std::pair<std::string, std::string>> StereoExplorationPipeline::extra_plots(
     const RunLog& log) const {
   std::vector<std::pair<std::string, std::string>> plots = StereoMappingPipeline::extra_plots(log);
@@ -418,6 +483,8 @@ std::vector<std::pair<std::string, std::string>> StereoExplorationPipeline::extr
   plots.emplace_back("exploration", exploration_plot(log, world_T_map));
   if (std::string svg = last_frame_plot(); !svg.empty())
     plots.emplace_back("last_frame", std::move(svg));
+  if (std::string svg = local_map_plot(); !svg.empty())
+    plots.emplace_back("local_map", std::move(svg));
   return plots;
 }
 

@@ -16,6 +16,7 @@ namespace visnav::systems {
 struct StereoExplorationConfig {
   StereoMappingConfig stereo;  ///< the perception part
   control::ExplorationOptions exploration;
+  vision::ObjectModelOptions object_model;  ///< the histogram learned from the sample
   vision::ObjectDetectionOptions detection;
   /// Field from the seed: outdoor.seed and the ball's position drawn from run.seed, the ball
   /// ball_range_m away from the start and at least ball_min_bearing_deg off its heading (out of
@@ -44,6 +45,9 @@ class StereoExplorationPipeline : public StereoMappingPipeline {
   /// The last frame (the one that found the ball, when it was found) beside its disparity, as
   /// the paper's Fig. 11 shows them; empty if there is none.
   std::string last_frame_plot() const;
+  /// The last local grid (ahead of the robot) with the planned path and the visual odometry's
+  /// positions on it, as the paper's Fig. 11-B; empty if the last frame made no local grid.
+  std::string local_map_plot() const;
 
   StereoExplorationConfig exploration_config_;
   cv::Mat sample_;

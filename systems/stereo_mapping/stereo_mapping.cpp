@@ -152,7 +152,17 @@ const ConfigTable<StereoMappingConfig>& stereo_perception_keys() {
               255, "grey levels", "visual odometry: FAST corner threshold")
           .integer(
               "seed", [](C& c) -> std::uint64_t& { return c.mapping.seed; }, 0, kIntMax, "",
-              "seed of the ground-plane RANSAC");
+              "seed of the ground-plane RANSAC")
+          .named("ground",
+                 [](C& c) -> mapping::GroundProjection& { return c.mapping.ground_projection; },
+                 {{"plane", mapping::GroundProjection::kFittedPlane},
+                  {"xz", mapping::GroundProjection::kCameraXZ}},
+                 "local map onto the RANSAC ground plane of each frame (ours) or the camera's XZ "
+                 "plane at its mounted height and pitch (the paper's)")
+          .flag(
+              "column_check", [](C& c) -> bool& { return c.mapping.local_grid.column_check; },
+              "drop obstacle pixels that disagree with their image column (ours; the paper: "
+              "no such filter)");
   return t;
 }
 
@@ -163,10 +173,15 @@ StereoMappingConfig parse_stereo_mapping_config(const Scenario& s) {
 }
 
 StereoMappingConfig parse_stereo_perception_config(const Scenario& s) {
-  require(s.world.type == "outdoor", "{}: system {} needs 'world.type: outdoor'", s.source,
-          s.system);
   StereoMappingConfig c;
   stereo_perception_keys().read(s.perception_node, c);
+  finish_stereo_perception_config(s, c);
+  return c;
+}
+
+void finish_stereo_perception_config(const Scenario& s, StereoMappingConfig& c) {
+  require(s.world.type == "outdoor", "{}: system {} needs 'world.type: outdoor'", s.source,
+          s.system);
   const camera::Intrinsics& K = s.camera.intrinsics;
   require(K.fx == K.fy, "{}: stereo-mapping needs square pixels (fx = fy), got {} and {}", s.source,
           K.fx, K.fy);
@@ -175,8 +190,10 @@ StereoMappingConfig parse_stereo_perception_config(const Scenario& s) {
   c.mapping.geometry.cu = K.cx;
   c.mapping.geometry.cv = K.cy;
   c.mapping.odometry.max_disparity = c.mapping.disparity.max_disparity;
+  // The XZ projection's plane: the ground under the mount (its height and pitch on level ground).
+  c.mapping.mount_height_m = s.camera.mount.position.z();
+  c.mapping.mount_pitch_rad = s.camera.mount.pitch;
   c.mapping.validate();
-  return c;
 }
 
 SystemInfo stereo_mapping_system() {
@@ -209,6 +226,7 @@ StereoMappingPipeline::StereoMappingPipeline(const Scenario& s, StereoMappingCon
   require(s.camera.distortion.is_zero(),
           "{}: stereo-mapping renders a rectified pair: camera.distortion must be zero", s.source);
   sim::RenderOptions ro = render_options(s.camera);
+  ro.sun = s.world.outdoor.sun;
   auto true_left = [this] {
     true_cameras_.push_back(world_T_camera(platform_.robot().true_pose()));
     return true_cameras_.back();

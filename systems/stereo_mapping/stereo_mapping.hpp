@@ -42,6 +42,9 @@ const ConfigTable<StereoMappingConfig>& stereo_perception_keys();
 /// Only the `perception` section and the rig (for systems that drive differently on the same
 /// mapping, e.g. stereo-exploration); the route stays empty.
 StereoMappingConfig parse_stereo_perception_config(const Scenario& scenario);
+/// The rig from the scenario's camera, after `perception` was read into `config` (by
+/// stereo_perception_keys or a table that includes them), then validated.
+void finish_stereo_perception_config(const Scenario& scenario, StereoMappingConfig& config);
 
 /// The registry entry of system `stereo-mapping` (simulation only: `visnav stereo --sequence`
 /// maps a folder of real pairs with the same mapping::StereoMapper).

@@ -10,6 +10,7 @@
 #include "cli_helpers.hpp"
 #include "visnav/io/svg_plot.hpp"
 #include "visnav/runtime/reproduce.hpp"
+#include "visnav/runtime/scenario.hpp"
 
 using visnav::test::run_cli;
 
@@ -62,4 +63,29 @@ TEST(ReproduceCli, UnknownPaperIsBadInput) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("no paper 'nosuchpaper'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("epipolar"), std::string::npos) << r.err;
+}
+
+// The stereo paper's page (too slow for a --quick run here: each exploration run takes about a
+// minute): every experiment has variants, a quick one, figures, and its scenario loads with
+// every configuration and variant (the keys exist and are valid).
+TEST(ReproducePapers, StereoPaperIsDefined) {
+  const auto& paper = visnav::runtime::find_paper("stereo");
+  ASSERT_EQ(paper.configs.size(), 2u);
+  EXPECT_EQ(paper.configs[0].name, "paper");
+  EXPECT_EQ(paper.configs[1].name, "ours");
+  for (const auto& e : paper.experiments) {
+    int quick = 0;
+    for (const auto& v : e.variants) {
+      quick += v.quick;
+      for (const auto& c : paper.configs) {
+        EXPECT_NO_THROW(
+            visnav::runtime::load_scenario(e.scenario, visnav::runtime::run_overrides(e, v, c)))
+            << e.id << " / " << v.label << " / " << c.name;
+      }
+    }
+    EXPECT_EQ(quick, 1) << e.id;  // --quick: one run per configuration and experiment
+    EXPECT_FALSE(e.figures.empty()) << e.id;
+    EXPECT_FALSE(e.paper.empty()) << e.id;
+  }
+  EXPECT_GE(paper.deviations.size(), 4u);
 }

@@ -108,6 +108,54 @@ TEST(ObjectSearch, AbsentObjectAndOneEyedRedPatchAreRejected) {
   EXPECT_STREQ(o.reason, "partly hidden in one view");
 }
 
+// The paper's hue histogram (section 4.3) against ours (hue and saturation): a paler red patch
+// of the ball's hue is the object for the hue model only, and so are red bricks; the blob's
+// probability (Fig. 12-B) is the mean back-projection over it.
+TEST(ObjectSearch, HueHistogramIgnoresSaturation) {
+  const OutdoorScene scene = make_outdoor_scene(scene_options(true));
+  const cv::Mat sample = sample_image(scene);
+  vision::ObjectModelOptions hue_only;
+  hue_only.histogram = vision::ObjectHistogram::kHue;
+  const vision::ObjectModel hue = vision::learn_object(sample, hue_only);
+  const vision::ObjectModel hue_sat = vision::learn_object(sample);
+  EXPECT_EQ(hue.histogram.dims, 2);  // OpenCV keeps a 1-D histogram as N x 1
+  EXPECT_EQ(hue.histogram.cols, 1);
+  EXPECT_EQ(hue.histogram.rows, 30);
+  EXPECT_EQ(hue_sat.histogram.cols, 32);
+  // The sample's median hue at saturation 80 (the ball's is about 200) and full value.
+  cv::Mat hsv;
+  cv::cvtColor(sample, hsv, cv::COLOR_BGR2HSV);
+  std::vector<int> hues;
+  for (int y = 0; y < hsv.rows; ++y)
+    for (int x = 0; x < hsv.cols; ++x)
+      if (hsv.at<cv::Vec3b>(y, x)[1] > 150) hues.push_back(hsv.at<cv::Vec3b>(y, x)[0]);
+  ASSERT_FALSE(hues.empty());
+  std::nth_element(hues.begin(), hues.begin() + hues.size() / 2, hues.end());
+  cv::Mat pale_hsv(30, 30, CV_8UC3, cv::Scalar(hues[hues.size() / 2], 80, 230)), pale;
+  cv::cvtColor(pale_hsv, pale, cv::COLOR_HSV2BGR);
+  const Pair without = render(make_outdoor_scene(scene_options(false)), 0.0, 0.0, 0.0);
+  cv::Mat image = without.left.clone();
+  pale.copyTo(image(cv::Rect(305, 285, 30, 30)));
+  const vision::ObjectBlob by_hue = vision::find_object(image, hue);
+  EXPECT_TRUE(by_hue.found);
+  EXPECT_GT(by_hue.probability, 0.25);
+  EXPECT_LE(by_hue.probability, 1.0);
+  EXPECT_FALSE(vision::find_object(image, hue_sat).found);  // the control: saturation differs
+  // The ball itself, 5 m ahead: ours finds it in both images; the hue histogram also takes the
+  // red brick boxes (their hue is the ball's), and one of them, larger, is its blob instead.
+  const vision::StereoGeometry geometry{kF, kBaseline, 319.5, 239.5};
+  const Pair p = render(scene, 0.0, 0.0, 0.0);
+  const vision::StereoObject ours = vision::locate_object(p.left, p.right, hue_sat, geometry);
+  ASSERT_TRUE(ours.found) << ours.reason;
+  EXPECT_GT(ours.left.probability, 0.25);
+  const vision::StereoObject paper = vision::locate_object(p.left, p.right, hue, geometry);
+  ASSERT_TRUE(paper.left.found);
+  EXPECT_GT(paper.left.area_px, 2 * ours.left.area_px);
+  EXPECT_FALSE(paper.left.box.contains(cv::Point(static_cast<int>(ours.left.centroid.x()),
+                                                 static_cast<int>(ours.left.centroid.y()))));
+  EXPECT_FALSE(paper.found);
+}
+
 TEST(ObjectSearch, BadInputIsAnError) {
   EXPECT_THROW(vision::learn_object(cv::Mat(50, 50, CV_8UC3, cv::Scalar(128, 128, 128))), Error);
   EXPECT_THROW(vision::learn_object(cv::Mat(50, 50, CV_8U, cv::Scalar(0))), Error);

@@ -3,12 +3,14 @@
 // the global map against the scene's true occupancy, with control cases that must score worse.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "visnav/core/error.hpp"
 #include "visnav/mapping/stereo_mapping.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
 #include "visnav/sim/outdoor_truth.hpp"
+#include "visnav/sim/renderer.hpp"
 
 namespace visnav::sim {
 namespace {
@@ -91,6 +93,45 @@ TEST(StereoMapping, MapMatchesTheTrueOccupancyAndControlsScoreWorse) {
 
 // A non-finite camera pose cast floor(NaN) to int before (undefined); now an Error. Control: a
 // finite pose far off the grid sees nothing, so every cell stays unknown.
+// The paper's XZ projection (section 3.1) levelled by the mount: on flat ground its plane is the
+// one RANSAC fits (ours), so the sign conventions of the mounted plane are those of the fit; its
+// local grid sees the same obstacles.
+TEST(StereoMapping, MountedXZPlaneIsTheFittedPlaneOnFlatGround) {
+  OutdoorSceneOptions so;
+  so.roughness_m = 0.0;
+  so.random_obstacles = 20;
+  so.corridor_half_width_m = 1.0;
+  const OutdoorScene scene = make_outdoor_scene(so);
+  const camera::Intrinsics K{400, 400, 319.5, 239.5, 640, 480};
+  Renderer renderer(camera::PinholeCamera(K), {});
+  cv::Mat left, right;
+  render_stereo_pair(renderer, scene.world, camera_pose_on_ground(scene, 0.0, 0.0, 0.0, 0.6, 0.12),
+                     0.12, left, right);
+  auto first_step = [&](mapping::GroundProjection projection, double pitch) {
+    mapping::StereoMappingOptions o;
+    o.geometry = {K.fx, 0.12, K.cx, K.cy};
+    o.ground_projection = projection;
+    o.mount_height_m = 0.6;
+    o.mount_pitch_rad = pitch;
+    mapping::StereoMapper mapper(o);
+    const mapping::StereoMappingStep step = mapper.step(left, right);
+    return std::pair{step, mapper.local_grid().grid.count(mapping::kOccupied)};
+  };
+  const auto [fitted, fitted_occupied] = first_step(mapping::GroundProjection::kFittedPlane, 0.0);
+  const auto [xz, xz_occupied] = first_step(mapping::GroundProjection::kCameraXZ, 0.12);
+  ASSERT_TRUE(fitted.plane_found && xz.plane_found && xz.fused);
+  const double angle = std::acos(std::min(1.0, fitted.plane.normal.dot(xz.plane.normal)));
+  std::printf("XZ plane vs fitted: %.2f deg, heights %.3f / %.3f m, occupied cells %d / %d\n",
+              angle * 180 / M_PI, xz.plane.camera_height_m, fitted.plane.camera_height_m,
+              xz_occupied, fitted_occupied);
+  EXPECT_LT(angle, 0.01);
+  EXPECT_NEAR(xz.plane.camera_height_m, fitted.plane.camera_height_m, 0.02);
+  EXPECT_GT(xz_occupied, 0.5 * fitted_occupied);
+  // Control: a mount assumed level (pitch 0) is 0.12 rad off the ground.
+  const mapping::StereoMappingStep level = first_step(mapping::GroundProjection::kCameraXZ, 0.0).first;
+  EXPECT_GT(std::acos(std::min(1.0, fitted.plane.normal.dot(level.plane.normal))), 0.1);
+}
+
 TEST(OutdoorTruth, RejectsNonFinitePosesAndIgnoresFarOnes) {
   const OutdoorScene scene = make_outdoor_scene(reference_outdoor_scene_options());
   const mapping::GridGeometry g{0.1, {0.0, -2.0}, 40, 40};

@@ -23,6 +23,12 @@
 
 namespace visnav::mapping {
 
+/// Where the local map comes from: the cloud projected onto the ground plane fitted in each
+/// frame (ours: the camera may pitch with the terrain) or onto the camera's XZ plane (section
+/// 3.1: "by projecting point cloud model to XZ plane"), here levelled by the known mount, i.e.
+/// the ground assumed flat under the robot at the mount's height and pitch.
+enum class GroundProjection { kFittedPlane, kCameraXZ };
+
 struct StereoMappingOptions {
   vision::StereoGeometry geometry;             ///< rectified rig; copied into odometry.geometry
   vision::DisparityOptions disparity;
@@ -32,6 +38,9 @@ struct StereoMappingOptions {
   LocalGridOptions local_grid;
   LogOddsOptions fusion;                       ///< the global map
   std::uint64_t seed = 1;                      ///< ground-plane RANSAC
+  GroundProjection ground_projection = GroundProjection::kFittedPlane;
+  double mount_height_m = 0.6;   ///< kCameraXZ: the camera's height above the ground
+  double mount_pitch_rad = 0.0;  ///< kCameraXZ: its downward pitch
   void validate() const;
 };
 
@@ -92,6 +101,8 @@ class StereoMapper {
   /// The disparity and cloud of the last step (views into reused buffers).
   const cv::Mat& disparity() const { return disparity_; }
   const vision::PointCloud& cloud() const { return cloud_; }
+  /// The last step's local grid (valid when the step's `fused`).
+  const LocalGrid& local_grid() const { return local_; }
 
  private:
   StereoMappingOptions options_;

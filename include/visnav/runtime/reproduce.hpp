@@ -4,6 +4,7 @@
 // paper: each table with the paper's result in one column and ours beside it, each figure of
 // the paper re-made from our runs, one line per deviation saying why.
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -20,10 +21,11 @@ struct PaperVariant {
 /// A figure re-made from one experiment's runs, one plot per configuration with the variants
 /// superposed: "path" (the true path from above, the paper's path figures), "series" (each of
 /// `columns` against time: the loop's diagnostics, or the truth as true_x, true_y,
-/// true_theta_deg) or "image" (columns u, v: a feature's trajectory in the image).
+/// true_theta_deg), "image" (columns u, v: a feature's trajectory in the image) or "plot" (one
+/// per run: the plot named columns[0] that the system draws for its report, e.g. a map).
 struct PaperFigure {
   std::string title;
-  std::string kind;  ///< "path", "series" or "image"
+  std::string kind;  ///< "path", "series", "image" or "plot"
   std::vector<std::string> columns;
   std::string y_label;
 };
@@ -35,6 +37,9 @@ struct PaperExperiment {
   std::vector<PaperVariant> variants;
   std::string paper;  ///< what the paper reports for it
   std::vector<PaperFigure> figures;
+  /// A configuration's overrides for this experiment in place of its own (by config name):
+  /// for an experiment whose system lacks some of the configuration's keys.
+  std::map<std::string, std::vector<std::string>> config_overrides = {};
 };
 
 /// A method to run every experiment with: the paper's (the scenarios as written) or ours.
@@ -65,6 +70,11 @@ struct Paper {
 const std::vector<Paper>& papers();
 /// The paper with this id; visnav::Error naming the known ones otherwise.
 const Paper& find_paper(const std::string& id);
+
+/// The overrides of one run: the configuration's (or the experiment's own for it), then the
+/// variant's.
+std::vector<std::string> run_overrides(const PaperExperiment& experiment,
+                                       const PaperVariant& variant, const PaperConfig& config);
 
 struct ReproduceOptions {
   std::string out_dir = "reproduce";

@@ -43,6 +43,7 @@ struct OutdoorSceneOptions {
   std::vector<OutdoorObstacle> obstacles;  ///< placed in addition (heights above local ground)
   bool ball = true;                        ///< red ball of radius 0.25 m at ball_xy
   Eigen::Vector2d ball_xy{6.0, 1.0};
+  Sun sun{};  ///< the renderer's lighting of this scene (off by default: no shadows)
 };
 
 struct OutdoorScene {

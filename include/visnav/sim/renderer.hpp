@@ -5,6 +5,7 @@
 // Gaussian pixel noise. Pixel (0, 0) is the centre of the top-left pixel; the rasteriser samples
 // pixel centres exactly.
 #include <Eigen/Geometry>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <utility>
 #include <vector>
@@ -15,6 +16,8 @@
 
 namespace visnav::sim {
 
+class ShadowMap;
+
 struct RenderOptions {
   int supersample = 1;       ///< render at k x k samples per pixel and area-average (1..8)
   double noise_sigma = 0.0;  ///< Gaussian pixel noise (grey levels), drawn from the passed Rng
@@ -23,6 +26,9 @@ struct RenderOptions {
   cv::Vec3b background{235, 206, 135};  ///< BGR where nothing is hit (sky blue)
   double near_m = 0.05;                 ///< near clipping plane (optical z)
   double far_m = 200.0;                 ///< nothing beyond this z is drawn
+  /// Lighting: with sun.shadows, surfaces the sun cannot see are darkened to sun.ambient
+  /// (sim/shadow_map.hpp, built once per world; moving meshes cast their shadow at t = 0).
+  Sun sun{};
 };
 
 class Renderer {
@@ -58,6 +64,8 @@ class Renderer {
   void cull_triangles(const World& world, const Eigen::Isometry3d& world_T_camera, double time_s);
   /// Clips order_'s triangles at the near plane and rasterises them into colour and inv_z_.
   void draw_triangles(const World& world, cv::Mat& colour);
+  /// Darkens the raster pixels (colour, inv_z_) that lie in a cast shadow of `world`.
+  void shade_shadows(const World& world, const Eigen::Isometry3d& world_T_camera, cv::Mat& colour);
 
   camera::PinholeCamera camera_;
   RenderOptions options_;
@@ -76,6 +84,10 @@ class Renderer {
   std::vector<Eigen::Vector3d> cam_pts_;
   std::vector<Eigen::Vector3d> mesh_tr_;  // per mesh: camera_T_world translation incl. its motion
   std::vector<std::pair<float, int>> order_;
+  // The shadow map of the last world lit (shared by copies: it is never changed once built).
+  std::shared_ptr<const ShadowMap> shadows_;
+  const World* shadow_world_ = nullptr;
+  std::size_t shadow_triangles_ = 0;
 };
 
 }  // namespace visnav::sim

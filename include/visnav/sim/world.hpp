@@ -62,6 +62,22 @@ struct Poster {
   std::array<Eigen::Vector3d, 4> corners_at(double t) const;
 };
 
+/// A directional light (the sun) for the renderer's lighting model: a surface point the sun sees
+/// keeps its texture's colour (the textures are the lit albedo); one whose path to the sun is
+/// blocked by the world's triangles is scaled by `ambient` (the sky's light alone). Off by
+/// default: without it every image is as before.
+struct Sun {
+  bool shadows = false;
+  double azimuth_deg = 135.0;   ///< direction towards the sun, from +x towards +y
+  double elevation_deg = 30.0;  ///< above the horizon
+  double ambient = 0.45;        ///< brightness in shadow, a fraction of the lit one
+  double map_cell_m = 0.04;     ///< shadow map resolution (across the sun's rays)
+  double bias_m = 0.06;         ///< a point this near the nearest occluder is lit (no acne)
+  void validate() const;
+  /// Unit vector from the scene towards the sun (world frame).
+  Eigen::Vector3d direction() const;
+};
+
 class World {
  public:
   /// Adds a texture; returns its index for the builders below.

@@ -1,8 +1,8 @@
 #pragma once
 // The searched object of "Stereo-Based Visual Navigation of Mobile Robots in Unknown
 // Environments" (section 4.3): "presented to the mobile robot by only a sample image", found "by
-// its corresponding hue histogram". Here: a hue-saturation histogram of the sample's coloured
-// pixels, back-projected (cv::calcBackProject) into the left image, the largest blob kept; the
+// its corresponding hue histogram". Here: a hue-saturation (ours) or hue-only (the paper's)
+// histogram of the sample's coloured pixels, back-projected (cv::calcBackProject) into the left image, the largest blob kept; the
 // same in the right image of the rectified pair, which must lie on the same rows and to the left
 // (positive disparity) — the stereo confirmation that rejects a red patch seen by one camera
 // only; the disparity refined by matching the left blob's pixels along the right rows (masked
@@ -15,7 +15,12 @@
 
 namespace visnav::vision {
 
+/// What the object's histogram counts: hue and saturation (ours: a saturated red and a pale pink
+/// differ) or hue alone (the paper's "hue histogram", section 4.3).
+enum class ObjectHistogram { kHueSaturation, kHue };
+
 struct ObjectModelOptions {
+  ObjectHistogram histogram = ObjectHistogram::kHueSaturation;
   int hue_bins = 30;
   int saturation_bins = 32;
   int min_saturation = 60;  ///< pixels greyer than this carry no hue and are ignored
@@ -24,7 +29,7 @@ struct ObjectModelOptions {
 };
 
 struct ObjectModel {
-  cv::Mat histogram;  ///< CV_32F, hue x saturation, normalised to a maximum of 255
+  cv::Mat histogram;  ///< CV_32F, hue x saturation (or hue), normalised to a maximum of 255
   ObjectModelOptions options;
 };
 
@@ -48,7 +53,12 @@ struct ObjectBlob {
   cv::Rect box;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< pixels
   double area_px = 0.0;
+  double probability = 0.0;  ///< mean of object_probability over the blob, 0-1 (Fig. 12-B)
 };
+
+/// The histogram back-projected into the image (CV_8U, 255 = the sample's most frequent colour;
+/// 0 on grey and dark pixels, whose hue is noise): the paper's "probability of object" (Fig. 12-B).
+cv::Mat object_probability(const cv::Mat& bgr, const ObjectModel& model);
 
 /// The back-projection above threshold, after a 3x3 opening (CV_8U, 255 = object colour).
 cv::Mat find_object_mask(const cv::Mat& bgr, const ObjectModel& model,

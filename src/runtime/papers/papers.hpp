@@ -7,5 +7,6 @@ namespace visnav::runtime {
 
 Paper epipolar_paper();
 Paper colour_paper();
+Paper stereo_paper();
 
 }  // namespace visnav::runtime

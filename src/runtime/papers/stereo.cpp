@@ -55,7 +55,9 @@ Paper stereo_paper() {
       {"shadows", "Robustness to shadows (Fig. 11-A)", "paper/stereo/shadows",
        {{"unlit (no shadows)", {"world.outdoor.sun.shadows=false"}, false},
         {"sun at 45 deg", {"world.outdoor.sun.elevation_deg=45"}, false},
-        {"sun at 20 deg (long shadows)", {}, true}},
+        {"sun at 20 deg (long shadows)", {}, true},
+        {"sun at 20 deg, field of seed 2", {"run.seed=2"}, false},
+        {"sun at 20 deg, field of seed 3", {"run.seed=3"}, false}},
        "shadows darken half of the image, and the navigation is robust to them (Fig. 11-A; "
        "no numbers).",
        {frame, local_map, probability}},

@@ -65,19 +65,25 @@ ShadowMap::ShadowMap(const World& world, const Sun& sun) : sun_(sun) {
     const double area = (v[1].x() - v[0].x()) * (v[2].y() - v[0].y()) -
                         (v[2].x() - v[0].x()) * (v[1].y() - v[0].y());
     if (std::abs(area) < 1e-12) continue;  // seen edge-on from the sun: casts nothing
-    const int c0 = std::max(0, static_cast<int>(std::floor(std::min({v[0].x(), v[1].x(), v[2].x()}))));
-    const int c1 = std::min(cols - 1, static_cast<int>(std::ceil(std::max({v[0].x(), v[1].x(), v[2].x()}))));
-    const int r0 = std::max(0, static_cast<int>(std::floor(std::min({v[0].y(), v[1].y(), v[2].y()}))));
-    const int r1 = std::min(rows - 1, static_cast<int>(std::ceil(std::max({v[0].y(), v[1].y(), v[2].y()}))));
+    const int c0 =
+        std::max(0, static_cast<int>(std::floor(std::min({v[0].x(), v[1].x(), v[2].x()}))));
+    const int c1 =
+        std::min(cols - 1, static_cast<int>(std::ceil(std::max({v[0].x(), v[1].x(), v[2].x()}))));
+    const int r0 =
+        std::max(0, static_cast<int>(std::floor(std::min({v[0].y(), v[1].y(), v[2].y()}))));
+    const int r1 =
+        std::min(rows - 1, static_cast<int>(std::ceil(std::max({v[0].y(), v[1].y(), v[2].y()}))));
     for (int r = r0; r <= r1; ++r) {
       float* row = nearest_.ptr<float>(r);
       for (int c = c0; c <= c1; ++c) {
         const double x = c + 0.5, y = r + 0.5;
         // Barycentric weights of the cell centre.
-        const double w1 = ((x - v[0].x()) * (v[2].y() - v[0].y()) -
-                           (v[2].x() - v[0].x()) * (y - v[0].y())) / area;
-        const double w2 = ((v[1].x() - v[0].x()) * (y - v[0].y()) -
-                           (x - v[0].x()) * (v[1].y() - v[0].y())) / area;
+        const double w1 =
+            ((x - v[0].x()) * (v[2].y() - v[0].y()) - (v[2].x() - v[0].x()) * (y - v[0].y())) /
+            area;
+        const double w2 =
+            ((v[1].x() - v[0].x()) * (y - v[0].y()) - (x - v[0].x()) * (v[1].y() - v[0].y())) /
+            area;
         const double w0 = 1.0 - w1 - w2;
         if (w0 < 0 || w1 < 0 || w2 < 0) continue;
         const float h = static_cast<float>(w0 * v[0].z() + w1 * v[1].z() + w2 * v[2].z());

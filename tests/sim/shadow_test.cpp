@@ -37,8 +37,8 @@ Sun low_sun() {
 
 // The camera 1 m up at the origin looking along +x, pitched down 0.3 rad.
 Eigen::Isometry3d camera() {
-  return geometry::make_isometry(
-      geometry::rot_y(0.3) * geometry::body_R_optical(), Eigen::Vector3d(0.0, 0.0, 1.0));
+  return geometry::make_isometry(geometry::rot_y(0.3) * geometry::body_R_optical(),
+                                 Eigen::Vector3d(0.0, 0.0, 1.0));
 }
 
 // The pixel where the floor point (x, y, 0) appears.

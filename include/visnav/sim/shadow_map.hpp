@@ -25,7 +25,7 @@ class ShadowMap {
   Eigen::Vector2d origin_;         ///< (across 1, across 2) of cell (0, 0)'s corner
   double cell_ = 0.0;
   double bias_ = 0.0;  ///< the sun's bias plus the map's sampling error on the ground
-  cv::Mat nearest_;  ///< CV_32F: the largest "towards the sun" coordinate per cell, -inf if none
+  cv::Mat nearest_;    ///< CV_32F: the largest "towards the sun" coordinate per cell, -inf if none
 };
 
 }  // namespace visnav::sim

@@ -15,44 +15,52 @@ Paper stereo_paper() {
   p.doc = "docs/stereo-navigation.md";
   p.configs = {
       {"paper",
-       {"perception.object_histogram=hue", "perception.ground=xz",
-        "perception.column_check=false"},
+       {"perception.object_histogram=hue", "perception.ground=xz", "perception.column_check=false"},
        "the paper's choices where we have them: the object found by its hue histogram (section "
        "4.3), the local map by projecting the cloud onto the camera's XZ plane (section 3.1; "
        "here at the known mount's height and pitch), no filter of ours on the cloud; disparity "
        "and odometry are ours in both (see the deviations)"},
-      {"ours", {},
+      {"ours",
+       {},
        "ours: a hue-saturation histogram, the cloud projected onto the ground plane fitted by "
        "RANSAC in each frame, obstacle pixels checked against their image column"}};
-  p.columns = {{"object error (m)", "/object_position_error_m"},
-               {"collisions", "/collisions"},
-               {"map occupied IoU", "/stereo/map/occupied_iou"},
-               {"map free IoU", "/stereo/map/free_iou"},
-               {"VO drift (%)", "/stereo/drift/drift_percent"},
-               {"VO failed steps", "/stereo/vo_failures"}};
-  const PaperFigure global_map{"Global map, planned paths and the driven path (Figs. 9, 10-C)",
-                               "plot", {"exploration"}, ""};
-  const PaperFigure local_map{"Local map with the planned path (blue) and the visual odometry "
-                              "(green), last frame (Fig. 11-B)",
-                              "plot", {"local_map"}, ""};
-  const PaperFigure probability{"Probability of the object: mean back-projection of the left "
-                                "image's blob (Fig. 12-B)",
-                                "series", {"object_probability"}, "probability"};
-  const PaperFigure frame{"Last left frame and its disparity (Figs. 10-A/B, 11-A, 12-A)", "plot",
-                          {"last_frame"}, ""};
-  const PaperFigure map{"Global map and the odometry paths (Figs. 6, 10-C)", "plot",
-                        {"stereo_map"}, ""};
-  const PaperFigure drift{"Visual odometry drift against distance (section 3.2)", "plot",
-                          {"drift"}, ""};
+  p.columns = {
+      {"object error (m)", "/object_position_error_m"}, {"collisions", "/collisions"},
+      {"map occupied IoU", "/stereo/map/occupied_iou"}, {"map free IoU", "/stereo/map/free_iou"},
+      {"VO drift (%)", "/stereo/drift/drift_percent"},  {"VO failed steps", "/stereo/vo_failures"}};
+  const PaperFigure global_map{
+      "Global map, planned paths and the driven path (Figs. 9, 10-C)", "plot", {"exploration"}, ""};
+  const PaperFigure local_map{
+      "Local map with the planned path (blue) and the visual odometry "
+      "(green), last frame (Fig. 11-B)",
+      "plot",
+      {"local_map"},
+      ""};
+  const PaperFigure probability{
+      "Probability of the object: mean back-projection of the left "
+      "image's blob (Fig. 12-B)",
+      "series",
+      {"object_probability"},
+      "probability"};
+  const PaperFigure frame{
+      "Last left frame and its disparity (Figs. 10-A/B, 11-A, 12-A)", "plot", {"last_frame"}, ""};
+  const PaperFigure map{
+      "Global map and the odometry paths (Figs. 6, 10-C)", "plot", {"stereo_map"}, ""};
+  const PaperFigure drift{
+      "Visual odometry drift against distance (section 3.2)", "plot", {"drift"}, ""};
   p.experiments = {
-      {"explore", "Exploration to the red ball (section 5, Figs. 9-12)", "paper/stereo/explore",
+      {"explore",
+       "Exploration to the red ball (section 5, Figs. 9-12)",
+       "paper/stereo/explore",
        {{"field of seed 1", {}, true},
         {"field of seed 2", {"run.seed=2"}, false},
         {"field of seed 3", {"run.seed=3"}, false}},
        "the robot explores the unknown field without colliding and stops on finding the red "
        "ball (one run, Figs. 9-12; no numbers).",
        {global_map, local_map, probability}},
-      {"shadows", "Robustness to shadows (Fig. 11-A)", "paper/stereo/shadows",
+      {"shadows",
+       "Robustness to shadows (Fig. 11-A)",
+       "paper/stereo/shadows",
        {{"unlit (no shadows)", {"world.outdoor.sun.shadows=false"}, false},
         {"sun at 45 deg", {"world.outdoor.sun.elevation_deg=45"}, false},
         {"sun at 20 deg (long shadows)", {}, true},
@@ -61,7 +69,8 @@ Paper stereo_paper() {
        "shadows darken half of the image, and the navigation is robust to them (Fig. 11-A; "
        "no numbers).",
        {frame, local_map, probability}},
-      {"mapping", "Global map and visual odometry on a 20 m drive (section 3, Figs. 3-6, 10-C)",
+      {"mapping",
+       "Global map and visual odometry on a 20 m drive (section 3, Figs. 3-6, 10-C)",
        "paper/stereo/mapping",
        {{"20 m corridor", {}, false}, {"first 8 m", {"controller.length_m=8"}, true}},
        "local maps put together by the visual odometry make the global map (Figs. 6, 10-C; "

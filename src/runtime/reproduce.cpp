@@ -19,6 +19,7 @@
 #include "visnav/io/svg_plot.hpp"
 #include "visnav/runtime/run_scenario.hpp"
 #include "visnav/runtime/runner.hpp"
+#include "visnav/runtime/simulation.hpp"
 
 namespace visnav::runtime {
 
@@ -70,6 +71,7 @@ struct Done {
   Series series;
   json arrays;  ///< metrics.json arrays the "curve" and "scatter" figures ask for, by pointer
   FrameStrip frames;  ///< the camera's frames, when a "frames" figure asks for them
+  std::map<std::string, std::string> plots;  ///< the "plot" figures' SVGs, by name
 };
 
 bool from_metrics(const PaperFigure& f) { return f.kind == "curve" || f.kind == "scatter"; }
@@ -82,15 +84,15 @@ void append(Series& s, const std::string& name, double value, std::size_t step) 
 
 Done run_job(const Paper& paper, const Job& job) {
   const PaperExperiment& e = *job.experiment;
-  std::vector<std::string> overrides = job.config->overrides;
-  if (const auto it = e.config_overrides.find(job.config->name); it != e.config_overrides.end())
-    overrides.insert(overrides.end(), it->second.begin(), it->second.end());
-  overrides.insert(overrides.end(), job.variant->overrides.begin(), job.variant->overrides.end());
-  std::set<std::string> wanted;
+  const std::vector<std::string> overrides = run_overrides(e, *job.variant, *job.config);
+  std::set<std::string> wanted, plots;
   bool want_frames = false;
   for (const auto& f : e.figures) {
     want_frames = want_frames || f.kind == "frames";
-    if (!from_metrics(f) && f.kind != "frames") wanted.insert(f.columns.begin(), f.columns.end());
+    if (f.kind == "plot")
+      plots.insert(f.columns.begin(), f.columns.end());
+    else if (!from_metrics(f) && f.kind != "frames")
+      wanted.insert(f.columns.begin(), f.columns.end());
   }
   Done d;
   d.row = {{"experiment", e.id}, {"variant", job.variant->label}, {"config", job.config->name},
@@ -121,7 +123,12 @@ Done run_job(const Paper& paper, const Job& job) {
       if (want_frames && r.frame && !r.frame->image.empty()) d.frames.add(r.t, r.frame->image);
       ++step;
     };
-    const RunScenarioResult result = run_scenario(s, o);
+    Simulation sim(s, o);
+    while (sim.observe()) sim.act();
+    const RunScenarioResult result = sim.finish();
+    if (!plots.empty())
+      for (auto& [name, svg] : sim.pipeline().extra_plots(sim.log()))
+        if (plots.count(name)) d.plots[name] = std::move(svg);
     const json& m = result.metrics;
     d.row["success"] = result.success;
     d.row["status"] = m.value("status", std::string());
@@ -287,16 +294,15 @@ std::string page_html(const Paper& paper, const std::vector<Done>& done, bool qu
   h += "</ul><p>" + io::xml_escape(paper.demo) + "</p>\n";
   for (const auto& e : paper.experiments) {
     h += "<h2 id=\"" + e.id + "\">" + io::xml_escape(e.title) + "</h2>\n";
-    std::string per_config;
+    h += "<p>Scenario <code>" + io::xml_escape(e.scenario) + "</code>. The paper: " +
+         io::xml_escape(e.paper) + "</p>\n";
     for (const auto& [name, sets] : e.config_overrides) {
-      per_config += " " + name + ":";
-      for (const auto& s : sets) per_config += " --set " + s;
+      std::string all;
+      for (const auto& set : sets) all += " --set " + set;
+      h += "<p>Here <b>" + io::xml_escape(name) + "</b> runs with <code>" +
+           io::xml_escape(all.empty() ? std::string(" (none)") : all) + "</code>.</p>\n";
     }
-    h += "<p>Scenario <code>" + io::xml_escape(e.scenario) + "</code>" +
-         (per_config.empty() ? "" : " (per configuration:<code>" + io::xml_escape(per_config) +
-                                        "</code>)") +
-         ". The paper: " +
-         io::xml_escape(e.paper) + "</p>\n<table><tr><th>variant</th><th>config</th>"
+    h += "<table><tr><th>variant</th><th>config</th>"
          "<th>success</th><th>status</th><th>position error (m)</th><th>heading error (deg)</th>";
     for (const auto& c : paper.columns) h += "<th>" + io::xml_escape(c.label) + "</th>";
     h += "<th>time (s)</th><th>the paper</th></tr>\n";
@@ -323,8 +329,17 @@ std::string page_html(const Paper& paper, const std::vector<Done>& done, bool qu
         for (const auto& d : done)
           if (d.row["experiment"] == e.id && d.row["config"] == c.name) runs.push_back(&d);
         if (runs.empty()) continue;
-        h += f.kind == "frames" ? frames_html(f, c, *runs[0])
-                                : "<div class=\"figure\">" + figure_svg(f, c, runs) + "</div>\n";
+        if (f.kind == "plot") {  // the system's own plot of each run, captioned
+          for (const Done* d : runs)
+            if (auto it = d->plots.find(f.columns.at(0)); it != d->plots.end())
+              h += fmt::format("<div class=\"figure\"><p>{} ({}, {})</p>{}</div>\n",
+                               io::xml_escape(f.title), io::xml_escape(c.name),
+                               io::xml_escape(d->row["variant"].get<std::string>()), it->second);
+        } else if (f.kind == "frames") {
+          h += frames_html(f, c, *runs[0]);
+        } else {
+          h += "<div class=\"figure\">" + figure_svg(f, c, runs) + "</div>\n";
+        }
       }
     h += "</div>\n";
   }
@@ -335,6 +350,14 @@ std::string page_html(const Paper& paper, const std::vector<Done>& done, bool qu
 }
 
 }  // namespace
+
+std::vector<std::string> run_overrides(const PaperExperiment& e, const PaperVariant& variant,
+                                       const PaperConfig& config) {
+  const auto own = e.config_overrides.find(config.name);
+  std::vector<std::string> out = own != e.config_overrides.end() ? own->second : config.overrides;
+  out.insert(out.end(), variant.overrides.begin(), variant.overrides.end());
+  return out;
+}
 
 const Paper& find_paper(const std::string& id) {
   std::string known;

@@ -33,11 +33,12 @@ struct PaperCurve {
 /// (columns: its JSON pointer, the x field, the y fields), "curve" (log10 of each y field
 /// against x: a training curve) and "scatter" (markers; y fields paired with x fields: x, y[, x2,
 /// y2 ...]), of the first run only (the variants share what the array describes, e.g. a model);
-/// or "frames" (columns: the number of frames; the camera's frames of each configuration's first
-/// run, evenly spaced in time from the first to the last: an image sequence figure).
+/// "frames" (columns: the number of frames; the camera's frames of each configuration's first
+/// run, evenly spaced in time from the first to the last: an image sequence figure), or "plot"
+/// (one per run: the plot named columns[0] that the system draws for its report, e.g. a map).
 struct PaperFigure {
   std::string title;
-  std::string kind;  ///< "path", "series", "image", "curve", "scatter" or "frames"
+  std::string kind;  ///< "path", "series", "image", "curve", "scatter", "frames" or "plot"
   std::vector<std::string> columns;
   std::string y_label;
   /// Drawn first, under the runs: per configuration name ("" for every configuration).
@@ -51,8 +52,8 @@ struct PaperExperiment {
   std::vector<PaperVariant> variants;
   std::string paper;  ///< what the paper reports for it
   std::vector<PaperFigure> figures;
-  /// Overrides for one configuration only (by its name), after the configuration's own: the
-  /// configurations of a paper whose experiments run different systems differ in other keys.
+  /// A configuration's overrides for this experiment in place of its own (by config name):
+  /// for an experiment whose system lacks some of the configuration's keys.
   std::map<std::string, std::vector<std::string>> config_overrides = {};
 };
 
@@ -84,6 +85,11 @@ struct Paper {
 const std::vector<Paper>& papers();
 /// The paper with this id; visnav::Error naming the known ones otherwise.
 const Paper& find_paper(const std::string& id);
+
+/// The overrides of one run: the configuration's (or the experiment's own for it), then the
+/// variant's.
+std::vector<std::string> run_overrides(const PaperExperiment& experiment,
+                                       const PaperVariant& variant, const PaperConfig& config);
 
 struct ReproduceOptions {
   std::string out_dir = "reproduce";

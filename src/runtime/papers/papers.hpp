@@ -9,5 +9,6 @@ Paper learned_paper();
 Paper epipolar_paper();
 Paper colour_paper();
 Paper pbvs_paper();
+Paper stereo_paper();
 
 }  // namespace visnav::runtime

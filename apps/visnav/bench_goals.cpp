@@ -59,6 +59,28 @@ std::optional<double> worst_pair_ratio(const nlohmann::json& sections, nlohmann:
   return worst;
 }
 
+/// Our matches against OpenCV SIFT + cross-check on every pair of section two_view_pairs (the
+/// rendered pairs and graf): the worst over pairs of `ratio(pair)` (nullopt: not measured on that
+/// pair), each pair's ratio in `detail`.
+template <class Ratio>
+std::optional<double> worst_match_ratio(const nlohmann::json& sections, Ratio ratio,
+                                        nlohmann::json& detail) {
+  std::optional<double> worst;
+  const auto consider = [&](const std::string& name, const nlohmann::json& pair) {
+    if (!pair.contains("matches_vs_opencv")) return;
+    const std::optional<double> r = ratio(pair.at("matches_vs_opencv"));
+    if (!r) return;
+    detail[name] = *r;
+    worst = std::max(worst.value_or(*r), *r);
+  };
+  if (const nlohmann::json::json_pointer p("/two_view_pairs/pairs");
+      sections.contains(p) && sections.at(p).is_array())
+    for (const nlohmann::json& pair : sections.at(p)) consider(pair.value("name", "?"), pair);
+  if (const nlohmann::json::json_pointer p("/two_view_pairs/graf"); sections.contains(p))
+    consider("graf1/graf3", sections.at(p));
+  return worst;
+}
+
 }  // namespace
 
 nlohmann::json bench_goals(const nlohmann::json& s) {
@@ -88,6 +110,31 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
       goal("rendered-pair suite: worst epipole error / max(1.1 MAGSAC, MAGSAC + 0.5 px)",
            worst_pair_ratio(s, per_pair), 1.0, B::kAtMost, "x");
   g["rendered_pairs_epipole"]["pairs"] = per_pair;
+  // Issue 26: our features and matching no worse than plain OpenCV SIFT + cross-check.
+  nlohmann::json share_pairs = nlohmann::json::object(), epipole_pairs = nlohmann::json::object();
+  g["matches_correct_share_vs_opencv"] =
+      goal("pair suite + graf: worst OpenCV SIFT/cross-check's share of correct matches / ours",
+           worst_match_ratio(
+               s,
+               [](const nlohmann::json& m) {
+                 return ratio_of(number_at(m, "/opencv_sift_crosscheck/correct_share"),
+                                 number_at(m, "/ours/correct_share"));
+               },
+               share_pairs),
+           1.0, B::kAtMost, "x");
+  g["matches_correct_share_vs_opencv"]["pairs"] = share_pairs;
+  g["matches_epipole_vs_opencv"] =
+      goal("pair suite (F determined): worst USAC_MAGSAC epipole error on our matches / on "
+           "OpenCV SIFT/cross-check's",
+           worst_match_ratio(
+               s,
+               [](const nlohmann::json& m) {
+                 return ratio_of(number_at(m, "/ours/usac_magsac_epipole_error_px"),
+                                 number_at(m, "/opencv_sift_crosscheck/usac_magsac_epipole_error_px"));
+               },
+               epipole_pairs),
+           1.0, B::kAtMost, "x");
+  g["matches_epipole_vs_opencv"]["pairs"] = epipole_pairs;
   std::optional<double> h_chosen;  // 1 when the model selection chose H on the planar pair
   if (const nlohmann::json::json_pointer m("/two_view_pairs/graf/model"); s.contains(m))
     h_chosen = s.at(m) == "H" ? 1.0 : 0.0;

@@ -3,7 +3,10 @@
 // the real planar pair graf1/graf3 with its published homography (tests/vision/graf_pair.hpp:
 // model chosen, H error to the truth vs findHomography). Quick mode: the sideways and far pairs
 // only (the suite's worst against MAGSAC as measured in docs/two-view.md, so that a quick run's
-// worst ratio is not a flattering one), and the graf pair.
+// worst ratio is not a flattering one), and the graf pair. On each pair our matches are also
+// compared with plain OpenCV SIFT + cross-check of the same images (tests/vision/match_quality.hpp):
+// the share consistent with the truth (rendered: the true depth's transfer within 2 px; graf:
+// H1to3p's within 2 px) and USAC_MAGSAC's epipole error on each match set.
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
@@ -27,6 +30,19 @@ std::string data_dir() {
   return std::string(VISNAV_SOURCE_DIR) + "/data";
 }
 
+nlohmann::json quality_json(const test::MatchSetQuality& q, bool with_epipole) {
+  nlohmann::json j = {{"matches", q.matches},
+                      {"correct", q.correct},
+                      {"correct_share", finite_or_null(q.correct_share)}};
+  if (with_epipole) j["usac_magsac_epipole_error_px"] = finite_or_null(q.magsac_epipole_px);
+  return j;
+}
+
+nlohmann::json comparison_json(const test::MatchComparison& m, bool with_epipole) {
+  return {{"ours", quality_json(m.ours, with_epipole)},
+          {"opencv_sift_crosscheck", quality_json(m.opencv, with_epipole)}};
+}
+
 nlohmann::json run_two_view_pairs_bench(bool quick) {
   nlohmann::json pairs = nlohmann::json::array();
   const auto& cases = test::rendered_pair_cases();
@@ -34,7 +50,9 @@ nlohmann::json run_two_view_pairs_bench(bool quick) {
   test::RenderedPairScenes scenes;
   for (std::size_t i = first; i < last; ++i) {
     const test::PairCase& c = cases[i];
-    const test::PairOutcome o = test::run_rendered_pair(c, scenes, /*all_selections=*/false);
+    test::MatchComparison vs_opencv;
+    const test::PairOutcome o =
+        test::run_rendered_pair(c, scenes, /*all_selections=*/false, &vs_opencv);
     nlohmann::json p = {
         {"name", c.name},
         {"matches", o.matches},
@@ -42,7 +60,8 @@ nlohmann::json run_two_view_pairs_bench(bool quick) {
         {"ours_model", o.ok ? nlohmann::json(model_name(o.model[0])) : nullptr},
         {"epipole_error_px",
          {{"ours", finite_or_null(o.ours_px)}, {"usac_magsac", finite_or_null(o.magsac_px)}}},
-        {"determined", c.expect == 'F'}};
+        {"determined", c.expect == 'F'},
+        {"matches_vs_opencv", comparison_json(vs_opencv, c.expect == 'F')}};
     if (!o.ok) p["status"] = o.status;
     pairs.push_back(std::move(p));
   }
@@ -51,13 +70,18 @@ nlohmann::json run_two_view_pairs_bench(bool quick) {
       {"model", g.status == "ok" ? nlohmann::json(model_name(g.model[0])) : nullptr},
       {"ours_h_error_px", finite_or_null(g.ours_h_error_px)},
       {"opencv_h_error_px", finite_or_null(g.opencv_h_error_px)}};
-  if (g.status != "ok") graf["status"] = g.status;
+  if (g.status != "ok")
+    graf["status"] = g.status;
+  else
+    graf["matches_vs_opencv"] = comparison_json(test::graf_match_comparison(data_dir(), g), false);
   return {{"pairs", pairs},
           {"graf", graf},
           {"setup",
            "rendered 640x480 pairs with exact truth, SIFT 1500, mutual ratio 0.9; epipole error in "
            "image 1, default model selection (GRIC on inliers); graf1/graf3: SIFT ratio 0.8, mean "
-           "transfer error to H1to3p over a 10 px grid of graf1"}};
+           "transfer error to H1to3p over a 10 px grid of graf1; matches_vs_opencv: cv::SIFT "
+           "defaults + BFMatcher cross-check, correct = within 2 px of the true depth's (rendered) "
+           "or H1to3p's (graf) transfer, epipole of USAC_MAGSAC (1 px) on each match set"}};
 }
 
 const bool registered = register_bench_section("two_view_pairs", run_two_view_pairs_bench);

@@ -20,7 +20,8 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
         "perception_640x480_p99", "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error", "mapsac_time_500",
         "mapsac_time_2000", "mapsac_epipole_500", "mapsac_epipole_2000", "principal_point_error",
         "renderer_room_fps", "astar_clearance_ms", "astar_soft_clearance_ms",
-        "costmap_vs_distance_transform", "costmap_update_ms"}) {
+        "costmap_vs_distance_transform", "costmap_update_ms", "matches_correct_share_vs_opencv",
+        "matches_epipole_vs_opencv"}) {
     SCOPED_TRACE(id);
     ASSERT_TRUE(goals.contains(id));
     const auto& g = goals[id];
@@ -40,7 +41,8 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
                          "mapsac_epipole_500", "principal_point_error", "renderer_room_fps",
                          "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error",
                          "astar_clearance_ms", "astar_soft_clearance_ms",
-                         "costmap_vs_distance_transform", "costmap_update_ms"})
+                         "costmap_vs_distance_transform", "costmap_update_ms",
+                         "matches_correct_share_vs_opencv", "matches_epipole_vs_opencv"})
     EXPECT_FALSE(goals[id]["value"].is_null()) << id;
   EXPECT_TRUE(goals["perception_640x480_median"]["value"].is_null());
   // One measure for the bench and a run: the perceive stage of the loop's own metrics.

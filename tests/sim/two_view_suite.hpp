@@ -6,6 +6,7 @@
 // tests/sim/two_view_suite_test.cpp and `visnav bench` (section two_view_pairs). Needs the
 // renderer (sim module).
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <opencv2/calib3d.hpp>
@@ -13,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "../vision/matched_pair.hpp"
+#include "../vision/match_quality.hpp"
 #include "../vision/rendered_pair.hpp"
 #include "visnav/vision/two_view.hpp"
 
@@ -100,10 +101,39 @@ inline double epipole_error_in_image1(const Eigen::Matrix3d& F, const Eigen::Vec
   return (*e.image1.pixel - truth).norm();
 }
 
+/// Distance (pixels) from x2 to x1 carried into image 2 through the true depth of image 1
+/// (`depth1`: optical z per pixel, +inf off the scene). Each of the four pixels around x1 gives a
+/// depth; the smallest distance counts, so that a point on a depth edge is judged by the surface
+/// it lies on. +inf when none of them has a depth.
+inline double depth_transfer_error(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2,
+                                   const cv::Mat& depth1, const camera::Intrinsics& K,
+                                   const Eigen::Isometry3d& cam2_T_cam1) {
+  double best = INFINITY;
+  const int u0 = static_cast<int>(std::floor(x1.x())), v0 = static_cast<int>(std::floor(x1.y()));
+  for (int v = v0; v <= v0 + 1; ++v)
+    for (int u = u0; u <= u0 + 1; ++u) {
+      if (u < 0 || v < 0 || u >= depth1.cols || v >= depth1.rows) continue;
+      const double z = depth1.at<float>(v, u);
+      if (!std::isfinite(z)) continue;
+      const Eigen::Vector3d X1(z * (x1.x() - K.cx) / K.fx, z * (x1.y() - K.cy) / K.fy, z);
+      const Eigen::Vector3d X2 = cam2_T_cam1 * X1;
+      if (!(X2.z() > 0)) continue;
+      const Eigen::Vector2d p(K.fx * X2.x() / X2.z() + K.cx, K.fy * X2.y() / X2.z() + K.cy);
+      best = std::min(best, (p - x2).norm());
+    }
+  return best;
+}
+
+/// A rendered pair's match counted correct: within this distance of the true depth's transfer.
+inline constexpr double kRenderedCorrectPx = 2.0;
+
 /// Renders the pair, matches it and evaluates both estimators. `all_selections` also runs the
-/// non-default model selections (model[1], model[2]).
+/// non-default model selections (model[1], model[2]). `vs_opencv`, when given, receives our
+/// matches and OpenCV's (SIFT defaults + cross-check) of the same images scored against the
+/// true depth, and USAC_MAGSAC's epipole error on each.
 inline PairOutcome run_rendered_pair(const PairCase& c, RenderedPairScenes& scenes,
-                                     bool all_selections = true) {
+                                     bool all_selections = true,
+                                     MatchComparison* vs_opencv = nullptr) {
   const auto cam = test_camera();
   const sim::World& w = scenes.get(c.scene);
   const Eigen::Isometry3d T1 = camera_pose(c.p1, c.yaw1_deg * M_PI / 180);
@@ -111,13 +141,26 @@ inline PairOutcome run_rendered_pair(const PairCase& c, RenderedPairScenes& scen
   sim::RenderOptions ro;
   ro.supersample = 2;
   sim::Renderer r(cam, ro);
-  cv::Mat img1, img2;
-  r.render(w, T1, img1);
+  cv::Mat img1, img2, depth1;
+  r.render(w, T1, img1, nullptr, vs_opencv ? &depth1 : nullptr);
   r.render(w, T2, img2);
   const MatchedPair mp = match_pair(img1, img2, 0.9);
   PairOutcome o;
   o.matches = static_cast<int>(mp.x1.size());
   const Eigen::Vector2d truth = true_epipole(cam.intrinsics(), T1, T2);
+  if (vs_opencv) {
+    const Eigen::Isometry3d cam2_T_cam1 = T2.inverse() * T1;
+    const auto error = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) {
+      return depth_transfer_error(x1, x2, depth1, cam.intrinsics(), cam2_T_cam1);
+    };
+    const MatchedPair ref = opencv_sift_crosscheck(img1, img2);
+    vs_opencv->ours = score_matches(mp, error, kRenderedCorrectPx);
+    vs_opencv->opencv = score_matches(ref, error, kRenderedCorrectPx);
+    if (const auto F = magsac_fundamental(mp))
+      vs_opencv->ours.magsac_epipole_px = epipole_error_in_image1(*F, truth);
+    if (const auto F = magsac_fundamental(ref))
+      vs_opencv->opencv.magsac_epipole_px = epipole_error_in_image1(*F, truth);
+  }
   vision::TwoViewOptions tv;
   vision::TwoViewResult ours;
   // The default selection (k = 0) last, so `ours` is its result.
@@ -134,13 +177,7 @@ inline PairOutcome run_rendered_pair(const PairCase& c, RenderedPairScenes& scen
   o.ours_px = epipole_error_in_image1(ours.fundamental.model, truth);
   o.f_inliers = ours.fundamental.num_inliers;
   o.parallax_points = ours.parallax_points;
-  cv::Mat mask;
-  const cv::Mat F = cv::findFundamentalMat(mp.c1, mp.c2, cv::USAC_MAGSAC, 1.0, 0.999, 10000, mask);
-  if (F.rows == 3 && F.cols == 3) {
-    Eigen::Matrix3d Fe;
-    cv::cv2eigen(F, Fe);
-    o.magsac_px = epipole_error_in_image1(Fe, truth);
-  }
+  if (const auto F = magsac_fundamental(mp)) o.magsac_px = epipole_error_in_image1(*F, truth);
   return o;
 }
 

@@ -11,7 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "matched_pair.hpp"
+#include "match_quality.hpp"
 #include "visnav/vision/two_view.hpp"
 
 namespace visnav::test {
@@ -40,6 +40,7 @@ inline double h_error_to_truth(const Eigen::Matrix3d& H, const Eigen::Matrix3d& 
 struct GrafEvaluation {
   std::string status;  ///< "ok", or which file could not be read
   int matches = 0;
+  MatchedPair matched;  ///< our SIFT matches (ratio 0.8), as given to both estimators
   /// estimate_two_view's model by ModelSelection (kGricInliers, kGricAll, kParallax).
   vision::TwoViewModel model[3]{};
   vision::TwoViewResult ours;  ///< the default selection's full result
@@ -68,7 +69,8 @@ inline GrafEvaluation evaluate_graf(const std::string& data_dir) {
   }
   cv::cv2eigen(H13, g.truth);
   g.width1 = a.cols, g.height1 = a.rows, g.width2 = b.cols, g.height2 = b.rows;
-  const MatchedPair mp = match_pair(a, b, 0.8);
+  g.matched = match_pair(a, b, 0.8);
+  const MatchedPair& mp = g.matched;
   g.matches = static_cast<int>(mp.x1.size());
   vision::TwoViewOptions tv;
   for (int k = 2; k >= 0; --k) {  // ends with the default (kGricInliers, k = 0)
@@ -91,6 +93,25 @@ inline GrafEvaluation evaluate_graf(const std::string& data_dir) {
   }
   g.status = "ok";
   return g;
+}
+
+/// A graf match counted correct: within this distance of H1to3p's transfer of its graf1 point.
+inline constexpr double kGrafCorrectPx = 2.0;
+
+/// Our matches of `g` (evaluate_graf's) against OpenCV SIFT + cross-check of the same images,
+/// each scored by its transfer error to the published homography (no epipole: the scene is a
+/// plane).
+inline MatchComparison graf_match_comparison(const std::string& data_dir, const GrafEvaluation& g) {
+  const cv::Mat a = cv::imread(data_dir + "/graf1.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat b = cv::imread(data_dir + "/graf3.png", cv::IMREAD_GRAYSCALE);
+  const auto error = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) {
+    const Eigen::Vector3d t = g.truth * x1.homogeneous();
+    return t.z() > 0 ? (t.hnormalized() - x2).norm() : INFINITY;
+  };
+  MatchComparison m;
+  m.ours = score_matches(g.matched, error, kGrafCorrectPx);
+  m.opencv = score_matches(opencv_sift_crosscheck(a, b), error, kGrafCorrectPx);
+  return m;
 }
 
 }  // namespace visnav::test

@@ -130,7 +130,7 @@ inline constexpr double kRenderedCorrectPx = 2.0;
 /// Renders the pair, matches it and evaluates both estimators. `all_selections` also runs the
 /// non-default model selections (model[1], model[2]). `vs_opencv`, when given, receives our
 /// matches and OpenCV's (SIFT defaults + cross-check) of the same images scored against the
-/// true depth, and USAC_MAGSAC's epipole error on each.
+/// true depth, and USAC_MAGSAC's epipole error on each (median over input orders).
 inline PairOutcome run_rendered_pair(const PairCase& c, RenderedPairScenes& scenes,
                                      bool all_selections = true,
                                      MatchComparison* vs_opencv = nullptr) {
@@ -156,10 +156,11 @@ inline PairOutcome run_rendered_pair(const PairCase& c, RenderedPairScenes& scen
     const MatchedPair ref = opencv_sift_crosscheck(img1, img2);
     vs_opencv->ours = score_matches(mp, error, kRenderedCorrectPx);
     vs_opencv->opencv = score_matches(ref, error, kRenderedCorrectPx);
-    if (const auto F = magsac_fundamental(mp))
-      vs_opencv->ours.magsac_epipole_px = epipole_error_in_image1(*F, truth);
-    if (const auto F = magsac_fundamental(ref))
-      vs_opencv->opencv.magsac_epipole_px = epipole_error_in_image1(*F, truth);
+    const auto epipole_error = [&](const Eigen::Matrix3d& F) {
+      return epipole_error_in_image1(F, truth);
+    };
+    vs_opencv->ours.magsac_epipole_px = median_magsac_error(mp, epipole_error);
+    vs_opencv->opencv.magsac_epipole_px = median_magsac_error(ref, epipole_error);
   }
   vision::TwoViewOptions tv;
   vision::TwoViewResult ours;

@@ -4,7 +4,9 @@
 // share of matches consistent with the true geometry, and the epipole of OpenCV's own estimator
 // (USAC_MAGSAC) fed with either match set. Used by `visnav bench` (section two_view_pairs).
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/features2d.hpp>
@@ -54,12 +56,34 @@ inline std::optional<Eigen::Matrix3d> magsac_fundamental(const MatchedPair& mp) 
   return Fe;
 }
 
+/// USAC_MAGSAC's result depends on the order of its input (its sampler draws indices from a
+/// fixed seed), and on a weakly determined pair one order's epipole can be several times off
+/// another's: the median of `error(F)` over `orders` orders of the matches (the given one, then
+/// shuffles from a fixed seed), +inf where MAGSAC fails.
+template <class Error>
+double median_magsac_error(const MatchedPair& mp, Error error, int orders = 11) {
+  std::vector<double> errors;
+  std::vector<int> order(mp.c1.size());
+  std::iota(order.begin(), order.end(), 0);
+  cv::RNG rng(12345);
+  MatchedPair shuffled;
+  for (int k = 0; k < orders; ++k) {
+    shuffled.c1.clear(), shuffled.c2.clear();
+    for (int i : order) shuffled.c1.push_back(mp.c1[i]), shuffled.c2.push_back(mp.c2[i]);
+    const std::optional<Eigen::Matrix3d> F = magsac_fundamental(shuffled);
+    errors.push_back(F ? error(*F) : INFINITY);
+    cv::randShuffle(order, 1.0, &rng);
+  }
+  std::nth_element(errors.begin(), errors.begin() + orders / 2, errors.end());
+  return errors[orders / 2];
+}
+
 /// One match set scored against the truth.
 struct MatchSetQuality {
   int matches = 0;
   int correct = 0;                 ///< consistent with the true geometry
   double correct_share = NAN;      ///< correct / matches
-  double magsac_epipole_px = NAN;  ///< USAC_MAGSAC's F on these matches; +inf at infinity
+  double magsac_epipole_px = NAN;  ///< median_magsac_error of the epipole; +inf at infinity
 };
 
 /// Ours against OpenCV SIFT + cross-check on the same images.

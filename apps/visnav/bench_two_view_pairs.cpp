@@ -6,7 +6,7 @@
 // worst ratio is not a flattering one), and the graf pair. On each pair our matches are also
 // compared with plain OpenCV SIFT + cross-check of the same images (tests/vision/match_quality.hpp):
 // the share consistent with the truth (rendered: the true depth's transfer within 2 px; graf:
-// H1to3p's within 2 px) and USAC_MAGSAC's epipole error on each match set (median over 11 orders
+// H1to3p's within 2 px) and USAC_MAGSAC's epipole error on each match set (median over 41 orders
 // of the matches: one order's figure is partly the sampler's luck).
 #include <cstdlib>
 #include <nlohmann/json.hpp>
@@ -82,7 +82,8 @@ nlohmann::json run_two_view_pairs_bench(bool quick) {
            "image 1, default model selection (GRIC on inliers); graf1/graf3: SIFT ratio 0.8, mean "
            "transfer error to H1to3p over a 10 px grid of graf1; matches_vs_opencv: cv::SIFT "
            "defaults + BFMatcher cross-check, correct = within 2 px of the true depth's (rendered) "
-           "or H1to3p's (graf) transfer, epipole of USAC_MAGSAC (1 px) on each match set, median over 11 orders of its input"}};
+           "or H1to3p's (graf) transfer, epipole of USAC_MAGSAC (1 px) on each match set, median "
+           "over 41 orders of its input"}};
 }
 
 const bool registered = register_bench_section("two_view_pairs", run_two_view_pairs_bench);

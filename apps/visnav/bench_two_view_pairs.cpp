@@ -1,9 +1,10 @@
 // `visnav bench` section "two_view_pairs": the rendered-pair suite with exact truth
 // (tests/sim/two_view_suite.hpp: our estimate_two_view vs USAC_MAGSAC on the same matches) and
 // the real planar pair graf1/graf3 with its published homography (tests/vision/graf_pair.hpp:
-// model chosen, H error to the truth vs findHomography). Quick mode: the sideways and far pairs
-// only (the suite's worst against MAGSAC as measured in docs/two-view.md, so that a quick run's
-// worst ratio is not a flattering one), and the graf pair. On each pair our matches are also
+// model chosen, H error to the truth vs findHomography). Quick mode: the sideways, far and
+// strong-rotation pairs only (the suite's worst against MAGSAC and against OpenCV's matches as
+// measured in docs/two-view.md, so that a quick run's worst ratio is not a flattering one), and
+// the graf pair. On each pair our matches are also
 // compared with plain OpenCV SIFT + cross-check of the same images (tests/vision/match_quality.hpp):
 // the share consistent with the truth (rendered: the true depth's transfer within 2 px; graf:
 // H1to3p's within 2 px) and USAC_MAGSAC's epipole error on each match set (median over 41 orders
@@ -47,7 +48,7 @@ nlohmann::json comparison_json(const test::MatchComparison& m, bool with_epipole
 nlohmann::json run_two_view_pairs_bench(bool quick) {
   nlohmann::json pairs = nlohmann::json::array();
   const auto& cases = test::rendered_pair_cases();
-  const std::size_t first = quick ? 1 : 0, last = quick ? 3 : cases.size();
+  const std::size_t first = quick ? 1 : 0, last = quick ? 4 : cases.size();
   test::RenderedPairScenes scenes;
   for (std::size_t i = first; i < last; ++i) {
     const test::PairCase& c = cases[i];
@@ -78,7 +79,7 @@ nlohmann::json run_two_view_pairs_bench(bool quick) {
   return {{"pairs", pairs},
           {"graf", graf},
           {"setup",
-           "rendered 640x480 pairs with exact truth, SIFT 1500, mutual ratio 0.9; epipole error in "
+           "rendered 640x480 pairs with exact truth, SIFT 1500, mutual ratio 0.8; epipole error in "
            "image 1, default model selection (GRIC on inliers); graf1/graf3: SIFT ratio 0.8, mean "
            "transfer error to H1to3p over a 10 px grid of graf1; matches_vs_opencv: cv::SIFT "
            "defaults + BFMatcher cross-check, correct = within 2 px of the true depth's (rendered) "

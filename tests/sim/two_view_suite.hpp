@@ -1,7 +1,7 @@
 #pragma once
 // Rendered two-view pairs with exact truth (poses from the simulator): forward, sideways, far
 // with a 20 deg turn, strong rotation, few planes, near-planar and planar scenes. Each pair is
-// rendered, matched (SIFT, mutual, ratio 0.9) and evaluated: our estimate_two_view (MAPSAC F,
+// rendered, matched (SIFT 1500, mutual, ratio 0.8) and evaluated: our estimate_two_view (MAPSAC F,
 // model selection) against OpenCV's USAC_MAGSAC on the same matches. No assertions here: used by
 // tests/sim/two_view_suite_test.cpp and `visnav bench` (section two_view_pairs). Needs the
 // renderer (sim module).
@@ -144,7 +144,10 @@ inline PairOutcome run_rendered_pair(const PairCase& c, RenderedPairScenes& scen
   cv::Mat img1, img2, depth1;
   r.render(w, T1, img1, nullptr, vs_opencv ? &depth1 : nullptr);
   r.render(w, T2, img2);
-  const MatchedPair mp = match_pair(img1, img2, 0.9);
+  // Ratio 0.8 (as in epipolar-homing's configuration), not 0.9: 0.9 let through mismatches that
+  // cost USAC_MAGSAC 3.7x in epipole error on the strong-rotation pair (docs/two-view.md "Our
+  // matches against OpenCV SIFT + cross-check").
+  const MatchedPair mp = match_pair(img1, img2, 0.8);
   PairOutcome o;
   o.matches = static_cast<int>(mp.x1.size());
   const Eigen::Vector2d truth = true_epipole(cam.intrinsics(), T1, T2);

@@ -56,6 +56,13 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
   EXPECT_EQ(goals["mapsac_time_500"]["value"],
             j["two_view"]["matches_500"]["mapsac"]["time_ratio_vs_usac_magsac"]);
   EXPECT_EQ(goals["astar_clearance_ms"]["value"], j["planning"]["astar_weight0"]["ours_ms"]);
+  // Matches vs OpenCV SIFT + cross-check: each pair's ratio is the section's shares'.
+  const auto& graf_vs = j["two_view_pairs"]["graf"]["matches_vs_opencv"];
+  EXPECT_NEAR(goals["matches_correct_share_vs_opencv"]["pairs"]["graf1/graf3"].get<double>(),
+              graf_vs["opencv_sift_crosscheck"]["correct_share"].get<double>() /
+                  graf_vs["ours"]["correct_share"].get<double>(),
+              1e-12);
+  EXPECT_GT(graf_vs["ours"]["correct"].get<int>(), 0);
   EXPECT_EQ(goals["costmap_update_ms"]["value"], j["planning"]["costmap_update"]["ms"]);
   // Not timings: the planner's cost is the textbook A*'s, the updated costmap the rebuilt one.
   for (const char* w : {"astar_weight0", "astar_weight1"})

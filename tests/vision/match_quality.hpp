@@ -58,8 +58,8 @@ inline std::optional<Eigen::Matrix3d> magsac_fundamental(const MatchedPair& mp) 
 
 /// USAC_MAGSAC's result depends on the order of its input (its sampler draws indices from a
 /// fixed seed), and on a weakly determined pair one order's epipole can be several times off
-/// another's (the strong-rotation pair: a median over 11 orders still moved 1.3 -> 6.4 px with
-/// the number of orders, docs/two-view.md): the median of `error(F)` over `orders` orders of the
+/// another's (the strong-rotation pair, matched from all SIFT features: 6.4 px as the median of
+/// 11 orders, 1.3 px of 41; docs/two-view.md): the median of `error(F)` over `orders` orders of the
 /// matches (the given one, then shuffles from a fixed seed), +inf where MAGSAC fails.
 template <class Error>
 double median_magsac_error(const MatchedPair& mp, Error error, int orders = 41) {

@@ -129,8 +129,9 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
            worst_match_ratio(
                s,
                [](const nlohmann::json& m) {
-                 return ratio_of(number_at(m, "/ours/usac_magsac_epipole_error_px"),
-                                 number_at(m, "/opencv_sift_crosscheck/usac_magsac_epipole_error_px"));
+                 const std::string key = "/usac_magsac_epipole_error_px";
+                 return ratio_of(number_at(m, "/ours" + key),
+                                 number_at(m, "/opencv_sift_crosscheck" + key));
                },
                epipole_pairs),
            1.0, B::kAtMost, "x");

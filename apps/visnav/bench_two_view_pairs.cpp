@@ -4,11 +4,11 @@
 // model chosen, H error to the truth vs findHomography). Quick mode: the sideways, far and
 // strong-rotation pairs only (the suite's worst against MAGSAC and against OpenCV's matches as
 // measured in docs/two-view.md, so that a quick run's worst ratio is not a flattering one), and
-// the graf pair. On each pair our matches are also
-// compared with plain OpenCV SIFT + cross-check of the same images (tests/vision/match_quality.hpp):
-// the share consistent with the truth (rendered: the true depth's transfer within 2 px; graf:
-// H1to3p's within 2 px) and USAC_MAGSAC's epipole error on each match set (median over 41 orders
-// of the matches: one order's figure is partly the sampler's luck).
+// the graf pair. On each pair our matches are also compared with plain OpenCV SIFT + cross-check
+// of the same images (tests/vision/match_quality.hpp): the share consistent with the truth
+// (rendered: the true depth's transfer within 2 px; graf: H1to3p's within 2 px) and
+// USAC_MAGSAC's epipole error on each match set (median over 41 orders of the matches: one
+// order's figure is partly the sampler's luck).
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 

@@ -47,10 +47,7 @@ void FeatureChangeController::Options::validate() const {
   require(std::isfinite(convergence_px) && convergence_px > 0 && convergence_frames >= 1,
           "feature-change servo: convergence_px {} must be > 0 and convergence_frames {} >= 1",
           convergence_px, convergence_frames);
-  require(std::isfinite(stall_time_s) && stall_time_s >= 0 && stall_improvement >= 0 &&
-              stall_improvement < 1,
-          "feature-change servo: stall_time_s {} must be >= 0, stall_improvement {} in [0, 1)",
-          stall_time_s, stall_improvement);
+  StallClock::validate(stall_time_s, stall_improvement, "feature-change servo");
 }
 
 FeatureChangeController::FeatureChangeController(Options options) : options_(std::move(options)) {
@@ -68,17 +65,14 @@ ControlOutput FeatureChangeController::step(const vision::Observation& obs,
     return out;
   }
   const double rms_px = rms_pixel_error(obs.points, options_.desired_pixels);
-  if (!started_ || rms_px < best_error_px_ * (1.0 - options_.stall_improvement)) {
-    best_error_px_ = rms_px;
-    best_time_ = t;
-    started_ = true;
-  }
+  const bool stalled =
+      stall_.update(rms_px, t, options_.stall_time_s, options_.stall_improvement);
   frames_below_ = rms_px < options_.convergence_px ? frames_below_ + 1 : 0;
   const geometry::Pose2 d = options_.regressor->posture_change(obs.points, options_.desired_pixels);
   geometry::Twist2 cmd = feature_change_command(d, options_.gains);
   if (frames_below_ >= options_.convergence_frames) {
     phase_ = FeatureChangePhase::kConverged;
-  } else if (options_.stall_time_s > 0 && t - best_time_ > options_.stall_time_s) {
+  } else if (stalled) {
     phase_ = FeatureChangePhase::kStalled;
   } else {
     phase_ = FeatureChangePhase::kServo;

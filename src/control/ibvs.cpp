@@ -89,10 +89,7 @@ void IbvsController::Options::validate() const {
   require(convergence_px > 0.0, "ibvs: convergence_px {} must be > 0", convergence_px);
   require(convergence_frames >= 1, "ibvs: convergence_frames {} must be >= 1", convergence_frames);
   require(align_first_px >= 0.0, "ibvs: align_first_px {} must be >= 0", align_first_px);
-  require(std::isfinite(stall_time_s) && stall_time_s >= 0.0 && stall_improvement >= 0.0 &&
-              stall_improvement < 1.0,
-          "ibvs: stall_time_s {} must be >= 0 and stall_improvement {} in [0, 1)", stall_time_s,
-          stall_improvement);
+  StallClock::validate(stall_time_s, stall_improvement, "ibvs");
   require(max_v >= 0.0 && max_omega >= 0.0, "ibvs: max_v {} / max_omega {} must be >= 0", max_v,
           max_omega);
   const Eigen::Matrix3d R = robot_T_camera.rotation();
@@ -132,8 +129,7 @@ IbvsController::IbvsController(Options options) : options_(std::move(options)) {
 void IbvsController::reset() {
   frames_below_ = 0;
   aligning_ = options_.align_first_px > 0.0;
-  best_error_px_ = std::numeric_limits<double>::infinity();
-  best_time_ = std::numeric_limits<double>::quiet_NaN();
+  stall_.reset();
 }
 
 namespace {
@@ -288,12 +284,8 @@ void IbvsController::update_interaction(const std::vector<Eigen::Vector2d>& s,
 
 bool IbvsController::update_stall_clock(double rms_px, double t) {
   // The stall clock runs only while servoing: turning on the spot barely changes the RMS error.
-  if (aligning_ || std::isnan(best_time_) ||
-      rms_px < best_error_px_ * (1.0 - options_.stall_improvement)) {
-    best_error_px_ = rms_px;
-    best_time_ = t;
-  }
-  return options_.stall_time_s > 0.0 && t - best_time_ > options_.stall_time_s;
+  if (aligning_) stall_.reset();
+  return stall_.update(rms_px, t, options_.stall_time_s, options_.stall_improvement);
 }
 
 }  // namespace visnav::control

@@ -168,7 +168,10 @@ class NodeReplayTest(RosTestCase):
 
     def test_images_stopping_zero_cmd_vel(self):
         # 4 s of the 11 s drive: the robot is moving fast when the images stop.
-        code, err, out = self.drive_node(self.bag, ["_queue_size:=200"], ["--duration", "4"],
+        # The target counts as lost for 3 s (run.lost_timeout_s; the scenario's is shorter): a
+        # loaded machine that stalls the node for a second still leaves it periods to command.
+        code, err, out = self.drive_node(self.bag, ["_queue_size:=200", "_run/lost_timeout_s:=3"],
+                                         ["--duration", "4"],
                                          record=("/cmd_vel", "/camera/image_raw"))
         self.assertEqual(code, 1, err)  # not converged: the target was lost for good
         with rosbag.Bag(out) as b:

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "visnav/control/controller.hpp"
+#include "visnav/control/stall_clock.hpp"
 #include "visnav/geometry/pose2.hpp"
 
 namespace visnav::control {
@@ -70,9 +71,7 @@ class FeatureChangeController : public Controller {
   Options options_;
   FeatureChangePhase phase_ = FeatureChangePhase::kServo;
   int frames_below_ = 0;
-  double best_error_px_ = 0.0;
-  double best_time_ = 0.0;
-  bool started_ = false;
+  StallClock stall_;
 };
 
 }  // namespace visnav::control

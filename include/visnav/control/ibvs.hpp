@@ -13,6 +13,7 @@
 #include "visnav/camera/pinhole.hpp"
 #include "visnav/control/adaptive_gain.hpp"
 #include "visnav/control/controller.hpp"
+#include "visnav/control/stall_clock.hpp"
 #include "visnav/geometry/se3.hpp"
 
 namespace visnav::control {
@@ -130,8 +131,7 @@ class IbvsController : public Controller {
   Eigen::MatrixXd desired_N_;
   Eigen::MatrixXd last_N_;
   int frames_below_ = 0;
-  double best_error_px_ = 0.0;  // for the stall test
-  double best_time_ = 0.0;
+  StallClock stall_;
   bool aligning_ = true;
 };
 

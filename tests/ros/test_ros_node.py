@@ -90,7 +90,9 @@ class RosTestCase(unittest.TestCase):
             if "/visnav" in pubs and "record" in subs:
                 break
             time.sleep(0.2)
-        time.sleep(0.5)
+        # The master lists the subscription before the connection is up; a loaded machine takes
+        # longer (a command published before it is lost to the recorder).
+        time.sleep(2.0)
         # The recorder and the node are subscribed before the first image: rosbag play waits
         # for a subscriber on each topic it plays.
         play = subprocess.run(["rosbag", "play", "--wait-for-subscribers", bag, "--topics",
@@ -102,7 +104,7 @@ class RosTestCase(unittest.TestCase):
         finally:
             if node.poll() is None:
                 node.kill()
-        time.sleep(1.0)  # the last messages reach the recorder
+        time.sleep(3.0)  # the last messages reach the recorder (slower on a loaded machine)
         os.killpg(rec.pid, signal.SIGINT)
         rec.wait(30)
         deadline = time.time() + 30

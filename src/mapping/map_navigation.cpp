@@ -115,6 +115,14 @@ vision::Observation VisualMapPerception::process(const camera::Frame& frame) {
   if (!fix.ok && route_index_ > 0)
     fix = localise_in_node(map_, route_[route_index_ - 1], f, options_.localise);
   if (!fix.ok && options_.fallback_nodes) fix = localise_elsewhere(f);
+  if (fix.ok && !last_fix_ && options_.skip_start_behind && route_index_ + 1 < route_.size()) {
+    // The first fix puts the start node behind or beside the robot: servoing to it would turn
+    // the view away from every node (the "turned away from the start node" class).
+    const geometry::Pose2& n = map_.nodes[route_[route_index_]].pose;
+    const double bearing = std::remainder(
+        std::atan2(n.y - fix.pose.y, n.x - fix.pose.x) - fix.pose.theta, 2.0 * M_PI);
+    if (std::abs(bearing) > M_PI / 2.0) ++route_index_;
+  }
   if (fix.ok) last_fix_ = fix.pose;
   m.target = route_[route_index_];
   m.target_pose = map_.nodes[m.target].pose;

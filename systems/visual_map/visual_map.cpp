@@ -105,7 +105,10 @@ const ConfigTable<mapping::MapNavigationOptions>& navigation_keys() {
                 "when the target and the node just left do not localise, try the other nodes")
           .flag("pool_nodes", &N::pool_nodes,
                 "before the first fix, when no recognised node localises alone: one PnP over "
-                "the pairs of all recognised nodes");
+                "the pairs of all recognised nodes")
+          .flag("skip_start_behind", &N::skip_start_behind,
+                "at the first fix, a start node behind or beside the robot (> 90 deg off its "
+                "heading) is skipped: the route starts at the next node");
   return t;
 }
 

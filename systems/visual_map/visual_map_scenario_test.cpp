@@ -62,20 +62,30 @@ TEST_F(VisualMapRun, ParksAtTheGoalNodeFromAKidnappedStartAndItsMapLoads) {
   // The kept sweep failure "the view turned away between nodes" in this map: approaching node 5
   // the robot turns to face a wall neither node 5 nor node 4 sees. Without the fallback to the
   // other nodes it is lost at 11.8 s; with it node 2 localises the view and it parks.
-  const std::string turned_away =
-      std::string(VISNAV_SOURCE_DIR) + "/systems/visual_map/cases/view-turned-away.yaml";
-  const auto run_case = [&](std::vector<std::string> overrides) {
+  const auto run_case = [&](const char* name, std::vector<std::string> overrides) {
     overrides.push_back("run.video=false");
     overrides.push_back("perception.map=" + map_file);
     RunScenarioOptions metrics_only;
     metrics_only.write_outputs = false;
-    return run_scenario(load_scenario(turned_away, overrides), metrics_only).metrics;
+    const std::string path =
+        std::string(VISNAV_SOURCE_DIR) + "/systems/visual_map/cases/" + name + ".yaml";
+    return run_scenario(load_scenario(path, overrides), metrics_only).metrics;
   };
-  const nlohmann::json lost = run_case({"perception.fallback_nodes=false"});
+  // (As recorded: without skip_start_behind, which gives this start another route.)
+  const nlohmann::json lost = run_case(
+      "view-turned-away", {"perception.fallback_nodes=false", "perception.skip_start_behind=false"});
   EXPECT_EQ(lost["status"], "lost") << lost.dump(2);
-  const nlohmann::json parked = run_case({});
+  const nlohmann::json parked = run_case("view-turned-away", {"perception.skip_start_behind=false"});
   EXPECT_TRUE(parked["success"].get<bool>()) << parked.dump(2);
   EXPECT_EQ(parked["map"]["visited"].back(), 8);
+  // The kept failure "turned away from the start node": the start node lies behind the robot,
+  // and servoing back to it turns the view away from every node (lost at 3.4 s). Skipping it,
+  // the route starts at the next node, ahead, and the robot parks.
+  const nlohmann::json behind =
+      run_case("turned-away-from-start-node", {"perception.skip_start_behind=false"});
+  EXPECT_EQ(behind["status"], "lost") << behind.dump(2);
+  const nlohmann::json ahead = run_case("turned-away-from-start-node", {});
+  EXPECT_TRUE(ahead["success"].get<bool>()) << ahead.dump(2);
 
   // Another camera: the map is refused, exit code 2, one line.
   expect_one_line_exit_2("run visual-map --quiet --set run.video=false --set perception.map=" +

@@ -37,6 +37,10 @@ struct MapNavigationOptions {
   /// pairs of all the recognised nodes into one RANSAC, and start the route at the node nearest
   /// the fix (a kidnapped view overlapping two nodes a little each, or with wrong matches).
   bool pool_nodes = true;
+  /// At the first fix, a start node more than 90 deg off the robot's heading (behind or beside
+  /// it) is skipped: the route starts at its next node, ahead, instead of a turn that takes the
+  /// view away from every node.
+  bool skip_start_behind = true;
 };
 
 /// The payload of the loop's Observation.

@@ -2,7 +2,8 @@
 # `visnav sweep visual-map --starts 200 --set perception.map=MAP` (MAP as in
 # retrieved-not-localised.yaml). Retrieval names node 1 (237 F-inliers), 0.56 m behind the robot;
 # servoing back to it turns the robot right to -100 deg, facing the y = -5 wall from where no node
-# localises (the fallback tries them all): lost at 3.4 s. Not fixed; no fix tried yet.
+# localises (the fallback tries them all): lost at 3.4 s. Fixed by perception.skip_start_behind
+# (the route starts at the next node, ahead); the scenario test checks both ways.
 # Reproduces start 41 of a sweep of visual-map (not localised in the map)
 name: visual-map-start-41
 description: Hybrid visual map - explore a textured room, then park at a goal node from a kidnapped start

@@ -197,8 +197,9 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
              bad1 ? std::optional<double>(100.0 * *bad1) : std::nullopt, published, B::kAtMost,
              "%");
     g[fmt::format("disparity_{}_time_vs_sgbm", pair)] =
-        goal(fmt::format("Middlebury {}: our dense disparity's time / bare SGBM's", pair),
-             ratio_of(number_at(s, m + "ours_dense/ms"), number_at(s, m + "opencv_sgbm/ms")), 1.0,
+        goal(fmt::format("Middlebury {}: our dense disparity's CPU time / bare SGBM's", pair),
+             ratio_of(number_at(s, m + "ours_dense/cpu_ms"), number_at(s, m + "opencv_sgbm/cpu_ms")),
+             1.0,
              B::kAtMost, "x");
   }
   g["renderer_room_fps"] =

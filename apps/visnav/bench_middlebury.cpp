@@ -1,8 +1,10 @@
 // `visnav bench` section "middlebury": dense disparity on the real Middlebury 2001 pairs with
 // their published truth (data/middlebury/, PROVENANCE.md): bad 1 px and bad 2 px over every pixel
 // with truth, holes counted bad, a left border as wide as the disparity range left out (the
-// benchmark's usual measure), for our dense and plain pipelines and for bare OpenCV SGBM with the
-// same cost and penalties (3-way and the full 8-path MODE_HH), with each one's median time.
+// benchmark's usual measure), for our dense pipeline (its right view from the left map, the
+// default, and by a second SGBM pass), our plain pipeline and bare OpenCV SGBM with the same cost
+// and penalties (3-way and the full 8-path MODE_HH), with each one's median wall and process CPU
+// time (the goals' time ratio: steadier on a shared machine).
 #include <fmt/format.h>
 
 #include <limits>
@@ -36,19 +38,23 @@ cv::Mat read_image(const std::string& path, int flags) {
   return m;
 }
 
-nlohmann::json scores(const cv::Mat& disparity, const cv::Mat& truth, int range, double ms) {
+nlohmann::json scores(const cv::Mat& disparity, const cv::Mat& truth, int range,
+                      WallAndCpuMs t) {
   const vision::DisparityErrorStats s = vision::evaluate_disparity(disparity, truth, range, 0);
   return {{"bad1_all", s.bad1_all}, {"bad2_all", s.bad2_all}, {"density", s.density},
-          {"ms", ms}, {"evaluated", s.evaluated}};
+          {"ms", t.wall},          {"cpu_ms", t.cpu},        {"evaluated", s.evaluated}};
 }
 
 // OpenCV's SGBM as our pipeline configures it (DisparityOptions' defaults), nothing after it.
-cv::Mat bare_sgbm(const cv::Mat& grey_l, const cv::Mat& grey_r, int disparities, int mode) {
+cv::Ptr<cv::StereoSGBM> bare_sgbm(int disparities, int mode) {
   const int block = 5;
-  auto sgbm = cv::StereoSGBM::create(0, disparities, block, 8 * block * block,
-                                     32 * block * block, 1, 31, 10, 100, 2, mode);
+  return cv::StereoSGBM::create(0, disparities, block, 8 * block * block, 32 * block * block, 1,
+                                31, 10, 100, 2, mode);
+}
+
+cv::Mat bare_sgbm_disparity(cv::StereoSGBM& sgbm, const cv::Mat& grey_l, const cv::Mat& grey_r) {
   cv::Mat raw, out;
-  sgbm->compute(grey_l, grey_r, raw);
+  sgbm.compute(grey_l, grey_r, raw);
   raw.convertTo(out, CV_32F, 1.0 / 16.0);
   out.setTo(std::numeric_limits<float>::infinity(), raw < 0);
   return out;
@@ -78,16 +84,23 @@ nlohmann::json middlebury_section(bool quick) {
     dense.dense = true;
     vision::DisparityOptions plain;
     plain.max_disparity = disparities;
+    // Each method is constructed once and timed per frame, as a running mapper uses it (the
+    // first calls pay for fresh allocations), on the same grey images.
+    vision::DisparityOptions dense_right_pass = dense;  // the right view by a second SGBM pass
+    dense_right_pass.right_from_left = false;
+    vision::StereoMatcher ours_dense(dense), ours_right_pass(dense_right_pass), ours_plain(plain);
+    const cv::Ptr<cv::StereoSGBM> sgbm_3way = bare_sgbm(disparities, cv::StereoSGBM::MODE_SGBM_3WAY);
+    const cv::Ptr<cv::StereoSGBM> sgbm_hh = bare_sgbm(disparities, cv::StereoSGBM::MODE_HH);
     cv::Mat d;
-    double ms = median_ms(reps, [&] { d = vision::compute_disparity(left, right, dense).disparity; });
+    WallAndCpuMs ms = median_wall_and_cpu_ms(reps, [&] { d = ours_dense.compute(grey_l, grey_r).disparity; });
     pair["ours_dense"] = scores(d, truth, p.range, ms);
-    ms = median_ms(reps, [&] { d = vision::compute_disparity(left, right, plain).disparity; });
+    ms = median_wall_and_cpu_ms(reps, [&] { d = ours_right_pass.compute(grey_l, grey_r).disparity; });
+    pair["ours_dense_right_pass"] = scores(d, truth, p.range, ms);
+    ms = median_wall_and_cpu_ms(reps, [&] { d = ours_plain.compute(grey_l, grey_r).disparity; });
     pair["ours_plain"] = scores(d, truth, p.range, ms);
-    ms = median_ms(reps, [&] {
-      d = bare_sgbm(grey_l, grey_r, disparities, cv::StereoSGBM::MODE_SGBM_3WAY);
-    });
+    ms = median_wall_and_cpu_ms(reps, [&] { d = bare_sgbm_disparity(*sgbm_3way, grey_l, grey_r); });
     pair["opencv_sgbm"] = scores(d, truth, p.range, ms);
-    ms = median_ms(reps, [&] { d = bare_sgbm(grey_l, grey_r, disparities, cv::StereoSGBM::MODE_HH); });
+    ms = median_wall_and_cpu_ms(reps, [&] { d = bare_sgbm_disparity(*sgbm_hh, grey_l, grey_r); });
     pair["opencv_sgbm_hh"] = scores(d, truth, p.range, ms);
     out[p.name] = pair;
   }

@@ -38,6 +38,23 @@ inline double median_ms(int reps, const std::function<void()>& f) {
   return median(t);
 }
 
+/// Median wall and process CPU time (every thread) of `reps` calls of `f`, milliseconds: on a
+/// shared machine the CPU time is the steadier measure of a multi-threaded call's cost.
+struct WallAndCpuMs {
+  double wall = 0.0, cpu = 0.0;
+};
+inline WallAndCpuMs median_wall_and_cpu_ms(int reps, const std::function<void()>& f) {
+  std::vector<double> wall, cpu;
+  for (int i = 0; i < reps; ++i) {
+    const auto t0 = SteadyClock::now();
+    const double c0 = core::process_cpu_ms();
+    f();
+    cpu.push_back(core::process_cpu_ms() - c0);
+    wall.push_back(ms_since(t0));
+  }
+  return {median(wall), median(cpu)};
+}
+
 /// Issue 15's goals from the sections' results: {id: {measure, value, goal, comparison, unit,
 /// ratio = value / goal, met}}; value, ratio and met are null where no section measured it.
 nlohmann::json bench_goals(const nlohmann::json& sections);

@@ -36,6 +36,7 @@ struct StereoArgs {
   int frames = 200;
   bool wls = false;
   bool plain = false;
+  bool right_pass = false;
   bool json = false;
 };
 
@@ -137,6 +138,7 @@ int single_pair(const StereoArgs& a) {
   o.max_disparity = a.max_disparity;
   o.wls_filter = a.wls;
   o.dense = !a.plain && !a.wls;
+  o.right_from_left = !a.right_pass;
   const auto t0 = SteadyClock::now();
   const vision::DisparityResult d = vision::compute_disparity(left, right, o);
   nlohmann::json j = {{"width", left.cols},
@@ -342,6 +344,9 @@ const bool registered = register_command(32, [](CLI::App& app) -> Runner {
   sub->add_flag("--wls", a->wls, "Edge-aware WLS post-filter (instead of the dense one)");
   sub->add_flag("--plain", a->plain,
                 "SGBM + texture filter only, no dense post-processing (holes stay holes)");
+  sub->add_flag("--right-pass", a->right_pass,
+                "Dense: the left-right check against a second SGBM pass on the swapped pair "
+                "(default: the right view from the left map, about half the time)");
   sub->add_option("--out", a->out, "Output folder");
   sub->add_option("--sequence", a->sequence, "Folder of left_*.png / right_*.png pairs");
   sub->add_option("--render-sequence", a->render_sequence,

@@ -106,7 +106,8 @@ StereoMatcher::StereoMatcher(const DisparityOptions& options) : options_(options
       options_.speckle_range,
       options_.full_dp ? cv::StereoSGBM::MODE_HH : cv::StereoSGBM::MODE_SGBM_3WAY);
   left_ = sgbm;
-  if (options_.dense) right_ = cv::ximgproc::createRightMatcher(sgbm);
+  if (options_.dense && !options_.right_from_left)
+    right_ = cv::ximgproc::createRightMatcher(sgbm);
   if (options_.wls_filter) {
     right_ = cv::ximgproc::createRightMatcher(sgbm);
     auto wls = cv::ximgproc::createDisparityWLSFilter(sgbm);
@@ -150,6 +151,14 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
     sobel_ = cv::abs(sobel_);
     cv::boxFilter(sobel_, texture_, CV_32F,
                   cv::Size(options_.texture_window, options_.texture_window));
+    if (options_.dense && options_.right_from_left) {
+      // Without a right SGBM pass nothing else notices a right view with no texture (a dead or
+      // covered camera): its matches are flagged untextured as the left's are.
+      cv::Sobel(grey_r_, sobel_, CV_16S, 1, 0, 3);
+      sobel_ = cv::abs(sobel_);
+      cv::boxFilter(sobel_, texture_right_, CV_32F,
+                    cv::Size(options_.texture_window, options_.texture_window));
+    }
     const float t = static_cast<float>(options_.min_texture);
     for (int y = 0; y < texture_.rows; ++y) {
       const float* tx = texture_.ptr<float>(y);
@@ -163,7 +172,8 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
   }
   result_.occluded = result_.mismatched = result_.filled = 0;
   if (options_.dense) {
-    right_.dynamicCast<cv::StereoMatcher>()->compute(grey_r_, grey_l_, raw_right_);
+    if (!options_.right_from_left)
+      right_.dynamicCast<cv::StereoMatcher>()->compute(grey_r_, grey_l_, raw_right_);
     densify();
     valid = cv::countNonZero(result_.confidence > 0.0f);
   } else {
@@ -199,11 +209,23 @@ void StereoMatcher::check_left_right() {
   // 1. Left-right check. A left pixel that fails it is occluded when no right pixel maps back
   //    onto it (its scene point is hidden in the right view), otherwise a mismatch.
   for (int y = 0; y < h; ++y) {
-    const std::int16_t* rr = raw_right_.ptr<std::int16_t>(y);
     float* dr = right_disp_.ptr<float>(y);
+    if (options_.right_from_left) {
+      // The z-buffer: each right pixel keeps the largest (nearest) left disparity mapped onto it.
+      std::fill(dr, dr + w, kInf);
+      const float* d = disp.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!std::isfinite(d[x])) continue;
+        const int q = static_cast<int>(std::lround(static_cast<float>(x) - d[x]));
+        if (q >= 0 && q < w && (!std::isfinite(dr[q]) || d[x] > dr[q])) dr[q] = d[x];
+      }
+    } else {
+      const std::int16_t* rr = raw_right_.ptr<std::int16_t>(y);
+      for (int q = 0; q < w; ++q)
+        dr[q] = rr[q] > right_invalid ? -static_cast<float>(rr[q]) * (1.0f / 16.0f) : kInf;
+    }
     std::fill(hit.begin(), hit.end(), 0);
     for (int q = 0; q < w; ++q) {
-      dr[q] = rr[q] > right_invalid ? -static_cast<float>(rr[q]) * (1.0f / 16.0f) : kInf;
       if (!std::isfinite(dr[q])) continue;
       const float xl = static_cast<float>(q) + dr[q];
       for (int x = std::max(0, static_cast<int>(std::ceil(xl - tol)));
@@ -214,14 +236,18 @@ void StereoMatcher::check_left_right() {
     float* c = conf.ptr<float>(y);
     std::uint8_t* lab = label_.ptr<std::uint8_t>(y);
     const float* tx = texture_.ptr<float>(y);
+    const float* txr = options_.right_from_left && options_.min_texture > 0.0
+                           ? texture_right_.ptr<float>(y)
+                           : nullptr;
     for (int x = 0; x < w; ++x) {
       c[x] = 0.0f;
       // Untextured pixels (flag bit): SGM may have propagated a right value into them (a plain
       // road) or matched noise (the sky); step 3 keeps or fills them only where enclosed.
-      const std::uint8_t flag =
+      std::uint8_t flag =
           options_.min_texture > 0.0 && tx[x] < options_.min_texture ? kUntextured : 0;
       if (std::isfinite(d[x])) {
         const int q = static_cast<int>(std::lround(static_cast<float>(x) - d[x]));
+        if (txr && q >= 0 && q < w && txr[q] < options_.min_texture) flag = kUntextured;
         const float diff = q >= 0 && q < w ? std::abs(d[x] - dr[q]) : kInf;
         if (diff <= tol) {
           lab[x] = kConsistent | flag;

@@ -20,6 +20,13 @@ inline double thread_cpu_ms() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
+/// CPU time of the whole process, every thread (OpenCV's workers too), milliseconds.
+inline double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 /// Times consecutive stages: each lap_ms() returns the wall time since the previous lap (or since
 /// construction / restart()); lap_cpu_ms() then gives the calling thread's CPU time over the same
 /// lap (what the stage itself cost, without the time other processes or threads took the core).

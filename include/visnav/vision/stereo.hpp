@@ -11,9 +11,11 @@
 // check (disp12MaxDiff), uniqueness test, speckle filter, and optionally the edge-aware
 // weighted-least-squares post-filter of ximgproc (which uses an explicit right-matcher LR check).
 //
-// `dense` adds the post-processing of Hirschmueller (2008), section 3.4, on the SGBM output: an
-// explicit right disparity map for the left-right check, which also tells occlusions (no right
-// pixel maps back onto the left one) from mismatches; occluded pixels filled from the background
+// `dense` adds the post-processing of Hirschmueller (2008), section 3.4, on the SGBM output: a
+// right disparity map for the left-right check (by default taken from the left map, a z-buffer in
+// which each right pixel keeps the nearest left pixel mapped onto it; `right_from_left = false`
+// computes it by a second SGBM pass on the swapped pair, as the paper does, at about twice the
+// time), which also tells occlusions (no right pixel maps back onto the left one) from mismatches; occluded pixels filled from the background
 // side (second-lowest of the nearest valid disparities along 8 directions) and mismatches from
 // their neighbourhood (median of the same 8); a 3x3 median; and a per-pixel confidence.
 // Untextured pixels (the texture filter) carry no information and are never filled.
@@ -58,6 +60,10 @@ struct DisparityOptions {
   double lr_tolerance_px = 1.0;  ///< dense: |d_left - d_right| accepted as consistent
   int fill_radius = 64;          ///< dense: how far (pixels) the 8 fill directions look
   int min_fill_directions = 3;   ///< dense: directions that must find a valid pixel to fill
+  /// dense: the right view's disparity for the left-right check taken from the left map itself
+  /// (each right pixel keeps the nearest left pixel mapped onto it, a z-buffer: the uniqueness
+  /// constraint) instead of a second SGBM pass on the swapped pair (about half the time).
+  bool right_from_left = true;
   void validate() const;
 };
 
@@ -91,7 +97,8 @@ class StereoMatcher {
   void fill_holes();
   void smooth_and_score();
   DisparityOptions options_;
-  cv::Mat grey_l_, grey_r_, raw_, raw_right_, filtered_, sobel_, texture_, right_disp_, label_;
+  cv::Mat grey_l_, grey_r_, raw_, raw_right_, filtered_, sobel_, texture_, texture_right_,
+      right_disp_, label_;
   std::vector<cv::Mat> candidates_;  // dense: nearest valid disparity per fill direction
   DisparityResult result_;
 };

@@ -160,6 +160,7 @@ target_include_directories(visnav PRIVATE ${PROJECT_SOURCE_DIR})
 # time).
 set_source_files_properties(${PROJECT_SOURCE_DIR}/apps/visnav/bench_two_view_pairs.cpp
   ${PROJECT_SOURCE_DIR}/apps/visnav/bench_middlebury.cpp
+  ${PROJECT_SOURCE_DIR}/apps/visnav/bench_model_selection.cpp
   PROPERTIES COMPILE_DEFINITIONS VISNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 include(cmake/install.cmake)

@@ -31,7 +31,8 @@ nlohmann::json goal(const std::string& measure, std::optional<double> value, dou
     return g;
   }
   g["value"] = *value;
-  g["ratio"] = *value / target;
+  // A goal of 0 (a count of wrong cases) has no ratio.
+  g["ratio"] = target != 0 ? nlohmann::json(*value / target) : nlohmann::json(nullptr);
   g["met"] = bound == Bound::kAtMost ? *value <= target : *value >= target;
   return g;
 }
@@ -146,6 +147,11 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
            ratio_of(number_at(s, "/two_view_pairs/graf/ours_h_error_px"),
                     number_at(s, "/two_view_pairs/graf/opencv_h_error_px")),
            1.0, B::kAtMost, "x");
+  // Issue 26: model selection right on both kinds of scene (section model_selection).
+  g["model_selection_wrong_pairs"] =
+      goal("model-selection confusion table (default criterion): pairs of either kind with the "
+           "wrong model or none",
+           number_at(s, "/model_selection/default_wrong"), 0.0, B::kAtMost, "pairs");
   for (const char* n : {"500", "2000"}) {
     const std::string sec = fmt::format("/two_view/matches_{}/", n);
     g[fmt::format("mapsac_time_{}", n)] =

@@ -80,7 +80,7 @@ nlohmann::json run_two_view_pairs_bench(bool quick) {
           {"graf", graf},
           {"setup",
            "rendered 640x480 pairs with exact truth, SIFT 1500, mutual ratio 0.8; epipole error in "
-           "image 1, default model selection (GRIC on inliers); graf1/graf3: SIFT ratio 0.8, mean "
+           "image 1, model selection GRIC on inliers (the default until 2026-12-24); graf1/graf3: SIFT ratio 0.8, mean "
            "transfer error to H1to3p over a 10 px grid of graf1; matches_vs_opencv: cv::SIFT "
            "defaults + BFMatcher cross-check, correct = within 2 px of the true depth's (rendered) "
            "or H1to3p's (graf) transfer, epipole of USAC_MAGSAC (1 px) on each match set, median "

@@ -136,12 +136,54 @@ TwoViewResult estimate_two_view(std::span<const Eigen::Vector2d> x1,
   out.gric_h = gric(gh, sigma, 2, 8);
   out.gric_f_all = gric(ef, sigma, 3, 7);
   out.gric_h_all = gric(eh, sigma, 2, 8);
+  // Balanced inlier sets: H's own sigma for both models (the median of chi2(2) is 1.386).
+  if (out.homography.ok) {
+    std::vector<double> in;
+    for (std::size_t i = 0; i < n; ++i)
+      if (out.homography.inlier_mask[i]) in.push_back(eh[i]);
+    if (!in.empty()) {
+      std::nth_element(in.begin(), in.begin() + in.size() / 2, in.end());
+      out.h_sigma_px = std::max(std::sqrt(in[in.size() / 2] / 1.386), 0.1);
+    }
+  }
+  if (out.h_sigma_px > 0) {
+    out.gric_f_shared = gric(gf, out.h_sigma_px, 3, 7);
+    out.gric_h_shared = gric(gh, out.h_sigma_px, 2, 8);
+  }
   constexpr double kChi2Dof2At99 = 9.21;
   int h_outliers = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const bool off_h = eh[i] > kChi2Dof2At99 * sigma * sigma;
     h_outliers += off_h;
     if (off_h && out.fundamental.inlier_mask[i]) ++out.parallax_points;
+  }
+  // kSecondPlane: a robust H2 on the parallax points, and how much closer they lie to it than to H.
+  if (options.selection == ModelSelection::kSecondPlane && out.homography.ok &&
+      out.parallax_points >= std::max(options.min_parallax_points, 8)) {
+    std::vector<Eigen::Vector2d> p1, p2;
+    std::vector<double> on_h;
+    for (std::size_t i = 0; i < n; ++i)
+      if (eh[i] > kChi2Dof2At99 * sigma * sigma && out.fundamental.inlier_mask[i])
+        p1.push_back(x1[i]), p2.push_back(x2[i]), on_h.push_back(eh[i]);
+    RobustOptions o2 = options.homography;
+    o2.sigma_px = sigma;
+    const RobustResult h2 = estimate_homography(p1, p2, o2);
+    if (h2.ok) {
+      const Eigen::Matrix3d H2i = h2.model.inverse();
+      std::vector<double> r_h, r_h2;
+      for (std::size_t j = 0; j < p1.size(); ++j)
+        if (h2.inlier_mask[j]) {
+          r_h.push_back(on_h[j]);
+          r_h2.push_back(0.25 * symmetric_transfer_error_sq(h2.model, H2i, p1[j], p2[j]));
+        }
+      out.second_plane_points = static_cast<int>(r_h.size());
+      if (!r_h.empty()) {
+        std::nth_element(r_h.begin(), r_h.begin() + r_h.size() / 2, r_h.end());
+        std::nth_element(r_h2.begin(), r_h2.begin() + r_h2.size() / 2, r_h2.end());
+        out.second_plane_gain = std::sqrt(r_h[r_h.size() / 2] /
+                                          std::max(r_h2[r_h2.size() / 2], 1e-4 * sigma * sigma));
+      }
+    }
   }
   bool h = false;
   switch (options.selection) {
@@ -151,6 +193,13 @@ TwoViewResult estimate_two_view(std::span<const Eigen::Vector2d> x1,
       h = out.homography.ok &&
           (out.parallax_points < options.min_parallax_points ||
            out.parallax_points < options.min_parallax_fraction * h_outliers);
+      break;
+    case ModelSelection::kSecondPlane:
+      h = out.homography.ok && (out.second_plane_points < options.min_parallax_points ||
+                                out.second_plane_gain < options.second_plane_gain);
+      break;
+    case ModelSelection::kGricSharedSigma:
+      h = out.homography.ok && out.gric_h_shared < out.gric_f_shared;
       break;
   }
   out.model = h ? TwoViewModel::kHomography : TwoViewModel::kFundamental;

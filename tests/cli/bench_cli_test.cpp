@@ -21,7 +21,7 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
         "mapsac_time_2000", "mapsac_epipole_500", "mapsac_epipole_2000", "principal_point_error",
         "renderer_room_fps", "astar_clearance_ms", "astar_soft_clearance_ms",
         "costmap_vs_distance_transform", "costmap_update_ms", "matches_correct_share_vs_opencv",
-        "matches_epipole_vs_opencv"}) {
+        "matches_epipole_vs_opencv", "model_selection_wrong_pairs"}) {
     SCOPED_TRACE(id);
     ASSERT_TRUE(goals.contains(id));
     const auto& g = goals[id];
@@ -33,7 +33,10 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
       continue;
     }
     const double v = g["value"].get<double>();
-    EXPECT_NEAR(g["ratio"].get<double>(), v / target, 1e-12);
+    if (target == 0)
+      EXPECT_TRUE(g["ratio"].is_null());
+    else
+      EXPECT_NEAR(g["ratio"].get<double>(), v / target, 1e-12);
     EXPECT_EQ(g["met"].get<bool>(), cmp == "<=" ? v <= target : v >= target);
   }
   // Quick mode still measures these (640x480 and 2000 matches are full-mode only).
@@ -42,7 +45,8 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
                          "rendered_pairs_epipole", "real_planar_model", "real_planar_h_error",
                          "astar_clearance_ms", "astar_soft_clearance_ms",
                          "costmap_vs_distance_transform", "costmap_update_ms",
-                         "matches_correct_share_vs_opencv", "matches_epipole_vs_opencv"})
+                         "matches_correct_share_vs_opencv", "matches_epipole_vs_opencv",
+                         "model_selection_wrong_pairs"})
     EXPECT_FALSE(goals[id]["value"].is_null()) << id;
   EXPECT_TRUE(goals["perception_640x480_median"]["value"].is_null());
   // One measure for the bench and a run: the perceive stage of the loop's own metrics.
@@ -63,6 +67,7 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
                   graf_vs["ours"]["correct_share"].get<double>(),
               1e-12);
   EXPECT_GT(graf_vs["ours"]["correct"].get<int>(), 0);
+  EXPECT_EQ(goals["model_selection_wrong_pairs"]["value"], j["model_selection"]["default_wrong"]);
   EXPECT_EQ(goals["costmap_update_ms"]["value"], j["planning"]["costmap_update"]["ms"]);
   // Not timings: the planner's cost is the textbook A*'s, the updated costmap the rebuilt one.
   for (const char* w : {"astar_weight0", "astar_weight1"})

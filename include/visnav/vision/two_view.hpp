@@ -76,6 +76,17 @@ enum class ModelSelection {
   /// determine F rather than which model is more economical: a few planes or a far scene with
   /// a turn are F, one plane or a rotation is H.
   kParallax,
+  /// GRIC on balanced inlier sets (issue 26): both models scored on the union of their inliers
+  /// with one shared sigma, H's (robust median of its inliers' residuals, chi2(2), at least
+  /// 0.1 px), so that an F which absorbs one direction of an anisotropic noise is not credited
+  /// with a smaller sigma.
+  kGricSharedSigma,
+  /// A second plane among the parallax points (issue 26; plane and parallax): kParallax's
+  /// parallax points are fitted by a second robust homography H2; F when H2 explains at least
+  /// `min_parallax_points` of them and the median H residual of those points is at least
+  /// `second_plane_gain` times their median H2 residual (distances), i.e. they lie on another
+  /// surface rather than in the noise around H (foreshortened SIFT error is not a plane).
+  kSecondPlane,
 };
 
 struct TwoViewOptions {
@@ -83,9 +94,12 @@ struct TwoViewOptions {
   RobustOptions homography;   ///< robust H estimation (for GRIC and the final rotation)
   /// Noise sigma for GRIC (pixels); <= 0 estimates it from the F inliers (robust median).
   double gric_sigma_px = 0.0;
-  ModelSelection selection = ModelSelection::kGricInliers;
+  /// The default since 2026-12-24 (was kGricInliers): on issue 26's model-selection suite it
+  /// is right on every pair GRIC on the inliers gets right, and on two more (docs/two-view.md).
+  ModelSelection selection = ModelSelection::kGricSharedSigma;
   int min_parallax_points = 10;
   double min_parallax_fraction = 0.5;
+  double second_plane_gain = 3.0;         ///< kSecondPlane's residual ratio (see there)
   EpipoleOptions epipoles;
 };
 
@@ -103,6 +117,11 @@ struct TwoViewResult {
   double gric_f_all = 0.0;     ///< GRIC over all correspondences (Torr)
   double gric_h_all = 0.0;
   int parallax_points = 0;  ///< F inliers off H (see ModelSelection::kParallax)
+  double gric_f_shared = 0.0;  ///< GRIC on the union of inliers with H's sigma
+  double gric_h_shared = 0.0;
+  double h_sigma_px = 0.0;             ///< robust sigma of H's inliers (chi2(2))
+  int second_plane_points = 0;         ///< parallax points on H2 (kSecondPlane)
+  double second_plane_gain = 0.0;      ///< their median H residual / median H2 residual
   /// GRIC's choice: kHomography means planar scene, pure rotation or too short a baseline,
   /// so F (and its epipoles) are not determined by the data.
   TwoViewModel model = TwoViewModel::kFundamental;

@@ -136,8 +136,11 @@ TwoViewResult estimate_two_view(std::span<const Eigen::Vector2d> x1,
   out.gric_h = gric(gh, sigma, 2, 8);
   out.gric_f_all = gric(ef, sigma, 3, 7);
   out.gric_h_all = gric(eh, sigma, 2, 8);
-  // Balanced inlier sets: H's own sigma for both models (the median of chi2(2) is 1.386).
-  if (out.homography.ok) {
+  // Balanced inlier sets: H's own sigma for both models (the median of chi2(2) is 1.386), unless
+  // the caller fixed the noise sigma.
+  if (options.gric_sigma_px > 0) {
+    out.h_sigma_px = options.gric_sigma_px;
+  } else if (out.homography.ok) {
     std::vector<double> in;
     for (std::size_t i = 0; i < n; ++i)
       if (out.homography.inlier_mask[i]) in.push_back(eh[i]);

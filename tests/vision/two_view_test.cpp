@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "two_view_scene.hpp"
 #include "visnav/vision/homography.hpp"
 
@@ -57,6 +59,35 @@ TEST(Gric, PicksFForGeneralSceneAndHForPlanarAndRotation) {
     const auto r = estimate_two_view(sc.x1, sc.x2);
     ASSERT_TRUE(r.ok) << r.status;
     EXPECT_EQ(r.model, TwoViewModel::kHomography) << r.gric_f << " " << r.gric_h << " sigma " << r.gric_sigma_px << " f " << r.fundamental.num_inliers << " h " << r.homography.num_inliers << " " << r.homography.status;
+  }
+}
+
+// Issue 26's criteria on the synthetic scenes (random 3-D points, one plane, a rotation; 1 px
+// noise, 30 % outliers); the rendered and real suite is tests/sim/model_selection_suite.hpp.
+TEST(ModelSelectionCriteria, SyntheticScenes) {
+  SceneSpec general, planar, rotation;
+  planar.planar = true;
+  rotation.t = Eigen::Vector3d::Zero();
+  rotation.R = geometry::rot_y(0.2) * geometry::rot_x(0.05);
+  for (auto sel : {ModelSelection::kGricSharedSigma, ModelSelection::kSecondPlane}) {
+    TwoViewOptions o;
+    o.selection = sel;
+    const auto g = make_scene(general), p = make_scene(planar), r = make_scene(rotation);
+    const auto rg = estimate_two_view(g.x1, g.x2, o), rp = estimate_two_view(p.x1, p.x2, o),
+               rr = estimate_two_view(r.x1, r.x2, o);
+    ASSERT_TRUE(rg.ok && rp.ok && rr.ok);
+    std::printf("selection %d: general %c (H2 %d pts, gain %.2f), planar %c, rotation %c\n",
+                static_cast<int>(sel), rg.model == TwoViewModel::kHomography ? 'H' : 'F',
+                rg.second_plane_points, rg.second_plane_gain,
+                rp.model == TwoViewModel::kHomography ? 'H' : 'F',
+                rr.model == TwoViewModel::kHomography ? 'H' : 'F');
+    EXPECT_EQ(rp.model, TwoViewModel::kHomography);
+    EXPECT_EQ(rr.model, TwoViewModel::kHomography);
+    // The second-plane test is not asserted on the general scene: its points are scattered in
+    // depth, not on planes, and it says H there (gain 2.89 < 3, docs/two-view.md).
+    if (sel == ModelSelection::kGricSharedSigma) {
+      EXPECT_EQ(rg.model, TwoViewModel::kFundamental);
+    }
   }
 }
 

@@ -56,6 +56,7 @@ controller:
   clearance_m: 0.45      # robot radius 0.25 m + 0.2 m margin
   max_v: 0.3
   replan_period_s: 3
+  start_turn_s: 16       # a full turn on the spot first (0.4 rad/s): the ball starts out of view
   ball_min_range_m: 4
   ball_max_range_m: 7
   ball_min_bearing_deg: 60   # the camera sees +-38.7 deg: the ball starts out of view

@@ -50,6 +50,8 @@ void ExplorationOptions::validate() const {
               std::isfinite(approach_standoff_m) && approach_standoff_m >= 0 &&
               approach_standoff_m < max_found_range_m,
           "exploration: need 0 <= approach standoff < max found range");
+  require(std::isfinite(min_approach_m) && min_approach_m > 0,
+          "exploration: min approach must be > 0");
   require(std::isfinite(robot_radius_m) && robot_radius_m > 0,
           "exploration: robot radius must be > 0");
   require(std::isfinite(max_tracking_error_m) && max_tracking_error_m > 0,
@@ -82,10 +84,28 @@ cv::Mat ExplorationController::unseen_obstacle_cells(const mapping::Grid& map) c
   return grown & (map.cells == mapping::kUnknown);
 }
 
+cv::Mat ExplorationController::driven_cells(const mapping::GridGeometry& g) const {
+  // The robot has driven there, so the unknown cells within the clearance of its trail hide no
+  // unseen obstacle side: planned as occupied, they would close the way it came by (a path
+  // through the unknown beside an obstacle whose unseen band, once it is seen, spans that way)
+  // and leave it stuck.
+  cv::Mat trail(g.rows, g.cols, CV_8U, cv::Scalar(0));
+  const int radius = static_cast<int>(std::ceil(options_.costmap.clearance_m / g.resolution_m));
+  Eigen::Vector2d last(1e18, 1e18);
+  for (const Pose2& p : poses_) {
+    if ((Eigen::Vector2d(p.x, p.y) - last).norm() < g.resolution_m) continue;
+    last = {p.x, p.y};
+    int r = 0, c = 0;
+    if (g.cell_of(last, r, c)) cv::circle(trail, {c, r}, radius, cv::Scalar(1), cv::FILLED);
+  }
+  return trail;
+}
+
 bool ExplorationController::replan(double t, const Pose2& pose) {
   grid_ = map_();
   const mapping::GridGeometry& g = grid_.geometry;
-  const cv::Mat unseen = unseen_obstacle_cells(grid_);  // before the fence: walls do not grow
+  cv::Mat unseen = unseen_obstacle_cells(grid_);  // before the fence: walls do not grow
+  unseen.setTo(0, driven_cells(g));
   // The fence: outside the search area is a wall.
   cv::Mat inside(grid_.cells.size(), CV_8U, cv::Scalar(0));
   const int c0 = std::clamp(
@@ -122,16 +142,8 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
     costmap_.cost.setTo(252, (disc != 0) & (planned.cells != mapping::kOccupied));
   }
   if (approach_goal_) {
-    const planning::GridPath path =
-        approach_planner_.plan(costmap_, {pose.x, pose.y}, *approach_goal_);
     last_plan_ = t;
-    if (path.status == planning::PlanStatus::kFound && path.points.size() >= 2) {
-      const planning::SmoothPath smooth = planning::smooth_path(costmap_, path, options_.smoothing);
-      path_.emplace(smooth, options_.speed);
-      path_start_ = t;
-      plans_.emplace_back(t, smooth.samples);
-      return true;
-    }
+    if (plan_approach(t, pose)) return true;
     approach_goal_.reset();  // cannot get nearer: back to the frontiers
   }
   last_choice_ = explorer_.update(t, grid_, costmap_, {pose.x, pose.y});
@@ -161,6 +173,32 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
   path_start_ = t;
   plans_.emplace_back(t, smooth.samples);
   return true;
+}
+
+bool ExplorationController::plan_approach(double t, const Pose2& pose) {
+  // The standoff point of a far sighting is often not a cell A* may end on: its depth is metres
+  // off (a few pixels of disparity), so it falls inside an obstacle's clearance, on its unseen
+  // side or outside the search area. Then the nearest reachable point of the line of sight to it
+  // is driven to instead, if it brings the robot at least min_approach_m nearer; the object,
+  // seen again from there, gives a better estimate and the next approach.
+  const Eigen::Vector2d robot(pose.x, pose.y);
+  const Eigen::Vector2d line = *approach_goal_ - robot;
+  const double length = line.norm();
+  const double step = costmap_.geometry.resolution_m;
+  for (double along = length; along >= options_.min_approach_m; along -= step) {
+    const Eigen::Vector2d goal = robot + (along / length) * line;
+    const planning::GridPath path = approach_planner_.plan(costmap_, robot, goal);
+    if (path.status == planning::PlanStatus::kGoalBlocked) continue;
+    // Not connected (a full search): give up rather than search again from every cell.
+    if (path.status != planning::PlanStatus::kFound || path.points.size() < 2) return false;
+    approach_goal_ = goal;
+    const planning::SmoothPath smooth = planning::smooth_path(costmap_, path, options_.smoothing);
+    path_.emplace(smooth, options_.speed);
+    path_start_ = t;
+    plans_.emplace_back(t, smooth.samples);
+    return true;
+  }
+  return false;
 }
 
 namespace {

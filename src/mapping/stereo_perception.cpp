@@ -1,5 +1,6 @@
 #include "visnav/mapping/stereo_perception.hpp"
 
+#include <algorithm>
 #include <fmt/format.h>
 
 namespace visnav::mapping {
@@ -62,6 +63,13 @@ vision::Observation StereoExplorationPerception::process(const camera::Frame& fr
   o.diagnostics.emplace_back("object_seen", step.object.found ? 1.0 : 0.0);
   // The left image's object blob: its mean back-projection (the paper's Fig. 12-B), 0 if none.
   o.diagnostics.emplace_back("object_probability", step.object.left.probability);
+  // Why a blob seen on the left was not confirmed: none on the right, or a pair whose areas
+  // differ (smaller / larger; below min_area_ratio: partly hidden in one view).
+  const double larger = std::max(step.object.left.area_px, step.object.right.area_px);
+  o.diagnostics.emplace_back("object_in_right", step.object.right.found ? 1.0 : 0.0);
+  o.diagnostics.emplace_back(
+      "object_area_ratio",
+      larger > 0 ? std::min(step.object.left.area_px, step.object.right.area_px) / larger : 0.0);
   o.payload = std::move(step);
   return o;
 }

@@ -186,6 +186,40 @@ TEST(Exploration, KeepsClearOfTheUnseenSideOfAnObstacle) {
   EXPECT_LT(as_free, 0.25);     // the robot's radius: the old plan touches the box
 }
 
+// Seeds 10 and 12 of stereo-explore in miniature: the ball is seen 8 m away, and its standoff
+// point (3 m before it) falls on an obstacle, where A* may not end. The robot must still drive
+// nearer along the line of sight; before, the approach was dropped and it explored elsewhere.
+TEST(Exploration, ApproachesAFarSightingWhoseStandoffIsBlocked) {
+  mapping::Grid known;
+  known.geometry = {0.1, {-6.0, -8.0}, 160, 160};
+  known.cells = cv::Mat(160, 160, CV_8U, cv::Scalar(mapping::kUnknown));
+  auto fill = [&](double x0, double y0, double x1, double y1, std::uint8_t s) {
+    known.cells(cv::Range(static_cast<int>(std::lround((y0 + 8.0) * 10.0)),
+                          static_cast<int>(std::lround((y1 + 8.0) * 10.0))),
+                cv::Range(static_cast<int>(std::lround((x0 + 6.0) * 10.0)),
+                          static_cast<int>(std::lround((x1 + 6.0) * 10.0))))
+        .setTo(s);
+  };
+  fill(-1.0, -3.0, 9.0, 3.0, mapping::kFree);
+  fill(4.6, -0.6, 5.4, 0.6, mapping::kOccupied);  // over the standoff point (5, 0)
+  ExplorationController ctl([&] { return known; }, Eigen::Isometry3d::Identity(), options());
+  ExplorationStep step;
+  step.mapping.ok = true;
+  step.object.found = true;
+  step.object.position_camera = {8.0, 0.0, 0.25};  // identity camera: the map frame
+  vision::Observation obs;
+  obs.valid = true;
+  obs.payload = step;
+  ctl.step(obs, {}, 0.0);
+  EXPECT_EQ(ctl.phase(), ExplorationPhase::kApproaching);
+  ASSERT_FALSE(ctl.plans().empty());
+  const Pose2 end = ctl.plans().back().second.back();
+  std::printf("approach ends at (%.2f, %.2f)\n", end.x, end.y);
+  EXPECT_NEAR(end.y, 0.0, 0.15);  // on the line of sight
+  EXPECT_GT(end.x, 3.5);          // as near as the box's clearance lets it (4.6 - 0.45 m)
+  EXPECT_LT(end.x, 4.3);
+}
+
 TEST(Exploration, WaitsForTheMapAndValidatesOptions) {
   World w;
   ExplorationController ctl([&] { return w.known; }, Eigen::Isometry3d::Identity(), options());

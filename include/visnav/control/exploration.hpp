@@ -57,6 +57,9 @@ struct ExplorationOptions {
   /// is a few pixels): the robot first drives to approach_standoff_m before the object.
   double max_found_range_m = 5.0;
   double approach_standoff_m = 3.0;
+  /// The standoff point unreachable: drive to the reachable point of the line of sight nearest
+  /// to it, if that is at least this far (else explore on).
+  double min_approach_m = 1.0;
   double max_tracking_error_m = 0.6;  ///< further off the reference: replan from here
   /// Unknown cells this near an occupied cell are planned as occupied: the unseen flanks and
   /// back of an obstacle seen from one side (0: unknown cells are planned as free).
@@ -97,6 +100,11 @@ class ExplorationController : public Controller {
   bool replan(double t, const geometry::Pose2& pose);
   /// The unknown cells of `map` planned as occupied (CV_8U mask; unseen_obstacle_depth_m).
   cv::Mat unseen_obstacle_cells(const mapping::Grid& map) const;
+  /// The cells within the clearance of the robot's path so far (CV_8U mask).
+  cv::Mat driven_cells(const mapping::GridGeometry& geometry) const;
+  /// A path to approach_goal_, or to the reachable point of the line to it nearest to it
+  /// (approach_goal_ becomes that point); false: none min_approach_m or more away.
+  bool plan_approach(double t, const geometry::Pose2& pose);
   ControlOutput look_around(double t, const geometry::Pose2& pose);
   /// Counts the frames the object is seen near enough (true: found), or sets the approach goal
   /// (approach_now) when it is seen too far.

@@ -1,5 +1,10 @@
 # Kept case (2026-12-24, fix-stereo): stereo-explore clean sweep start 11 (run.seed 12) on commit d64e9a6:
 # timed out after 150 s with the unseen-depth fix (passed before it): not analysed.
+# Analysed 2026-12-24 (branch explore): the ball is 6.7 m behind the start (164 deg), the robot
+# turned 1 s and explored ahead; seen from 12.7 m at 95 s, its standoff point (in the unknown,
+# depth metres off) was never a cell A* may end on, so each approach was dropped; timed out.
+# Fixed: the approach drives to the reachable point of the line of sight nearest the standoff
+# (ExplorationOptions::min_approach_m); with start_turn_s=16 it is found at 125.4 s, 0.22 m off.
 # Reproduces start 11 of a sweep of stereo-explore (timed out)
 name: stereo-explore-start-11
 description: Explore an unknown field with stereo until the red ball is found (frontiers, A*, backstepping)

@@ -1,4 +1,4 @@
-// The stereo-exploration system end to end: on two generated fields (seeds 1 and 4) the robot,
+// The stereo-exploration system end to end: on two generated fields (seeds 1 and 10) the robot,
 // knowing only its stereo pair, wheels and one sample image, finds the ball without collision;
 // the field changes with the seed; its sections are parsed strictly.
 #include <gtest/gtest.h>
@@ -16,7 +16,9 @@ namespace {
 
 TEST(StereoExplorationScenario, FindsTheBallWithoutCollisionOnTwoFields) {
   std::vector<double> ball_x;
-  for (int seed : {1, 4}) {
+  // Seed 4's ball is found in the first turn on the spot (3 s, nothing planned or explored):
+  // seed 10 explores and approaches (found at 24.4 s, 2026-12-24).
+  for (int seed : {1, 10}) {
     const fs::path out =
         fs::temp_directory_path() / ("visnav_explore_test_" + std::to_string(seed));
     fs::remove_all(out);
@@ -31,7 +33,7 @@ TEST(StereoExplorationScenario, FindsTheBallWithoutCollisionOnTwoFields) {
     EXPECT_TRUE(m["success"].get<bool>());
     EXPECT_EQ(m["collisions"], 0);
     EXPECT_GT(m["min_clearance_m"].get<double>(), 0.25);
-    // Measured: 0.33 m (seed 1, seen from 6.4 m) and 0.11 m (seed 4).
+    // Measured 2026-12-24: 0.06 m (seed 1) and 0.25 m (seed 10, first seen from 5.9 m).
     EXPECT_LT(m["object_position_error_m"].get<double>(), 0.6);
     EXPECT_GT(m["explored_area_m2"].get<double>(), 20.0);
     EXPECT_LT(m["odometry_drift_percent"].get<double>(), 2.0);

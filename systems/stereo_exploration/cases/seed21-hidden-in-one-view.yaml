@@ -1,0 +1,64 @@
+# Kept case (2026-12-24, branch explore, commit a5191f7): stereo-explore clean sweep start 20
+# (run.seed 21), timed out at 150 s. The ball (5.6 m, 92 deg right of the start heading) is seen
+# in both images in the first turn but with blob areas 0.31-0.43 of each other ("partly hidden in
+# one view", limit 0.85) on every frame, again from 7-7.7 m at 71 s and from 4.0 m at 88 s (ratio
+# 0.11-0.25); confirmed only at 148-149 s from 8 m (an approach when the time ran out). Not
+# fixed (docs/stereo-navigation.md, 2026-12-24).
+# Reproduces start 20 of a sweep of stereo-explore (timed out)
+name: stereo-explore-start-20
+description: Explore an unknown field with stereo until the red ball is found (frontiers, A*, backstepping)
+system: stereo-exploration
+run:
+  dt: 0.2
+  max_time: 150
+  seed: 21
+  settle_steps: 3
+  video: false
+sweep:
+  x: [0, 0]
+  y: [0, 0]
+  theta_deg: [0, 0]
+  starts: 40
+  why: "40 unknown fields: each its obstacle layout and ball position, drawn from its seed"
+world:
+  type: outdoor
+  outdoor:
+    min_xy: [-10, -10]
+    max_xy: [14, 10]
+    obstacles: 22
+    corridor_half_width_m: 0
+camera:
+  width: 640
+  height: 480
+  fx: 400
+  fy: 400
+  noise_sigma: 1.0
+  supersample: 1
+  mount: {position: [0.1, 0.0, 0.6], pitch_deg: 7}
+robot:
+  wheel_radius: 0.1
+  axle_length: 0.4
+  max_wheel_speed: 8.0
+  max_wheel_accel: 10.0
+  start: {x: 0, y: 0, theta_deg: 0}
+  odometry: {wheel_speed_sigma: 0.02}
+safety:
+  max_v: 0.35
+  max_omega: 0.6
+  max_accel_v: 0.5
+  max_accel_omega: 1.5
+  watchdog_timeout_s: 1.0
+perception:
+  baseline_m: 0.12
+  max_disparity: 64
+controller:
+  type: exploration
+  area_min: [-6, -7]
+  area_max: [10, 7]
+  clearance_m: 0.45
+  max_v: 0.3
+  replan_period_s: 3
+  start_turn_s: 16
+  ball_min_range_m: 4
+  ball_max_range_m: 7
+  ball_min_bearing_deg: 60

@@ -2,7 +2,7 @@
 # the ball was located 0.513 m from the truth (limit 0.5 m) at 79.2 s. With 
 # unseen_obstacle_depth_m it times out instead (ball hidden behind an obstacle during the early 
 # views, seen from 10 m only at 140 s)
-# Re-run 2026-12-24 (branch explore, commit bb57b94 + nothing): timed out at 150 s. The ball (5.9 m,
+# Re-run 2026-12-24 (branch explore, on commit bb57b94): timed out at 150 s. The ball (5.9 m,
 # 95 deg left of the start heading) was seen in the left image at 12-19 s but confirmed in stereo
 # once (13.6 s, 5.3 m: too far, an approach goal 3 m before it that A* could not end on, so it
 # was dropped); seen again from 10 m at 140 s. Fixed (docs/stereo-navigation.md, 2026-12-24):

@@ -2,10 +2,10 @@
 # ended 'stuck' at 104.6 s with the unseen-depth fix (commit d64e9a6; passed before it): frontiers left without a reachable goal. Not analysed.
 # Analysed 2026-12-24 (branch explore): ball 4.1 m away, 64 deg right of the start heading; the
 # robot turned 1 s only and explored; at (-3, 0.06) all 29 frontiers were unreachable: the way it
-# came by had become unseen-obstacle band (unknown cells within 0.5 m of a face seen later;
-# inferred from the map, see the docs).
-# Fixed: unknown cells within the clearance of the driven path are not planned as unseen obstacle
-# sides; with start_turn_s=16 it is found at 29.8 s, 0.11 m off.
+# came by had become unseen-obstacle band (unknown cells within 0.5 m of a face seen later)?
+# Not the cause: with the driven path's clearance not planned as unseen obstacle it is stuck
+# exactly the same (104.6 s); cause not found. With start_turn_s=16 (the scenario's now) the
+# ball is found at 29.8 s, 0.11 m off, before it gets there.
 # Reproduces start 21 of a sweep of stereo-explore (stuck)
 name: stereo-explore-start-21
 description: Explore an unknown field with stereo until the red ball is found (frontiers, A*, backstepping)

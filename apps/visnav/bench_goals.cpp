@@ -201,6 +201,32 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
              ratio_of(number_at(s, m + "ours_dense/ms"), number_at(s, m + "opencv_sgbm/ms")), 1.0,
              B::kAtMost, "x");
   }
+  // The same on the rendered pairs with exact truth (section rendered_disparity).
+  for (const char* scene : {"outdoor_flat", "outdoor_sloped", "corridor"}) {
+    const std::string m = fmt::format("/rendered_disparity/{}/", scene);
+    for (const char* bad : {"bad1_all", "bad2_all"})
+      g[fmt::format("disparity_rendered_{}_{}_vs_sgbm", scene, bad)] =
+          goal(fmt::format("rendered {}: our dense disparity's {} / bare SGBM's", scene, bad),
+               ratio_of(number_at(s, m + "ours_dense/" + bad),
+                        number_at(s, m + "opencv_sgbm/" + bad)),
+               1.0, B::kAtMost, "x");
+    g[fmt::format("disparity_rendered_{}_time_vs_sgbm", scene)] =
+        goal(fmt::format("rendered {}: our dense disparity's time / bare SGBM's", scene),
+             ratio_of(number_at(s, m + "ours_dense/ms"), number_at(s, m + "opencv_sgbm/ms")), 1.0,
+             B::kAtMost, "x");
+  }
+  // Maps against the simulator's true map (issue 26; section maps): the local grid of one
+  // rendered pair, and the global map of the stereo-mapping drive (full bench only).
+  g["grid_iou_flat"] = goal("local grid occupied IoU, flat ground (one rendered pair)",
+                            number_at(s, "/maps/local_grid/flat/estimate/occupied_iou"), 0.75,
+                            B::kAtLeast, "");
+  g["grid_iou_sloped"] = goal("local grid occupied IoU, sloped ground (0.12, 6.8 deg)",
+                              number_at(s, "/maps/local_grid/sloped/estimate/occupied_iou"), 0.70,
+                              B::kAtLeast, "");
+  g["global_map_iou"] = goal("stereo-mapping drive (20 m): global map occupied IoU",
+                             number_at(s, "/maps/global_map/occupied_iou"), 0.6, B::kAtLeast, "");
+  if (const nlohmann::json::json_pointer why("/maps/global_map/skipped"); s.contains(why))
+    g["global_map_iou"]["reason"] = s.at(why);
   g["renderer_room_fps"] =
       goal("renderer, 206-triangle room, 320x240 bilinear (frames per CPU second)",
            number_at(s, "/renderer/room/cpu_fps_320x240_bilinear"), 1000.0, B::kAtLeast, "fps");

@@ -3,8 +3,12 @@
 // with truth, holes counted bad, a left border as wide as the disparity range left out (the
 // benchmark's usual measure), for our dense and plain pipelines and for bare OpenCV SGBM with the
 // same cost and penalties (3-way and the full 8-path MODE_HH), with each one's median time.
+// Section "rendered_disparity": the same scores on rendered pairs whose truth is exact
+// (sim/stereo_benchmark.hpp, 640x480, 64 disparities): the local-grid scene on flat and sloped
+// ground and a view along the reference corridor (60 obstacles).
 #include <fmt/format.h>
 
+#include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -12,6 +16,7 @@
 
 #include "bench_section.hpp"
 #include "visnav/core/error.hpp"
+#include "visnav/sim/stereo_benchmark.hpp"
 #include "visnav/vision/stereo.hpp"
 
 namespace visnav::cli {
@@ -36,8 +41,9 @@ cv::Mat read_image(const std::string& path, int flags) {
   return m;
 }
 
-nlohmann::json scores(const cv::Mat& disparity, const cv::Mat& truth, int range, double ms) {
-  const vision::DisparityErrorStats s = vision::evaluate_disparity(disparity, truth, range, 0);
+nlohmann::json scores(const cv::Mat& disparity, const cv::Mat& truth, int range, double ms,
+                      int border = 0) {
+  const vision::DisparityErrorStats s = vision::evaluate_disparity(disparity, truth, range, border);
   return {{"bad1_all", s.bad1_all}, {"bad2_all", s.bad2_all}, {"density", s.density},
           {"ms", ms}, {"evaluated", s.evaluated}};
 }
@@ -94,7 +100,48 @@ nlohmann::json middlebury_section(bool quick) {
   return out;
 }
 
-const bool registered = register_bench_section("middlebury", middlebury_section);
+/// Ours (dense) and bare SGBM on one rendered pair: every pixel whose true disparity lies in the
+/// search range, 4 px from the edges and right of the 64 px band, holes counted bad.
+nlohmann::json rendered_pair_scores(const sim::RenderedStereoPair& p, int reps) {
+  constexpr int kDisparities = 64;
+  cv::Mat truth = p.true_disparity();
+  truth.setTo(std::numeric_limits<float>::infinity(), truth > kDisparities - 1.0f);
+  cv::Mat grey_l, grey_r;
+  cv::cvtColor(p.left, grey_l, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(p.right, grey_r, cv::COLOR_BGR2GRAY);
+  vision::DisparityOptions dense;
+  dense.max_disparity = kDisparities;
+  dense.dense = true;
+  nlohmann::json out;
+  cv::Mat d;
+  double ms =
+      median_ms(reps, [&] { d = vision::compute_disparity(p.left, p.right, dense).disparity; });
+  out["ours_dense"] = scores(d, truth, kDisparities, ms, 4);
+  ms = median_ms(reps, [&] {
+    d = bare_sgbm(grey_l, grey_r, kDisparities, cv::StereoSGBM::MODE_SGBM_3WAY);
+  });
+  out["opencv_sgbm"] = scores(d, truth, kDisparities, ms, 4);
+  return out;
+}
+
+nlohmann::json rendered_disparity_section(bool quick) {
+  const int reps = quick ? 1 : 5;
+  nlohmann::json out;
+  for (const auto& [name, slope] : {std::pair{"outdoor_flat", 0.0}, std::pair{"outdoor_sloped", 0.12}}) {
+    const sim::OutdoorScene scene = sim::make_outdoor_scene(sim::local_grid_scene_options(slope));
+    out[name] = rendered_pair_scores(sim::render_local_grid_pair(scene), reps);
+  }
+  const sim::OutdoorScene corridor = sim::make_outdoor_scene(sim::reference_outdoor_scene_options());
+  const double y0 = corridor.corridor_y(0.0), heading = std::atan2(corridor.corridor_y(1.0) - y0, 1.0);
+  out["corridor"] = rendered_pair_scores(
+      sim::render_benchmark_pair(corridor,
+                                 sim::camera_pose_on_ground(corridor, 0.0, y0, heading, 0.6, 0.12)),
+      reps);
+  return out;
+}
+
+const bool registered = register_bench_section("middlebury", middlebury_section) &&
+                        register_bench_section("rendered_disparity", rendered_disparity_section);
 
 }  // namespace
 }  // namespace visnav::cli

@@ -36,6 +36,13 @@ StereoMappingTimings& StereoMappingTimings::operator+=(const StereoMappingTiming
   return *this;
 }
 
+vision::DisparityOptions mapping_disparity_options() {
+  vision::DisparityOptions o;
+  o.subpixel = vision::Subpixel::kEquiangularSad;
+  o.subpixel_window = 11;
+  return o;
+}
+
 void StereoMappingOptions::validate() const {
   geometry.validate();
   disparity.validate();

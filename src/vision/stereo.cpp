@@ -61,6 +61,39 @@ int convert_disparity(const cv::Mat& raw, cv::Mat& out) {
   return valid;
 }
 
+// DisparityOptions::subpixel: each finite disparity re-fitted on the grey images around its
+// whole value k from the block costs at k - 1, k, k + 1 (kept when k is not their minimum).
+void refit_subpixel(const cv::Mat& grey_l, const cv::Mat& grey_r, Subpixel mode, int window,
+                    cv::Mat& disparity) {
+  const int h = window / 2;
+  const auto cost = [&](int x, int y, int k) {
+    float c = 0.0f;
+    for (int j = -h; j <= h; ++j) {
+      const std::uint8_t* l = grey_l.ptr<std::uint8_t>(y + j) + x;
+      const std::uint8_t* r = grey_r.ptr<std::uint8_t>(y + j) + x - k;
+      for (int i = -h; i <= h; ++i) {
+        const float e = static_cast<float>(l[i]) - static_cast<float>(r[i]);
+        c += mode == Subpixel::kParabolaSsd ? e * e : std::abs(e);
+      }
+    }
+    return c;
+  };
+  for (int y = h; y < disparity.rows - h; ++y) {
+    float* d = disparity.ptr<float>(y);
+    for (int x = h; x < disparity.cols - h; ++x) {
+      if (!std::isfinite(d[x])) continue;
+      const int k = static_cast<int>(std::lround(d[x]));
+      if (k < 1 || x - k - 1 - h < 0) continue;
+      const float cm = cost(x, y, k - 1), c0 = cost(x, y, k), cp = cost(x, y, k + 1);
+      if (!(c0 < cm && c0 <= cp)) continue;
+      const float delta = mode == Subpixel::kParabolaSsd
+                              ? 0.5f * (cm - cp) / (cm - 2.0f * c0 + cp)
+                              : 0.5f * (cm - cp) / (std::max(cm, cp) - c0);
+      d[x] = static_cast<float>(k) + delta;
+    }
+  }
+}
+
 }  // namespace
 
 void StereoGeometry::validate() const {
@@ -86,6 +119,8 @@ void DisparityOptions::validate() const {
           texture_window);
   require(p1 >= 0 && p2 >= 0 && (p1 == 0 || p2 == 0 || p2 > p1),
           "stereo: SGM penalties need 0 <= P1 < P2, got P1={} P2={}", p1, p2);
+  require(subpixel_window >= 3 && subpixel_window % 2 == 1 && subpixel_window <= 15,
+          "stereo: subpixel window must be odd in 3..15, got {}", subpixel_window);
   require(!(dense && wls_filter),
           "stereo: dense post-processing and the WLS filter exclude "
           "each other");
@@ -143,6 +178,9 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
     valid = convert_disparity(filtered_, result_.disparity);
   } else {
     valid = convert_disparity(raw_, result_.disparity);
+    if (options_.subpixel != Subpixel::kSgbm && !options_.dense)
+      refit_subpixel(grey_l_, grey_r_, options_.subpixel, options_.subpixel_window,
+                     result_.disparity);
   }
   // Dense mode decides on untextured pixels itself (densify, step 3).
   if (options_.min_texture > 0.0 || options_.dense) {

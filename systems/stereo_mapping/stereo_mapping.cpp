@@ -162,7 +162,13 @@ const ConfigTable<StereoMappingConfig>& stereo_perception_keys() {
           .flag(
               "column_check", [](C& c) -> bool& { return c.mapping.local_grid.column_check; },
               "drop obstacle pixels that disagree with their image column (ours; the paper: "
-              "no such filter)");
+              "no such filter)")
+          .named("subpixel", [](C& c) -> vision::Subpixel& { return c.mapping.disparity.subpixel; },
+                 {{"sgbm", vision::Subpixel::kSgbm},
+                  {"parabola_ssd", vision::Subpixel::kParabolaSsd},
+                  {"equiangular_sad", vision::Subpixel::kEquiangularSad}},
+                 "disparity fraction: SGBM's own fit on its aggregated cost, or a re-fit on the "
+                 "images (SSD and a parabola, SAD and equiangular lines)");
   return t;
 }
 

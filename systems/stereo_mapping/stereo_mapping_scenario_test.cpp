@@ -39,13 +39,16 @@ TEST(StereoMappingScenario, RunsEndToEndWithDriftAndMapQuality) {
   EXPECT_GT(m["path_length_m"].get<double>(), 7.5);
   EXPECT_EQ(st["vo_failures"].get<int>(), 0);
   EXPECT_EQ(st["mapped_frames"], st["frames"]);
-  // Measured on 8 m (111 frames): drift 0.094 %, heading 0.15 deg; occupied IoU 0.41 (recall
-  // 0.89), free IoU 0.59. Bounds with room for other OpenCV builds; the 20 m run: 0.32 %.
+  // Measured on 8 m (111 frames): drift 0.094 %, heading 0.15 deg; occupied IoU 0.435
+  // (precision 0.56, recall 0.66; with SGBM's own sub-pixel fit 0.41 at recall 0.89: the
+  // equiangular re-fit trades smeared cells for precision), free IoU 0.60. Bounds with room for
+  // other OpenCV builds; the 20 m run: 0.32 %.
   EXPECT_LT(st["drift"]["drift_percent"].get<double>(), 0.5);
   EXPECT_LT(st["drift"]["heading_error_deg"].get<double>(), 1.0);
   EXPECT_GT(st["map"]["occupied_iou"].get<double>(), 0.3);
   EXPECT_GT(st["map"]["free_iou"].get<double>(), 0.45);
-  EXPECT_GT(st["map"]["occupied_recall"].get<double>(), 0.7);
+  EXPECT_GT(st["map"]["occupied_precision"].get<double>(), 0.5);
+  EXPECT_GT(st["map"]["occupied_recall"].get<double>(), 0.6);
   EXPECT_GT(st["stage_ms_median"]["disparity_ms"].get<double>(), 0.0);
   // The VO covariance's consistency on this run: 3 when consistent, but one run's frames are
   // correlated, so only a wide band (measured 0.54 here, 2.40 on the 20 m run); the Monte-Carlo

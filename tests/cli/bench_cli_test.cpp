@@ -21,7 +21,9 @@ TEST(BenchCli, QuickRunReportsEveryGoalWithItsRatio) {
         "mapsac_time_2000", "mapsac_epipole_500", "mapsac_epipole_2000", "principal_point_error",
         "renderer_room_fps", "astar_clearance_ms", "astar_soft_clearance_ms",
         "costmap_vs_distance_transform", "costmap_update_ms", "matches_correct_share_vs_opencv",
-        "matches_epipole_vs_opencv"}) {
+        "matches_epipole_vs_opencv", "grid_iou_flat", "grid_iou_sloped", "global_map_iou",
+        "disparity_rendered_outdoor_flat_bad1_all_vs_sgbm",
+        "disparity_rendered_corridor_time_vs_sgbm"}) {
     SCOPED_TRACE(id);
     ASSERT_TRUE(goals.contains(id));
     const auto& g = goals[id];
@@ -94,6 +96,46 @@ TEST(BenchCli, MiddleburySectionAloneScoresBothPairsAgainstSgbm) {
                 j["middlebury"][pair]["ours_dense"]["bad1_all"].get<double>() / sgbm, 1e-12);
   }
   EXPECT_TRUE(j["goals"]["renderer_room_fps"]["value"].is_null());
+}
+
+TEST(BenchCli, MapAndRenderedDisparityGoalsCarryTheSectionsValues) {
+  const auto r = run_cli("bench --json --quick --only maps --only rendered_disparity");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& goals = j["goals"];
+  for (const char* scene : {"outdoor_flat", "outdoor_sloped", "corridor"}) {
+    SCOPED_TRACE(scene);
+    const auto& sec = j["rendered_disparity"][scene];
+    for (const char* bad : {"bad1_all", "bad2_all"}) {
+      const auto& g =
+          goals[std::string("disparity_rendered_") + scene + "_" + bad + "_vs_sgbm"];
+      EXPECT_NEAR(g["value"].get<double>(),
+                  sec["ours_dense"][bad].get<double>() / sec["opencv_sgbm"][bad].get<double>(),
+                  1e-12);
+    }
+    EXPECT_FALSE(goals[std::string("disparity_rendered_") + scene + "_time_vs_sgbm"]["value"]
+                     .is_null());
+    // A 640x480 pair with truth nearly everywhere, and neither matcher perfect nor lost.
+    EXPECT_GT(sec["opencv_sgbm"]["evaluated"].get<int>(), 100000);
+    for (const char* m : {"ours_dense", "opencv_sgbm"}) {
+      EXPECT_GT(sec[m]["bad1_all"].get<double>(), 0.0) << m;
+      EXPECT_LT(sec[m]["bad2_all"].get<double>(), 0.2) << m;
+    }
+  }
+  for (const char* ground : {"flat", "sloped"}) {
+    SCOPED_TRACE(ground);
+    const auto& grid = j["maps"]["local_grid"][ground];
+    EXPECT_TRUE(grid["plane_found"].get<bool>());
+    EXPECT_EQ(goals[std::string("grid_iou_") + ground]["value"],
+              grid["estimate"]["occupied_iou"]);
+    // The true disparity through the same chain is the ceiling the estimate is measured against.
+    EXPECT_GT(grid["true_disparity"]["occupied_iou"].get<double>(),
+              grid["estimate"]["occupied_iou"].get<double>());
+    EXPECT_GT(grid["estimate"]["true_positive"].get<int>(), 0);
+  }
+  // The 20 m drive is full-bench only: null with the reason.
+  EXPECT_TRUE(goals["global_map_iou"]["value"].is_null());
+  EXPECT_FALSE(goals["global_map_iou"]["reason"].get<std::string>().empty());
 }
 
 TEST(BenchCli, UnknownSectionIsBadInput) {

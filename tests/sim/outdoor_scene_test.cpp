@@ -4,6 +4,7 @@
 // stereo visual odometry drift on a 50 m sequence. (These live here because only the sim tests
 // link the renderer.)
 #include "visnav/sim/outdoor_scene.hpp"
+#include "visnav/sim/stereo_benchmark.hpp"
 
 #include <gtest/gtest.h>
 
@@ -24,57 +25,8 @@
 namespace visnav::sim {
 namespace {
 
-constexpr double kBaseline = 0.12;
-
-OutdoorSceneOptions test_scene_options(double slope) {
-  OutdoorSceneOptions o;
-  o.slope = slope;
-  o.random_obstacles = 0;
-  OutdoorObstacle box;
-  box.kind = OutdoorObstacle::Kind::kBox;
-  box.centre = {4.0, -1.5};
-  box.size = {1.0, 0.8};
-  box.yaw = 0.3;
-  box.height = 0.8;
-  o.obstacles.push_back(box);
-  box.centre = {6.5, 2.0};
-  box.size = {0.6, 1.4};
-  box.yaw = -0.2;
-  box.height = 1.2;
-  o.obstacles.push_back(box);
-  OutdoorObstacle cyl;
-  cyl.kind = OutdoorObstacle::Kind::kCylinder;
-  cyl.centre = {8.0, -0.3};
-  cyl.radius = 0.4;
-  cyl.height = 1.5;
-  o.obstacles.push_back(cyl);
-  o.ball_xy = {5.0, 0.6};
-  return o;
-}
-
-struct RenderedPair {
-  cv::Mat left, right, depth;
-  Eigen::Isometry3d world_T_left;
-  camera::Intrinsics K;
-  vision::StereoGeometry geometry;
-};
-
-RenderedPair render_pair(const OutdoorScene& scene, int w, int h, double f) {
-  RenderedPair p;
-  p.K = camera::Intrinsics{f, f, 0.5 * (w - 1), 0.5 * (h - 1), w, h};
-  RenderOptions ro;
-  ro.noise_sigma = 1.0;
-  Renderer renderer(camera::PinholeCamera(p.K), ro);
-  Rng rng(5);
-  p.world_T_left = camera_pose_on_ground(scene, 0.0, 0.0, 0.0, 0.6, 0.15);
-  render_stereo_pair(renderer, scene.world, p.world_T_left, kBaseline, p.left, p.right, &p.depth,
-                     &rng);
-  p.geometry = {f, kBaseline, p.K.cx, p.K.cy};
-  return p;
-}
-
 TEST(OutdoorScene, GroundTruthHelpers) {
-  const OutdoorScene s = make_outdoor_scene(test_scene_options(0.1));
+  const OutdoorScene s = make_outdoor_scene(local_grid_scene_options(0.1));
   EXPECT_EQ(s.obstacles.size(), 4u);  // 3 + the ball
   EXPECT_TRUE(s.occupied(4.0, -1.5));
   EXPECT_TRUE(s.occupied(5.0, 0.6));
@@ -92,8 +44,8 @@ TEST(OutdoorScene, GroundTruthHelpers) {
 }
 
 TEST(OutdoorScene, DisparityMatchesGroundTruthDepth) {
-  const OutdoorScene scene = make_outdoor_scene(test_scene_options(0.0));
-  const RenderedPair p = render_pair(scene, 640, 480, 400.0);
+  const OutdoorScene scene = make_outdoor_scene(local_grid_scene_options(0.0));
+  const RenderedStereoPair p = render_local_grid_pair(scene);
   vision::DisparityOptions o;
   o.max_disparity = 64;
   const vision::DisparityResult d = vision::compute_disparity(p.left, p.right, o);
@@ -147,134 +99,73 @@ TEST(OutdoorScene, DisparityMatchesGroundTruthDepth) {
   EXPECT_GT(auc, 0.75);
 }
 
-struct GridEval {
-  double occ_iou = 0.0, free_iou = 0.0, height_err = 0.0, tilt_err = 0.0;
-};
+std::string describe(const OccupiedScore& s) {
+  return fmt::format("tp {} fp {} ({} next to a true cell) fn {} iou {:.3f}", s.true_positive,
+                     s.false_positive, s.false_positive_next_to, s.false_negative, s.iou);
+}
 
-GridEval evaluate_local_grid(double slope) {
-  const OutdoorScene scene = make_outdoor_scene(test_scene_options(slope));
-  const RenderedPair p = render_pair(scene, 640, 480, 400.0);
-  vision::DisparityOptions o;
-  const auto d = vision::compute_disparity(p.left, p.right, o);
-  const vision::PointCloud cloud = vision::disparity_to_cloud(d.disparity, p.geometry);
-  Rng rng(11);
-  const auto plane = mapping::fit_ground_plane(cloud, {}, rng);
-  EXPECT_TRUE(plane.found);
-  mapping::LocalGridOptions lo;
-  mapping::LocalGrid grid;
-  vision::PointCloud grid_cloud;
-  mapping::build_local_grid(d.disparity, p.geometry, {}, plane.camera_T_ground, lo, grid,
-                            grid_cloud);
-
-  // Ground truth on the same cells: occupancy from the obstacle footprints, evaluated where the
-  // true depth map sees something (cells seen through the true cloud).
-  const auto& g = lo.geometry;
-  const Eigen::Isometry3d world_T_ground = p.world_T_left * plane.camera_T_ground;
-  cv::Mat truth(g.rows, g.cols, CV_8U), seen = cv::Mat::zeros(g.rows, g.cols, CV_8U);
-  for (int r = 0; r < g.rows; ++r)
-    for (int c = 0; c < g.cols; ++c) {
-      const Eigen::Vector2d cc = g.cell_centre(r, c);
-      const Eigen::Vector3d w = world_T_ground * Eigen::Vector3d(cc.x(), cc.y(), 0.0);
-      truth.at<std::uint8_t>(r, c) = scene.occupied(w.x(), w.y(), 0.5 * g.resolution_m) ? mapping::kOccupied
-                                                                   : mapping::kFree;
-    }
-  vision::PointCloudOptions po;
-  const vision::PointCloud true_cloud = vision::disparity_to_cloud(
-      vision::disparity_from_depth(p.depth, p.geometry), p.geometry, po);
-  const Eigen::Isometry3d ground_T_camera = plane.camera_T_ground.inverse();
-  for (const auto& pt : true_cloud.points) {
-    const Eigen::Vector3d q = ground_T_camera * pt.cast<double>();
-    int r = 0, c = 0;
-    if (g.cell_of(q.head<2>(), r, c)) seen.at<std::uint8_t>(r, c) = 255;
-  }
+// The benchmark of sim/stereo_benchmark.hpp (what `visnav bench` reports as grid_iou_flat /
+// grid_iou_sloped), and beside it the same grid built other ways to separate the error sources:
+// without the column check and from the dense disparity (same plane and thresholds). Measured
+// (flat / sloped) in docs/stereo-navigation.md "Maps".
+LocalGridBenchmark evaluate_local_grid(double slope) {
+  const LocalGridBenchmark b = run_local_grid_benchmark(slope);
+  EXPECT_TRUE(b.plane_found);
+  const OutdoorScene scene = make_outdoor_scene(local_grid_scene_options(slope));
+  const RenderedStereoPair p = render_local_grid_pair(scene);
+  const mapping::StereoMappingOptions mapper;
+  const mapping::LocalGridOptions& lo = mapper.local_grid;
+  const LocalGridTruth truth = local_grid_truth(scene, p, b.plane.camera_T_ground, lo.geometry);
+  const cv::Mat plain = vision::compute_disparity(p.left, p.right, mapper.disparity).disparity;
+  const auto unchecked = mapping::build_local_grid(vision::disparity_to_cloud(plain, p.geometry),
+                                                   b.plane.camera_T_ground, lo);
+  vision::DisparityOptions od;
+  od.dense = true;
+  mapping::LocalGrid dense;
+  vision::PointCloud cloud;
+  mapping::build_local_grid(vision::compute_disparity(p.left, p.right, od).disparity, p.geometry,
+                            {}, b.plane.camera_T_ground, lo, dense, cloud);
+  const OccupiedScore no_check = score_local_grid(unchecked.grid.cells, truth);
+  std::printf("  occupied cells: estimate %s | no column check %s | true disparity %s | "
+              "dense %s\n",
+              describe(b.estimate).c_str(), describe(no_check).c_str(),
+              describe(b.true_disparity).c_str(),
+              describe(score_local_grid(dense.grid.cells, truth)).c_str());
+  // Control: the column check must beat the same grid without it.
+  EXPECT_GT(b.estimate.iou, no_check.iou + 0.03);
   if (std::getenv("VISNAV_DEBUG_DIR")) {
     const std::string dir = std::getenv("VISNAV_DEBUG_DIR");
+    mapping::LocalGrid grid;
+    mapping::build_local_grid(plain, p.geometry, {}, b.plane.camera_T_ground, lo, grid, cloud);
     cv::imwrite(dir + "/grid.png", mapping::grid_picture(grid.grid));
-    mapping::Grid t{g, truth};
-    cv::imwrite(dir + "/truth.png", mapping::grid_picture(t));
-    cv::imwrite(dir + "/seen.png", seen);
+    cv::imwrite(dir + "/truth.png", mapping::grid_picture({lo.geometry, truth.occupancy}));
+    cv::imwrite(dir + "/seen.png", truth.seen);
     cv::imwrite(dir + "/left.png", p.left);
-    const auto tg = mapping::build_local_grid(true_cloud, plane.camera_T_ground, lo);
-    cv::imwrite(dir + "/true_cloud_grid.png", mapping::grid_picture(tg.grid));
-    cv::imwrite(dir + "/disp.png", vision::colourise_disparity(d.disparity, 64));
-    cv::imwrite(dir + "/true_disp.png", vision::colourise_disparity(vision::disparity_from_depth(p.depth, p.geometry), 64));
+    cv::imwrite(dir + "/disp.png", vision::colourise_disparity(plain, 64));
+    cv::imwrite(dir + "/true_disp.png", vision::colourise_disparity(p.true_disparity(), 64));
   }
-  {
-    // Error sources: the same grid (same plane, thresholds) without the column check, from the
-    // true disparity (no disparity noise) and from the dense disparity; false occupied cells
-    // split into those next to a true one (a face placed a cell off) and the others. Measured
-    // (flat / sloped) in docs/stereo-navigation.md "Maps".
-    const auto tg = mapping::build_local_grid(true_cloud, plane.camera_T_ground, lo);
-    const auto ng = mapping::build_local_grid(cloud, plane.camera_T_ground, lo);
-    vision::DisparityOptions od = o;
-    od.dense = true;
-    const auto dd = vision::compute_disparity(p.left, p.right, od);
-    mapping::LocalGrid dg;
-    mapping::build_local_grid(dd.disparity, p.geometry, {}, plane.camera_T_ground, lo, dg,
-                              grid_cloud);
-    auto conf = [&](const cv::Mat& est) {
-      int tp = 0, fp = 0, fp_next = 0, fn = 0;
-      for (int r = 0; r < g.rows; ++r)
-        for (int c = 0; c < g.cols; ++c) {
-          if (!seen.at<std::uint8_t>(r, c)) continue;
-          const bool a = est.at<std::uint8_t>(r, c) == mapping::kOccupied;
-          const bool b = truth.at<std::uint8_t>(r, c) == mapping::kOccupied;
-          tp += a && b;
-          fn += !a && b;
-          if (!a || b) continue;
-          ++fp;
-          bool next = false;
-          for (int dr = -1; dr <= 1; ++dr)
-            for (int dc = -1; dc <= 1; ++dc) {
-              const int rr = r + dr, cc = c + dc;
-              next |= rr >= 0 && cc >= 0 && rr < g.rows && cc < g.cols &&
-                      truth.at<std::uint8_t>(rr, cc) == mapping::kOccupied;
-            }
-          fp_next += next;
-        }
-      return fmt::format("tp {} fp {} ({} next to a true cell) fn {} iou {:.3f}", tp, fp,
-                         fp_next, fn, mapping::occupied_iou(est, truth, seen));
-    };
-    std::printf("  occupied cells: estimate %s | no column check %s | true disparity %s | "
-                "dense %s\n",
-                conf(grid.grid.cells).c_str(), conf(ng.grid.cells).c_str(),
-                conf(tg.grid.cells).c_str(), conf(dg.grid.cells).c_str());
-    // Control: the column check must beat the same grid without it.
-    EXPECT_GT(mapping::occupied_iou(grid.grid.cells, truth, seen),
-              mapping::occupied_iou(ng.grid.cells, truth, seen) + 0.03);
-  }
-  GridEval e;
-  e.occ_iou = mapping::occupied_iou(grid.grid.cells, truth, seen);
-  e.free_iou = mapping::free_iou(grid.grid.cells, truth, seen);
-  // Plane against the truth: camera height above the ground under it, and the normal's tilt.
-  const Eigen::Vector3d cam = p.world_T_left.translation();
-  const double true_h = (cam.z() - scene.ground_height(cam.x(), cam.y())) / std::sqrt(1 + slope * slope);
-  e.height_err = std::abs(plane.camera_height_m - true_h);
-  const Eigen::Vector3d up_world = p.world_T_left.rotation() * plane.normal;
-  const Eigen::Vector3d true_up = Eigen::Vector3d(-slope, 0, 1).normalized();
-  e.tilt_err = std::acos(std::clamp(up_world.dot(true_up), -1.0, 1.0));
   std::printf("local grid slope %.2f: occupied IoU %.3f free IoU %.3f, plane height err %.3f m, "
               "tilt err %.2f deg, %d occupied %d free cells, %d isolated removed\n",
-              slope, e.occ_iou, e.free_iou, e.height_err, e.tilt_err * 180 / M_PI,
-              grid.grid.count(mapping::kOccupied), grid.grid.count(mapping::kFree),
-              grid.removed_isolated);
-  return e;
+              slope, b.estimate.iou, b.estimate.free_iou, b.plane_height_error_m,
+              b.plane_tilt_error_rad * 180 / M_PI, b.occupied_cells, b.free_cells,
+              b.removed_isolated);
+  return b;
 }
 
 TEST(OutdoorScene, LocalGridMatchesGroundTruthOnFlatGround) {
-  const GridEval e = evaluate_local_grid(0.0);
-  EXPECT_GT(e.occ_iou, 0.44);  // measured 0.477 (0.404 without the column check)
-  EXPECT_GT(e.free_iou, 0.4);
-  EXPECT_LT(e.height_err, 0.03);
-  EXPECT_LT(e.tilt_err, 0.02);
+  const LocalGridBenchmark e = evaluate_local_grid(0.0);
+  EXPECT_GT(e.estimate.iou, 0.44);  // measured 0.477 (0.404 without the column check)
+  EXPECT_GT(e.estimate.free_iou, 0.4);
+  EXPECT_LT(e.plane_height_error_m, 0.03);
+  EXPECT_LT(e.plane_tilt_error_rad, 0.02);
 }
 
 TEST(OutdoorScene, LocalGridMatchesGroundTruthOnSlopedGround) {
-  const GridEval e = evaluate_local_grid(0.12);  // ~6.8 degrees
-  EXPECT_GT(e.occ_iou, 0.47);  // measured 0.510 (0.459 without the column check)
-  EXPECT_GT(e.free_iou, 0.4);
-  EXPECT_LT(e.height_err, 0.03);
-  EXPECT_LT(e.tilt_err, 0.02);
+  const LocalGridBenchmark e = evaluate_local_grid(0.12);  // ~6.8 degrees
+  EXPECT_GT(e.estimate.iou, 0.47);  // measured 0.510 (0.459 without the column check)
+  EXPECT_GT(e.estimate.free_iou, 0.4);
+  EXPECT_LT(e.plane_height_error_m, 0.03);
+  EXPECT_LT(e.plane_tilt_error_rad, 0.02);
 }
 
 struct DriftResult {

@@ -78,12 +78,15 @@ TEST(StereoMapping, DriftOnTheRenderedSequenceIsSmall) {
 TEST(StereoMapping, MapMatchesTheTrueOccupancyAndControlsScoreWorse) {
   const Mapped& m = mapped();
   EXPECT_GT(m.quality.cells, 100000);
-  // Measured: occupied IoU 0.39 (precision 0.44, recall 0.78), free 0.46, unknown 0.98 (most of
-  // the 80 m x 60 m grid is unseen in both). Precision is low because the front faces smear in
-  // depth (docs/stereo-navigation.md, local grid); truth counts occluded cells as seen.
+  // Measured: occupied IoU 0.397 (precision 0.545, recall 0.593), free 0.47, unknown 0.98 (most
+  // of the 80 m x 60 m grid is unseen in both). With SGBM's own sub-pixel fit it was 0.39 (0.44,
+  // 0.78): the equiangular re-fit (mapping_disparity_options) moves faces back to their cells,
+  // trading smeared cells, some of them inside the truth's footprints, for precision. Precision
+  // is still low because the front faces smear in depth (docs/stereo-navigation.md, "Maps");
+  // truth counts occluded cells as seen, which caps recall.
   EXPECT_GT(m.quality.occupied_iou, 0.3);
-  EXPECT_GT(m.quality.occupied_precision, 0.35);
-  EXPECT_GT(m.quality.occupied_recall, 0.65);
+  EXPECT_GT(m.quality.occupied_precision, 0.45);
+  EXPECT_GT(m.quality.occupied_recall, 0.5);
   EXPECT_GT(m.quality.free_iou, 0.38);
   EXPECT_GT(m.quality.unknown_iou, 0.9);
   // Controls: the map shifted by 1 m (measured 0.03), and a map without obstacles.

@@ -61,6 +61,67 @@ TEST(Stereo, RandomDotDisparityIsAccurate) {
   EXPECT_TRUE(std::isinf(d.disparity.at<float>(100, 2)));
 }
 
+// A plane at a fractional disparity: the right image samples the left's smooth texture
+// `disparity` px further along (linear interpolation between texels of a texture smoothed
+// enough for it to be exact to a fraction of a grey level).
+void fractional_pair(double disparity, cv::Mat& left, cv::Mat& right) {
+  const int w = 320, h = 120;
+  cv::Mat tex(h, w + 80, CV_32F);
+  cv::RNG rng(11);
+  rng.fill(tex, cv::RNG::UNIFORM, 0.0, 255.0);
+  cv::GaussianBlur(tex, tex, cv::Size(0, 0), 1.5);
+  cv::normalize(tex, tex, 0.0, 255.0, cv::NORM_MINMAX);
+  left.create(h, w, CV_8U);
+  right.create(h, w, CV_8U);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      left.at<uchar>(y, x) = cv::saturate_cast<uchar>(tex.at<float>(y, x));
+      const double u = x + disparity;
+      const int u0 = static_cast<int>(std::floor(u));
+      const double a = u - u0;
+      right.at<uchar>(y, x) = cv::saturate_cast<uchar>((1 - a) * tex.at<float>(y, u0) +
+                                                       a * tex.at<float>(y, u0 + 1));
+    }
+}
+
+// Mean |error| of the valid disparities right of the search band (the plane is everywhere).
+double mean_abs_error(const cv::Mat& d, double truth, int band) {
+  double sum = 0.0;
+  int n = 0;
+  for (int y = 8; y < d.rows - 8; ++y)
+    for (int x = band + 8; x < d.cols - 8; ++x)
+      if (std::isfinite(d.at<float>(y, x))) sum += std::abs(d.at<float>(y, x) - truth), ++n;
+  return n ? sum / n : 1e9;
+}
+
+TEST(Stereo, SubpixelRefitRemovesSgbmPixelLocking) {
+  DisparityOptions o;
+  o.max_disparity = 32;
+  o.min_texture = 0.0;
+  for (const double fraction : {0.25, 0.5}) {
+    SCOPED_TRACE(fraction);
+    cv::Mat l, r;
+    fractional_pair(20.0 + fraction, l, r);
+    DisparityOptions sad = o, ssd = o;
+    sad.subpixel = Subpixel::kEquiangularSad;
+    sad.subpixel_window = 11;
+    ssd.subpixel = Subpixel::kParabolaSsd;
+    ssd.subpixel_window = 11;
+    const double e_sgbm = mean_abs_error(compute_disparity(l, r, o).disparity, 20 + fraction, 32);
+    const double e_sad = mean_abs_error(compute_disparity(l, r, sad).disparity, 20 + fraction, 32);
+    const double e_ssd = mean_abs_error(compute_disparity(l, r, ssd).disparity, 20 + fraction, 32);
+    std::printf("fraction %.2f: mean |error| SGBM %.3f, SAD equiangular %.3f, SSD parabola %.3f\n",
+                fraction, e_sgbm, e_sad, e_ssd);
+    // Measured: 0.143 / 0.023 / 0.026 px at 0.25, 0.172 / 0.086 / 0.087 px at 0.5 (where the
+    // interpolated right image is smoothest, so its residual cost is least symmetric).
+    EXPECT_LT(e_sad, 0.6 * e_sgbm);
+    EXPECT_LT(e_ssd, 0.6 * e_sgbm);
+  }
+  DisparityOptions bad = o;
+  bad.subpixel_window = 4;
+  EXPECT_THROW(bad.validate(), visnav::Error);
+}
+
 TEST(Stereo, TextureFilterRemovesFlatRegions) {
   cv::Mat l, r, truth;
   random_dot_pair(l, r, truth);

@@ -29,9 +29,14 @@ namespace visnav::mapping {
 /// the ground assumed flat under the robot at the mount's height and pitch.
 enum class GroundProjection { kFittedPlane, kCameraXZ };
 
+/// The mapper's disparity: OpenCV's SGBM with its fraction re-fitted on the images by SAD and
+/// equiangular lines over an 11 px block (vision::Subpixel): SGBM's own fit pulls obstacle
+/// faces towards whole disparities, i.e. a cell off at 6 m (docs/stereo-navigation.md "Maps").
+vision::DisparityOptions mapping_disparity_options();
+
 struct StereoMappingOptions {
   vision::StereoGeometry geometry;             ///< rectified rig; copied into odometry.geometry
-  vision::DisparityOptions disparity;
+  vision::DisparityOptions disparity = mapping_disparity_options();
   vision::VisualOdometryOptions odometry;      ///< its `geometry` is ignored (see above)
   vision::PointCloudOptions cloud;
   GroundPlaneOptions ground;

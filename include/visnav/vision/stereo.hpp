@@ -35,6 +35,15 @@ struct StereoGeometry {
   double disparity(double depth) const { return focal_px * baseline_m / depth; }
 };
 
+/// How a disparity gets its fraction of a pixel. OpenCV's SGBM fits a parabola to the
+/// aggregated SGM cost, which is not parabolic (the P1 penalty makes it V-shaped near the
+/// minimum) and pulls values towards whole pixels. The others re-fit on the images: the block's
+/// sum of squared differences at the whole disparity and its two neighbours with a parabola
+/// (exact for SSD of a locally linear image), or its sum of absolute differences with
+/// equiangular lines (Shimizu and Okutomi, "Precise sub-pixel estimation on area-based
+/// matching", ICCV 2001, eq. (9): the fit that matches SAD's V-shaped cost).
+enum class Subpixel { kSgbm, kParabolaSsd, kEquiangularSad };
+
 struct DisparityOptions {
   int max_disparity = 64;     ///< number of disparities searched (rounded up to a multiple of 16)
   int block_size = 5;         ///< odd, matched block side
@@ -51,6 +60,8 @@ struct DisparityOptions {
   double min_texture = 3.5;
   int texture_window = 9;
   bool full_dp = false;     ///< 8-path SGM (slower); default: OpenCV's 3-way single-pass SGBM
+  Subpixel subpixel = Subpixel::kSgbm;  ///< not with dense or wls_filter
+  int subpixel_window = 5;              ///< odd side of the re-fit's block
   bool wls_filter = false;  ///< edge-aware WLS post-filter (ximgproc); fills holes
   double wls_lambda = 8000.0;
   double wls_sigma = 1.5;

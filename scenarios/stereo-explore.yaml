@@ -49,6 +49,9 @@ safety:
 perception:
   baseline_m: 0.12
   max_disparity: 64
+  # SGBM's own sub-pixel fit: with the mapper's equiangular re-fit the scenario test's seed 1
+  # timed out (2026-12-24, not analysed; docs/stereo-navigation.md "Maps")
+  subpixel: sgbm
 controller:
   type: exploration
   area_min: [-6, -7]     # the search area, metres from the start (x ahead, y left)

@@ -185,42 +185,37 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
       goal("costmap update for one new 10 m x 10 m local grid (equal to a full rebuild)",
            update_exact ? number_at(s, "/planning/costmap_update/ms") : std::nullopt, 2.0,
            B::kAtMost, "ms");
-  // Middlebury 2001 (issue 26): our dense disparity against bare SGBM in the same run, and
-  // against the published SGM figure (Hirschmueller 2008, bad 1 px over all pixels, as listed
-  // in the Middlebury v2 table: Tsukuba 3.96 %, Venus 1.57 %).
-  for (const auto& [pair, published] : {std::pair{"tsukuba", 3.96}, std::pair{"venus", 1.57}}) {
-    const std::string m = fmt::format("/middlebury/{}/", pair);
+  // Dense disparity against bare SGBM in the same run (issue 26): bad 1 / bad 2 px and CPU time,
+  // under `id` (goal ids disparity_<id>_...) from the section's scores at `m`.
+  const auto disparity_vs_sgbm = [&](const std::string& id, const std::string& label,
+                                     const std::string& m) {
     for (const char* bad : {"bad1_all", "bad2_all"})
-      g[fmt::format("disparity_{}_{}_vs_sgbm", pair, bad)] =
-          goal(fmt::format("Middlebury {}: our dense disparity's {} / bare SGBM's", pair, bad),
+      g[fmt::format("disparity_{}_{}_vs_sgbm", id, bad)] =
+          goal(fmt::format("{}: our dense disparity's {} / bare SGBM's", label, bad),
                ratio_of(number_at(s, m + "ours_dense/" + bad),
                         number_at(s, m + "opencv_sgbm/" + bad)),
                1.0, B::kAtMost, "x");
+    g[fmt::format("disparity_{}_time_vs_sgbm", id)] =
+        goal(fmt::format("{}: our dense disparity's CPU time / bare SGBM's", label),
+             ratio_of(number_at(s, m + "ours_dense/cpu_ms"), number_at(s, m + "opencv_sgbm/cpu_ms")),
+             1.0, B::kAtMost, "x");
+  };
+  // Middlebury 2001, and against the published SGM figure (Hirschmueller 2008, bad 1 px over all
+  // pixels, as listed in the Middlebury v2 table: Tsukuba 3.96 %, Venus 1.57 %).
+  for (const auto& [pair, published] : {std::pair{"tsukuba", 3.96}, std::pair{"venus", 1.57}}) {
+    const std::string m = fmt::format("/middlebury/{}/", pair);
+    disparity_vs_sgbm(pair, fmt::format("Middlebury {}", pair), m);
     const auto bad1 = number_at(s, m + "ours_dense/bad1_all");
     g[fmt::format("disparity_{}_vs_published_sgm", pair)] =
         goal(fmt::format("Middlebury {}: our dense bad 1 px (all pixels) vs the published SGM's",
                          pair),
              bad1 ? std::optional<double>(100.0 * *bad1) : std::nullopt, published, B::kAtMost,
              "%");
-    g[fmt::format("disparity_{}_time_vs_sgbm", pair)] =
-        goal(fmt::format("Middlebury {}: our dense disparity's CPU time / bare SGBM's", pair),
-             ratio_of(number_at(s, m + "ours_dense/cpu_ms"), number_at(s, m + "opencv_sgbm/cpu_ms")),
-             1.0, B::kAtMost, "x");
   }
-  // The same on the rendered pairs with exact truth (section rendered_disparity).
-  for (const char* scene : {"outdoor_flat", "outdoor_sloped", "corridor"}) {
-    const std::string m = fmt::format("/rendered_disparity/{}/", scene);
-    for (const char* bad : {"bad1_all", "bad2_all"})
-      g[fmt::format("disparity_rendered_{}_{}_vs_sgbm", scene, bad)] =
-          goal(fmt::format("rendered {}: our dense disparity's {} / bare SGBM's", scene, bad),
-               ratio_of(number_at(s, m + "ours_dense/" + bad),
-                        number_at(s, m + "opencv_sgbm/" + bad)),
-               1.0, B::kAtMost, "x");
-    g[fmt::format("disparity_rendered_{}_time_vs_sgbm", scene)] =
-        goal(fmt::format("rendered {}: our dense disparity's CPU time / bare SGBM's", scene),
-             ratio_of(number_at(s, m + "ours_dense/cpu_ms"), number_at(s, m + "opencv_sgbm/cpu_ms")),
-             1.0, B::kAtMost, "x");
-  }
+  // The rendered pairs with exact truth (section rendered_disparity).
+  for (const char* scene : {"outdoor_flat", "outdoor_sloped", "corridor"})
+    disparity_vs_sgbm(fmt::format("rendered_{}", scene), fmt::format("rendered {}", scene),
+                      fmt::format("/rendered_disparity/{}/", scene));
   // Maps against the simulator's true map (issue 26; section maps): the local grid of one
   // rendered pair, and the global map of the stereo-mapping drive (full bench only).
   g["grid_iou_flat"] = goal("local grid occupied IoU, flat ground (one rendered pair)",

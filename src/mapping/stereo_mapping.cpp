@@ -51,6 +51,7 @@ void StereoMappingOptions::validate() const {
   ground.validate();
   local_grid.validate();
   fusion.validate();
+  sharpness.validate();
   require(std::isfinite(mount_height_m) && mount_height_m > 0 && std::isfinite(mount_pitch_rad),
           "stereo mapping: the mount height must be > 0 and its pitch finite");
 }
@@ -74,15 +75,32 @@ GroundPlaneResult mounted_plane(const StereoMappingOptions& o) {
 StereoMapper::StereoMapper(const StereoMappingOptions& options)
     : options_((options.validate(), options)),
       odometry_(odometry_options(options)),
+      sharp_left_(options.sharpness),
+      sharp_right_(options.sharpness),
       matcher_(options.disparity),
       map_(options.fusion),
       rng_(options.seed) {}
 
-const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& right) {
+const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& right,
+                                            double stamp, std::int64_t frame_index) {
   StereoMappingStep& s = step_;
   s = StereoMappingStep{};
-  s.frame = frames_++;
-  timed(s.ms.odometry_ms, [&] { s.odometry = odometry_.process(left, right); });
+  s.frame = frames_;
+  if (options_.refuse_degraded) {
+    // Both gates see every pair, so each keeps its own recent reference.
+    const bool sharp_left = sharp_left_.accept(left), sharp_right = sharp_right_.accept(right);
+    if ((s.degraded = !(sharp_left && sharp_right))) {
+      ++degraded_frames_;
+      return s;
+    }
+  }
+  timed(s.ms.odometry_ms, [&] { s.odometry = odometry_.process(left, right, stamp); });
+  // A stale pair shows the world as it was: mapped at the present pose it would smear the map.
+  if ((s.stale = s.odometry.stale)) {
+    ++stale_frames_;
+    return s;
+  }
+  ++frames_;
   if (s.frame > 0 && !s.odometry.ok) ++odometry_failures_;
   timed(s.ms.disparity_ms, [&] {
     const vision::DisparityResult& d = matcher_.compute(left, right);
@@ -105,9 +123,11 @@ const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& 
   s.ok = true;
   s.world_T_camera = *world_T_odometry_ * odometry_.pose();
   trajectory_.push_back(s.world_T_camera);
-  trajectory_frames_.push_back(s.frame);
+  trajectory_frames_.push_back(frame_index >= 0 ? frame_index : s.frame);
   trajectory_covariances_.push_back(odometry_.pose_covariance());
-  if (!s.plane_found) return s;
+  // A pair whose motion could not be measured (blurred, noisy) sits at a predicted pose and its
+  // disparity is suspect too: it is not mapped. The first pair has no motion to measure.
+  if (!s.plane_found || (s.frame > 0 && !s.odometry.ok)) return s;
   timed(s.ms.local_grid_ms, [&] {
     build_local_grid(disparity_, options_.geometry, options_.cloud, s.plane.camera_T_ground,
                      options_.local_grid, local_, grid_cloud_);

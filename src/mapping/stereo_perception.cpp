@@ -38,9 +38,13 @@ vision::Observation frame_observation(const camera::Frame& frame, const char* sy
 vision::Observation StereoMappingPerception::process(const camera::Frame& frame) {
   vision::Observation o = frame_observation(frame, "stereo-mapping");
   if (frame.right.empty()) return o;
-  const StereoMappingStep& s = mapper_.step(frame.image, frame.right);
+  const StereoMappingStep& s = mapper_.step(frame.image, frame.right, frame.stamp, frame.index);
   o.valid = s.ok;
-  o.status = !s.ok ? "no ground plane yet" : !s.odometry.ok ? "odometry lost" : "ok";
+  o.status = s.degraded       ? "degraded frame (blurred or noisy)"
+             : s.stale          ? "stale frame"
+             : !s.ok           ? "no ground plane yet"
+             : !s.odometry.ok ? "odometry lost"
+                               : "ok";
   o.payload = s;
   o.diagnostics = stereo_mapping_diagnostics(s);
   return o;
@@ -50,7 +54,12 @@ vision::Observation StereoExplorationPerception::process(const camera::Frame& fr
   vision::Observation o = frame_observation(frame, "stereo-exploration");
   if (frame.right.empty()) return o;
   ExplorationStep step;
-  step.mapping = mapper_.step(frame.image, frame.right);
+  step.mapping = mapper_.step(frame.image, frame.right, frame.stamp, frame.index);
+  if (step.mapping.stale || step.mapping.degraded) {
+    o.status = step.mapping.stale ? "stale frame" : "degraded frame (blurred or noisy)";
+    o.diagnostics = stereo_mapping_diagnostics(step.mapping);
+    return o;
+  }
   step.object = vision::locate_object(frame.image, frame.right, model_, mapper_.options().geometry,
                                       detection_);
   // Kept for the report (the run ends on the frame that finds the ball); drawn only there.
@@ -67,6 +76,11 @@ vision::Observation StereoExplorationPerception::process(const camera::Frame& fr
   // differ (smaller / larger; below min_area_ratio: partly hidden in one view).
   const double larger = std::max(step.object.left.area_px, step.object.right.area_px);
   o.diagnostics.emplace_back("object_in_right", step.object.right.found ? 1.0 : 0.0);
+  // The confirmed object's disparity and range (0 if none): a far ball is a few pixels.
+  o.diagnostics.emplace_back("object_disparity_px", step.object.found ? step.object.disparity_px : 0.0);
+  o.diagnostics.emplace_back("object_range_m",
+                             step.object.found ? step.object.position_camera.norm() : 0.0);
+  o.diagnostics.emplace_back("object_size_ratio", step.object.size_ratio);
   o.diagnostics.emplace_back(
       "object_area_ratio",
       larger > 0 ? std::min(step.object.left.area_px, step.object.right.area_px) / larger : 0.0);

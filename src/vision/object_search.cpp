@@ -44,6 +44,8 @@ void ObjectDetectionOptions::validate() const {
           "object detection: radius must be >= 0");
   require(std::isfinite(min_area_ratio) && min_area_ratio >= 0 && min_area_ratio <= 1,
           "object detection: min area ratio must be in [0, 1]");
+  require(std::isfinite(min_size_ratio) && min_size_ratio >= 0 && min_size_ratio <= 1,
+          "object detection: min size ratio must be in [0, 1]");
 }
 
 namespace {
@@ -206,6 +208,15 @@ StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
   const Eigen::Vector3d surface((out.left.centroid.x() - geometry.cu) * z / geometry.focal_px,
                                 (out.left.centroid.y() - geometry.cv) * z / geometry.focal_px, z);
   out.position_camera = surface + options.object_radius_m * surface.normalized();
+  const double expected_px = geometry.focal_px * options.object_radius_m / out.position_camera.z();
+  out.size_ratio = expected_px > 0.0 && std::isfinite(expected_px)
+                       ? std::sqrt(out.left.area_px / M_PI) / expected_px
+                       : 0.0;
+  if (options.min_size_ratio > 0.0 && !(out.size_ratio >= options.min_size_ratio &&
+                                        out.size_ratio <= 1.0 / options.min_size_ratio)) {
+    out.reason = "size disagrees with its range";
+    return out;
+  }
   out.found = true;
   return out;
 }

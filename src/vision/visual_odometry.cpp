@@ -33,6 +33,14 @@ void to_grey(const cv::Mat& in, cv::Mat& out) {
     in.copyTo(out);
 }
 
+// T "to the power" s: the rotation's angle and the translation scaled by s (exact for a pure
+// rotation or translation, close for the arcs a robot drives between frames: a prediction).
+Eigen::Isometry3d scaled_motion(const Eigen::Isometry3d& T, double s) {
+  const Eigen::AngleAxisd aa(T.rotation());
+  return geometry::make_isometry(Eigen::AngleAxisd(s * aa.angle(), aa.axis()).toRotationMatrix(),
+                                 s * T.translation());
+}
+
 Eigen::Isometry3d exp_se3(const geometry::Vector6d& xi) {
   // First-order-exact rotation (Rodrigues) and translation as given: a retraction is enough for
   // Gauss-Newton.
@@ -185,6 +193,7 @@ void StereoVisualOdometry::reset() {
   reference_pose_ = Eigen::Isometry3d::Identity();
   reference_cov_.setZero();
   reference_gap_ = 1;
+  reference_stamp_ = last_stamp_ = last_motion_dt_ = std::numeric_limits<double>::quiet_NaN();
   frames_ = 0;
 }
 
@@ -303,35 +312,49 @@ struct StereoVisualOdometry::Matches {
   std::vector<cv::Point2f> ol, orr;  // current left and right pixels
 };
 
-const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, const cv::Mat& right) {
+const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, const cv::Mat& right,
+                                                         double stamp) {
   require(!left.empty() && !right.empty(), "visual odometry: empty image");
   require(left.size() == right.size(), "visual odometry: left is {}x{} but right is {}x{}",
           left.cols, left.rows, right.cols, right.rows);
-  extract(left, right, curr_);
+  require(!std::isinf(stamp), "visual odometry: the frame's stamp is infinite");
   step_ = VisualOdometryStep{};
+  // A frame no newer than the last one is an old frame delivered again: its motion would run
+  // the pose back and the constant-velocity model with it.
+  if (std::isfinite(stamp) && std::isfinite(last_stamp_) && stamp <= last_stamp_) {
+    step_.stale = true;
+    return step_;
+  }
+  extract(left, right, curr_);
   step_.features = static_cast<int>(curr_.points.size());
   ++frames_;
   if (!has_prev_) {
     std::swap(prev_, curr_);
     has_prev_ = true;
+    reference_stamp_ = last_stamp_ = stamp;
     return step_;
   }
-  const Matches m = match_previous();
-  step_.matches = static_cast<int>(m.pts.size());
-  // Constant-velocity prediction over the frames since the reference.
-  Eigen::Isometry3d ref_T_curr = last_motion_;
-  for (int k = 1; k < reference_gap_; ++k) ref_T_curr = ref_T_curr * last_motion_;
+  const Eigen::Isometry3d ref_T_curr = predict(stamp);
   Eigen::Isometry3d curr_T_ref = ref_T_curr.inverse();
+  const Matches m = match_previous(curr_T_ref);
+  step_.matches = static_cast<int>(m.pts.size());
   step_.seeded = false;
   step_.condition = 0.0;
   const bool ok = step_.matches >= options_.min_inliers && estimate_motion(m, curr_T_ref);
   accumulate(ok, curr_T_ref);
+  if (ok && (reference_gap_ == 1 || std::isfinite(stamp - reference_stamp_))) {
+    // The velocity model: this motion, over the time it took (per frame without stamps).
+    last_motion_ = curr_T_ref.inverse();
+    last_motion_dt_ = stamp - reference_stamp_;
+  }
+  last_stamp_ = stamp;
   // A failed pair keeps the last good one as the reference (a blurred frame's features would
   // fail the next match too), unless the gap grows too long to match across.
   if (ok || reference_gap_ >= options_.max_reference_gap) {
     std::swap(prev_, curr_);
     reference_pose_ = pose_;
     reference_cov_ = pose_cov_;
+    reference_stamp_ = stamp;
     reference_gap_ = 1;
   } else {
     ++reference_gap_;
@@ -339,20 +362,45 @@ const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, con
   return step_;
 }
 
-StereoVisualOdometry::Matches StereoVisualOdometry::match_previous() const {
-  // Circular matching: previous left <-> current left mutual best within the flow radius, and
-  // the right partners of both must match too (previous right <-> current right).
+Eigen::Isometry3d StereoVisualOdometry::predict(double stamp) const {
+  // Constant velocity in time when the stamps are known (the gap may hold dropped frames), else
+  // per frame since the reference.
+  const double dt = stamp - reference_stamp_;
+  if (std::isfinite(dt) && std::isfinite(last_motion_dt_) && last_motion_dt_ > 0.0 && dt > 0.0)
+    return scaled_motion(last_motion_, dt / last_motion_dt_);
+  Eigen::Isometry3d ref_T_curr = last_motion_;
+  for (int k = 1; k < reference_gap_; ++k) ref_T_curr = ref_T_curr * last_motion_;
+  return ref_T_curr;
+}
+
+StereoVisualOdometry::Matches StereoVisualOdometry::match_previous(
+    const Eigen::Isometry3d& curr_T_prev) const {
+  // Circular matching: previous left <-> current left mutual best within the flow radius (of the
+  // old pixel, or of the predicted one), and the right partners of both must match too
+  // (previous right <-> current right).
   const double r2 = options_.max_flow_px * options_.max_flow_px;
   const int np = static_cast<int>(prev_.left.size()), nc = static_cast<int>(curr_.left.size());
+  const StereoGeometry& g = options_.geometry;
+  std::vector<cv::Point2f> predicted(prev_.left);
+  if (options_.guided_matching)
+    for (int i = 0; i < np; ++i) {
+      const Eigen::Vector3d p = curr_T_prev * prev_.points[static_cast<std::size_t>(i)];
+      if (p.z() > 1e-3)
+        predicted[static_cast<std::size_t>(i)] =
+            cv::Point2f(static_cast<float>(g.focal_px * p.x() / p.z() + g.cu),
+                        static_cast<float>(g.focal_px * p.y() / p.z() + g.cv));
+    }
   std::vector<int> best_c(static_cast<std::size_t>(np), -1);
   std::vector<int> best_p(static_cast<std::size_t>(nc), -1),
       best_p_d(static_cast<std::size_t>(nc), 1 << 30);
   for (int i = 0; i < np; ++i) {
     int bd = 1 << 30, bj = -1;
+    const cv::Point2f& old = prev_.left[static_cast<std::size_t>(i)];
+    const cv::Point2f& guess = predicted[static_cast<std::size_t>(i)];
     for (int j = 0; j < nc; ++j) {
-      const cv::Point2f dd =
-          prev_.left[static_cast<std::size_t>(i)] - curr_.left[static_cast<std::size_t>(j)];
-      if (dd.dot(dd) > r2) continue;
+      const cv::Point2f& c = curr_.left[static_cast<std::size_t>(j)];
+      const cv::Point2f dd = old - c, dp = guess - c;
+      if (dd.dot(dd) > r2 && dp.dot(dp) > r2) continue;
       const int d = hamming(prev_.desc_left, i, curr_.desc_left, j);
       if (d < bd) {
         bd = d;
@@ -480,12 +528,12 @@ bool StereoVisualOdometry::refine_motion(const Matches& m, Eigen::Isometry3d& T,
 void StereoVisualOdometry::accumulate(bool ok, const Eigen::Isometry3d& curr_T_ref) {
   step_.ok = ok;
   if (!ok) {
-    // Prediction only, one frame on from the last output pose: uncertain.
+    // Prediction only, from the last output pose to the predicted one: uncertain.
     step_.covariance = Matrix6d::Identity() * 1e-2;
-    step_.prev_T_curr = last_motion_;
-    const geometry::Matrix6d Ad = geometry::adjoint(last_motion_.inverse());
+    step_.prev_T_curr = pose_.inverse() * reference_pose_ * curr_T_ref.inverse();
+    const geometry::Matrix6d Ad = geometry::adjoint(step_.prev_T_curr.inverse());
     pose_cov_ = Ad * pose_cov_ * Ad.transpose() + step_.covariance;
-    pose_ = pose_ * last_motion_;
+    pose_ = pose_ * step_.prev_T_curr;
     return;
   }
   // Accumulate from the reference: pose_k = pose_ref * ref_T_curr; covariance of right
@@ -496,7 +544,6 @@ void StereoVisualOdometry::accumulate(bool ok, const Eigen::Isometry3d& curr_T_r
   pose_cov_ = Ad * reference_cov_ * Ad.transpose() + step_.covariance;
   pose_ = reference_pose_ * ref_T_curr;
   step_.prev_T_curr = previous.inverse() * pose_;
-  if (reference_gap_ == 1) last_motion_ = ref_T_curr;
 }
 
 }  // namespace visnav::vision

@@ -160,6 +160,11 @@ const ConfigTable<StereoMappingConfig>& stereo_perception_keys() {
                  "local map onto the RANSAC ground plane of each frame (ours) or the camera's XZ "
                  "plane at its mounted height and pitch (the paper's)")
           .flag(
+              "refuse_degraded",
+              [](C& c) -> bool& { return c.mapping.refuse_degraded; },
+              "refuse a pair much blurrier or noisier than the last ones (variance of the "
+              "Laplacian against their median; ours, the paper: no such check)")
+          .flag(
               "column_check", [](C& c) -> bool& { return c.mapping.local_grid.column_check; },
               "drop obstacle pixels that disagree with their image column (ours; the paper: "
               "no such filter)")
@@ -288,6 +293,8 @@ nlohmann::json StereoMappingPipeline::metrics(const RunResult& run, const RunLog
   st["frames"] = true_cameras_.size();
   st["mapped_frames"] = mapper_->trajectory().size();
   st["vo_failures"] = mapper_->odometry_failures();
+  st["stale_frames"] = mapper_->stale_frames();
+  st["degraded_frames"] = mapper_->degraded_frames();
   st["map_updates"] = mapper_->map().updates();
   // Wheel odometry's final error, for comparison with the visual odometry's.
   const double length = path_length(log);

@@ -97,6 +97,19 @@ TEST(ObjectSearch, AbsentObjectAndOneEyedRedPatchAreRejected) {
   o = vision::locate_object(p.left, p.right, model, geometry);
   EXPECT_TRUE(o.found) << o.reason;
   EXPECT_NEAR(o.disparity_px, 10.0, 0.5);
+  EXPECT_GT(o.size_ratio, 0.5);
+  // The same patch 40 px apart is 1.2 m away, where the ball would be four times its size: a
+  // red spot on a nearer obstacle's texture (seed 37 of the exploration), not the ball.
+  Pair near = render(without, 0.0, 0.0, 0.0);
+  patch.copyTo(near.left(cv::Rect(305, 285, 30, 30)));
+  patch.copyTo(near.right(cv::Rect(265, 285, 30, 30)));
+  o = vision::locate_object(near.left, near.right, model, geometry);
+  EXPECT_FALSE(o.found);
+  EXPECT_STREQ(o.reason, "size disagrees with its range");
+  EXPECT_LT(o.size_ratio, 0.3);
+  vision::ObjectDetectionOptions no_size_check;
+  no_size_check.min_size_ratio = 0.0;
+  EXPECT_TRUE(vision::locate_object(near.left, near.right, model, geometry, no_size_check).found);
   // Half of it hidden in the right image (a nearer obstacle's edge): its centroids would give a
   // disparity 7 px off, so no position is given.
   Pair q = render(without, 0.0, 0.0, 0.0);

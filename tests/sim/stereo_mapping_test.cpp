@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
 #include "visnav/mapping/stereo_mapping.hpp"
@@ -68,7 +69,8 @@ TEST(StereoMapping, DriftOnTheRenderedSequenceIsSmall) {
   const Mapped& m = mapped();
   EXPECT_EQ(m.drift.frames, 40);
   EXPECT_NEAR(m.drift.path_length_m, 9.75, 0.3);
-  // Measured 0.012 m (0.12 %) and 0.06 deg; the 50 m drive of docs/stereo-navigation.md ends at
+  // Measured 0.019 m (0.20 %) and 0.12 deg (0.012 m, 0.06 deg before the guided temporal search
+  // of 2026-12-24, which finds other matches); the 50 m drive of docs/stereo-navigation.md ends at
   // 0.35 %. The bounds leave 5x for other OpenCV builds / floating-point orders.
   EXPECT_LT(m.drift.drift_percent, 0.6);
   EXPECT_LT(m.drift.final_heading_error_deg, 0.5);
@@ -92,6 +94,50 @@ TEST(StereoMapping, MapMatchesTheTrueOccupancyAndControlsScoreWorse) {
   // Controls: the map shifted by 1 m (measured 0.03), and a map without obstacles.
   EXPECT_LT(m.shifted.occupied_iou, 0.5 * m.quality.occupied_iou);
   EXPECT_LT(m.blank.occupied_iou, 1e-9);
+}
+
+// A faulty camera's pairs (sim::FaultyCamera): a dropped frame, a stale re-delivery and a blurred
+// pair. Only fresh, sharp pairs are mapped, each under its source index, so the truth of frame k
+// is compared with the estimate of frame k (before, the estimates were matched to the truth by
+// step count, which under drops compared each pose with an earlier true one).
+TEST(StereoMapping, StaleAndBlurredPairsAreRefusedAndFramesKeepTheirIndices) {
+  const RenderedStereoSequence seq = render_reference_stereo_sequence(6);
+  mapping::StereoMappingOptions o;
+  const camera::Intrinsics& K = seq.sequence.intrinsics;
+  o.geometry = {K.fx, seq.sequence.baseline_m, K.cx, K.cy};
+  mapping::StereoMapper mapper(o);
+  auto feed = [&](int k, double stamp, bool blur = false) {
+    cv::Mat l = seq.left[static_cast<std::size_t>(k)], r = seq.right[static_cast<std::size_t>(k)];
+    if (blur) {  // into new images: the sequence's stay sharp
+      cv::blur(seq.left[static_cast<std::size_t>(k)], l = cv::Mat(), cv::Size(7, 1));
+      cv::blur(seq.right[static_cast<std::size_t>(k)], r = cv::Mat(), cv::Size(7, 1));
+    }
+    return mapper.step(l, r, stamp, k);
+  };
+  EXPECT_TRUE(feed(0, 0.0).fused);
+  EXPECT_TRUE(feed(1, 0.2).fused);
+  EXPECT_TRUE(feed(3, 0.6).fused);        // frame 2 dropped
+  EXPECT_TRUE(feed(1, 0.2).stale);        // frame 1 again: a latency spike
+  const mapping::StereoMappingStep blurred = feed(4, 0.8, true);
+  EXPECT_TRUE(blurred.degraded);
+  EXPECT_FALSE(blurred.ok || blurred.fused);
+  const mapping::StereoMappingStep last = feed(5, 1.0);
+  EXPECT_TRUE(last.ok && last.fused && last.odometry.ok);
+  EXPECT_EQ(mapper.trajectory_frames(), (std::vector<std::int64_t>{0, 1, 3, 5}));
+  EXPECT_EQ(mapper.stale_frames(), 1);
+  EXPECT_EQ(mapper.degraded_frames(), 1);
+  EXPECT_EQ(mapper.odometry_failures(), 0);
+  std::vector<Eigen::Isometry3d> truth;
+  for (const auto k : mapper.trajectory_frames())
+    truth.push_back(seq.sequence.world_T_left[static_cast<std::size_t>(k)]);
+  const mapping::DriftResult d = mapping::evaluate_drift(mapper.trajectory(), truth);
+  std::printf("faulty pairs: drift %.3f m over %.2f m\n", d.final_error_m, d.path_length_m);
+  EXPECT_LT(d.final_error_m, 0.02);
+  // Control: the same estimates against the truth by step count (0, 1, 2, 3) are off by the
+  // frames dropped and refused (two steps of 0.25 m).
+  std::vector<Eigen::Isometry3d> by_step(seq.sequence.world_T_left.begin(),
+                                         seq.sequence.world_T_left.begin() + 4);
+  EXPECT_GT(mapping::evaluate_drift(mapper.trajectory(), by_step).final_error_m, 0.3);
 }
 
 // A non-finite camera pose cast floor(NaN) to int before (undefined); now an Error. Control: a

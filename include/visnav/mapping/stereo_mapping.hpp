@@ -11,12 +11,14 @@
 // one (the truth itself comes from the simulator, sim/outdoor_truth.hpp).
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
 #include "visnav/core/rng.hpp"
 #include "visnav/mapping/ground_plane.hpp"
 #include "visnav/mapping/occupancy_grid.hpp"
+#include "visnav/vision/image_quality.hpp"
 #include "visnav/vision/point_cloud.hpp"
 #include "visnav/vision/stereo.hpp"
 #include "visnav/vision/visual_odometry.hpp"
@@ -46,6 +48,10 @@ struct StereoMappingOptions {
   GroundProjection ground_projection = GroundProjection::kFittedPlane;
   double mount_height_m = 0.6;   ///< kCameraXZ: the camera's height above the ground
   double mount_pitch_rad = 0.0;  ///< kCameraXZ: its downward pitch
+  /// A pair either of whose images is much blurrier or noisier than the last ones is refused
+  /// (vision::SharpnessGate): neither odometry, map nor object search run on it.
+  bool refuse_degraded = true;
+  vision::SharpnessGateOptions sharpness;
   void validate() const;
 };
 
@@ -67,12 +73,16 @@ struct StereoMappingTimings {
 /// What one pair did.
 struct StereoMappingStep {
   std::int64_t frame = 0;  ///< 0, 1, ... in the order of step() calls
+  /// Refused as stale (its stamp not newer than the last pair's) or degraded (blurred or noisy,
+  /// StereoMappingOptions::refuse_degraded): nothing else was done.
+  bool stale = false;
+  bool degraded = false;
   /// The world frame exists (a ground plane was found in this or an earlier frame) and
   /// world_T_camera is meaningful.
   bool ok = false;
   vision::VisualOdometryStep odometry;  ///< odometry.ok is false on the first frame and on failure
   bool plane_found = false;
-  bool fused = false;  ///< the local grid went into the global map
+  bool fused = false;  ///< the local grid went into the global map (not when the odometry failed)
   Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();  ///< left optical frame
   GroundPlaneResult plane;
   double disparity_density = 0.0;
@@ -87,12 +97,19 @@ class StereoMapper {
   explicit StereoMapper(const StereoMappingOptions& options);
 
   /// One rectified pair (grey or BGR 8-bit, same size). Buffers are reused across calls.
-  const StereoMappingStep& step(const cv::Mat& left, const cv::Mat& right);
+  /// `stamp` (capture time, s) and `frame_index` (the source's frame counter) come from the
+  /// camera::Frame when there is one: the odometry then predicts over dropped frames and refuses
+  /// a stale one (step.stale: nothing is mapped), and trajectory_frames() holds the source's
+  /// indices (a dropped frame leaves a gap). Without them: per-frame prediction, step counts.
+  const StereoMappingStep& step(const cv::Mat& left, const cv::Mat& right,
+                                double stamp = std::numeric_limits<double>::quiet_NaN(),
+                                std::int64_t frame_index = -1);
 
   const StereoMappingStep& last() const { return step_; }
   const LogOddsGrid& map() const { return map_; }
   Grid classified_map() const { return map_.classify(); }
-  /// world_T_camera of every step since the world frame exists, and the step (frame) of each.
+  /// world_T_camera of every step since the world frame exists, and the frame of each (the
+  /// source's index when step() was given one, else the step count).
   const std::vector<Eigen::Isometry3d>& trajectory() const { return trajectory_; }
   const std::vector<std::int64_t>& trajectory_frames() const { return trajectory_frames_; }
   /// The odometry's accumulated pose covariance at each trajectory pose (6x6, translation and
@@ -102,6 +119,9 @@ class StereoMapper {
   }
   /// Steps after the first whose odometry failed (the pose kept a constant-velocity guess).
   int odometry_failures() const { return odometry_failures_; }
+  /// Pairs refused as stale / as degraded (blurred or noisy).
+  int stale_frames() const { return stale_frames_; }
+  int degraded_frames() const { return degraded_frames_; }
   const StereoMappingOptions& options() const { return options_; }
   /// The disparity and cloud of the last step (views into reused buffers).
   const cv::Mat& disparity() const { return disparity_; }
@@ -112,6 +132,7 @@ class StereoMapper {
  private:
   StereoMappingOptions options_;
   vision::StereoVisualOdometry odometry_;
+  vision::SharpnessGate sharp_left_, sharp_right_;
   vision::StereoMatcher matcher_;
   cv::Mat disparity_;  // header on the matcher's buffer
   vision::PointCloud cloud_;
@@ -124,6 +145,7 @@ class StereoMapper {
   std::vector<std::int64_t> trajectory_frames_;
   std::vector<vision::Matrix6d> trajectory_covariances_;
   int odometry_failures_ = 0;
+  int stale_frames_ = 0, degraded_frames_ = 0;
   std::int64_t frames_ = 0;
   StereoMappingStep step_;
 };

@@ -45,6 +45,12 @@ struct ObjectDetectionOptions {
   /// (a nearer obstacle's edge), and its centroids and match would give a wrong disparity.
   double min_area_ratio = 0.85;
   double object_radius_m = 0.25;     ///< to place the centre behind the seen surface
+  /// The blob's radius (sqrt(area / pi)) over the radius a ball of object_radius_m shows at the
+  /// stereo range, at least this and at most its inverse: a small red patch on a nearer textured
+  /// obstacle has the colour but not the size (0: no check). Measured on the clean exploration
+  /// seeds 1-16 and 37: the ball 0.34-1.02 (0.34: partly hidden at 7 m), the red patch on a
+  /// cylinder that seed 37 took for it at 1.9 m 0.07-0.10.
+  double min_size_ratio = 0.3;
   void validate() const;
 };
 
@@ -73,6 +79,8 @@ struct StereoObject {
   ObjectBlob left, right;
   double disparity_px = 0.0;
   Eigen::Vector3d position_camera = Eigen::Vector3d::Zero();  ///< centre, left optical frame
+  /// The left blob's radius over the one expected at the stereo range (0: not measured).
+  double size_ratio = 0.0;
 };
 
 StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,

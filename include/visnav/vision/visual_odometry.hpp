@@ -9,6 +9,7 @@
 // and take the pose covariance from the normal equations, each residual weighted by its
 // covariance (current pixel noise plus the previous frame's triangulation noise).
 #include <Eigen/Geometry>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <vector>
@@ -53,6 +54,11 @@ struct VisualOdometryOptions {
   /// A failed step (a blurred or noisy pair) does not become the reference: the next pairs are
   /// matched against the last good frame, for up to this many frames (1: always the previous).
   int max_reference_gap = 4;
+  /// Each previous feature is searched within max_flow_px of its predicted pixel (the
+  /// constant-velocity motion applied to its point) as well as of its old pixel: a turn across
+  /// dropped frames moves the image farther than max_flow_px (0.6 rad/s over six frames at 5 Hz
+  /// is ~290 px at f = 400 px). false: the old pixel only.
+  bool guided_matching = true;
   /// Injected wrong temporal matches (faults.outlier_match_fraction): a previous point paired
   /// with another match's current left and right pixels.
   MatchOutliers outliers;
@@ -71,6 +77,9 @@ struct VisualOdometryStep {
   double rms_px = 0.0;     ///< reprojection RMS of the inliers after Gauss-Newton
   bool seeded = false;     ///< Gauss-Newton started from the constant-velocity prediction
   double condition = 0.0;  ///< condition number of the information matrix (0: not computed)
+  /// The frame was refused: its stamp is not newer than the last frame's (a stale frame
+  /// re-delivered by a latency spike). Nothing changed; ok is false.
+  bool stale = false;
 };
 
 /// State across frames: the previous frame's features and the accumulated pose.
@@ -79,8 +88,11 @@ class StereoVisualOdometry {
   explicit StereoVisualOdometry(const VisualOdometryOptions& options);
 
   /// Processes a rectified pair (grey or BGR 8-bit). If the motion cannot be estimated, the pose
-  /// keeps a constant-velocity prediction and step.ok is false.
-  const VisualOdometryStep& process(const cv::Mat& left, const cv::Mat& right);
+  /// keeps a constant-velocity prediction and step.ok is false. With the frames' capture stamps
+  /// (seconds) the prediction is constant in time, so it spans dropped frames, and a frame no
+  /// newer than the last one is refused (step.stale); without them (NaN) it is per frame.
+  const VisualOdometryStep& process(const cv::Mat& left, const cv::Mat& right,
+                                    double stamp = std::numeric_limits<double>::quiet_NaN());
 
   /// world_T_camera with world = the first frame's left optical frame.
   const Eigen::Isometry3d& pose() const { return pose_; }
@@ -100,7 +112,8 @@ class StereoVisualOdometry {
   void detect(const cv::Mat& grey, std::vector<cv::KeyPoint>& kps);
   // process()'s steps.
   struct Matches;  // the previous frame's points matched in the current pair
-  Matches match_previous() const;
+  /// curr_T_prev: the predicted motion, for the guided search.
+  Matches match_previous(const Eigen::Isometry3d& curr_T_prev) const;
   /// Matches whose stereo reprojection error under T is within gate x the RANSAC threshold.
   void stereo_inliers(const Matches& m, const Eigen::Isometry3d& T, std::vector<int>& out,
                       double gate = 1.0) const;
@@ -113,6 +126,8 @@ class StereoVisualOdometry {
                      Eigen::Isometry3d& curr_T_prev);
   /// The step's motion (ref_T_curr if ok, else the prediction) into the pose and covariance.
   void accumulate(bool ok, const Eigen::Isometry3d& curr_T_ref);
+  /// ref_T_curr predicted at constant velocity over the frames (or the time) since the reference.
+  Eigen::Isometry3d predict(double stamp) const;
 
   VisualOdometryOptions options_;
   cv::Ptr<cv::FastFeatureDetector> fast_;
@@ -128,6 +143,9 @@ class StereoVisualOdometry {
   Eigen::Isometry3d reference_pose_ = Eigen::Isometry3d::Identity();
   Matrix6d reference_cov_ = Matrix6d::Zero();
   int reference_gap_ = 1;
+  double reference_stamp_ = std::numeric_limits<double>::quiet_NaN();
+  double last_stamp_ = std::numeric_limits<double>::quiet_NaN();  ///< of the last frame processed
+  double last_motion_dt_ = std::numeric_limits<double>::quiet_NaN();  ///< time last_motion_ spans
   VisualOdometryStep step_;
   int frames_ = 0;
 };

@@ -22,6 +22,8 @@ std::string_view to_string(ExplorationPhase p) {
       return "looking around";
     case ExplorationPhase::kApproaching:
       return "approaching";
+    case ExplorationPhase::kViewpoint:
+      return "viewpoint";
     case ExplorationPhase::kFound:
       return "found";
     case ExplorationPhase::kExplored:
@@ -52,6 +54,15 @@ void ExplorationOptions::validate() const {
           "exploration: need 0 <= approach standoff < max found range");
   require(std::isfinite(min_approach_m) && min_approach_m > 0,
           "exploration: min approach must be > 0");
+  require(viewpoint_frames >= 0 && viewpoint_tries >= 0,
+          "exploration: viewpoint frames and tries must be >= 0");
+  require(std::isfinite(viewpoint_angle_deg) && viewpoint_angle_deg > 0 &&
+              viewpoint_angle_deg < 180,
+          "exploration: viewpoint angle must be in (0, 180) deg");
+  require(std::isfinite(viewpoint_range_m) && viewpoint_range_m > 0.5 &&
+              std::isfinite(viewpoint_max_range_m) && viewpoint_max_range_m > 0 &&
+              std::isfinite(viewpoint_wait_s) && viewpoint_wait_s >= 0,
+          "exploration: need viewpoint range > 0.5 m, max range > 0, wait >= 0");
   require(std::isfinite(robot_radius_m) && robot_radius_m > 0,
           "exploration: robot radius must be > 0");
   require(std::isfinite(max_tracking_error_m) && max_tracking_error_m > 0,
@@ -141,6 +152,11 @@ bool ExplorationController::replan(double t, const Pose2& pose) {
     cv::circle(disc, {rc, rr}, band, cv::Scalar(1), cv::FILLED);
     costmap_.cost.setTo(252, (disc != 0) & (planned.cells != mapping::kOccupied));
   }
+  if (viewpoint_ && !viewpoint_->facing) {
+    last_plan_ = t;
+    if (plan_viewpoint(t, pose)) return true;
+    viewpoint_.reset();  // no viewpoint reachable on either side: back to the frontiers
+  }
   if (approach_goal_) {
     last_plan_ = t;
     if (plan_approach(t, pose)) return true;
@@ -201,6 +217,77 @@ bool ExplorationController::plan_approach(double t, const Pose2& pose) {
   return false;
 }
 
+bool ExplorationController::plan_viewpoint(double t, const Pose2& pose) {
+  Viewpoint& v = *viewpoint_;
+  const Eigen::Vector2d robot(pose.x, pose.y);
+  auto drive_to = [&](const Eigen::Vector2d& goal) {
+    const planning::GridPath path = approach_planner_.plan(costmap_, robot, goal);
+    if (path.status != planning::PlanStatus::kFound) return false;
+    v.goal = goal;
+    const planning::SmoothPath smooth = planning::smooth_path(costmap_, path, options_.smoothing);
+    if (path.points.size() < 2 || smooth.samples.size() < 2) {
+      path_.reset();
+      v.facing = true;  // already there
+      return true;
+    }
+    path_.emplace(smooth, options_.speed);
+    path_start_ = t;
+    plans_.emplace_back(t, smooth.samples);
+    return true;
+  };
+  if (v.goal && drive_to(*v.goal)) return true;  // a replan on the way
+  // The nominal point may be an obstacle's or out of reach: turned further, then less, nearer or
+  // farther, the first that A* reaches.
+  const double base = geometry::deg2rad(options_.viewpoint_angle_deg);
+  const double r = options_.viewpoint_range_m;
+  for (; v.sides_left > 0; --v.sides_left, v.side = -v.side) {
+    for (const double scale : {1.0, 1.4, 0.7, 1.8})
+      for (const double range : {r, r + 0.5, r - 0.5}) {
+        // Counter-clockwise about the object moves the robot to its right: side +1 is -angle.
+        const Eigen::Vector2d goal =
+            v.object + range * (Eigen::Rotation2Dd(-v.side * scale * base) * v.from);
+        if (drive_to(goal)) {
+          viewpoint_goals_.push_back(goal);
+          return true;
+        }
+      }
+    v.goal.reset();
+  }
+  return false;
+}
+
+ControlOutput ExplorationController::face_object(double t, const Pose2& pose) {
+  Viewpoint& v = *viewpoint_;
+  phase_ = ExplorationPhase::kViewpoint;
+  ControlOutput out;
+  out.phase = to_string(phase_);
+  // Both cameras towards the estimate: from off the old line of sight the occluder's edge no
+  // longer lies between the right camera and the ball.
+  const Eigen::Vector2d d = v.object - Eigen::Vector2d(pose.x, pose.y);
+  const double error = geometry::wrap_angle(std::atan2(d.y(), d.x()) - pose.theta);
+  if (v.aligned_at < 0) {
+    if (std::abs(error) > 0.08) {
+      const double w = std::abs(options_.start_turn_omega);
+      out.twist = {0.0, std::clamp(2.0 * error, -w, w)};
+      return out;
+    }
+    v.aligned_at = t;
+  }
+  if (t - v.aligned_at < options_.viewpoint_wait_s) return out;  // still, looking at it
+  // Not confirmed from here: the other side, or explore on (the next step plans).
+  path_.reset();
+  if (--v.sides_left > 0 &&
+      viewpoint_goals_.size() < static_cast<std::size_t>(options_.viewpoint_tries)) {
+    v.side = -v.side;
+    v.goal.reset();
+    v.facing = false;
+    v.aligned_at = -1.0;
+  } else {
+    viewpoint_.reset();
+  }
+  return out;
+}
+
 namespace {
 
 ControlOutput phase_output(ExplorationPhase phase, Status status) {
@@ -239,6 +326,7 @@ ControlOutput ExplorationController::step(const vision::Observation& observation
     return out;
   }
   const bool need = needs_plan(t, pose, approach_now);
+  if (viewpoint_ && viewpoint_->facing) return face_object(t, pose);
   if (phase_ == ExplorationPhase::kLookingAround) return look_around(t, pose);
   if (need) {
     phase_ = ExplorationPhase::kPlanning;
@@ -259,14 +347,16 @@ bool ExplorationController::sight_object(const ExplorationStep& step, const Pose
                                          bool& approach_now) {
   if (!step.object.found) {
     detections_ = 0;
+    approach_now = sight_in_one_view(step, pose);
     return false;
   }
+  left_only_ = 0;
   const Eigen::Vector3d in_map = step.mapping.world_T_camera * step.object.position_camera;
   const Eigen::Vector2d to_object = in_map.head<2>() - Eigen::Vector2d(pose.x, pose.y);
   if (to_object.norm() > options_.max_found_range_m) {
     // Too far to trust the disparity: go nearer (once per sighting), keep exploring otherwise.
     detections_ = 0;
-    if (!approach_goal_) {
+    if (!approach_goal_ && !viewpoint_) {  // a viewpoint under way sees it nearer
       approach_goal_ = in_map.head<2>() - options_.approach_standoff_m * to_object.normalized();
       approach_now = true;
     }
@@ -278,7 +368,38 @@ bool ExplorationController::sight_object(const ExplorationStep& step, const Pose
   return false;
 }
 
+bool ExplorationController::sight_in_one_view(const ExplorationStep& step, const Pose2& pose) {
+  const vision::StereoObject& o = step.object;
+  const std::string_view why = o.reason;
+  const bool one_view = o.left.found && o.left_position_camera.z() > 0 &&
+                        (why == "not in right" || why == "partly hidden in one view");
+  const Eigen::Vector3d in_map = step.mapping.world_T_camera * o.left_position_camera;
+  const Eigen::Vector2d from = Eigen::Vector2d(pose.x, pose.y) - in_map.head<2>();
+  if (!one_view || from.norm() > options_.viewpoint_max_range_m || from.norm() < 1e-6) {
+    left_only_ = 0;
+    return false;
+  }
+  if (++left_only_ < options_.viewpoint_frames || options_.viewpoint_frames == 0 || viewpoint_ ||
+      viewpoint_goals_.size() >= static_cast<std::size_t>(options_.viewpoint_tries)) {
+    return false;
+  }
+  Viewpoint v;
+  v.object = in_map.head<2>();
+  v.from = from.normalized();
+  // An occluder that hides the ball from the right camera (0.12 m to the right) but not from the
+  // left one lies right of the left camera's line of sight: the robot's left clears it. The left
+  // view smaller (it lost more): the reverse.
+  v.side = (!o.right.found || o.left.area_px >= o.right.area_px) ? 1 : -1;
+  viewpoint_ = v;
+  approach_goal_.reset();  // an approach along the same line keeps the same view
+  return true;
+}
+
 bool ExplorationController::needs_plan(double t, const Pose2& pose, bool approach_now) {
+  if (viewpoint_ && !viewpoint_->facing && path_ && !approach_now &&
+      t - path_start_ > path_->duration()) {
+    viewpoint_->facing = true;  // arrived: face it (step)
+  }
   if (approach_goal_ && path_ && !approach_now && t - path_start_ > path_->duration()) {
     approach_goal_.reset();  // arrived (and still not near enough to see it): explore on
   }
@@ -293,7 +414,9 @@ bool ExplorationController::needs_plan(double t, const Pose2& pose, bool approac
 
 ControlOutput ExplorationController::follow_path(double t, const Pose2& pose) {
   ControlOutput out;
-  phase_ = approach_goal_ ? ExplorationPhase::kApproaching : ExplorationPhase::kTracking;
+  phase_ = viewpoint_        ? ExplorationPhase::kViewpoint
+           : approach_goal_ ? ExplorationPhase::kApproaching
+                            : ExplorationPhase::kTracking;
   planning::ReferenceState ref = path_->at(t - path_start_);
   // Facing away from the path (a goal behind): turn on the spot first, holding the reference.
   const double heading_error = geometry::wrap_angle(ref.pose.theta - pose.theta);

@@ -156,6 +156,13 @@ StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
     out.reason = "not in left";
     return out;
   }
+  const double size_px = std::max(out.left.box.width, out.left.box.height);
+  if (options.object_radius_m > 0 && size_px > 0) {
+    const double z = geometry.focal_px * 2.0 * options.object_radius_m / size_px;
+    const Eigen::Vector3d ray((out.left.centroid.x() - geometry.cu) / geometry.focal_px,
+                              (out.left.centroid.y() - geometry.cv) / geometry.focal_px, 1.0);
+    out.left_position_camera = z * ray;  // the centre: z is the ball's, not its surface's
+  }
   out.right = find_object(right_bgr, model, options);
   if (!out.right.found) {
     out.reason = "not in right";

@@ -62,7 +62,22 @@ const ConfigTable<E>& search_keys() {
               "progress_timeout_s", [](E& e) -> double& { return e.frontiers.progress_timeout_s; },
               0.1, 10000, "s", "a frontier goal not approached within this is blacklisted")
           .integer("found_frames", &E::found_frames, 1, 1000, "frames",
-                   "consecutive stereo detections that end the search");
+                   "consecutive stereo detections that end the search")
+          .integer("viewpoint_frames", &E::viewpoint_frames, 0, 1000, "frames",
+                   "the ball seen in the left image only (or partly hidden in one view) this many "
+                   "frames in a row: drive to a viewpoint off the line of sight and face it (0: "
+                   "never)")
+          .number("viewpoint_angle_deg", &E::viewpoint_angle_deg, 1, 179, "deg",
+                  "the viewpoint's bearing from the ball's rough estimate, turned by this from "
+                  "the robot's (first to the side that clears the occluder)")
+          .number("viewpoint_range_m", &E::viewpoint_range_m, 0.6, 100, "m",
+                  "the viewpoint's distance from the ball's rough estimate")
+          .number("viewpoint_max_range_m", &E::viewpoint_max_range_m, 0.1, 1000, "m",
+                  "one-camera sightings farther than this (by apparent size) are ignored")
+          .number("viewpoint_wait_s", &E::viewpoint_wait_s, 0, 1000, "s",
+                  "at the viewpoint, facing the ball: wait this long for the stereo confirmation")
+          .integer("viewpoint_tries", &E::viewpoint_tries, 0, 1000, "goals",
+                   "viewpoint goals at most in a run (0: never)");
   return t;
 }
 
@@ -300,6 +315,7 @@ nlohmann::json StereoExplorationPipeline::metrics(const RunResult& run, const Ru
   m["exploration"] = {{"phase", control::to_string(ex.phase())},
                       {"goals", ex.goals().size()},
                       {"blacklisted", ex.blacklist().size()},
+                      {"viewpoints", ex.viewpoint_goals().size()},
                       {"plans", ex.plans().size()},
                       {"last_choice",
                        {{"status", planning::to_string(ex.last_choice().status)},

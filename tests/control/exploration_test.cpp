@@ -220,6 +220,83 @@ TEST(Exploration, ApproachesAFarSightingWhoseStandoffIsBlocked) {
   EXPECT_LT(end.x, 4.3);
 }
 
+// Seeds 14, 19 and 21 of stereo-explore in miniature: the ball, 5 m ahead, is seen in the left
+// image only (an obstacle's edge right of the line of sight hides it from the right camera). The
+// robot must leave the line of sight for a viewpoint on its left, turn to face the ball there,
+// and, still unconfirmed, try the other side; before, it drove along the same line.
+TEST(Exploration, ViewsABallSeenByOneCameraFromOffTheLineOfSight) {
+  mapping::Grid known;
+  known.geometry = {0.1, {-6.0, -8.0}, 160, 160};
+  known.cells = cv::Mat(160, 160, CV_8U, cv::Scalar(mapping::kUnknown));
+  auto fill = [&](double x0, double y0, double x1, double y1, std::uint8_t s) {
+    known.cells(cv::Range(static_cast<int>(std::lround((y0 + 8.0) * 10.0)),
+                          static_cast<int>(std::lround((y1 + 8.0) * 10.0))),
+                cv::Range(static_cast<int>(std::lround((x0 + 6.0) * 10.0)),
+                          static_cast<int>(std::lround((x1 + 6.0) * 10.0))))
+        .setTo(s);
+  };
+  fill(-1.0, -4.0, 9.0, 4.0, mapping::kFree);
+  fill(4.0, -0.6, 4.3, -0.1, mapping::kOccupied);  // the occluder, right of the line of sight
+  const Eigen::Vector2d ball(5.0, 0.0);
+  for (const int frames : {3, 0}) {  // 0: no viewpoints (the control)
+    ExplorationOptions o = options();
+    o.viewpoint_frames = frames;
+    ExplorationController ctl([&] { return known; }, Eigen::Isometry3d::Identity(), o);
+    Pose2 robot{0.0, 0.0, 0.0};
+    bool turned_at_first = false;  // on the spot, at the first viewpoint
+    Pose2 when_second{1e9, 1e9, 0.0};  // where it was when it chose the second viewpoint
+    for (double t = 0.0; t < 60.0; t += 0.2) {
+      ExplorationStep step;
+      step.mapping.ok = true;
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.translation() = Eigen::Vector3d(robot.x, robot.y, 0.0);
+      T.linear() = Eigen::AngleAxisd(robot.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      step.mapping.world_T_camera = T;
+      if (t < 0.5) {  // three frames: in the left image, not in the right one
+        step.object.left.found = true;
+        step.object.left.area_px = 400;
+        step.object.reason = "not in right";
+        step.object.left_position_camera = T.inverse() * Eigen::Vector3d(ball.x(), ball.y(), 0.25);
+      }
+      vision::Observation obs;
+      obs.valid = true;
+      obs.payload = step;
+      const ControlOutput u = ctl.step(obs, {}, t);
+      const std::vector<Eigen::Vector2d>& goals = ctl.viewpoint_goals();
+      if (goals.size() == 1 && ctl.phase() == ExplorationPhase::kViewpoint && u.twist.v == 0.0 &&
+          u.twist.omega != 0.0 && (Eigen::Vector2d(robot.x, robot.y) - goals[0]).norm() < 0.4) {
+        turned_at_first = true;
+      }
+      if (goals.size() >= 2) {
+        when_second = robot;
+        break;
+      }
+      geometry::Twist2 tw = u.twist;
+      tw.v = std::clamp(tw.v, -0.35, 0.35);
+      tw.omega = std::clamp(tw.omega, -0.6, 0.6);
+      robot = geometry::integrate_arc(robot, tw, 0.2);
+    }
+    if (frames == 0) {
+      EXPECT_TRUE(ctl.viewpoint_goals().empty());
+      continue;
+    }
+    ASSERT_EQ(ctl.viewpoint_goals().size(), 2u);
+    const Eigen::Vector2d first = ctl.viewpoint_goals()[0], second = ctl.viewpoint_goals()[1];
+    const Eigen::Vector2d d = ball - Eigen::Vector2d(when_second.x, when_second.y);
+    const double facing_error =
+        std::abs(geometry::wrap_angle(std::atan2(d.y(), d.x()) - when_second.theta));
+    std::printf("viewpoints (%.2f, %.2f) then (%.2f, %.2f); at the first, facing the ball within "
+                "%.3f rad\n",
+                first.x(), first.y(), second.x(), second.y(), facing_error);
+    EXPECT_NEAR((first - ball).norm(), 3.0, 0.6);
+    EXPECT_GT(first.y(), 1.0);    // the robot's left: off the line, away from the occluder
+    EXPECT_LT(second.y(), -1.0);  // then the other side
+    EXPECT_TRUE(turned_at_first);  // it turned on the spot there to face the ball,
+    EXPECT_LT((Eigen::Vector2d(when_second.x, when_second.y) - first).norm(), 0.4);
+    EXPECT_LT(facing_error, 0.1);  // and faced it while it waited
+  }
+}
+
 TEST(Exploration, WaitsForTheMapAndValidatesOptions) {
   World w;
   ExplorationController ctl([&] { return w.known; }, Eigen::Isometry3d::Identity(), options());

@@ -71,6 +71,10 @@ TEST(ObjectSearch, FoundInBothImagesAndLocatedInThreeD) {
     std::printf("ball from (%.1f, %.1f, %.1f rad), %.2f m: disparity %.2f px, error %.3f m\n", x, y,
                 yaw, distance, o.disparity_px, (world - truth).norm());
     EXPECT_LT((world - truth).norm(), 0.05 * distance);  // 5 % of the range
+    // The rough position from the left blob's size alone (for a ball seen by one camera).
+    const Eigen::Vector3d rough = p.world_T_left * o.left_position_camera;
+    std::printf("  from its apparent size alone: error %.3f m\n", (rough - truth).norm());
+    EXPECT_LT((rough - truth).norm(), 0.2 * distance);
   }
 }
 

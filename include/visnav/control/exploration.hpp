@@ -33,6 +33,7 @@ enum class ExplorationPhase {
   kTracking,
   kLookingAround,  ///< no frontier to go to: turn a full circle, replanning, before giving up
   kApproaching,    ///< the object was seen far away: drive nearer to locate it well
+  kViewpoint,      ///< seen by one camera only: drive off the line of sight, then face it
   kFound,
   kExplored,
   kStuck
@@ -60,6 +61,19 @@ struct ExplorationOptions {
   /// The standoff point unreachable: drive to the reachable point of the line of sight nearest
   /// to it, if that is at least this far (else explore on).
   double min_approach_m = 1.0;
+  /// The object seen in the left image on this many frames in a row without the pair's
+  /// confirmation (none in the right image, or a pair partly hidden in one view): an obstacle's
+  /// edge beside the line of sight hides it from one camera, and driving along that line keeps
+  /// the view. So the robot drives to a viewpoint off the line and faces it (0: never).
+  int viewpoint_frames = 3;
+  /// The viewpoint: the robot's bearing from the rough estimate (StereoObject's
+  /// left_position_camera) turned by this, first towards the side that clears the occluder (the
+  /// robot's left when the right view lost more; the other side next), viewpoint_range_m from it.
+  double viewpoint_angle_deg = 35.0;
+  double viewpoint_range_m = 3.0;
+  double viewpoint_max_range_m = 9.0;  ///< one-camera sightings farther than this are ignored
+  double viewpoint_wait_s = 2.0;       ///< facing it at the viewpoint: wait this long for stereo
+  int viewpoint_tries = 4;             ///< viewpoint goals at most, all sightings together
   double max_tracking_error_m = 0.6;  ///< further off the reference: replan from here
   /// Unknown cells this near an occupied cell are planned as occupied: the unseen flanks and
   /// back of an obstacle seen from one side (0: unknown cells are planned as free).
@@ -89,6 +103,8 @@ class ExplorationController : public Controller {
   }
   /// Frontier goals in the order chosen; blacklisted ones.
   const std::vector<Eigen::Vector2d>& goals() const { return goals_; }
+  /// Viewpoint goals chosen for one-camera sightings, in order.
+  const std::vector<Eigen::Vector2d>& viewpoint_goals() const { return viewpoint_goals_; }
   const std::vector<Eigen::Vector2d>& blacklist() const { return explorer_.blacklist(); }
   /// The map as last planned on (fenced by the area).
   const mapping::Grid& planning_map() const { return grid_; }
@@ -107,8 +123,15 @@ class ExplorationController : public Controller {
   bool plan_approach(double t, const geometry::Pose2& pose);
   ControlOutput look_around(double t, const geometry::Pose2& pose);
   /// Counts the frames the object is seen near enough (true: found), or sets the approach goal
-  /// (approach_now) when it is seen too far.
+  /// (approach_now) when it is seen too far, or a viewpoint (also approach_now) when it is seen
+  /// by one camera only.
   bool sight_object(const ExplorationStep& step, const geometry::Pose2& pose, bool& approach_now);
+  /// A left-only sighting's viewpoint request (viewpoint_frames of them in a row).
+  bool sight_in_one_view(const ExplorationStep& step, const geometry::Pose2& pose);
+  /// A path to the viewpoint of viewpoint_'s side (or near it); false: none reachable on either.
+  bool plan_viewpoint(double t, const geometry::Pose2& pose);
+  /// At the viewpoint: turn to the estimate, wait for stereo, then the other side or explore on.
+  ControlOutput face_object(double t, const geometry::Pose2& pose);
   /// Whether to replan: a new approach, no or an old path, or too far off its reference.
   bool needs_plan(double t, const geometry::Pose2& pose, bool approach_now);
   /// Tracks the path (or turns towards it first).
@@ -128,6 +151,19 @@ class ExplorationController : public Controller {
   ExplorationPhase give_up_ = ExplorationPhase::kStuck;  ///< the verdict if the turn finds nothing
   std::optional<Eigen::Vector3d> object_;
   std::optional<Eigen::Vector2d> approach_goal_;
+  /// A one-camera sighting being viewed from off its line of sight.
+  struct Viewpoint {
+    Eigen::Vector2d object;        ///< the rough estimate (map frame)
+    Eigen::Vector2d from;          ///< unit vector, object to the robot when it was seen
+    int side = 1;                  ///< +1: the robot's left of that line, -1: its right
+    int sides_left = 2;            ///< this side and the other
+    std::optional<Eigen::Vector2d> goal;
+    bool facing = false;           ///< arrived: turning to it, then waiting
+    double aligned_at = -1.0;      ///< when it faced the estimate (-1: not yet)
+  };
+  std::optional<Viewpoint> viewpoint_;
+  int left_only_ = 0;
+  std::vector<Eigen::Vector2d> viewpoint_goals_;
   planning::GridPlanner approach_planner_;
   std::vector<geometry::Pose2> poses_;
   std::vector<std::pair<double, std::vector<geometry::Pose2>>> plans_;

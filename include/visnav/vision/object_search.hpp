@@ -73,6 +73,10 @@ struct StereoObject {
   ObjectBlob left, right;
   double disparity_px = 0.0;
   Eigen::Vector3d position_camera = Eigen::Vector3d::Zero();  ///< centre, left optical frame
+  /// The left blob's centre from its apparent size alone (depth = focal * 2 radius / the box's
+  /// larger side: an occluder's edge cuts one side, rarely both), whether or not the pair confirms
+  /// it: the rough position of a ball seen by one camera (zero when not in left, or radius 0).
+  Eigen::Vector3d left_position_camera = Eigen::Vector3d::Zero();
 };
 
 StereoObject locate_object(const cv::Mat& left_bgr, const cv::Mat& right_bgr,

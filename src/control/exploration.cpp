@@ -61,8 +61,9 @@ void ExplorationOptions::validate() const {
           "exploration: viewpoint angle must be in (0, 180) deg");
   require(std::isfinite(viewpoint_range_m) && viewpoint_range_m > 0.5 &&
               std::isfinite(viewpoint_max_range_m) && viewpoint_max_range_m > 0 &&
-              std::isfinite(viewpoint_wait_s) && viewpoint_wait_s >= 0,
-          "exploration: need viewpoint range > 0.5 m, max range > 0, wait >= 0");
+              std::isfinite(viewpoint_wait_s) && viewpoint_wait_s >= 0 &&
+              std::isfinite(viewpoint_max_detour) && viewpoint_max_detour >= 1,
+          "exploration: need viewpoint range > 0.5 m, max range > 0, wait >= 0, detour >= 1");
   require(std::isfinite(robot_radius_m) && robot_radius_m > 0,
           "exploration: robot radius must be > 0");
   require(std::isfinite(max_tracking_error_m) && max_tracking_error_m > 0,
@@ -220,40 +221,58 @@ bool ExplorationController::plan_approach(double t, const Pose2& pose) {
 bool ExplorationController::plan_viewpoint(double t, const Pose2& pose) {
   Viewpoint& v = *viewpoint_;
   const Eigen::Vector2d robot(pose.x, pose.y);
-  auto drive_to = [&](const Eigen::Vector2d& goal) {
-    const planning::GridPath path = approach_planner_.plan(costmap_, robot, goal);
-    if (path.status != planning::PlanStatus::kFound) return false;
+  auto drive = [&](const Eigen::Vector2d& goal, const planning::GridPath& path) {
     v.goal = goal;
     const planning::SmoothPath smooth = planning::smooth_path(costmap_, path, options_.smoothing);
     if (path.points.size() < 2 || smooth.samples.size() < 2) {
       path_.reset();
       v.facing = true;  // already there
-      return true;
+      return;
     }
     path_.emplace(smooth, options_.speed);
     path_start_ = t;
     plans_.emplace_back(t, smooth.samples);
-    return true;
   };
-  if (v.goal && drive_to(*v.goal)) return true;  // a replan on the way
-  // The nominal point may be an obstacle's or out of reach: turned further, then less, nearer or
-  // farther, the first that A* reaches.
-  const double base = geometry::deg2rad(options_.viewpoint_angle_deg);
-  const double r = options_.viewpoint_range_m;
-  for (; v.sides_left > 0; --v.sides_left, v.side = -v.side) {
-    for (const double scale : {1.0, 1.4, 0.7, 1.8})
-      for (const double range : {r, r + 0.5, r - 0.5}) {
-        // Counter-clockwise about the object moves the robot to its right: side +1 is -angle.
-        const Eigen::Vector2d goal =
-            v.object + range * (Eigen::Rotation2Dd(-v.side * scale * base) * v.from);
-        if (drive_to(goal)) {
-          viewpoint_goals_.push_back(goal);
-          return true;
-        }
-      }
+  if (v.goal) {  // a replan on the way
+    const planning::GridPath path = approach_planner_.plan(costmap_, robot, *v.goal);
+    if (path.status == planning::PlanStatus::kFound) {
+      drive(*v.goal, path);
+      return true;
+    }
     v.goal.reset();
   }
-  return false;
+  // The nominal point may be an obstacle's or out of reach: turned further, then less, nearer or
+  // farther, on this side, then on the other. The first that A* reaches without a long detour
+  // (round the object or an obstacle, facing away from it all the way) is taken; else the one
+  // with the shortest path.
+  const double base = geometry::deg2rad(options_.viewpoint_angle_deg);
+  const double r = options_.viewpoint_range_m;
+  struct Candidate {
+    Eigen::Vector2d goal;
+    planning::GridPath path;
+    int side, sides_left;
+  };
+  std::optional<Candidate> best;
+  bool direct = false;
+  for (int sides = v.sides_left, side = v.side; sides > 0 && !direct; --sides, side = -side)
+    for (const double scale : {1.0, 1.4, 0.7, 1.8})
+      for (const double range : {r, r + 0.5, r - 0.5}) {
+        if (direct) break;
+        // Counter-clockwise about the object moves the robot to its right: side +1 is -angle.
+        const Eigen::Vector2d goal =
+            v.object + range * (Eigen::Rotation2Dd(-side * scale * base) * v.from);
+        planning::GridPath path = approach_planner_.plan(costmap_, robot, goal);
+        if (path.status != planning::PlanStatus::kFound) continue;
+        direct = path.length_m <= options_.viewpoint_max_detour * (goal - robot).norm() + 1.0;
+        if (direct || !best || path.length_m < best->path.length_m)
+          best = Candidate{goal, std::move(path), side, sides};
+      }
+  if (!best) return false;
+  v.side = best->side;
+  v.sides_left = best->sides_left;
+  viewpoint_goals_.push_back(best->goal);
+  drive(best->goal, best->path);
+  return true;
 }
 
 ControlOutput ExplorationController::face_object(double t, const Pose2& pose) {

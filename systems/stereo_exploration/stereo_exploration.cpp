@@ -77,7 +77,10 @@ const ConfigTable<E>& search_keys() {
           .number("viewpoint_wait_s", &E::viewpoint_wait_s, 0, 1000, "s",
                   "at the viewpoint, facing the ball: wait this long for the stereo confirmation")
           .integer("viewpoint_tries", &E::viewpoint_tries, 0, 1000, "goals",
-                   "viewpoint goals at most in a run (0: never)");
+                   "viewpoint goals at most in a run (0: never)")
+          .number("viewpoint_max_detour", &E::viewpoint_max_detour, 1, 1000, "",
+                  "a viewpoint whose path is longer than this times the straight distance (+1 m) "
+                  "is a detour: another is preferred (the shortest if all are)");
   return t;
 }
 

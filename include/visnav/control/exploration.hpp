@@ -74,6 +74,9 @@ struct ExplorationOptions {
   double viewpoint_max_range_m = 9.0;  ///< one-camera sightings farther than this are ignored
   double viewpoint_wait_s = 2.0;       ///< facing it at the viewpoint: wait this long for stereo
   int viewpoint_tries = 4;             ///< viewpoint goals at most, all sightings together
+  /// A viewpoint whose path is longer than this times the straight distance (+1 m) is a detour
+  /// (round the object or an obstacle, facing away from it): another is preferred.
+  double viewpoint_max_detour = 2.0;
   double max_tracking_error_m = 0.6;  ///< further off the reference: replan from here
   /// Unknown cells this near an occupied cell are planned as occupied: the unseen flanks and
   /// back of an obstacle seen from one side (0: unknown cells are planned as free).
@@ -128,7 +131,8 @@ class ExplorationController : public Controller {
   bool sight_object(const ExplorationStep& step, const geometry::Pose2& pose, bool& approach_now);
   /// A left-only sighting's viewpoint request (viewpoint_frames of them in a row).
   bool sight_in_one_view(const ExplorationStep& step, const geometry::Pose2& pose);
-  /// A path to the viewpoint of viewpoint_'s side (or near it); false: none reachable on either.
+  /// A path to a viewpoint of viewpoint_ (this side first, no long detour preferred); false: none
+  /// reachable on either side.
   bool plan_viewpoint(double t, const geometry::Pose2& pose);
   /// At the viewpoint: turn to the estimate, wait for stereo, then the other side or explore on.
   ControlOutput face_object(double t, const geometry::Pose2& pose);
@@ -162,7 +166,7 @@ class ExplorationController : public Controller {
     double aligned_at = -1.0;      ///< when it faced the estimate (-1: not yet)
   };
   std::optional<Viewpoint> viewpoint_;
-  int left_only_ = 0;
+  int left_only_ = 0;  ///< frames in a row seen by one camera only
   std::vector<Eigen::Vector2d> viewpoint_goals_;
   planning::GridPlanner approach_planner_;
   std::vector<geometry::Pose2> poses_;

@@ -202,7 +202,10 @@ bool ExplorationController::plan_approach(double t, const Pose2& pose) {
   const Eigen::Vector2d line = *approach_goal_ - robot;
   const double length = line.norm();
   const double step = costmap_.geometry.resolution_m;
-  for (double along = length; along >= options_.min_approach_m; along -= step) {
+  // The standoff point itself at any distance (an approach nearly there goes on); the points
+  // before it only if they bring the robot min_approach_m nearer.
+  for (double along = length; along > 1e-6 && (along == length || along >= options_.min_approach_m);
+       along -= step) {
     const Eigen::Vector2d goal = robot + (along / length) * line;
     const planning::GridPath path = approach_planner_.plan(costmap_, robot, goal);
     if (path.status == planning::PlanStatus::kGoalBlocked) continue;

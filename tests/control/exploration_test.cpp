@@ -220,6 +220,35 @@ TEST(Exploration, ApproachesAFarSightingWhoseStandoffIsBlocked) {
   EXPECT_LT(end.x, 4.3);
 }
 
+// The approach 1 m or less before its standoff point at a periodic replan: it goes on (before,
+// plan_approach skipped every point nearer than min_approach_m, the goal too, and dropped it).
+TEST(Exploration, AnApproachNearlyThereGoesOnAtAReplan) {
+  mapping::Grid known;
+  known.geometry = {0.1, {-6.0, -8.0}, 160, 160};
+  known.cells = cv::Mat(160, 160, CV_8U, cv::Scalar(mapping::kFree));
+  ExplorationController ctl([&] { return known; }, Eigen::Isometry3d::Identity(), options());
+  auto step_at = [&](double x, double t, bool seen) {
+    ExplorationStep step;
+    step.mapping.ok = true;
+    step.mapping.world_T_camera = Eigen::Isometry3d::Identity();
+    step.mapping.world_T_camera.translation() = Eigen::Vector3d(x, 0.0, 0.0);
+    if (seen) {  // 8 m ahead: the standoff point is (5, 0)
+      step.object.found = true;
+      step.object.position_camera = {8.0 - x, 0.0, 0.25};
+    }
+    vision::Observation obs;
+    obs.valid = true;
+    obs.payload = step;
+    ctl.step(obs, {}, t);
+  };
+  step_at(0.0, 0.0, true);
+  ASSERT_EQ(ctl.phase(), ExplorationPhase::kApproaching);
+  step_at(4.3, 3.2, false);  // 0.7 m before the standoff point, the 3 s replan
+  EXPECT_EQ(ctl.phase(), ExplorationPhase::kApproaching);
+  ASSERT_FALSE(ctl.plans().empty());
+  EXPECT_NEAR(ctl.plans().back().second.back().x, 5.0, 0.15);
+}
+
 // Seeds 14, 19 and 21 of stereo-explore in miniature: the ball, 5 m ahead, is seen in the left
 // image only (an obstacle's edge right of the line of sight hides it from the right camera). The
 // robot must leave the line of sight for a viewpoint on its left, turn to face the ball there,

@@ -59,7 +59,8 @@ struct ExplorationOptions {
   double max_found_range_m = 5.0;
   double approach_standoff_m = 3.0;
   /// The standoff point unreachable: drive to the reachable point of the line of sight nearest
-  /// to it, if that is at least this far (else explore on).
+  /// to it, if that is at least this far (else explore on). The standoff point itself is driven
+  /// to at any distance.
   double min_approach_m = 1.0;
   /// The object seen in the left image on this many frames in a row without the pair's
   /// confirmation (none in the right image, or a pair partly hidden in one view): an obstacle's
@@ -121,8 +122,8 @@ class ExplorationController : public Controller {
   cv::Mat unseen_obstacle_cells(const mapping::Grid& map) const;
   /// The cells within the clearance of the robot's path so far (CV_8U mask).
   cv::Mat driven_cells(const mapping::GridGeometry& geometry) const;
-  /// A path to approach_goal_, or to the reachable point of the line to it nearest to it
-  /// (approach_goal_ becomes that point); false: none min_approach_m or more away.
+  /// A path to approach_goal_ (at any distance), or to the reachable point of the line to it
+  /// nearest to it (approach_goal_ becomes that point); false: none min_approach_m or more away.
   bool plan_approach(double t, const geometry::Pose2& pose);
   ControlOutput look_around(double t, const geometry::Pose2& pose);
   /// Counts the frames the object is seen near enough (true: found), or sets the approach goal

@@ -51,6 +51,7 @@ safety:
 perception:
   baseline_m: 0.12
   max_disparity: 64
+  subpixel: sgbm   # as the scenario since 12b2fc9 (these cases were kept before it)
 controller:
   type: exploration
   area_min: [-6, -7]

@@ -106,6 +106,21 @@ Outcome explore(World& w, ExplorationController& ctl, double max_time) {
   return out;
 }
 
+// The miniature scenes below: a 16 m x 16 m grid of 0.1 m cells from (-6, -8), all in `state`,
+// and rectangles [x0, x1] x [y0, y1] (metres) set on it.
+mapping::Grid miniature_grid(std::uint8_t state) {
+  mapping::Grid g;
+  g.geometry = {0.1, {-6.0, -8.0}, 160, 160};
+  g.cells = cv::Mat(160, 160, CV_8U, cv::Scalar(state));
+  return g;
+}
+
+void fill_rect(mapping::Grid& g, double x0, double y0, double x1, double y1, std::uint8_t state) {
+  auto row = [](double y) { return static_cast<int>(std::lround((y + 8.0) * 10.0)); };
+  auto col = [](double x) { return static_cast<int>(std::lround((x + 6.0) * 10.0)); };
+  g.cells(cv::Range(row(y0), row(y1)), cv::Range(col(x0), col(x1))).setTo(state);
+}
+
 ExplorationOptions options() {
   ExplorationOptions o;
   o.area_min = {-6.0, -8.0};
@@ -145,18 +160,11 @@ TEST(Exploration, WithoutAnObjectItCoversTheAreaBeforeEnding) {
 // far side are unknown, and unknown cells are traversable. The first plan, to the frontier beyond
 // the box, must keep its clearance from the true box; planned as free, it cuts through it.
 double first_plan_clearance_to_box(double unseen_depth_m) {
-  mapping::Grid known;
-  known.geometry = {0.1, {-6.0, -8.0}, 160, 160};
-  known.cells = cv::Mat(160, 160, CV_8U, cv::Scalar(mapping::kUnknown));
-  auto cells = [](double x) { return static_cast<int>(std::lround((x + 6.0) * 10.0)); };
-  auto rows = [](double y) { return static_cast<int>(std::lround((y + 8.0) * 10.0)); };
-  auto fill = [&](double x0, double y0, double x1, double y1, std::uint8_t s) {
-    known.cells(cv::Range(rows(y0), rows(y1)), cv::Range(cells(x0), cells(x1))).setTo(s);
-  };
-  fill(-1.1, -1.6, 5.0, 1.6, mapping::kOccupied);  // a walled corridor, open at x = 5
-  fill(-1.0, -1.5, 5.0, 1.5, mapping::kFree);      // seen ground; the frontier at x = 5
-  fill(2.1, -0.3, 2.7, 0.3, mapping::kUnknown);    // the box's unseen interior and back
-  fill(2.0, -0.3, 2.1, 0.3, mapping::kOccupied);   // its near face, the only part seen
+  mapping::Grid known = miniature_grid(mapping::kUnknown);
+  fill_rect(known, -1.1, -1.6, 5.0, 1.6, mapping::kOccupied);  // a walled corridor, open at x = 5
+  fill_rect(known, -1.0, -1.5, 5.0, 1.5, mapping::kFree);      // seen ground; the frontier at x = 5
+  fill_rect(known, 2.1, -0.3, 2.7, 0.3, mapping::kUnknown);    // the box's unseen interior and back
+  fill_rect(known, 2.0, -0.3, 2.1, 0.3, mapping::kOccupied);   // its near face, the only part seen
   ExplorationOptions o = options();
   o.unseen_obstacle_depth_m = unseen_depth_m;
   ExplorationController ctl([&] { return known; }, Eigen::Isometry3d::Identity(), o);
@@ -190,18 +198,9 @@ TEST(Exploration, KeepsClearOfTheUnseenSideOfAnObstacle) {
 // point (3 m before it) falls on an obstacle, where A* may not end. The robot must still drive
 // nearer along the line of sight; before, the approach was dropped and it explored elsewhere.
 TEST(Exploration, ApproachesAFarSightingWhoseStandoffIsBlocked) {
-  mapping::Grid known;
-  known.geometry = {0.1, {-6.0, -8.0}, 160, 160};
-  known.cells = cv::Mat(160, 160, CV_8U, cv::Scalar(mapping::kUnknown));
-  auto fill = [&](double x0, double y0, double x1, double y1, std::uint8_t s) {
-    known.cells(cv::Range(static_cast<int>(std::lround((y0 + 8.0) * 10.0)),
-                          static_cast<int>(std::lround((y1 + 8.0) * 10.0))),
-                cv::Range(static_cast<int>(std::lround((x0 + 6.0) * 10.0)),
-                          static_cast<int>(std::lround((x1 + 6.0) * 10.0))))
-        .setTo(s);
-  };
-  fill(-1.0, -3.0, 9.0, 3.0, mapping::kFree);
-  fill(4.6, -0.6, 5.4, 0.6, mapping::kOccupied);  // over the standoff point (5, 0)
+  mapping::Grid known = miniature_grid(mapping::kUnknown);
+  fill_rect(known, -1.0, -3.0, 9.0, 3.0, mapping::kFree);
+  fill_rect(known, 4.6, -0.6, 5.4, 0.6, mapping::kOccupied);  // over the standoff point (5, 0)
   ExplorationController ctl([&] { return known; }, Eigen::Isometry3d::Identity(), options());
   ExplorationStep step;
   step.mapping.ok = true;
@@ -223,9 +222,7 @@ TEST(Exploration, ApproachesAFarSightingWhoseStandoffIsBlocked) {
 // The approach 1 m or less before its standoff point at a periodic replan: it goes on (before,
 // plan_approach skipped every point nearer than min_approach_m, the goal too, and dropped it).
 TEST(Exploration, AnApproachNearlyThereGoesOnAtAReplan) {
-  mapping::Grid known;
-  known.geometry = {0.1, {-6.0, -8.0}, 160, 160};
-  known.cells = cv::Mat(160, 160, CV_8U, cv::Scalar(mapping::kFree));
+  mapping::Grid known = miniature_grid(mapping::kFree);
   ExplorationController ctl([&] { return known; }, Eigen::Isometry3d::Identity(), options());
   auto step_at = [&](double x, double t, bool seen) {
     ExplorationStep step;
@@ -254,18 +251,9 @@ TEST(Exploration, AnApproachNearlyThereGoesOnAtAReplan) {
 // robot must leave the line of sight for a viewpoint on its left, turn to face the ball there,
 // and, still unconfirmed, try the other side; before, it drove along the same line.
 TEST(Exploration, ViewsABallSeenByOneCameraFromOffTheLineOfSight) {
-  mapping::Grid known;
-  known.geometry = {0.1, {-6.0, -8.0}, 160, 160};
-  known.cells = cv::Mat(160, 160, CV_8U, cv::Scalar(mapping::kUnknown));
-  auto fill = [&](double x0, double y0, double x1, double y1, std::uint8_t s) {
-    known.cells(cv::Range(static_cast<int>(std::lround((y0 + 8.0) * 10.0)),
-                          static_cast<int>(std::lround((y1 + 8.0) * 10.0))),
-                cv::Range(static_cast<int>(std::lround((x0 + 6.0) * 10.0)),
-                          static_cast<int>(std::lround((x1 + 6.0) * 10.0))))
-        .setTo(s);
-  };
-  fill(-1.0, -4.0, 9.0, 4.0, mapping::kFree);
-  fill(4.0, -0.6, 4.3, -0.1, mapping::kOccupied);  // the occluder, right of the line of sight
+  mapping::Grid known = miniature_grid(mapping::kUnknown);
+  fill_rect(known, -1.0, -4.0, 9.0, 4.0, mapping::kFree);
+  fill_rect(known, 4.0, -0.6, 4.3, -0.1, mapping::kOccupied);  // the occluder, right of the line of sight
   const Eigen::Vector2d ball(5.0, 0.0);
   for (const int frames : {3, 0}) {  // 0: no viewpoints (the control)
     ExplorationOptions o = options();

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
+#include "visnav/geometry/se3.hpp"
 
 namespace visnav::control {
 namespace {
@@ -61,18 +62,22 @@ struct Outcome {
   double known_fraction = 0.0;
 };
 
+// A mapped step with the camera at the robot's pose (identity camera mount: the map frame).
+ExplorationStep mapped_at(const Pose2& robot) {
+  ExplorationStep step;
+  step.mapping.ok = true;
+  step.mapping.world_T_camera = geometry::to_isometry(robot);
+  return step;
+}
+
 Outcome explore(World& w, ExplorationController& ctl, double max_time) {
   Pose2 robot{0.0, 0.0, 0.0};
   Outcome out;
   const double dt = 0.2;
   for (double t = 0.0; t < max_time; t += dt) {
     w.sense(robot);
-    ExplorationStep step;
-    step.mapping.ok = true;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translation() = Eigen::Vector3d(robot.x, robot.y, 0.0);
-    T.linear() = Eigen::AngleAxisd(robot.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    step.mapping.world_T_camera = T;
+    ExplorationStep step = mapped_at(robot);
+    const Eigen::Isometry3d& T = step.mapping.world_T_camera;
     if (w.object) {
       const Eigen::Vector3d d = *w.object - T.translation();
       if (d.head<2>().norm() < 4.0 &&
@@ -263,12 +268,8 @@ TEST(Exploration, ViewsABallSeenByOneCameraFromOffTheLineOfSight) {
     bool turned_at_first = false;  // on the spot, at the first viewpoint
     Pose2 when_second{1e9, 1e9, 0.0};  // where it was when it chose the second viewpoint
     for (double t = 0.0; t < 60.0; t += 0.2) {
-      ExplorationStep step;
-      step.mapping.ok = true;
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.translation() = Eigen::Vector3d(robot.x, robot.y, 0.0);
-      T.linear() = Eigen::AngleAxisd(robot.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      step.mapping.world_T_camera = T;
+      ExplorationStep step = mapped_at(robot);
+      const Eigen::Isometry3d& T = step.mapping.world_T_camera;
       if (t < 0.5) {  // three frames: in the left image, not in the right one
         step.object.left.found = true;
         step.object.left.area_px = 400;

@@ -32,15 +32,15 @@ nlohmann::json stereo_section(bool quick) {
   out["resolution"] = "640x480";
   out["max_disparity"] = mo.disparity.max_disparity;
 
-  // The system itself, step by step over the sequence (the first step of a round has no motion
-  // to estimate, so it is left out).
+  // The system itself, step by step over the sequence (the first two steps of a round are left
+  // out: the first pair is held back by the sharpness gate, the second has no motion).
   std::vector<double> odometry, disparity, cloud, ground, local, fusion, total;
   int points = 0;
   for (int round = 0; round < (quick ? 1 : 3); ++round) {
     mapping::StereoMapper mapper(mo);
     for (std::size_t k = 0; k < lefts.size(); ++k) {
       const mapping::StereoMappingStep& s = mapper.step(lefts[k], rights[k]);
-      if (k == 0) continue;
+      if (k <= 1) continue;
       odometry.push_back(s.ms.odometry_ms);
       disparity.push_back(s.ms.disparity_ms);
       cloud.push_back(s.ms.cloud_ms);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -251,14 +252,20 @@ int sequence(const StereoArgs& a) {
   mapping::StereoMapper mapper(mo);
   mapping::StereoMappingTimings total;
   cv::Mat left, right;
+  bool started = false;  // the first pair the mapper did not hold back
   for (std::size_t k = 0; k < lefts.size(); ++k) {
     left = read_image(lefts[k]);
     right = read_image(rights[k]);
     require(left.size() == first.size() && right.size() == first.size(),
             "{}: frame {} differs in size from the first", a.sequence, k);
     rectify_in_place(s, left, right);
-    const mapping::StereoMappingStep& st = mapper.step(left, right);
-    require(k > 0 || st.ok, "{}: no ground plane in the first frame", a.sequence);
+    const mapping::StereoMappingStep& st =
+        mapper.step(left, right, std::numeric_limits<double>::quiet_NaN(),
+                    static_cast<std::int64_t>(k));
+    if (!started && !(st.settling || st.stale || st.degraded)) {
+      require(st.ok, "{}: no ground plane in frame {}, the first mapped", a.sequence, k);
+      started = true;
+    }
     total += st.ms;
   }
   const auto& traj = mapper.trajectory();
@@ -283,8 +290,12 @@ int sequence(const StereoArgs& a) {
               {"free", map.count(mapping::kFree)},
               {"resolution_m", map.geometry.resolution_m}};
   // Ground truth of a rendered sequence (poses.csv): drift of the relative motion.
-  const std::vector<Eigen::Isometry3d> truth = read_true_poses(a.sequence + "/poses.csv");
-  if (truth.size() == lefts.size() && truth.size() > 1 && traj.size() == truth.size()) {
+  // Each mapped pair against the truth of its own frame (the first pair is held back).
+  const std::vector<Eigen::Isometry3d> all_truth = read_true_poses(a.sequence + "/poses.csv");
+  if (all_truth.size() == lefts.size() && traj.size() > 1) {
+    std::vector<Eigen::Isometry3d> truth;
+    for (const std::int64_t k : mapper.trajectory_frames())
+      truth.push_back(all_truth[static_cast<std::size_t>(k)]);
     const mapping::DriftResult d = mapping::evaluate_drift(traj, truth);
     j["truth"] = {{"length_m", d.path_length_m},
                   {"final_error_m", d.final_error_m},

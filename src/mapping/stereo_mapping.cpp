@@ -85,10 +85,21 @@ const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& 
                                             double stamp, std::int64_t frame_index) {
   StereoMappingStep& s = step_;
   s = StereoMappingStep{};
-  s.frame = frames_;
+  s.frame = steps_++;
+  require(!left.empty() && left.size() == right.size() && left.type() == right.type(),
+          "stereo mapping: the left and right images must be non-empty and alike ({}x{} vs {}x{})",
+          left.cols, left.rows, right.cols, right.rows);
   if (options_.refuse_degraded) {
     // Both gates see every pair, so each keeps its own recent reference.
     const bool sharp_left = sharp_left_.accept(left), sharp_right = sharp_right_.accept(right);
+    // The ratio furthest from 1 (in log), so one number says how degraded the pair looked.
+    for (const vision::SharpnessGate* g : {&sharp_left_, &sharp_right_})
+      if (g->reference() > 0.0) {
+        const double r = g->last_sharpness() / g->reference();
+        if (std::abs(std::log(r)) > std::abs(std::log(s.sharpness_ratio))) s.sharpness_ratio = r;
+      }
+    s.settling = sharp_left_.settling() || sharp_right_.settling();
+    if (s.settling) return s;
     if ((s.degraded = !(sharp_left && sharp_right))) {
       ++degraded_frames_;
       return s;
@@ -100,8 +111,8 @@ const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& 
     ++stale_frames_;
     return s;
   }
-  ++frames_;
-  if (s.frame > 0 && !s.odometry.ok) ++odometry_failures_;
+  const bool first = frames_++ == 0;  // the first pair the odometry measured: no motion yet
+  if (!first && !s.odometry.ok) ++odometry_failures_;
   timed(s.ms.disparity_ms, [&] {
     const vision::DisparityResult& d = matcher_.compute(left, right);
     disparity_ = d.disparity;
@@ -127,7 +138,7 @@ const StereoMappingStep& StereoMapper::step(const cv::Mat& left, const cv::Mat& 
   trajectory_covariances_.push_back(odometry_.pose_covariance());
   // A pair whose motion could not be measured (blurred, noisy) sits at a predicted pose and its
   // disparity is suspect too: it is not mapped. The first pair has no motion to measure.
-  if (!s.plane_found || (s.frame > 0 && !s.odometry.ok)) return s;
+  if (!s.plane_found || (!first && !s.odometry.ok)) return s;
   timed(s.ms.local_grid_ms, [&] {
     build_local_grid(disparity_, options_.geometry, options_.cloud, s.plane.camera_T_ground,
                      options_.local_grid, local_, grid_cloud_);

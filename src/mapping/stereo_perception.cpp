@@ -9,6 +9,8 @@ std::vector<std::pair<std::string, double>> stereo_mapping_diagnostics(const Ste
   return {{"disparity_density", s.disparity_density},
           {"vo_inliers", static_cast<double>(s.odometry.inliers)},
           {"vo_ok", s.odometry.ok ? 1.0 : 0.0},
+          {"degraded", s.degraded ? 1.0 : 0.0},
+          {"sharpness_ratio", s.sharpness_ratio},
           {"plane_found", s.plane_found ? 1.0 : 0.0},
           {"camera_height_m", s.plane.camera_height_m},
           {"local_occupied", static_cast<double>(s.local_occupied)},
@@ -33,6 +35,14 @@ vision::Observation frame_observation(const camera::Frame& frame, const char* sy
   return o;
 }
 
+/// Why the mapper refused the pair outright, or nullptr if it took it.
+const char* refusal(const StereoMappingStep& s) {
+  return s.stale       ? "stale frame"
+         : s.degraded ? "degraded frame (blurred or noisy)"
+         : s.settling ? "first frames (their sharpness not judged yet)"
+                      : nullptr;
+}
+
 }  // namespace
 
 vision::Observation StereoMappingPerception::process(const camera::Frame& frame) {
@@ -40,11 +50,11 @@ vision::Observation StereoMappingPerception::process(const camera::Frame& frame)
   if (frame.right.empty()) return o;
   const StereoMappingStep& s = mapper_.step(frame.image, frame.right, frame.stamp, frame.index);
   o.valid = s.ok;
-  o.status = s.degraded       ? "degraded frame (blurred or noisy)"
-             : s.stale          ? "stale frame"
-             : !s.ok           ? "no ground plane yet"
+  const char* refused = refusal(s);
+  o.status = refused         ? refused
+             : !s.ok          ? "no ground plane yet"
              : !s.odometry.ok ? "odometry lost"
-                               : "ok";
+                              : "ok";
   o.payload = s;
   o.diagnostics = stereo_mapping_diagnostics(s);
   return o;
@@ -55,8 +65,8 @@ vision::Observation StereoExplorationPerception::process(const camera::Frame& fr
   if (frame.right.empty()) return o;
   ExplorationStep step;
   step.mapping = mapper_.step(frame.image, frame.right, frame.stamp, frame.index);
-  if (step.mapping.stale || step.mapping.degraded) {
-    o.status = step.mapping.stale ? "stale frame" : "degraded frame (blurred or noisy)";
+  if (const char* refused = refusal(step.mapping)) {
+    o.status = refused;
     o.diagnostics = stereo_mapping_diagnostics(step.mapping);
     return o;
   }

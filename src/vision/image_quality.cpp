@@ -38,13 +38,24 @@ SharpnessGate::SharpnessGate(const SharpnessGateOptions& options) : options_(opt
 
 bool SharpnessGate::accept(const cv::Mat& image) {
   last_ = laplacian_sharpness(image);
-  bool ok = true;
-  if (!accepted_.empty()) {
-    std::vector<double> v(accepted_.begin(), accepted_.end());
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    reference_ = v[v.size() / 2];
-    ok = last_ >= options_.min_ratio * reference_ && last_ <= options_.max_ratio * reference_;
+  auto agrees = [&](double reference) {
+    return last_ >= options_.min_ratio * reference && last_ <= options_.max_ratio * reference;
+  };
+  if (accepted_.empty()) {
+    // Settling: two frames in a row that agree are both sharp (a fault rarely hits two).
+    reference_ = previous_;
+    const bool ok = seen_ && agrees(previous_);
+    if (ok) accepted_.push_back(previous_);
+    previous_ = last_;
+    seen_ = true;
+    if (!ok) return false;
+    accepted_.push_back(last_);
+    return true;
   }
+  std::vector<double> v(accepted_.begin(), accepted_.end());
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  reference_ = v[v.size() / 2];
+  const bool ok = agrees(reference_);
   if (!ok && ++refused_in_row_ <= options_.max_refused) {
     ++refused_total_;
     return false;

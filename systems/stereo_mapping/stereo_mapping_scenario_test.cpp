@@ -38,7 +38,8 @@ TEST(StereoMappingScenario, RunsEndToEndWithDriftAndMapQuality) {
   EXPECT_LT(m["final"]["position_error_m"].get<double>(), 0.5);
   EXPECT_GT(m["path_length_m"].get<double>(), 7.5);
   EXPECT_EQ(st["vo_failures"].get<int>(), 0);
-  EXPECT_EQ(st["mapped_frames"], st["frames"]);
+  // Every pair but the first, which the sharpness gate holds back (vision::SharpnessGate).
+  EXPECT_EQ(st["mapped_frames"].get<int>() + 1, st["frames"].get<int>());
   // Measured on 8 m (111 frames): drift 0.094 %, heading 0.15 deg; occupied IoU 0.435
   // (precision 0.56, recall 0.66; with SGBM's own sub-pixel fit 0.41 at recall 0.89: the
   // equiangular re-fit trades smeared cells for precision), free IoU 0.60. Bounds with room for

@@ -122,7 +122,7 @@ TEST(StereoMapper, BlankImagesNeverStartTheWorld) {
   }
   EXPECT_TRUE(m.trajectory().empty());
   EXPECT_EQ(m.map().updates(), 0);
-  EXPECT_EQ(m.odometry_failures(), 2);
+  EXPECT_EQ(m.odometry_failures(), 1);  // the first pair is held back, the second has no motion
 }
 
 TEST(StereoMappingPerception, NeedsAPairAndIsValidOnlyOnceTheWorldStarts) {
@@ -137,13 +137,17 @@ TEST(StereoMappingPerception, NeedsAPairAndIsValidOnlyOnceTheWorldStarts) {
   EXPECT_NE(o.status.find("no right image"), std::string::npos) << o.status;
   EXPECT_EQ(m.trajectory().size(), 0u);
   f.right = f.image;
+  o = p.process(f);  // the first pair: held back until the next shows it is not degraded
+  EXPECT_FALSE(o.valid);
+  EXPECT_EQ(o.status, "first frames (their sharpness not judged yet)");
+  ++f.index;
   o = p.process(f);  // blank pair: the mapper runs, finds no ground
   EXPECT_FALSE(o.valid);
   EXPECT_EQ(o.status, "no ground plane yet");
   EXPECT_EQ(o.stamp, 0.5);
-  EXPECT_EQ(o.frame_index, 7);
+  EXPECT_EQ(o.frame_index, 8);
   ASSERT_NE(o.payload_as<StereoMappingStep>(), nullptr);
-  EXPECT_EQ(o.payload_as<StereoMappingStep>()->frame, 0);
+  EXPECT_EQ(o.payload_as<StereoMappingStep>()->frame, 1);
   EXPECT_EQ(o.diagnostics.size(), stereo_mapping_diagnostics(m.last()).size());
 }
 

@@ -67,7 +67,7 @@ const Mapped& mapped() {
 
 TEST(StereoMapping, DriftOnTheRenderedSequenceIsSmall) {
   const Mapped& m = mapped();
-  EXPECT_EQ(m.drift.frames, 40);
+  EXPECT_EQ(m.drift.frames, 39);  // the first pair is held back (vision::SharpnessGate)
   EXPECT_NEAR(m.drift.path_length_m, 9.75, 0.3);
   // Measured 0.019 m (0.20 %) and 0.12 deg (0.012 m, 0.06 deg before the guided temporal search
   // of 2026-12-24, which finds other matches); the 50 m drive of docs/stereo-navigation.md ends at
@@ -114,7 +114,7 @@ TEST(StereoMapping, StaleAndBlurredPairsAreRefusedAndFramesKeepTheirIndices) {
     }
     return mapper.step(l, r, stamp, k);
   };
-  EXPECT_TRUE(feed(0, 0.0).fused);
+  EXPECT_TRUE(feed(0, 0.0).settling);  // nothing to judge its sharpness against yet
   EXPECT_TRUE(feed(1, 0.2).fused);
   EXPECT_TRUE(feed(3, 0.6).fused);        // frame 2 dropped
   EXPECT_TRUE(feed(1, 0.2).stale);        // frame 1 again: a latency spike
@@ -123,7 +123,7 @@ TEST(StereoMapping, StaleAndBlurredPairsAreRefusedAndFramesKeepTheirIndices) {
   EXPECT_FALSE(blurred.ok || blurred.fused);
   const mapping::StereoMappingStep last = feed(5, 1.0);
   EXPECT_TRUE(last.ok && last.fused && last.odometry.ok);
-  EXPECT_EQ(mapper.trajectory_frames(), (std::vector<std::int64_t>{0, 1, 3, 5}));
+  EXPECT_EQ(mapper.trajectory_frames(), (std::vector<std::int64_t>{1, 3, 5}));
   EXPECT_EQ(mapper.stale_frames(), 1);
   EXPECT_EQ(mapper.degraded_frames(), 1);
   EXPECT_EQ(mapper.odometry_failures(), 0);
@@ -133,10 +133,10 @@ TEST(StereoMapping, StaleAndBlurredPairsAreRefusedAndFramesKeepTheirIndices) {
   const mapping::DriftResult d = mapping::evaluate_drift(mapper.trajectory(), truth);
   std::printf("faulty pairs: drift %.3f m over %.2f m\n", d.final_error_m, d.path_length_m);
   EXPECT_LT(d.final_error_m, 0.02);
-  // Control: the same estimates against the truth by step count (0, 1, 2, 3) are off by the
+  // Control: the same estimates against the truth by step count (0, 1, 2) are off by the
   // frames dropped and refused (two steps of 0.25 m).
   std::vector<Eigen::Isometry3d> by_step(seq.sequence.world_T_left.begin(),
-                                         seq.sequence.world_T_left.begin() + 4);
+                                         seq.sequence.world_T_left.begin() + 3);
   EXPECT_GT(mapping::evaluate_drift(mapper.trajectory(), by_step).final_error_m, 0.3);
 }
 
@@ -163,6 +163,7 @@ TEST(StereoMapping, MountedXZPlaneIsTheFittedPlaneOnFlatGround) {
     o.mount_height_m = 0.6;
     o.mount_pitch_rad = pitch;
     mapping::StereoMapper mapper(o);
+    mapper.step(left, right);  // held back: the sharpness gate's first pair
     const mapping::StereoMappingStep step = mapper.step(left, right);
     return std::pair{step, mapper.local_grid().grid.count(mapping::kOccupied)};
   };

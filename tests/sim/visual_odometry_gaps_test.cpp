@@ -127,6 +127,8 @@ TEST(SharpnessGate, RefusesBlurredAndNoisyFramesOfATurn) {
   vision::SharpnessGate gate;
   Rng rng(11);
   int refused = 0;
+  EXPECT_FALSE(gate.accept(pairs[0].left));  // the first frame: nothing to judge it against
+  EXPECT_TRUE(gate.settling());
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const cv::Mat& clean = pairs[k].left;
     if (k % 3 == 1) {
@@ -155,9 +157,33 @@ TEST(SharpnessGate, RefusesBlurredAndNoisyFramesOfATurn) {
   EXPECT_TRUE(gate.accept(blurred));
   EXPECT_TRUE(gate.accept(blurred));
   EXPECT_THROW(gate.accept(cv::Mat()), Error);
+  EXPECT_EQ(gate.refused(), refused + vision::SharpnessGateOptions{}.max_refused);
   vision::SharpnessGateOptions bad;
   bad.min_ratio = 1.5;
   EXPECT_THROW(vision::SharpnessGate{bad}, Error);
+}
+
+// A blurred first frame (the fault hit frame 0 of seed 25 of the stereo-mapping faults sweep):
+// taken as the reference, it refused the sharp frames after it as "noisy" and seeded the map
+// and the odometry; the map's occupied IoU fell from 0.33 to 0.18. Now the first frame is held
+// back until the next agrees with it; one that disagrees holds back both, and the first of two
+// sharp frames in a row starts the reference.
+TEST(SharpnessGate, ABlurredFirstFrameIsNeverTheReference) {
+  const auto& pairs = turn();
+  cv::Mat blurred;
+  cv::blur(pairs[0].left, blurred, cv::Size(7, 1));
+  vision::SharpnessGate gate;
+  EXPECT_FALSE(gate.accept(blurred));
+  EXPECT_FALSE(gate.accept(pairs[1].left));  // disagrees with the blurred one: still settling
+  EXPECT_TRUE(gate.settling());
+  EXPECT_TRUE(gate.accept(pairs[2].left));  // agrees with frame 1: both are the reference
+  EXPECT_FALSE(gate.settling());
+  EXPECT_TRUE(gate.accept(pairs[3].left));
+  cv::Mat later;
+  cv::blur(pairs[4].left, later, cv::Size(7, 1));
+  EXPECT_FALSE(gate.accept(later));  // judged against the sharp frames, not the blurred one
+  EXPECT_EQ(gate.refused(), 1);  // the settling frames are not counted as refused
+  EXPECT_TRUE(gate.accept(pairs[4].left));
 }
 
 }  // namespace

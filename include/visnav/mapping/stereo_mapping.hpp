@@ -72,11 +72,17 @@ struct StereoMappingTimings {
 
 /// What one pair did.
 struct StereoMappingStep {
-  std::int64_t frame = 0;  ///< 0, 1, ... in the order of step() calls
-  /// Refused as stale (its stamp not newer than the last pair's) or degraded (blurred or noisy,
-  /// StereoMappingOptions::refuse_degraded): nothing else was done.
+  std::int64_t frame = 0;  ///< 0, 1, ... in the order of step() calls (refused ones counted)
+  /// Refused as stale (its stamp not newer than the last pair's), degraded (blurred or noisy,
+  /// StereoMappingOptions::refuse_degraded) or settling: nothing else was done.
   bool stale = false;
   bool degraded = false;
+  /// Held back because the sharpness gate has nothing to judge it against yet: the first pair,
+  /// and any after it until two in a row agree (vision::SharpnessGate::settling).
+  bool settling = false;
+  /// The blurrier (lower) or noisier (higher) of the pair's two sharpness ratios against the
+  /// recent pairs (vision::SharpnessGate; 1 before there is a reference or with the gate off).
+  double sharpness_ratio = 1.0;
   /// The world frame exists (a ground plane was found in this or an earlier frame) and
   /// world_T_camera is meaningful.
   bool ok = false;
@@ -146,7 +152,8 @@ class StereoMapper {
   std::vector<vision::Matrix6d> trajectory_covariances_;
   int odometry_failures_ = 0;
   int stale_frames_ = 0, degraded_frames_ = 0;
-  std::int64_t frames_ = 0;
+  std::int64_t steps_ = 0;   ///< step() calls
+  std::int64_t frames_ = 0;  ///< pairs the odometry processed (not refused)
   StereoMappingStep step_;
 };
 

@@ -7,6 +7,10 @@
 // grey level (so an exposure change does not move it): a 7 px blur halves it on the rendered
 // outdoor scene, a sigma-25 noise burst multiplies it by ~60, while it moves by a few per cent
 // between frames of a turn. A frame is judged against the median of the last accepted ones.
+// The first frame has nothing to be judged against, and a blurred first frame taken as the
+// reference would refuse the sharp ones after it and seed the map from a blurred pair (seed 25
+// of the stereo-mapping faults sweep: occupied IoU 0.18 instead of 0.33). So it is held back:
+// the first frame that agrees with the one before it is the first accepted.
 #include <deque>
 #include <opencv2/core.hpp>
 
@@ -28,17 +32,22 @@ struct SharpnessGateOptions {
 class SharpnessGate {
  public:
   explicit SharpnessGate(const SharpnessGateOptions& options = {});
-  /// True if `image` is as sharp as the recent frames (always for the first one).
+  /// True if `image` is as sharp as the recent frames. Never for the first frame, nor while
+  /// each frame disagrees with the one before it (settling()).
   bool accept(const cv::Mat& image);
+  /// No frame has been accepted yet: the last one was refused for want of a reference.
+  bool settling() const { return accepted_.empty(); }
   double last_sharpness() const { return last_; }
-  /// The median the last frame was judged against (0 before the first frame).
+  /// What the last frame was judged against: the median of the last accepted frames, or while
+  /// settling the frame before it (0 for the first frame).
   double reference() const { return reference_; }
   int refused() const { return refused_total_; }
 
  private:
   SharpnessGateOptions options_;
   std::deque<double> accepted_;
-  double last_ = 0.0, reference_ = 0.0;
+  double last_ = 0.0, reference_ = 0.0, previous_ = 0.0;
+  bool seen_ = false;  ///< a frame has been seen (previous_ holds it while settling)
   int refused_in_row_ = 0, refused_total_ = 0;
 };
 

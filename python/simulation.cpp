@@ -360,6 +360,7 @@ py::dict sweep(const std::string& scenario, int starts, const py::dict& override
     };
   }
   const std::string dir = out.is_none() ? "" : out.cast<std::string>();
+  o.shared_dir = dir;
   runtime::SweepResult r;
   {
     py::gil_scoped_release release;

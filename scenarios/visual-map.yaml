@@ -17,7 +17,7 @@ sweep:                # the starts a user would try: `visnav sweep visual-map` d
   y: [-3.5, -2.5]
   theta_deg: [-30, 30]
   starts: 200
-  why: "a kidnapped start anywhere along the explored route's far side (docs/visual-map.md)"
+  why: "a kidnapped start anywhere along the explored route's far side, in the map the scenario's exploration builds once for the whole sweep (controller.explore.once_per_sweep; docs/visual-map.md)"
 world:
   floor_size_m: 12
   floor_texture: solid

@@ -76,6 +76,7 @@ runtime::SweepOptions sweep_options(const SweepArgs& a) {
 int sweep_command(const SweepArgs& a) {
   require(!a.out.empty(), "sweep: --out DIR is required");
   runtime::SweepOptions o = sweep_options(a);
+  o.shared_dir = a.out;
   stop_runs_on_signals();
   const bool tty = isatty(STDOUT_FILENO) && !a.json;
   if (tty)

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <regex>
 #include <thread>
+#include <unistd.h>
 
 #include "visnav/core/error.hpp"
 #include "visnav/core/rng.hpp"
@@ -20,6 +21,7 @@
 #include "visnav/runtime/run_scenario.hpp"
 #include "visnav/runtime/runner.hpp"
 #include "visnav/runtime/scenario.hpp"
+#include "visnav/runtime/system.hpp"
 #include "visnav/sim/faults.hpp"
 
 namespace visnav::runtime {
@@ -195,11 +197,32 @@ std::array<double, 2> wilson_interval(int successes, int n, double z) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
+namespace {
+
+/// SweepOptions::shared_dir, created, or a new temporary folder for it.
+std::string shared_folder(const SweepOptions& o, const std::string& scenario) {
+  namespace fs = std::filesystem;
+  static std::atomic<int> counter{0};
+  const fs::path dir =
+      !o.shared_dir.empty()
+          ? fs::path(o.shared_dir)
+          : fs::temp_directory_path() /
+                fmt::format("visnav-sweep-{}-{}-{}", fs::path(scenario).stem().string(),
+                            static_cast<long>(::getpid()), counter++);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  require(!ec, "sweep: cannot create {} for what the starts share ({})", dir.string(),
+          ec.message());
+  return fs::absolute(dir).lexically_normal().string();
+}
+
+}  // namespace
+
 SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
   require(o.shards >= 1 && o.shard >= 1 && o.shard <= o.shards,
           "--shard {}/{}: expected I/K with 1 <= I <= K", o.shard, o.shards);
   const std::vector<SweepStart> all = sweep_starts(scenario, o);  // also checks the scenario
-  const std::vector<std::string> base = o.run_overrides();
+  std::vector<std::string> base = o.run_overrides();
   std::vector<SweepStart> mine;
   for (const auto& s : all)
     if (s.index % o.shards == o.shard - 1) mine.push_back(s);
@@ -219,6 +242,12 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
       {"domain", o.domain ? json::array({o.domain->x0, o.domain->x1, o.domain->y0, o.domain->y1,
                                          o.domain->th0_deg, o.domain->th1_deg})
                           : json(nullptr)}};
+  // Not part of what identifies the sweep: each shard writes its own copy (the same content).
+  if (const SystemInfo& system = find_system(scenario_base.system); system.share && !mine.empty()) {
+    const std::vector<std::string> shared = system.share(scenario_base, shared_folder(o, scenario));
+    base.insert(base.end(), shared.begin(), shared.end());
+    if (!shared.empty()) result.sweep["shared"] = shared;
+  }
   result.runs.resize(mine.size());  // (an interrupted sweep keeps only the runs it did)
   std::atomic<std::size_t> next{0};
   std::mutex progress_mutex;

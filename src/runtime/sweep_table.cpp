@@ -98,8 +98,9 @@ json run_sweep_table(const std::string& dir, const SweepTableOptions& o) {
       } else {
         so.starts = clean_starts;
       }
-      const SweepResult r = run_sweep(name, so);
       std::string folder = fmt::format("{}/{}/{}", dir, name, profile);
+      so.shared_dir = folder;
+      const SweepResult r = run_sweep(name, so);
       // An interrupted sweep does not replace a whole one already there: it goes beside it.
       std::error_code ec;
       if (r.sweep.value("interrupted", false) && fs::is_regular_file(folder + "/summary.json", ec))

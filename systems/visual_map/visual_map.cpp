@@ -134,6 +134,9 @@ const ConfigTable<C>& explore_keys() {
                   "the exploration route: [x, y] waypoints in the world (at least two)", read_route)
           .number("dt", &C::explore_dt, 0.01, 10, "s", "frame period of the exploration")
           .number("max_time", &C::explore_max_time, 1, 1e5, "s", "the exploration stops after this")
+          .flag("once_per_sweep", &C::explore_once_per_sweep,
+                "a sweep explores once (the scenario's seed) and every start drives in that map; "
+                "false: each start explores its own")
           .number(
               "lookahead_m", [](C& c) -> double& { return c.follower.lookahead_m; }, 0.05, 100, "m",
               "pure pursuit of the route: lookahead distance")
@@ -234,6 +237,14 @@ SystemInfo visual_map_system() {
                                   {"controller", controller_keys().schema(defaults)}};
   };
   info.simulate = [](const Scenario& s) { return std::make_unique<VisualMapPipeline>(s); };
+  info.share = [](const Scenario& s, const std::string& dir) -> std::vector<std::string> {
+    const VisualMapConfig& c = system_config<VisualMapConfig>(s);
+    if (!c.map_file.empty() || !c.explore_once_per_sweep) return {};
+    const VisualMapPipeline explored(s);  // the exploration runs in the constructor
+    const std::string path = (std::filesystem::path(dir) / "map.yml").string();
+    mapping::save_visual_map(explored.map(), path);
+    return {"perception.map=" + path};
+  };
   return info;
 }
 

@@ -26,6 +26,9 @@ struct VisualMapConfig {
   std::vector<Eigen::Vector2d> route;  ///< the exploration's waypoints (world frame)
   double explore_dt = 0.2;             ///< exploration frame period, s
   double explore_max_time = 300.0;
+  /// A sweep explores once (with the scenario's seed) and every start drives in that map, as a
+  /// user builds the map once; false: each start explores its own map with its own seed.
+  bool explore_once_per_sweep = true;
   control::WaypointFollower::Options follower;
   control::PbvsFovController::Options law;
   /// Blend of a new PnP fix into the odometry-propagated pose (1 = take the fix as is).

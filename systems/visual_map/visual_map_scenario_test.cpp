@@ -4,6 +4,8 @@
 // corrupt map or one from another camera is exit code 2 with one line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 
 #include "tests/cli/cli_helpers.hpp"
@@ -11,6 +13,7 @@
 #include "visnav/core/error.hpp"
 #include "visnav/mapping/visual_map.hpp"
 #include "visnav/runtime/run_scenario.hpp"
+#include "visnav/runtime/sweep.hpp"
 
 using namespace visnav::runtime;
 
@@ -106,6 +109,37 @@ TEST_F(VisualMapRun, ParksAtTheGoalNodeFromAKidnappedStartAndItsMapLoads) {
   expect_one_line_exit_2(
       "run visual-map --quiet --set perception.map=" + map_file + " --set controller.goal_node=500",
       "goal_node");
+}
+
+// A sweep explores once and every start drives in that map (SystemInfo::share), as a user
+// builds the map once: the map is written into the sweep's folder and each run, and so each
+// failure's scenario, loads it. Control: with controller.explore.once_per_sweep=false each start
+// explores its own and nothing is shared. (A short route and 1 s runs: only the wiring counts.)
+TEST_F(VisualMapRun, ASweepExploresOnceAndEveryStartDrivesInThatMap) {
+  SweepOptions o;
+  o.starts = 2;
+  o.jobs = 1;
+  o.overrides = {"run.video=false", "run.max_time=1",
+                 "controller.explore.waypoints=[[-3, -3], [-1, -3]]", "controller.goal_node=1"};
+  o.shared_dir = file("shared");
+  const SweepResult r = run_sweep("visual-map", o);
+  const std::string map_file = file("shared") + "/map.yml";
+  ASSERT_TRUE(std::filesystem::exists(map_file));
+  EXPECT_GE(visnav::mapping::load_visual_map(map_file).nodes.size(), 2u);
+  EXPECT_EQ(r.sweep["shared"], nlohmann::json::array({"perception.map=" + map_file}));
+  ASSERT_EQ(r.runs.size(), 2u);
+  for (const auto& run : r.runs) {
+    const auto overrides = run["overrides"].get<std::vector<std::string>>();
+    EXPECT_NE(std::find(overrides.begin(), overrides.end(), "perception.map=" + map_file),
+              overrides.end())
+        << run.dump();
+  }
+  o.overrides.push_back("controller.explore.once_per_sweep=false");
+  o.shared_dir = file("own");
+  const SweepResult own = run_sweep("visual-map", o);
+  EXPECT_FALSE(own.sweep.contains("shared"));
+  EXPECT_FALSE(std::filesystem::exists(file("own") + "/map.yml"));
+  EXPECT_EQ(own.runs.size(), 2u);
 }
 
 TEST(VisualMapConfig, BadKeysAreErrors) {

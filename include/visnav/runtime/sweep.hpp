@@ -36,6 +36,9 @@ struct SweepOptions {
   std::string faults;
   /// `overrides` and the fault profile's: what every run is given before its start.
   std::vector<std::string> run_overrides() const;
+  /// Where what the starts share is written (SystemInfo::share, e.g. the visual map's map.yml;
+  /// the CLI gives its --out folder); empty: a new folder under the system's temporary one.
+  std::string shared_dir;
   int shard = 1;                       ///< 1-based: this process runs shard `shard` of `shards`
   int shards = 1;
   int jobs = 0;  ///< runs in parallel (threads); 0 = the machine's hardware threads
@@ -67,7 +70,9 @@ struct SweepResult {
 };
 
 /// Runs this shard's starts. Bad scenario input is a visnav::Error before any run; an error
-/// inside one run is recorded as that run's failure (reason "error: ...").
+/// inside one run is recorded as that run's failure (reason "error: ..."). A system that shares
+/// work between its starts (SystemInfo::share) does it first, once; its overrides go to every
+/// run (and so into each failure's scenario) and into the sweep record's `shared`.
 SweepResult run_sweep(const std::string& scenario, const SweepOptions& options);
 
 /// Success rate, Wilson interval, error quantiles, reasons (deterministic in the runs) and the

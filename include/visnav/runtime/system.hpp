@@ -47,6 +47,11 @@ struct SystemInfo {
   SuccessLimits success;
   /// The simulated pipeline (world, simulated devices, the system's parts).
   std::function<std::unique_ptr<Pipeline>(const Scenario&)> simulate;
+  /// What every start of a sweep shares, done once per sweep (empty: nothing): given the
+  /// scenario as the sweep's runs get it before their start, writes what they share into `dir`
+  /// and returns the overrides that hand it to each run. The visual map: its exploration, the
+  /// map a user builds once and then drives in from anywhere (`perception.map=DIR/map.yml`).
+  std::function<std::vector<std::string>(const Scenario&, const std::string& dir)> share;
   /// Perception and controller on real frames (`visnav drive`), from the scenario (whose camera
   /// section holds the calibration of the undistorted frames) and the goal image taken by the
   /// user (may be empty for systems without one). A system's simulated pipeline builds its parts

@@ -32,6 +32,12 @@ void to_grey(const cv::Mat& in, cv::Mat& out, const char* which) {
 
 int num_disparities(const DisparityOptions& o) { return (o.max_disparity + 15) / 16 * 16; }
 
+SgmOptions sgm_options(const DisparityOptions& o) {
+  SgmOptions s = o.mi;
+  s.max_disparity = num_disparities(o);
+  return s;
+}
+
 // Pixel classes of the dense post-processing.
 enum Label : std::uint8_t { kConsistent = 0, kOccluded = 1, kMismatch = 2, kUntextured = 4 };
 // An untextured pixel is kept or filled only where enclosed: this many directions with a valid
@@ -127,6 +133,9 @@ void DisparityOptions::validate() const {
   require(lr_tolerance_px > 0.0 && fill_radius >= 1 && min_fill_directions >= 1 &&
               min_fill_directions <= 8,
           "stereo: dense needs LR tolerance > 0, fill radius >= 1 and 1..8 fill directions");
+  require(cost == DisparityCost::kSgbm || (!dense && !wls_filter),
+          "stereo: the mutual-information matcher excludes dense and the WLS filter");
+  if (cost == DisparityCost::kMutualInformation) sgm_options(*this).validate();
 }
 
 StereoMatcher::StereoMatcher(const DisparityOptions& options) : options_(options) {
@@ -141,6 +150,8 @@ StereoMatcher::StereoMatcher(const DisparityOptions& options) : options_(options
       options_.speckle_range,
       options_.full_dp ? cv::StereoSGBM::MODE_HH : cv::StereoSGBM::MODE_SGBM_3WAY);
   left_ = sgbm;
+  if (options_.cost == DisparityCost::kMutualInformation)
+    sgm_ = std::make_unique<SgmMatcher>(sgm_options(options_));
   if (options_.dense && !options_.right_from_left)
     right_ = cv::ximgproc::createRightMatcher(sgbm);
   if (options_.wls_filter) {
@@ -161,10 +172,15 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
           num_disparities(options_));
   to_grey(left, grey_l_, "left");
   to_grey(right, grey_r_, "right");
-  auto sgbm = left_.dynamicCast<cv::StereoMatcher>();
-  sgbm->compute(grey_l_, grey_r_, raw_);
   int valid = 0;
-  if (wls_) {
+  if (sgm_) {
+    sgm_->compute(grey_l_, grey_r_).copyTo(result_.disparity);
+    valid = cv::countNonZero(result_.disparity < kInf);
+    if (options_.subpixel != Subpixel::kSgbm)
+      refit_subpixel(grey_l_, grey_r_, options_.subpixel, options_.subpixel_window,
+                     result_.disparity);
+  } else if (wls_) {
+    left_.dynamicCast<cv::StereoMatcher>()->compute(grey_l_, grey_r_, raw_);
     right_.dynamicCast<cv::StereoMatcher>()->compute(grey_r_, grey_l_, raw_right_);
     wls_.dynamicCast<cv::ximgproc::DisparityWLSFilter>()->filter(raw_, grey_l_, filtered_,
                                                                  raw_right_);
@@ -178,6 +194,7 @@ const DisparityResult& StereoMatcher::compute(const cv::Mat& left, const cv::Mat
     }
     valid = convert_disparity(filtered_, result_.disparity);
   } else {
+    left_.dynamicCast<cv::StereoMatcher>()->compute(grey_l_, grey_r_, raw_);
     valid = convert_disparity(raw_, result_.disparity);
     if (options_.subpixel != Subpixel::kSgbm && !options_.dense)
       refit_subpixel(grey_l_, grey_r_, options_.subpixel, options_.subpixel_window,

@@ -19,8 +19,11 @@
 // side (second-lowest of the nearest valid disparities along 8 directions) and mismatches from
 // their neighbourhood (median of the same 8); a 3x3 median; and a per-pixel confidence.
 // Untextured pixels (the texture filter) carry no information and are never filled.
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
+
+#include "visnav/vision/sgm_mi.hpp"
 
 namespace visnav::vision {
 
@@ -45,6 +48,10 @@ struct StereoGeometry {
 /// equiangular lines (Shimizu and Okutomi, "Precise sub-pixel estimation on area-based
 /// matching", ICCV 2001, eq. (9): the fit that matches SAD's V-shaped cost).
 enum class Subpixel { kSgbm, kParabolaSsd, kEquiangularSad };
+
+/// The matcher: OpenCV's StereoSGBM (its Birchfield-Tomasi block cost, ours) or our SGM with the
+/// hierarchical mutual-information pixel cost (sgm_mi.hpp, the paper's).
+enum class DisparityCost { kSgbm, kMutualInformation };
 
 struct DisparityOptions {
   int max_disparity = 64;     ///< number of disparities searched (rounded up to a multiple of 16)
@@ -75,6 +82,12 @@ struct DisparityOptions {
   /// (each right pixel keeps the nearest left pixel mapped onto it, a z-buffer: the uniqueness
   /// constraint) instead of a second SGBM pass on the swapped pair (about half the time).
   bool right_from_left = true;
+  /// kMutualInformation: SgmMatcher with the options below (its max_disparity is the one above,
+  /// rounded up as for SGBM) replaces SGBM; the texture filter and the sub-pixel re-fit still
+  /// apply, p1, p2, block_size, uniqueness, speckle and lr_max_diff do not (SGM-MI has its own
+  /// penalties and left-right check); not with dense or wls_filter.
+  DisparityCost cost = DisparityCost::kSgbm;
+  SgmOptions mi;
   void validate() const;
 };
 
@@ -100,6 +113,7 @@ class StereoMatcher {
 
  private:
   cv::Ptr<cv::Algorithm> left_, right_, wls_;
+  std::unique_ptr<SgmMatcher> sgm_;  // cost == kMutualInformation
   // Dense mode: fills the holes of the left-right check and scores every disparity, in four
   // steps (see stereo.cpp).
   void densify();

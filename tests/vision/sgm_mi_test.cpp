@@ -1,0 +1,180 @@
+// SGM with the mutual-information cost (vision/sgm_mi.hpp) on the real Middlebury 2001 pairs
+// (data/middlebury/, their published truth), with the radiometric change the MI cost is made for.
+#include "visnav/vision/sgm_mi.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "visnav/core/error.hpp"
+#include "visnav/vision/stereo.hpp"
+
+namespace visnav::vision {
+namespace {
+
+struct Pair {
+  cv::Mat left, right, truth;
+  int range = 0;        // largest true disparity + 1: the left border left out
+  int disparities = 0;  // searched, a multiple of 16 as the bench's
+};
+
+Pair load(const std::string& name) {
+  const std::string dir = std::string(VISNAV_SOURCE_DIR) + "/data/middlebury/" + name + "/";
+  const bool tsukuba = name == "tsukuba";
+  Pair p;
+  p.left = cv::imread(dir + (tsukuba ? "im3.png" : "im2.png"), cv::IMREAD_GRAYSCALE);
+  p.right = cv::imread(dir + (tsukuba ? "im4.png" : "im6.png"), cv::IMREAD_GRAYSCALE);
+  cv::imread(dir + (tsukuba ? "disp3.pgm" : "disp2.pgm"), cv::IMREAD_GRAYSCALE)
+      .convertTo(p.truth, CV_32F, tsukuba ? 1.0 / 16.0 : 1.0 / 8.0);
+  p.range = tsukuba ? 16 : 20;
+  p.disparities = (p.range + 15) / 16 * 16;
+  return p;
+}
+
+// A camera with another response: gamma 0.5 and a gain of 0.8 (I' = 0.8 * 255 (I / 255)^0.5).
+cv::Mat tone_curve(const cv::Mat& grey) {
+  cv::Mat lut(1, 256, CV_8U);
+  for (int i = 0; i < 256; ++i)
+    lut.at<std::uint8_t>(i) = cv::saturate_cast<std::uint8_t>(0.8 * 255.0 * std::sqrt(i / 255.0));
+  cv::Mat out;
+  cv::LUT(grey, lut, out);
+  return out;
+}
+
+// Bad 1 px and 2 px over all pixels with truth (holes count bad), the bench's measure.
+DisparityErrorStats score(const Pair& p, const cv::Mat& right, SgmCost cost) {
+  SgmOptions o;
+  o.max_disparity = p.disparities;
+  o.cost = cost;
+  SgmMatcher m(o);
+  return evaluate_disparity(m.compute(p.left, right), p.truth, p.range, 0);
+}
+
+// Measured (build/dev/tests/vision_tests --gtest_filter='SgmMi.*', 2026-12-24), bad 1 / 2 px
+// over all pixels with truth, holes bad: tsukuba MI 7.39 / 6.00 %, AD 8.45 / 7.05 %; venus MI
+// 4.05 / 3.13 %, AD 4.64 / 3.61 %. Bounds with about 1.5 points of room.
+TEST(SgmMi, MiddleburyPairsWithinMeasuredBounds) {
+  struct Bound {
+    const char* name;
+    double bad1, bad2;
+  };
+  for (const Bound& b : {Bound{"tsukuba", 0.09, 0.075}, Bound{"venus", 0.055, 0.045}}) {
+    const Pair p = load(b.name);
+    ASSERT_FALSE(p.left.empty() || p.right.empty() || p.truth.empty()) << b.name;
+    const DisparityErrorStats mi = score(p, p.right, SgmCost::kMutualInformation);
+    std::printf("%s: bad1_all %.4f bad2_all %.4f density %.4f\n", b.name, mi.bad1_all, mi.bad2_all,
+                mi.density);
+    EXPECT_LT(mi.bad1_all, b.bad1) << b.name;
+    EXPECT_LT(mi.bad2_all, b.bad2) << b.name;
+    EXPECT_GT(mi.density, 0.9) << b.name;
+  }
+}
+
+// The paper's claim for MI (Hirschmueller 2008, section 3.1.2: MI models a joint, not an
+// identity, relation of the intensities): after a nonlinear tone curve on the right image MI
+// matches about as well as before, while the same SGM with an absolute-difference cost (the
+// control, as good as MI on the unchanged pair) falls apart. Measured: MI tsukuba 7.30 %, venus
+// 4.25 % bad 1 px (unchanged pair: 7.39 / 4.05 %); AD 92.7 / 67.4 % (8.45 / 4.64 %).
+TEST(SgmMi, MutualInformationSurvivesAToneCurveWhereAbsoluteDifferenceFails) {
+  for (const char* name : {"tsukuba", "venus"}) {
+    const Pair p = load(name);
+    const cv::Mat toned = tone_curve(p.right);
+    const DisparityErrorStats mi = score(p, p.right, SgmCost::kMutualInformation);
+    const DisparityErrorStats mi_toned = score(p, toned, SgmCost::kMutualInformation);
+    const DisparityErrorStats ad = score(p, p.right, SgmCost::kAbsoluteDifference);
+    const DisparityErrorStats ad_toned = score(p, toned, SgmCost::kAbsoluteDifference);
+    std::printf("%s bad1_all: MI %.4f toned %.4f, AD %.4f toned %.4f\n", name, mi.bad1_all,
+                mi_toned.bad1_all, ad.bad1_all, ad_toned.bad1_all);
+    EXPECT_LT(mi_toned.bad1_all, mi.bad1_all + 0.01) << name;
+    EXPECT_LT(ad.bad1_all, 0.10) << name;  // the control works on the unchanged pair
+    EXPECT_GT(ad_toned.bad1_all, 0.5) << name;
+    EXPECT_GT(ad_toned.bad1_all, 5.0 * mi_toned.bad1_all) << name;
+  }
+}
+
+// The hierarchy's random start is seeded: the same seed gives the same map, another one a map
+// about as good (the coarse levels forget their start).
+TEST(SgmMi, SeededAndDeterministic) {
+  const Pair p = load("tsukuba");
+  SgmOptions o;
+  o.max_disparity = p.disparities;
+  SgmMatcher a(o), b(o);
+  const cv::Mat da = a.compute(p.left, p.right).clone();
+  const cv::Mat db = b.compute(p.left, p.right);
+  EXPECT_EQ(cv::norm(da != db, cv::NORM_L1), 0.0);
+  o.seed = 7;
+  SgmMatcher c(o);
+  const cv::Mat dc = c.compute(p.left, p.right);
+  EXPECT_LT(std::abs(evaluate_disparity(dc, p.truth, p.range, 0).bad1_all -
+                     evaluate_disparity(da, p.truth, p.range, 0).bad1_all),
+            0.01);
+}
+
+// StereoMatcher dispatches on DisparityOptions::cost: with the texture filter off and SGM's own
+// sub-pixel fit its disparity is SgmMatcher's.
+TEST(SgmMi, StereoMatcherDispatchesToSgmMi) {
+  const Pair p = load("venus");
+  DisparityOptions o;
+  o.max_disparity = p.disparities;
+  o.cost = DisparityCost::kMutualInformation;
+  o.min_texture = 0.0;
+  StereoMatcher stereo(o);
+  const DisparityResult& r = stereo.compute(p.left, p.right);
+  SgmOptions s;
+  s.max_disparity = p.disparities;
+  SgmMatcher sgm(s);
+  const cv::Mat& d = sgm.compute(p.left, p.right);
+  // +inf == +inf compares equal
+  EXPECT_EQ(cv::countNonZero(r.disparity != d), 0);
+  EXPECT_NEAR(r.density, static_cast<double>(cv::countNonZero(d < 1e9f)) / d.total(), 1e-12);
+  // The default stays SGBM: its map differs.
+  DisparityOptions sgbm;
+  sgbm.max_disparity = p.disparities;
+  sgbm.min_texture = 0.0;
+  EXPECT_GT(cv::countNonZero(compute_disparity(p.left, p.right, sgbm).disparity != d), 1000);
+}
+
+TEST(SgmMi, BadOptionsAndInputsThrow) {
+  const auto bad = [](auto edit) {
+    SgmOptions o;
+    edit(o);
+    return o;
+  };
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.max_disparity = 1; })), Error);
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.p1 = 500, o.p2 = 400; })), Error);
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.p2 = 5000; })), Error);  // 16-bit sums
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.max_cost = 4096; })), Error);
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.coarsest_scale = 12; })), Error);
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.coarsest_iterations = 0; })), Error);
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.mi_scale = 0.0; })), Error);
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.parzen_sigma = -1.0; })), Error);
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.lr_tolerance_px = 0.0; })), Error);
+  EXPECT_NO_THROW(SgmMatcher(SgmOptions{}));  // the control: the defaults are valid
+
+  DisparityOptions wls;
+  wls.cost = DisparityCost::kMutualInformation;
+  wls.wls_filter = true;
+  EXPECT_THROW(StereoMatcher{wls}, Error);
+  DisparityOptions bad_mi;
+  bad_mi.cost = DisparityCost::kMutualInformation;
+  bad_mi.mi.p2 = 9000;
+  EXPECT_THROW(StereoMatcher{bad_mi}, Error);
+
+  SgmOptions o;
+  o.max_disparity = 16;
+  SgmMatcher m(o);
+  const cv::Mat grey(64, 80, CV_8U, cv::Scalar(100));
+  EXPECT_THROW(m.compute(grey, cv::Mat(64, 81, CV_8U, cv::Scalar(100))), Error);  // sizes
+  EXPECT_THROW(m.compute(cv::Mat(64, 80, CV_8UC3), grey), Error);                 // colour
+  EXPECT_THROW(m.compute(cv::Mat(), grey), Error);                                // empty
+  EXPECT_THROW(m.compute(grey(cv::Rect(0, 0, 16, 64)), grey(cv::Rect(0, 0, 16, 64))), Error);
+  EXPECT_THROW(m.compute(grey(cv::Rect(0, 0, 80, 40)), grey(cv::Rect(0, 0, 80, 40))), Error);
+  EXPECT_NO_THROW(m.compute(grey, grey));  // 1/16 of 80x64 is 5x4: the smallest accepted
+}
+
+}  // namespace
+}  // namespace visnav::vision

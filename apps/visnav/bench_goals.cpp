@@ -211,6 +211,18 @@ nlohmann::json bench_goals(const nlohmann::json& s) {
                          pair),
              bad1 ? std::optional<double>(100.0 * *bad1) : std::nullopt, published, B::kAtMost,
              "%");
+    // The paper's matcher itself: our SGM-MI (vision/sgm_mi.hpp) with our dense fill, and its
+    // time against bare SGBM's.
+    const auto mi_bad1 = number_at(s, m + "sgm_mi_dense/bad1_all");
+    g[fmt::format("disparity_{}_sgm_mi_vs_published_sgm", pair)] = goal(
+        fmt::format("Middlebury {}: our SGM-MI (dense) bad 1 px (all pixels) vs the published's",
+                    pair),
+        mi_bad1 ? std::optional<double>(100.0 * *mi_bad1) : std::nullopt, published, B::kAtMost,
+        "%");
+    g[fmt::format("disparity_{}_sgm_mi_time_vs_sgbm", pair)] =
+        goal(fmt::format("Middlebury {}: our SGM-MI's CPU time / bare SGBM's", pair),
+             ratio_of(number_at(s, m + "sgm_mi/cpu_ms"), number_at(s, m + "opencv_sgbm/cpu_ms")),
+             1.0, B::kAtMost, "x");
   }
   // The rendered pairs with exact truth (section rendered_disparity).
   for (const char* scene : {"outdoor_flat", "outdoor_sloped", "corridor"})

@@ -4,7 +4,11 @@
 // benchmark's usual measure), for our dense pipeline (its right view from the left map, the
 // default, and by a second SGBM pass), our plain pipeline and bare OpenCV SGBM with the same cost
 // and penalties (3-way and the full 8-path MODE_HH), with each one's median wall and process CPU
-// time (the goals' time ratio: steadier on a shared machine).
+// time (the goals' time ratio: steadier on a shared machine). Beside them the paper's matcher,
+// our SGM with the hierarchical mutual-information cost (vision/sgm_mi.hpp) alone and followed by
+// our dense post-processing (the published SGM-MI figures are for filled maps), the same SGM with
+// an absolute-difference cost, and three of them again with the right image through a tone curve
+// (gamma 0.5, gain 0.8: the radiometric change MI is made for).
 // Section "rendered_disparity": the same scores on rendered pairs whose truth is exact
 // (sim/stereo_benchmark.hpp, 640x480, 64 disparities): the local-grid scene on flat and sloped
 // ground and a view along the reference corridor (60 obstacles).
@@ -19,6 +23,7 @@
 #include "bench_section.hpp"
 #include "visnav/core/error.hpp"
 #include "visnav/sim/stereo_benchmark.hpp"
+#include "visnav/vision/sgm_mi.hpp"
 #include "visnav/vision/stereo.hpp"
 
 namespace visnav::cli {
@@ -108,6 +113,30 @@ nlohmann::json middlebury_section(bool quick) {
     pair["opencv_sgbm"] = scores(d, truth, p.range, ms);
     ms = median_wall_and_cpu_ms(reps, [&] { d = bare_sgbm_disparity(*sgbm_hh, grey_l, grey_r); });
     pair["opencv_sgbm_hh"] = scores(d, truth, p.range, ms);
+    vision::SgmOptions mi;
+    mi.max_disparity = disparities;
+    vision::SgmOptions ad = mi;
+    ad.cost = vision::SgmCost::kAbsoluteDifference;
+    vision::SgmMatcher sgm_mi(mi), sgm_ad(ad);
+    vision::DisparityOptions mi_dense = dense;
+    mi_dense.cost = vision::DisparityCost::kMutualInformation;
+    vision::StereoMatcher ours_mi_dense(mi_dense);
+    ms = median_wall_and_cpu_ms(reps, [&] { d = sgm_mi.compute(grey_l, grey_r); });
+    pair["sgm_mi"] = scores(d, truth, p.range, ms);
+    ms = median_wall_and_cpu_ms(reps, [&] { d = ours_mi_dense.compute(grey_l, grey_r).disparity; });
+    pair["sgm_mi_dense"] = scores(d, truth, p.range, ms);
+    ms = median_wall_and_cpu_ms(reps, [&] { d = sgm_ad.compute(grey_l, grey_r); });
+    pair["sgm_ad"] = scores(d, truth, p.range, ms);
+    cv::Mat toned;  // 0.8 * 255 * (I / 255)^0.5
+    grey_r.convertTo(toned, CV_32F, 1.0 / 255.0);
+    cv::sqrt(toned, toned);
+    toned.convertTo(toned, CV_8U, 0.8 * 255.0);
+    ms = median_wall_and_cpu_ms(reps, [&] { d = sgm_mi.compute(grey_l, toned); });
+    pair["sgm_mi_toned"] = scores(d, truth, p.range, ms);
+    ms = median_wall_and_cpu_ms(reps, [&] { d = sgm_ad.compute(grey_l, toned); });
+    pair["sgm_ad_toned"] = scores(d, truth, p.range, ms);
+    ms = median_wall_and_cpu_ms(reps, [&] { d = bare_sgbm_disparity(*sgbm_3way, grey_l, toned); });
+    pair["opencv_sgbm_toned"] = scores(d, truth, p.range, ms);
     out[p.name] = pair;
   }
   return out;

@@ -53,10 +53,11 @@ cv::Mat entropy_term(const cv::Mat& p, const cv::Mat& g) {
 // L_r(p, d) = C(p, d) + min(L_r(p - r, d), L_r(p - r, d +- 1) + P1, min_i L_r(p - r, i) + P2)
 //             - min_k L_r(p - r, k)                                                   (eq. 13)
 // prev and out are padded (index 0 and D + 1 hold kBig); s accumulates S(p, d) (eq. 14). Returns
-// min_d L_r(p, d).
-inline std::uint16_t path_step(const std::uint16_t* c, const std::uint16_t* prev,
-                               std::uint16_t prev_min, int disparities, std::uint16_t p1,
-                               std::uint16_t p2, std::uint16_t* out, std::uint16_t* s) {
+// min_d L_r(p, d). The four arrays never overlap (restrict: the loop vectorises unversioned).
+inline std::uint16_t path_step(const std::uint16_t* __restrict c,
+                               const std::uint16_t* __restrict prev, std::uint16_t prev_min,
+                               int disparities, std::uint16_t p1, std::uint16_t p2,
+                               std::uint16_t* __restrict out, std::uint16_t* __restrict s) {
   const std::uint16_t jump = static_cast<std::uint16_t>(prev_min + p2);
   std::uint16_t lowest = std::numeric_limits<std::uint16_t>::max();
   for (int d = 0; d < disparities; ++d) {

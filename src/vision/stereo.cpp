@@ -133,8 +133,9 @@ void DisparityOptions::validate() const {
   require(lr_tolerance_px > 0.0 && fill_radius >= 1 && min_fill_directions >= 1 &&
               min_fill_directions <= 8,
           "stereo: dense needs LR tolerance > 0, fill radius >= 1 and 1..8 fill directions");
-  require(cost == DisparityCost::kSgbm || (!dense && !wls_filter),
-          "stereo: the mutual-information matcher excludes dense and the WLS filter");
+  require(cost == DisparityCost::kSgbm || (!wls_filter && (!dense || right_from_left)),
+          "stereo: the mutual-information matcher excludes the WLS filter and a right SGBM pass "
+          "(dense takes its right view from the left map)");
   if (cost == DisparityCost::kMutualInformation) sgm_options(*this).validate();
 }
 

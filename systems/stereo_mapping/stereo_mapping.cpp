@@ -173,7 +173,14 @@ const ConfigTable<StereoMappingConfig>& stereo_perception_keys() {
                   {"parabola_ssd", vision::Subpixel::kParabolaSsd},
                   {"equiangular_sad", vision::Subpixel::kEquiangularSad}},
                  "disparity fraction: SGBM's own fit on its aggregated cost, or a re-fit on the "
-                 "images (SSD and a parabola, SAD and equiangular lines)");
+                 "images (SSD and a parabola, SAD and equiangular lines)")
+          .named("disparity_cost",
+                 [](C& c) -> vision::DisparityCost& { return c.mapping.disparity.cost; },
+                 {{"sgbm", vision::DisparityCost::kSgbm},
+                  {"mi", vision::DisparityCost::kMutualInformation}},
+                 "disparity matcher: OpenCV's SGBM with its Birchfield-Tomasi block cost (ours) or "
+                 "our SGM with the hierarchical mutual-information pixel cost (the paper's, "
+                 "Hirschmueller 2008; vision/sgm_mi.hpp)");
   return t;
 }
 

@@ -77,6 +77,17 @@ TEST(StereoMappingScenario, BadSectionsFailBeforeAnyRun) {
   EXPECT_THROW(parse({"controller.lookahead_m=-1"}), visnav::Error);
   EXPECT_THROW(parse({"world.type=room"}), visnav::Error);
   EXPECT_THROW(parse({"camera.fy=300"}), visnav::Error);
+  // The matcher: SGBM by default, the paper's SGM-MI on request, nothing else.
+  EXPECT_EQ(parse({}).mapping.disparity.cost, visnav::vision::DisparityCost::kSgbm);
+  EXPECT_EQ(parse({"perception.disparity_cost=mi"}).mapping.disparity.cost,
+            visnav::vision::DisparityCost::kMutualInformation);
+  try {
+    parse({"perception.disparity_cost=census"});
+    ADD_FAILURE() << "disparity_cost=census accepted";
+  } catch (const visnav::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("disparity_cost"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mi"), std::string::npos) << e.what();
+  }
   // The corridor route follows the scene's centre line from the start.
   const StereoMappingConfig c = parse({"controller.length_m=10"});
   ASSERT_EQ(c.waypoints.size(), 11u);

@@ -85,7 +85,9 @@ TEST(BenchCli, MiddleburySectionAloneScoresBothPairsAgainstSgbm) {
   EXPECT_FALSE(j.contains("renderer"));  // --only: the other sections do not run
   for (const char* pair : {"tsukuba", "venus"}) {
     SCOPED_TRACE(pair);
-    for (const char* method : {"ours_dense", "ours_plain", "opencv_sgbm", "opencv_sgbm_hh"}) {
+    for (const char* method :
+         {"ours_dense", "ours_plain", "opencv_sgbm", "opencv_sgbm_hh", "sgm_mi", "sgm_mi_dense",
+          "sgm_ad", "sgm_mi_toned", "sgm_ad_toned", "opencv_sgbm_toned"}) {
       const auto& m = j["middlebury"][pair][method];
       // Every pixel with truth right of the disparity band is scored, holes as bad.
       EXPECT_GT(m["evaluated"].get<int>(), 80000) << method;
@@ -99,6 +101,14 @@ TEST(BenchCli, MiddleburySectionAloneScoresBothPairsAgainstSgbm) {
     const auto& g = j["goals"][std::string("disparity_") + pair + "_bad1_all_vs_sgbm"];
     EXPECT_NEAR(g["value"].get<double>(),
                 j["middlebury"][pair]["ours_dense"]["bad1_all"].get<double>() / sgbm, 1e-12);
+    EXPECT_NEAR(j["goals"][std::string("disparity_") + pair + "_sgm_mi_vs_published_sgm"]["value"]
+                    .get<double>(),
+                100.0 * j["middlebury"][pair]["sgm_mi_dense"]["bad1_all"].get<double>(), 1e-12);
+    // The tone curve on the right image: MI keeps its score, the absolute difference does not.
+    const auto& mp = j["middlebury"][pair];
+    EXPECT_LT(mp["sgm_mi_toned"]["bad1_all"].get<double>(),
+              mp["sgm_mi"]["bad1_all"].get<double>() + 0.02);
+    EXPECT_GT(mp["sgm_ad_toned"]["bad1_all"].get<double>(), 0.5);
   }
   EXPECT_TRUE(j["goals"]["renderer_room_fps"]["value"].is_null());
 }

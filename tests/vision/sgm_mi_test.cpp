@@ -138,6 +138,31 @@ TEST(SgmMi, StereoMatcherDispatchesToSgmMi) {
   EXPECT_GT(cv::countNonZero(compute_disparity(p.left, p.right, sgbm).disparity != d), 1000);
 }
 
+// Our dense post-processing (right view from the left map, background-side fill) runs on the
+// SGM-MI map as on SGBM's. Measured bad 1 px over all pixels: tsukuba 7.39 -> 4.89 %, venus
+// 4.05 -> 3.22 %, density 0.961 / 0.980 -> 0.995 / 0.994.
+TEST(SgmMi, DenseFillOnTheMutualInformationMap) {
+  for (const char* name : {"tsukuba", "venus"}) {
+    const Pair p = load(name);
+    DisparityOptions o;
+    o.max_disparity = p.disparities;
+    o.cost = DisparityCost::kMutualInformation;
+    o.dense = true;
+    const DisparityErrorStats dense =
+        evaluate_disparity(compute_disparity(p.left, p.right, o).disparity, p.truth, p.range, 0);
+    const DisparityErrorStats plain = score(p, p.right, SgmCost::kMutualInformation);
+    std::printf("%s dense: bad1_all %.4f bad2_all %.4f density %.4f\n", name, dense.bad1_all,
+                dense.bad2_all, dense.density);
+    EXPECT_GT(dense.density, 0.985) << name;
+    EXPECT_LT(dense.bad1_all, plain.bad1_all - 0.005) << name;
+  }
+  DisparityOptions right_pass;  // the right SGBM pass has no MI counterpart
+  right_pass.cost = DisparityCost::kMutualInformation;
+  right_pass.dense = true;
+  right_pass.right_from_left = false;
+  EXPECT_THROW(StereoMatcher{right_pass}, Error);
+}
+
 TEST(SgmMi, BadOptionsAndInputsThrow) {
   const auto bad = [](auto edit) {
     SgmOptions o;

@@ -83,9 +83,9 @@ struct DisparityOptions {
   /// constraint) instead of a second SGBM pass on the swapped pair (about half the time).
   bool right_from_left = true;
   /// kMutualInformation: SgmMatcher with the options below (its max_disparity is the one above,
-  /// rounded up as for SGBM) replaces SGBM; the texture filter and the sub-pixel re-fit still
-  /// apply, p1, p2, block_size, uniqueness, speckle and lr_max_diff do not (SGM-MI has its own
-  /// penalties and left-right check); not with dense or wls_filter.
+  /// rounded up as for SGBM) replaces SGBM; the texture filter, the sub-pixel re-fit and dense
+  /// (with right_from_left) still apply, p1, p2, block_size, uniqueness, speckle and lr_max_diff
+  /// do not (SGM-MI has its own penalties and left-right check); not with wls_filter.
   DisparityCost cost = DisparityCost::kSgbm;
   SgmOptions mi;
   void validate() const;

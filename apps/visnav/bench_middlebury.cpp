@@ -11,7 +11,8 @@
 // (gamma 0.5, gain 0.8: the radiometric change MI is made for).
 // Section "rendered_disparity": the same scores on rendered pairs whose truth is exact
 // (sim/stereo_benchmark.hpp, 640x480, 64 disparities): the local-grid scene on flat and sloped
-// ground and a view along the reference corridor (60 obstacles).
+// ground and a view along the reference corridor (60 obstacles); ours dense, bare SGBM and
+// SGM-MI alone and with our dense post-processing.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -162,6 +163,16 @@ nlohmann::json rendered_pair_scores(const sim::RenderedStereoPair& p, int reps) 
   out["ours_dense"] = scores(d, truth, kDisparities, ms, 4);
   ms = median_wall_and_cpu_ms(reps, [&] { d = bare_sgbm_disparity(*sgbm, grey_l, grey_r); });
   out["opencv_sgbm"] = scores(d, truth, kDisparities, ms, 4);
+  vision::SgmOptions mi;
+  mi.max_disparity = kDisparities;
+  vision::SgmMatcher sgm_mi(mi);
+  ms = median_wall_and_cpu_ms(reps, [&] { d = sgm_mi.compute(grey_l, grey_r); });
+  out["sgm_mi"] = scores(d, truth, kDisparities, ms, 4);
+  vision::DisparityOptions mi_dense = dense;
+  mi_dense.cost = vision::DisparityCost::kMutualInformation;
+  vision::StereoMatcher ours_mi(mi_dense);
+  ms = median_wall_and_cpu_ms(reps, [&] { d = ours_mi.compute(grey_l, grey_r).disparity; });
+  out["sgm_mi_dense"] = scores(d, truth, kDisparities, ms, 4);
   return out;
 }
 

@@ -3,15 +3,20 @@
 // in Unknown Environments", section 3.1).
 //
 // The paper computes disparity with semi-global matching and mutual information (Hirschmueller's
-// SGM-MI). We use OpenCV's StereoSGBM: the same semi-global path aggregation (here 3 or 8 paths)
-// but with a Birchfield-Tomasi sampling-insensitive block cost on the image and its Sobel-x
-// prefilter instead of a mutual-information pixel cost. MI is more robust to radiometric
-// differences between the cameras; with the shared exposure of a rectified rig (and of our
-// simulator) BT costs do as well and are much faster. On top: OpenCV's left-right consistency
-// check (disp12MaxDiff), uniqueness test, speckle filter, and optionally the edge-aware
+// SGM-MI). By default we use OpenCV's StereoSGBM: the same semi-global path aggregation (here 3
+// or 8 paths) but with a Birchfield-Tomasi sampling-insensitive block cost on the image and its
+// Sobel-x prefilter instead of a mutual-information pixel cost. The paper's matcher is built too
+// (sgm_mi.hpp, `cost = DisparityCost::kMutualInformation`, scenario key
+// `perception.disparity_cost: mi`): our own 8-path SGM with the hierarchical MI cost. MI is more
+// robust to radiometric differences between the cameras (measured on Middlebury with a tone curve
+// on the right image: docs/stereo-navigation.md, "SGM with mutual information"); with the shared
+// exposure of a rectified rig (and of our simulator: bad 2 px 2.1-2.8 % for both on the rendered
+// pairs) SGBM does about as well at a fifth of the CPU time. On top of SGBM: OpenCV's left-right
+// consistency check (disp12MaxDiff), uniqueness test, speckle filter, and optionally the edge-aware
 // weighted-least-squares post-filter of ximgproc (which uses an explicit right-matcher LR check).
 //
-// `dense` adds the post-processing of Hirschmueller (2008), section 3.4, on the SGBM output: a
+// `dense` adds the post-processing of Hirschmueller (2008), section 3.4, on the SGBM (or SGM-MI)
+// output: a
 // right disparity map for the left-right check (by default taken from the left map, a z-buffer in
 // which each right pixel keeps the nearest left pixel mapped onto it; `right_from_left = false`
 // computes it by a second SGBM pass on the swapped pair, as the paper does, at about twice the

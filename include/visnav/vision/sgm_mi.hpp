@@ -30,8 +30,9 @@ struct SgmOptions {
   int max_disparity = 64;  ///< disparities 0 .. max_disparity - 1 searched (>= 2)
   SgmCost cost = SgmCost::kMutualInformation;
   /// MI in nats times this becomes the integer cost. The paper scales by 1024 into 11 bits; with
-  /// P1 and P2' below that is 8x too weak a smoothness for Middlebury (docs/stereo-navigation.md,
-  /// "SGM with mutual information"), and the penalties cannot grow 16x within 16-bit sums.
+  /// P1 and P2' below that makes the smoothness 16x weaker (Middlebury bad 1 px 25 / 21 % instead
+  /// of 7.4 / 4.1 %: docs/stereo-navigation.md, "SGM with mutual information"), and the
+  /// penalties cannot grow 16x within 16-bit sums.
   double mi_scale = 64.0;
   double ad_scale = 16.0;  ///< kAbsoluteDifference: cost per grey level
   /// Costs are clamped to this so that 8 paths of L <= C + P2 sum into 16 bits.

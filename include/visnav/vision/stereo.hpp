@@ -3,15 +3,20 @@
 // in Unknown Environments", section 3.1).
 //
 // The paper computes disparity with semi-global matching and mutual information (Hirschmueller's
-// SGM-MI). We use OpenCV's StereoSGBM: the same semi-global path aggregation (here 3 or 8 paths)
-// but with a Birchfield-Tomasi sampling-insensitive block cost on the image and its Sobel-x
-// prefilter instead of a mutual-information pixel cost. MI is more robust to radiometric
-// differences between the cameras; with the shared exposure of a rectified rig (and of our
-// simulator) BT costs do as well and are much faster. On top: OpenCV's left-right consistency
-// check (disp12MaxDiff), uniqueness test, speckle filter, and optionally the edge-aware
+// SGM-MI). By default we use OpenCV's StereoSGBM: the same semi-global path aggregation (here 3
+// or 8 paths) but with a Birchfield-Tomasi sampling-insensitive block cost on the image and its
+// Sobel-x prefilter instead of a mutual-information pixel cost. The paper's matcher is built too
+// (sgm_mi.hpp, `cost = DisparityCost::kMutualInformation`, scenario key
+// `perception.disparity_cost: mi`): our own 8-path SGM with the hierarchical MI cost. MI is more
+// robust to radiometric differences between the cameras (measured on Middlebury with a tone curve
+// on the right image: docs/stereo-navigation.md, "SGM with mutual information"); with the shared
+// exposure of a rectified rig (and of our simulator: bad 2 px 2.1-2.8 % for both on the rendered
+// pairs) SGBM does about as well at a fifth of the CPU time. On top of SGBM: OpenCV's left-right
+// consistency check (disp12MaxDiff), uniqueness test, speckle filter, and optionally the edge-aware
 // weighted-least-squares post-filter of ximgproc (which uses an explicit right-matcher LR check).
 //
-// `dense` adds the post-processing of Hirschmueller (2008), section 3.4, on the SGBM output: a
+// `dense` adds the post-processing of Hirschmueller (2008), section 3.4, on the SGBM (or SGM-MI)
+// output: a
 // right disparity map for the left-right check (by default taken from the left map, a z-buffer in
 // which each right pixel keeps the nearest left pixel mapped onto it; `right_from_left = false`
 // computes it by a second SGBM pass on the swapped pair, as the paper does, at about twice the
@@ -19,8 +24,11 @@
 // side (second-lowest of the nearest valid disparities along 8 directions) and mismatches from
 // their neighbourhood (median of the same 8); a 3x3 median; and a per-pixel confidence.
 // Untextured pixels (the texture filter) carry no information and are never filled.
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
+
+#include "visnav/vision/sgm_mi.hpp"
 
 namespace visnav::vision {
 
@@ -45,6 +53,10 @@ struct StereoGeometry {
 /// equiangular lines (Shimizu and Okutomi, "Precise sub-pixel estimation on area-based
 /// matching", ICCV 2001, eq. (9): the fit that matches SAD's V-shaped cost).
 enum class Subpixel { kSgbm, kParabolaSsd, kEquiangularSad };
+
+/// The matcher: OpenCV's StereoSGBM (its Birchfield-Tomasi block cost, ours) or our SGM with the
+/// hierarchical mutual-information pixel cost (sgm_mi.hpp, the paper's).
+enum class DisparityCost { kSgbm, kMutualInformation };
 
 struct DisparityOptions {
   int max_disparity = 64;     ///< number of disparities searched (rounded up to a multiple of 16)
@@ -75,6 +87,12 @@ struct DisparityOptions {
   /// (each right pixel keeps the nearest left pixel mapped onto it, a z-buffer: the uniqueness
   /// constraint) instead of a second SGBM pass on the swapped pair (about half the time).
   bool right_from_left = true;
+  /// kMutualInformation: SgmMatcher with the options below (its max_disparity is the one above,
+  /// rounded up as for SGBM) replaces SGBM; the texture filter, the sub-pixel re-fit and dense
+  /// (with right_from_left) still apply, p1, p2, block_size, uniqueness, speckle and lr_max_diff
+  /// do not (SGM-MI has its own penalties and left-right check); not with wls_filter.
+  DisparityCost cost = DisparityCost::kSgbm;
+  SgmOptions mi;
   void validate() const;
 };
 
@@ -100,6 +118,7 @@ class StereoMatcher {
 
  private:
   cv::Ptr<cv::Algorithm> left_, right_, wls_;
+  std::unique_ptr<SgmMatcher> sgm_;  // cost == kMutualInformation
   // Dense mode: fills the holes of the left-right check and scores every disparity, in four
   // steps (see stereo.cpp).
   void densify();

@@ -394,6 +394,10 @@ SweepResult merge_sweeps(const std::vector<std::string>& dirs, bool* complete) {
       fail("{}: malformed JSON ({})", summary_path, e.what());
     }
     json sweep = summary.value("sweep", json::object());
+    // Each shard shares its own copy of the same work (its own map.yml): not what tells sweeps
+    // apart. The merged sweep keeps the first shard's.
+    if (!merged.sweep.is_null() && merged.sweep.contains("shared"))
+      sweep["shared"] = merged.sweep["shared"];
     if (merged.sweep.is_null()) {
       merged.sweep = sweep;
     } else {

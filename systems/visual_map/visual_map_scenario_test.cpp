@@ -113,27 +113,40 @@ TEST_F(VisualMapRun, ParksAtTheGoalNodeFromAKidnappedStartAndItsMapLoads) {
 
 // A sweep explores once and every start drives in that map (SystemInfo::share), as a user
 // builds the map once: the map is written into the sweep's folder and each run, and so each
-// failure's scenario, loads it. Control: with controller.explore.once_per_sweep=false each start
-// explores its own and nothing is shared. (A short route and 1 s runs: only the wiring counts.)
+// failure's scenario, loads it. Two shards explore alike (the scenario's seed) and merge into
+// one sweep. Control: with controller.explore.once_per_sweep=false each start explores its own
+// and nothing is shared. (A short route and 1 s runs: only the wiring counts.)
 TEST_F(VisualMapRun, ASweepExploresOnceAndEveryStartDrivesInThatMap) {
   SweepOptions o;
   o.starts = 2;
   o.jobs = 1;
+  o.shards = 2;
   o.overrides = {"run.video=false", "run.max_time=1",
                  "controller.explore.waypoints=[[-3, -3], [-1, -3]]", "controller.goal_node=1"};
-  o.shared_dir = file("shared");
-  const SweepResult r = run_sweep("visual-map", o);
-  const std::string map_file = file("shared") + "/map.yml";
-  ASSERT_TRUE(std::filesystem::exists(map_file));
-  EXPECT_GE(visnav::mapping::load_visual_map(map_file).nodes.size(), 2u);
-  EXPECT_EQ(r.sweep["shared"], nlohmann::json::array({"perception.map=" + map_file}));
-  ASSERT_EQ(r.runs.size(), 2u);
-  for (const auto& run : r.runs) {
-    const auto overrides = run["overrides"].get<std::vector<std::string>>();
+  auto text = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string{std::istreambuf_iterator<char>(in), {}};
+  };
+  for (int shard = 1; shard <= 2; ++shard) {
+    o.shard = shard;
+    o.shared_dir = file("shard" + std::to_string(shard));
+    const SweepResult r = run_sweep("visual-map", o);
+    const std::string map_file = o.shared_dir + "/map.yml";
+    ASSERT_TRUE(std::filesystem::exists(map_file));
+    EXPECT_GE(visnav::mapping::load_visual_map(map_file).nodes.size(), 2u);
+    EXPECT_EQ(r.sweep["shared"], nlohmann::json::array({"perception.map=" + map_file}));
+    ASSERT_EQ(r.runs.size(), 1u);
+    const auto overrides = r.runs[0]["overrides"].get<std::vector<std::string>>();
     EXPECT_NE(std::find(overrides.begin(), overrides.end(), "perception.map=" + map_file),
               overrides.end())
-        << run.dump();
+        << r.runs[0].dump();
+    write_sweep(o.shared_dir, r);
   }
+  EXPECT_EQ(text(file("shard1") + "/map.yml"), text(file("shard2") + "/map.yml"));
+  bool complete = false;
+  EXPECT_EQ(merge_sweeps({file("shard1"), file("shard2")}, &complete).runs.size(), 2u);
+  EXPECT_TRUE(complete);
+  o.shards = o.shard = 1;
   o.overrides.push_back("controller.explore.once_per_sweep=false");
   o.shared_dir = file("own");
   const SweepResult own = run_sweep("visual-map", o);

@@ -243,8 +243,10 @@ SweepResult run_sweep(const std::string& scenario, const SweepOptions& o) {
                                          o.domain->th0_deg, o.domain->th1_deg})
                           : json(nullptr)}};
   // Not part of what identifies the sweep: each shard writes its own copy (the same content).
-  if (const SystemInfo& system = find_system(scenario_base.system); system.share && !mine.empty()) {
-    const std::vector<std::string> shared = system.share(scenario_base, shared_folder(o, scenario));
+  const SystemInfo& system = find_system(scenario_base.system);
+  if (system.share && !mine.empty()) {
+    const std::vector<std::string> shared =
+        system.share(scenario_base, shared_folder(o, scenario));
     base.insert(base.end(), shared.begin(), shared.end());
     if (!shared.empty()) result.sweep["shared"] = shared;
   }

@@ -262,7 +262,7 @@ int sequence(const StereoArgs& a) {
     const mapping::StereoMappingStep& st =
         mapper.step(left, right, std::numeric_limits<double>::quiet_NaN(),
                     static_cast<std::int64_t>(k));
-    if (!started && !(st.settling || st.stale || st.degraded)) {
+    if (!started && !st.refused()) {
       require(st.ok, "{}: no ground plane in frame {}, the first mapped", a.sequence, k);
       started = true;
     }

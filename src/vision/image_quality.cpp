@@ -43,11 +43,10 @@ bool SharpnessGate::accept(const cv::Mat& image) {
   };
   if (accepted_.empty()) {
     // Settling: two frames in a row that agree are both sharp (a fault rarely hits two).
-    reference_ = previous_;
-    const bool ok = seen_ && agrees(previous_);
-    if (ok) accepted_.push_back(previous_);
+    reference_ = previous_.value_or(0.0);
+    const bool ok = previous_ && agrees(*previous_);
+    if (ok) accepted_.push_back(*previous_);
     previous_ = last_;
-    seen_ = true;
     if (!ok) return false;
     accepted_.push_back(last_);
     return true;

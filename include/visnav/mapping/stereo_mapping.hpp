@@ -80,6 +80,7 @@ struct StereoMappingStep {
   /// Held back because the sharpness gate has nothing to judge it against yet: the first pair,
   /// and any after it until two in a row agree (vision::SharpnessGate::settling).
   bool settling = false;
+  bool refused() const { return stale || degraded || settling; }
   /// The blurrier (lower) or noisier (higher) of the pair's two sharpness ratios against the
   /// recent pairs (vision::SharpnessGate; 1 before there is a reference or with the gate off).
   double sharpness_ratio = 1.0;

@@ -12,6 +12,7 @@
 // of the stereo-mapping faults sweep: occupied IoU 0.18 instead of 0.33). So it is held back:
 // the first frame that agrees with the one before it is the first accepted.
 #include <deque>
+#include <optional>
 #include <opencv2/core.hpp>
 
 namespace visnav::vision {
@@ -46,8 +47,8 @@ class SharpnessGate {
  private:
   SharpnessGateOptions options_;
   std::deque<double> accepted_;
-  double last_ = 0.0, reference_ = 0.0, previous_ = 0.0;
-  bool seen_ = false;  ///< a frame has been seen (previous_ holds it while settling)
+  double last_ = 0.0, reference_ = 0.0;
+  std::optional<double> previous_;  ///< while settling: the frame before this one, if any
   int refused_in_row_ = 0, refused_total_ = 0;
 };
 

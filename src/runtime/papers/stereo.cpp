@@ -15,14 +15,16 @@ Paper stereo_paper() {
   p.doc = "docs/stereo-navigation.md";
   p.configs = {
       {"paper",
-       {"perception.object_histogram=hue", "perception.ground=xz", "perception.column_check=false"},
-       "the paper's choices where we have them: the object found by its hue histogram (section "
-       "4.3), the local map by projecting the cloud onto the camera's XZ plane (section 3.1; "
-       "here at the known mount's height and pitch), no filter of ours on the cloud; disparity "
-       "and odometry are ours in both (see the deviations)"},
+       {"perception.object_histogram=hue", "perception.ground=xz", "perception.column_check=false",
+        "perception.disparity_cost=mi"},
+       "the paper's choices where we have them: disparity by SGM with mutual information "
+       "(section 3.1, Hirschmueller), the object found by its hue histogram (section 4.3), the "
+       "local map by projecting the cloud onto the camera's XZ plane (section 3.1; here at the "
+       "known mount's height and pitch), no filter of ours on the cloud; the odometry is ours in "
+       "both (see the deviations)"},
       {"ours",
        {},
-       "ours: a hue-saturation histogram, the cloud projected onto the ground plane fitted by "
+       "ours: OpenCV's SGBM, a hue-saturation histogram, the cloud projected onto the ground plane fitted by "
        "RANSAC in each frame, obstacle pixels checked against their image column"}};
   p.columns = {
       {"object error (m)", "/object_position_error_m"}, {"collisions", "/collisions"},
@@ -77,13 +79,14 @@ Paper stereo_paper() {
        "no numbers, no drift figure).",
        {map, drift},
        // stereo-mapping has no object to find: the paper's mapping choices only.
-       {{"paper", {"perception.ground=xz", "perception.column_check=false"}}}}};
+       {{"paper",
+         {"perception.ground=xz", "perception.column_check=false", "perception.disparity_cost=mi"}}}}};
   p.deviations = {
-      "Disparity: the paper uses SGM with mutual information (Hirschmueller); both "
-      "configurations use OpenCV's semi-global block matching (SGBM, a Birchfield-Tomasi cost) "
-      "with a left-right check and our texture filter (docs/stereo-navigation.md, 'Differences "
-      "from the paper'). MI matters for radiometric differences between the two cameras, which "
-      "the simulator does not have. Not compared.",
+      "Disparity: the paper's SGM with mutual information (Hirschmueller 2008) is our own code "
+      "(vision/sgm_mi.hpp: 8 paths, hierarchical MI, left-right check); ours is OpenCV's "
+      "semi-global block matching (SGBM, a Birchfield-Tomasi cost). Both keep our texture "
+      "filter. MI matters for radiometric differences between the two cameras, which the "
+      "simulator does not have (both cameras share one exposure), and costs 4-5x SGBM's time.",
       "Visual odometry: the paper estimates motion from two trifocal tensors filtered by an "
       "iterated sigma-point Kalman filter (ISPKF); both configurations use our stereo odometry "
       "(bucketed FAST + ORB, circular matching, P3P-RANSAC, Gauss-Newton on the stereo "

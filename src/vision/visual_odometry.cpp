@@ -68,6 +68,8 @@ void VisualOdometryOptions::validate() const {
           max_reference_gap);
   require(seed_inlier_fraction >= 0.0 && seed_inlier_fraction <= 1.0,
           "visual odometry: seed inlier fraction must be in 0..1, got {}", seed_inlier_fraction);
+  require(ispkf_prior_sigma_m > 0.0 && ispkf_prior_sigma_rad > 0.0 && ispkf_iterations >= 1,
+          "visual odometry: ISPKF prior sigmas must be > 0 and iterations >= 1");
 }
 
 double planar_pose_nees(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth,
@@ -310,6 +312,7 @@ struct StereoVisualOdometry::Matches {
   std::vector<Eigen::Vector3d> pts;  // previous left frame
   std::vector<cv::Point3f> pts_cv;   // the same, for OpenCV
   std::vector<cv::Point2f> ol, orr;  // current left and right pixels
+  std::vector<cv::Point2f> pl, pr;   // previous left and right pixels (the trifocal transfer's)
 };
 
 const VisualOdometryStep& StereoVisualOdometry::process(const cv::Mat& left, const cv::Mat& right,
@@ -425,6 +428,8 @@ StereoVisualOdometry::Matches StereoVisualOdometry::match_previous(
                           static_cast<float>(p.z()));
     m.ol.push_back(curr_.left[static_cast<std::size_t>(j)]);
     m.orr.push_back(curr_.right[static_cast<std::size_t>(j)]);
+    m.pl.push_back(prev_.left[static_cast<std::size_t>(i)]);
+    m.pr.push_back(prev_.right[static_cast<std::size_t>(i)]);
   }
   options_.outliers.apply(m.ol, m.orr);
   return m;
@@ -446,6 +451,7 @@ void StereoVisualOdometry::stereo_inliers(const Matches& m, const Eigen::Isometr
 }
 
 bool StereoVisualOdometry::estimate_motion(const Matches& m, Eigen::Isometry3d& curr_T_prev) {
+  if (options_.estimator == MotionEstimator::kTrifocalIspkf) return trifocal_motion(m, curr_T_prev);
   Eigen::Isometry3d T = curr_T_prev;
   std::vector<int> inl;
   return initial_pose(m, T, inl) && refine_motion(m, T, inl, curr_T_prev);
@@ -522,6 +528,36 @@ bool StereoVisualOdometry::refine_motion(const Matches& m, Eigen::Isometry3d& T,
   const double factor = options_.residual_sigma ? std::max(1.0, chi2 / (3.0 * n - 6.0)) : 1.0;
   step_.covariance = factor * es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() *
                      es.eigenvectors().transpose();
+  return true;
+}
+
+bool StereoVisualOdometry::trifocal_motion(const Matches& m, Eigen::Isometry3d& curr_T_prev) {
+  TrifocalIspkfOptions o;
+  o.geometry = options_.geometry;
+  o.pixel_sigma_px = options_.pixel_sigma_px;
+  o.prior_sigma_m = options_.ispkf_prior_sigma_m;
+  o.prior_sigma_rad = options_.ispkf_prior_sigma_rad;
+  o.iterations = options_.ispkf_iterations;
+  o.ransac_iterations = options_.ransac_iterations;
+  o.ransac_threshold_px = options_.ransac_threshold_px;
+  o.min_inliers = options_.min_inliers;
+  o.seed = static_cast<std::uint64_t>(frames_);  // deterministic runs
+  const StereoTracks tracks{m.pl, m.pr, m.ol, m.orr};
+  const TrifocalIspkfResult r = ransac_ispkf_motion(tracks, curr_T_prev.inverse(), o);
+  if (!r.ok) return false;
+  // The same rank / condition check as the reprojection path, on the measurements' information
+  // (the prior would hide an unobserved direction).
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> es(r.information);
+  const double lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(5);
+  step_.condition = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+  if (!(lmin > 0.0 && step_.condition <= options_.max_condition)) return false;
+  const int n = static_cast<int>(r.inliers.size());
+  curr_T_prev = r.prev_T_curr.inverse();
+  step_.inliers = n;
+  step_.rms_px = r.rms_px;
+  // The variance factor, as in refine_motion, over 4 measurements per feature.
+  const double factor = options_.residual_sigma ? std::max(1.0, r.chi2 / (4.0 * n - 6.0)) : 1.0;
+  step_.covariance = factor * r.covariance;
   return true;
 }
 

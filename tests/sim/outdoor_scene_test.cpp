@@ -15,6 +15,7 @@
 #include <filesystem>
 
 #include "visnav/camera/calibration.hpp"
+#include "visnav/core/stage_clock.hpp"
 #include "visnav/core/stats.hpp"
 #include "visnav/mapping/ground_plane.hpp"
 #include "visnav/mapping/occupancy_grid.hpp"
@@ -171,6 +172,7 @@ TEST(OutdoorScene, LocalGridMatchesGroundTruthOnSlopedGround) {
 struct DriftResult {
   double length = 0.0, final_error = 0.0, max_error = 0.0, yaw_error_deg = 0.0;
   int failed_steps = 0;
+  double cpu_ms_per_frame = 0.0;  ///< of process(), thread CPU time
 };
 
 // Runs stereo VO over a rendered drive along the scene's corridor and compares with the truth.
@@ -193,7 +195,9 @@ StereoSequenceOptions vo_sequence_options(int frames) {
   return q;
 }
 
-DriftResult run_vo_sequence(int frames, double step_m) {
+// Each option set runs on the same rendered images; process() is timed in thread CPU time.
+std::vector<DriftResult> run_vo_variants(int frames, double step_m,
+                                         const std::vector<vision::VisualOdometryOptions>& variants) {
   const OutdoorScene scene = vo_scene(OutdoorSceneOptions{}.seed);
   StereoSequenceOptions q = vo_sequence_options(frames);
   q.step_m = step_m;
@@ -202,34 +206,46 @@ DriftResult run_vo_sequence(int frames, double step_m) {
   ro.noise_sigma = q.noise_sigma;
   Renderer renderer(camera::PinholeCamera(seq.intrinsics), ro);
   Rng rng(q.seed);
-  vision::VisualOdometryOptions vo;
-  vo.geometry = {seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx, seq.intrinsics.cy};
-  vision::StereoVisualOdometry odo(vo);
+  std::vector<vision::StereoVisualOdometry> odos;
+  for (vision::VisualOdometryOptions vo : variants) {
+    vo.geometry = {seq.intrinsics.fx, seq.baseline_m, seq.intrinsics.cx, seq.intrinsics.cy};
+    odos.emplace_back(vo);
+  }
   cv::Mat left, right;
-  DriftResult r;
-  r.length = seq.length_m;
+  std::vector<DriftResult> out(variants.size());
   for (std::size_t k = 0; k < seq.world_T_left.size(); ++k) {
     render_stereo_pair(renderer, scene.world, seq.world_T_left[k], seq.baseline_m, left, right,
                        nullptr, &rng);
-    const auto& st = odo.process(left, right);
-    if (k > 0 && !st.ok) ++r.failed_steps;
-    if (std::getenv("VISNAV_DEBUG_VO") && (k % 20 == 0 || !st.ok))
-      std::printf("  frame %zu: features %d matches %d inliers %d rms %.3f ok %d\n", k, st.features,
-                  st.matches, st.inliers, st.rms_px, st.ok);
-    const Eigen::Isometry3d est = seq.world_T_left[0] * odo.pose();
-    const double e = (est.translation() - seq.world_T_left[k].translation()).norm();
-    r.max_error = std::max(r.max_error, e);
-    if (k + 1 == seq.world_T_left.size()) {
-      r.final_error = e;
-      const Eigen::Matrix3d dR = est.rotation().transpose() * seq.world_T_left[k].rotation();
-      r.yaw_error_deg = Eigen::AngleAxisd(dR).angle() * 180.0 / M_PI;
+    for (std::size_t v = 0; v < odos.size(); ++v) {
+      DriftResult& r = out[v];
+      r.length = seq.length_m;
+      const double t0 = core::thread_cpu_ms();
+      const auto& st = odos[v].process(left, right);
+      r.cpu_ms_per_frame += (core::thread_cpu_ms() - t0) / static_cast<double>(frames);
+      if (k > 0 && !st.ok) ++r.failed_steps;
+      if (std::getenv("VISNAV_DEBUG_VO") && (k % 20 == 0 || !st.ok))
+        std::printf("  [%zu] frame %zu: features %d matches %d inliers %d rms %.3f ok %d\n", v, k,
+                    st.features, st.matches, st.inliers, st.rms_px, st.ok);
+      const Eigen::Isometry3d est = seq.world_T_left[0] * odos[v].pose();
+      const double e = (est.translation() - seq.world_T_left[k].translation()).norm();
+      r.max_error = std::max(r.max_error, e);
+      if (k + 1 == seq.world_T_left.size()) {
+        r.final_error = e;
+        const Eigen::Matrix3d dR = est.rotation().transpose() * seq.world_T_left[k].rotation();
+        r.yaw_error_deg = Eigen::AngleAxisd(dR).angle() * 180.0 / M_PI;
+      }
     }
   }
-  std::printf("VO over %.1f m (%d frames): final error %.3f m (%.2f %%), max %.3f m, rotation "
-              "error %.2f deg, %d failed steps\n",
-              r.length, frames, r.final_error, 100 * r.final_error / r.length, r.max_error,
-              r.yaw_error_deg, r.failed_steps);
-  return r;
+  for (const DriftResult& r : out)
+    std::printf("VO over %.1f m (%d frames): final error %.3f m (%.2f %%), max %.3f m, rotation "
+                "error %.2f deg, %d failed steps, %.1f ms CPU per frame\n",
+                r.length, frames, r.final_error, 100 * r.final_error / r.length, r.max_error,
+                r.yaw_error_deg, r.failed_steps, r.cpu_ms_per_frame);
+  return out;
+}
+
+DriftResult run_vo_sequence(int frames, double step_m) {
+  return run_vo_variants(frames, step_m, {vision::VisualOdometryOptions{}}).front();
 }
 
 TEST(OutdoorScene, StereoOdometryDriftOn50mSequence) {
@@ -318,6 +334,42 @@ TEST(OutdoorScene, StereoOdometryRejectsIllConditionedSteps) {
   const auto n = vo_nees(1, 3, {vo, vision::VisualOdometryOptions{}});
   EXPECT_EQ(n[0].failed, n[0].steps);
   EXPECT_EQ(n[1].failed, 0);  // control
+}
+
+// The paper's estimator (trifocal transfer, ISPKF, RANSAC on three features) beside ours on the
+// same rendered drive; docs/stereo-navigation.md, "Trifocal tensors and the ISPKF".
+TEST(OutdoorScene, TrifocalIspkfOdometryBesideReprojection) {
+  vision::VisualOdometryOptions tri;
+  tri.estimator = vision::MotionEstimator::kTrifocalIspkf;
+  const auto d = run_vo_variants(61, 0.25, {vision::VisualOdometryOptions{}, tri});
+  std::printf("drift over %.1f m: reprojection %.2f %% (%.1f ms/frame), trifocal ISPKF %.2f %% "
+              "(%.1f ms/frame)\n",
+              d[0].length, 100 * d[0].final_error / d[0].length, d[0].cpu_ms_per_frame,
+              100 * d[1].final_error / d[1].length, d[1].cpu_ms_per_frame);
+  EXPECT_GT(d[1].length, 14.0);
+  EXPECT_EQ(d[1].failed_steps, 0);
+  EXPECT_LE(d[1].final_error, 0.03 * d[1].length);
+  EXPECT_LE(d[1].max_error, 0.03 * d[1].length);
+  EXPECT_LT(d[1].yaw_error_deg, 2.0);
+  // Its covariance on the NEES runs of StereoOdometryCovarianceIsConsistent (fewer of them).
+  const int runs = 8;
+  const auto n = vo_nees(runs, 6, {tri});
+  std::printf("trifocal ISPKF NEES (3 dof, %d runs of 5 steps): mean %.2f, 95 %% interval "
+              "[%.2f, %.2f], %d failed\n",
+              runs, n[0].mean, n[0].lo, n[0].hi, n[0].failed);
+  EXPECT_EQ(n[0].failed, 0);
+  EXPECT_GT(n[0].mean, 0.3 * n[0].lo);  // loose: 8 runs, and the pixel noise was tuned for ours
+  EXPECT_LT(n[0].mean, 3.0 * n[0].hi);
+}
+
+// The measurement of docs/stereo-navigation.md's table: both estimators on the 50 m drive of
+// StereoOdometryDriftOn50mSequence (about a minute; run with --gtest_also_run_disabled_tests).
+TEST(OutdoorScene, DISABLED_TrifocalIspkfOdometryOn50mSequence) {
+  vision::VisualOdometryOptions tri;
+  tri.estimator = vision::MotionEstimator::kTrifocalIspkf;
+  const auto d = run_vo_variants(201, 0.25, {vision::VisualOdometryOptions{}, tri});
+  EXPECT_EQ(d[1].failed_steps, 0);
+  EXPECT_LE(d[1].final_error, 0.03 * d[1].length);
 }
 
 }  // namespace

@@ -2,12 +2,17 @@
 // Stereo visual odometry for "Stereo-Based Visual Navigation of Mobile Robots in Unknown
 // Environments" (section 3.2). As in the paper: corner features with bucketing (Fig. 4: the image
 // is cut into rectangles that each keep at most a fixed number of features), matched circularly
-// across left/right and previous/current, with RANSAC outlier rejection. The paper then filters
-// the motion through two trifocal tensors with an iterated sigma-point Kalman filter; we instead
-// minimise the stereo reprojection error of the previous frame's triangulated points in the
-// current left and right images by Gauss-Newton (the libviso2 formulation), seeded by P3P-RANSAC,
-// and take the pose covariance from the normal equations, each residual weighted by its
-// covariance (current pixel noise plus the previous frame's triangulation noise).
+// across left/right and previous/current, with RANSAC outlier rejection. Two motion estimators
+// share that front end, the prediction and the accumulation (VisualOdometryOptions::estimator):
+// - kReprojection (ours, the default): the stereo reprojection error of the previous frame's
+//   triangulated points in the current left and right images minimised by Gauss-Newton (the
+//   libviso2 formulation), seeded by the constant-velocity prediction or P3P-RANSAC, the pose
+//   covariance from the normal equations, each residual weighted by its covariance (current pixel
+//   noise plus the previous frame's triangulation noise);
+// - kTrifocalIspkf (the paper's, after Kitt et al. 2010; trifocal.hpp): the previous matches
+//   transferred into the current images by the two trifocal tensors T_L and T_R of eqs. (2)-(3),
+//   the motion estimated from them by an iterated sigma-point Kalman filter with the
+//   constant-velocity prediction as prior, RANSAC on samples of three features.
 #include <Eigen/Geometry>
 #include <limits>
 #include <opencv2/core.hpp>
@@ -16,10 +21,14 @@
 
 #include "visnav/vision/outliers.hpp"
 #include "visnav/vision/stereo.hpp"
+#include "visnav/vision/trifocal.hpp"
 
 namespace visnav::vision {
 
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+/// How the motion is estimated from the circular matches (see the top of this file).
+enum class MotionEstimator { kReprojection, kTrifocalIspkf };
 
 struct VisualOdometryOptions {
   StereoGeometry geometry;  ///< rectified rig (focal, baseline, principal point)
@@ -62,6 +71,14 @@ struct VisualOdometryOptions {
   /// Injected wrong temporal matches (faults.outlier_match_fraction): a previous point paired
   /// with another match's current left and right pixels.
   MatchOutliers outliers;
+  MotionEstimator estimator = MotionEstimator::kReprojection;
+  /// kTrifocalIspkf: the prior's standard deviation per axis of translation and rotation around
+  /// the constant-velocity prediction, and the filter's iterations (TrifocalIspkfOptions). The
+  /// pixel noise, RANSAC iterations and threshold, min_inliers, max_condition and residual_sigma
+  /// above apply to it too; seed_inlier_fraction and gauss_newton_iterations do not.
+  double ispkf_prior_sigma_m = 0.1;
+  double ispkf_prior_sigma_rad = 0.05;
+  int ispkf_iterations = 8;
   void validate() const;
 };
 
@@ -74,7 +91,7 @@ struct VisualOdometryStep {
   int features = 0;  ///< stereo-matched features in the current frame
   int matches = 0;   ///< circular matches with the previous frame
   int inliers = 0;
-  double rms_px = 0.0;     ///< reprojection RMS of the inliers after Gauss-Newton
+  double rms_px = 0.0;  ///< reprojection (or transfer) RMS of the inliers after the estimate
   bool seeded = false;     ///< Gauss-Newton started from the constant-velocity prediction
   double condition = 0.0;  ///< condition number of the information matrix (0: not computed)
   /// The frame was refused: its stamp is not newer than the last frame's (a stale frame
@@ -124,6 +141,8 @@ class StereoVisualOdometry {
   /// Gauss-Newton from T on the inliers, the condition check and the covariance.
   bool refine_motion(const Matches& m, Eigen::Isometry3d& T, std::vector<int>& inl,
                      Eigen::Isometry3d& curr_T_prev);
+  /// kTrifocalIspkf: RANSAC-ISPKF on the trifocal transfer from the prediction curr_T_prev.
+  bool trifocal_motion(const Matches& m, Eigen::Isometry3d& curr_T_prev);
   /// The step's motion (ref_T_curr if ok, else the prediction) into the pose and covariance.
   void accumulate(bool ok, const Eigen::Isometry3d& curr_T_ref);
   /// ref_T_curr predicted at constant velocity over the frames (or the time) since the reference.

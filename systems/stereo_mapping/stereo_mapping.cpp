@@ -180,7 +180,14 @@ const ConfigTable<StereoMappingConfig>& stereo_perception_keys() {
                   {"mi", vision::DisparityCost::kMutualInformation}},
                  "disparity matcher: OpenCV's SGBM with its Birchfield-Tomasi block cost (ours) or "
                  "our SGM with the hierarchical mutual-information pixel cost (the paper's, "
-                 "Hirschmueller 2008; vision/sgm_mi.hpp)");
+                 "Hirschmueller 2008; vision/sgm_mi.hpp)")
+          .named("odometry",
+                 [](C& c) -> vision::MotionEstimator& { return c.mapping.odometry.estimator; },
+                 {{"reprojection", vision::MotionEstimator::kReprojection},
+                  {"trifocal", vision::MotionEstimator::kTrifocalIspkf}},
+                 "visual odometry's motion estimate: Gauss-Newton on the stereo reprojection "
+                 "error (ours) or the trifocal-tensor transfer with an iterated sigma-point "
+                 "Kalman filter and RANSAC (the paper's, Kitt 2010; vision/trifocal.hpp)");
   return t;
 }
 

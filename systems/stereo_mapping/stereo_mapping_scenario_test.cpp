@@ -88,6 +88,17 @@ TEST(StereoMappingScenario, BadSectionsFailBeforeAnyRun) {
     EXPECT_NE(std::string(e.what()).find("disparity_cost"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("mi"), std::string::npos) << e.what();
   }
+  // The odometry: ours by default, the paper's trifocal ISPKF on request, nothing else.
+  EXPECT_EQ(parse({}).mapping.odometry.estimator, visnav::vision::MotionEstimator::kReprojection);
+  EXPECT_EQ(parse({"perception.odometry=trifocal"}).mapping.odometry.estimator,
+            visnav::vision::MotionEstimator::kTrifocalIspkf);
+  try {
+    parse({"perception.odometry=p3p"});
+    ADD_FAILURE() << "odometry=p3p accepted";
+  } catch (const visnav::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("odometry"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("trifocal"), std::string::npos) << e.what();
+  }
   // The corridor route follows the scene's centre line from the start.
   const StereoMappingConfig c = parse({"controller.length_m=10"});
   ASSERT_EQ(c.waypoints.size(), 11u);

@@ -27,8 +27,7 @@ Eigen::Vector3d null_vector(const Eigen::Matrix3d& A) {
 // m_k = x1^i l'_j T_i^{jk}: the bilinear core of the transfer (homogeneous x3).
 Eigen::Vector3d contract(const TrifocalTensor& T, const Eigen::Vector3d& x1,
                          const Eigen::Vector3d& l) {
-  return x1(0) * T[0].transpose() * l + x1(1) * T[1].transpose() * l +
-         x1(2) * T[2].transpose() * l;
+  return x1(0) * T[0].transpose() * l + x1(1) * T[1].transpose() * l + x1(2) * T[2].transpose() * l;
 }
 
 // The transfer without throwing: false when l' or x3 is undefined.
@@ -66,7 +65,6 @@ Eigen::Matrix3d intrinsics(const StereoGeometry& g) {
   K << g.focal_px, 0.0, g.cu, 0.0, g.focal_px, g.cv, 0.0, 0.0, 1.0;
   return K;
 }
-
 
 // State (t, r) <-> prev_T_curr = [exp(r) | t].
 Vector6d to_state(const Eigen::Isometry3d& T) {
@@ -106,8 +104,7 @@ Matrix6d state_to_right_perturbation(const Vector6d& x) {
 // 16.1 step (i): for a rectified pair the mean row is the optimal correction under equal noise),
 // transferred by T_L and T_R. *A: d (transfers) / d (previous u_l, v_l, u_r, v_r).
 bool predict_feature(const StereoTracks& t, std::size_t i, const StereoTensors& T,
-                     const Eigen::Matrix3d& F21, Eigen::Vector4d& h,
-                     Eigen::Matrix4d* A = nullptr) {
+                     const Eigen::Matrix3d& F21, Eigen::Vector4d& h, Eigen::Matrix4d* A = nullptr) {
   const double row = 0.5 * (t.prev_left[i].y + t.prev_right[i].y);
   const Eigen::Vector2d x1(t.prev_left[i].x, row), x2(t.prev_right[i].x, row);
   PointTransfer pl, pr;
@@ -144,7 +141,7 @@ TrifocalTensor trifocal_tensor(const CameraMatrix& P1, const CameraMatrix& P2,
     Matrix4d M;
     int r = 0;
     for (int k = 0; k < 3; ++k)
-      if (k != i) M.row(r++) = P1.row(k);  // ~a^i: P1 without row i
+      if (k != i) M.row(r++) = P1.row(k);     // ~a^i: P1 without row i
     const double sign = i == 1 ? -1.0 : 1.0;  // (-1)^(i+1) with i from 1
     for (int q = 0; q < 3; ++q)
       for (int s = 0; s < 3; ++s) {
@@ -202,7 +199,8 @@ StereoTensors stereo_trifocal_tensors(const StereoGeometry& g,
 
 Eigen::Matrix3d stereo_fundamental(const StereoGeometry& g) {
   const Eigen::Matrix3d Ki = intrinsics(g).inverse();
-  const Eigen::Matrix3d F = Ki.transpose() * geometry::skew(Eigen::Vector3d(-g.baseline_m, 0, 0)) * Ki;
+  const Eigen::Matrix3d F =
+      Ki.transpose() * geometry::skew(Eigen::Vector3d(-g.baseline_m, 0, 0)) * Ki;
   return F / F.norm();
 }
 
@@ -273,9 +271,11 @@ TrifocalIspkfResult ispkf_motion(const StereoTracks& tracks, const Eigen::Isomet
     std::array<Vector6d, kSigma> chi;
     for (int j = 0; j < kSigma; ++j) {
       chi[static_cast<std::size_t>(j)] = x + (j < kDim ? spread : -spread) * L.col(j % kDim);
-      const StereoTensors T = stereo_trifocal_tensors(o.geometry, from_state(chi[static_cast<std::size_t>(j)]));
+      const StereoTensors T =
+          stereo_trifocal_tensors(o.geometry, from_state(chi[static_cast<std::size_t>(j)]));
       for (std::size_t f = 0; f < n; ++f)
-        if (valid[f] && !predict_feature(tracks, idx[f], T, F21, Z[f * kSigma + static_cast<std::size_t>(j)]))
+        if (valid[f] &&
+            !predict_feature(tracks, idx[f], T, F21, Z[f * kSigma + static_cast<std::size_t>(j)]))
           valid[f] = 0;
     }
     // Statistical linearisation per feature, H_f = P_zx S^-1, and the previous pixels' noise
@@ -298,8 +298,7 @@ TrifocalIspkfResult ispkf_motion(const StereoTracks& tracks, const Eigen::Isomet
                (chi[static_cast<std::size_t>(j)] - x).transpose();
       Pzx /= kSigma;
       const Eigen::Matrix<double, 4, 6> H = Pzx * Sinv;
-      const Eigen::Matrix4d W =
-          (s2 * (Eigen::Matrix4d::Identity() + A * A.transpose())).inverse();
+      const Eigen::Matrix4d W = (s2 * (Eigen::Matrix4d::Identity() + A * A.transpose())).inverse();
       // The Gauss-Newton form of the update (Sibley 2006, eq. of the iterated measurement
       // update): innovation z - z_hat(x_i) - H (x0 - x_i).
       const Eigen::Vector4d nu = observed(tracks, idx[f]) - zm - H * (x0 - x);

@@ -353,10 +353,10 @@ TEST(OutdoorScene, TrifocalIspkfOdometryBesideReprojection) {
   EXPECT_LT(d[1].yaw_error_deg, 2.0);
   // Its covariance on the NEES runs of StereoOdometryCovarianceIsConsistent (fewer of them).
   const int runs = 8;
-  const auto n = vo_nees(runs, 6, {tri});
-  std::printf("trifocal ISPKF NEES (3 dof, %d runs of 5 steps): mean %.2f, 95 %% interval "
-              "[%.2f, %.2f], %d failed\n",
-              runs, n[0].mean, n[0].lo, n[0].hi, n[0].failed);
+  const auto n = vo_nees(runs, 6, {tri, vision::VisualOdometryOptions{}});
+  std::printf("NEES (3 dof, %d runs of 5 steps): trifocal ISPKF %.2f, reprojection %.2f; 95 %% "
+              "interval [%.2f, %.2f]; %d trifocal steps failed\n",
+              runs, n[0].mean, n[1].mean, n[0].lo, n[0].hi, n[0].failed);
   EXPECT_EQ(n[0].failed, 0);
   EXPECT_GT(n[0].mean, 0.3 * n[0].lo);  // loose: 8 runs, and the pixel noise was tuned for ours
   EXPECT_LT(n[0].mean, 3.0 * n[0].hi);

@@ -114,7 +114,8 @@ TEST(Trifocal, TransferIsTheTriangulatedPointReprojectedAndItsJacobianIsExact) {
     const double Z = g.depth(xl.x() - xr.x());
     const Eigen::Vector3d Y(Z * (xl.x() - g.cu) / g.focal_px, Z * (row - g.cv) / g.focal_px, Z);
     const Eigen::Vector3d p = motion.inverse() * Y;
-    const Eigen::Vector2d want_l(g.focal_px * p.x() / p.z() + g.cu, g.focal_px * p.y() / p.z() + g.cv);
+    const Eigen::Vector2d want_l(g.focal_px * p.x() / p.z() + g.cu,
+                                 g.focal_px * p.y() / p.z() + g.cv);
     const Eigen::Vector2d want_r(g.focal_px * (p.x() - g.baseline_m) / p.z() + g.cu, want_l.y());
     worst = std::max(worst, (transfer_point(T.left, F21, xl, xr).x3 - want_l).norm());
     worst = std::max(worst, (transfer_point(T.right, F21, xl, xr).x3 - want_r).norm());
@@ -138,10 +139,8 @@ TEST(Trifocal, TransferIsTheTriangulatedPointReprojectedAndItsJacobianIsExact) {
   for (int c = 0; c < 4; ++c) {
     Eigen::Vector4d d = Eigen::Vector4d::Zero();
     d(c) = h;
-    const Eigen::Vector2d plus =
-        transfer_point(G, F, x1 + d.head<2>(), x2 + d.tail<2>()).x3;
-    const Eigen::Vector2d minus =
-        transfer_point(G, F, x1 - d.head<2>(), x2 - d.tail<2>()).x3;
+    const Eigen::Vector2d plus = transfer_point(G, F, x1 + d.head<2>(), x2 + d.tail<2>()).x3;
+    const Eigen::Vector2d minus = transfer_point(G, F, x1 - d.head<2>(), x2 - d.tail<2>()).x3;
     numeric.col(c) = (plus - minus) / (2 * h);
   }
   EXPECT_GT(t.jacobian.norm(), 0.1);  // not trivially zero
@@ -228,13 +227,14 @@ TEST(TrifocalIspkf, RecoversAKnownMotionFromNoisyTracks) {
   ASSERT_TRUE(r.ok);
   const Vector6d e = motion_error(r.prev_T_curr, s.truth);
   const Vector6d sd = r.covariance.diagonal().cwiseSqrt();
-  std::printf("ISPKF: error t %.4f m r %.5f rad; sigma t %.4f m r %.5f rad; %d iterations, "
-              "rms %.3f px, chi2 %.1f\n",
-              e.head<3>().norm(), e.tail<3>().norm(), sd.head<3>().norm(), sd.tail<3>().norm(),
-              r.iterations, r.rms_px, r.chi2);
+  std::printf(
+      "ISPKF: error t %.4f m r %.5f rad; sigma t %.4f m r %.5f rad; %d iterations, "
+      "rms %.3f px, chi2 %.1f\n",
+      e.head<3>().norm(), e.tail<3>().norm(), sd.head<3>().norm(), sd.tail<3>().norm(),
+      r.iterations, r.rms_px, r.chi2);
   EXPECT_LT(e.head<3>().norm(), 0.02);
   EXPECT_LT(e.tail<3>().norm(), 2e-3);
-  EXPECT_LT(sd.head<3>().norm(), 0.03);  // the measurements, not the 0.1 m prior, dominate
+  EXPECT_LT(sd.head<3>().norm(), 0.03);   // the measurements, not the 0.1 m prior, dominate
   EXPECT_LT(r.iterations, o.iterations);  // it converged
   // The residuals carry the previous pixels' noise too (through the transfer): whitened by
   // that covariance they average one per measurement.
@@ -299,9 +299,9 @@ TEST(TrifocalIspkf, BadInputsThrow) {
   EXPECT_THROW(ransac_ispkf_motion(s.tracks, s.truth, o), Error);
   // A point on the epipole of view 2 has no perpendicular line.
   const StereoTensors T = stereo_trifocal_tensors(options(0.5).geometry, s.truth);
-  EXPECT_THROW(transfer_point(T.left, Eigen::Matrix3d::Zero(), Eigen::Vector2d(1, 1),
-                              Eigen::Vector2d(1, 1)),
-               Error);
+  EXPECT_THROW(
+      transfer_point(T.left, Eigen::Matrix3d::Zero(), Eigen::Vector2d(1, 1), Eigen::Vector2d(1, 1)),
+      Error);
 }
 
 }  // namespace

@@ -83,8 +83,8 @@ struct TrifocalIspkfOptions {
   /// information (a few mm), narrow enough to keep the sigma points in front of the cameras.
   double prior_sigma_m = 0.1;
   double prior_sigma_rad = 0.05;
-  int iterations = 8;            ///< ISPKF re-linearisations (stops early on convergence)
-  int ransac_iterations = 150;   ///< minimal samples of three features (Kitt 2010)
+  int iterations = 8;                ///< ISPKF re-linearisations (stops early on convergence)
+  int ransac_iterations = 150;       ///< minimal samples of three features (Kitt 2010)
   double ransac_threshold_px = 2.0;  ///< inlier: left and right transfer errors within this
   int min_inliers = 12;
   std::uint64_t seed = 0;  ///< of RANSAC's samples

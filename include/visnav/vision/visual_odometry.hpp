@@ -91,7 +91,7 @@ struct VisualOdometryStep {
   int features = 0;  ///< stereo-matched features in the current frame
   int matches = 0;   ///< circular matches with the previous frame
   int inliers = 0;
-  double rms_px = 0.0;  ///< reprojection (or transfer) RMS of the inliers after the estimate
+  double rms_px = 0.0;     ///< reprojection (or transfer) RMS of the inliers after the estimate
   bool seeded = false;     ///< Gauss-Newton started from the constant-velocity prediction
   double condition = 0.0;  ///< condition number of the information matrix (0: not computed)
   /// The frame was refused: its stamp is not newer than the last frame's (a stale frame

@@ -87,7 +87,9 @@ Paper stereo_paper() {
       "Visual odometry: the paper estimates motion from two trifocal tensors filtered by an "
       "iterated sigma-point Kalman filter (ISPKF); both configurations use our stereo odometry "
       "(bucketed FAST + ORB, circular matching, P3P-RANSAC, Gauss-Newton on the stereo "
-      "reprojection error). Not compared.",
+      "reprojection error). The paper's estimator is built (perception.odometry: trifocal) but "
+      "is in neither configuration; one drive with each is measured in docs/stereo-navigation.md, "
+      "'Trifocal tensors and the ISPKF'.",
       "The paper's XZ projection assumes the camera's XZ plane is the ground; ours projects onto "
       "the ground plane fitted in each frame. The paper configuration levels the XZ plane by "
       "the known mount (0.6 m, pitched 7 deg down), so on flat ground the two agree; on our "

@@ -248,6 +248,60 @@ TEST(TrifocalIspkf, RecoversAKnownMotionFromNoisyTracks) {
   EXPECT_GT(motion_error(draw_prior(s.truth, options(0.5), rng), s.truth).head<3>().norm(), 0.02);
 }
 
+// The measurement information the filter reports (its sigma-point linearisation, mapped to the
+// right-perturbation convention) against J^T R^-1 J from central differences: J of the
+// transfers in the motion, and R from the transfers' numeric sensitivity to the previous pixels.
+TEST(TrifocalIspkf, SigmaPointLinearisationMatchesNumericJacobian) {
+  const TrifocalIspkfOptions o = options(0.5);
+  std::mt19937 rng(4);
+  const Synthetic s = make_tracks(o.geometry, drive(0.25, 0.3), 40, 0.5, 0.0, rng);
+  const TrifocalIspkfResult r = ispkf_motion(s.tracks, s.truth, o);
+  ASSERT_TRUE(r.ok);
+  const Eigen::Isometry3d T0 = r.prev_T_curr;
+  const Eigen::Matrix3d F21 = stereo_fundamental(o.geometry);
+  auto h = [&](const StereoTracks& t, const Eigen::Isometry3d& T, std::size_t i) {
+    return Eigen::Vector4d(
+        Eigen::Vector4d(t.curr_left[i].x, t.curr_left[i].y, t.curr_right[i].x, t.curr_right[i].y) -
+        transfer_residual(t, i, stereo_trifocal_tensors(o.geometry, T), F21));
+  };
+  auto perturbed = [&](const Vector6d& d) {  // T0 exp(d), translation then rotation
+    Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d w = d.tail<3>();
+    if (w.norm() > 0) D.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    D.translation() = d.head<3>();
+    return T0 * D;
+  };
+  Matrix6d info = Matrix6d::Zero();
+  const double e = 1e-6, ep = 0.05;  // the pixels are floats: a wider step for them
+  for (std::size_t i = 0; i < s.tracks.size(); ++i) {
+    Eigen::Matrix<double, 4, 6> J;
+    for (int c = 0; c < 6; ++c) {
+      Vector6d d = Vector6d::Zero();
+      d(c) = e;
+      J.col(c) = (h(s.tracks, perturbed(d), i) - h(s.tracks, perturbed(-d), i)) / (2 * e);
+    }
+    Eigen::Matrix4d A;
+    for (int c = 0; c < 4; ++c) {
+      StereoTracks plus = s.tracks, minus = s.tracks;
+      cv::Point2f& p = c < 2 ? plus.prev_left[i] : plus.prev_right[i];
+      cv::Point2f& m = c < 2 ? minus.prev_left[i] : minus.prev_right[i];
+      (c % 2 == 0 ? p.x : p.y) += static_cast<float>(ep);
+      (c % 2 == 0 ? m.x : m.y) -= static_cast<float>(ep);
+      A.col(c) = (h(plus, T0, i) - h(minus, T0, i)) / (2 * ep);
+    }
+    const Eigen::Matrix4d R = 0.25 * (Eigen::Matrix4d::Identity() + A * A.transpose());
+    info += J.transpose() * R.inverse() * J;
+  }
+  const double rel = (r.information - info).norm() / info.norm();
+  std::printf("information: sigma points vs numeric Jacobian, relative difference %.2g\n", rel);
+  EXPECT_LT(rel, 1e-3);
+  // Control: the state's own coordinates (t, r) differ from the right perturbation by
+  // blockdiag(R^T, Jr): without that mapping the two disagree.
+  Matrix6d M = Matrix6d::Identity();
+  M.topLeftCorner<3, 3>() = T0.rotation();
+  EXPECT_GT((M.transpose() * r.information * M - info).norm() / info.norm(), 1e-2);
+}
+
 TEST(TrifocalIspkf, RansacRejectsThirtyPercentOutliers) {
   TrifocalIspkfOptions o = options(0.5);
   std::mt19937 rng(8);

@@ -83,6 +83,9 @@ TEST(VisualOdometry, FirstFrameAndBadInputs) {
   VisualOdometryOptions bad = o;
   bad.min_disparity = -1.0;
   EXPECT_THROW(StereoVisualOdometry{bad}, Error);
+  VisualOdometryOptions bad_prior = o;
+  bad_prior.ispkf_prior_sigma_rad = 0.0;
+  EXPECT_THROW(StereoVisualOdometry{bad_prior}, Error);
 }
 
 }  // namespace

@@ -16,16 +16,17 @@ Paper stereo_paper() {
   p.configs = {
       {"paper",
        {"perception.object_histogram=hue", "perception.ground=xz", "perception.column_check=false",
-        "perception.disparity_cost=mi"},
+        "perception.disparity_cost=mi", "perception.odometry=trifocal"},
        "the paper's choices where we have them: disparity by SGM with mutual information "
-       "(section 3.1, Hirschmueller), the object found by its hue histogram (section 4.3), the "
-       "local map by projecting the cloud onto the camera's XZ plane (section 3.1; here at the "
-       "known mount's height and pitch), no filter of ours on the cloud; the odometry is ours in "
-       "both (see the deviations)"},
+       "(section 3.1, Hirschmueller), visual odometry by two trifocal tensors and an ISPKF "
+       "(section 3.2, eqs. 2-3), the object found by its hue histogram (section 4.3), the local "
+       "map by projecting the cloud onto the camera's XZ plane (section 3.1; here at the known "
+       "mount's height and pitch), no filter of ours on the cloud"},
       {"ours",
        {},
-       "ours: OpenCV's SGBM, a hue-saturation histogram, the cloud projected onto the ground plane fitted by "
-       "RANSAC in each frame, obstacle pixels checked against their image column"}};
+       "ours: OpenCV's SGBM, the stereo reprojection error minimised by Gauss-Newton, a "
+       "hue-saturation histogram, the cloud projected onto the ground plane fitted by RANSAC in "
+       "each frame, obstacle pixels checked against their image column"}};
   p.columns = {
       {"object error (m)", "/object_position_error_m"}, {"collisions", "/collisions"},
       {"map occupied IoU", "/stereo/map/occupied_iou"}, {"map free IoU", "/stereo/map/free_iou"},
@@ -80,19 +81,20 @@ Paper stereo_paper() {
        {map, drift},
        // stereo-mapping has no object to find: the paper's mapping choices only.
        {{"paper",
-         {"perception.ground=xz", "perception.column_check=false", "perception.disparity_cost=mi"}}}}};
+         {"perception.ground=xz", "perception.column_check=false", "perception.disparity_cost=mi",
+          "perception.odometry=trifocal"}}}}};
   p.deviations = {
       "Disparity: the paper's SGM with mutual information (Hirschmueller 2008) is our own code "
       "(vision/sgm_mi.hpp: 8 paths, hierarchical MI, left-right check); ours is OpenCV's "
       "semi-global block matching (SGBM, a Birchfield-Tomasi cost). Both keep our texture "
       "filter. MI matters for radiometric differences between the two cameras, which the "
       "simulator does not have (both cameras share one exposure), and costs 4-5x SGBM's time.",
-      "Visual odometry: the paper estimates motion from two trifocal tensors filtered by an "
-      "iterated sigma-point Kalman filter (ISPKF); both configurations use our stereo odometry "
-      "(bucketed FAST + ORB, circular matching, P3P-RANSAC, Gauss-Newton on the stereo "
-      "reprojection error). The paper's estimator is built (perception.odometry: trifocal) but "
-      "is in neither configuration; one drive with each is measured in docs/stereo-navigation.md, "
-      "'Trifocal tensors and the ISPKF'.",
+      "Visual odometry: the paper's two trifocal tensors and iterated sigma-point Kalman filter "
+      "(after Kitt et al. 2010) are our own code (vision/trifocal.hpp: H&Z tensor and point "
+      "transfer, RANSAC on 3-feature ISPKF updates); ours minimises the stereo reprojection "
+      "error by Gauss-Newton (libviso2-style). Both share the features (bucketed FAST + ORB) "
+      "and the circular matching; the paper's filter restarts from the constant-velocity "
+      "prediction with a fixed prior each step (Kitt carries the motion as a filter state).",
       "The paper's XZ projection assumes the camera's XZ plane is the ground; ours projects onto "
       "the ground plane fitted in each frame. The paper configuration levels the XZ plane by "
       "the known mount (0.6 m, pitched 7 deg down), so on flat ground the two agree; on our "

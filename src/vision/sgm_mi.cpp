@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
@@ -21,9 +22,19 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr std::uint16_t kBig = 0x3FFF;
 constexpr int kMaxP2 = 4096;
 
-// The 8 paths r (eq. 14 sums over them); the first four run downwards (or along the row
-// rightwards), the last four upwards or leftwards.
-constexpr int kPaths[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+// The 8 paths r (eq. 14 sums over them), named by where they come from: A the left (along the
+// row rightwards), B the top left, C the top, D the top right (the forward sweep over the rows),
+// E the right, F the bottom right, G the bottom, H the bottom left (the backward sweep).
+
+// std::lround of a finite float below 2^23 in magnitude, inline (a libm call per entry showed in
+// the profile): exact, as truncation and the fraction are exact in float there.
+inline int round_nonnegative(float v) {
+  const int i = static_cast<int>(v);
+  return i + (v - static_cast<float>(i) >= 0.5f ? 1 : 0);
+}
+inline int round_half_away(float v) {
+  return v >= 0.0f ? round_nonnegative(v) : -round_nonnegative(-v);
+}
 
 cv::Mat gaussian_kernel(double sigma) {
   const int half = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
@@ -50,26 +61,85 @@ cv::Mat entropy_term(const cv::Mat& p, const cv::Mat& g) {
   return h;
 }
 
+using cv::v_int16x8;
+constexpr int kLanes = v_int16x8::nlanes;  // 8: 128-bit vectors (SSE2 on any x86-64, NEON)
+
 // L_r(p, d) = C(p, d) + min(L_r(p - r, d), L_r(p - r, d +- 1) + P1, min_i L_r(p - r, i) + P2)
 //             - min_k L_r(p - r, k)                                                   (eq. 13)
-// prev and out are padded (index 0 and D + 1 hold kBig); s accumulates S(p, d) (eq. 14). Returns
-// min_d L_r(p, d). The four arrays never overlap (restrict: the loop vectorises unversioned).
-inline std::uint16_t path_step(const std::uint16_t* __restrict c,
-                               const std::uint16_t* __restrict prev, std::uint16_t prev_min,
-                               int disparities, std::uint16_t p1, std::uint16_t p2,
-                               std::uint16_t* __restrict out, std::uint16_t* __restrict s) {
-  const std::uint16_t jump = static_cast<std::uint16_t>(prev_min + p2);
-  std::uint16_t lowest = std::numeric_limits<std::uint16_t>::max();
-  for (int d = 0; d < disparities; ++d) {
-    const std::uint16_t side = static_cast<std::uint16_t>(std::min(prev[d], prev[d + 2]) + p1);
-    const std::uint16_t v = std::min(std::min(prev[d + 1], side), jump);
-    const std::uint16_t l = static_cast<std::uint16_t>(c[d] + v - prev_min);
-    out[d + 1] = l;
-    s[d] = static_cast<std::uint16_t>(s[d] + l);
-    lowest = std::min(lowest, l);
+// over `chunks` vectors of 8 disparities. prev and out are padded (index 0 and chunks * 8 + 1
+// hold kBig; out's padding is never written), `pad` is 0 for d < D and kBig for the lanes beyond
+// D (they become kBig: a padding that never wins). s accumulates S(p, d) (eq. 14): kInit stores
+// L - 32768 (S is kept biased by -2^15 so that the sum of 8 paths, up to 65528, fits int16 and
+// compares signed), otherwise adds L. Returns min_d L_r(p, d). Every sum stays inside int16 (L <=
+// max_cost + P2 <= 8191), so OpenCV's saturating + and - are exact.
+template <bool kInit>
+inline int path_step(const std::int16_t* __restrict c, const std::int16_t* __restrict prev,
+                     int prev_min, int p1, int p2, const std::int16_t* __restrict pad, int chunks,
+                     std::int16_t* __restrict out, std::int16_t* __restrict s) {
+  const v_int16x8 vp1 = cv::v_setall_s16(static_cast<std::int16_t>(p1));
+  const v_int16x8 vjump = cv::v_setall_s16(static_cast<std::int16_t>(prev_min + p2));
+  const v_int16x8 vmin = cv::v_setall_s16(static_cast<std::int16_t>(prev_min));
+  v_int16x8 lowest = cv::v_setall_s16(static_cast<std::int16_t>(kBig));
+  for (int k = 0; k < chunks; ++k) {
+    const std::int16_t* q = prev + k * kLanes;
+    const v_int16x8 side = cv::v_min(cv::v_load(q), cv::v_load(q + 2)) + vp1;
+    const v_int16x8 v = cv::v_min(cv::v_min(cv::v_load(q + 1), side), vjump);
+    const v_int16x8 l =
+        cv::v_max(cv::v_load(c + k * kLanes) + v - vmin, cv::v_load(pad + k * kLanes));
+    cv::v_store(out + 1 + k * kLanes, l);
+    lowest = cv::v_min(lowest, l);
+    if constexpr (kInit)
+      cv::v_store(s + k * kLanes, l + cv::v_setall_s16(-32768));
+    else
+      cv::v_store(s + k * kLanes, cv::v_load(s + k * kLanes) + l);
   }
-  return lowest;
+  return cv::v_reduce_min(lowest);
 }
+
+// path_step for the paths along the row (A, E): prev is the L just stored for the previous pixel,
+// and loading it at d - 1 and d + 1 (across two of those stores) would miss the store-to-load
+// forwarding at every pixel. Here prev and out hold whole vectors from index 0 with a vector of
+// kBig before and after, and d - 1, d + 1 are formed in registers.
+template <bool kInit>
+inline int row_step(const std::int16_t* __restrict c, const std::int16_t* __restrict prev,
+                    int prev_min, int p1, int p2, const std::int16_t* __restrict pad, int chunks,
+                    std::int16_t* __restrict out, std::int16_t* __restrict s) {
+  const v_int16x8 vp1 = cv::v_setall_s16(static_cast<std::int16_t>(p1));
+  const v_int16x8 vjump = cv::v_setall_s16(static_cast<std::int16_t>(prev_min + p2));
+  const v_int16x8 vmin = cv::v_setall_s16(static_cast<std::int16_t>(prev_min));
+  v_int16x8 lowest = cv::v_setall_s16(static_cast<std::int16_t>(kBig));
+  v_int16x8 before = cv::v_load(prev - kLanes), here = cv::v_load(prev);
+  for (int k = 0; k < chunks; ++k) {
+    const v_int16x8 after = cv::v_load(prev + (k + 1) * kLanes);
+    const v_int16x8 side =
+        cv::v_min(cv::v_extract<kLanes - 1>(before, here), cv::v_extract<1>(here, after)) + vp1;
+    const v_int16x8 v = cv::v_min(cv::v_min(here, side), vjump);
+    const v_int16x8 l =
+        cv::v_max(cv::v_load(c + k * kLanes) + v - vmin, cv::v_load(pad + k * kLanes));
+    cv::v_store(out + k * kLanes, l);
+    lowest = cv::v_min(lowest, l);
+    if constexpr (kInit)
+      cv::v_store(s + k * kLanes, l + cv::v_setall_s16(-32768));
+    else
+      cv::v_store(s + k * kLanes, cv::v_load(s + k * kLanes) + l);
+    before = here;
+    here = after;
+  }
+  return cv::v_reduce_min(lowest);
+}
+
+// The buffers of one path that runs from the previous row: its L of the previous and of the
+// current row, w + 2 slots of `stride` (slot x + 1 holds pixel x; slots 0 and w + 1 are the
+// border's start, L = 0 with min 0, so a path entering the image there has L = C), and its
+// minima.
+struct RowPath {
+  std::int16_t *prev, *cur;
+  std::int16_t *prev_min, *cur_min;
+  void swap() {
+    std::swap(prev, cur);
+    std::swap(prev_min, cur_min);
+  }
+};
 
 // Parabola through (d - 1, a), (d, b), (d + 1, c): the offset of its vertex from d.
 inline float parabola_offset(float a, float b, float c) {
@@ -96,6 +166,7 @@ void SgmOptions::validate() const {
           "sgm: coarsest iterations must be in 1..10, got {}", coarsest_iterations);
   require(std::isfinite(lr_tolerance_px) && lr_tolerance_px > 0.0,
           "sgm: the left-right tolerance must be > 0, got {}", lr_tolerance_px);
+  require(paths == 8 || paths == 5 || paths == 4, "sgm: paths must be 8, 5 or 4, got {}", paths);
 }
 
 SgmMatcher::SgmMatcher(const SgmOptions& options) : options_(options) {
@@ -119,7 +190,7 @@ void SgmMatcher::mi_table(const cv::Mat& left, const cv::Mat& right, const cv::M
     const float* d = disparity.ptr<float>(y);
     for (int x = 0; x < left.cols; ++x) {
       if (!std::isfinite(d[x])) continue;
-      const int q = x - static_cast<int>(std::lround(d[x]));
+      const int q = x - round_half_away(d[x]);
       if (q < 0 || q >= left.cols) continue;
       p.at<float>(l[x], r[q]) += 1.0f;
       ++n;
@@ -149,7 +220,7 @@ void SgmMatcher::mi_table(const cv::Mat& left, const cv::Mat& right, const cv::M
     }
     std::uint16_t* t = table_.ptr<std::uint16_t>(i);
     for (int k = 0; k < 256; ++k)
-      t[k] = static_cast<std::uint16_t>(std::lround(std::min(cap, scale * (best - mi[k]))));
+      t[k] = static_cast<std::uint16_t>(round_nonnegative(std::min(cap, scale * (best - mi[k]))));
   }
 }
 
@@ -165,88 +236,187 @@ void SgmMatcher::ad_table() {
 void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparities,
                        cv::Mat& disparity) {
   const int w = left.cols, h = left.rows, nd = disparities;
-  const std::size_t volume = static_cast<std::size_t>(w) * h * nd;
-  cost_.resize(volume);
-  sum_.assign(volume, 0);
-  // Costs C(p, d) from the table; disparities that leave the right image cost max_cost.
-  const std::uint16_t cap = static_cast<std::uint16_t>(options_.max_cost);
-  for (int y = 0; y < h; ++y) {
+  // The disparity axis padded to whole vectors; a slot of a path's L adds d = -1 and d = ndp.
+  const int chunks = (nd + kLanes - 1) / kLanes, ndp = chunks * kLanes, stride = ndp + 2;
+  const int paths = options_.paths;
+  const std::size_t row_size = static_cast<std::size_t>(w) * ndp;
+  // 8 paths: a forward sweep over the rows (4 paths) keeps C and the partial S of the whole
+  // volume for the backward sweep (the other 4); 4 or 5 paths need one row of each.
+  const std::size_t volume = paths == 8 ? row_size * h : row_size;
+  const auto grow = [](std::vector<std::int16_t>& v, std::size_t n) {
+    if (v.size() < n) v.resize(n);  // never shrinks: the levels and frames reuse it
+  };
+  grow(cost_, volume);
+  grow(sum_, volume);
+  const std::size_t slots = static_cast<std::size_t>(w + 2) * stride;
+  const int row_slot = ndp + 2 * kLanes;  // a slot of A or E: whole vectors, kBig either side
+  grow(path_, 6 * slots + static_cast<std::size_t>(stride) + 3 * row_slot);
+  grow(mins_, static_cast<std::size_t>(6) * (w + 2));
+  grow(aux_, static_cast<std::size_t>(4) * ndp + 2 * (static_cast<std::size_t>(w) + ndp));
+  // aux_: pad (0 for d < D, kBig beyond), the selection's mask (-2^15 for d < D, the int16
+  // maximum beyond), d, and d reversed within each vector; the right map's running minimum and
+  // arg-min per q (offset by ndp: q = x - d may be negative).
+  std::int16_t* pad = aux_.data();
+  std::int16_t* smask = pad + ndp;
+  std::int16_t* didx = smask + ndp;
+  std::int16_t* rdidx = didx + ndp;
+  std::int16_t* right_min = rdidx + ndp;
+  std::int16_t* right_arg = right_min + w + ndp;
+  constexpr std::int16_t kTop = std::numeric_limits<std::int16_t>::max();
+  for (int d = 0; d < ndp; ++d) {
+    pad[d] = d < nd ? 0 : static_cast<std::int16_t>(kBig);
+    smask[d] = d < nd ? std::numeric_limits<std::int16_t>::min() : kTop;
+    didx[d] = static_cast<std::int16_t>(d);
+    rdidx[d] = static_cast<std::int16_t>(d / kLanes * kLanes + kLanes - 1 - d % kLanes);
+  }
+  // The path buffers: B, C, D of the forward sweep (F, G, H of the backward one) from the
+  // previous row, the two slots of the horizontal path, and the start slot (L = 0, min 0).
+  RowPath row_paths[3];
+  for (int k = 0; k < 3; ++k)
+    row_paths[k] = {path_.data() + 2 * k * slots, path_.data() + (2 * k + 1) * slots,
+                    mins_.data() + 2 * k * (w + 2), mins_.data() + (2 * k + 1) * (w + 2)};
+  std::int16_t* start = path_.data() + 6 * slots;
+  std::int16_t* row_start = start + stride + kLanes;
+  std::int16_t* horizontal[2] = {row_start + row_slot, row_start + 2 * row_slot};
+  const auto start_slot = [&](std::int16_t* slot) {
+    slot[0] = kBig;
+    for (int d = 0; d < ndp; ++d) slot[d + 1] = pad[d];
+    slot[ndp + 1] = kBig;
+  };
+  start_slot(start);
+  for (std::int16_t* slot : {row_start, horizontal[0], horizontal[1]}) {
+    std::fill(slot - kLanes, slot, static_cast<std::int16_t>(kBig));
+    std::copy(pad, pad + ndp, slot);
+    std::fill(slot + ndp, slot + ndp + kLanes, static_cast<std::int16_t>(kBig));
+  }
+  const auto reset_row_paths = [&] {
+    for (int i = 0; i < 2 * (w + 2); ++i)
+      start_slot(path_.data() + static_cast<std::size_t>(i) * stride);
+    std::copy(path_.data(), path_.data() + 2 * slots, path_.data() + 2 * slots);
+    std::copy(path_.data(), path_.data() + 2 * slots, path_.data() + 4 * slots);
+    std::fill(mins_.begin(), mins_.begin() + 6 * (w + 2), std::int16_t{0});
+  };
+  const int p1 = options_.p1;
+  int p2_of_gradient[256];  // P2 = P2' / |I_p - I_{p-r}|, never below P1
+  for (int g = 0; g < 256; ++g)
+    p2_of_gradient[g] = std::max(options_.p1, options_.p2 / std::max(1, g));
+  const std::int16_t cap = static_cast<std::int16_t>(options_.max_cost);
+
+  // The forward sweep over row y: the costs C(p, d) from the table (disparities that leave the
+  // right image cost max_cost), then the paths along the row rightwards (A) and from the row
+  // above: from the top left (B), the top (C) and the top right (D). s_row gets their sum.
+  const auto forward_row = [&](int y, std::int16_t* c_row, std::int16_t* s_row) {
     const std::uint8_t* l = left.ptr<std::uint8_t>(y);
     const std::uint8_t* r = right.ptr<std::uint8_t>(y);
-    std::uint16_t* c = cost_.data() + static_cast<std::size_t>(y) * w * nd;
-    for (int x = 0; x < w; ++x, c += nd) {
+    const std::uint8_t* above = y > 0 ? left.ptr<std::uint8_t>(y - 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
       const std::uint16_t* t = table_.ptr<std::uint16_t>(l[x]);
       const int inside = std::min(nd, x + 1);
-      for (int d = 0; d < inside; ++d) c[d] = t[r[x - d]];
-      for (int d = inside; d < nd; ++d) c[d] = cap;
+      for (int d = 0; d < inside; ++d) c[d] = static_cast<std::int16_t>(t[r[x - d]]);
+      for (int d = inside; d < ndp; ++d) c[d] = cap;
     }
-  }
-  // Aggregation (eqs. 13, 14) path by path. Each keeps its L of the previous row (or pixel, along
-  // the row) in `rows`, padded by kBig at d = -1 and d = D; a zero row starts a path at the border
-  // (L = C there).
-  const int stride = nd + 2;
-  path_.assign(static_cast<std::size_t>(3) * w * stride, kBig);
-  std::uint16_t* rows[2] = {path_.data(), path_.data() + static_cast<std::size_t>(w) * stride};
-  std::uint16_t* zero = path_.data() + static_cast<std::size_t>(2) * w * stride;
-  std::fill(zero + 1, zero + 1 + nd, std::uint16_t{0});
-  std::vector<std::uint16_t> mins(static_cast<std::size_t>(2) * w, 0);
-  const std::uint16_t p1 = static_cast<std::uint16_t>(options_.p1);
-  std::uint16_t p2_of_gradient[256];  // P2 = P2' / |I_p - I_{p-r}|, never below P1
-  for (int g = 0; g < 256; ++g)
-    p2_of_gradient[g] =
-        static_cast<std::uint16_t>(std::max(options_.p1, options_.p2 / std::max(1, g)));
-  for (const auto& [dx, dy] : kPaths) {
-    const bool down = dy > 0 || (dy == 0 && dx > 0);
-    for (int row = 0; row < h; ++row) {
-      const int y = down ? row : h - 1 - row;
-      std::uint16_t* cur = rows[row & 1];
-      std::uint16_t* prev_row = rows[(row & 1) ^ 1];
-      std::uint16_t* cur_min = mins.data() + (row & 1) * w;
-      const std::uint16_t* prev_min_row = mins.data() + ((row & 1) ^ 1) * w;
-      const std::uint8_t* l = left.ptr<std::uint8_t>(y);
-      const std::uint8_t* l_prev = dy != 0 && row > 0 ? left.ptr<std::uint8_t>(y - dy) : l;
-      for (int i = 0; i < w; ++i) {
-        const int x = dx >= 0 ? i : w - 1 - i;
-        const int px = x - dx;
-        const bool start = px < 0 || px >= w || (dy != 0 && row == 0);
-        const std::uint16_t* prev =
-            start ? zero : (dy == 0 ? cur : prev_row) + static_cast<std::size_t>(px) * stride;
-        const std::uint16_t prev_min = start ? 0 : (dy == 0 ? cur_min : prev_min_row)[px];
-        const std::uint8_t ip = l[x], iq = start ? ip : (dy == 0 ? l : l_prev)[px];
-        const std::size_t at = (static_cast<std::size_t>(y) * w + x) * nd;
-        cur_min[x] =
-            path_step(cost_.data() + at, prev, prev_min, nd, p1, p2_of_gradient[std::abs(ip - iq)],
-                      cur + static_cast<std::size_t>(x) * stride, sum_.data() + at);
+    int a_min = 0;
+    for (int x = 0; x < w; ++x) {
+      const int ip = l[x];
+      const std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
+      std::int16_t* s = s_row + static_cast<std::size_t>(x) * ndp;
+      std::int16_t* a_cur = horizontal[x & 1];
+      a_min = row_step<true>(c, x > 0 ? horizontal[(x & 1) ^ 1] : row_start, x > 0 ? a_min : 0, p1,
+                             p2_of_gradient[x > 0 ? std::abs(ip - l[x - 1]) : 0], pad, chunks,
+                             a_cur, s);
+      for (int k = 0; k < 3; ++k) {
+        RowPath& rp = row_paths[k];
+        const int px = x + k - 1;  // B: x - 1, C: x, D: x + 1 on the row above
+        const bool starts = above == nullptr || px < 0 || px >= w;
+        rp.cur_min[x + 1] = static_cast<std::int16_t>(path_step<false>(
+            c, rp.prev + static_cast<std::size_t>(px + 1) * stride, rp.prev_min[px + 1], p1,
+            p2_of_gradient[starts ? 0 : std::abs(ip - above[px])], pad, chunks,
+            rp.cur + static_cast<std::size_t>(x + 1) * stride, s));
       }
     }
-  }
-  // Selection (section 3.3): the left disparity with the sub-pixel vertex of a parabola through
-  // S at d - 1, d, d + 1; the right one from the same S along the diagonal (q + d, d).
+    for (RowPath& rp : row_paths) rp.swap();
+  };
+
+  // The backward sweep over row y (right to left): the path along the row leftwards (E, 5 and 8
+  // paths) and, with `below`, those from the row below: from the bottom right (F), the bottom (G)
+  // and the bottom left (H). Then, S(p, .) complete, the selection (section 3.3): the left
+  // disparity with the sub-pixel vertex of a parabola through S at d - 1, d, d + 1, and the right
+  // one from the same S along the diagonal (q + d, d): pixel x offers S(x, d) to q = x - d, and
+  // since x runs leftwards each q sees its d downwards (<= keeps the lowest d of a tie).
   disparity.create(h, w, CV_32F);
   right_disp_.create(h, w, CV_32F);
-  for (int y = 0; y < h; ++y) {
-    const std::uint16_t* s = sum_.data() + static_cast<std::size_t>(y) * w * nd;
+  const auto backward_row = [&](int y, const std::int16_t* c_row, std::int16_t* s_row,
+                                bool leftwards, bool below_paths) {
+    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
+    const std::uint8_t* below = below_paths && y + 1 < h ? left.ptr<std::uint8_t>(y + 1) : nullptr;
     float* dl = disparity.ptr<float>(y);
     float* dr = right_disp_.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      const std::uint16_t* sp = s + static_cast<std::size_t>(x) * nd;
-      const int inside = std::min(nd, x + 1);
-      int best = 0;
-      for (int d = 1; d < inside; ++d)
-        if (sp[d] < sp[best]) best = d;
-      dl[x] = static_cast<float>(best);
-      if (best > 0 && best + 1 < inside)
-        dl[x] += parabola_offset(sp[best - 1], sp[best], sp[best + 1]);
-      int best_r = 0;
-      std::uint16_t lowest = sp[0];
-      for (int d = 1; d < nd && x + d < w; ++d) {
-        const std::uint16_t v = s[static_cast<std::size_t>(x + d) * nd + d];
-        if (v < lowest) {
-          lowest = v;
-          best_r = d;
+    std::fill(right_min, right_min + w + ndp, kTop);
+    const v_int16x8 top = cv::v_setall_s16(kTop), bottom = cv::v_setall_s16(-32768);
+    int e_min = 0;
+    for (int x = w - 1; x >= 0; --x) {
+      const int ip = l[x];
+      const std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
+      std::int16_t* s = s_row + static_cast<std::size_t>(x) * ndp;
+      if (leftwards) {
+        const bool first = x == w - 1;
+        e_min = row_step<false>(c, first ? row_start : horizontal[(x & 1) ^ 1], first ? 0 : e_min,
+                                p1, p2_of_gradient[first ? 0 : std::abs(ip - l[x + 1])], pad,
+                                chunks, horizontal[x & 1], s);
+      }
+      if (below_paths) {
+        for (int k = 0; k < 3; ++k) {
+          RowPath& rp = row_paths[k];
+          const int px = x + 1 - k;  // F: x + 1, G: x, H: x - 1 on the row below
+          const bool starts = below == nullptr || px < 0 || px >= w;
+          rp.cur_min[x + 1] = static_cast<std::int16_t>(path_step<false>(
+              c, rp.prev + static_cast<std::size_t>(px + 1) * stride, rp.prev_min[px + 1], p1,
+              p2_of_gradient[starts ? 0 : std::abs(ip - below[px])], pad, chunks,
+              rp.cur + static_cast<std::size_t>(x + 1) * stride, s));
         }
       }
-      dr[x] = static_cast<float>(best_r);
+      // Selection: arg min over d < min(D, x + 1) per lane (the first of a tie), then across.
+      v_int16x8 best = top, best_d = cv::v_setzero_s16();
+      const bool clipped = x + 1 < nd;
+      const v_int16x8 limit = cv::v_setall_s16(static_cast<std::int16_t>(std::min(nd, x + 1)));
+      for (int k = 0; k < chunks; ++k) {
+        const v_int16x8 v = cv::v_max(cv::v_load(s + k * kLanes), cv::v_load(smask + k * kLanes));
+        const v_int16x8 d = cv::v_load(didx + k * kLanes);
+        std::int16_t* rm = right_min + x - k * kLanes - (kLanes - 1) + ndp;
+        std::int16_t* ra = right_arg + x - k * kLanes - (kLanes - 1) + ndp;
+        const v_int16x8 rv = cv::v_reverse(v), old = cv::v_load(rm);
+        cv::v_store(ra, cv::v_select(rv <= old, cv::v_load(rdidx + k * kLanes), cv::v_load(ra)));
+        cv::v_store(rm, cv::v_min(rv, old));
+        const v_int16x8 vl = clipped ? cv::v_max(v, cv::v_select(d < limit, bottom, top)) : v;
+        best_d = cv::v_select(vl < best, d, best_d);
+        best = cv::v_min(best, vl);
+      }
+      const std::int16_t lowest = cv::v_reduce_min(best);
+      const int b = cv::v_reduce_min(cv::v_select(best == cv::v_setall_s16(lowest), best_d, top));
+      dl[x] = static_cast<float>(b);
+      if (b > 0 && b + 1 < std::min(nd, x + 1)) {
+        const auto unbiased = [&](int d) { return static_cast<float>(s[d] + 32768); };
+        dl[x] += parabola_offset(unbiased(b - 1), unbiased(b), unbiased(b + 1));
+      }
+    }
+    if (below_paths)
+      for (RowPath& rp : row_paths) rp.swap();
+    for (int q = 0; q < w; ++q) dr[q] = static_cast<float>(right_arg[q + ndp]);
+  };
+
+  // Aggregation (eqs. 13, 14) and selection.
+  reset_row_paths();
+  if (paths == 8) {
+    for (int y = 0; y < h; ++y)
+      forward_row(y, cost_.data() + row_size * y, sum_.data() + row_size * y);
+    reset_row_paths();
+    for (int y = h - 1; y >= 0; --y)
+      backward_row(y, cost_.data() + row_size * y, sum_.data() + row_size * y, true, true);
+  } else {
+    for (int y = 0; y < h; ++y) {
+      forward_row(y, cost_.data(), sum_.data());
+      backward_row(y, cost_.data(), sum_.data(), paths == 5, false);
     }
   }
   // 3x3 median on both, then the left-right check: D_b(p) is kept where the right disparity at
@@ -258,7 +428,7 @@ void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparitie
     float* dl = disparity.ptr<float>(y);
     const float* dr = right_disp_.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
-      const int q = x - static_cast<int>(std::lround(dl[x]));
+      const int q = x - round_half_away(dl[x]);
       if (q < 0 || q >= w || std::abs(dl[x] - dr[q]) > tol) dl[x] = kInf;
     }
   }

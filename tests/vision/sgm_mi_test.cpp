@@ -6,9 +6,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "visnav/core/error.hpp"
 #include "visnav/vision/stereo.hpp"
@@ -52,6 +56,151 @@ DisparityErrorStats score(const Pair& p, const cv::Mat& right, SgmCost cost) {
   o.cost = cost;
   SgmMatcher m(o);
   return evaluate_disparity(m.compute(p.left, right), p.truth, p.range, 0);
+}
+
+// The scalar SGM the vectorised SgmMatcher::match replaced (as it was before the forward and
+// backward sweeps, commit 4bd4056), on the absolute-difference table, with the first `paths` of
+// its 8 path directions: one pass per path over the whole cost volume, unsigned 16-bit, arg-mins
+// scalar. The vectorised matcher has to give exactly its disparity.
+cv::Mat scalar_reference(const cv::Mat& left, const cv::Mat& right, const SgmOptions& o) {
+  const int w = left.cols, h = left.rows, nd = o.max_disparity;
+  constexpr std::uint16_t kBig = 0x3FFF;
+  constexpr int kPaths[8][2] = {{1, 0},  {1, 1},   {0, 1},  {-1, 1},
+                                {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+  const int paths = o.paths;
+  std::uint16_t table[256][256];
+  for (int i = 0; i < 256; ++i)
+    for (int k = 0; k < 256; ++k)
+      table[i][k] = static_cast<std::uint16_t>(
+          std::min<long>(o.max_cost, std::lround(o.ad_scale * std::abs(i - k))));
+  const std::size_t volume = static_cast<std::size_t>(w) * h * nd;
+  std::vector<std::uint16_t> cost(volume), sum(volume, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int d = 0; d < nd; ++d)
+        cost[(static_cast<std::size_t>(y) * w + x) * nd + d] =
+            d <= x ? table[left.at<std::uint8_t>(y, x)][right.at<std::uint8_t>(y, x - d)]
+                   : static_cast<std::uint16_t>(o.max_cost);
+  const int stride = nd + 2;
+  std::vector<std::uint16_t> rows(static_cast<std::size_t>(2) * w * stride, kBig);
+  std::vector<std::uint16_t> zero(stride, kBig), mins(static_cast<std::size_t>(2) * w, 0);
+  std::fill(zero.begin() + 1, zero.begin() + 1 + nd, std::uint16_t{0});
+  for (int r = 0; r < paths; ++r) {
+    const int dx = kPaths[r][0], dy = kPaths[r][1];
+    const bool down = dy > 0 || (dy == 0 && dx > 0);
+    for (int row = 0; row < h; ++row) {
+      const int y = down ? row : h - 1 - row;
+      std::uint16_t* cur = rows.data() + (row & 1) * w * stride;
+      const std::uint16_t* prev_row = rows.data() + ((row & 1) ^ 1) * w * stride;
+      std::uint16_t* cur_min = mins.data() + (row & 1) * w;
+      const std::uint16_t* prev_min_row = mins.data() + ((row & 1) ^ 1) * w;
+      for (int i = 0; i < w; ++i) {
+        const int x = dx >= 0 ? i : w - 1 - i, px = x - dx;
+        const bool start = px < 0 || px >= w || (dy != 0 && row == 0);
+        const std::uint16_t* prev =
+            start ? zero.data()
+                  : (dy == 0 ? cur : prev_row) + static_cast<std::size_t>(px) * stride;
+        const int prev_min = start ? 0 : (dy == 0 ? cur_min : prev_min_row)[px];
+        const int ip = left.at<std::uint8_t>(y, x);
+        const int iq = start ? ip : left.at<std::uint8_t>(y - dy, px);
+        const int p2 = std::max(o.p1, o.p2 / std::max(1, std::abs(ip - iq)));
+        const std::size_t at = (static_cast<std::size_t>(y) * w + x) * nd;
+        std::uint16_t lowest = std::numeric_limits<std::uint16_t>::max();
+        for (int d = 0; d < nd; ++d) {
+          const int v = std::min({static_cast<int>(prev[d + 1]),
+                                  std::min(prev[d], prev[d + 2]) + o.p1, prev_min + p2});
+          const auto l = static_cast<std::uint16_t>(cost[at + d] + v - prev_min);
+          cur[static_cast<std::size_t>(x) * stride + d + 1] = l;
+          sum[at + d] = static_cast<std::uint16_t>(sum[at + d] + l);
+          lowest = std::min(lowest, l);
+        }
+        cur_min[x] = lowest;
+      }
+    }
+  }
+  cv::Mat dl(h, w, CV_32F), dr(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::uint16_t* sp = sum.data() + (static_cast<std::size_t>(y) * w + x) * nd;
+      const int inside = std::min(nd, x + 1);
+      int best = 0;
+      for (int d = 1; d < inside; ++d)
+        if (sp[d] < sp[best]) best = d;
+      float v = static_cast<float>(best);
+      if (best > 0 && best + 1 < inside) {
+        const float a = sp[best - 1], b = sp[best], c = sp[best + 1], den = a - 2.0f * b + c;
+        v += den > 0.0f ? 0.5f * (a - c) / den : 0.0f;
+      }
+      dl.at<float>(y, x) = v;
+      int best_r = 0;
+      for (int d = 1; d < nd && x + d < w; ++d)
+        if (sum[(static_cast<std::size_t>(y) * w + x + d) * nd + d] <
+            sum[(static_cast<std::size_t>(y) * w + x + best_r) * nd + best_r])
+          best_r = d;
+      dr.at<float>(y, x) = static_cast<float>(best_r);
+    }
+  cv::medianBlur(dl, dl, 3);
+  cv::medianBlur(dr, dr, 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float& d = dl.at<float>(y, x);
+      const int q = x - static_cast<int>(std::lround(d));
+      if (q < 0 || q >= w || std::abs(d - dr.at<float>(y, q)) > o.lr_tolerance_px)
+        d = std::numeric_limits<float>::infinity();
+    }
+  return dl;
+}
+
+// A random textured pair: the right image is the left shifted by 0..11 px in vertical bands
+// (several disparities, occlusions at the band edges), with noise, so that ties, clipped left
+// borders and every path's start are exercised.
+void random_pair(int w, int h, std::uint32_t seed, cv::Mat& left, cv::Mat& right) {
+  std::mt19937 rng(seed);
+  left.create(h, w, CV_8U);
+  right.create(h, w, CV_8U);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      left.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(rng() & 255);
+  cv::GaussianBlur(left, left, cv::Size(3, 3), 0.0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int shift = (x / 23 * 5 + y / 31 * 3) % 12;
+      const int v =
+          x + shift < w ? left.at<std::uint8_t>(y, x + shift) : static_cast<int>(rng() & 255);
+      right.at<std::uint8_t>(y, x) =
+          cv::saturate_cast<std::uint8_t>(v + static_cast<int>(rng() % 5) - 2);
+    }
+}
+
+// The vectorised aggregation and selection against the scalar reference, bit for bit: disparity
+// counts that do and do not fill whole 8-lane vectors, the 8-path default and the one-sweep 5 and
+// 4 paths, P2 at its largest.
+TEST(SgmMi, VectorisedMatchesTheScalarReferenceExactly) {
+  int compared = 0;
+  for (const int nd : {2, 13, 16, 40})
+    for (const int paths : {8, 5, 4}) {
+      cv::Mat left, right;
+      random_pair(97 + nd, 45, static_cast<std::uint32_t>(nd * 10 + paths), left, right);
+      SgmOptions o;
+      o.cost = SgmCost::kAbsoluteDifference;
+      o.max_disparity = nd;
+      o.paths = paths;
+      if (nd == 13) o.p2 = 4096, o.max_cost = 4095, o.ad_scale = 40.0;
+      SgmMatcher m(o);
+      const cv::Mat got = m.compute(left, right).clone();
+      const cv::Mat want = scalar_reference(left, right, o);
+      // +inf == +inf compares equal
+      EXPECT_EQ(cv::countNonZero(got != want), 0) << "nd " << nd << " paths " << paths;
+      EXPECT_GT(cv::countNonZero(want < 1e9f), want.total() / 2) << "nd " << nd;  // not all holes
+      // and again with the buffers of the first call (smaller, then larger images reuse them)
+      cv::Mat small_l, small_r;
+      random_pair(60 + nd, 30, 99, small_l, small_r);
+      EXPECT_EQ(
+          cv::countNonZero(m.compute(small_l, small_r) != scalar_reference(small_l, small_r, o)),
+          0);
+      ++compared;
+    }
+  EXPECT_EQ(compared, 12);
 }
 
 // Measured (build/dev/tests/vision_tests --gtest_filter='SgmMi.*', 2026-12-24), bad 1 / 2 px
@@ -178,6 +327,7 @@ TEST(SgmMi, BadOptionsAndInputsThrow) {
   EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.mi_scale = 0.0; })), Error);
   EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.parzen_sigma = -1.0; })), Error);
   EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.lr_tolerance_px = 0.0; })), Error);
+  EXPECT_THROW(SgmMatcher(bad([](SgmOptions& o) { o.paths = 6; })), Error);
   EXPECT_NO_THROW(SgmMatcher(SgmOptions{}));  // the control: the defaults are valid
 
   DisparityOptions wls;

@@ -12,7 +12,9 @@
 // - Hierarchical computation (section 3.1.3): a random disparity at 1/coarsest_scale of the
 //   size, coarsest_iterations runs of the whole matcher there, then one run per level up (factor
 //   2 each) with the MI table computed from the disparity of the level below.
-// - Aggregation over 8 paths (eqs. 11-14), P2 adapted to the intensity gradient along the path.
+// - Aggregation over 8 paths (eqs. 11-14), P2 adapted to the intensity gradient along the path:
+//   a forward sweep over the rows (4 paths) and a backward one (4 paths and the selection), the
+//   disparity axis in 8-lane int16 vectors (OpenCV's universal intrinsics: SSE2, NEON).
 // - Disparity selection (eq. 14), quadratic sub-pixel fit, the right disparity from the same
 //   aggregated cost (section 3.3), a 3x3 median on both and the left-right check.
 // Output convention of DisparityResult: CV_32F left disparity in pixels, +inf where invalid.
@@ -44,6 +46,10 @@ struct SgmOptions {
   int coarsest_iterations = 3;
   double lr_tolerance_px = 1.0;  ///< |d_left - d_right| accepted by the left-right check
   std::uint64_t seed = 1;        ///< the random initial disparity
+  /// Aggregation paths: 8 (the paper's; two sweeps over the rows, the cost volume kept between
+  /// them), or one sweep as OpenCV's SGBM: 5 (left, top left, top, top right, right) or 4 (not
+  /// the right).
+  int paths = 8;
   void validate() const;
 };
 
@@ -59,13 +65,13 @@ class SgmMatcher {
   const cv::Mat& cost_table() const { return table_; }
 
  private:
-  // One SGM run on a level: costs from table_, 8-path aggregation, selection, LR check.
+  // One SGM run on a level: costs from table_, the paths' aggregation, selection, LR check.
   void match(const cv::Mat& left, const cv::Mat& right, int disparities, cv::Mat& disparity);
   void mi_table(const cv::Mat& left, const cv::Mat& right, const cv::Mat& disparity);
   void ad_table();
   SgmOptions options_;
   cv::Mat table_, right_disp_, result_;
-  std::vector<std::uint16_t> cost_, sum_, path_;
+  std::vector<std::int16_t> cost_, sum_, path_, mins_, aux_;
 };
 
 }  // namespace visnav::vision

@@ -124,6 +124,13 @@ nlohmann::json middlebury_section(bool quick) {
     vision::StereoMatcher ours_mi_dense(mi_dense);
     ms = median_wall_and_cpu_ms(reps, [&] { d = sgm_mi.compute(grey_l, grey_r); });
     pair["sgm_mi"] = scores(d, truth, p.range, ms);
+    for (const int paths : {5, 4}) {  // one sweep over the rows, as OpenCV's SGBM
+      vision::SgmOptions one_sweep = mi;
+      one_sweep.paths = paths;
+      vision::SgmMatcher sgm(one_sweep);
+      ms = median_wall_and_cpu_ms(reps, [&] { d = sgm.compute(grey_l, grey_r); });
+      pair[fmt::format("sgm_mi_{}_paths", paths)] = scores(d, truth, p.range, ms);
+    }
     ms = median_wall_and_cpu_ms(reps, [&] { d = ours_mi_dense.compute(grey_l, grey_r).disparity; });
     pair["sgm_mi_dense"] = scores(d, truth, p.range, ms);
     ms = median_wall_and_cpu_ms(reps, [&] { d = sgm_ad.compute(grey_l, grey_r); });
@@ -168,6 +175,13 @@ nlohmann::json rendered_pair_scores(const sim::RenderedStereoPair& p, int reps) 
   vision::SgmMatcher sgm_mi(mi);
   ms = median_wall_and_cpu_ms(reps, [&] { d = sgm_mi.compute(grey_l, grey_r); });
   out["sgm_mi"] = scores(d, truth, kDisparities, ms, 4);
+  for (const int paths : {5, 4}) {  // one sweep over the rows, as OpenCV's SGBM
+    vision::SgmOptions one_sweep = mi;
+    one_sweep.paths = paths;
+    vision::SgmMatcher sgm(one_sweep);
+    ms = median_wall_and_cpu_ms(reps, [&] { d = sgm.compute(grey_l, grey_r); });
+    out[fmt::format("sgm_mi_{}_paths", paths)] = scores(d, truth, kDisparities, ms, 4);
+  }
   vision::DisparityOptions mi_dense = dense;
   mi_dense.cost = vision::DisparityCost::kMutualInformation;
   vision::StereoMatcher ours_mi(mi_dense);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
@@ -64,68 +65,112 @@ cv::Mat entropy_term(const cv::Mat& p, const cv::Mat& g) {
 using cv::v_int16x8;
 constexpr int kLanes = v_int16x8::nlanes;  // 8: 128-bit vectors (SSE2 on any x86-64, NEON)
 
+// One path's input at one pixel: its L at the previous pixel of the path (padded: see Sweeps),
+// that L's minimum over d, P2 here, and where its L of this pixel goes.
+struct PathIn {
+  const std::int16_t* prev;
+  int prev_min, p2;
+  std::int16_t* out;
+};
+
+// The selection's buffers (section 3.3): the masks and indices of the disparity lanes, and the
+// right map's running minimum and arg-min per q (offset by ndp: q = x - d may be negative).
+struct SelectIn {
+  const std::int16_t *smask, *didx, *rdidx;
+  std::int16_t *right_min, *right_arg;
+};
+
 // L_r(p, d) = C(p, d) + min(L_r(p - r, d), L_r(p - r, d +- 1) + P1, min_i L_r(p - r, i) + P2)
 //             - min_k L_r(p - r, k)                                                   (eq. 13)
-// over `chunks` vectors of 8 disparities. prev and out are padded (index 0 and chunks * 8 + 1
-// hold kBig; out's padding is never written), `pad` is 0 for d < D and kBig for the lanes beyond
-// D (they become kBig: a padding that never wins). s accumulates S(p, d) (eq. 14): kInit stores
-// L - 32768 (S is kept biased by -2^15 so that the sum of 8 paths, up to 65528, fits int16 and
-// compares signed), otherwise adds L. Returns min_d L_r(p, d). Every sum stays inside int16 (L <=
-// max_cost + P2 <= 8191), so OpenCV's saturating + and - are exact.
-template <bool kInit>
-inline int path_step(const std::int16_t* __restrict c, const std::int16_t* __restrict prev,
-                     int prev_min, int p1, int p2, const std::int16_t* __restrict pad, int chunks,
-                     std::int16_t* __restrict out, std::int16_t* __restrict s) {
+// for every path of one sweep at one pixel p, vector by vector of 8 disparities (chunks of them;
+// kChunks > 0 fixes the count at compile time), their sum into S(p, d) (eq. 14) and, with
+// kSelect, the selection at p. kAlong: the path along the row (its prev just stored for the
+// previous pixel: whole vectors with a vector of kBig either side, d -+ 1 formed in registers,
+// because loads across two stores would miss the store-to-load forwarding at every pixel).
+// kRows: the 3 paths from the previous row (prev padded by one kBig each side, loaded at d -+ 1).
+// `pad` is 0 for d < D and kBig beyond (those lanes become kBig: a padding that never wins).
+// S is kept biased by -2^15 so that the sum of 8 paths, up to 65528, fits int16 and compares
+// signed; kInit starts it, otherwise s holds the other sweep's sum. Every sum of real lanes stays
+// inside int16 (L <= max_cost + P2 <= 8191), so OpenCV's saturating + and - are exact. mins gets
+// each path's min_d L_r(p, d); returns the selected d (kSelect), s keeps S(p, .).
+template <int kChunks, bool kAlong, bool kRows, bool kInit, bool kSelect>
+inline int pixel_step(int chunks_at_run_time, const std::int16_t* __restrict c,
+                      const std::int16_t* __restrict pad, int p1, const PathIn& along,
+                      const PathIn* rows, int* mins, std::int16_t* __restrict s,
+                      const SelectIn& sel, int x, int nd) {
+  const int chunks = kChunks > 0 ? kChunks : chunks_at_run_time;
   const v_int16x8 vp1 = cv::v_setall_s16(static_cast<std::int16_t>(p1));
-  const v_int16x8 vjump = cv::v_setall_s16(static_cast<std::int16_t>(prev_min + p2));
-  const v_int16x8 vmin = cv::v_setall_s16(static_cast<std::int16_t>(prev_min));
-  v_int16x8 lowest = cv::v_setall_s16(static_cast<std::int16_t>(kBig));
-  for (int k = 0; k < chunks; ++k) {
-    const std::int16_t* q = prev + k * kLanes;
-    const v_int16x8 side = cv::v_min(cv::v_load(q), cv::v_load(q + 2)) + vp1;
-    const v_int16x8 v = cv::v_min(cv::v_min(cv::v_load(q + 1), side), vjump);
-    const v_int16x8 l =
-        cv::v_max(cv::v_load(c + k * kLanes) + v - vmin, cv::v_load(pad + k * kLanes));
-    cv::v_store(out + 1 + k * kLanes, l);
-    lowest = cv::v_min(lowest, l);
-    if constexpr (kInit)
-      cv::v_store(s + k * kLanes, l + cv::v_setall_s16(-32768));
-    else
-      cv::v_store(s + k * kLanes, cv::v_load(s + k * kLanes) + l);
+  const v_int16x8 big = cv::v_setall_s16(static_cast<std::int16_t>(kBig));
+  constexpr std::int16_t kTop = std::numeric_limits<std::int16_t>::max();
+  const v_int16x8 top = cv::v_setall_s16(kTop), bottom = cv::v_setall_s16(-32768);
+  v_int16x8 a_jump, a_min, a_low = big, a_before, a_here;
+  if constexpr (kAlong) {
+    a_jump = cv::v_setall_s16(static_cast<std::int16_t>(along.prev_min + along.p2));
+    a_min = cv::v_setall_s16(static_cast<std::int16_t>(along.prev_min));
+    a_before = cv::v_load(along.prev - kLanes);
+    a_here = cv::v_load(along.prev);
   }
-  return cv::v_reduce_min(lowest);
-}
-
-// path_step for the paths along the row (A, E): prev is the L just stored for the previous pixel,
-// and loading it at d - 1 and d + 1 (across two of those stores) would miss the store-to-load
-// forwarding at every pixel. Here prev and out hold whole vectors from index 0 with a vector of
-// kBig before and after, and d - 1, d + 1 are formed in registers.
-template <bool kInit>
-inline int row_step(const std::int16_t* __restrict c, const std::int16_t* __restrict prev,
-                    int prev_min, int p1, int p2, const std::int16_t* __restrict pad, int chunks,
-                    std::int16_t* __restrict out, std::int16_t* __restrict s) {
-  const v_int16x8 vp1 = cv::v_setall_s16(static_cast<std::int16_t>(p1));
-  const v_int16x8 vjump = cv::v_setall_s16(static_cast<std::int16_t>(prev_min + p2));
-  const v_int16x8 vmin = cv::v_setall_s16(static_cast<std::int16_t>(prev_min));
-  v_int16x8 lowest = cv::v_setall_s16(static_cast<std::int16_t>(kBig));
-  v_int16x8 before = cv::v_load(prev - kLanes), here = cv::v_load(prev);
+  v_int16x8 r_jump[3], r_min[3], r_low[3] = {big, big, big};
+  if constexpr (kRows)
+    for (int r = 0; r < 3; ++r) {
+      r_jump[r] = cv::v_setall_s16(static_cast<std::int16_t>(rows[r].prev_min + rows[r].p2));
+      r_min[r] = cv::v_setall_s16(static_cast<std::int16_t>(rows[r].prev_min));
+    }
+  v_int16x8 best = top, best_d = cv::v_setzero_s16();
+  const bool clipped = x + 1 < nd;
+  const v_int16x8 limit = cv::v_setall_s16(static_cast<std::int16_t>(std::min(nd, x + 1)));
   for (int k = 0; k < chunks; ++k) {
-    const v_int16x8 after = cv::v_load(prev + (k + 1) * kLanes);
-    const v_int16x8 side =
-        cv::v_min(cv::v_extract<kLanes - 1>(before, here), cv::v_extract<1>(here, after)) + vp1;
-    const v_int16x8 v = cv::v_min(cv::v_min(here, side), vjump);
-    const v_int16x8 l =
-        cv::v_max(cv::v_load(c + k * kLanes) + v - vmin, cv::v_load(pad + k * kLanes));
-    cv::v_store(out + k * kLanes, l);
-    lowest = cv::v_min(lowest, l);
-    if constexpr (kInit)
-      cv::v_store(s + k * kLanes, l + cv::v_setall_s16(-32768));
-    else
-      cv::v_store(s + k * kLanes, cv::v_load(s + k * kLanes) + l);
-    before = here;
-    here = after;
+    const int o = k * kLanes;
+    const v_int16x8 cost = cv::v_load(c + o), padding = cv::v_load(pad + o);
+    v_int16x8 acc = kInit ? bottom : cv::v_load(s + o);
+    if constexpr (kAlong) {
+      const v_int16x8 after = cv::v_load(along.prev + o + kLanes);
+      const v_int16x8 side =
+          cv::v_min(cv::v_extract<kLanes - 1>(a_before, a_here), cv::v_extract<1>(a_here, after)) +
+          vp1;
+      const v_int16x8 l =
+          cv::v_max(cost + cv::v_min(cv::v_min(a_here, side), a_jump) - a_min, padding);
+      cv::v_store(along.out + o, l);
+      a_low = cv::v_min(a_low, l);
+      acc = acc + l;
+      a_before = a_here;
+      a_here = after;
+    }
+    if constexpr (kRows)
+      for (int r = 0; r < 3; ++r) {
+        const std::int16_t* q = rows[r].prev + o;
+        const v_int16x8 side = cv::v_min(cv::v_load(q), cv::v_load(q + 2)) + vp1;
+        const v_int16x8 l = cv::v_max(
+            cost + cv::v_min(cv::v_min(cv::v_load(q + 1), side), r_jump[r]) - r_min[r], padding);
+        cv::v_store(rows[r].out + 1 + o, l);
+        r_low[r] = cv::v_min(r_low[r], l);
+        acc = acc + l;
+      }
+    cv::v_store(s + o, acc);
+    if constexpr (kSelect) {
+      // Left: arg min over d < min(D, x + 1) per lane (the first of a tie). Right: pixel x offers
+      // S(x, d) to q = x - d; x runs leftwards, so each q sees its d downwards (<= keeps the
+      // lowest d of a tie).
+      const v_int16x8 v = cv::v_max(acc, cv::v_load(sel.smask + o));
+      const v_int16x8 d = cv::v_load(sel.didx + o);
+      std::int16_t* rm = sel.right_min + x - o - (kLanes - 1);
+      std::int16_t* ra = sel.right_arg + x - o - (kLanes - 1);
+      const v_int16x8 rv = cv::v_reverse(v), old = cv::v_load(rm);
+      cv::v_store(ra, cv::v_select(rv <= old, cv::v_load(sel.rdidx + o), cv::v_load(ra)));
+      cv::v_store(rm, cv::v_min(rv, old));
+      const v_int16x8 vl = clipped ? cv::v_max(v, cv::v_select(d < limit, bottom, top)) : v;
+      best_d = cv::v_select(vl < best, d, best_d);
+      best = cv::v_min(best, vl);
+    }
   }
-  return cv::v_reduce_min(lowest);
+  if constexpr (kAlong) mins[0] = cv::v_reduce_min(a_low);
+  if constexpr (kRows)
+    for (int r = 0; r < 3; ++r) mins[1 + r] = cv::v_reduce_min(r_low[r]);
+  if constexpr (kSelect) {
+    const std::int16_t lowest = cv::v_reduce_min(best);
+    return cv::v_reduce_min(cv::v_select(best == cv::v_setall_s16(lowest), best_d, top));
+  }
+  return 0;
 }
 
 // The buffers of one path that runs from the previous row: its L of the previous and of the
@@ -146,6 +191,126 @@ inline float parabola_offset(float a, float b, float c) {
   const float den = a - 2.0f * b + c;
   return den > 0.0f ? 0.5f * (a - c) / den : 0.0f;
 }
+
+// The aggregation (eqs. 13, 14) and selection of one level, in sweeps over the rows: the paths
+// A (from the left: along the row rightwards), B (top left), C (top), D (top right) forward, row
+// by row downwards; E (from the right), F (bottom right), G (bottom), H (bottom left) backward.
+struct Sweeps {
+  const cv::Mat &left, &right, &table;
+  int w, h, nd, chunks, ndp, stride, p1;
+  const int* p2_of_gradient;
+  std::int16_t cap;
+  const std::int16_t* pad;
+  SelectIn sel;
+  RowPath* row_paths;  // 3
+  std::int16_t *horizontal[2], *row_start;
+  cv::Mat &disparity, &right_disp;
+
+  // The forward sweep over row y: the costs C(p, d) from the table (disparities that leave the
+  // right image cost max_cost), then A, B, C, D; s_row gets their sum.
+  template <int kChunks>
+  void forward_row(int y, std::int16_t* c_row, std::int16_t* s_row) {
+    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
+    const std::uint8_t* r = right.ptr<std::uint8_t>(y);
+    const std::uint8_t* above = y > 0 ? left.ptr<std::uint8_t>(y - 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
+      const std::uint16_t* t = table.ptr<std::uint16_t>(l[x]);
+      const int inside = std::min(nd, x + 1);
+      for (int d = 0; d < inside; ++d) c[d] = static_cast<std::int16_t>(t[r[x - d]]);
+      for (int d = inside; d < ndp; ++d) c[d] = cap;
+    }
+    int mins[4] = {0, 0, 0, 0};
+    for (int x = 0; x < w; ++x) {
+      const int ip = l[x];
+      const PathIn along{x > 0 ? horizontal[(x & 1) ^ 1] : row_start, x > 0 ? mins[0] : 0,
+                         p2_of_gradient[x > 0 ? std::abs(ip - l[x - 1]) : 0], horizontal[x & 1]};
+      PathIn rows[3];
+      for (int k = 0; k < 3; ++k) {
+        const RowPath& rp = row_paths[k];
+        const int px = x + k - 1;  // B: x - 1, C: x, D: x + 1 on the row above
+        const bool starts = above == nullptr || px < 0 || px >= w;
+        rows[k] = {rp.prev + static_cast<std::size_t>(px + 1) * stride, rp.prev_min[px + 1],
+                   p2_of_gradient[starts ? 0 : std::abs(ip - above[px])],
+                   rp.cur + static_cast<std::size_t>(x + 1) * stride};
+      }
+      pixel_step<kChunks, true, true, true, false>(
+          chunks, c_row + static_cast<std::size_t>(x) * ndp, pad, p1, along, rows, mins,
+          s_row + static_cast<std::size_t>(x) * ndp, sel, x, nd);
+      for (int k = 0; k < 3; ++k)
+        row_paths[k].cur_min[x + 1] = static_cast<std::int16_t>(mins[1 + k]);
+    }
+    for (int k = 0; k < 3; ++k) row_paths[k].swap();
+  }
+
+  // The backward sweep over row y, leftwards: E (5 and 8 paths) and, with below_paths, F, G, H;
+  // S(p, .) is then complete and the selection (section 3.3) runs: the left disparity with the
+  // sub-pixel vertex of a parabola through S at d - 1, d, d + 1, the right one from the same S
+  // along the diagonal (q + d, d).
+  template <int kChunks, bool kLeftwards, bool kBelow>
+  void backward_row(int y, const std::int16_t* c_row, std::int16_t* s_row) {
+    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
+    const std::uint8_t* below = kBelow && y + 1 < h ? left.ptr<std::uint8_t>(y + 1) : nullptr;
+    float* dl = disparity.ptr<float>(y);
+    float* dr = right_disp.ptr<float>(y);
+    std::fill(sel.right_min - ndp, sel.right_min + w, std::numeric_limits<std::int16_t>::max());
+    int mins[4] = {0, 0, 0, 0};
+    for (int x = w - 1; x >= 0; --x) {
+      const int ip = l[x];
+      const bool first = x == w - 1;
+      PathIn along{}, rows[3];
+      if constexpr (kLeftwards)
+        along = {first ? row_start : horizontal[(x & 1) ^ 1], first ? 0 : mins[0],
+                 p2_of_gradient[first ? 0 : std::abs(ip - l[x + 1])], horizontal[x & 1]};
+      if constexpr (kBelow)
+        for (int k = 0; k < 3; ++k) {
+          const RowPath& rp = row_paths[k];
+          const int px = x + 1 - k;  // F: x + 1, G: x, H: x - 1 on the row below
+          const bool starts = below == nullptr || px < 0 || px >= w;
+          rows[k] = {rp.prev + static_cast<std::size_t>(px + 1) * stride, rp.prev_min[px + 1],
+                     p2_of_gradient[starts ? 0 : std::abs(ip - below[px])],
+                     rp.cur + static_cast<std::size_t>(x + 1) * stride};
+        }
+      std::int16_t* s = s_row + static_cast<std::size_t>(x) * ndp;
+      const int b = pixel_step<kChunks, kLeftwards, kBelow, false, true>(
+          chunks, c_row + static_cast<std::size_t>(x) * ndp, pad, p1, along, rows, mins, s, sel, x,
+          nd);
+      if constexpr (kBelow)
+        for (int k = 0; k < 3; ++k)
+          row_paths[k].cur_min[x + 1] = static_cast<std::int16_t>(mins[1 + k]);
+      dl[x] = static_cast<float>(b);
+      if (b > 0 && b + 1 < std::min(nd, x + 1)) {
+        const auto unbiased = [&](int d) { return static_cast<float>(s[d] + 32768); };
+        dl[x] += parabola_offset(unbiased(b - 1), unbiased(b), unbiased(b + 1));
+      }
+    }
+    if constexpr (kBelow)
+      for (int k = 0; k < 3; ++k) row_paths[k].swap();
+    for (int q = 0; q < w; ++q) dr[q] = static_cast<float>(sel.right_arg[q]);
+  }
+
+  // 8 paths: the forward sweep keeps C and the partial S of the whole volume for the backward
+  // one; 5 or 4 paths are one sweep, each row forward then back (E only, or none).
+  template <int kChunks>
+  void run(int paths, std::int16_t* cost, std::int16_t* sum, const std::function<void()>& reset) {
+    const std::size_t row_size = static_cast<std::size_t>(w) * ndp;
+    reset();
+    if (paths == 8) {
+      for (int y = 0; y < h; ++y) forward_row<kChunks>(y, cost + row_size * y, sum + row_size * y);
+      reset();
+      for (int y = h - 1; y >= 0; --y)
+        backward_row<kChunks, true, true>(y, cost + row_size * y, sum + row_size * y);
+      return;
+    }
+    for (int y = 0; y < h; ++y) {
+      forward_row<kChunks>(y, cost, sum);
+      if (paths == 5)
+        backward_row<kChunks, true, false>(y, cost, sum);
+      else
+        backward_row<kChunks, false, false>(y, cost, sum);
+    }
+  }
+};
 
 }  // namespace
 
@@ -255,169 +420,87 @@ void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparitie
   grow(aux_, static_cast<std::size_t>(4) * ndp + 2 * (static_cast<std::size_t>(w) + ndp));
   // aux_: pad (0 for d < D, kBig beyond), the selection's mask (-2^15 for d < D, the int16
   // maximum beyond), d, and d reversed within each vector; the right map's running minimum and
-  // arg-min per q (offset by ndp: q = x - d may be negative).
+  // arg-min per q (from q = -ndp).
   std::int16_t* pad = aux_.data();
   std::int16_t* smask = pad + ndp;
   std::int16_t* didx = smask + ndp;
   std::int16_t* rdidx = didx + ndp;
   std::int16_t* right_min = rdidx + ndp;
   std::int16_t* right_arg = right_min + w + ndp;
-  constexpr std::int16_t kTop = std::numeric_limits<std::int16_t>::max();
   for (int d = 0; d < ndp; ++d) {
     pad[d] = d < nd ? 0 : static_cast<std::int16_t>(kBig);
-    smask[d] = d < nd ? std::numeric_limits<std::int16_t>::min() : kTop;
+    smask[d] = d < nd ? std::numeric_limits<std::int16_t>::min()
+                      : std::numeric_limits<std::int16_t>::max();
     didx[d] = static_cast<std::int16_t>(d);
     rdidx[d] = static_cast<std::int16_t>(d / kLanes * kLanes + kLanes - 1 - d % kLanes);
   }
   // The path buffers: B, C, D of the forward sweep (F, G, H of the backward one) from the
-  // previous row, the two slots of the horizontal path, and the start slot (L = 0, min 0).
+  // previous row, the start slot (L = 0, min 0) of those, the start and the two slots of the
+  // paths along the row.
   RowPath row_paths[3];
   for (int k = 0; k < 3; ++k)
     row_paths[k] = {path_.data() + 2 * k * slots, path_.data() + (2 * k + 1) * slots,
                     mins_.data() + 2 * k * (w + 2), mins_.data() + (2 * k + 1) * (w + 2)};
   std::int16_t* start = path_.data() + 6 * slots;
   std::int16_t* row_start = start + stride + kLanes;
-  std::int16_t* horizontal[2] = {row_start + row_slot, row_start + 2 * row_slot};
   const auto start_slot = [&](std::int16_t* slot) {
     slot[0] = kBig;
     for (int d = 0; d < ndp; ++d) slot[d + 1] = pad[d];
     slot[ndp + 1] = kBig;
   };
   start_slot(start);
-  for (std::int16_t* slot : {row_start, horizontal[0], horizontal[1]}) {
+  for (std::int16_t* slot : {row_start, row_start + row_slot, row_start + 2 * row_slot}) {
     std::fill(slot - kLanes, slot, static_cast<std::int16_t>(kBig));
     std::copy(pad, pad + ndp, slot);
     std::fill(slot + ndp, slot + ndp + kLanes, static_cast<std::int16_t>(kBig));
   }
   const auto reset_row_paths = [&] {
     for (int i = 0; i < 2 * (w + 2); ++i)
-      start_slot(path_.data() + static_cast<std::size_t>(i) * stride);
+      std::copy(start, start + stride, path_.data() + static_cast<std::size_t>(i) * stride);
     std::copy(path_.data(), path_.data() + 2 * slots, path_.data() + 2 * slots);
     std::copy(path_.data(), path_.data() + 2 * slots, path_.data() + 4 * slots);
     std::fill(mins_.begin(), mins_.begin() + 6 * (w + 2), std::int16_t{0});
   };
-  const int p1 = options_.p1;
   int p2_of_gradient[256];  // P2 = P2' / |I_p - I_{p-r}|, never below P1
   for (int g = 0; g < 256; ++g)
     p2_of_gradient[g] = std::max(options_.p1, options_.p2 / std::max(1, g));
-  const std::int16_t cap = static_cast<std::int16_t>(options_.max_cost);
-
-  // The forward sweep over row y: the costs C(p, d) from the table (disparities that leave the
-  // right image cost max_cost), then the paths along the row rightwards (A) and from the row
-  // above: from the top left (B), the top (C) and the top right (D). s_row gets their sum.
-  const auto forward_row = [&](int y, std::int16_t* c_row, std::int16_t* s_row) {
-    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
-    const std::uint8_t* r = right.ptr<std::uint8_t>(y);
-    const std::uint8_t* above = y > 0 ? left.ptr<std::uint8_t>(y - 1) : nullptr;
-    for (int x = 0; x < w; ++x) {
-      std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
-      const std::uint16_t* t = table_.ptr<std::uint16_t>(l[x]);
-      const int inside = std::min(nd, x + 1);
-      for (int d = 0; d < inside; ++d) c[d] = static_cast<std::int16_t>(t[r[x - d]]);
-      for (int d = inside; d < ndp; ++d) c[d] = cap;
-    }
-    int a_min = 0;
-    for (int x = 0; x < w; ++x) {
-      const int ip = l[x];
-      const std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
-      std::int16_t* s = s_row + static_cast<std::size_t>(x) * ndp;
-      std::int16_t* a_cur = horizontal[x & 1];
-      a_min = row_step<true>(c, x > 0 ? horizontal[(x & 1) ^ 1] : row_start, x > 0 ? a_min : 0, p1,
-                             p2_of_gradient[x > 0 ? std::abs(ip - l[x - 1]) : 0], pad, chunks,
-                             a_cur, s);
-      for (int k = 0; k < 3; ++k) {
-        RowPath& rp = row_paths[k];
-        const int px = x + k - 1;  // B: x - 1, C: x, D: x + 1 on the row above
-        const bool starts = above == nullptr || px < 0 || px >= w;
-        rp.cur_min[x + 1] = static_cast<std::int16_t>(path_step<false>(
-            c, rp.prev + static_cast<std::size_t>(px + 1) * stride, rp.prev_min[px + 1], p1,
-            p2_of_gradient[starts ? 0 : std::abs(ip - above[px])], pad, chunks,
-            rp.cur + static_cast<std::size_t>(x + 1) * stride, s));
-      }
-    }
-    for (RowPath& rp : row_paths) rp.swap();
-  };
-
-  // The backward sweep over row y (right to left): the path along the row leftwards (E, 5 and 8
-  // paths) and, with `below`, those from the row below: from the bottom right (F), the bottom (G)
-  // and the bottom left (H). Then, S(p, .) complete, the selection (section 3.3): the left
-  // disparity with the sub-pixel vertex of a parabola through S at d - 1, d, d + 1, and the right
-  // one from the same S along the diagonal (q + d, d): pixel x offers S(x, d) to q = x - d, and
-  // since x runs leftwards each q sees its d downwards (<= keeps the lowest d of a tie).
   disparity.create(h, w, CV_32F);
   right_disp_.create(h, w, CV_32F);
-  const auto backward_row = [&](int y, const std::int16_t* c_row, std::int16_t* s_row,
-                                bool leftwards, bool below_paths) {
-    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
-    const std::uint8_t* below = below_paths && y + 1 < h ? left.ptr<std::uint8_t>(y + 1) : nullptr;
-    float* dl = disparity.ptr<float>(y);
-    float* dr = right_disp_.ptr<float>(y);
-    std::fill(right_min, right_min + w + ndp, kTop);
-    const v_int16x8 top = cv::v_setall_s16(kTop), bottom = cv::v_setall_s16(-32768);
-    int e_min = 0;
-    for (int x = w - 1; x >= 0; --x) {
-      const int ip = l[x];
-      const std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
-      std::int16_t* s = s_row + static_cast<std::size_t>(x) * ndp;
-      if (leftwards) {
-        const bool first = x == w - 1;
-        e_min = row_step<false>(c, first ? row_start : horizontal[(x & 1) ^ 1], first ? 0 : e_min,
-                                p1, p2_of_gradient[first ? 0 : std::abs(ip - l[x + 1])], pad,
-                                chunks, horizontal[x & 1], s);
-      }
-      if (below_paths) {
-        for (int k = 0; k < 3; ++k) {
-          RowPath& rp = row_paths[k];
-          const int px = x + 1 - k;  // F: x + 1, G: x, H: x - 1 on the row below
-          const bool starts = below == nullptr || px < 0 || px >= w;
-          rp.cur_min[x + 1] = static_cast<std::int16_t>(path_step<false>(
-              c, rp.prev + static_cast<std::size_t>(px + 1) * stride, rp.prev_min[px + 1], p1,
-              p2_of_gradient[starts ? 0 : std::abs(ip - below[px])], pad, chunks,
-              rp.cur + static_cast<std::size_t>(x + 1) * stride, s));
-        }
-      }
-      // Selection: arg min over d < min(D, x + 1) per lane (the first of a tie), then across.
-      v_int16x8 best = top, best_d = cv::v_setzero_s16();
-      const bool clipped = x + 1 < nd;
-      const v_int16x8 limit = cv::v_setall_s16(static_cast<std::int16_t>(std::min(nd, x + 1)));
-      for (int k = 0; k < chunks; ++k) {
-        const v_int16x8 v = cv::v_max(cv::v_load(s + k * kLanes), cv::v_load(smask + k * kLanes));
-        const v_int16x8 d = cv::v_load(didx + k * kLanes);
-        std::int16_t* rm = right_min + x - k * kLanes - (kLanes - 1) + ndp;
-        std::int16_t* ra = right_arg + x - k * kLanes - (kLanes - 1) + ndp;
-        const v_int16x8 rv = cv::v_reverse(v), old = cv::v_load(rm);
-        cv::v_store(ra, cv::v_select(rv <= old, cv::v_load(rdidx + k * kLanes), cv::v_load(ra)));
-        cv::v_store(rm, cv::v_min(rv, old));
-        const v_int16x8 vl = clipped ? cv::v_max(v, cv::v_select(d < limit, bottom, top)) : v;
-        best_d = cv::v_select(vl < best, d, best_d);
-        best = cv::v_min(best, vl);
-      }
-      const std::int16_t lowest = cv::v_reduce_min(best);
-      const int b = cv::v_reduce_min(cv::v_select(best == cv::v_setall_s16(lowest), best_d, top));
-      dl[x] = static_cast<float>(b);
-      if (b > 0 && b + 1 < std::min(nd, x + 1)) {
-        const auto unbiased = [&](int d) { return static_cast<float>(s[d] + 32768); };
-        dl[x] += parabola_offset(unbiased(b - 1), unbiased(b), unbiased(b + 1));
-      }
-    }
-    if (below_paths)
-      for (RowPath& rp : row_paths) rp.swap();
-    for (int q = 0; q < w; ++q) dr[q] = static_cast<float>(right_arg[q + ndp]);
-  };
-
-  // Aggregation (eqs. 13, 14) and selection.
-  reset_row_paths();
-  if (paths == 8) {
-    for (int y = 0; y < h; ++y)
-      forward_row(y, cost_.data() + row_size * y, sum_.data() + row_size * y);
-    reset_row_paths();
-    for (int y = h - 1; y >= 0; --y)
-      backward_row(y, cost_.data() + row_size * y, sum_.data() + row_size * y, true, true);
-  } else {
-    for (int y = 0; y < h; ++y) {
-      forward_row(y, cost_.data(), sum_.data());
-      backward_row(y, cost_.data(), sum_.data(), paths == 5, false);
-    }
+  Sweeps sweeps{left,
+                right,
+                table_,
+                w,
+                h,
+                nd,
+                chunks,
+                ndp,
+                stride,
+                options_.p1,
+                p2_of_gradient,
+                static_cast<std::int16_t>(options_.max_cost),
+                pad,
+                {smask, didx, rdidx, right_min + ndp, right_arg + ndp},
+                row_paths,
+                {row_start + row_slot, row_start + 2 * row_slot},
+                row_start,
+                disparity,
+                right_disp_};
+  // Fixed vector counts for the usual disparity ranges (16, 32, 64 and the hierarchy's levels).
+  switch (chunks) {
+    case 1:
+      sweeps.run<1>(paths, cost_.data(), sum_.data(), reset_row_paths);
+      break;
+    case 2:
+      sweeps.run<2>(paths, cost_.data(), sum_.data(), reset_row_paths);
+      break;
+    case 4:
+      sweeps.run<4>(paths, cost_.data(), sum_.data(), reset_row_paths);
+      break;
+    case 8:
+      sweeps.run<8>(paths, cost_.data(), sum_.data(), reset_row_paths);
+      break;
+    default:
+      sweeps.run<0>(paths, cost_.data(), sum_.data(), reset_row_paths);
   }
   // 3x3 median on both, then the left-right check: D_b(p) is kept where the right disparity at
   // q = p - D_b(p) agrees within the tolerance; +inf elsewhere (occluded or mismatched).

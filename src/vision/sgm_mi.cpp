@@ -252,7 +252,10 @@ struct Sweeps {
     const std::uint8_t* l = left.ptr<std::uint8_t>(y);
     const std::uint8_t* below = kBelow && y + 1 < h ? left.ptr<std::uint8_t>(y + 1) : nullptr;
     float* dl = disparity.ptr<float>(y);
-    float* dr = right_disp.ptr<float>(y);
+    // The right map holds whole disparities: 8 bits when they fit (its 3x3 median is then
+    // OpenCV's fast 8-bit one, the same medians).
+    float* dr = right_disp.depth() == CV_32F ? right_disp.ptr<float>(y) : nullptr;
+    std::uint8_t* dr8 = dr ? nullptr : right_disp.ptr<std::uint8_t>(y);
     std::fill(sel.right_min - ndp, sel.right_min + w, std::numeric_limits<std::int16_t>::max());
     int mins[4] = {0, 0, 0, 0};
     for (int x = w - 1; x >= 0; --x) {
@@ -286,7 +289,10 @@ struct Sweeps {
     }
     if constexpr (kBelow)
       for (int k = 0; k < 3; ++k) row_paths[k].swap();
-    for (int q = 0; q < w; ++q) dr[q] = static_cast<float>(sel.right_arg[q]);
+    if (dr)
+      for (int q = 0; q < w; ++q) dr[q] = static_cast<float>(sel.right_arg[q]);
+    else
+      for (int q = 0; q < w; ++q) dr8[q] = static_cast<std::uint8_t>(sel.right_arg[q]);
   }
 
   // 8 paths: the forward sweep keeps C and the partial S of the whole volume for the backward
@@ -465,7 +471,7 @@ void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparitie
   for (int g = 0; g < 256; ++g)
     p2_of_gradient[g] = std::max(options_.p1, options_.p2 / std::max(1, g));
   disparity.create(h, w, CV_32F);
-  right_disp_.create(h, w, CV_32F);
+  right_disp_.create(h, w, nd <= 256 ? CV_8U : CV_32F);
   Sweeps sweeps{left,
                 right,
                 table_,
@@ -509,10 +515,12 @@ void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparitie
   const float tol = static_cast<float>(options_.lr_tolerance_px);
   for (int y = 0; y < h; ++y) {
     float* dl = disparity.ptr<float>(y);
-    const float* dr = right_disp_.ptr<float>(y);
+    const float* dr = right_disp_.depth() == CV_32F ? right_disp_.ptr<float>(y) : nullptr;
+    const std::uint8_t* dr8 = right_disp_.ptr<std::uint8_t>(y);
     for (int x = 0; x < w; ++x) {
       const int q = x - round_half_away(dl[x]);
-      if (q < 0 || q >= w || std::abs(dl[x] - dr[q]) > tol) dl[x] = kInf;
+      if (q < 0 || q >= w || std::abs(dl[x] - (dr ? dr[q] : static_cast<float>(dr8[q]))) > tol)
+        dl[x] = kInf;
     }
   }
 }

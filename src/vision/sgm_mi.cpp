@@ -80,6 +80,24 @@ struct SelectIn {
   std::int16_t *right_min, *right_arg;
 };
 
+// The minima over the lanes of a, b, c, d into out[0..3], in one tree: 11 vector operations
+// where four v_reduce_min take 4 x 6.
+inline void reduce_min4(const v_int16x8& a, const v_int16x8& b, const v_int16x8& c,
+                        const v_int16x8& d, int* out) {
+  v_int16x8 lo, hi;
+  cv::v_zip(a, b, lo, hi);  // a0 b0 a1 b1 a2 b2 a3 b3 | a4 b4 ...
+  const v_int16x8 ab = cv::v_min(lo, hi);
+  cv::v_zip(c, d, lo, hi);
+  const v_int16x8 cd = cv::v_min(lo, hi);
+  cv::v_int32x4 lo32, hi32;
+  cv::v_zip(cv::v_reinterpret_as_s32(ab), cv::v_reinterpret_as_s32(cd), lo32, hi32);
+  const v_int16x8 m = cv::v_min(cv::v_reinterpret_as_s16(lo32), cv::v_reinterpret_as_s16(hi32));
+  // m: a b c d a b c d, each over 4 lanes of its vector
+  alignas(16) std::int16_t lanes[kLanes];
+  cv::v_store_aligned(lanes, cv::v_min(m, cv::v_rotate_right<4>(m)));
+  for (int i = 0; i < 4; ++i) out[i] = lanes[i];
+}
+
 // L_r(p, d) = C(p, d) + min(L_r(p - r, d), L_r(p - r, d +- 1) + P1, min_i L_r(p - r, i) + P2)
 //             - min_k L_r(p - r, k)                                                   (eq. 13)
 // for every path of one sweep at one pixel p, vector by vector of 8 disparities (chunks of them;
@@ -163,9 +181,13 @@ inline int pixel_step(int chunks_at_run_time, const std::int16_t* __restrict c,
       best = cv::v_min(best, vl);
     }
   }
-  if constexpr (kAlong) mins[0] = cv::v_reduce_min(a_low);
-  if constexpr (kRows)
-    for (int r = 0; r < 3; ++r) mins[1 + r] = cv::v_reduce_min(r_low[r]);
+  if constexpr (kAlong && kRows) {
+    reduce_min4(a_low, r_low[0], r_low[1], r_low[2], mins);
+  } else {
+    if constexpr (kAlong) mins[0] = cv::v_reduce_min(a_low);
+    if constexpr (kRows)
+      for (int r = 0; r < 3; ++r) mins[1 + r] = cv::v_reduce_min(r_low[r]);
+  }
   if constexpr (kSelect) {
     const std::int16_t lowest = cv::v_reduce_min(best);
     return cv::v_reduce_min(cv::v_select(best == cv::v_setall_s16(lowest), best_d, top));

@@ -228,11 +228,13 @@ struct Sweeps {
   std::int16_t *horizontal[2], *row_start;
   cv::Mat &disparity, &right_disp;
 
-  // The costs C(p, d) of row y from the table (disparities that leave the right image cost
-  // max_cost).
-  void costs(int y, std::int16_t* c_row) const {
+  // The forward sweep over row y: the costs C(p, d) from the table (disparities that leave the
+  // right image cost max_cost), then A, B, C, D; s_row gets their sum.
+  template <int kChunks>
+  void forward_row(int y, std::int16_t* c_row, std::int16_t* s_row) {
     const std::uint8_t* l = left.ptr<std::uint8_t>(y);
     const std::uint8_t* r = right.ptr<std::uint8_t>(y);
+    const std::uint8_t* above = y > 0 ? left.ptr<std::uint8_t>(y - 1) : nullptr;
     for (int x = 0; x < w; ++x) {
       std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
       const std::uint16_t* t = table.ptr<std::uint16_t>(l[x]);
@@ -240,14 +242,6 @@ struct Sweeps {
       for (int d = 0; d < inside; ++d) c[d] = static_cast<std::int16_t>(t[r[x - d]]);
       for (int d = inside; d < ndp; ++d) c[d] = cap;
     }
-  }
-
-  // The forward sweep over row y: its costs into c_row, then A, B, C, D; s_row gets their sum.
-  template <int kChunks>
-  void forward_row(int y, std::int16_t* c_row, std::int16_t* s_row) {
-    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
-    const std::uint8_t* above = y > 0 ? left.ptr<std::uint8_t>(y - 1) : nullptr;
-    costs(y, c_row);
     int mins[4] = {0, 0, 0, 0};
     for (int x = 0; x < w; ++x) {
       const int ip = l[x];
@@ -323,20 +317,17 @@ struct Sweeps {
       for (int q = 0; q < w; ++q) dr8[q] = static_cast<std::uint8_t>(sel.right_arg[q]);
   }
 
-  // 8 paths: the forward sweep keeps the partial S of the whole volume for the backward one (C
-  // is looked up again per row); 5 or 4 paths are one sweep, each row forward then back (E only,
-  // or none).
+  // 8 paths: the forward sweep keeps C and the partial S of the whole volume for the backward
+  // one; 5 or 4 paths are one sweep, each row forward then back (E only, or none).
   template <int kChunks>
   void run(int paths, std::int16_t* cost, std::int16_t* sum, const std::function<void()>& reset) {
     const std::size_t row_size = static_cast<std::size_t>(w) * ndp;
     reset();
     if (paths == 8) {
-      for (int y = 0; y < h; ++y) forward_row<kChunks>(y, cost, sum + row_size * y);
+      for (int y = 0; y < h; ++y) forward_row<kChunks>(y, cost + row_size * y, sum + row_size * y);
       reset();
-      for (int y = h - 1; y >= 0; --y) {
-        costs(y, cost);  // again: cheaper than keeping the cost volume
-        backward_row<kChunks, true, true>(y, cost, sum + row_size * y);
-      }
+      for (int y = h - 1; y >= 0; --y)
+        backward_row<kChunks, true, true>(y, cost + row_size * y, sum + row_size * y);
       return;
     }
     for (int y = 0; y < h; ++y) {
@@ -442,13 +433,13 @@ void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparitie
   const int chunks = (nd + kLanes - 1) / kLanes, ndp = chunks * kLanes, stride = ndp + 2;
   const int paths = options_.paths;
   const std::size_t row_size = static_cast<std::size_t>(w) * ndp;
-  // 8 paths: a forward sweep over the rows (4 paths) keeps the partial S of the whole volume for
-  // the backward sweep (the other 4); 4 or 5 paths need one row. The costs: one row.
+  // 8 paths: a forward sweep over the rows (4 paths) keeps C and the partial S of the whole
+  // volume for the backward sweep (the other 4); 4 or 5 paths need one row of each.
   const std::size_t volume = paths == 8 ? row_size * h : row_size;
   const auto grow = [](std::vector<std::int16_t>& v, std::size_t n) {
     if (v.size() < n) v.resize(n);  // never shrinks: the levels and frames reuse it
   };
-  grow(cost_, row_size);
+  grow(cost_, volume);
   grow(sum_, volume);
   const std::size_t slots = static_cast<std::size_t>(w + 2) * stride;
   const int row_slot = ndp + 2 * kLanes;  // a slot of A or E: whole vectors, kBig either side

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "visnav/core/error.hpp"
@@ -21,9 +23,19 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr std::uint16_t kBig = 0x3FFF;
 constexpr int kMaxP2 = 4096;
 
-// The 8 paths r (eq. 14 sums over them); the first four run downwards (or along the row
-// rightwards), the last four upwards or leftwards.
-constexpr int kPaths[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+// The 8 paths r (eq. 14 sums over them), named by where they come from: A the left (along the
+// row rightwards), B the top left, C the top, D the top right (the forward sweep over the rows),
+// E the right, F the bottom right, G the bottom, H the bottom left (the backward sweep).
+
+// std::lround of a finite float below 2^23 in magnitude, inline (a libm call per entry showed in
+// the profile): exact, as truncation and the fraction are exact in float there.
+inline int round_nonnegative(float v) {
+  const int i = static_cast<int>(v);
+  return i + (v - static_cast<float>(i) >= 0.5f ? 1 : 0);
+}
+inline int round_half_away(float v) {
+  return v >= 0.0f ? round_nonnegative(v) : -round_nonnegative(-v);
+}
 
 cv::Mat gaussian_kernel(double sigma) {
   const int half = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
@@ -50,32 +62,283 @@ cv::Mat entropy_term(const cv::Mat& p, const cv::Mat& g) {
   return h;
 }
 
+using cv::v_int16x8;
+constexpr int kLanes = v_int16x8::nlanes;  // 8: 128-bit vectors (SSE2 on any x86-64, NEON)
+
+// One path's input at one pixel: its L at the previous pixel of the path (padded: see Sweeps),
+// that L's minimum over d, P2 here, and where its L of this pixel goes.
+struct PathIn {
+  const std::int16_t* prev;
+  int prev_min, p2;
+  std::int16_t* out;
+};
+
+// The selection's buffers (section 3.3): the masks and indices of the disparity lanes, and the
+// right map's running minimum and arg-min per q (offset by ndp: q = x - d may be negative).
+struct SelectIn {
+  const std::int16_t *smask, *didx, *rdidx;
+  std::int16_t *right_min, *right_arg;
+};
+
+// The minima over the lanes of a, b, c, d into out[0..3], in one tree: 11 vector operations
+// where four v_reduce_min take 4 x 6.
+inline void reduce_min4(const v_int16x8& a, const v_int16x8& b, const v_int16x8& c,
+                        const v_int16x8& d, int* out) {
+  v_int16x8 lo, hi;
+  cv::v_zip(a, b, lo, hi);  // a0 b0 a1 b1 a2 b2 a3 b3 | a4 b4 ...
+  const v_int16x8 ab = cv::v_min(lo, hi);
+  cv::v_zip(c, d, lo, hi);
+  const v_int16x8 cd = cv::v_min(lo, hi);
+  cv::v_int32x4 lo32, hi32;
+  cv::v_zip(cv::v_reinterpret_as_s32(ab), cv::v_reinterpret_as_s32(cd), lo32, hi32);
+  const v_int16x8 m = cv::v_min(cv::v_reinterpret_as_s16(lo32), cv::v_reinterpret_as_s16(hi32));
+  // m: a b c d a b c d, each over 4 lanes of its vector
+  alignas(16) std::int16_t lanes[kLanes];
+  cv::v_store_aligned(lanes, cv::v_min(m, cv::v_rotate_right<4>(m)));
+  for (int i = 0; i < 4; ++i) out[i] = lanes[i];
+}
+
 // L_r(p, d) = C(p, d) + min(L_r(p - r, d), L_r(p - r, d +- 1) + P1, min_i L_r(p - r, i) + P2)
 //             - min_k L_r(p - r, k)                                                   (eq. 13)
-// prev and out are padded (index 0 and D + 1 hold kBig); s accumulates S(p, d) (eq. 14). Returns
-// min_d L_r(p, d). The four arrays never overlap (restrict: the loop vectorises unversioned).
-inline std::uint16_t path_step(const std::uint16_t* __restrict c,
-                               const std::uint16_t* __restrict prev, std::uint16_t prev_min,
-                               int disparities, std::uint16_t p1, std::uint16_t p2,
-                               std::uint16_t* __restrict out, std::uint16_t* __restrict s) {
-  const std::uint16_t jump = static_cast<std::uint16_t>(prev_min + p2);
-  std::uint16_t lowest = std::numeric_limits<std::uint16_t>::max();
-  for (int d = 0; d < disparities; ++d) {
-    const std::uint16_t side = static_cast<std::uint16_t>(std::min(prev[d], prev[d + 2]) + p1);
-    const std::uint16_t v = std::min(std::min(prev[d + 1], side), jump);
-    const std::uint16_t l = static_cast<std::uint16_t>(c[d] + v - prev_min);
-    out[d + 1] = l;
-    s[d] = static_cast<std::uint16_t>(s[d] + l);
-    lowest = std::min(lowest, l);
+// for every path of one sweep at one pixel p, vector by vector of 8 disparities (chunks of them;
+// kChunks > 0 fixes the count at compile time), their sum into S(p, d) (eq. 14) and, with
+// kSelect, the selection at p. kAlong: the path along the row (its prev just stored for the
+// previous pixel: whole vectors with a vector of kBig either side, d -+ 1 formed in registers,
+// because loads across two stores would miss the store-to-load forwarding at every pixel).
+// kRows: the 3 paths from the previous row (prev padded by one kBig each side, loaded at d -+ 1).
+// `pad` is 0 for d < D and kBig beyond (those lanes become kBig: a padding that never wins).
+// S is kept biased by -2^15 so that the sum of 8 paths, up to 65528, fits int16 and compares
+// signed; kInit starts it, otherwise s holds the other sweep's sum. Every sum of real lanes stays
+// inside int16 (L <= max_cost + P2 <= 8191), so OpenCV's saturating + and - are exact. mins gets
+// each path's min_d L_r(p, d); returns the selected d (kSelect), s keeps S(p, .).
+template <int kChunks, bool kAlong, bool kRows, bool kInit, bool kSelect>
+inline int pixel_step(int chunks_at_run_time, const std::int16_t* __restrict c,
+                      const std::int16_t* __restrict pad, int p1, const PathIn& along,
+                      const PathIn* rows, int* mins, std::int16_t* __restrict s,
+                      const SelectIn& sel, int x, int nd) {
+  const int chunks = kChunks > 0 ? kChunks : chunks_at_run_time;
+  const v_int16x8 vp1 = cv::v_setall_s16(static_cast<std::int16_t>(p1));
+  const v_int16x8 big = cv::v_setall_s16(static_cast<std::int16_t>(kBig));
+  constexpr std::int16_t kTop = std::numeric_limits<std::int16_t>::max();
+  const v_int16x8 top = cv::v_setall_s16(kTop), bottom = cv::v_setall_s16(-32768);
+  v_int16x8 a_jump, a_min, a_low = big, a_before, a_here;
+  if constexpr (kAlong) {
+    a_jump = cv::v_setall_s16(static_cast<std::int16_t>(along.prev_min + along.p2));
+    a_min = cv::v_setall_s16(static_cast<std::int16_t>(along.prev_min));
+    a_before = cv::v_load(along.prev - kLanes);
+    a_here = cv::v_load(along.prev);
   }
-  return lowest;
+  v_int16x8 r_jump[3], r_min[3], r_low[3] = {big, big, big};
+  if constexpr (kRows)
+    for (int r = 0; r < 3; ++r) {
+      r_jump[r] = cv::v_setall_s16(static_cast<std::int16_t>(rows[r].prev_min + rows[r].p2));
+      r_min[r] = cv::v_setall_s16(static_cast<std::int16_t>(rows[r].prev_min));
+    }
+  v_int16x8 best = top, best_d = cv::v_setzero_s16();
+  const bool clipped = x + 1 < nd;
+  const v_int16x8 limit = cv::v_setall_s16(static_cast<std::int16_t>(std::min(nd, x + 1)));
+  for (int k = 0; k < chunks; ++k) {
+    const int o = k * kLanes;
+    const v_int16x8 cost = cv::v_load(c + o), padding = cv::v_load(pad + o);
+    v_int16x8 acc = kInit ? bottom : cv::v_load(s + o);
+    if constexpr (kAlong) {
+      const v_int16x8 after = cv::v_load(along.prev + o + kLanes);
+      const v_int16x8 side =
+          cv::v_min(cv::v_extract<kLanes - 1>(a_before, a_here), cv::v_extract<1>(a_here, after)) +
+          vp1;
+      const v_int16x8 l =
+          cv::v_max(cost + cv::v_min(cv::v_min(a_here, side), a_jump) - a_min, padding);
+      cv::v_store(along.out + o, l);
+      a_low = cv::v_min(a_low, l);
+      acc = acc + l;
+      a_before = a_here;
+      a_here = after;
+    }
+    if constexpr (kRows)
+      for (int r = 0; r < 3; ++r) {
+        const std::int16_t* q = rows[r].prev + o;
+        const v_int16x8 side = cv::v_min(cv::v_load(q), cv::v_load(q + 2)) + vp1;
+        const v_int16x8 l = cv::v_max(
+            cost + cv::v_min(cv::v_min(cv::v_load(q + 1), side), r_jump[r]) - r_min[r], padding);
+        cv::v_store(rows[r].out + 1 + o, l);
+        r_low[r] = cv::v_min(r_low[r], l);
+        acc = acc + l;
+      }
+    cv::v_store(s + o, acc);
+    if constexpr (kSelect) {
+      // Left: arg min over d < min(D, x + 1) per lane (the first of a tie). Right: pixel x offers
+      // S(x, d) to q = x - d; x runs leftwards, so each q sees its d downwards (<= keeps the
+      // lowest d of a tie).
+      const v_int16x8 v = cv::v_max(acc, cv::v_load(sel.smask + o));
+      const v_int16x8 d = cv::v_load(sel.didx + o);
+      std::int16_t* rm = sel.right_min + x - o - (kLanes - 1);
+      std::int16_t* ra = sel.right_arg + x - o - (kLanes - 1);
+      const v_int16x8 rv = cv::v_reverse(v), old = cv::v_load(rm);
+      cv::v_store(ra, cv::v_select(rv <= old, cv::v_load(sel.rdidx + o), cv::v_load(ra)));
+      cv::v_store(rm, cv::v_min(rv, old));
+      const v_int16x8 vl = clipped ? cv::v_max(v, cv::v_select(d < limit, bottom, top)) : v;
+      best_d = cv::v_select(vl < best, d, best_d);
+      best = cv::v_min(best, vl);
+    }
+  }
+  if constexpr (kAlong && kRows) {
+    reduce_min4(a_low, r_low[0], r_low[1], r_low[2], mins);
+  } else {
+    if constexpr (kAlong) mins[0] = cv::v_reduce_min(a_low);
+    if constexpr (kRows)
+      for (int r = 0; r < 3; ++r) mins[1 + r] = cv::v_reduce_min(r_low[r]);
+  }
+  if constexpr (kSelect) {
+    const std::int16_t lowest = cv::v_reduce_min(best);
+    return cv::v_reduce_min(cv::v_select(best == cv::v_setall_s16(lowest), best_d, top));
+  }
+  return 0;
 }
+
+// The buffers of one path that runs from the previous row: its L of the previous and of the
+// current row, w + 2 slots of `stride` (slot x + 1 holds pixel x; slots 0 and w + 1 are the
+// border's start, L = 0 with min 0, so a path entering the image there has L = C), and its
+// minima.
+struct RowPath {
+  std::int16_t *prev, *cur;
+  std::int16_t *prev_min, *cur_min;
+  void swap() {
+    std::swap(prev, cur);
+    std::swap(prev_min, cur_min);
+  }
+};
 
 // Parabola through (d - 1, a), (d, b), (d + 1, c): the offset of its vertex from d.
 inline float parabola_offset(float a, float b, float c) {
   const float den = a - 2.0f * b + c;
   return den > 0.0f ? 0.5f * (a - c) / den : 0.0f;
 }
+
+// The aggregation (eqs. 13, 14) and selection of one level, in sweeps over the rows: the paths
+// A (from the left: along the row rightwards), B (top left), C (top), D (top right) forward, row
+// by row downwards; E (from the right), F (bottom right), G (bottom), H (bottom left) backward.
+struct Sweeps {
+  const cv::Mat &left, &right, &table;
+  int w, h, nd, chunks, ndp, stride, p1;
+  const int* p2_of_gradient;
+  std::int16_t cap;
+  const std::int16_t* pad;
+  SelectIn sel;
+  RowPath* row_paths;  // 3
+  std::int16_t *horizontal[2], *row_start;
+  cv::Mat &disparity, &right_disp;
+
+  // The forward sweep over row y: the costs C(p, d) from the table (disparities that leave the
+  // right image cost max_cost), then A, B, C, D; s_row gets their sum.
+  template <int kChunks>
+  void forward_row(int y, std::int16_t* c_row, std::int16_t* s_row) {
+    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
+    const std::uint8_t* r = right.ptr<std::uint8_t>(y);
+    const std::uint8_t* above = y > 0 ? left.ptr<std::uint8_t>(y - 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      std::int16_t* c = c_row + static_cast<std::size_t>(x) * ndp;
+      const std::uint16_t* t = table.ptr<std::uint16_t>(l[x]);
+      const int inside = std::min(nd, x + 1);
+      for (int d = 0; d < inside; ++d) c[d] = static_cast<std::int16_t>(t[r[x - d]]);
+      for (int d = inside; d < ndp; ++d) c[d] = cap;
+    }
+    int mins[4] = {0, 0, 0, 0};
+    for (int x = 0; x < w; ++x) {
+      const int ip = l[x];
+      const PathIn along{x > 0 ? horizontal[(x & 1) ^ 1] : row_start, x > 0 ? mins[0] : 0,
+                         p2_of_gradient[x > 0 ? std::abs(ip - l[x - 1]) : 0], horizontal[x & 1]};
+      PathIn rows[3];
+      for (int k = 0; k < 3; ++k) {
+        const RowPath& rp = row_paths[k];
+        const int px = x + k - 1;  // B: x - 1, C: x, D: x + 1 on the row above
+        const bool starts = above == nullptr || px < 0 || px >= w;
+        rows[k] = {rp.prev + static_cast<std::size_t>(px + 1) * stride, rp.prev_min[px + 1],
+                   p2_of_gradient[starts ? 0 : std::abs(ip - above[px])],
+                   rp.cur + static_cast<std::size_t>(x + 1) * stride};
+      }
+      pixel_step<kChunks, true, true, true, false>(
+          chunks, c_row + static_cast<std::size_t>(x) * ndp, pad, p1, along, rows, mins,
+          s_row + static_cast<std::size_t>(x) * ndp, sel, x, nd);
+      for (int k = 0; k < 3; ++k)
+        row_paths[k].cur_min[x + 1] = static_cast<std::int16_t>(mins[1 + k]);
+    }
+    for (int k = 0; k < 3; ++k) row_paths[k].swap();
+  }
+
+  // The backward sweep over row y, leftwards: E (5 and 8 paths) and, with below_paths, F, G, H;
+  // S(p, .) is then complete and the selection (section 3.3) runs: the left disparity with the
+  // sub-pixel vertex of a parabola through S at d - 1, d, d + 1, the right one from the same S
+  // along the diagonal (q + d, d).
+  template <int kChunks, bool kLeftwards, bool kBelow>
+  void backward_row(int y, const std::int16_t* c_row, std::int16_t* s_row) {
+    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
+    const std::uint8_t* below = kBelow && y + 1 < h ? left.ptr<std::uint8_t>(y + 1) : nullptr;
+    float* dl = disparity.ptr<float>(y);
+    // The right map holds whole disparities: 8 bits when they fit (its 3x3 median is then
+    // OpenCV's fast 8-bit one, the same medians).
+    float* dr = right_disp.depth() == CV_32F ? right_disp.ptr<float>(y) : nullptr;
+    std::uint8_t* dr8 = dr ? nullptr : right_disp.ptr<std::uint8_t>(y);
+    std::fill(sel.right_min - ndp, sel.right_min + w, std::numeric_limits<std::int16_t>::max());
+    int mins[4] = {0, 0, 0, 0};
+    for (int x = w - 1; x >= 0; --x) {
+      const int ip = l[x];
+      const bool first = x == w - 1;
+      PathIn along{}, rows[3];
+      if constexpr (kLeftwards)
+        along = {first ? row_start : horizontal[(x & 1) ^ 1], first ? 0 : mins[0],
+                 p2_of_gradient[first ? 0 : std::abs(ip - l[x + 1])], horizontal[x & 1]};
+      if constexpr (kBelow)
+        for (int k = 0; k < 3; ++k) {
+          const RowPath& rp = row_paths[k];
+          const int px = x + 1 - k;  // F: x + 1, G: x, H: x - 1 on the row below
+          const bool starts = below == nullptr || px < 0 || px >= w;
+          rows[k] = {rp.prev + static_cast<std::size_t>(px + 1) * stride, rp.prev_min[px + 1],
+                     p2_of_gradient[starts ? 0 : std::abs(ip - below[px])],
+                     rp.cur + static_cast<std::size_t>(x + 1) * stride};
+        }
+      std::int16_t* s = s_row + static_cast<std::size_t>(x) * ndp;
+      const int b = pixel_step<kChunks, kLeftwards, kBelow, false, true>(
+          chunks, c_row + static_cast<std::size_t>(x) * ndp, pad, p1, along, rows, mins, s, sel, x,
+          nd);
+      if constexpr (kBelow)
+        for (int k = 0; k < 3; ++k)
+          row_paths[k].cur_min[x + 1] = static_cast<std::int16_t>(mins[1 + k]);
+      dl[x] = static_cast<float>(b);
+      if (b > 0 && b + 1 < std::min(nd, x + 1)) {
+        const auto unbiased = [&](int d) { return static_cast<float>(s[d] + 32768); };
+        dl[x] += parabola_offset(unbiased(b - 1), unbiased(b), unbiased(b + 1));
+      }
+    }
+    if constexpr (kBelow)
+      for (int k = 0; k < 3; ++k) row_paths[k].swap();
+    if (dr)
+      for (int q = 0; q < w; ++q) dr[q] = static_cast<float>(sel.right_arg[q]);
+    else
+      for (int q = 0; q < w; ++q) dr8[q] = static_cast<std::uint8_t>(sel.right_arg[q]);
+  }
+
+  // 8 paths: the forward sweep keeps C and the partial S of the whole volume for the backward
+  // one; 5 or 4 paths are one sweep, each row forward then back (E only, or none).
+  template <int kChunks>
+  void run(int paths, std::int16_t* cost, std::int16_t* sum, const std::function<void()>& reset) {
+    const std::size_t row_size = static_cast<std::size_t>(w) * ndp;
+    reset();
+    if (paths == 8) {
+      for (int y = 0; y < h; ++y) forward_row<kChunks>(y, cost + row_size * y, sum + row_size * y);
+      reset();
+      for (int y = h - 1; y >= 0; --y)
+        backward_row<kChunks, true, true>(y, cost + row_size * y, sum + row_size * y);
+      return;
+    }
+    for (int y = 0; y < h; ++y) {
+      forward_row<kChunks>(y, cost, sum);
+      if (paths == 5)
+        backward_row<kChunks, true, false>(y, cost, sum);
+      else
+        backward_row<kChunks, false, false>(y, cost, sum);
+    }
+  }
+};
 
 }  // namespace
 
@@ -96,6 +359,7 @@ void SgmOptions::validate() const {
           "sgm: coarsest iterations must be in 1..10, got {}", coarsest_iterations);
   require(std::isfinite(lr_tolerance_px) && lr_tolerance_px > 0.0,
           "sgm: the left-right tolerance must be > 0, got {}", lr_tolerance_px);
+  require(paths == 8 || paths == 5 || paths == 4, "sgm: paths must be 8, 5 or 4, got {}", paths);
 }
 
 SgmMatcher::SgmMatcher(const SgmOptions& options) : options_(options) {
@@ -119,7 +383,7 @@ void SgmMatcher::mi_table(const cv::Mat& left, const cv::Mat& right, const cv::M
     const float* d = disparity.ptr<float>(y);
     for (int x = 0; x < left.cols; ++x) {
       if (!std::isfinite(d[x])) continue;
-      const int q = x - static_cast<int>(std::lround(d[x]));
+      const int q = x - round_half_away(d[x]);
       if (q < 0 || q >= left.cols) continue;
       p.at<float>(l[x], r[q]) += 1.0f;
       ++n;
@@ -149,7 +413,7 @@ void SgmMatcher::mi_table(const cv::Mat& left, const cv::Mat& right, const cv::M
     }
     std::uint16_t* t = table_.ptr<std::uint16_t>(i);
     for (int k = 0; k < 256; ++k)
-      t[k] = static_cast<std::uint16_t>(std::lround(std::min(cap, scale * (best - mi[k]))));
+      t[k] = static_cast<std::uint16_t>(round_nonnegative(std::min(cap, scale * (best - mi[k]))));
   }
 }
 
@@ -165,89 +429,106 @@ void SgmMatcher::ad_table() {
 void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparities,
                        cv::Mat& disparity) {
   const int w = left.cols, h = left.rows, nd = disparities;
-  const std::size_t volume = static_cast<std::size_t>(w) * h * nd;
-  cost_.resize(volume);
-  sum_.assign(volume, 0);
-  // Costs C(p, d) from the table; disparities that leave the right image cost max_cost.
-  const std::uint16_t cap = static_cast<std::uint16_t>(options_.max_cost);
-  for (int y = 0; y < h; ++y) {
-    const std::uint8_t* l = left.ptr<std::uint8_t>(y);
-    const std::uint8_t* r = right.ptr<std::uint8_t>(y);
-    std::uint16_t* c = cost_.data() + static_cast<std::size_t>(y) * w * nd;
-    for (int x = 0; x < w; ++x, c += nd) {
-      const std::uint16_t* t = table_.ptr<std::uint16_t>(l[x]);
-      const int inside = std::min(nd, x + 1);
-      for (int d = 0; d < inside; ++d) c[d] = t[r[x - d]];
-      for (int d = inside; d < nd; ++d) c[d] = cap;
-    }
+  // The disparity axis padded to whole vectors; a slot of a path's L adds d = -1 and d = ndp.
+  const int chunks = (nd + kLanes - 1) / kLanes, ndp = chunks * kLanes, stride = ndp + 2;
+  const int paths = options_.paths;
+  const std::size_t row_size = static_cast<std::size_t>(w) * ndp;
+  // 8 paths: a forward sweep over the rows (4 paths) keeps C and the partial S of the whole
+  // volume for the backward sweep (the other 4); 4 or 5 paths need one row of each.
+  const std::size_t volume = paths == 8 ? row_size * h : row_size;
+  const auto grow = [](std::vector<std::int16_t>& v, std::size_t n) {
+    if (v.size() < n) v.resize(n);  // never shrinks: the levels and frames reuse it
+  };
+  grow(cost_, volume);
+  grow(sum_, volume);
+  const std::size_t slots = static_cast<std::size_t>(w + 2) * stride;
+  const int row_slot = ndp + 2 * kLanes;  // a slot of A or E: whole vectors, kBig either side
+  grow(path_, 6 * slots + static_cast<std::size_t>(stride) + 3 * row_slot);
+  grow(mins_, static_cast<std::size_t>(6) * (w + 2));
+  grow(aux_, static_cast<std::size_t>(4) * ndp + 2 * (static_cast<std::size_t>(w) + ndp));
+  // aux_: pad (0 for d < D, kBig beyond), the selection's mask (-2^15 for d < D, the int16
+  // maximum beyond), d, and d reversed within each vector; the right map's running minimum and
+  // arg-min per q (from q = -ndp).
+  std::int16_t* pad = aux_.data();
+  std::int16_t* smask = pad + ndp;
+  std::int16_t* didx = smask + ndp;
+  std::int16_t* rdidx = didx + ndp;
+  std::int16_t* right_min = rdidx + ndp;
+  std::int16_t* right_arg = right_min + w + ndp;
+  for (int d = 0; d < ndp; ++d) {
+    pad[d] = d < nd ? 0 : static_cast<std::int16_t>(kBig);
+    smask[d] = d < nd ? std::numeric_limits<std::int16_t>::min()
+                      : std::numeric_limits<std::int16_t>::max();
+    didx[d] = static_cast<std::int16_t>(d);
+    rdidx[d] = static_cast<std::int16_t>(d / kLanes * kLanes + kLanes - 1 - d % kLanes);
   }
-  // Aggregation (eqs. 13, 14) path by path. Each keeps its L of the previous row (or pixel, along
-  // the row) in `rows`, padded by kBig at d = -1 and d = D; a zero row starts a path at the border
-  // (L = C there).
-  const int stride = nd + 2;
-  path_.assign(static_cast<std::size_t>(3) * w * stride, kBig);
-  std::uint16_t* rows[2] = {path_.data(), path_.data() + static_cast<std::size_t>(w) * stride};
-  std::uint16_t* zero = path_.data() + static_cast<std::size_t>(2) * w * stride;
-  std::fill(zero + 1, zero + 1 + nd, std::uint16_t{0});
-  std::vector<std::uint16_t> mins(static_cast<std::size_t>(2) * w, 0);
-  const std::uint16_t p1 = static_cast<std::uint16_t>(options_.p1);
-  std::uint16_t p2_of_gradient[256];  // P2 = P2' / |I_p - I_{p-r}|, never below P1
+  // The path buffers: B, C, D of the forward sweep (F, G, H of the backward one) from the
+  // previous row, the start slot (L = 0, min 0) of those, the start and the two slots of the
+  // paths along the row.
+  RowPath row_paths[3];
+  for (int k = 0; k < 3; ++k)
+    row_paths[k] = {path_.data() + 2 * k * slots, path_.data() + (2 * k + 1) * slots,
+                    mins_.data() + 2 * k * (w + 2), mins_.data() + (2 * k + 1) * (w + 2)};
+  std::int16_t* start = path_.data() + 6 * slots;
+  std::int16_t* row_start = start + stride + kLanes;
+  const auto start_slot = [&](std::int16_t* slot) {
+    slot[0] = kBig;
+    for (int d = 0; d < ndp; ++d) slot[d + 1] = pad[d];
+    slot[ndp + 1] = kBig;
+  };
+  start_slot(start);
+  for (std::int16_t* slot : {row_start, row_start + row_slot, row_start + 2 * row_slot}) {
+    std::fill(slot - kLanes, slot, static_cast<std::int16_t>(kBig));
+    std::copy(pad, pad + ndp, slot);
+    std::fill(slot + ndp, slot + ndp + kLanes, static_cast<std::int16_t>(kBig));
+  }
+  const auto reset_row_paths = [&] {
+    for (int i = 0; i < 2 * (w + 2); ++i)
+      std::copy(start, start + stride, path_.data() + static_cast<std::size_t>(i) * stride);
+    std::copy(path_.data(), path_.data() + 2 * slots, path_.data() + 2 * slots);
+    std::copy(path_.data(), path_.data() + 2 * slots, path_.data() + 4 * slots);
+    std::fill(mins_.begin(), mins_.begin() + 6 * (w + 2), std::int16_t{0});
+  };
+  int p2_of_gradient[256];  // P2 = P2' / |I_p - I_{p-r}|, never below P1
   for (int g = 0; g < 256; ++g)
-    p2_of_gradient[g] =
-        static_cast<std::uint16_t>(std::max(options_.p1, options_.p2 / std::max(1, g)));
-  for (const auto& [dx, dy] : kPaths) {
-    const bool down = dy > 0 || (dy == 0 && dx > 0);
-    for (int row = 0; row < h; ++row) {
-      const int y = down ? row : h - 1 - row;
-      std::uint16_t* cur = rows[row & 1];
-      std::uint16_t* prev_row = rows[(row & 1) ^ 1];
-      std::uint16_t* cur_min = mins.data() + (row & 1) * w;
-      const std::uint16_t* prev_min_row = mins.data() + ((row & 1) ^ 1) * w;
-      const std::uint8_t* l = left.ptr<std::uint8_t>(y);
-      const std::uint8_t* l_prev = dy != 0 && row > 0 ? left.ptr<std::uint8_t>(y - dy) : l;
-      for (int i = 0; i < w; ++i) {
-        const int x = dx >= 0 ? i : w - 1 - i;
-        const int px = x - dx;
-        const bool start = px < 0 || px >= w || (dy != 0 && row == 0);
-        const std::uint16_t* prev =
-            start ? zero : (dy == 0 ? cur : prev_row) + static_cast<std::size_t>(px) * stride;
-        const std::uint16_t prev_min = start ? 0 : (dy == 0 ? cur_min : prev_min_row)[px];
-        const std::uint8_t ip = l[x], iq = start ? ip : (dy == 0 ? l : l_prev)[px];
-        const std::size_t at = (static_cast<std::size_t>(y) * w + x) * nd;
-        cur_min[x] =
-            path_step(cost_.data() + at, prev, prev_min, nd, p1, p2_of_gradient[std::abs(ip - iq)],
-                      cur + static_cast<std::size_t>(x) * stride, sum_.data() + at);
-      }
-    }
-  }
-  // Selection (section 3.3): the left disparity with the sub-pixel vertex of a parabola through
-  // S at d - 1, d, d + 1; the right one from the same S along the diagonal (q + d, d).
+    p2_of_gradient[g] = std::max(options_.p1, options_.p2 / std::max(1, g));
   disparity.create(h, w, CV_32F);
-  right_disp_.create(h, w, CV_32F);
-  for (int y = 0; y < h; ++y) {
-    const std::uint16_t* s = sum_.data() + static_cast<std::size_t>(y) * w * nd;
-    float* dl = disparity.ptr<float>(y);
-    float* dr = right_disp_.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      const std::uint16_t* sp = s + static_cast<std::size_t>(x) * nd;
-      const int inside = std::min(nd, x + 1);
-      int best = 0;
-      for (int d = 1; d < inside; ++d)
-        if (sp[d] < sp[best]) best = d;
-      dl[x] = static_cast<float>(best);
-      if (best > 0 && best + 1 < inside)
-        dl[x] += parabola_offset(sp[best - 1], sp[best], sp[best + 1]);
-      int best_r = 0;
-      std::uint16_t lowest = sp[0];
-      for (int d = 1; d < nd && x + d < w; ++d) {
-        const std::uint16_t v = s[static_cast<std::size_t>(x + d) * nd + d];
-        if (v < lowest) {
-          lowest = v;
-          best_r = d;
-        }
-      }
-      dr[x] = static_cast<float>(best_r);
-    }
+  right_disp_.create(h, w, nd <= 256 ? CV_8U : CV_32F);
+  Sweeps sweeps{left,
+                right,
+                table_,
+                w,
+                h,
+                nd,
+                chunks,
+                ndp,
+                stride,
+                options_.p1,
+                p2_of_gradient,
+                static_cast<std::int16_t>(options_.max_cost),
+                pad,
+                {smask, didx, rdidx, right_min + ndp, right_arg + ndp},
+                row_paths,
+                {row_start + row_slot, row_start + 2 * row_slot},
+                row_start,
+                disparity,
+                right_disp_};
+  // Fixed vector counts for the usual disparity ranges (16, 32, 64 and the hierarchy's levels).
+  switch (chunks) {
+    case 1:
+      sweeps.run<1>(paths, cost_.data(), sum_.data(), reset_row_paths);
+      break;
+    case 2:
+      sweeps.run<2>(paths, cost_.data(), sum_.data(), reset_row_paths);
+      break;
+    case 4:
+      sweeps.run<4>(paths, cost_.data(), sum_.data(), reset_row_paths);
+      break;
+    case 8:
+      sweeps.run<8>(paths, cost_.data(), sum_.data(), reset_row_paths);
+      break;
+    default:
+      sweeps.run<0>(paths, cost_.data(), sum_.data(), reset_row_paths);
   }
   // 3x3 median on both, then the left-right check: D_b(p) is kept where the right disparity at
   // q = p - D_b(p) agrees within the tolerance; +inf elsewhere (occluded or mismatched).
@@ -256,10 +537,12 @@ void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparitie
   const float tol = static_cast<float>(options_.lr_tolerance_px);
   for (int y = 0; y < h; ++y) {
     float* dl = disparity.ptr<float>(y);
-    const float* dr = right_disp_.ptr<float>(y);
+    const float* dr = right_disp_.depth() == CV_32F ? right_disp_.ptr<float>(y) : nullptr;
+    const std::uint8_t* dr8 = right_disp_.ptr<std::uint8_t>(y);
     for (int x = 0; x < w; ++x) {
-      const int q = x - static_cast<int>(std::lround(dl[x]));
-      if (q < 0 || q >= w || std::abs(dl[x] - dr[q]) > tol) dl[x] = kInf;
+      const int q = x - round_half_away(dl[x]);
+      if (q < 0 || q >= w || std::abs(dl[x] - (dr ? dr[q] : static_cast<float>(dr8[q]))) > tol)
+        dl[x] = kInf;
     }
   }
 }

@@ -27,9 +27,15 @@ json read_json(const std::string& path) {
   }
 }
 
-/// "x -0.3..1.7 m, y -1..1 m, heading -10..10 deg facing (3, 0)" from a sweep's `domain` record.
+/// "x -0.3..1.7 m, y -1..1 m, heading -10..10 deg facing (3, 0)" from a sweep's `domain` record;
+/// a fixed start (the stereo systems vary the world by seed) is its pose and the domain's `why`.
 std::string domain_text(const json& d) {
   if (!d.is_object()) return "";
+  auto fixed = [](const json& r) { return r[0].get<double>() == r[1].get<double>(); };
+  if (fixed(d["x"]) && fixed(d["y"]) && fixed(d["theta_deg"]))
+    return fmt::format("start fixed at ({:g} m, {:g} m, {:g} deg): {}", d["x"][0].get<double>(),
+                       d["y"][0].get<double>(), d["theta_deg"][0].get<double>(),
+                       d.value("why", std::string("the same start every run")));
   auto range = [](const json& r) {
     return fmt::format("{:g}..{:g}", r[0].get<double>(), r[1].get<double>());
   };

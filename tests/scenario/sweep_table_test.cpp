@@ -133,3 +133,27 @@ TEST_F(SweepTableTest, BadInputIsAnErrorBeforeAnyRun) {
   EXPECT_THROW(run_sweep_table(dir_.string(), o), Error);
   EXPECT_THROW(merge_sweep_tables({file("none")}, file("out")), Error);
 }
+
+TEST(SweepTableMarkdown, AFixedStartShowsItsPoseAndWhyNotARangeOfZeroWidth) {
+  const nlohmann::json ranged = {{"x", {-0.3, 1.7}}, {"y", {-1, 1}}, {"theta_deg", {-10, 10}},
+                                 {"face", {3, 0}},   {"why", "a user stands here"}};
+  const nlohmann::json fixed = {{"x", {0, 0}},
+                                {"y", {0, 0}},
+                                {"theta_deg", {17.4, 17.4}},
+                                {"face", nullptr},
+                                {"why", "40 drives, each its own noise"}};
+  const nlohmann::json table = {
+      {"rows",
+       {{{"scenario", "a"}, {"system", "s"}, {"domain", ranged}, {"clean", nullptr},
+         {"faults", nullptr}},
+        {{"scenario", "b"}, {"system", "s"}, {"domain", fixed}, {"clean", nullptr},
+         {"faults", nullptr}}}}};
+  const std::string md = sweep_table_markdown(table);
+  EXPECT_NE(md.find("| x -0.3..1.7 m, y -1..1 m, heading -10..10 deg facing (3, 0) |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| start fixed at (0 m, 0 m, 17.4 deg): 40 drives, each its own noise |"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("x 0..0 m"), std::string::npos) << md;
+}

@@ -19,6 +19,15 @@ Eigen::Isometry3d make_isometry(const Eigen::Matrix3d& R, const Eigen::Vector3d&
   return T;
 }
 
+Eigen::Isometry3d isometry_from_vector(const Vector6d& x) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d w = x.tail<3>();
+  const double th = w.norm();
+  if (th > 1e-12) T.linear() = Eigen::AngleAxisd(th, w / th).toRotationMatrix();
+  T.translation() = x.head<3>();
+  return T;
+}
+
 Eigen::Matrix3d body_R_optical() {
   // Columns: the optical x, y, z axes expressed in the body frame.
   Eigen::Matrix3d R;

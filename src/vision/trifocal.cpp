@@ -14,8 +14,8 @@
 namespace visnav::vision {
 namespace {
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using geometry::Matrix6d;
+using geometry::Vector6d;
 using Matrix4d = Eigen::Matrix4d;
 
 // Null vector of A (A x = 0) by SVD: the right singular vector of the smallest singular value.
@@ -66,21 +66,12 @@ Eigen::Matrix3d intrinsics(const StereoGeometry& g) {
   return K;
 }
 
-// State (t, r) <-> prev_T_curr = [exp(r) | t].
+// State (t, r) of prev_T_curr = [exp(r) | t] (the inverse is geometry::isometry_from_vector).
 Vector6d to_state(const Eigen::Isometry3d& T) {
   const Eigen::AngleAxisd aa(T.rotation());
   Vector6d x;
   x << T.translation(), aa.angle() * aa.axis();
   return x;
-}
-
-Eigen::Isometry3d from_state(const Vector6d& x) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d r = x.tail<3>();
-  const double th = r.norm();
-  if (th > 1e-15) T.linear() = Eigen::AngleAxisd(th, r / th).toRotationMatrix();
-  T.translation() = x.head<3>();
-  return T;
 }
 
 // Right Jacobian of SO(3): exp(r + dr) = exp(r) exp(Jr(r) dr) to first order.
@@ -95,7 +86,7 @@ Eigen::Matrix3d right_jacobian(const Eigen::Vector3d& r) {
 // d (t, r) -> the right perturbation (R^T dt, Jr(r) dr) of prev_T_curr.
 Matrix6d state_to_right_perturbation(const Vector6d& x) {
   Matrix6d M = Matrix6d::Zero();
-  M.topLeftCorner<3, 3>() = from_state(x).rotation().transpose();
+  M.topLeftCorner<3, 3>() = geometry::isometry_from_vector(x).rotation().transpose();
   M.bottomRightCorner<3, 3>() = right_jacobian(x.tail<3>());
   return M;
 }
@@ -272,7 +263,7 @@ TrifocalIspkfResult ispkf_motion(const StereoTracks& tracks, const Eigen::Isomet
     for (int j = 0; j < kSigma; ++j) {
       chi[static_cast<std::size_t>(j)] = x + (j < kDim ? spread : -spread) * L.col(j % kDim);
       const StereoTensors T =
-          stereo_trifocal_tensors(o.geometry, from_state(chi[static_cast<std::size_t>(j)]));
+          stereo_trifocal_tensors(o.geometry, geometry::isometry_from_vector(chi[static_cast<std::size_t>(j)]));
       for (std::size_t f = 0; f < n; ++f)
         if (valid[f] &&
             !predict_feature(tracks, idx[f], T, F21, Z[f * kSigma + static_cast<std::size_t>(j)]))
@@ -280,7 +271,7 @@ TrifocalIspkfResult ispkf_motion(const StereoTracks& tracks, const Eigen::Isomet
     }
     // Statistical linearisation per feature, H_f = P_zx S^-1, and the previous pixels' noise
     // through the transfer's Jacobian at the estimate: R_f = sigma^2 (I + A A^T).
-    const StereoTensors Tc = stereo_trifocal_tensors(o.geometry, from_state(x));
+    const StereoTensors Tc = stereo_trifocal_tensors(o.geometry, geometry::isometry_from_vector(x));
     const Matrix6d Sinv = S.inverse();
     Matrix6d Hsum = Matrix6d::Zero();
     Vector6d b = Vector6d::Zero();
@@ -320,7 +311,7 @@ TrifocalIspkfResult ispkf_motion(const StereoTracks& tracks, const Eigen::Isomet
     if (it >= 1 && step < 1e-8) break;
   }
   // Residuals at the estimate (the centre, not the sigma-point mean).
-  const StereoTensors T = stereo_trifocal_tensors(o.geometry, from_state(x));
+  const StereoTensors T = stereo_trifocal_tensors(o.geometry, geometry::isometry_from_vector(x));
   double ss = 0.0;
   int m = 0;
   for (std::size_t f = 0; f < n; ++f) {
@@ -334,7 +325,7 @@ TrifocalIspkfResult ispkf_motion(const StereoTracks& tracks, const Eigen::Isomet
     res.inliers.push_back(static_cast<int>(idx[f]));
   }
   res.rms_px = m > 0 ? std::sqrt(ss / (4.0 * m)) : 0.0;
-  res.prev_T_curr = from_state(x);
+  res.prev_T_curr = geometry::isometry_from_vector(x);
   const Matrix6d M = state_to_right_perturbation(x);
   res.covariance = M * P * M.transpose();
   const Matrix6d Minv = M.inverse();

@@ -41,17 +41,6 @@ Eigen::Isometry3d scaled_motion(const Eigen::Isometry3d& T, double s) {
                                  s * T.translation());
 }
 
-Eigen::Isometry3d exp_se3(const geometry::Vector6d& xi) {
-  // First-order-exact rotation (Rodrigues) and translation as given: a retraction is enough for
-  // Gauss-Newton.
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d w = xi.tail<3>();
-  const double th = w.norm();
-  if (th > 1e-12) T.linear() = Eigen::AngleAxisd(th, w / th).toRotationMatrix();
-  T.translation() = xi.head<3>();
-  return T;
-}
-
 }  // namespace
 
 void VisualOdometryOptions::validate() const {
@@ -129,7 +118,7 @@ double refine_stereo_pose(const std::vector<Eigen::Vector3d>& points,
     if (it == iterations || n < 3) break;
     const geometry::Vector6d dx = H.ldlt().solve(rhs);
     if (!dx.allFinite()) break;
-    T = exp_se3(dx) * T;
+    T = geometry::isometry_from_vector(dx) * T;
     if (dx.norm() < 1e-10) {
       iterations = it + 1;  // one more pass to get H and rms at the solution
     }

@@ -38,6 +38,9 @@ Eigen::Matrix3d rot_z(double a);
 Eigen::Isometry3d to_isometry(const Pose2& p);
 /// Builds an isometry from rotation and translation.
 Eigen::Isometry3d make_isometry(const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
+/// [exp(x.tail) | x.head]: the translation as given, the rotation vector by Rodrigues. A
+/// retraction on SE(3) (first-order exact), the parameterisation of the odometry's estimators.
+Eigen::Isometry3d isometry_from_vector(const Vector6d& x);
 
 /// Rotation from the REP-103 body frame (x forward, y left, z up) to the optical frame
 /// (z forward, x right, y down): body_R_optical.

@@ -50,6 +50,8 @@ nlohmann::json maps_section(bool quick) {
   out["global_map"]["scenario"] = s.name;
   out["global_map"]["success"] = m["success"];
   out["global_map"]["frames"] = m["stereo"]["frames"];
+  // The same map on the cells its cameras could see (occlusion-aware truth; not a goal).
+  out["global_map"]["seen"] = m["stereo"]["map_seen"];
   return out;
 }
 

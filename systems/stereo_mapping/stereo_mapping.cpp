@@ -247,18 +247,20 @@ StereoMappingPipeline::StereoMappingPipeline(const Scenario& s, StereoMappingCon
       scene_(sim::make_outdoor_scene(s.world.outdoor)),
       camera_(s.camera.intrinsics, s.camera.distortion),
       rng_(static_cast<std::uint64_t>(s.run.seed)),
-      platform_(s, rng_.split()) {
+      platform_(s, rng_.split()),
+      seen_(scene_) {
   require(s.camera.distortion.is_zero(),
           "{}: stereo-mapping renders a rectified pair: camera.distortion must be zero", s.source);
   sim::RenderOptions ro = render_options(s.camera);
   ro.sun = s.world.outdoor.sun;
   auto true_left = [this] {
+    record_seen();  // the previous frame, whose depth is complete now
     true_cameras_.push_back(world_T_camera(platform_.robot().true_pose()));
     return true_cameras_.back();
   };
   camera_source_ = std::make_unique<sim::SimulatedStereoCamera>(
       scene_.world, sim::Renderer(camera_, ro), true_left, [this] { return platform_.time(); },
-      config_.mapping.geometry.baseline_m, false, rng_.split());
+      config_.mapping.geometry.baseline_m, true, rng_.split());
   config_.mapping.odometry.outliers = platform_.match_outliers();  // its frame-to-frame matches
   mapper_ = std::make_unique<mapping::StereoMapper>(config_.mapping);
   perception_ = std::make_unique<mapping::StereoMappingPerception>(*mapper_);
@@ -281,6 +283,13 @@ geometry::Pose2 StereoMappingPipeline::goal_pose() const {
   if (w.size() < 2) return scenario_.start;
   const Eigen::Vector2d d = w.back() - w[w.size() - 2];
   return {w.back().x(), w.back().y(), std::atan2(d.y(), d.x())};
+}
+
+void StereoMappingPipeline::record_seen() const {
+  if (seen_frames_ == true_cameras_.size() || camera_source_->left_depth().empty()) return;
+  seen_.add(camera_source_->left_depth(), camera_.intrinsics(), true_cameras_.back(),
+            config_.mapping.local_grid.geometry);
+  seen_frames_ = true_cameras_.size();
 }
 
 Loop StereoMappingPipeline::loop() {
@@ -345,6 +354,21 @@ nlohmann::json StereoMappingPipeline::metrics(const RunResult& run, const RunLog
                  {"occupied_cells", map.count(mapping::kOccupied)},
                  {"free_cells", map.count(mapping::kFree)},
                  {"resolution_m", map.geometry.resolution_m}};
+    // The same map judged only on the cells its cameras could see (occlusion included, as the
+    // local grid's truth): the footprint truth above also counts obstacles' backs and insides.
+    record_seen();
+    const mapping::Grid seen_truth = sim::seen_truth_grid(scene_, map.geometry, world_T_map, seen_);
+    const mapping::MapQuality v =
+        mapping::compare_maps(map, seen_truth, seen_truth.cells != mapping::kUnknown);
+    const int footprint = truth_grid.count(mapping::kOccupied);
+    st["map_seen"] = {{"occupied_iou", v.occupied_iou},
+                      {"free_iou", v.free_iou},
+                      {"occupied_precision", v.occupied_precision},
+                      {"occupied_recall", v.occupied_recall},
+                      {"seen_cells", v.cells},
+                      {"seen_occupied_cells", seen_truth.count(mapping::kOccupied)},
+                      {"footprint_occupied_cells", footprint},
+                      {"views", seen_.views()}};
   }
   // Per-stage medians over the steps (from the perception's log copy).
   nlohmann::json stages = nlohmann::json::object();

@@ -17,6 +17,7 @@
 #include "visnav/mapping/stereo_mapping.hpp"
 #include "visnav/mapping/stereo_perception.hpp"
 #include "visnav/sim/outdoor_scene.hpp"
+#include "visnav/sim/outdoor_truth.hpp"
 #include "visnav/sim/simulated_camera.hpp"
 #include "visnav/vision/observation.hpp"
 
@@ -94,6 +95,11 @@ class StereoMappingPipeline : public Pipeline {
   std::unique_ptr<control::WaypointFollower> controller_;
   std::unique_ptr<robot::SafetyFilter> safety_;
   std::vector<Eigen::Isometry3d> true_cameras_;  ///< per grabbed frame (frame index order)
+  /// What the grabbed frames' true depth saw (the map's occlusion-aware truth): each frame is
+  /// recorded when the next one is grabbed, the last one when the metrics are taken.
+  void record_seen() const;
+  mutable sim::SeenGround seen_;
+  mutable std::size_t seen_frames_ = 0;
   std::vector<Eigen::Vector2d> no_pixels_;
   cv::Mat no_image_;
 };

@@ -85,7 +85,8 @@ TEST(StereoMapping, MapMatchesTheTrueOccupancyAndControlsScoreWorse) {
   // 0.78): the equiangular re-fit (mapping_disparity_options) moves faces back to their cells,
   // trading smeared cells, some of them inside the truth's footprints, for precision. Precision
   // is still low because the front faces smear in depth (docs/stereo-navigation.md, "Maps");
-  // truth counts occluded cells as seen, which caps recall.
+  // truth counts occluded cells as seen, which caps recall (sim::SeenGround's truth does not:
+  // the stereo-mapping run's `stereo.map_seen`).
   EXPECT_GT(m.quality.occupied_iou, 0.3);
   EXPECT_GT(m.quality.occupied_precision, 0.45);
   EXPECT_GT(m.quality.occupied_recall, 0.5);
@@ -194,6 +195,51 @@ TEST(OutdoorTruth, RejectsNonFinitePosesAndIgnoresFarOnes) {
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
   far.translation() = Eigen::Vector3d(1e30, -1e30, 0.0);
   EXPECT_EQ(outdoor_truth_grid(scene, g, id, {far}, K).count(mapping::kUnknown), 40 * 40);
+}
+
+// The occlusion-aware truth: one box 4 m ahead of a camera on flat ground. Its front face and the
+// ground before and beside it are seen; its back, the ground behind it and everything past the
+// local grid's 10 m are unknown.
+TEST(OutdoorTruth, SeenGroundLeavesOutWhatTheBoxHides) {
+  OutdoorSceneOptions so;
+  so.random_obstacles = 0;
+  so.ball = false;
+  so.roughness_m = 0.0;
+  OutdoorObstacle box;
+  box.centre = {4.5, 0.0};
+  box.size = {1.0, 1.0};
+  box.height = 1.0;
+  so.obstacles = {box};
+  const OutdoorScene scene = make_outdoor_scene(so);
+  const camera::PinholeCamera cam(camera::Intrinsics{200, 200, 159.5, 119.5, 320, 240});
+  Renderer renderer(cam);
+  const Eigen::Isometry3d T = camera_pose_on_ground(scene, 0.0, 0.0, 0.0, 0.6, 0.12);
+  cv::Mat left, right, depth;
+  render_stereo_pair(renderer, scene.world, T, 0.12, left, right, &depth);
+  SeenGround seen(scene);
+  seen.add(depth, cam.intrinsics(), T, mapping::LocalGridOptions{}.geometry);
+  EXPECT_EQ(seen.views(), 1);
+  // A grid on the world's ground, 0.1 m cells over x in [0, 14), y in [-3, 3).
+  const mapping::GridGeometry g{0.1, {0.0, -3.0}, 140, 60};
+  const mapping::Grid t = seen_truth_grid(scene, g, Eigen::Isometry3d::Identity(), seen);
+  auto at = [&](double x, double y) {
+    int r = 0, c = 0;
+    EXPECT_TRUE(g.cell_of({x, y}, r, c));
+    return t.cells.at<std::uint8_t>(r, c);
+  };
+  EXPECT_EQ(at(4.02, 0.0), mapping::kOccupied);  // the front face (x = 4)
+  EXPECT_EQ(at(4.02, 0.3), mapping::kOccupied);
+  EXPECT_EQ(at(3.0, 0.0), mapping::kFree);       // the ground before it
+  EXPECT_EQ(at(4.5, 1.5), mapping::kFree);       // and beside it
+  EXPECT_EQ(at(4.95, 0.0), mapping::kUnknown);   // its back (x = 5)
+  EXPECT_EQ(at(4.5, 0.0), mapping::kUnknown);    // its inside
+  EXPECT_EQ(at(6.0, 0.0), mapping::kUnknown);    // the ground it hides
+  EXPECT_EQ(at(12.0, 0.0), mapping::kUnknown);   // past the local grid
+  // The footprint truth counts the whole box; the seen one only its face.
+  const mapping::Grid all = outdoor_truth_grid(scene, g, Eigen::Isometry3d::Identity());
+  EXPECT_GT(all.count(mapping::kOccupied), 3 * t.count(mapping::kOccupied));
+  EXPECT_GT(t.count(mapping::kOccupied), 5);
+  EXPECT_THROW(seen.add(cv::Mat(10, 10, CV_32F), cam.intrinsics(), T, g), Error);
 }
 
 }  // namespace

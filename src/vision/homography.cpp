@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -93,30 +94,49 @@ HomographyDecomposition decompose_homography(const Eigen::Matrix3d& H, const Eig
 }
 
 namespace {
-// Residuals (4 per point) of the symmetric transfer error; false when a point maps to infinity.
-bool transfer_residuals(const Eigen::Matrix3d& H, std::span<const Eigen::Vector2d> x1,
-                        std::span<const Eigen::Vector2d> x2, Eigen::VectorXd& r) {
-  const Eigen::Matrix3d Hi = H.inverse();
-  if (!Hi.allFinite()) return false;
-  r.resize(4 * static_cast<Eigen::Index>(x1.size()));
+// Residuals (2 per point) whose squares sum to the Sampson error of x2 x (H x1) = 0 (Hartley and
+// Zisserman, 2nd ed., section 4.2.6, eq. (4.13)): eps^T (J J^T)^-1 eps with eps the two algebraic
+// rows of the DLT and J their derivatives with respect to (x1, y1, x2, y2), the first-order
+// geometric error of both points (the Gold Standard's cost without the corrected points).
+// r = L^-1 eps with L L^T = J J^T. False when J J^T is singular (a point mapped to infinity).
+bool sampson_residuals(const Eigen::Matrix3d& H, std::span<const Eigen::Vector2d> x1,
+                       std::span<const Eigen::Vector2d> x2, Eigen::VectorXd& r) {
+  r.resize(2 * static_cast<Eigen::Index>(x1.size()));
   for (std::size_t i = 0; i < x1.size(); ++i) {
-    const Eigen::Vector3d a = H * x1[i].homogeneous(), b = Hi * x2[i].homogeneous();
-    if (std::abs(a.z()) < 1e-12 || std::abs(b.z()) < 1e-12) return false;
-    r.segment<2>(4 * i) = a.hnormalized() - x2[i];
-    r.segment<2>(4 * i + 2) = b.hnormalized() - x1[i];
+    const Eigen::Vector3d hx = H * x1[i].homogeneous();
+    const double xp = x2[i].x(), yp = x2[i].y();
+    // eps1 = -h2.X + y2 h3.X, eps2 = h1.X - x2 h3.X; d eps1 / d(x1, y1, x2, y2) = (a, b, 0, w),
+    // d eps2 / d(...) = (c, d, -w, 0), w = h3.X.
+    const double e1 = -hx.y() + yp * hx.z(), e2 = hx.x() - xp * hx.z();
+    const double a = -H(1, 0) + yp * H(2, 0), b = -H(1, 1) + yp * H(2, 1);
+    const double c = H(0, 0) - xp * H(2, 0), d = H(0, 1) - xp * H(2, 1), w = hx.z();
+    Eigen::Matrix2d JJt;
+    JJt << a * a + b * b + w * w, a * c + b * d, a * c + b * d, c * c + d * d + w * w;
+    const Eigen::LLT<Eigen::Matrix2d> llt(JJt);
+    if (llt.info() != Eigen::Success) return false;
+    r.segment<2>(2 * i) = llt.matrixL().solve(Eigen::Vector2d(e1, e2));
+    if (!r.segment<2>(2 * i).allFinite()) return false;
   }
   return true;
 }
 }  // namespace
 
-Eigen::Matrix3d refine_homography_symmetric(const Eigen::Matrix3d& H0,
-                                            std::span<const Eigen::Vector2d> x1,
-                                            std::span<const Eigen::Vector2d> x2,
-                                            int max_iterations) {
+double homography_sampson_error_sq(const Eigen::Matrix3d& H, const Eigen::Vector2d& x1,
+                                   const Eigen::Vector2d& x2) {
+  Eigen::VectorXd r;
+  if (!sampson_residuals(H, std::span(&x1, 1), std::span(&x2, 1), r))
+    return std::numeric_limits<double>::infinity();
+  return r.squaredNorm();
+}
+
+Eigen::Matrix3d refine_homography_sampson(const Eigen::Matrix3d& H0,
+                                          std::span<const Eigen::Vector2d> x1,
+                                          std::span<const Eigen::Vector2d> x2,
+                                          int max_iterations) {
   Eigen::Matrix3d H = H0 / H0.norm();
   const std::size_t n = std::min(x1.size(), x2.size());
   Eigen::VectorXd r, rt;
-  if (n < 5 || !transfer_residuals(H, x1.first(n), x2.first(n), r)) return H;
+  if (n < 5 || !sampson_residuals(H, x1.first(n), x2.first(n), r)) return H;
   double cost = r.squaredNorm(), lambda = 1e-3;
   Eigen::MatrixXd J(r.size(), 9);
   for (int it = 0; it < max_iterations; ++it) {
@@ -128,8 +148,8 @@ Eigen::Matrix3d refine_homography_symmetric(const Eigen::Matrix3d& H0,
       Hp(k / 3, k % 3) += h;
       Hm(k / 3, k % 3) -= h;
       Eigen::VectorXd rp, rm;
-      if (!transfer_residuals(Hp, x1.first(n), x2.first(n), rp) ||
-          !transfer_residuals(Hm, x1.first(n), x2.first(n), rm))
+      if (!sampson_residuals(Hp, x1.first(n), x2.first(n), rp) ||
+          !sampson_residuals(Hm, x1.first(n), x2.first(n), rm))
         return H;
       J.col(k) = (rp - rm) / (2 * h);
     }
@@ -143,7 +163,7 @@ Eigen::Matrix3d refine_homography_symmetric(const Eigen::Matrix3d& H0,
       Eigen::Matrix3d Hn = H;
       for (int k = 0; k < 9; ++k) Hn(k / 3, k % 3) += d(k);
       Hn /= Hn.norm();
-      if (transfer_residuals(Hn, x1.first(n), x2.first(n), rt) && rt.squaredNorm() < cost) {
+      if (sampson_residuals(Hn, x1.first(n), x2.first(n), rt) && rt.squaredNorm() < cost) {
         const double gain = cost - rt.squaredNorm();
         H = Hn;
         r = rt;

@@ -120,9 +120,9 @@ struct HomographyProblem {
   }
   Eigen::Matrix3d refine(const Eigen::Matrix3d& M, std::span<const Eigen::Vector2d> a,
                          std::span<const Eigen::Vector2d> b) const {
-    // DLT (algebraic) on the inliers, then LM on the symmetric transfer error (geometric).
+    // DLT (algebraic) on the inliers, then LM on the Sampson error (first-order geometric).
     auto H = homography_dlt(a, b);
-    return refine_homography_symmetric(H ? *H : M, a, b);
+    return refine_homography_sampson(H ? *H : M, a, b);
   }
   void prepare() {}
   void errors_sq(const Eval& ev, std::size_t b, std::size_t e, double* out) const {

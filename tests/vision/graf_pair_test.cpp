@@ -73,11 +73,12 @@ TEST(GrafPair, HomographyAgainstPublishedTruthAndFindHomography) {
       ef.size(), sigma_f, sigma_t, along / total);
 
   EXPECT_GE(g.matches, 200);
-  // Both homographies are within 2 px of the published truth, ours within 0.05 px of OpenCV's
-  // (measured 1.858 vs 1.846 px: 0.6 % worse, so the goal "<= OpenCV's" is not quite met).
+  // Both homographies are within 2 px of the published truth, ours nearer than OpenCV's
+  // (measured 1.780 vs 1.846 px with the Sampson refinement; 1.858 with the symmetric transfer
+  // error it replaced, 0.6 % worse than OpenCV).
   EXPECT_LT(g.ours_h_error_px, 2.0);
   EXPECT_LT(g.opencv_h_error_px, 2.0);
-  EXPECT_LT(std::abs(g.ours_h_error_px - g.opencv_h_error_px), 0.05);
+  EXPECT_LT(g.ours_h_error_px, g.opencv_h_error_px);
   // The measured shortfall (the goal is H): GRIC on inliers (the default) and on all points say
   // F; the parallax criterion says F too, its 143 "parallax points" being the anisotropic
   // noise. If a change makes this H, update docs/two-view.md and flip these.

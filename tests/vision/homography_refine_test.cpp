@@ -1,7 +1,7 @@
-// Geometric homography refinement (LM on the symmetric transfer error) against the DLT alone,
+// Geometric homography refinement (LM on the Sampson error) against the DLT alone,
 // with exact truth on synthetic plane points, and against cv::findHomography (USAC_MAGSAC) on
 // the box / box_in_scene SIFT matches (no published truth: symmetric transfer RMS on the points
-// both call inliers). Table in docs/two-view.md.
+// both call inliers, and the Sampson RMS the refinement minimises). Table in docs/two-view.md.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -27,6 +27,13 @@ double transfer_rms(const Eigen::Matrix3d& H, std::span<const Eigen::Vector2d> a
   return std::sqrt(s / (2.0 * static_cast<double>(a.size())));
 }
 
+double sampson_rms(const Eigen::Matrix3d& H, std::span<const Eigen::Vector2d> a,
+                   std::span<const Eigen::Vector2d> b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += homography_sampson_error_sq(H, a[i], b[i]);
+  return std::sqrt(s / static_cast<double>(a.size()));
+}
+
 TEST(HomographyRefine, LmBeatsDltAgainstTheTruth) {
   // A strongly projective H, noise 1 px in both images (the DLT's algebraic error is biased).
   Eigen::Matrix3d Ht;
@@ -43,8 +50,8 @@ TEST(HomographyRefine, LmBeatsDltAgainstTheTruth) {
       b.push_back(q + Eigen::Vector2d(rng.normal(0, 1), rng.normal(0, 1)));
     }
     const Eigen::Matrix3d H0 = *homography_dlt(a, b);
-    const Eigen::Matrix3d H1 = refine_homography_symmetric(H0, a, b);
-    EXPECT_LE(transfer_rms(H1, a, b), transfer_rms(H0, a, b) + 1e-9);  // what LM minimises
+    const Eigen::Matrix3d H1 = refine_homography_sampson(H0, a, b);
+    EXPECT_LE(sampson_rms(H1, a, b), sampson_rms(H0, a, b) + 1e-9);  // what LM minimises
     // Error to the truth: mean transfer distance of the true points through H vs Ht.
     for (const auto& p : a_true) {
       const Eigen::Vector2d t = (Ht * p.homogeneous()).hnormalized();
@@ -82,17 +89,20 @@ TEST(HomographyRefine, BoxPairAgainstFindHomography) {
     }
   ASSERT_GE(a_in.size(), 20u);
   const Eigen::Matrix3d dlt = *homography_dlt(a_in, b_in);
-  const double e_dlt = transfer_rms(dlt, a_in, b_in);
-  const double e_lm = transfer_rms(refine_homography_symmetric(dlt, a_in, b_in), a_in, b_in);
-  const double e_ours = transfer_rms(ours.model, a_in, b_in);
-  const double e_cv = transfer_rms(Ho, a_in, b_in);
-  std::printf("box: %zu matches, %zu common inliers (ours %d, OpenCV %d); symmetric transfer RMS "
-              "on them: DLT %.4f px, DLT+LM %.4f px, ours (MSAC model) %.4f px, findHomography "
-              "USAC_MAGSAC %.4f px\n",
-              x1.size(), a_in.size(), ours.num_inliers, cv::countNonZero(mask), e_dlt, e_lm,
-              e_ours, e_cv);
-  EXPECT_LE(e_lm, e_dlt + 1e-9);
-  EXPECT_LE(e_lm, e_cv + 1e-6);  // LM minimises exactly this cost on these points
+  const Eigen::Matrix3d lm = refine_homography_sampson(dlt, a_in, b_in);
+  std::printf("box: %zu matches, %zu common inliers (ours %d, OpenCV %d); symmetric transfer / "
+              "Sampson RMS on them: DLT %.4f / %.4f px, DLT+LM %.4f / %.4f px, ours (MSAC model) "
+              "%.4f / %.4f px, findHomography USAC_MAGSAC %.4f / %.4f px\n",
+              x1.size(), a_in.size(), ours.num_inliers, cv::countNonZero(mask),
+              transfer_rms(dlt, a_in, b_in), sampson_rms(dlt, a_in, b_in),
+              transfer_rms(lm, a_in, b_in), sampson_rms(lm, a_in, b_in),
+              transfer_rms(ours.model, a_in, b_in), sampson_rms(ours.model, a_in, b_in),
+              transfer_rms(Ho, a_in, b_in), sampson_rms(Ho, a_in, b_in));
+  // LM minimises exactly the Sampson cost on these points: no other H does better on it.
+  EXPECT_LE(sampson_rms(lm, a_in, b_in), sampson_rms(dlt, a_in, b_in) + 1e-9);
+  EXPECT_LE(sampson_rms(lm, a_in, b_in), sampson_rms(Ho, a_in, b_in) + 1e-6);
+  // And the symmetric transfer error stays OpenCV's to a thousandth of a pixel.
+  EXPECT_LT(std::abs(transfer_rms(lm, a_in, b_in) - transfer_rms(Ho, a_in, b_in)), 1e-3);
 }
 
 }  // namespace

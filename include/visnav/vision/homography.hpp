@@ -16,13 +16,20 @@ std::optional<Eigen::Matrix3d> homography_dlt(std::span<const Eigen::Vector2d> x
                                               std::span<const Eigen::Vector2d> x2,
                                               std::span<const double> weights = {});
 
-/// Geometric refinement: Levenberg-Marquardt on the symmetric transfer error
-/// sum d(x2, H x1)^2 + d(x1, H^-1 x2)^2 over the given correspondences (all of them inliers),
-/// from H (e.g. the DLT). Returns H (unit Frobenius norm) unchanged when it does not improve.
-Eigen::Matrix3d refine_homography_symmetric(const Eigen::Matrix3d& H,
-                                            std::span<const Eigen::Vector2d> x1,
-                                            std::span<const Eigen::Vector2d> x2,
-                                            int max_iterations = 20);
+/// Geometric refinement: Levenberg-Marquardt on the Sampson error of x2 x (H x1) = 0 (the
+/// first-order geometric error of both points; Hartley and Zisserman eq. (4.13)) over the given
+/// correspondences (all of them inliers), from H (e.g. the DLT). Returns H (unit Frobenius norm)
+/// unchanged when it does not improve. (Was the symmetric transfer error until 2026-12-24: the
+/// Sampson error is nearer the truth on the synthetic and the graf pairs, docs/two-view.md.)
+Eigen::Matrix3d refine_homography_sampson(const Eigen::Matrix3d& H,
+                                          std::span<const Eigen::Vector2d> x1,
+                                          std::span<const Eigen::Vector2d> x2,
+                                          int max_iterations = 20);
+
+/// The Sampson error (squared, px^2) of one correspondence under H, the cost
+/// refine_homography_sampson minimises summed over the points.
+double homography_sampson_error_sq(const Eigen::Matrix3d& H, const Eigen::Vector2d& x1,
+                                   const Eigen::Vector2d& x2);
 
 struct HomographyDecomposition {
   bool ok = false;

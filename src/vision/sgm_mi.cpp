@@ -5,6 +5,7 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -360,6 +361,8 @@ void SgmOptions::validate() const {
   require(std::isfinite(lr_tolerance_px) && lr_tolerance_px > 0.0,
           "sgm: the left-right tolerance must be > 0, got {}", lr_tolerance_px);
   require(paths == 8 || paths == 5 || paths == 4, "sgm: paths must be 8, 5 or 4, got {}", paths);
+  require(peak_filter_px >= 0 && peak_filter_px <= 1000000,
+          "sgm: the peak filter size must be in 0..1000000 pixels, got {}", peak_filter_px);
 }
 
 SgmMatcher::SgmMatcher(const SgmOptions& options) : options_(options) {
@@ -547,6 +550,26 @@ void SgmMatcher::match(const cv::Mat& left, const cv::Mat& right, int disparitie
   }
 }
 
+void SgmMatcher::peak_filter(int max_size, cv::Mat& disparity) {
+  if (max_size <= 0) return;
+  // OpenCV's speckle filter on fixed point (1/16 px; -16 marks invalid pixels and removed
+  // segments), then the removed pixels invalidated in the float map.
+  fixed_.create(disparity.size(), CV_16S);
+  for (int y = 0; y < disparity.rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    std::int16_t* f = fixed_.ptr<std::int16_t>(y);
+    for (int x = 0; x < disparity.cols; ++x)
+      f[x] = std::isfinite(d[x]) ? static_cast<std::int16_t>(std::lround(16.0f * d[x])) : -16;
+  }
+  cv::filterSpeckles(fixed_, -16, max_size, 16, speckle_buffer_);
+  for (int y = 0; y < disparity.rows; ++y) {
+    float* d = disparity.ptr<float>(y);
+    const std::int16_t* f = fixed_.ptr<std::int16_t>(y);
+    for (int x = 0; x < disparity.cols; ++x)
+      if (f[x] == -16) d[x] = std::numeric_limits<float>::infinity();
+  }
+}
+
 const cv::Mat& SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right) {
   require(!left.empty() && !right.empty(), "sgm: empty image");
   require(left.type() == CV_8UC1 && right.type() == CV_8UC1, "sgm: images must be 8-bit grey");
@@ -561,6 +584,7 @@ const cv::Mat& SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right) {
   if (options_.cost == SgmCost::kAbsoluteDifference) {
     ad_table();
     match(left, right, options_.max_disparity, result_);
+    peak_filter(options_.peak_filter_px, result_);
     return result_;
   }
   // Hierarchical MI (section 3.1.3): a random disparity at the coarsest level, iterated there,
@@ -596,6 +620,7 @@ const cv::Mat& SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right) {
     }
   }
   result_ = disparity;
+  peak_filter(options_.peak_filter_px, result_);
   return result_;
 }
 

@@ -170,9 +170,11 @@ class NodeReplayTest(RosTestCase):
 
     def test_images_stopping_zero_cmd_vel(self):
         # 4 s of the 11 s drive: the robot is moving fast when the images stop.
-        # The target counts as lost for 3 s (run.lost_timeout_s; the scenario's is shorter): a
-        # loaded machine that stalls the node for a second still leaves it periods to command.
-        code, err, out = self.drive_node(self.bag, ["_queue_size:=200", "_run/lost_timeout_s:=3"],
+        # The target counts as lost for 6 s (run.lost_timeout_s; the scenario's is shorter): a
+        # loaded machine that stalls the node for seconds still leaves it periods to command (at
+        # 3 s, a run beside a sweep and a build, load 12 on 2 cores, saw one command after the
+        # images stopped).
+        code, err, out = self.drive_node(self.bag, ["_queue_size:=200", "_run/lost_timeout_s:=6"],
                                          ["--duration", "4"],
                                          record=("/cmd_vel", "/camera/image_raw"))
         self.assertEqual(code, 1, err)  # not converged: the target was lost for good

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -185,6 +186,7 @@ TEST(SgmMi, VectorisedMatchesTheScalarReferenceExactly) {
       o.cost = SgmCost::kAbsoluteDifference;
       o.max_disparity = nd;
       o.paths = paths;
+      o.peak_filter_px = 0;  // the reference has no post-processing
       if (nd == 13) o.p2 = 4096, o.max_cost = 4095, o.ad_scale = 40.0;
       SgmMatcher m(o);
       const cv::Mat got = m.compute(left, right).clone();
@@ -204,8 +206,10 @@ TEST(SgmMi, VectorisedMatchesTheScalarReferenceExactly) {
 }
 
 // Measured (build/dev/tests/vision_tests --gtest_filter='SgmMi.*', 2026-12-24), bad 1 / 2 px
-// over all pixels with truth, holes bad: tsukuba MI 7.39 / 6.00 %, AD 8.45 / 7.05 %; venus MI
-// 4.05 / 3.13 %, AD 4.64 / 3.61 %. Bounds with about 1.5 points of room.
+// over all pixels with truth, holes bad, with the peak filter: tsukuba MI 7.51 / 6.16 %, AD 8.66
+// %; venus MI 4.07 / 3.16 %, AD 4.65 % (without it MI 7.39 / 6.00 and 4.05 / 3.13 %, AD 8.45 /
+// 7.05 and 4.64 / 3.61 %: its removed segments count as holes). Bounds with about 1.5 points of
+// room.
 TEST(SgmMi, MiddleburyPairsWithinMeasuredBounds) {
   struct Bound {
     const char* name;
@@ -223,11 +227,44 @@ TEST(SgmMi, MiddleburyPairsWithinMeasuredBounds) {
   }
 }
 
+// Peak filtering (section 3.4.1): with it no segment of fewer than 20 pixels (4-neighbours within
+// 1 px) is left, which a second pass of the same filter confirms by removing nothing; without it
+// the same map has such segments (the control).
+TEST(SgmMi, PeakFilterLeavesNoSmallSegment) {
+  const Pair p = load("tsukuba");
+  ASSERT_FALSE(p.left.empty() || p.right.empty());
+  auto small_segment_pixels = [](const cv::Mat& d) {
+    cv::Mat f(d.size(), CV_16S);
+    for (int y = 0; y < d.rows; ++y)
+      for (int x = 0; x < d.cols; ++x)
+        f.at<std::int16_t>(y, x) = std::isfinite(d.at<float>(y, x))
+                                       ? static_cast<std::int16_t>(std::lround(16 * d.at<float>(y, x)))
+                                       : -16;
+    const cv::Mat before = f.clone();
+    cv::filterSpeckles(f, -16, 20, 16);
+    return cv::countNonZero(f != before);
+  };
+  SgmOptions o;
+  o.max_disparity = 16;
+  o.peak_filter_px = 0;
+  const cv::Mat raw = SgmMatcher(o).compute(p.left, p.right).clone();
+  o.peak_filter_px = 20;
+  const cv::Mat filtered = SgmMatcher(o).compute(p.left, p.right).clone();
+  const int removed = small_segment_pixels(raw);
+  std::printf("tsukuba: %d pixels in segments under 20 px without the peak filter\n", removed);
+  EXPECT_GT(removed, 50);
+  EXPECT_EQ(small_segment_pixels(filtered), 0);
+  EXPECT_EQ(cv::countNonZero(filtered < 1e9f), cv::countNonZero(raw < 1e9f) - removed);
+  SgmOptions bad;
+  bad.peak_filter_px = -1;
+  EXPECT_THROW(SgmMatcher{bad}, Error);
+}
+
 // The paper's claim for MI (Hirschmueller 2008, section 3.1.2: MI models a joint, not an
 // identity, relation of the intensities): after a nonlinear tone curve on the right image MI
 // matches about as well as before, while the same SGM with an absolute-difference cost (the
-// control, as good as MI on the unchanged pair) falls apart. Measured: MI tsukuba 7.30 %, venus
-// 4.25 % bad 1 px (unchanged pair: 7.39 / 4.05 %); AD 92.7 / 67.4 % (8.45 / 4.64 %).
+// control, as good as MI on the unchanged pair) falls apart. Measured: MI tsukuba 7.39 %, venus
+// 4.26 % bad 1 px (unchanged pair: 7.51 / 4.07 %); AD 93.9 / 68.1 % (8.66 / 4.65 %).
 TEST(SgmMi, MutualInformationSurvivesAToneCurveWhereAbsoluteDifferenceFails) {
   for (const char* name : {"tsukuba", "venus"}) {
     const Pair p = load(name);
@@ -288,8 +325,9 @@ TEST(SgmMi, StereoMatcherDispatchesToSgmMi) {
 }
 
 // Our dense post-processing (right view from the left map, background-side fill) runs on the
-// SGM-MI map as on SGBM's. Measured bad 1 px over all pixels: tsukuba 7.39 -> 4.89 %, venus
-// 4.05 -> 3.22 %, density 0.961 / 0.980 -> 0.995 / 0.994.
+// SGM-MI map as on SGBM's. Measured bad 1 px over all pixels: tsukuba 7.51 -> 4.72 %, venus
+// 4.07 -> 3.12 %, density 0.957 / 0.979 -> 0.995 / 0.994 (before the peak filter 7.39 -> 4.89 %
+// and 4.05 -> 3.22 %).
 TEST(SgmMi, DenseFillOnTheMutualInformationMap) {
   for (const char* name : {"tsukuba", "venus"}) {
     const Pair p = load(name);

@@ -50,6 +50,9 @@ struct SgmOptions {
   /// them), or one sweep as OpenCV's SGBM: 5 (left, top left, top, top right, right) or 4 (not
   /// the right).
   int paths = 8;
+  /// Peak filtering (section 3.4.1): connected segments (4-neighbours whose disparities differ by
+  /// at most 1 px) of fewer than this many pixels are invalidated, the paper's 20; 0: off.
+  int peak_filter_px = 20;
   void validate() const;
 };
 
@@ -69,8 +72,10 @@ class SgmMatcher {
   void match(const cv::Mat& left, const cv::Mat& right, int disparities, cv::Mat& disparity);
   void mi_table(const cv::Mat& left, const cv::Mat& right, const cv::Mat& disparity);
   void ad_table();
+  /// Section 3.4.1 on the final map (buffers kept across calls).
+  void peak_filter(int max_size, cv::Mat& disparity);
   SgmOptions options_;
-  cv::Mat table_, right_disp_, result_;
+  cv::Mat table_, right_disp_, result_, fixed_, speckle_buffer_;
   std::vector<std::int16_t> cost_, sum_, path_, mins_, aux_;
 };
 

@@ -88,7 +88,8 @@ Paper stereo_paper() {
       "(vision/sgm_mi.hpp: 8 paths, hierarchical MI, left-right check); ours is OpenCV's "
       "semi-global block matching (SGBM, a Birchfield-Tomasi cost). Both keep our texture "
       "filter. MI matters for radiometric differences between the two cameras, which the "
-      "simulator does not have (both cameras share one exposure), and costs 4-5x SGBM's time.",
+      "simulator does not have (both cameras share one exposure), and costs about 2x SGBM's "
+      "CPU time (docs/stereo-navigation.md). Its peak filter (section 3.4.1) is built.",
       "Visual odometry: the paper's two trifocal tensors and iterated sigma-point Kalman filter "
       "(after Kitt et al. 2010) are our own code (vision/trifocal.hpp: H&Z tensor and point "
       "transfer, RANSAC on 3-feature ISPKF updates); ours minimises the stereo reprojection "

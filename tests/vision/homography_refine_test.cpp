@@ -34,6 +34,24 @@ double sampson_rms(const Eigen::Matrix3d& H, std::span<const Eigen::Vector2d> a,
   return std::sqrt(s / static_cast<double>(a.size()));
 }
 
+// The Sampson error against its closed forms: 0 on the homography; with H = I and x2 = x1 + d,
+// the nearest consistent pair moves each point by d / 2, so the error is |d|^2 / 2 exactly; with
+// H a scaling by s about the origin and x2 = s x1 + d, it is |d|^2 / (1 + s^2) (the Jacobian's
+// weights: a wrong derivative changes these).
+TEST(HomographyRefine, SampsonErrorMatchesItsClosedForms) {
+  const Eigen::Vector2d x1(120.0, -45.0), d(0.6, -0.8);
+  EXPECT_NEAR(homography_sampson_error_sq(Eigen::Matrix3d::Identity(), x1, x1), 0.0, 1e-18);
+  EXPECT_NEAR(homography_sampson_error_sq(Eigen::Matrix3d::Identity(), x1, x1 + d),
+              0.5 * d.squaredNorm(), 1e-12);
+  const double s = 1.7;
+  const Eigen::Matrix3d S = Eigen::Vector3d(s, s, 1.0).asDiagonal();
+  EXPECT_NEAR(homography_sampson_error_sq(S, x1, s * x1 + d), d.squaredNorm() / (1 + s * s),
+              1e-12);
+  // The scale of H does not matter.
+  EXPECT_NEAR(homography_sampson_error_sq(3.0 * S, x1, s * x1 + d),
+              homography_sampson_error_sq(S, x1, s * x1 + d), 1e-12);
+}
+
 TEST(HomographyRefine, LmBeatsDltAgainstTheTruth) {
   // A strongly projective H, noise 1 px in both images (the DLT's algebraic error is biased).
   Eigen::Matrix3d Ht;

@@ -108,10 +108,11 @@ void compute_layers(const mapping::Grid& grid, const cv::Rect& window, const cv:
                     Costmap& m) {
   const CostmapOptions& o = m.options;
   const cv::Mat cells = grid.cells(window);
-  cv::Mat not_occupied;
+  // Scratch reused between calls (a fresh megabyte costs its page faults on every update).
+  thread_local cv::Mat not_occupied, window_distance;
   cv::compare(cells, mapping::kOccupied, not_occupied, cv::CMP_NE);
   const bool whole = window == cv::Rect(0, 0, grid.cells.cols, grid.cells.rows) && write == window;
-  cv::Mat d = whole ? m.distance_m : cv::Mat();
+  cv::Mat& d = whole ? m.distance_m : window_distance;
   cv::distanceTransform(not_occupied, d, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   const CostTable table(o, grid.geometry.resolution_m);
   const cv::Rect in_d = write - window.tl();
@@ -130,25 +131,35 @@ void compute_layers(const mapping::Grid& grid, const cv::Rect& window, const cv:
     // Without an occupied cell OpenCV returns a huge finite value (3.2e7); no real distance on a
     // grid of at most 20000 x 20000 cells comes near it.
     constexpr float kNoObstacle = 1e7f;
+    // Two loops per row: the float one vectorises (no table look-up in it), the byte one does
+    // the look-up.
+    std::vector<std::uint32_t> squared(static_cast<std::size_t>(write.width));
+    std::vector<std::uint8_t> near(static_cast<std::size_t>(write.width));
     for (int r = rows.start; r < rows.end; ++r) {
       const float* dc = d.ptr<float>(in_d.y + r) + in_d.x;
       const std::uint8_t* cell = grid.cells.ptr<std::uint8_t>(write.y + r) + write.x;
       float* dist = m.distance_m.ptr<float>(write.y + r) + write.x;
       std::uint8_t* cost = m.cost.ptr<std::uint8_t>(write.y + r) + write.x;
       std::uint8_t* unknown = m.unknown.ptr<std::uint8_t>(write.y + r) + write.x;
+      std::uint32_t* sq = squared.data();
+      std::uint8_t* nr = near.data();
       const int n = write.width;
       for (int c = 0; c < n; ++c) {
         float cells_away = dc[c];  // may alias dist[c]: read before written
-        if (cells_away >= kNoObstacle) cells_away = std::numeric_limits<float>::infinity();
+        cells_away = cells_away >= kNoObstacle ? std::numeric_limits<float>::infinity() : cells_away;
         const float metres = std::min(cells_away * res, cap);
         const float root = std::min(cells_away, max_root);
-        const auto s = static_cast<std::uint32_t>(root * root + 0.5f);
+        sq[c] = static_cast<std::uint32_t>(root * root + 0.5f);
+        nr[c] = metres < clearance;
+        dist[c] = metres;
+      }
+      for (int c = 0; c < n; ++c) {
         const std::uint8_t state = cell[c];
         const bool is_unknown = state == mapping::kUnknown;
-        const bool forbidden = state == mapping::kOccupied || metres < clearance ||
-                               (is_unknown && unknown_forbidden);
+        const bool forbidden =
+            state == mapping::kOccupied || nr[c] || (is_unknown && unknown_forbidden);
+        const std::uint32_t s = sq[c];
         const std::uint8_t inflation = s <= last ? lut[s] : table.at(double(s));
-        dist[c] = metres;
         cost[c] = forbidden ? Costmap::kForbidden : inflation;
         unknown[c] = is_unknown;
       }
@@ -156,20 +167,30 @@ void compute_layers(const mapping::Grid& grid, const cv::Rect& window, const cv:
   });
 }
 
-// The bounding box of the nonzero cells of a CV_8U mask (empty if there are none).
-cv::Rect nonzero_box(const cv::Mat& mask) {
-  cv::Mat rows, cols;
-  cv::reduce(mask, rows, 1, cv::REDUCE_MAX);  // one value per row
-  cv::reduce(mask, cols, 0, cv::REDUCE_MAX);  // one per column
-  auto span = [](const std::uint8_t* v, int n, int& first, int& last) {
-    first = 0, last = n - 1;
-    while (first < n && !v[first]) ++first;
-    while (last > first && !v[last]) --last;
-    return first < n;
-  };
-  int r0 = 0, r1 = 0, c0 = 0, c1 = 0;
-  if (!span(rows.ptr<std::uint8_t>(), mask.rows, r0, r1)) return {};
-  span(cols.ptr<std::uint8_t>(), mask.cols, c0, c1);
+// The bounding box (grid coordinates) of the cells of `window` whose state differs from what the
+// layers hold (occupied: distance 0; unknown: its layer); empty if none. One pass, no masks.
+cv::Rect differing_box(const mapping::Grid& grid, const Costmap& map, const cv::Rect& window) {
+  int r0 = std::numeric_limits<int>::max(), r1 = -1, c0 = r0, c1 = -1;
+  for (int r = window.y; r < window.br().y; ++r) {
+    const std::uint8_t* cell = grid.cells.ptr<std::uint8_t>(r);
+    const float* dist = map.distance_m.ptr<float>(r);
+    const std::uint8_t* unknown = map.unknown.ptr<std::uint8_t>(r);
+    int first = -1, last = -1;
+    for (int c = window.x; c < window.br().x; ++c) {
+      const bool occupied_differs = (cell[c] == mapping::kOccupied) != (dist[c] == 0.0f);
+      const bool unknown_differs = (cell[c] == mapping::kUnknown) != (unknown[c] != 0);
+      if (occupied_differs || unknown_differs) {
+        if (first < 0) first = c;
+        last = c;
+      }
+    }
+    if (first < 0) continue;
+    r0 = std::min(r0, r);
+    r1 = r;
+    c0 = std::min(c0, first);
+    c1 = std::max(c1, last);
+  }
+  if (r1 < 0) return {};
   return {c0, r0, c1 - c0 + 1, r1 - r0 + 1};
 }
 
@@ -211,11 +232,7 @@ CostmapUpdate update_costmap(Costmap& map, const mapping::Grid& grid, const cv::
   if ((changed & all).empty()) return u;
   // Narrowed to the cells whose state differs from what the layers hold (occupied: distance 0;
   // unknown: its layer): a fused local grid mostly confirms cells the map already knew.
-  const cv::Rect window = changed & all;
-  const cv::Mat cells = grid.cells(window);
-  const cv::Mat differs = ((cells == mapping::kOccupied) != (map.distance_m(window) == 0.0f)) |
-                          ((cells == mapping::kUnknown) != (map.unknown(window) != 0));
-  const cv::Rect inside = nonzero_box(differs) + window.tl();
+  const cv::Rect inside = differing_box(grid, map, changed & all);
   if (inside.empty()) return u;
   // Chebyshev margin: a cell `margin` cells from the box is at least max_distance_m from it, so
   // margin - 1 would do in exact arithmetic; the spare cell covers distances equal to the cap up

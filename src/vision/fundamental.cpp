@@ -192,16 +192,17 @@ inline double sampson_residual(const Eigen::Matrix3d& F, const Eigen::Vector3d& 
     if (grad) grad->setZero();
     return 0.0;
   }
-  const double sg = std::sqrt(g);
+  const double inv_sg = 1.0 / std::sqrt(g);
   if (grad) {
+    // d(e / sqrt g) = de / sqrt g - e dg / (2 g sqrt g), dg = 2 (Fa_i a_j [i<2] + Ftb_j b_i [j<2]).
+    const double c = e * inv_sg / g;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
-        const double de = b(i) * a(j);
-        const double dg = 2.0 * ((i < 2 ? Fa(i) * a(j) : 0.0) + (j < 2 ? Ftb(j) * b(i) : 0.0));
-        (*grad)(3 * i + j) = de / sg - 0.5 * e * dg / (g * sg);
+        const double dg_half = (i < 2 ? Fa(i) * a(j) : 0.0) + (j < 2 ? Ftb(j) * b(i) : 0.0);
+        (*grad)(3 * i + j) = b(i) * a(j) * inv_sg - c * dg_half;
       }
   }
-  return e / sg;
+  return e * inv_sg;
 }
 
 struct SvdParam {
@@ -248,6 +249,13 @@ struct Biweight {
     if (std::abs(u) >= 1) return 0.0;
     return (1 - u * u) * (1 - u * u);
   }
+  // d^2 rho / dr^2 / 2 = (1 - u^2)(1 - 5 u^2), clamped at 0 where rho is concave (|u| > 1/sqrt 5):
+  // the Newton weight of the normal matrix. IRLS's weight() there instead converges linearly.
+  double curvature(double r) const {
+    if (tc <= 0) return 1.0;
+    const double u2 = (r / tc) * (r / tc);
+    return u2 >= 0.2 ? 0.0 : (1 - u2) * (1 - 5 * u2);
+  }
 };
 
 double sampson_cost(const Eigen::Matrix3d& Fp, std::span<const Eigen::Vector2d> x1,
@@ -274,22 +282,25 @@ Eigen::Matrix<double, 9, 7> pixel_jacobian(const SvdParam& param, const ToPixels
   return dF;
 }
 
-// The weighted normal equations J^T W J, J^T W r of the Sampson residuals at Fp.
+// The normal equations of the robust Sampson cost at Fp: J^T C J (C: the loss's curvature, a
+// Newton step, not IRLS's weights) and J^T W r, J = g dF with g the residual's gradient in F's 9
+// entries: accumulated in those 9 (one rank-1 update per point) and mapped through dF once.
 void sampson_normal_equations(const Eigen::Matrix3d& Fp, const Eigen::Matrix<double, 9, 7>& dF,
                               std::span<const Eigen::Vector2d> x1,
                               std::span<const Eigen::Vector2d> x2, const Biweight& loss,
                               Eigen::Matrix<double, 7, 7>& JtJ, Eigen::Matrix<double, 7, 1>& Jtr) {
-  JtJ = Eigen::Matrix<double, 7, 7>::Zero();
-  Jtr = Eigen::Matrix<double, 7, 1>::Zero();
+  Eigen::Matrix<double, 9, 9> G = Eigen::Matrix<double, 9, 9>::Zero();
+  Eigen::Matrix<double, 9, 1> Gr = Eigen::Matrix<double, 9, 1>::Zero();
   Eigen::Matrix<double, 1, 9> g;
   for (std::size_t i = 0; i < x1.size(); ++i) {
     const double r = sampson_residual(Fp, x1[i].homogeneous(), x2[i].homogeneous(), &g);
     const double w = loss.weight(r);
     if (w == 0) continue;
-    const Eigen::Matrix<double, 1, 7> J = g * dF;
-    JtJ.noalias() += w * J.transpose() * J;
-    Jtr.noalias() += (w * r) * J.transpose();
+    G.noalias() += (loss.curvature(r) * g.transpose()) * g;  // full 9x9: unrolled, vectorised
+    Gr.noalias() += (w * r) * g.transpose();
   }
+  JtJ.noalias() = dF.transpose() * G * dF;
+  Jtr.noalias() = dF.transpose() * Gr;
 }
 
 }  // namespace
@@ -331,7 +342,8 @@ Eigen::Matrix3d refine_fundamental_sampson(const Eigen::Matrix3d& F,
         const double rel = (cost - c_new) / std::max(cost, 1e-300);
         param = make_param(Fn_new / Fn_new.norm());
         Fp = to_pixels(param.compose(Eigen::Matrix<double, 7, 1>::Zero()));
-        cost = sampson_cost(Fp, x1, x2, loss);
+        // Fp is Fp_new up to scale, and the Sampson residual is scale-invariant: no new pass.
+        cost = c_new;
         lambda = std::max(lambda * 0.3, 1e-9);
         improved = rel > options.min_relative_decrease;
         break;

@@ -172,7 +172,7 @@ TEST(Homography, PlanarSceneRecoveredRobustly) {
   EXPECT_LT(r.inlier_rms_px, 1.5);
 }
 
-TEST(PlanarMotionRobust, FarFewerIterationsWithinTwiceTheGeneralEpipoleErrorOnGroundMotion) {
+TEST(PlanarMotionRobust, FarFewerIterationsAtABoundedEpipoleErrorOnGroundMotion) {
   SceneSpec spec;
   spec.R = geometry::rot_y(0.2);
   spec.t = Eigen::Vector3d(0.4, 0.0, -1.0);
@@ -194,12 +194,13 @@ TEST(PlanarMotionRobust, FarFewerIterationsWithinTwiceTheGeneralEpipoleErrorOnGr
     it_planar += p.iterations;
     it_general += g.iterations;
   }
-  // 3-point samples need far fewer iterations (measured 265 vs 4029). It is less accurate, not
-  // as accurate: the planar model is refined algebraically only; measured epipole error sums
-  // 220.5 px planar vs 143.7 px general (1.5x), asserted within 2x of the general model.
+  // 3-point samples need far fewer iterations (measured 265 vs 4029). It is less accurate: the
+  // planar model is refined algebraically only, the general one by Newton steps on the robust
+  // Sampson cost; measured epipole error sums 220.5 px planar vs 84.5 px general (143.7 px
+  // while the general refinement was IRLS, stopped by its iteration cap; docs/two-view.md).
   EXPECT_LT(10 * it_planar, it_general);
-  EXPECT_LT(e_planar, 2.0 * e_general);
-  EXPECT_LT(e_general, 250.0);
+  EXPECT_LT(e_planar, 250.0);
+  EXPECT_LT(e_general, 120.0);
   std::printf("[ planar motion ] epipole error sum planar %.1f px general %.1f px, iterations %d vs %d\n",
               e_planar, e_general, it_planar, it_general);
 }

@@ -57,11 +57,10 @@ perception:
   ratio: 0.8                 # mutual best plus Lowe's ratio (0.9 passed grass-tile repeats)
   sigma_px: 1.0
   min_matches: 12
-  # 80 tracks (not 120) and 20 handed over per merge (not 40) bound the control thread's KLT
-  # work, which a busy second core (the SIFT worker) slows up to 2.5x: perceive p99 <= 2x its
-  # median (docs/epipolar-servoing.md, "Perception p99")
+  # 80 tracks (not 120) bound the control thread's KLT work, which a busy second core (the SIFT
+  # worker) slows up to 2.5x: perceive p99 <= 2x its median (docs/epipolar-servoing.md)
   tracking: {enabled: true, asynchronous: true, latency_frames: 2, redetect_every: 5,
-             min_tracks: 40, max_tracks: 80, merge_budget: 20, epipolar_filter: true}
+             min_tracks: 40, max_tracks: 80, merge_budget: 40, epipolar_filter: true}
 controller:
   type: epipolar
   goal: {x: 0.0, y: 0.0, theta_deg: 0}

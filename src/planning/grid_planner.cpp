@@ -146,7 +146,8 @@ void compute_layers(const mapping::Grid& grid, const cv::Rect& window, const cv:
       const int n = write.width;
       for (int c = 0; c < n; ++c) {
         float cells_away = dc[c];  // may alias dist[c]: read before written
-        cells_away = cells_away >= kNoObstacle ? std::numeric_limits<float>::infinity() : cells_away;
+        cells_away =
+            cells_away >= kNoObstacle ? std::numeric_limits<float>::infinity() : cells_away;
         const float metres = std::min(cells_away * res, cap);
         const float root = std::min(cells_away, max_root);
         sq[c] = static_cast<std::uint32_t>(root * root + 0.5f);

@@ -107,7 +107,8 @@ const ConfigTable<vision::EpipolarTrackingOptions>& tracking_keys() {
           .integer("min_tracks", &T::min_tracks, 8, 100000, "",
                    "detect as soon as possible when fewer tracks survive")
           .integer("window_px", &T::window_px, 3, 101, "px", "KLT window side")
-          .integer("pyramid_levels", &T::pyramid_levels, 0, 8, "", "KLT pyramid levels above the image")
+          .integer("pyramid_levels", &T::pyramid_levels, 0, 8, "",
+                   "KLT pyramid levels above the image")
           .number("fb_px", &T::max_fb_error_px, 0.01, 100, "px",
                   "KLT forward-backward round-trip error allowed");
   return t;
